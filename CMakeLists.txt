@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.22)
+project(dexphase VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Event-driven dextrous manipulation: phases, events, confidences")
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# programs land in build/bin, libraries in build/lib
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+
+option(DEXPHASE_BUILD_TESTS "Build the test suite" ON)
+option(DEXPHASE_BUILD_BENCH "Build the benchmarks" ON)
+option(DEXPHASE_WERROR "Treat warnings as errors on dexphase's own targets" ON)
+option(DEXPHASE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(DexphaseTargets)
+include(GNUInstallDirs)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+
+add_subdirectory(control)
+add_subdirectory(apps)
+
+if(DEXPHASE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(DEXPHASE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+include(DexphaseInstall)

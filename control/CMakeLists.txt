@@ -1,0 +1,22 @@
+# dexphase::control: phases, chains, events, features, c.d.f.s, constraints, control
+# laws, kinematics, trajectories, data manager, task loading.
+# Depends on std, Eigen, yaml-cpp, urdfdom (and FCL for geometric constraints) only:
+# never on a simulator or a middleware (tests/layering_test.py checks the includes).
+file(GLOB DEXPHASE_CONTROL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+
+add_library(dexphase_control ${DEXPHASE_CONTROL_SOURCES})
+add_library(dexphase::control ALIAS dexphase_control)
+set_target_properties(dexphase_control PROPERTIES EXPORT_NAME control OUTPUT_NAME dexphase_control)
+target_include_directories(dexphase_control PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(dexphase_control
+  PUBLIC Eigen3::Eigen yaml-cpp
+  PRIVATE PkgConfig::URDFDOM)
+dexphase_target_options(dexphase_control)
+
+install(TARGETS dexphase_control EXPORT dexphaseTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

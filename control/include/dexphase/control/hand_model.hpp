@@ -1,0 +1,124 @@
+// HandModel: the kinematic and inertial description of a multi-fingered hand, built from
+// URDF. One model is shared by the controller's kinematics and the simulator's multibody,
+// so the two cannot disagree. Immutable once built.
+//
+// Frames: B is the hand's base (palm root link), L a link frame, W the world. All
+// kinematics here are in B; the scene places B in W (`X_WB`).
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+#include <vector>
+
+namespace dexphase::control {
+
+enum class JointType { kRevolute, kPrismatic, kFixed };
+
+// A collision or visual primitive, in its link's frame.
+struct Shape {
+  enum class Type { kBox, kCylinder, kSphere, kCapsule };
+  Type type = Type::kBox;
+  // box: full side lengths (x, y, z); cylinder and capsule: (radius, length, 0), axis z;
+  // sphere: (radius, 0, 0)
+  Eigen::Vector3d size = Eigen::Vector3d::Zero();
+  Eigen::Isometry3d X_LS = Eigen::Isometry3d::Identity();  // shape frame in link frame
+};
+
+struct Inertial {
+  double mass_kg = 0.0;
+  Eigen::Isometry3d X_LC = Eigen::Isometry3d::Identity();  // centre-of-mass frame in link frame
+  Eigen::Matrix3d inertia_C = Eigen::Matrix3d::Zero();      // about the CoM, in frame C (kg m^2)
+};
+
+struct Link {
+  std::string name;
+  int parent_joint = -1;  // index into joints(); -1 for the root link
+  Inertial inertial;
+  std::vector<Shape> collisions;
+};
+
+struct Joint {
+  std::string name;
+  JointType type = JointType::kFixed;
+  int parent_link = -1;
+  int child_link = -1;
+  Eigen::Isometry3d X_PJ = Eigen::Isometry3d::Identity();  // joint frame in parent link frame (q = 0)
+  Eigen::Vector3d axis_J = Eigen::Vector3d::UnitZ();       // unit axis in the joint frame
+  double lower = 0.0, upper = 0.0;  // rad or m; lower == upper == 0 for fixed joints
+  double effort_limit = 0.0;        // N m or N
+  double velocity_limit = 0.0;      // rad/s or m/s
+  double damping = 0.0;             // N m s/rad, from <dynamics>
+  int dof = -1;                     // index into q; -1 for fixed joints
+};
+
+// A finger: the chain of moving joints from the palm to a fingertip link.
+struct Finger {
+  std::string name;
+  std::vector<int> dofs;          // q indices, palm to tip
+  std::vector<int> links;         // link indices along the chain, palm side first, tip last
+  int tip_link = -1;
+  Eigen::Vector3d p_tip_L = Eigen::Vector3d::Zero();  // fingertip contact point in the tip link frame
+};
+
+// How to name fingers when the URDF alone does not say.
+struct FingerHint {
+  std::string name;      // finger name used by task files
+  std::string tip_link;  // its tip link
+};
+
+class HandModel {
+ public:
+  // Parse a URDF file or string. Fingers are the chains from the root link to every leaf
+  // link that has at least one moving joint on its path. A finger is named by `hints`
+  // when given, otherwise by its tip link's name without a trailing "_tip" or
+  // "_tip_link". Throws LoadError (diagnostics name the file and the element).
+  static HandModel from_urdf_file(const std::string& path, const std::vector<FingerHint>& hints = {});
+  static HandModel from_urdf_string(const std::string& urdf, const std::string& source_name,
+                                    const std::vector<FingerHint>& hints = {});
+
+  const std::string& name() const { return name_; }
+  const std::string& source() const { return source_; }
+  const std::vector<Link>& links() const { return links_; }
+  const std::vector<Joint>& joints() const { return joints_; }
+  const std::vector<Finger>& fingers() const { return fingers_; }
+  int dof() const { return dof_; }
+  // The joint that drives q[i].
+  const Joint& dof_joint(int i) const { return joints_[static_cast<std::size_t>(dof_joints_[static_cast<std::size_t>(i)])]; }
+  // Names of q's entries in order.
+  std::vector<std::string> dof_names() const;
+
+  // -1 when absent.
+  int link_index(const std::string& name) const;
+  int joint_index(const std::string& name) const;
+  int finger_index(const std::string& name) const;
+  // dof index of a joint by name, -1 when absent or fixed.
+  int dof_index(const std::string& joint_name) const;
+
+  // Stable 64-bit FNV-1a hash (hex) of everything that matters to control: joint names,
+  // types, axes, origins, limits, link inertias and the finger layout.
+  std::string hash() const;
+
+  // --- kinematics (realtime: no allocation when outputs are presized) ---
+
+  // X_BL for every link at configuration q. `X_BL` must hold links().size() entries.
+  void forward_kinematics(const Eigen::VectorXd& q, std::vector<Eigen::Isometry3d>& X_BL) const;
+  // Linear Jacobian (3 x dof) of the point p_L fixed in link `link`, in frame B, given
+  // the link poses from forward_kinematics at the same q.
+  void point_jacobian(const std::vector<Eigen::Isometry3d>& X_BL, int link, const Eigen::Vector3d& p_L,
+                      Eigen::Matrix<double, 3, Eigen::Dynamic>& J_B) const;
+  // Joint torques that hold the hand still against gravity g_B (m/s^2, in B).
+  void gravity_torques(const std::vector<Eigen::Isometry3d>& X_BL, const Eigen::Vector3d& g_B,
+                       Eigen::VectorXd& tau) const;
+
+ private:
+  std::string name_;
+  std::string source_;
+  std::vector<Link> links_;
+  std::vector<Joint> joints_;  // topological order: a joint's parent link precedes its child
+  std::vector<Finger> fingers_;
+  std::vector<int> dof_joints_;
+  int dof_ = 0;
+};
+
+}  // namespace dexphase::control

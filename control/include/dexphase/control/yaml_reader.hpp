@@ -1,0 +1,89 @@
+// Reading YAML maps with locations and collected errors. Shared by the scene loader and
+// by every plugin factory (features, control laws, trajectories, actions, constraints),
+// so that all of them report `FILE:LINE:COL: error: PATH: message` the same way.
+//
+//   YamlReader r(node, "task.events.contact_left", file, diags);
+//   double p = r.number("preparatory", 0.5, {.min = 0.0, .max = 1.0});
+//   r.finish();  // unknown keys are errors, with the nearest known key suggested
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <Eigen/Core>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "dexphase/control/diagnostics.hpp"
+
+namespace dexphase::control {
+
+// Location of a YAML node in `file` (yaml-cpp marks are 0-based; these are 1-based).
+SourceLoc loc_of(const YAML::Node& node, const std::string& file);
+
+struct Range {
+  std::optional<double> min;  // inclusive
+  std::optional<double> max;  // inclusive
+  bool positive = false;      // strictly > 0
+};
+
+class YamlReader {
+ public:
+  // `node` must be a map (a diagnostic is added when it is not, and every read then
+  // returns its default).
+  YamlReader(const YAML::Node& node, std::string path, std::string file, Diagnostics& diags);
+
+  bool valid() const { return valid_; }
+  bool has(const std::string& key) const;
+  const YAML::Node& node() const { return node_; }
+  const std::string& path() const { return path_; }
+  const std::string& file() const { return file_; }
+  Diagnostics& diags() const { return *diags_; }
+  SourceLoc loc() const { return loc_of(node_, file_); }
+  SourceLoc loc(const std::string& key) const;
+  std::string child_path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  // Scalars. When the key is absent the default is returned; when it is present but of
+  // the wrong type or out of range an error is added and the default returned.
+  double number(const std::string& key, double def, Range range = {});
+  std::optional<double> optional_number(const std::string& key, Range range = {});
+  double required_number(const std::string& key, Range range = {});
+  int integer(const std::string& key, int def, Range range = {});
+  bool boolean(const std::string& key, bool def);
+  std::string string(const std::string& key, const std::string& def = {});
+  std::string required_string(const std::string& key);
+  // One of `choices`; the error lists them.
+  std::string choice(const std::string& key, const std::vector<std::string>& choices, const std::string& def);
+  std::vector<double> numbers(const std::string& key, std::size_t expected_size = 0);  // 0: any size
+  std::vector<std::string> strings(const std::string& key);
+  Eigen::Vector3d vec3(const std::string& key, const Eigen::Vector3d& def);
+  // The child node (Null when absent); marks the key as read.
+  YAML::Node child(const std::string& key);
+
+  // Mark keys that are read elsewhere (e.g. `type`), so finish() accepts them.
+  void accept(const std::string& key) { read_.insert(key); }
+  // Report every key that was not read as unknown, suggesting the nearest known one.
+  void finish();
+
+  void error(const std::string& key, const std::string& message);
+  void warning(const std::string& key, const std::string& message);
+
+ private:
+  YAML::Node get(const std::string& key);
+  bool check_range(const std::string& key, double v, const Range& range);
+
+  YAML::Node node_;
+  std::string path_;
+  std::string file_;
+  Diagnostics* diags_;
+  bool valid_ = true;
+  std::set<std::string> read_;
+};
+
+// Edit distance, for "did you mean" suggestions.
+std::size_t edit_distance(const std::string& a, const std::string& b);
+// Up to `n` of `candidates` nearest to `word`, nearest first.
+std::vector<std::string> nearest(const std::string& word, const std::vector<std::string>& candidates, std::size_t n = 3);
+
+}  // namespace dexphase::control

@@ -1,0 +1,291 @@
+#include "dexphase/control/yaml_reader.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+namespace dexphase::control {
+
+SourceLoc loc_of(const YAML::Node& node, const std::string& file) {
+  SourceLoc loc;
+  loc.file = file;
+  if (node.IsDefined()) {
+    const YAML::Mark m = node.Mark();
+    if (m.line >= 0) {
+      loc.line = m.line + 1;
+      loc.col = m.column + 1;
+    }
+  }
+  return loc;
+}
+
+namespace {
+
+std::string describe_range(const Range& r) {
+  std::ostringstream os;
+  if (r.positive) return "a number > 0";
+  if (r.min && r.max) {
+    os << "a number in [" << *r.min << ", " << *r.max << "]";
+  } else if (r.min) {
+    os << "a number >= " << *r.min;
+  } else if (r.max) {
+    os << "a number <= " << *r.max;
+  } else {
+    os << "a number";
+  }
+  return os.str();
+}
+
+std::string shown(const YAML::Node& n) {
+  if (n.IsScalar()) return "\"" + n.Scalar() + "\"";
+  if (n.IsSequence()) return "a list";
+  if (n.IsMap()) return "a map";
+  if (n.IsNull()) return "nothing";
+  return "an undefined value";
+}
+
+bool parse_double(const YAML::Node& n, double& out) {
+  if (!n.IsScalar()) return false;
+  const std::string& s = n.Scalar();
+  if (s.empty()) return false;
+  // yaml-cpp accepts "1e3", ".inf" etc.; reject booleans and words
+  try {
+    out = n.as<double>();
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+  return std::isfinite(out);
+}
+
+}  // namespace
+
+YamlReader::YamlReader(const YAML::Node& node, std::string path, std::string file, Diagnostics& diags)
+    : node_(node), path_(std::move(path)), file_(std::move(file)), diags_(&diags) {
+  if (!node_.IsDefined() || node_.IsNull()) {
+    // an absent map reads as empty: every value takes its default
+    node_ = YAML::Node(YAML::NodeType::Map);
+    return;
+  }
+  if (!node_.IsMap()) {
+    valid_ = false;
+    diags_->error(loc_of(node, file_), path_, "expected a map, got " + shown(node));
+  }
+}
+
+bool YamlReader::has(const std::string& key) const {
+  return valid_ && node_[key].IsDefined() && !node_[key].IsNull();
+}
+
+SourceLoc YamlReader::loc(const std::string& key) const {
+  if (valid_ && node_[key].IsDefined()) return loc_of(node_[key], file_);
+  return loc_of(node_, file_);
+}
+
+YAML::Node YamlReader::get(const std::string& key) {
+  read_.insert(key);
+  if (!valid_) return YAML::Node();
+  YAML::Node n = node_[key];
+  if (!n.IsDefined() || n.IsNull()) return YAML::Node();
+  return n;
+}
+
+void YamlReader::error(const std::string& key, const std::string& message) {
+  diags_->error(loc(key), key.empty() ? path_ : child_path(key), message);
+}
+
+void YamlReader::warning(const std::string& key, const std::string& message) {
+  diags_->warning(loc(key), key.empty() ? path_ : child_path(key), message);
+}
+
+bool YamlReader::check_range(const std::string& key, double v, const Range& range) {
+  const bool ok = (!range.positive || v > 0.0) && (!range.min || v >= *range.min) && (!range.max || v <= *range.max);
+  if (!ok) {
+    std::ostringstream os;
+    os << "expected " << describe_range(range) << ", got " << v;
+    error(key, os.str());
+  }
+  return ok;
+}
+
+double YamlReader::number(const std::string& key, double def, Range range) {
+  auto v = optional_number(key, range);
+  return v ? *v : def;
+}
+
+std::optional<double> YamlReader::optional_number(const std::string& key, Range range) {
+  YAML::Node n = get(key);
+  if (!n.IsDefined()) return std::nullopt;
+  double v = 0.0;
+  if (!parse_double(n, v)) {
+    error(key, "expected " + describe_range(range) + ", got " + shown(n));
+    return std::nullopt;
+  }
+  if (!check_range(key, v, range)) return std::nullopt;
+  return v;
+}
+
+double YamlReader::required_number(const std::string& key, Range range) {
+  if (!has(key)) {
+    read_.insert(key);
+    if (valid_) error("", "missing required key `" + key + "` (" + describe_range(range) + ")");
+    return range.min ? *range.min : 0.0;
+  }
+  return number(key, range.min ? *range.min : 0.0, range);
+}
+
+int YamlReader::integer(const std::string& key, int def, Range range) {
+  YAML::Node n = get(key);
+  if (!n.IsDefined()) return def;
+  int v = 0;
+  try {
+    if (!n.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
+    v = n.as<int>();
+  } catch (const YAML::Exception&) {
+    error(key, "expected a whole number, got " + shown(n));
+    return def;
+  }
+  if (!check_range(key, v, range)) return def;
+  return v;
+}
+
+bool YamlReader::boolean(const std::string& key, bool def) {
+  YAML::Node n = get(key);
+  if (!n.IsDefined()) return def;
+  try {
+    if (!n.IsScalar()) throw YAML::Exception(YAML::Mark(), "");
+    return n.as<bool>();
+  } catch (const YAML::Exception&) {
+    error(key, "expected true or false, got " + shown(n));
+    return def;
+  }
+}
+
+std::string YamlReader::string(const std::string& key, const std::string& def) {
+  YAML::Node n = get(key);
+  if (!n.IsDefined()) return def;
+  if (!n.IsScalar()) {
+    error(key, "expected a string, got " + shown(n));
+    return def;
+  }
+  return n.Scalar();
+}
+
+std::string YamlReader::required_string(const std::string& key) {
+  if (!has(key)) {
+    read_.insert(key);
+    if (valid_) error("", "missing required key `" + key + "`");
+    return {};
+  }
+  return string(key);
+}
+
+std::string YamlReader::choice(const std::string& key, const std::vector<std::string>& choices,
+                               const std::string& def) {
+  if (!has(key)) {
+    read_.insert(key);
+    return def;
+  }
+  const std::string v = string(key, def);
+  if (std::find(choices.begin(), choices.end(), v) != choices.end()) return v;
+  std::string list;
+  for (const auto& c : choices) list += (list.empty() ? "" : ", ") + c;
+  error(key, "expected one of " + list + ", got \"" + v + "\"");
+  return def;
+}
+
+std::vector<double> YamlReader::numbers(const std::string& key, std::size_t expected_size) {
+  YAML::Node n = get(key);
+  std::vector<double> out;
+  if (!n.IsDefined()) return out;
+  const std::string what = expected_size ? "a list of " + std::to_string(expected_size) + " numbers" : "a list of numbers";
+  if (!n.IsSequence()) {
+    error(key, "expected " + what + ", got " + shown(n));
+    return out;
+  }
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    double v = 0.0;
+    if (!parse_double(n[i], v)) {
+      diags_->error(loc_of(n[i], file_), child_path(key) + "." + std::to_string(i),
+                    "expected a number, got " + shown(n[i]));
+      return {};
+    }
+    out.push_back(v);
+  }
+  if (expected_size && out.size() != expected_size) {
+    error(key, "expected " + what + ", got " + std::to_string(out.size()));
+    return {};
+  }
+  return out;
+}
+
+std::vector<std::string> YamlReader::strings(const std::string& key) {
+  YAML::Node n = get(key);
+  std::vector<std::string> out;
+  if (!n.IsDefined()) return out;
+  if (n.IsScalar()) return {n.Scalar()};  // a single name is a list of one
+  if (!n.IsSequence()) {
+    error(key, "expected a list of names, got " + shown(n));
+    return out;
+  }
+  for (std::size_t i = 0; i < n.size(); ++i) {
+    if (!n[i].IsScalar()) {
+      diags_->error(loc_of(n[i], file_), child_path(key) + "." + std::to_string(i),
+                    "expected a name, got " + shown(n[i]));
+      continue;
+    }
+    out.push_back(n[i].Scalar());
+  }
+  return out;
+}
+
+Eigen::Vector3d YamlReader::vec3(const std::string& key, const Eigen::Vector3d& def) {
+  if (!has(key)) {
+    read_.insert(key);
+    return def;
+  }
+  auto v = numbers(key, 3);
+  if (v.size() != 3) return def;
+  return {v[0], v[1], v[2]};
+}
+
+YAML::Node YamlReader::child(const std::string& key) { return get(key); }
+
+void YamlReader::finish() {
+  if (!valid_) return;
+  std::vector<std::string> known(read_.begin(), read_.end());
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const std::string key = it->first.IsScalar() ? it->first.Scalar() : std::string("?");
+    if (read_.count(key)) continue;
+    std::string msg = "unknown key `" + key + "`";
+    auto near = nearest(key, known, 1);
+    if (!near.empty() && edit_distance(key, near[0]) <= std::max<std::size_t>(2, key.size() / 3))
+      msg += "; did you mean `" + near[0] + "`?";
+    diags_->error(loc_of(it->first, file_), child_path(key), msg);
+  }
+}
+
+std::size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> prev(b.size() + 1), cur(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) prev[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    cur[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t sub = prev[j - 1] + (a[i - 1] == b[j - 1] ? 0 : 1);
+      cur[j] = std::min({prev[j] + 1, cur[j - 1] + 1, sub});
+    }
+    std::swap(prev, cur);
+  }
+  return prev[b.size()];
+}
+
+std::vector<std::string> nearest(const std::string& word, const std::vector<std::string>& candidates, std::size_t n) {
+  std::vector<std::pair<std::size_t, std::string>> scored;
+  for (const auto& c : candidates) scored.emplace_back(edit_distance(word, c), c);
+  std::stable_sort(scored.begin(), scored.end(),
+                   [](const auto& x, const auto& y) { return x.first < y.first; });
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < scored.size() && i < n; ++i) out.push_back(scored[i].second);
+  return out;
+}
+
+}  // namespace dexphase::control

@@ -1,0 +1,20 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# dexphase_add_test(<name> SOURCES <files...> [LIBS <targets...>] [TIMEOUT <s>])
+# One GoogleTest binary, its cases registered with ctest one by one.
+function(dexphase_add_test name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    DEXPHASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    DEXPHASE_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+  dexphase_target_options(${name})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT})
+endfunction()
+
+dexphase_add_test(cdf_test SOURCES cdf_test.cpp LIBS dexphase::control)
