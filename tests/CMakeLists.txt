@@ -18,3 +18,4 @@ function(dexphase_add_test name)
 endfunction()
 
 dexphase_add_test(cdf_test SOURCES cdf_test.cpp LIBS dexphase::control)
+dexphase_add_test(task_graph_test SOURCES task_graph_test.cpp LIBS dexphase::control)
