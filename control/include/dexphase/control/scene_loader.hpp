@@ -23,9 +23,14 @@ struct Override {
 // Parse "path=value"; throws std::invalid_argument naming the expected form.
 Override parse_override(const std::string& text);
 
+class Registry;
+
 struct LoadOptions {
   std::vector<Override> overrides;
   bool load_hand = true;  // parse the URDF and check finger and joint names against it
+  // once the hand has loaded, plugin types and params are checked against this registry;
+  // null: Registry::builtin()
+  const Registry* registry = nullptr;
 };
 
 struct LoadedScene {

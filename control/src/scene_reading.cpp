@@ -1,0 +1,175 @@
+#include "scene_reading.hpp"
+
+#include <set>
+
+namespace dexphase::control::scene {
+
+std::string shown(const YAML::Node& n) {
+  if (!n.IsDefined() || n.IsNull()) return "nothing";
+  if (n.IsScalar()) return "\"" + n.Scalar() + "\"";
+  if (n.IsSequence()) return "a list";
+  if (n.IsMap()) return "a map";
+  return "an undefined value";
+}
+
+std::string item_key(const YAML::Node& item, std::size_t index) {
+  if (item.IsMap()) {
+    for (const char* key : {"name", "feature"}) {
+      const YAML::Node& citem = item;
+      const YAML::Node k = citem[key];
+      if (k.IsDefined() && k.IsScalar() && !k.Scalar().empty()) return k.Scalar();
+    }
+  }
+  return std::to_string(index);
+}
+
+std::string join_path(const std::string& parent, const std::string& segment) {
+  return parent.empty() ? segment : parent + "." + segment;
+}
+
+namespace {
+
+void collect(const YAML::Node& node, const std::string& path, std::vector<std::string>& out) {
+  if (node.IsMap()) {
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      if (!it->first.IsScalar()) continue;
+      const std::string p = join_path(path, it->first.Scalar());
+      out.push_back(p);
+      collect(it->second, p, out);
+    }
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      const YAML::Node item = node[i];
+      const std::string p = join_path(path, item_key(item, i));
+      out.push_back(p);
+      collect(item, p, out);
+    }
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> collect_paths(const YAML::Node& root) {
+  std::vector<std::string> out;
+  collect(root, "", out);
+  return out;
+}
+
+void for_each_item(YamlReader& r, const std::string& key,
+                   const std::function<void(const YAML::Node&, const std::string&)>& f) {
+  const YAML::Node list = r.child(key);
+  if (!list.IsDefined()) return;
+  if (!list.IsSequence()) {
+    r.error(key, "expected a list, got " + shown(list));
+    return;
+  }
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const YAML::Node item = list[i];
+    f(item, join_path(r.child_path(key), item_key(item, i)));
+  }
+}
+
+void for_each_pair(YamlReader& r, const std::string& key,
+                   const std::function<void(const YAML::Node&, const YAML::Node&, const std::string&)>& f) {
+  const YAML::Node map = r.child(key);
+  if (!map.IsDefined()) return;
+  if (!map.IsMap()) {
+    r.error(key, "expected a map, got " + shown(map));
+    return;
+  }
+  for (auto it = map.begin(); it != map.end(); ++it) {
+    if (!it->first.IsScalar() || it->first.Scalar().empty()) {
+      r.diags().error(loc_of(it->first, r.file()), r.child_path(key), "expected a name as key, got " + shown(it->first));
+      continue;
+    }
+    f(it->first, it->second, join_path(r.child_path(key), it->first.Scalar()));
+  }
+}
+
+PluginSpec read_plugin_node(const YAML::Node& node, const std::string& path, const std::string& file,
+                            Diagnostics& diags) {
+  PluginSpec spec;
+  spec.loc = loc_of(node, file);
+  spec.path = path;
+  if (!node.IsMap()) {
+    diags.error(spec.loc, path, "expected a map with a `type`, got " + shown(node));
+    return spec;
+  }
+  const YAML::Node type = node["type"];
+  if (!type.IsDefined() || type.IsNull()) {
+    diags.error(spec.loc, path, "missing required key `type`");
+    return spec;
+  }
+  if (!type.IsScalar() || type.Scalar().empty()) {
+    diags.error(loc_of(type, file), join_path(path, "type"), "expected a type name, got " + shown(type));
+    return spec;
+  }
+  spec.type = type.Scalar();
+  spec.params = node;
+  return spec;
+}
+
+PluginSpec read_plugin(YamlReader& r, const std::string& key) {
+  const YAML::Node node = r.child(key);
+  if (!node.IsDefined()) return {};
+  return read_plugin_node(node, r.child_path(key), r.file(), r.diags());
+}
+
+bool require(YamlReader& r, const std::string& key, const std::string& what) {
+  if (!r.valid() || r.has(key)) return true;
+  r.accept(key);
+  r.error("", "missing required key `" + key + "`" + (what.empty() ? "" : " (" + what + ")"));
+  return false;
+}
+
+bool NameSet::add(const std::string& name, const SourceLoc& loc, const std::string& path, Diagnostics& diags) {
+  auto [it, inserted] = seen_.emplace(name, loc);
+  if (inserted) return true;
+  const SourceLoc& first = it->second;
+  std::string where;
+  if (first.line > 0) where = " (first declared at line " + std::to_string(first.line) + ")";
+  diags.error(loc, path, "duplicate " + what_ + " `" + name + "`" + where);
+  return false;
+}
+
+std::vector<std::string> NameSet::names() const {
+  std::vector<std::string> out;
+  for (const auto& kv : seen_) out.push_back(kv.first);
+  return out;
+}
+
+namespace {
+
+void duplicate_keys(const YAML::Node& node, const std::string& path, const std::string& file, Diagnostics& diags,
+                    int depth) {
+  if (depth > 256) return;  // yaml-cpp refuses deeper documents anyway
+  if (node.IsMap()) {
+    std::map<std::string, SourceLoc> seen;
+    for (auto it = node.begin(); it != node.end(); ++it) {
+      if (!it->first.IsScalar()) continue;
+      const std::string& key = it->first.Scalar();
+      const SourceLoc loc = loc_of(it->first, file);
+      const std::string p = join_path(path, key);
+      auto [first, inserted] = seen.emplace(key, loc);
+      if (!inserted) {
+        diags.error(loc, p,
+                    "duplicate key `" + key + "` (first given at line " + std::to_string(first->second.line) + ")");
+        continue;
+      }
+      duplicate_keys(it->second, p, file, diags, depth + 1);
+    }
+  } else if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i) {
+      const YAML::Node item = node[i];
+      duplicate_keys(item, join_path(path, item_key(item, i)), file, diags, depth + 1);
+    }
+  }
+}
+
+}  // namespace
+
+void check_duplicate_keys(const YAML::Node& root, const std::string& file, Diagnostics& diags) {
+  duplicate_keys(root, "", file, diags, 0);
+}
+
+}  // namespace dexphase::control::scene
