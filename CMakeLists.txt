@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.22)
 project(dexphase VERSION 0.1.0 LANGUAGES C CXX
         DESCRIPTION "Event-driven dextrous manipulation: phases, events, confidences")
 
-set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_POSITION_INDEPENDENT_CODE ON)
@@ -21,13 +21,23 @@ option(DEXPHASE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(DexphaseTargets)
 include(GNUInstallDirs)
+include(DexphaseInstall)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
+# apps/: the command line and its JSON output
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 2 REQUIRED)
 
+# the layers, each one library target (see docs/ and tests/layering_test.py), then the CLI
 add_subdirectory(control)
+foreach(layer sim bridge hil)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${layer}/CMakeLists.txt)
+    add_subdirectory(${layer})
+  endif()
+endforeach()
 add_subdirectory(apps)
 
 if(DEXPHASE_BUILD_TESTS)
@@ -38,4 +48,5 @@ if(DEXPHASE_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
 
-include(DexphaseInstall)
+# find_package(dexphase) for other projects (tests/install_consumer checks it)
+dexphase_install_package()
