@@ -1,0 +1,15 @@
+# apps/: the `dexphase` command line. One file per subcommand (check, graph, and later
+# run, plot, experiment, plant, suite); each registers itself with the app in main.cpp.
+add_executable(dexphase
+  main.cpp
+  scene_args.cpp
+  check_command.cpp
+  graph_command.cpp)
+target_link_libraries(dexphase PRIVATE dexphase::control CLI11::CLI11)
+target_compile_definitions(dexphase PRIVATE DEXPHASE_VERSION="${PROJECT_VERSION}")
+dexphase_target_options(dexphase)
+# GCC 12 reports a false -Wnull-dereference inside CLI11's string helpers once inlined
+# (CLI/StringTools.hpp split()); the warning stays on for every other target
+target_compile_options(dexphase PRIVATE -Wno-null-dereference)
+
+install(TARGETS dexphase RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,34 @@
+// `dexphase check SCENE [--set PATH=VALUE]...`: load a scene, check its task, report.
+#include <iostream>
+
+#include "command.hpp"
+
+namespace dexphase::apps {
+
+Command add_check_command(CLI::App& app) {
+  auto args = std::make_shared<SceneArgs>();
+  CLI::App* sub = app.add_subcommand("check", "Load a scene and check its task: print every error and warning "
+                                              "(FILE:LINE:COL: ...); exit 2 when there are errors");
+  add_scene_args(*sub, *args);
+
+  auto run = [args]() {
+    std::optional<control::LoadedScene> scene = load_checked_scene(*args, std::cerr);
+    if (!scene) return kExitBadInput;
+
+    // one line: what the task is made of
+    const control::TaskSpec& task = scene->spec.task;
+    std::size_t managers = 0, chains = 0;
+    for (const control::PhaseSpec& p : task.phases) {
+      if (p.type == control::PhaseType::kManager) ++managers;
+      chains += p.chains.size();
+    }
+    const std::size_t warnings = scene->diagnostics.warning_count();
+    std::cout << args->file << ": ok: " << task.phases.size() << " phases (" << managers << " managers), "
+              << task.events.size() << " events, " << task.features.size() << " features, " << chains
+              << " chains, " << warnings << (warnings == 1 ? " warning" : " warnings") << "\n";
+    return kExitOk;
+  };
+  return {sub, run};
+}
+
+}  // namespace dexphase::apps
