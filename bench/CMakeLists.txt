@@ -1,1 +1,14 @@
+# Benchmarks (Google Benchmark). Each prints its figures and, where it has one, the
+# baseline measured in the same run. Not part of ctest: the machines are shared and noisy.
 find_package(benchmark REQUIRED)
+
+function(dexphase_add_bench name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} benchmark::benchmark)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE DEXPHASE_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+  dexphase_target_options(${name})
+endfunction()
+
+dexphase_add_bench(tick_bench SOURCES tick_bench.cpp LIBS dexphase::control)

@@ -13,6 +13,7 @@ target_include_directories(dexphase_control PUBLIC
 target_link_libraries(dexphase_control
   PUBLIC Eigen3::Eigen yaml-cpp
   PRIVATE PkgConfig::URDFDOM)
+target_compile_features(dexphase_control PUBLIC cxx_std_20)
 dexphase_target_options(dexphase_control)
 
 install(TARGETS dexphase_control EXPORT dexphaseTargets

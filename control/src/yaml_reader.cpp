@@ -83,9 +83,10 @@ SourceLoc YamlReader::loc(const std::string& key) const {
 
 YAML::Node YamlReader::get(const std::string& key) {
   read_.insert(key);
-  if (!valid_) return YAML::Node();
+  // absent and empty (`key:`) read alike: as an undefined node
+  if (!valid_) return YAML::Node(YAML::NodeType::Undefined);
   YAML::Node n = node_[key];
-  if (!n.IsDefined() || n.IsNull()) return YAML::Node();
+  if (!n.IsDefined() || n.IsNull()) return YAML::Node(YAML::NodeType::Undefined);
   return n;
 }
 

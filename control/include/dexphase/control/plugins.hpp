@@ -50,6 +50,10 @@ class ControlLaw {
   virtual void initial_setpoint(Setpoint& sp) const = 0;
   // The measured state in the law's space (realtime).
   virtual void measure(const DataManager& dm, Eigen::VectorXd& x, Eigen::VectorXd& xd) const = 0;
+  // Called on entry with `x` holding the measured state: replace it by the setpoint that
+  // continues the hand's last command in the law's space, so that a phase shift does not
+  // step the setpoint (realtime). Default: keep the measured state.
+  virtual void continue_from(const DataManager& dm, const HandCommand& last, Eigen::VectorXd& x) const;
   // Write the command of the owned joints (realtime).
   virtual void compute(const DataManager& dm, const Setpoint& sp, HandCommand& cmd) = 0;
   // Magnitude of the force the law commands against its setpoint error (e.g. the

@@ -23,6 +23,7 @@ namespace dexphase::control {
 // What a factory may know while it builds: the hand, the phase (for laws, trajectories,
 // actions and constraints; null for features) and the fingers it owns, and the rates.
 struct BuildContext {
+  explicit BuildContext(const HandModel& h) : hand(h) {}
   const HandModel& hand;
   const PhaseSpec* phase = nullptr;
   std::vector<int> fingers;        // finger indices owned by the phase
@@ -30,7 +31,12 @@ struct BuildContext {
   double control_period_s = 1e-3;
   int law_motion_size = 0;         // for trajectories and actions: the law's setpoint size
   int law_force_size = 0;
+  // names of the task's features, in DataManager index order (for constraints on features)
+  const std::vector<std::string>* feature_names = nullptr;
 };
+
+// q indices of the joints of `fingers`, palm to tip, finger by finger.
+std::vector<int> dofs_of(const HandModel& hand, const std::vector<int>& fingers);
 
 class Registry {
  public:

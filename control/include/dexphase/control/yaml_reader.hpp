@@ -26,6 +26,12 @@ struct Range {
   std::optional<double> min;  // inclusive
   std::optional<double> max;  // inclusive
   bool positive = false;      // strictly > 0
+
+  static Range any() { return {}; }
+  static Range at_least(double lo) { return {lo, std::nullopt, false}; }
+  static Range at_most(double hi) { return {std::nullopt, hi, false}; }
+  static Range between(double lo, double hi) { return {lo, hi, false}; }
+  static Range positive_only() { return {std::nullopt, std::nullopt, true}; }
 };
 
 class YamlReader {

@@ -1,0 +1,85 @@
+// Executive: runs a task, one control tick at a time. It owns the data manager, the
+// compiled task, the recorder and the command, and the order of a tick:
+//
+//   1. DataManager::update: kinematics and every feature, once each
+//   2. from the root down, each active phase evaluates its events: alerts at the
+//      preparatory threshold; at the commitment threshold the phase commits, exits and
+//      its successor enters within this tick (it writes this tick's command)
+//   3. managers whose sub-chains have ended settle their outcomes, bottom up
+//   4. each active action phase runs its control law into the command
+//
+// The runner around it (simulation or HIL) reads the backend before `tick` and writes
+// the command after. `tick` allocates nothing, takes no lock and does no I/O.
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "dexphase/control/data_manager.hpp"
+#include "dexphase/control/recorder.hpp"
+#include "dexphase/control/task.hpp"
+
+namespace dexphase::control {
+
+struct ExecutiveOptions {
+  Eigen::Vector3d gravity_B{0.0, 0.0, -9.81};  // gravity in the hand base frame (m/s^2)
+  std::size_t recorder_capacity = 1 << 16;
+};
+
+class Executive {
+ public:
+  enum class Status { kRunning, kFinished, kSafe };
+
+  // Compile `spec` for `hand`. Throws LoadError.
+  Executive(const TaskSpec& spec, const HandModel& hand, const SensorLayout& layout,
+            const Registry& registry = Registry::builtin(), const ExecutiveOptions& options = {});
+
+  // One control tick (realtime). The first call enters the root phase.
+  const HandCommand& tick(std::chrono::nanoseconds t, const SensorFrame& frame);
+
+  // Leave the phase tree for the task's safe phase (realtime; `reason` must outlive the
+  // executive, e.g. a string literal). Without a safe phase the hand is relaxed.
+  void enter_safe_phase(std::chrono::nanoseconds t, const char* reason);
+
+  Status status() const { return status_; }
+  bool finished() const { return status_ != Status::kRunning; }
+  // The root's outcome (Task::outcome_name index), -1 while running or in the safe phase.
+  int outcome() const { return outcome_; }
+  // "success", "failure", ..., "aborted" (safe phase) or "running".
+  std::string outcome_name() const;
+  const char* safe_reason() const { return safe_reason_; }
+  // Set when a part threw on the tick path; the executive then went to the safe phase.
+  const std::string& fault() const { return fault_; }
+
+  const Task& task() const { return *task_; }
+  Task& task() { return *task_; }
+  const DataManager& data() const { return dm_; }
+  const Recorder& recorder() const { return recorder_; }
+  Recorder& recorder() { return recorder_; }
+  const HandCommand& command() const { return cmd_; }
+  // The active action phases, outermost first (not realtime).
+  std::vector<const Phase*> active_phases() const;
+  // Innermost active phase paths joined by " | " (not realtime), e.g. "Top/Acquire/ExtendL | Top/Acquire/ExtendR".
+  std::string active_summary() const;
+
+ private:
+  void evaluate(TickContext& ctx, Phase& p);
+  bool settle(TickContext& ctx, ManagerPhase& m);
+  void control(TickContext& ctx, Phase& p);
+  void finish(TickContext& ctx, int outcome);
+
+  DataManager dm_;
+  std::unique_ptr<Task> task_;
+  Recorder recorder_;
+  HandCommand cmd_;
+  Status status_ = Status::kRunning;
+  bool started_ = false;
+  int outcome_ = -1;
+  const char* safe_reason_ = nullptr;
+  std::string fault_;
+  std::uint64_t sequence_ = 0;
+};
+
+}  // namespace dexphase::control

@@ -1,0 +1,21 @@
+// Internal: registration of dexphase's own plugin types, and helpers their factories share.
+#pragma once
+
+#include <string>
+
+#include "dexphase/control/registry.hpp"
+
+namespace dexphase::control::builtin {
+
+void register_features(Registry& r);
+void register_laws(Registry& r);         // control laws
+void register_trajectories(Registry& r);
+void register_actions(Registry& r);      // alert and startup actions
+void register_constraints(Registry& r);
+
+// Read `key` as a finger name of the hand; an error lists the hand's fingers. -1 on error.
+int read_finger(YamlReader& r, const std::string& key, const HandModel& hand);
+// Read `key` as a moving joint name of the hand; returns its q index, -1 on error.
+int read_dof(YamlReader& r, const std::string& key, const HandModel& hand);
+
+}  // namespace dexphase::control::builtin
