@@ -1,0 +1,49 @@
+# Tests of the whole tree beyond the GoogleTest suites: the layering rule on the
+# includes, the `dexphase` program as a user runs it, and an installed dexphase used by
+# another CMake project. Included by tests/CMakeLists.txt.
+find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter)
+
+# the dependency rule: control/ never includes Bullet, DDS or CAN headers, and so on
+add_test(NAME layering_test
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.py ${PROJECT_SOURCE_DIR})
+add_test(NAME layering_test.self_test
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/layering_test.py --self-test)
+
+# the CLI: one ctest test per case of cli_test.py, and `check` on every example scene
+set(DEXPHASE_CLI_CASES
+  no_arguments unknown_subcommand unknown_option missing_scene scene_file_not_found
+  graph_needs_output graph_bad_extension malformed_set
+  help_main help_check help_graph version
+  check_valid check_invalid check_set_valid check_set_makes_invalid check_set_unknown_path
+  graph_dot graph_svg graph_invalid graph_svg_without_dot)
+foreach(case IN LISTS DEXPHASE_CLI_CASES)
+  add_test(NAME cli_test.${case}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.py $<TARGET_FILE:dexphase>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_test ${case})
+  set_tests_properties(cli_test.${case} PROPERTIES TIMEOUT 120)
+endforeach()
+file(GLOB DEXPHASE_EXAMPLE_SCENES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenes/examples/*.yaml)
+foreach(scene IN LISTS DEXPHASE_EXAMPLE_SCENES)
+  get_filename_component(name ${scene} NAME_WE)
+  add_test(NAME cli_test.example.${name}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.py $<TARGET_FILE:dexphase>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli_test example:${scene})
+  set_tests_properties(cli_test.example.${name} PROPERTIES TIMEOUT 120)
+endforeach()
+
+# `cmake --install` into a fresh prefix, then build and run tests/install_consumer against it
+get_property(_multi_config GLOBAL PROPERTY GENERATOR_IS_MULTI_CONFIG)
+if(_multi_config)
+  set(_consumer_config $<CONFIG>)
+else()
+  set(_consumer_config ${CMAKE_BUILD_TYPE})
+endif()
+add_test(NAME install_consumer
+         COMMAND ${CMAKE_COMMAND}
+                 -DBUILD_DIR=${PROJECT_BINARY_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/install_consumer
+                 -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install_consumer
+                 -DCONFIG=${_consumer_config}
+                 -DGENERATOR=${CMAKE_GENERATOR}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run_install_consumer.cmake)
+set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)
