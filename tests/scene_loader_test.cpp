@@ -1,0 +1,708 @@
+// The scene loader: the example scenes load with every field right; each kind of error
+// gives its exact message at its exact line and column; --set overrides; all errors of
+// a file are reported at once.
+#include "dexphase/control/scene_loader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace dexphase::control {
+namespace {
+
+const std::string kScenes = DEXPHASE_SCENES_DIR;
+const std::string kExamples = kScenes + "/examples";
+
+LoadOptions without_hand() {
+  LoadOptions o;
+  o.load_hand = false;
+  return o;
+}
+
+LoadedScene load(const std::string& text, LoadOptions options = without_hand()) {
+  return load_scene_string(text, "test.yaml", kExamples, options);
+}
+
+std::vector<std::string> errors(const LoadedScene& s) {
+  std::vector<std::string> out;
+  for (const auto& d : s.diagnostics.items())
+    if (d.severity == Severity::kError) out.push_back(d.str());
+  return out;
+}
+
+std::vector<std::string> warnings(const LoadedScene& s) {
+  std::vector<std::string> out;
+  for (const auto& d : s.diagnostics.items())
+    if (d.severity == Severity::kWarning) out.push_back(d.str());
+  return out;
+}
+
+using Strings = std::vector<std::string>;
+
+// A valid scene of 11 lines. Appending "  key: ..." adds to the task section; appending
+// "key: ..." adds a top-level section, from line 12 on.
+const std::string kBase = R"(hand: {urdf: ../hands/two_finger.urdf}
+task:
+  phases:
+    - name: Top
+      type: manager
+      chains:
+        - {name: main, entry: A, phases: [A]}
+    - name: A
+      fingers: [left]
+      law: {type: relax}
+      outcome: success
+)";
+
+const ExitSpec* find_exit(const PhaseSpec& p, const std::string& event) {
+  for (const auto& e : p.exits)
+    if (e.event == event) return &e;
+  return nullptr;
+}
+
+// --- the examples ---
+
+TEST(SceneLoader, BaseIsValid) {
+  const auto s = load(kBase);
+  EXPECT_TRUE(s.diagnostics.empty()) << s.diagnostics.str();
+  EXPECT_TRUE(warnings(s).empty());
+  EXPECT_EQ(s.spec.name, "test");  // the stem of the source name
+  EXPECT_EQ(s.spec.hand.urdf, kScenes + "/hands/two_finger.urdf");
+  EXPECT_EQ(s.spec.file, "");
+}
+
+TEST(SceneLoader, MinimalExampleLoadsEveryField) {
+  const auto s = load_scene_file(kExamples + "/two_finger_grasp.yaml");
+  ASSERT_TRUE(s.diagnostics.empty()) << s.diagnostics.str();
+  ASSERT_TRUE(s.hand.has_value());
+  EXPECT_EQ(s.hand->fingers().size(), 2u);
+  const SceneSpec& sc = s.spec;
+  EXPECT_EQ(sc.file, kExamples + "/two_finger_grasp.yaml");
+  EXPECT_EQ(sc.name, "two_finger_grasp");
+  EXPECT_EQ(sc.duration_s, 8.0);
+  EXPECT_EQ(sc.hand.urdf, kScenes + "/hands/two_finger.urdf");
+  EXPECT_EQ(sc.hand.base.position_m, Eigen::Vector3d(0, 0, 0.14));
+  ASSERT_EQ(sc.hand.initial_q.size(), 4u);
+  EXPECT_EQ(sc.hand.initial_q[0], (std::pair<std::string, double>("left_j1", -0.1)));
+  EXPECT_EQ(sc.hand.initial_q[3], (std::pair<std::string, double>("right_j2", 0.1)));
+  ASSERT_EQ(sc.objects.size(), 1u);
+  EXPECT_EQ(sc.objects[0].name, "object");
+  EXPECT_EQ(sc.objects[0].path, "objects.object");
+  EXPECT_EQ(sc.objects[0].shape.type, Shape::Type::kBox);
+  EXPECT_EQ(sc.objects[0].shape.size_m, Eigen::Vector3d(0.04, 0.04, 0.04));
+  EXPECT_EQ(sc.objects[0].mass_kg, 0.075);
+  EXPECT_FALSE(sc.objects[0].contact.has_value());
+  EXPECT_TRUE(sc.table.present);
+  EXPECT_EQ(sc.physics.physics_rate_hz, 4000.0);
+  EXPECT_EQ(sc.physics.seed, 1u);
+
+  const TaskSpec& t = sc.task;
+  EXPECT_EQ(t.root, "Top");
+  EXPECT_EQ(t.safe_phase, "Relax");
+  EXPECT_EQ(t.control_rate_hz, 1000.0);
+  ASSERT_EQ(t.features.size(), 2u);
+  EXPECT_EQ(t.features[1].name, "force_right");
+  EXPECT_EQ(t.features[1].impl.type, "force_magnitude");
+  EXPECT_EQ(t.features[1].impl.params["finger"].as<std::string>(), "right");
+  EXPECT_EQ(t.features[1].path, "task.features.force_right");
+  ASSERT_EQ(t.events.size(), 2u);
+  const EventSpec& ev = t.events[0];
+  EXPECT_EQ(ev.name, "contact_left");
+  EXPECT_EQ(ev.preparatory, 0.4);
+  EXPECT_EQ(ev.commitment, 0.8);
+  EXPECT_EQ(ev.hysteresis, 0.05);
+  ASSERT_EQ(ev.sensor.size(), 1u);
+  EXPECT_EQ(ev.sensor[0].feature, "force_left");
+  EXPECT_EQ(ev.sensor[0].cdf.family(), Cdf::Family::kRamp);
+  EXPECT_DOUBLE_EQ(ev.sensor[0].cdf(0.175), 0.5);
+  EXPECT_EQ(ev.sensor[0].path, "task.events.contact_left.sensor.force_left");
+  ASSERT_EQ(ev.context.size(), 1u);
+  EXPECT_EQ(ev.context[0].feature, "time_in_phase");
+  EXPECT_EQ(ev.context[0].cdf.family(), Cdf::Family::kStep);
+
+  ASSERT_EQ(t.phases.size(), 10u);
+  const PhaseSpec* grasp = t.find_phase("Grasp");
+  ASSERT_NE(grasp, nullptr);
+  EXPECT_EQ(grasp->type, PhaseType::kManager);
+  ASSERT_EQ(grasp->chains.size(), 2u);
+  EXPECT_EQ(grasp->chains[1].name, "right");
+  EXPECT_EQ(grasp->chains[1].entry, "CloseR");
+  EXPECT_EQ(grasp->chains[1].phases, (Strings{"CloseR", "ReopenR", "TouchR"}));
+  EXPECT_EQ(grasp->chains[1].path, "task.phases.Grasp.chains.right");
+
+  const PhaseSpec* close = t.find_phase("CloseL");
+  ASSERT_NE(close, nullptr);
+  EXPECT_EQ(close->type, PhaseType::kAction);
+  EXPECT_EQ(close->fingers, (Strings{"left"}));
+  EXPECT_EQ(close->law.type, "joint_impedance");
+  EXPECT_EQ(close->law.path, "task.phases.CloseL.law");
+  EXPECT_EQ(close->trajectory.type, "min_jerk");
+  EXPECT_FALSE(close->startup.present());
+  ASSERT_EQ(close->alerts.size(), 1u);
+  EXPECT_EQ(close->alerts[0].first, "contact_left");
+  EXPECT_EQ(close->alerts[0].second.type, "slow_down");
+  ASSERT_TRUE(close->timeout_s.has_value());
+  EXPECT_EQ(*close->timeout_s, 2.0);
+  // exits keep their declaration order: the tie-break order
+  ASSERT_EQ(close->exits.size(), 2u);
+  EXPECT_EQ(close->exits[0].event, "contact_left");
+  EXPECT_EQ(close->exits[0].to.kind, TargetSpec::Kind::kPhase);
+  EXPECT_EQ(close->exits[0].to.name, "TouchL");
+  EXPECT_EQ(close->exits[0].retries, -1);
+  EXPECT_EQ(close->exits[1].event, "timeout");
+  EXPECT_EQ(close->exits[1].to.name, "ReopenL");
+  EXPECT_EQ(close->exits[1].retries, 2);
+  EXPECT_EQ(close->exits[1].exhausted.kind, TargetSpec::Kind::kOutcome);
+  EXPECT_EQ(close->exits[1].exhausted.name, "failure");
+  EXPECT_EQ(close->exits[1].path, "task.phases.CloseL.exits.timeout");
+  EXPECT_EQ(close->loc.str(), kExamples + "/two_finger_grasp.yaml:57:7");
+}
+
+
+TEST(SceneLoader, FullExampleLoadsEveryField) {
+  const auto s = load_scene_file(kExamples + "/full_scene.yaml");
+  ASSERT_TRUE(s.diagnostics.empty()) << s.diagnostics.str();
+  const SceneSpec& sc = s.spec;
+  EXPECT_EQ(sc.name, "every_key");
+  EXPECT_EQ(sc.duration_s, 12.5);
+
+  // hand
+  const HandSpec& h = sc.hand;
+  EXPECT_EQ(h.base.position_m, Eigen::Vector3d(0.01, -0.02, 0.2));
+  EXPECT_EQ(h.base.rpy_rad, Eigen::Vector3d(0.1, 0.2, 0.3));
+  ASSERT_EQ(h.fingers.size(), 2u);
+  EXPECT_EQ(h.fingers[1].name, "right");
+  EXPECT_EQ(h.fingers[1].tip_link, "right_tip");
+  ASSERT_EQ(h.initial_q.size(), 2u);
+  EXPECT_EQ(h.initial_q[1], (std::pair<std::string, double>("right_j2", -0.25)));
+  EXPECT_EQ(h.fingertip_friction, 1.2);
+  EXPECT_EQ(h.fingertip_spinning_friction_m, 0.004);
+  ASSERT_TRUE(h.fingertip_contact.has_value());
+  EXPECT_EQ(h.fingertip_contact->stiffness_n_per_m, 3000.0);
+  EXPECT_EQ(h.fingertip_contact->damping_n_s_per_m, 1.5);
+
+  // objects, all four shapes
+  ASSERT_EQ(sc.objects.size(), 4u);
+  const ObjectSpec& o = sc.objects[0];
+  EXPECT_EQ(o.shape.size_m, Eigen::Vector3d(0.04, 0.05, 0.06));
+  EXPECT_EQ(o.mass_kg, 0.075);
+  EXPECT_EQ(o.pose.position_m, Eigen::Vector3d(0, 0, 0.03));
+  EXPECT_EQ(o.pose.rpy_rad, Eigen::Vector3d(0, 0, 1.5));
+  EXPECT_EQ(o.friction, 0.7);
+  EXPECT_EQ(o.spinning_friction_m, 0.001);
+  EXPECT_EQ(o.rolling_friction_m, 0.0005);
+  EXPECT_EQ(o.restitution, 0.1);
+  ASSERT_TRUE(o.contact.has_value());
+  EXPECT_EQ(o.contact->stiffness_n_per_m, 2500.0);
+  EXPECT_EQ(o.contact->damping_n_s_per_m, 2.0);
+  EXPECT_EQ(o.texture.wavelength_m, 0.001);
+  EXPECT_EQ(o.texture.amplitude_m_per_s2, 4.0);
+  EXPECT_EQ(sc.objects[1].shape.type, Shape::Type::kSphere);
+  EXPECT_EQ(sc.objects[1].shape.size_m, Eigen::Vector3d(0.02, 0, 0));
+  EXPECT_EQ(sc.objects[1].mass_kg, 0.1);  // default
+  EXPECT_EQ(sc.objects[2].shape.type, Shape::Type::kCylinder);
+  EXPECT_EQ(sc.objects[2].shape.size_m, Eigen::Vector3d(0.03, 0.1, 0));
+  EXPECT_EQ(sc.objects[3].shape.type, Shape::Type::kCapsule);
+  EXPECT_EQ(sc.objects[3].shape.size_m, Eigen::Vector3d(0.01, 0.04, 0));
+
+  // table
+  EXPECT_TRUE(sc.table.present);
+  EXPECT_EQ(sc.table.height_m, 0.01);
+  EXPECT_EQ(sc.table.size_m, Eigen::Vector3d(0.8, 0.7, 0.04));
+  EXPECT_EQ(sc.table.center_xy_m, Eigen::Vector2d(0.1, -0.1));
+  EXPECT_EQ(sc.table.friction, 0.55);
+  ASSERT_TRUE(sc.table.contact.has_value());
+  EXPECT_EQ(sc.table.contact->stiffness_n_per_m, 50000.0);
+  EXPECT_EQ(sc.table.texture.wavelength_m, 0.002);
+  EXPECT_EQ(sc.table.texture.amplitude_m_per_s2, 3.0);
+
+  // obstacles
+  ASSERT_EQ(sc.obstacles.size(), 2u);
+  const ObstacleSpec& post = sc.obstacles[0];
+  EXPECT_EQ(post.name, "post");
+  EXPECT_EQ(post.shape.type, Shape::Type::kCylinder);
+  EXPECT_EQ(post.pose.position_m, Eigen::Vector3d(0.1, 0, 0.05));
+  EXPECT_EQ(post.friction, 0.4);
+  ASSERT_TRUE(post.contact.has_value());
+  EXPECT_EQ(post.contact->damping_n_s_per_m, 5.0);
+  ASSERT_EQ(post.waypoints.size(), 2u);
+  EXPECT_EQ(post.waypoints[1].t_s, 1.5);
+  EXPECT_EQ(post.waypoints[1].position_m, Eigen::Vector3d(0.15, 0, 0.05));
+  EXPECT_TRUE(sc.obstacles[1].waypoints.empty());
+  EXPECT_FALSE(sc.obstacles[1].contact.has_value());
+
+  // sensors
+  const SensorSpec& se = sc.sensors;
+  EXPECT_EQ(se.encoder_resolution_rad, 2e-5);
+  EXPECT_EQ(se.encoder_noise_rad, 1e-4);
+  EXPECT_EQ(se.joint_torque_noise_nm, 0.002);
+  EXPECT_EQ(se.tip_force_bandwidth_hz, 150.0);
+  EXPECT_EQ(se.tip_force_noise_n, 0.01);
+  EXPECT_EQ(se.skin_accel_rate_hz, 5000.0);
+  EXPECT_EQ(se.skin_accel_noise_m_per_s2, 0.05);
+  EXPECT_EQ(se.skin_accel_gain, 0.9);
+  EXPECT_EQ(se.stress_rate_bandwidth_hz, 180.0);
+  EXPECT_EQ(se.stress_rate_noise_kpa_per_s, 0.5);
+  EXPECT_EQ(se.skin_contact_area_m2, 4e-5);
+
+  // disturbances
+  ASSERT_EQ(sc.disturbances.size(), 3u);
+  const DisturbanceSpec& knock = sc.disturbances[0];
+  EXPECT_EQ(knock.type, DisturbanceSpec::Type::kImpulse);
+  EXPECT_EQ(knock.object, "object");
+  EXPECT_EQ(knock.t_s, 2.0);
+  EXPECT_EQ(knock.impulse_n_s, Eigen::Vector3d(0.01, 0, 0));
+  EXPECT_EQ(knock.point_m, Eigen::Vector3d(0, 0, 0.01));
+  const DisturbanceSpec& strip = sc.disturbances[1];
+  EXPECT_EQ(strip.type, DisturbanceSpec::Type::kPull);
+  EXPECT_EQ(strip.duration_s, 0.5);
+  EXPECT_EQ(strip.force_n, Eigen::Vector3d(0, 0, -5));
+  EXPECT_EQ(sc.disturbances[2].type, DisturbanceSpec::Type::kForceProfile);
+  EXPECT_EQ(sc.disturbances[2].object, "ball");
+
+  // physics
+  EXPECT_EQ(sc.physics.physics_rate_hz, 5000.0);
+  EXPECT_EQ(sc.physics.gravity_m_per_s2, Eigen::Vector3d(0, 0, -9.8));
+  EXPECT_EQ(sc.physics.solver_iterations, 80);
+  EXPECT_EQ(sc.physics.seed, 42u);
+
+  // task
+  const TaskSpec& t = sc.task;
+  EXPECT_EQ(t.root, "Main");
+  EXPECT_EQ(t.control_rate_hz, 500.0);
+  const EventSpec* knocked = t.find_event("knocked");
+  ASSERT_NE(knocked, nullptr);
+  EXPECT_EQ(knocked->hysteresis, 0.05);  // default
+  ASSERT_EQ(knocked->sensor.size(), 2u);
+  EXPECT_EQ(knocked->sensor[0].cdf.family(), Cdf::Family::kTrapezoid);
+  EXPECT_EQ(knocked->sensor[1].cdf.family(), Cdf::Family::kPiecewiseLinear);
+  EXPECT_DOUBLE_EQ(knocked->sensor[1].cdf(0.75), 0.625);
+  EXPECT_EQ(knocked->sensor[1].weight, 0.5);
+  const EventSpec* contact = t.find_event("contact_left");
+  ASSERT_NE(contact, nullptr);
+  EXPECT_EQ(contact->sensor[1].cdf.family(), Cdf::Family::kSigmoid);
+  EXPECT_DOUBLE_EQ(contact->sensor[1].cdf(0.2), 0.5);
+
+  const PhaseSpec* main = t.find_phase("Main");
+  ASSERT_NE(main, nullptr);
+  EXPECT_EQ(main->description, "the top of the task");
+  EXPECT_EQ(*main->timeout_s, 11.0);
+  const PhaseSpec* approach = t.find_phase("Approach");
+  ASSERT_NE(approach, nullptr);
+  EXPECT_EQ(approach->startup.type, "hold");
+  EXPECT_EQ(approach->startup.params["duration_s"].as<double>(), 0.1);
+  ASSERT_EQ(approach->constraints.size(), 2u);
+  const ConstraintSpec& lim = approach->constraints[0];
+  EXPECT_EQ(lim.name, "j1_limit");
+  EXPECT_EQ(lim.impl.type, "joint_position");
+  EXPECT_EQ(lim.impl.params["joint"].as<std::string>(), "left_j1");
+  EXPECT_EQ(*lim.soft, 1.4);
+  EXPECT_EQ(*lim.hard, 1.5);
+  EXPECT_TRUE(lim.upper);
+  EXPECT_EQ(lim.event, "j1_over");
+  EXPECT_EQ(lim.path, "task.phases.Approach.constraints.j1_limit");
+  const ConstraintSpec& floor = approach->constraints[1];
+  EXPECT_FALSE(floor.upper);
+  EXPECT_FALSE(floor.hard.has_value());
+  EXPECT_EQ(floor.event, "j1_floor");  // default: the name
+  const ExitSpec* retry = find_exit(*approach, "timeout");
+  ASSERT_NE(retry, nullptr);
+  EXPECT_EQ(retry->to.name, "Approach");
+  EXPECT_EQ(retry->exhausted.kind, TargetSpec::Kind::kPhase);
+  EXPECT_EQ(retry->exhausted.name, "Relax");
+  const PhaseSpec* push = t.find_phase("Push");
+  ASSERT_NE(push, nullptr);
+  EXPECT_EQ(push->outcome, "success");
+  const ExitSpec* done = find_exit(*push, "trajectory_done");
+  ASSERT_NE(done, nullptr);
+  EXPECT_EQ(done->to.kind, TargetSpec::Kind::kPhase);
+  EXPECT_EQ(done->to.name, "Relax");
+  const ExitSpec* knocked_exit = find_exit(*push, "knocked");
+  ASSERT_NE(knocked_exit, nullptr);
+  EXPECT_EQ(knocked_exit->to.kind, TargetSpec::Kind::kOutcome);
+  EXPECT_EQ(knocked_exit->to.name, "failure");
+  const ExitSpec* started = find_exit(*push, "startup_done");
+  ASSERT_NE(started, nullptr);
+  EXPECT_EQ(started->retries, 0);
+}
+
+TEST(SceneLoader, PoseIsometryFollowsUrdfRpy) {
+  PoseSpec p;
+  p.position_m = {1, 2, 3};
+  p.rpy_rad = {0, 0, M_PI / 2};
+  const Eigen::Isometry3d X = p.isometry();
+  EXPECT_TRUE(X.translation().isApprox(Eigen::Vector3d(1, 2, 3)));
+  EXPECT_TRUE((X.linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY()));
+  // roll first, then pitch, then yaw about the fixed axes: R = Rz * Ry * Rx
+  p.rpy_rad = {M_PI / 2, M_PI / 2, 0};
+  EXPECT_TRUE((p.isometry().linear() * Eigen::Vector3d::UnitY()).isApprox(Eigen::Vector3d::UnitX(), 1e-12));
+}
+
+// --- one test per kind of error ---
+
+TEST(SceneLoader, SyntaxErrorAtItsMark) {
+  const auto s = load("hand: {urdf: a.urdf\ntask:\n  phases: []\n");
+  EXPECT_EQ(errors(s), (Strings{"test.yaml:2:5: error: YAML syntax error: end of map flow not found"}));
+}
+
+TEST(SceneLoader, EmptyAndNonMapDocuments) {
+  EXPECT_EQ(errors(load("")), (Strings{"test.yaml: error: the scene is empty; expected a map with `hand` and `task`"}));
+  EXPECT_EQ(errors(load("- 1\n- 2\n")), (Strings{"test.yaml:1:1: error: expected a map with `hand` and `task`, got a list"}));
+  EXPECT_EQ(errors(load("a: 1\n---\nb: 2\n")), (Strings{"test.yaml:3:1: error: expected one YAML document, got 2"}));
+}
+
+TEST(SceneLoader, RequiredSections) {
+  EXPECT_EQ(errors(load("duration_s: 1\n")),
+            (Strings{"test.yaml:1:1: error: missing required key `hand` (the hand: {urdf: FILE, ...})",
+                     "test.yaml:1:1: error: missing required key `task` (phases, events and features)"}));
+}
+
+TEST(SceneLoader, WrongType) {
+  EXPECT_EQ(errors(load(kBase + "duration_s: abc\n")),
+            (Strings{"test.yaml:12:13: error: duration_s: expected a number > 0, got \"abc\""}));
+  EXPECT_EQ(errors(load(kBase + "objects: {name: x}\n")),
+            (Strings{"test.yaml:12:10: error: objects: expected a list, got a map"}));
+}
+
+TEST(SceneLoader, ThresholdOutOfRange) {
+  const auto s = load(kBase + "  events:\n    - name: e\n      preparatory: 1.5\n");
+  EXPECT_EQ(errors(s), (Strings{"test.yaml:14:20: error: task.events.e.preparatory: expected a number in [0, 1], got 1.5"}));
+}
+
+TEST(SceneLoader, CommitmentBelowPreparatory) {
+  const auto s = load(kBase + "  events:\n    - name: e\n      preparatory: 0.6\n      commitment: 0.5\n");
+  EXPECT_EQ(errors(s), (Strings{"test.yaml:15:19: error: task.events.e.commitment: the commitment threshold 0.5 is "
+                                "below the preparatory threshold 0.6"}));
+}
+
+TEST(SceneLoader, HysteresisAbovePreparatory) {
+  const auto s = load(kBase + "  events:\n    - name: e\n      preparatory: 0.1\n      hysteresis: 0.2\n");
+  EXPECT_EQ(errors(s), (Strings{"test.yaml:15:19: error: task.events.e.hysteresis: the hysteresis must lie in [0, "
+                                "preparatory] = [0, 0.1], got 0.2"}));
+}
+
+TEST(SceneLoader, NegativeMassAndSize) {
+  const auto s = load(kBase +
+                      "objects:\n"
+                      "  - name: object\n"
+                      "    shape: {type: box, size: [0.04, 0.04, -0.04]}\n"
+                      "    mass: -1\n");
+  EXPECT_EQ(errors(s), (Strings{"test.yaml:14:30: error: objects.object.shape.size: expected 3 numbers > 0, got -0.04",
+                                "test.yaml:15:11: error: objects.object.mass: expected a number > 0, got -1"}));
+}
+
+TEST(SceneLoader, NegativeDuration) {
+  EXPECT_EQ(errors(load(kBase + "duration_s: -2\n")),
+            (Strings{"test.yaml:12:13: error: duration_s: expected a number > 0, got -2"}));
+  const std::string timeout = kBase + "      timeout_s: -1\n";
+  EXPECT_EQ(errors(load(timeout)),
+            (Strings{"test.yaml:12:18: error: task.phases.A.timeout_s: expected a number > 0, got -1"}));
+}
+
+TEST(SceneLoader, RateNotPositive) {
+  EXPECT_EQ(errors(load(kBase + "physics: {rate_hz: 0}\n")),
+            (Strings{"test.yaml:12:20: error: physics.rate_hz: expected a number > 0, got 0"}));
+  EXPECT_EQ(errors(load(kBase + "  control_rate_hz: -5\n")),
+            (Strings{"test.yaml:12:20: error: task.control_rate_hz: expected a number > 0, got -5"}));
+}
+
+TEST(SceneLoader, PhysicsRateNotAMultipleOfControlRate) {
+  EXPECT_EQ(errors(load(kBase + "physics: {rate_hz: 2500}\n")),
+            (Strings{"test.yaml:12:20: error: physics.rate_hz: the physics rate 2500 Hz is not a whole multiple of "
+                     "the control rate 1000 Hz"}));
+  EXPECT_EQ(errors(load(kBase + "sensors: {skin_accel: {rate_hz: 500}}\n")),
+            (Strings{"test.yaml:12:33: error: sensors.skin_accel.rate_hz: the skin accelerometer rate 500 Hz is not "
+                     "a whole multiple of the control rate 1000 Hz"}));
+  // with the default physics rate, the message points at the control rate
+  EXPECT_EQ(errors(load(kBase + "  control_rate_hz: 3000\n")),
+            (Strings{"test.yaml:12:20: error: physics.rate_hz: the physics rate 4000 Hz is not a whole multiple of "
+                     "the control rate 3000 Hz",
+                     "test.yaml:12:20: error: sensors.skin_accel.rate_hz: the skin accelerometer rate 4000 Hz is not "
+                     "a whole multiple of the control rate 3000 Hz"}));
+  EXPECT_TRUE(load(kBase + "physics: {rate_hz: 3000}\n  \n").ok());
+}
+
+TEST(SceneLoader, DuplicateNames) {
+  const auto s = load(kBase +
+                      "objects:\n"
+                      "  - {name: cube, shape: {type: sphere, radius: 0.01}}\n"
+                      "  - {name: cube, shape: {type: sphere, radius: 0.02}}\n");
+  EXPECT_EQ(errors(s), (Strings{"test.yaml:14:5: error: objects.cube: duplicate object name `cube` (first declared at "
+                                "line 13)"}));
+  ASSERT_EQ(s.spec.objects.size(), 1u);
+  EXPECT_EQ(s.spec.objects[0].shape.size_m.x(), 0.01);
+}
+
+TEST(SceneLoader, DuplicateKey) {
+  const auto s = load(kBase + "duration_s: 1\nduration_s: 2\n");
+  EXPECT_EQ(errors(s), (Strings{"test.yaml:13:1: error: duration_s: duplicate key `duration_s` (first given at line 12)"}));
+}
+
+TEST(SceneLoader, UnknownKeySuggestsTheNearest) {
+  const auto s = load(kBase + "objects:\n  - name: cube\n    shape: {type: sphere, radius: 0.01}\n    masss: 1\n");
+  EXPECT_EQ(errors(s), (Strings{"test.yaml:15:5: error: objects.cube.masss: unknown key `masss`; did you mean `mass`?"}));
+  EXPECT_EQ(errors(load(kBase + "  phses: []\n")),
+            (Strings{"test.yaml:12:3: error: task.phses: unknown key `phses`; did you mean `phases`?"}));
+}
+
+TEST(SceneLoader, ShapeErrors) {
+  EXPECT_EQ(errors(load(kBase + "objects:\n  - {name: c, shape: {type: cone}}\n")),
+            (Strings{"test.yaml:13:29: error: objects.c.shape.type: expected one of box, sphere, cylinder, capsule, "
+                     "got \"cone\""}));
+  EXPECT_EQ(errors(load(kBase + "objects:\n  - {name: c, shape: {type: cylinder, radius: 0.01}}\n")),
+            (Strings{"test.yaml:13:22: error: objects.c.shape: missing required key `length` (a number > 0)"}));
+  EXPECT_EQ(errors(load(kBase + "objects:\n  - {name: c}\n")),
+            (Strings{"test.yaml:13:5: error: objects.c: missing required key `shape` ({type: box, size: [x, y, z]} "
+                     "or a sphere, cylinder or capsule)"}));
+}
+
+TEST(SceneLoader, WaypointTimesIncreaseStrictly) {
+  const auto s = load(kBase +
+                      "obstacles:\n"
+                      "  - name: post\n"
+                      "    shape: {type: sphere, radius: 0.01}\n"
+                      "    waypoints: [{t: 0, position: [0, 0, 0]}, {t: 0, position: [1, 0, 0]}]\n");
+  EXPECT_EQ(errors(s), (Strings{"test.yaml:15:50: error: obstacles.post.waypoints.1.t: waypoint times must increase "
+                                "strictly, got 0 after 0"}));
+}
+
+TEST(SceneLoader, DisturbanceNamesAnObject) {
+  const auto s = load(kBase +
+                      "objects: [{name: cube, shape: {type: sphere, radius: 0.01}}]\n"
+                      "disturbances: [{name: d, type: impulse, object: cub, t: 1, impulse: [0, 0, 1]}]\n");
+  EXPECT_EQ(errors(s), (Strings{"test.yaml:13:49: error: disturbances.d.object: unknown object `cub`; did you mean "
+                                "`cube`?"}));
+  const auto pull = load(kBase +
+                         "objects: [{name: cube, shape: {type: sphere, radius: 0.01}}]\n"
+                         "disturbances: [{name: d, type: pull, object: cube, t: 1, force: [0, 0, 1]}]\n");
+  EXPECT_EQ(errors(pull), (Strings{"test.yaml:13:16: error: disturbances.d: missing required key `duration` (a number "
+                                   "> 0)"}));
+}
+
+TEST(SceneLoader, CdfBuilderErrorAtTheCdf) {
+  const auto s = load(kBase +
+                      "  features: [{name: f, type: constant, value: 1}]\n"
+                      "  events:\n"
+                      "    - name: e\n"
+                      "      sensor: [{feature: f, cdf: {type: ramp, from: 0.3, to: 0.3}}]\n");
+  EXPECT_EQ(errors(s), (Strings{"test.yaml:15:34: error: task.events.e.sensor.f.cdf: x0 and x1 must differ (use a step "
+                                "for a jump)"}));
+}
+
+TEST(SceneLoader, ContextTermsHaveNoWeight) {
+  const auto s = load(kBase +
+                      "  events:\n"
+                      "    - name: e\n"
+                      "      context: [{feature: time_in_phase, weight: 2, cdf: {type: step, at: 1}}]\n");
+  EXPECT_EQ(errors(s), (Strings{"test.yaml:14:50: error: task.events.e.context.time_in_phase.weight: context terms "
+                                "have no weight (weights belong to sensor terms)"}));
+}
+
+TEST(SceneLoader, ExitSpecForms) {
+  const std::string head = kBase + "      exits:\n";
+  EXPECT_EQ(errors(load(head + "        e1: {to: A, outcome: x}\n")).front(),
+            "test.yaml:13:30: error: task.phases.A.exits.e1.outcome: give either `to` (a phase) or `outcome`, not "
+            "both");
+  EXPECT_EQ(errors(load(head + "        e1: {to: A, retries: 1}\n")).front(),
+            "test.yaml:13:30: error: task.phases.A.exits.e1.retries: `retries` needs `exhausted`: where the exit "
+            "leads once the retries are spent");
+  EXPECT_EQ(errors(load(head + "        e1: {outcome: x, exhausted: A}\n")).front(),
+            "test.yaml:13:37: error: task.phases.A.exits.e1.exhausted: `exhausted` needs `retries`");
+  EXPECT_EQ(errors(load(head + "        e1: {retries: -1}\n")).front(),
+            "test.yaml:13:13: error: task.phases.A.exits.e1: missing `to` (a phase) or `outcome`");
+  EXPECT_EQ(errors(load(head + "        e1: [A]\n")).front(),
+            "test.yaml:13:13: error: task.phases.A.exits.e1: expected a phase name or a map with `to` (a phase) or "
+            "`outcome`, got a list");
+}
+
+TEST(SceneLoader, KeysOfTheOtherPhaseType) {
+  const std::string manager_law = R"(hand: {urdf: ../hands/two_finger.urdf}
+task:
+  phases:
+    - name: Top
+      type: manager
+      law: {type: relax}
+      chains:
+        - {name: main, entry: A, phases: [A]}
+    - name: A
+      chains: []
+      outcome: success
+)";
+  EXPECT_EQ(errors(load(manager_law)),
+            (Strings{"test.yaml:6:12: error: task.phases.Top.law: `law` belongs to action phases; a manager phase "
+                     "runs chains",
+                     "test.yaml:10:15: error: task.phases.A.chains: `chains` belong to manager phases (add `type: "
+                     "manager`)"}));
+}
+
+TEST(SceneLoader, UrdfNotFound) {
+  const std::string text = "hand: {urdf: nothere.urdf}\n" + kBase.substr(kBase.find('\n') + 1);
+  EXPECT_EQ(errors(load(text, LoadOptions{})),
+            (Strings{"test.yaml:1:14: error: hand.urdf: URDF file not found: " + kExamples + "/nothere.urdf"}));
+  // without loading the hand, only the path is resolved
+  EXPECT_TRUE(load(text).ok());
+}
+
+TEST(SceneLoader, UnknownJointAndFinger) {
+  std::string text = kBase;
+  text.replace(0, text.find('\n'),
+               "hand: {urdf: ../hands/two_finger.urdf, initial_q: {left_j3: 0.1, right_j1: 2}}");
+  text.replace(text.find("[left]"), 6, "[left, lefft]");
+  const auto s = load(text, LoadOptions{});
+  EXPECT_EQ(errors(s),
+            (Strings{"test.yaml:1:52: error: hand.initial_q.left_j3: unknown joint `left_j3`; did you mean `left_j1`?",
+                     "test.yaml:1:66: error: hand.initial_q.right_j1: initial position 2 is outside the joint's "
+                     "limits [-1.6, 1.6]",
+                     "test.yaml:8:7: error: task.phases.A.fingers: unknown finger `lefft`; did you mean `left`? (the "
+                     "hand's fingers are left, right)"}));
+}
+
+TEST(SceneLoader, PluginParamsCheckedThroughTheRegistry) {
+  std::string text = kBase;
+  text.replace(text.find("{type: relax}"), 13, "{type: relax, gain: 2}");
+  const auto s = load(text, LoadOptions{});
+  ASSERT_EQ(errors(s).size(), 1u) << s.diagnostics.str();
+  EXPECT_EQ(errors(s)[0].rfind("test.yaml:10:26: error: task.phases.A.law.gain: unknown key `gain`", 0), 0u)
+      << errors(s)[0];
+  EXPECT_TRUE(load(text).ok()) << "no registry check without the hand";
+}
+
+TEST(SceneLoader, AllErrorsOfAFileAtOnce) {
+  const std::string text = kBase +
+                           "duration_s: soon\n"                                    // 12: type
+                           "objects:\n"                                            // 13
+                           "  - {name: c, shape: {type: sphere, radius: 0.01}, mas: 1}\n"  // 14: unknown key
+                           "  - {name: c, shape: {type: sphere, radius: 0.02}}\n"  // 15: duplicate
+                           "physics: {rate_hz: 1500}\n"                            // 16: not a multiple
+                           "table: {size: [1, 1, 0]}\n";                           // 17: size
+  const auto s = load(text);
+  EXPECT_EQ(errors(s), (Strings{
+                           "test.yaml:12:13: error: duration_s: expected a number > 0, got \"soon\"",
+                           "test.yaml:14:52: error: objects.c.mas: unknown key `mas`; did you mean `mass`?",
+                           "test.yaml:15:5: error: objects.c: duplicate object name `c` (first declared at line 14)",
+                           "test.yaml:17:15: error: table.size: expected 3 numbers > 0, got 0",
+                           "test.yaml:16:20: error: physics.rate_hz: the physics rate 1500 Hz is not a whole multiple "
+                           "of the control rate 1000 Hz",
+                       }));
+}
+
+TEST(SceneLoader, NeverThrowsOnGarbage) {
+  for (const std::string& text : {std::string("\xff\xfe\x00garbage", 10), std::string("{{{{[[[["), std::string(": : :"),
+                                 std::string("task: {phases: [{name: Top, type: manager, chains: [{}]}]}\nhand: 1"),
+                                 std::string("hand: {urdf: []}\ntask: {phases: [[], 1, {name: []}]}")}) {
+    LoadedScene s;
+    EXPECT_NO_THROW(s = load(text, LoadOptions{})) << text;
+    EXPECT_FALSE(s.ok()) << text;
+  }
+}
+
+// --- overrides ---
+
+LoadedScene load_example(const std::vector<std::string>& sets, LoadOptions options = without_hand()) {
+  for (const auto& s : sets) options.overrides.push_back(parse_override(s));
+  return load_scene_file(kExamples + "/two_finger_grasp.yaml", options);
+}
+
+TEST(SceneOverride, ParseOverride) {
+  const Override o = parse_override("objects.object.mass = 0.5");
+  EXPECT_EQ(o.path, "objects.object.mass");
+  EXPECT_EQ(o.value, "0.5");
+  EXPECT_EQ(parse_override("a=b=c").value, "b=c");
+  try {
+    parse_override("objects.object.mass");
+    FAIL() << "no throw";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "expected PATH=VALUE (e.g. objects.object.mass=0.1), got \"objects.object.mass\"");
+  }
+  EXPECT_THROW(parse_override("=1"), std::invalid_argument);
+  EXPECT_THROW(parse_override("a="), std::invalid_argument);
+}
+
+TEST(SceneOverride, Scalars) {
+  const auto s = load_example({"objects.object.mass=0.5", "duration_s=3", "physics.seed=7"});
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  EXPECT_EQ(s.spec.objects[0].mass_kg, 0.5);
+  EXPECT_EQ(s.spec.duration_s, 3.0);
+  EXPECT_EQ(s.spec.physics.seed, 7u);
+}
+
+TEST(SceneOverride, ListItemsByName) {
+  const auto s = load_example({"task.phases.CloseL.timeout_s=4", "task.phases.Grasp.chains.left.entry=ReopenL",
+                               "task.phases.CloseL.exits.timeout.retries=5"});
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  const PhaseSpec* close = s.spec.task.find_phase("CloseL");
+  EXPECT_EQ(*close->timeout_s, 4.0);
+  EXPECT_EQ(close->exits[1].retries, 5);
+  EXPECT_EQ(s.spec.task.find_phase("Grasp")->chains[0].entry, "ReopenL");
+}
+
+TEST(SceneOverride, EventTermsByFeature) {
+  const auto s = load_example({"task.events.contact_left.sensor.force_left.weight=2",
+                               "task.events.contact_right.context.time_in_phase.cdf={type: step, at: 0.5}"});
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  EXPECT_EQ(s.spec.task.events[0].sensor[0].weight, 2.0);
+  EXPECT_EQ(s.spec.task.events[1].context[0].cdf(0.4), 0.0);
+  EXPECT_EQ(s.spec.task.events[1].context[0].cdf(0.5), 1.0);
+}
+
+TEST(SceneOverride, ListItemsByIndexAndMaps) {
+  auto o = without_hand();
+  o.overrides = {parse_override("obstacles.post.waypoints.1.t=2.5"), parse_override("hand.base={position: [0, 0, 1]}"),
+                 parse_override("objects.1.mass=0.3")};
+  const auto s = load_scene_file(kExamples + "/full_scene.yaml", o);
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  EXPECT_EQ(s.spec.obstacles[0].waypoints[1].t_s, 2.5);
+  EXPECT_EQ(s.spec.hand.base.position_m, Eigen::Vector3d(0, 0, 1));
+  EXPECT_EQ(s.spec.hand.base.rpy_rad, Eigen::Vector3d::Zero());
+  EXPECT_EQ(s.spec.objects[1].mass_kg, 0.3);
+}
+
+TEST(SceneOverride, AddsAKeyToAMap) {
+  const auto s = load_example({"objects.object.restitution=0.5", "task.phases.ReopenL.timeout_s=1"});
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  EXPECT_EQ(s.spec.objects[0].restitution, 0.5);
+  EXPECT_EQ(*s.spec.task.find_phase("ReopenL")->timeout_s, 1.0);
+}
+
+TEST(SceneOverride, LaterOverridesWin) {
+  const auto s = load_example({"objects.object.mass=0.5", "objects.object.mass=0.25"});
+  EXPECT_EQ(s.spec.objects[0].mass_kg, 0.25);
+}
+
+TEST(SceneOverride, AddedUnknownKeyListsNearestPaths) {
+  const auto s = load_example({"duration_s=3", "objects.object.mas=1"});
+  EXPECT_EQ(errors(s), (Strings{"<command line>:--set 2: error: objects.object.mas: unknown key `mas` (added by --set); "
+                                "nearest valid paths: objects.object.mass, objects.object.name, objects.object.pose"}));
+}
+
+TEST(SceneOverride, UnknownPathListsNearestPaths) {
+  const auto s = load_example({"objects.objet.mass=1", "task.phases.Nope.timeout_s=1", "physics.rate_hz.x=1"});
+  EXPECT_EQ(errors(s),
+            (Strings{"<command line>:--set 1: error: objects.objet.mass: unknown path: `objects.objet` does not exist "
+                     "(list items are addressed by name or index); nearest valid paths: objects.object.mass, "
+                     "objects.object.name, objects.object.pose",
+                     "<command line>:--set 2: error: task.phases.Nope.timeout_s: unknown path: `task.phases.Nope` does "
+                     "not exist (list items are addressed by name or index); nearest valid paths: "
+                     "task.phases.CloseL.timeout_s, task.phases.CloseR.timeout_s, task.phases.Top.name",
+                     "<command line>:--set 3: error: physics.rate_hz.x: unknown path: `physics.rate_hz` is a value, "
+                     "not a map or a list; nearest valid paths: physics.rate_hz, physics.seed, physics"}));
+}
+
+TEST(SceneOverride, InvalidValuesAreReportedAtTheOverride) {
+  const auto s = load_example({"task.events.contact_left.preparatory=1.5", "task.phases.Grasp.exits.success=Nowhere",
+                               "objects.object.mass=[1,"});
+  EXPECT_EQ(errors(s),
+            (Strings{"<command line>:--set 3: error: objects.object.mass: cannot parse the value \"[1,\" as YAML: end "
+                     "of sequence flow not found",
+                     "<command line>:--set 1: error: task.events.contact_left.preparatory: expected a number in [0, 1], "
+                     "got 1.5",
+                     "<command line>:--set 2: error: task.phases.Grasp.exits.success: unknown phase `Nowhere`",
+                     // the check that follows from the override is about Hold, which is in the file
+                     kExamples + "/two_finger_grasp.yaml:97:7: error: task.phases.Hold: phase `Hold` cannot be "
+                                 "reached from `Grasp`, the entry of chain `main` of `Top`"}));
+}
+
+}  // namespace
+}  // namespace dexphase::control
