@@ -26,3 +26,4 @@ dexphase_add_test(hand_backend_test SOURCES hand_backend_test.cpp LIBS dexphase:
 include(tree_tests.cmake)
 dexphase_add_test(tick_alloc_test SOURCES tick_alloc_test.cpp LIBS dexphase::control)
 dexphase_add_test(scene_loader_test SOURCES scene_loader_test.cpp LIBS dexphase::control)
+dexphase_add_test(task_check_test SOURCES task_check_test.cpp LIBS dexphase::control)

@@ -333,8 +333,7 @@ class SceneReader {
         std::vector<std::string> known;
         for (const auto& o : s.objects) known.push_back(o.name);
         std::string msg = "unknown object `" + ds.object + "`";
-        auto near = nearest(ds.object, known, 1);
-        msg += near.empty() ? std::string("; the scene has no objects") : "; did you mean `" + near[0] + "`?";
+        msg += known.empty() ? std::string("; the scene has no objects") : scene::suggestion(ds.object, known);
         x.error("object", msg);
       }
       ds.t_s = x.required_number("t", kNonNegative);
@@ -431,10 +430,7 @@ void check_initial_q(const HandModel& hand, const std::vector<std::pair<std::str
     const std::string& joint = q[i].first;
     const int j = hand.joint_index(joint);
     if (j < 0) {
-      std::string msg = "unknown joint `" + joint + "`";
-      auto near = nearest(joint, names, 1);
-      if (!near.empty()) msg += "; did you mean `" + near[0] + "`?";
-      d.error(where[i].loc, where[i].path, msg);
+      d.error(where[i].loc, where[i].path, "unknown joint `" + joint + "`" + scene::suggestion(joint, names));
       continue;
     }
     const Joint& jt = hand.joints()[static_cast<std::size_t>(j)];

@@ -34,7 +34,9 @@ std::string num(double v) {
 // "; did you mean `x`?" when a candidate is close enough to be a typo
 std::string suggestion(const std::string& word, const std::vector<std::string>& candidates) {
   auto near = nearest(word, candidates, 1);
-  if (near.empty() || edit_distance(word, near[0]) > std::max<std::size_t>(2, word.size() / 3)) return {};
+  if (near.empty()) return {};
+  const std::size_t d = edit_distance(word, near[0]);
+  if (d >= word.size() || d > std::max<std::size_t>(1, word.size() / 3)) return {};
   return "; did you mean `" + near[0] + "`?";
 }
 
@@ -105,15 +107,19 @@ class TaskChecker {
 
   void check_features_and_events() {
     for (const auto& e : task_.events) {
-      if (!(e.preparatory >= 0.0 && e.preparatory <= 1.0))
+      // the order of the thresholds is checked only once each lies in [0, 1]
+      const bool p_ok = e.preparatory >= 0.0 && e.preparatory <= 1.0;
+      if (!p_ok)
         error(e.loc, sub(e.path, "preparatory"), "the preparatory threshold must lie in [0, 1], got " + num(e.preparatory));
       if (!(e.commitment >= 0.0 && e.commitment <= 1.0))
         error(e.loc, sub(e.path, "commitment"), "the commitment threshold must lie in [0, 1], got " + num(e.commitment));
-      else if (e.commitment < e.preparatory)
+      else if (p_ok && e.commitment < e.preparatory)
         error(e.loc, sub(e.path, "commitment"),
               "the commitment threshold " + num(e.commitment) + " is below the preparatory threshold " +
                   num(e.preparatory));
-      if (!(e.hysteresis >= 0.0 && e.hysteresis <= e.preparatory))
+      if (!(e.hysteresis >= 0.0 && e.hysteresis <= 1.0))
+        error(e.loc, sub(e.path, "hysteresis"), "the hysteresis must lie in [0, 1], got " + num(e.hysteresis));
+      else if (p_ok && e.hysteresis > e.preparatory)
         error(e.loc, sub(e.path, "hysteresis"),
               "the hysteresis must lie in [0, preparatory] = [0, " + num(e.preparatory) + "], got " + num(e.hysteresis));
       if (e.sensor.empty() && e.context.empty())
@@ -459,7 +465,7 @@ class TaskChecker {
       if (it == phases_.end()) continue;
       const PhaseSpec& p = *it->second;
       out.insert(p.fingers.begin(), p.fingers.end());
-      if (p.type != PhaseType::kManager) continue;
+      if (p.type != PhaseType::kManager || &p == root_) continue;  // the root in a chain: reported already
       if (!visiting.insert(&p).second) {
         if (reported_nesting_.insert(&p).second)
           error(p.loc, p.path, "manager phase `" + p.name + "` contains itself through its chains");
