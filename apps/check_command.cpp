@@ -1,9 +1,18 @@
 // `dexphase check SCENE [--set PATH=VALUE]...`: load a scene, check its task, report.
 #include <iostream>
+#include <string>
 
 #include "command.hpp"
 
 namespace dexphase::apps {
+namespace {
+
+// "1 phase", "3 phases"
+std::string count(std::size_t n, const std::string& noun) {
+  return std::to_string(n) + " " + noun + (n == 1 ? "" : "s");
+}
+
+}  // namespace
 
 Command add_check_command(CLI::App& app) {
   auto args = std::make_shared<SceneArgs>();
@@ -22,10 +31,10 @@ Command add_check_command(CLI::App& app) {
       if (p.type == control::PhaseType::kManager) ++managers;
       chains += p.chains.size();
     }
-    const std::size_t warnings = scene->diagnostics.warning_count();
-    std::cout << args->file << ": ok: " << task.phases.size() << " phases (" << managers << " managers), "
-              << task.events.size() << " events, " << task.features.size() << " features, " << chains
-              << " chains, " << warnings << (warnings == 1 ? " warning" : " warnings") << "\n";
+    std::cout << args->file << ": ok: " << count(task.phases.size(), "phase") << " (" << count(managers, "manager")
+              << "), " << count(task.events.size(), "event") << ", " << count(task.features.size(), "feature")
+              << ", " << count(chains, "chain") << ", " << count(scene->diagnostics.warning_count(), "warning")
+              << "\n";
     return kExitOk;
   };
   return {sub, run};

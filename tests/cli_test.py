@@ -132,7 +132,7 @@ def check_valid():
     p = run("check", data("valid_task.yaml"))
     expect_exit(p, 0)
     expect(p.stdout == data("valid_task.yaml") +
-           ": ok: 5 phases (1 managers), 2 events, 1 features, 2 chains, 0 warnings\n",
+           ": ok: 5 phases (1 manager), 2 events, 1 feature, 2 chains, 0 warnings\n",
            "one summary line with the exact counts", p)
 
 
