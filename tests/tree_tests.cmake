@@ -38,6 +38,11 @@ if(_multi_config)
 else()
   set(_consumer_config ${CMAKE_BUILD_TYPE})
 endif()
+# a sanitized static library needs the sanitizer runtime in the consumer's link too
+set(_consumer_link_flags "")
+if(DEXPHASE_SANITIZE)
+  set(_consumer_link_flags "-fsanitize=address,undefined")
+endif()
 add_test(NAME install_consumer
          COMMAND ${CMAKE_COMMAND}
                  -DBUILD_DIR=${PROJECT_BINARY_DIR}
@@ -45,5 +50,6 @@ add_test(NAME install_consumer
                  -DCONSUMER_DIR=${CMAKE_CURRENT_SOURCE_DIR}/install_consumer
                  -DCONFIG=${_consumer_config}
                  -DGENERATOR=${CMAKE_GENERATOR}
+                 -DLINK_FLAGS=${_consumer_link_flags}
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer/run_install_consumer.cmake)
 set_tests_properties(install_consumer PROPERTIES TIMEOUT 600)

@@ -2,7 +2,7 @@
 # build and run tests/install_consumer against that prefix only, and check its output.
 #
 #   cmake -DBUILD_DIR=... -DWORK_DIR=... -DCONSUMER_DIR=... -DCONFIG=... -DGENERATOR=...
-#         -P run_install_consumer.cmake
+#         [-DLINK_FLAGS=...] -P run_install_consumer.cmake
 foreach(var BUILD_DIR WORK_DIR CONSUMER_DIR GENERATOR)
   if(NOT DEFINED ${var})
     message(FATAL_ERROR "run_install_consumer.cmake: -D${var}=... is required")
@@ -36,7 +36,8 @@ endif()
 
 # only the fresh prefix (and the system) may provide dexphase
 run("configure" ${CMAKE_COMMAND} -S ${CONSUMER_DIR} -B ${consumer_build} -G ${GENERATOR}
-    -DCMAKE_BUILD_TYPE=${CONFIG} -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF)
+    -DCMAKE_BUILD_TYPE=${CONFIG} -DCMAKE_PREFIX_PATH=${prefix} -DCMAKE_FIND_USE_PACKAGE_REGISTRY=OFF
+    "-DCMAKE_EXE_LINKER_FLAGS=${LINK_FLAGS}")
 run("build" ${CMAKE_COMMAND} --build ${consumer_build} --config ${CONFIG})
 find_program(consumer consumer PATHS ${consumer_build} ${consumer_build}/${CONFIG} NO_DEFAULT_PATH)
 if(NOT consumer)
