@@ -27,11 +27,17 @@ const Range kPositive{std::nullopt, std::nullopt, true};
 const Range kNonNegative{0.0, std::nullopt, false};
 const Range kUnit{0.0, 1.0, false};
 
-// where a value was read, for checks that involve two values
-struct Located {
-  double value = 0.0;
+// where an element was read, for checks made after reading
+struct Where {
   SourceLoc loc;
   std::string path;
+};
+
+// what reading learnt for the checks that follow it
+struct ReadNotes {
+  SourceLoc urdf;                // the `hand.urdf` value
+  std::vector<Where> initial_q;  // one per entry of `hand.initial_q`, in order
+  bool has_task = false;         // the task section is a map (else its checks would only repeat that)
 };
 
 class SceneReader {
@@ -39,6 +45,9 @@ class SceneReader {
   SceneReader(std::string file, std::string base_dir, Diagnostics& d)
       : file_(std::move(file)), base_dir_(std::move(base_dir)), d_(d) {}
 
+  const ReadNotes& notes() const { return notes_; }
+
+  // every section of `root` into `s`
   void read(const YAML::Node& root, SceneSpec& s) {
     YamlReader r(root, "", file_, d_);
     if (!r.valid()) return;
@@ -64,8 +73,8 @@ class SceneReader {
       s.task = scene::read_task(task, "task", file_, d_);
       const YAML::Node& ctask = task;
       if (ctask.IsMap()) {
-        has_task_ = true;
-        control_rate_.loc = ctask["control_rate_hz"].IsDefined() ? loc_of(ctask["control_rate_hz"], file_)
+        notes_.has_task = true;
+        control_rate_loc_ = ctask["control_rate_hz"].IsDefined() ? loc_of(ctask["control_rate_hz"], file_)
                                                                    : loc_of(task, file_);
       }
     }
@@ -156,7 +165,7 @@ class SceneReader {
     h.loc = r.loc();
     if (!r.valid()) return;
     const std::string urdf = r.required_string("urdf");
-    urdf_loc_ = r.loc("urdf");
+    notes_.urdf = r.loc("urdf");
     if (!urdf.empty()) h.urdf = resolve(urdf);
     h.base = read_pose(r.child("base"), r.child_path("base"));
     NameSet names("finger name");
@@ -184,7 +193,7 @@ class SceneReader {
         return;
       }
       h.initial_q.emplace_back(k.Scalar(), q);
-      initial_q_.push_back({q, loc_of(k, file_), path});
+      notes_.initial_q.push_back({loc_of(k, file_), path});
     });
     const YAML::Node tip = r.child("fingertip");
     YamlReader t(tip, "hand.fingertip", file_, d_);
@@ -301,7 +310,7 @@ class SceneReader {
     }
     {
       YamlReader x(r.child("skin_accel"), "sensors.skin_accel", file_, d_);
-      skin_rate_.loc = x.has("rate_hz") ? x.loc("rate_hz") : SourceLoc{file_, 0, 0};
+      skin_rate_loc_ = x.has("rate_hz") ? x.loc("rate_hz") : SourceLoc{file_, 0, 0};
       s.skin_accel_rate_hz = x.number("rate_hz", s.skin_accel_rate_hz, kPositive);
       s.skin_accel_noise_m_per_s2 = x.number("noise", s.skin_accel_noise_m_per_s2, kNonNegative);
       s.skin_accel_gain = x.number("gain", s.skin_accel_gain, kNonNegative);
@@ -356,7 +365,7 @@ class SceneReader {
 
   void read_physics(const YAML::Node& node, PhysicsSpec& p) {
     YamlReader r(node, "physics", file_, d_);
-    physics_rate_.loc = r.has("rate_hz") ? r.loc("rate_hz") : SourceLoc{file_, 0, 0};
+    physics_rate_loc_ = r.has("rate_hz") ? r.loc("rate_hz") : SourceLoc{file_, 0, 0};
     p.physics_rate_hz = r.number("rate_hz", p.physics_rate_hz, kPositive);
     p.gravity_m_per_s2 = r.vec3("gravity", p.gravity_m_per_s2);
     p.solver_iterations = r.integer("solver_iterations", p.solver_iterations, {1.0, std::nullopt, false});
@@ -395,10 +404,10 @@ class SceneReader {
       if (whole_multiple(rate, control)) return;
       std::ostringstream os;
       os << what << " " << rate << " Hz is not a whole multiple of the control rate " << control << " Hz";
-      d_.error(loc.line > 0 ? loc : control_rate_.loc, path, os.str());
+      d_.error(loc.line > 0 ? loc : control_rate_loc_, path, os.str());
     };
-    check(s.physics.physics_rate_hz, physics_rate_.loc, "physics.rate_hz", "the physics rate");
-    check(s.sensors.skin_accel_rate_hz, skin_rate_.loc, "sensors.skin_accel.rate_hz",
+    check(s.physics.physics_rate_hz, physics_rate_loc_, "physics.rate_hz", "the physics rate");
+    check(s.sensors.skin_accel_rate_hz, skin_rate_loc_, "sensors.skin_accel.rate_hz",
           "the skin accelerometer rate");
   }
 
@@ -410,21 +419,16 @@ class SceneReader {
     return (ec ? p : abs).lexically_normal().string();
   }
 
- public:
-  SourceLoc urdf_loc_;
-  std::vector<Located> initial_q_;
-  bool has_task_ = false;  // the task section is a map (else its checks would only repeat that)
-
- private:
   std::string file_;
   std::string base_dir_;
   Diagnostics& d_;
-  Located physics_rate_, skin_rate_, control_rate_;
+  ReadNotes notes_;
+  SourceLoc physics_rate_loc_, skin_rate_loc_, control_rate_loc_;  // line 0: not given
 };
 
 // the hand's joints as the scene names them
 void check_initial_q(const HandModel& hand, const std::vector<std::pair<std::string, double>>& q,
-                     const std::vector<Located>& where, Diagnostics& d) {
+                     const std::vector<Where>& where, Diagnostics& d) {
   std::vector<std::string> names = hand.dof_names();
   for (std::size_t i = 0; i < q.size() && i < where.size(); ++i) {
     const std::string& joint = q[i].first;
@@ -494,23 +498,23 @@ LoadedScene load_from_text(const std::string& text, const std::string& file, con
   if (options.load_hand && !out.spec.hand.urdf.empty()) {
     std::error_code ec;
     if (!fs::is_regular_file(out.spec.hand.urdf, ec)) {
-      d.error(reader.urdf_loc_, "hand.urdf", "URDF file not found: " + out.spec.hand.urdf);
+      d.error(reader.notes().urdf, "hand.urdf", "URDF file not found: " + out.spec.hand.urdf);
     } else {
       try {
         out.hand = HandModel::from_urdf_file(out.spec.hand.urdf, out.spec.hand.fingers);
       } catch (const LoadError& e) {
         d.append(e.diagnostics());
       } catch (const std::exception& e) {
-        d.error(reader.urdf_loc_, "hand.urdf", std::string("cannot load the hand: ") + e.what());
+        d.error(reader.notes().urdf, "hand.urdf", std::string("cannot load the hand: ") + e.what());
       }
     }
-    if (out.hand) check_initial_q(*out.hand, out.spec.hand.initial_q, reader.initial_q_, d);
+    if (out.hand) check_initial_q(*out.hand, out.spec.hand.initial_q, reader.notes().initial_q, d);
   }
 
   // the task's structure (and, with a hand, its plugins' params)
   const Registry* registry = nullptr;
   if (out.hand) registry = options.registry ? options.registry : &Registry::builtin();
-  if (reader.has_task_) {
+  if (reader.notes().has_task) {
     try {
       check_task(out.spec.task, out.hand ? &*out.hand : nullptr, registry, d);
     } catch (const std::exception& e) {
