@@ -1,13 +1,21 @@
 #!/usr/bin/env bash
 # The main job: install what is missing, build, check the example task and draw its
-# phase/event diagram (build/two_finger_task.svg).
+# phase/event diagram (build/<scene>.svg).
+#
+#   scripts/main-job.sh [SCENE]     SCENE defaults to scenes/examples/two_finger_task.yaml
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
-scene=scenes/examples/two_finger_task.yaml
+scene="${1:-scenes/examples/two_finger_task.yaml}"
+if [[ ! -f "$scene" ]]; then
+  echo "main-job.sh: no scene file $scene" >&2
+  exit 2
+fi
+svg="build/$(basename "${scene%.*}").svg"
+
 scripts/setup.sh
 cmake --preset default
 cmake --build --preset default
 build/bin/dexphase check "$scene"
-build/bin/dexphase graph "$scene" -o build/two_finger_task.svg
-echo "main-job.sh: wrote build/two_finger_task.svg"
+build/bin/dexphase graph "$scene" -o "$svg"
+echo "main-job.sh: wrote $svg"
