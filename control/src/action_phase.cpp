@@ -135,6 +135,7 @@ void ActionPhase::update(TickContext& ctx) {
     }
   }
   law_->compute(ctx.dm, setpoint_, ctx.cmd);
+  law_->publish(ctx.dm, setpoint_, ctx.dm.command_context());
 }
 
 }  // namespace dexphase::control

@@ -10,6 +10,13 @@ void CommandContext::resize(int fingers) {
   desired_force_n = Eigen::VectorXd::Zero(fingers);
   object_velocity_B.setZero();
   object_acceleration_B.setZero();
+  tip_setpoint_B = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, fingers);
+  force_normal_B = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, fingers);
+  tip_tick.assign(static_cast<std::size_t>(fingers), kNever);
+  object_setpoint.setZero();
+  object_setpoint_size = 0;
+  object_fingers = 0;
+  object_tick = kNever;
 }
 
 DataManager::DataManager(const HandModel& hand, const SensorLayout& layout, double control_period_s,
@@ -54,6 +61,8 @@ void DataManager::reset() {
   for (auto& f : features_) f->reset();
   for (auto& v : values_) v = 0.0;
   ticks_ = 0;
+  // the command context's stamps count ticks too
+  context_.resize(static_cast<int>(hand_.fingers().size()));
 }
 
 void DataManager::update(std::chrono::nanoseconds t, const SensorFrame& frame) {

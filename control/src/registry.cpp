@@ -21,6 +21,7 @@ const Registry& Registry::builtin() {
     builtin::register_trajectories(r);
     builtin::register_actions(r);
     builtin::register_constraints(r);
+    builtin::register_cartesian(r);
     return r;
   }();
   return registry;

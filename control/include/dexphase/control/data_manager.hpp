@@ -9,6 +9,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <chrono>
+#include <cstdint>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -26,6 +28,20 @@ struct CommandContext {
   Eigen::VectorXd desired_force_n;                              // desired normal force per finger (N)
   Eigen::Vector3d object_velocity_B = Eigen::Vector3d::Zero();      // commanded object velocity (m/s)
   Eigen::Vector3d object_acceleration_B = Eigen::Vector3d::Zero();  // commanded object acceleration (m/s^2)
+
+  // Written by the Cartesian and object laws (docs/control-laws.md), each entry stamped
+  // with the DataManager::tick_count() of its write; kNever before the first.
+  static constexpr std::uint64_t kNever = std::numeric_limits<std::uint64_t>::max();
+  Eigen::Matrix<double, 3, Eigen::Dynamic> tip_setpoint_B;  // commanded tip position (m), 3 x fingers
+  Eigen::Matrix<double, 3, Eigen::Dynamic> force_normal_B;  // unit direction the tip pushes along (zero: none)
+  std::vector<std::uint64_t> tip_tick;                      // per finger: the tick of the last write
+  Eigen::Matrix<double, 6, 1> object_setpoint = Eigen::Matrix<double, 6, 1>::Zero();  // position, then orientation
+  int object_setpoint_size = 0;                             // 3 (position) or 6
+  std::uint64_t object_fingers = 0;                         // bit f set: finger f holds the object
+  std::uint64_t object_tick = kNever;
+  // True when an entry stamped `tick` was written at `now` or the tick before.
+  static bool fresh(std::uint64_t tick, std::uint64_t now) { return tick != kNever && tick + 1 >= now; }
+
   void resize(int fingers);
 };
 

@@ -13,6 +13,7 @@
 namespace dexphase::control {
 
 class DataManager;
+struct CommandContext;
 
 enum class FeatureKind { kSensor, kContext };
 
@@ -56,6 +57,10 @@ class ControlLaw {
   virtual void continue_from(const DataManager& dm, const HandCommand& last, Eigen::VectorXd& x) const;
   // Write the command of the owned joints (realtime).
   virtual void compute(const DataManager& dm, const Setpoint& sp, HandCommand& cmd) = 0;
+  // Right after compute(): write what the law commanded (tip setpoints, velocities,
+  // desired forces) into the context that context features read next tick (realtime).
+  // Default: nothing.
+  virtual void publish(const DataManager&, const Setpoint&, CommandContext&) const {}
   // Magnitude of the force the law commands against its setpoint error (e.g. the
   // impedance force |K (x_des - x)|), for impedance-force constraints.
   virtual double effort(const DataManager& dm, const Setpoint& sp) const;

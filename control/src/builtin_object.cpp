@@ -1,0 +1,216 @@
+// Cooperative object impedance with internal force control (Schneider and Cannon's
+// object impedance; Nagai and Yoshikawa's internal forces). The fingers of the phase
+// hold one object; its frame is estimated from the fingertip contacts (grasp.hpp):
+//
+//   W     = [ K (x_d - c) + D (xd_d - v_c) + m (xdd_d - g) ;      object wrench about c
+//             K_r err(R_d, R) + D_r (w_d - w) ]
+//   f_ext = G^+ W                                                 contact forces for W
+//   s_i   = max(0, f_sq + k_sq (f_sq - n_i . [(I - G^+ G) a]_i))   squeeze per contact,
+//           a = -f_tip (measured forces the tips apply), n_i = unit(c - p_i)
+//   f_int = (I - G^+ G) [s_1 n_1; ...; s_n n_n]                    internal: zero net wrench
+//   tau   = J_i^T (f_ext,i + f_int,i) + g(q)
+//
+// Cooperative fingers, free motion or constrained by the environment.
+#include <algorithm>
+#include <cmath>
+
+#include "cartesian_space.hpp"
+
+namespace dexphase::control::builtin {
+namespace {
+
+struct ObjectParams {
+  Eigen::Vector3d k = Eigen::Vector3d::Constant(300.0), d = Eigen::Vector3d::Constant(6.0);
+  Eigen::Vector3d k_rot = Eigen::Vector3d::Constant(0.3), d_rot = Eigen::Vector3d::Constant(0.005);
+  bool orientation = true;
+  double mass_kg = 0.0;
+  double squeeze_n = 1.0, squeeze_gain = 0.5;
+  double max_tip_force_n = 10.0;
+  bool gravity = true;
+};
+
+class ObjectImpedance final : public ControlLaw {
+ public:
+  ObjectImpedance(const HandModel& hand, std::vector<int> fingers, const ObjectParams& p)
+      : fingers_(std::move(fingers)), n_(static_cast<int>(fingers_.size())), p_(p), mask_(finger_mask(fingers_)),
+        continuation_(hand, fingers_), grasp_(n_), est_(n_), scratch_est_(n_), P_(Points3::Zero(3, n_)),
+        V_(Points3::Zero(3, n_)), normals_(Points3::Zero(3, n_)), f_(Points3::Zero(3, n_)),
+        f_ext_(Eigen::VectorXd::Zero(3 * n_)), f_int_(Eigen::VectorXd::Zero(3 * n_)),
+        q_sq_(Eigen::VectorXd::Zero(3 * n_)), a_(Eigen::VectorXd::Zero(3 * n_)), a_int_(Eigen::VectorXd::Zero(3 * n_)),
+        scratch_tips_(Eigen::VectorXd::Zero(3 * n_)), scratch_xd_(Eigen::VectorXd::Zero(3 * n_)), scratch_P_(Points3::Zero(3, n_)), scratch_V_(Points3::Zero(3, n_)) {}
+
+  int motion_size() const override { return p_.orientation ? 6 : 3; }
+  int force_size() const override { return 1; }
+
+  void initial_setpoint(Setpoint& sp) const override {
+    sp.kp.head<3>() = p_.k;
+    sp.kd.head<3>() = p_.d;
+    if (p_.orientation) {
+      sp.kp.tail<3>() = p_.k_rot;
+      sp.kd.tail<3>() = p_.d_rot;
+    }
+    sp.f[0] = p_.squeeze_n;
+  }
+
+  void measure(const DataManager& dm, Eigen::VectorXd& x, Eigen::VectorXd& xd) const override {
+    estimate(dm, scratch_P_, scratch_V_, scratch_est_);
+    x.head<3>() = scratch_est_.position_B();
+    xd.head<3>() = scratch_est_.velocity_B();
+    if (p_.orientation) {
+      x.tail<3>() = scratch_est_.orientation_coords();
+      xd.tail<3>() = n_ == 2 ? Eigen::Vector3d(scratch_est_.angular_velocity_B().cross(scratch_est_.axis_B()))
+                             : scratch_est_.angular_velocity_B();
+    }
+  }
+
+  // the object law on the tick before, with the same fingers, continues exactly; else the
+  // object frame of the fingertip setpoints that continue the last command
+  void continue_from(const DataManager& dm, const HandCommand& last, Eigen::VectorXd& x) const override {
+    const CommandContext& cc = dm.command_context();
+    if (CommandContext::fresh(cc.object_tick, dm.tick_count()) && cc.object_fingers == mask_) {
+      x.head<3>() = cc.object_setpoint.head<3>();
+      if (p_.orientation && cc.object_setpoint_size == 6) x.tail<3>() = cc.object_setpoint.tail<3>();
+      return;
+    }
+    measure_tips(dm, fingers_, scratch_tips_, scratch_xd_);
+    continuation_.continue_from(dm, last, scratch_tips_);
+    for (int i = 0; i < n_; ++i) scratch_P_.col(i) = scratch_tips_.segment<3>(3 * i);
+    scratch_V_.setZero();
+    scratch_est_.update(scratch_P_, scratch_V_);
+    x.head<3>() = scratch_est_.position_B();
+    if (p_.orientation) x.tail<3>() = scratch_est_.orientation_coords();
+  }
+
+  void compute(const DataManager& dm, const Setpoint& sp, HandCommand& cmd) override {
+    estimate(dm, P_, V_, est_);
+    const Eigen::Vector3d& c = est_.position_B();
+
+    // the object wrench about the contacts' centroid
+    Wrench W = Wrench::Zero();
+    W.head<3>() = sp.kp.head<3>().cwiseProduct(sp.x.head<3>() - c) +
+                  sp.kd.head<3>().cwiseProduct(sp.xd.head<3>() - est_.velocity_B()) +
+                  p_.mass_kg * (sp.xdd.head<3>() - dm.gravity_B());
+    if (p_.orientation) {
+      const Eigen::Vector3d err = est_.orientation_error(sp.x.tail<3>());
+      const Eigen::Vector3d w_d = est_.angular_velocity_of(sp.x.tail<3>(), sp.xd.tail<3>());
+      Eigen::Vector3d M = sp.kp.tail<3>().cwiseProduct(err) + sp.kd.tail<3>().cwiseProduct(w_d - est_.angular_velocity_B());
+      // two contacts cannot twist the object about their line
+      if (n_ == 2) M -= est_.axis_B() * est_.axis_B().dot(M);
+      W.tail<3>() = M;
+    }
+    grasp_.update(P_, c);
+    grasp_.distribute(W, f_ext_);
+
+    // squeeze along the lines toward the centroid, closed on the measured internal forces
+    for (int i = 0; i < n_; ++i) a_.segment<3>(3 * i) = -dm.tip_force_B(fingers_[static_cast<std::size_t>(i)]);
+    grasp_.project_internal(a_, a_int_);
+    const double f_sq = sp.f[0];
+    for (int i = 0; i < n_; ++i) {
+      const Eigen::Vector3d r = c - P_.col(i);
+      const Eigen::Vector3d n = r.norm() > 0.0 ? Eigen::Vector3d(r.normalized()) : Eigen::Vector3d::Zero();
+      normals_.col(i) = n;
+      const double measured = n.dot(a_int_.segment<3>(3 * i));
+      const double s = std::max(0.0, f_sq + p_.squeeze_gain * (f_sq - measured));
+      q_sq_.segment<3>(3 * i) = s * n;
+    }
+    grasp_.project_internal(q_sq_, f_int_);
+
+    for (int i = 0; i < n_; ++i) {
+      Eigen::Vector3d f = f_ext_.segment<3>(3 * i) + f_int_.segment<3>(3 * i);
+      const double mag = f.norm();
+      if (mag > p_.max_tip_force_n) f *= p_.max_tip_force_n / mag;
+      f_.col(i) = f;
+      command_tip_force(dm, fingers_[static_cast<std::size_t>(i)], f, p_.gravity, cmd);
+    }
+  }
+
+  void publish(const DataManager& dm, const Setpoint& sp, CommandContext& cc) const override {
+    const std::uint64_t now = dm.tick_count();
+    cc.object_setpoint.setZero();
+    cc.object_setpoint.head(sp.x.size()) = sp.x;
+    cc.object_setpoint_size = static_cast<int>(sp.x.size());
+    cc.object_fingers = mask_;
+    cc.object_tick = now;
+    cc.object_velocity_B = sp.xd.head<3>();
+    cc.object_acceleration_B = sp.xdd.head<3>();
+    // each tip's setpoint: where the tip would be with the object at its setpoint
+    const Eigen::Vector3d shift = sp.x.head<3>() - est_.position_B();
+    for (int i = 0; i < n_; ++i) {
+      const int f = fingers_[static_cast<std::size_t>(i)];
+      cc.tip_setpoint_B.col(f) = P_.col(i) + shift;
+      cc.tip_velocity_B.col(f) = sp.xd.head<3>();
+      cc.tip_acceleration_B.col(f) = sp.xdd.head<3>();
+      cc.desired_force_n[f] = normals_.col(i).dot(f_.col(i));
+      cc.force_normal_B.col(f) = normals_.col(i);
+      cc.tip_tick[static_cast<std::size_t>(f)] = now;
+    }
+  }
+
+  // |K (x_d - c)| (N): the object impedance force of the setpoint gap
+  double effort(const DataManager& dm, const Setpoint& sp) const override {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (int f : fingers_) c += dm.tip_position_B(f);
+    c /= static_cast<double>(n_);
+    return sp.kp.head<3>().cwiseProduct(sp.x.head<3>() - c).norm();
+  }
+
+ private:
+  void estimate(const DataManager& dm, Points3& P, Points3& V, ObjectFrameEstimator& est) const {
+    for (int i = 0; i < n_; ++i) {
+      P.col(i) = dm.tip_position_B(fingers_[static_cast<std::size_t>(i)]);
+      V.col(i) = dm.tip_velocity_B(fingers_[static_cast<std::size_t>(i)]);
+    }
+    est.update(P, V);
+  }
+
+  std::vector<int> fingers_;
+  int n_;
+  ObjectParams p_;
+  std::uint64_t mask_;
+  TipContinuation continuation_;
+  GraspMatrix grasp_;
+  ObjectFrameEstimator est_;
+  mutable ObjectFrameEstimator scratch_est_;
+  Points3 P_, V_, normals_, f_;
+  Eigen::VectorXd f_ext_, f_int_, q_sq_, a_, a_int_;
+  // scratch for the const calls (measure, continue_from)
+  mutable Eigen::VectorXd scratch_tips_, scratch_xd_;
+  mutable Points3 scratch_P_, scratch_V_;
+};
+
+std::unique_ptr<ControlLaw> make_object_impedance(YamlReader& rd, const BuildContext& ctx) {
+  ObjectParams p;
+  const int n = static_cast<int>(ctx.fingers.size());
+  if (n < 2) {
+    rd.error("", std::string(kObjectImpedance) + " needs two or more fingers holding the object; this phase has " +
+                     std::to_string(n));
+    return nullptr;
+  }
+  p.k = read_xyz(rd, "stiffness", p.k.x(), true);
+  p.d = read_xyz(rd, "damping", p.d.x(), true);
+  p.orientation = rd.boolean("orientation", true);
+  p.k_rot = read_xyz(rd, "rot_stiffness", p.k_rot.x(), true);
+  p.d_rot = read_xyz(rd, "rot_damping", p.d_rot.x(), true);
+  p.mass_kg = rd.number("mass", 0.0, Range::at_least(0.0));
+  p.squeeze_n = rd.number("squeeze_n", p.squeeze_n, Range::at_least(0.0));
+  p.squeeze_gain = rd.number("squeeze_gain", p.squeeze_gain, Range::at_least(0.0));
+  p.max_tip_force_n = rd.number("max_tip_force_n", p.max_tip_force_n, Range::positive_only());
+  p.gravity = rd.boolean("gravity_compensation", true);
+  return std::make_unique<ObjectImpedance>(ctx.hand, ctx.fingers, p);
+}
+
+}  // namespace
+
+void register_object_laws(Registry& r) {
+  r.add_law(kObjectImpedance,
+            {make_object_impedance,
+             "cooperative object impedance with internal (squeeze) force control: W = [K (x_d - c) + D (xd_d - "
+             "v_c) + m (xdd_d - g); K_r err + D_r (w_d - w)], f = G^+ W + (I - G^+ G) s n, tau = J^T f + g(q). "
+             "setpoint: object position in B (m), then orientation coordinates (2 fingers: the tip-to-tip unit "
+             "vector; 3+: rotation vector); f: squeeze force per contact (N). params: stiffness (N/m, default "
+             "300), damping (N s/m, default 6), orientation (default true), rot_stiffness (N m/rad, default 0.3), "
+             "rot_damping (N m s/rad, default 0.005), mass (kg, default 0), squeeze_n (N, default 1), "
+             "squeeze_gain (default 0.5), max_tip_force_n (N, default 10), gravity_compensation (default true)"});
+}
+
+}  // namespace dexphase::control::builtin
