@@ -401,7 +401,7 @@ TEST(Executive, SafePhaseReplacesTheTreeAndRecordsWhy) {
   Harness h(b.spec());
   h.run_to(50);
   h.exec.enter_safe_phase(at(50), "operator stop");
-  h.run_to(60);
+  for (int i = 0; i < 10; ++i) h.step();  // the safe phase keeps commanding
   EXPECT_EQ(h.exec.status(), Executive::Status::kSafe);
   EXPECT_EQ(h.exec.outcome_name(), "aborted");
   EXPECT_STREQ(h.exec.safe_reason(), "operator stop");

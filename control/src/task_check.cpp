@@ -210,8 +210,9 @@ class TaskChecker {
                     suggestion(c.entry, c.phases));
       }
     }
+    // the safe phase stands outside the chains: watchdogs and operator stops enter it
     for (const auto& p : task_.phases)
-      if (&p != root_ && !owner_.count(p.name) && phases_[p.name] == &p)
+      if (&p != root_ && p.name != task_.safe_phase && !owner_.count(p.name) && phases_[p.name] == &p)
         error(p.loc, p.path, "phase `" + p.name + "` is not part of any chain");
   }
 
@@ -285,7 +286,8 @@ class TaskChecker {
       }
       if (e.to.kind != TargetSpec::Kind::kNone) monitored_.insert(e.event);
     }
-    if (p.type == PhaseType::kAction && p.exits.empty() && p.outcome.empty() && &p != root_)
+    if (p.type == PhaseType::kAction && p.exits.empty() && p.outcome.empty() && &p != root_ &&
+        p.name != task_.safe_phase)
       error(p.loc, p.path, "phase `" + p.name + "` has no exits and is not terminal (give it `exits` or an `outcome`)");
 
     // alerts run ahead of an event the phase exits on
