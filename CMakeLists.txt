@@ -33,7 +33,8 @@ find_package(CLI11 2 REQUIRED)
 
 # the layers, each one library target (see docs/ and tests/layering_test.py), then the CLI
 add_subdirectory(control)
-foreach(layer sim bridge hil)
+add_subdirectory(sim)
+foreach(layer bridge hil)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${layer}/CMakeLists.txt)
     add_subdirectory(${layer})
   endif()

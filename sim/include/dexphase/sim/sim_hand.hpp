@@ -1,0 +1,47 @@
+// SimHand: the simulated hand behind the HandBackend seam. The controller reads the
+// sensor frames the World samples and writes commands that the World's joint
+// controllers close at the physics rate; it cannot tell this hand from hardware.
+//
+// Lifecycle: a SimHand starts inactive. Inactive (or stopping, never reached here): the
+// sensors flow, write() refuses every command, and the joint controllers hold nothing:
+// zero torque, zero gains (the fingers go limp under gravity; only the URDF joint
+// damping acts). activate() always succeeds; the command is relaxed until the first
+// write(). deactivate() relaxes it again.
+#pragma once
+
+#include <string>
+
+#include "dexphase/control/hand_backend.hpp"
+#include "dexphase/sim/world.hpp"
+
+namespace dexphase::sim {
+
+class SimHand : public control::HandBackend {
+ public:
+  // `world` must outlive the hand.
+  explicit SimHand(const World& world);
+
+  // layout: the hand's dof and fingers, skin_samples_per_tick = skin rate / control rate
+  control::SensorLayout layout() const override;
+  bool activate(std::string* why) override;
+  void deactivate() override;
+
+  // --- realtime ---
+  control::HandState state() const override { return state_; }
+  // The World's last sampled frame (stamp = simulated time). False when it has been read already.
+  bool read(control::SensorFrame& out) override;
+  // Store `cmd` for the next World::step. False (and nothing stored) when inactive or
+  // when `cmd` is not sized for the hand.
+  bool write(const control::HandCommand& cmd) override;
+
+  // The command the next World::step applies: the last one written while active, relaxed otherwise.
+  const control::HandCommand& command() const { return cmd_; }
+
+ private:
+  const World& world_;
+  control::HandState state_ = control::HandState::kInactive;
+  control::HandCommand cmd_;
+  std::uint64_t last_read_ = 0;
+};
+
+}  // namespace dexphase::sim

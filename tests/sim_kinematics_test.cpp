@@ -1,0 +1,125 @@
+// The controller's kinematics (HandModel: forward kinematics, point Jacobians) against
+// Bullet's multibody built from the same model, over random configurations of every
+// hand in scenes/hands, with the base placed away from the origin and rotated.
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "dexphase/control/hand_model.hpp"
+#include "dexphase/control/scene_spec.hpp"
+#include "dexphase/sim/world.hpp"
+
+namespace dexphase::sim {
+namespace {
+
+using control::HandModel;
+
+std::vector<std::string> hand_files() {
+  std::vector<std::string> out;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(DEXPHASE_SCENES_DIR) + "/hands"))
+    if (e.path().extension() == ".urdf") out.push_back(e.path().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+control::SceneSpec bare_scene(const std::string& urdf) {
+  control::SceneSpec s;
+  s.hand.urdf = urdf;
+  s.hand.base.position_m = Eigen::Vector3d(0.31, -0.17, 0.42);
+  s.hand.base.rpy_rad = Eigen::Vector3d(0.3, -0.2, 0.7);
+  s.task.control_rate_hz = 1000;
+  return s;
+}
+
+double rotation_error(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return (a.transpose() * b - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+}
+
+TEST(SimKinematics, EveryHandInScenesIsChecked) { EXPECT_GE(hand_files().size(), 3u); }
+
+class HandKinematics : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(HandKinematics, ForwardKinematicsAndJacobiansAgreeWithBullet) {
+  const HandModel hand = HandModel::from_urdf_file(GetParam());
+  World world(bare_scene(GetParam()), hand);
+  const Eigen::Isometry3d X_WB = world.X_WB();
+
+  std::mt19937_64 rng(7);
+  std::vector<Eigen::Isometry3d> X_BL;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J_B;
+  double worst_pos = 0, worst_rot = 0, worst_jac = 0, worst_vel = 0, worst_fd = 0, worst_cache = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    Eigen::VectorXd q(hand.dof()), qd(hand.dof());
+    for (int d = 0; d < hand.dof(); ++d) {
+      const control::Joint& j = hand.dof_joint(d);
+      std::uniform_real_distribution<double> u(std::max(j.lower, -3.0), std::min(j.upper, 3.0));
+      std::uniform_real_distribution<double> v(-2.0, 2.0);
+      q[d] = u(rng);
+      qd[d] = v(rng);
+    }
+    world.set_joint_state(q, qd);
+    hand.forward_kinematics(q, X_BL);
+    for (std::size_t l = 0; l < hand.links().size(); ++l) {
+      const int link = static_cast<int>(l);
+      const Eigen::Isometry3d X_WL = X_WB * X_BL[l];
+      const Eigen::Isometry3d X_WL_bt = world.link_pose_W(link);
+      worst_pos = std::max(worst_pos, (X_WL.translation() - X_WL_bt.translation()).cwiseAbs().maxCoeff());
+      worst_rot = std::max(worst_rot, rotation_error(X_WL.linear(), X_WL_bt.linear()));
+      // Bullet's own cached link transform: its origin is the link's centre of mass
+      const int bl = world.bullet_link(link);
+      if (bl >= 0) {
+        const btVector3 o = world.bullet_hand().getLink(bl).m_cachedWorldTransform.getOrigin();
+        const Eigen::Vector3d com_W = X_WL * hand.links()[l].inertial.X_LC.translation();
+        worst_cache = std::max(worst_cache, (Eigen::Vector3d(o.x(), o.y(), o.z()) - com_W).cwiseAbs().maxCoeff());
+      }
+      if (l == 0) continue;
+      // the Jacobian of the link's CoM and, for fingertips, of the contact point
+      std::vector<Eigen::Vector3d> points{hand.links()[l].inertial.X_LC.translation()};
+      for (const auto& f : hand.fingers())
+        if (f.tip_link == link) points.push_back(f.p_tip_L);
+      for (const Eigen::Vector3d& p_L : points) {
+        hand.point_jacobian(X_BL, link, p_L, J_B);
+        const Eigen::Matrix<double, 3, Eigen::Dynamic> J_W = X_WB.linear() * J_B;
+        worst_jac = std::max(worst_jac, (J_W - world.link_point_jacobian_W(link, p_L)).cwiseAbs().maxCoeff());
+        worst_vel = std::max(worst_vel, (J_W * qd - world.link_point_velocity_W(link, p_L)).cwiseAbs().maxCoeff());
+      }
+    }
+    // finite differences of Bullet's own forward kinematics against its Jacobian, fingertips
+    const double h = 1e-6;
+    for (const auto& f : hand.fingers()) {
+      world.set_joint_state(q, qd);
+      const auto J_W = world.link_point_jacobian_W(f.tip_link, f.p_tip_L);
+      for (int d = 0; d < hand.dof(); ++d) {
+        Eigen::VectorXd qp = q, qm = q;
+        qp[d] += h;
+        qm[d] -= h;
+        world.set_joint_state(qp, qd);
+        const Eigen::Vector3d pp = world.link_pose_W(f.tip_link) * f.p_tip_L;
+        world.set_joint_state(qm, qd);
+        const Eigen::Vector3d pm = world.link_pose_W(f.tip_link) * f.p_tip_L;
+        worst_fd = std::max(worst_fd, ((pp - pm) / (2 * h) - J_W.col(d)).cwiseAbs().maxCoeff());
+      }
+    }
+  }
+  std::printf("pos %.3g rot %.3g cache %.3g jac %.3g vel %.3g fd %.3g\n", worst_pos, worst_rot, worst_cache, worst_jac, worst_vel, worst_fd);
+  EXPECT_LT(worst_pos, 1e-9) << GetParam();
+  EXPECT_LT(worst_rot, 1e-9) << GetParam();
+  EXPECT_LT(worst_cache, 1e-9) << GetParam();
+  EXPECT_LT(worst_jac, 1e-9) << GetParam();
+  EXPECT_LT(worst_vel, 1e-9) << GetParam();
+  EXPECT_LT(worst_fd, 1e-8) << GetParam();
+}
+
+INSTANTIATE_TEST_SUITE_P(ScenesHands, HandKinematics, ::testing::ValuesIn(hand_files()),
+                         [](const ::testing::TestParamInfo<std::string>& p) {
+                           return std::filesystem::path(p.param).stem().string();
+                         });
+
+}  // namespace
+}  // namespace dexphase::sim
