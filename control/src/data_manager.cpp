@@ -2,6 +2,8 @@
 
 #include <stdexcept>
 
+#include "dexphase/control/geometry.hpp"
+
 namespace dexphase::control {
 
 void CommandContext::resize(int fingers) {
@@ -65,6 +67,11 @@ void DataManager::reset() {
   context_.resize(static_cast<int>(hand_.fingers().size()));
 }
 
+void DataManager::set_geometry(Geometry* geometry, const Eigen::Isometry3d& X_WB) {
+  geometry_ = geometry;
+  X_WB_ = X_WB;
+}
+
 void DataManager::update(std::chrono::nanoseconds t, const SensorFrame& frame) {
   // copy into preallocated storage (same sizes: no allocation)
   frame_.stamp = frame.stamp;
@@ -88,6 +95,7 @@ void DataManager::update(std::chrono::nanoseconds t, const SensorFrame& frame) {
     v_tip_B_[f].noalias() = J_tip_B_[f] * frame_.qd;
   }
   hand_.gravity_torques(X_BL_, g_B_, tau_g_);
+  if (geometry_) geometry_->update(X_WB_, X_BL_, t_s_);
 
   // features, once each, in declaration order
   for (std::size_t i = 0; i < features_.size(); ++i) values_[i] = features_[i]->update(*this);

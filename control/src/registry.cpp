@@ -22,6 +22,7 @@ const Registry& Registry::builtin() {
     builtin::register_actions(r);
     builtin::register_constraints(r);
     builtin::register_cartesian(r);
+    builtin::register_geometry(r);
     return r;
   }();
   return registry;

@@ -45,6 +45,8 @@ struct CommandContext {
   void resize(int fingers);
 };
 
+class Geometry;
+
 class DataManager {
  public:
   // g_B: gravity in the hand's base frame (m/s^2).
@@ -60,6 +62,10 @@ class DataManager {
   const std::vector<std::string>& feature_names() const { return feature_names_; }
   FeatureKind feature_kind(int i) const { return feature_kinds_[static_cast<std::size_t>(i)]; }
   void reset();  // forget feature history
+  // Attach the workspace geometry (not owned; null detaches) with the pose of the hand's
+  // base in W. Once attached, update() refreshes it after the kinematics and before the
+  // features, so geometry features read this tick's distances.
+  void set_geometry(Geometry* geometry, const Eigen::Isometry3d& X_WB);
 
   // --- realtime ---
   void update(std::chrono::nanoseconds t, const SensorFrame& frame);
@@ -82,6 +88,9 @@ class DataManager {
   Eigen::Vector3d tip_force_B(int finger) const;
   const Eigen::VectorXd& gravity_torques() const { return tau_g_; }
   const Eigen::Vector3d& gravity_B() const { return g_B_; }
+  // The attached geometry (null when none) and the base pose given with it.
+  const Geometry* geometry() const { return geometry_; }
+  const Eigen::Isometry3d& X_WB() const { return X_WB_; }
 
   double feature(int i) const { return values_[static_cast<std::size_t>(i)]; }
   const std::vector<double>& feature_values() const { return values_; }
@@ -110,6 +119,8 @@ class DataManager {
   std::vector<std::unique_ptr<Feature>> features_;
   std::vector<double> values_;
   CommandContext context_;
+  Geometry* geometry_ = nullptr;
+  Eigen::Isometry3d X_WB_ = Eigen::Isometry3d::Identity();
 };
 
 }  // namespace dexphase::control

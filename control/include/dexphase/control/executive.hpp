@@ -56,6 +56,7 @@ class Executive {
   const Task& task() const { return *task_; }
   Task& task() { return *task_; }
   const DataManager& data() const { return dm_; }
+  DataManager& data() { return dm_; }  // set-up, e.g. DataManager::set_geometry before the first tick
   const Recorder& recorder() const { return recorder_; }
   Recorder& recorder() { return recorder_; }
   const HandCommand& command() const { return cmd_; }
