@@ -598,6 +598,22 @@ TEST(SceneLoader, NeverThrowsOnGarbage) {
   }
 }
 
+TEST(SceneLoader, AliasesThatExpandWithoutBound) {
+  // ten levels of ten aliases each: 10^10 elements if walked naively
+  std::string text = "l0: &l0 [x, x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i < 10; ++i) {
+    const std::string prev = "*l" + std::to_string(i - 1);
+    text += "l" + std::to_string(i) + ": &l" + std::to_string(i) + " [" + prev;
+    for (int j = 1; j < 10; ++j) text += ", " + prev;
+    text += "]\n";
+  }
+  const auto s = load(text);
+  const auto e = errors(s);
+  ASSERT_FALSE(e.empty());
+  EXPECT_EQ(e[0], "test.yaml:1:1: error: the document has more than 100000 elements (aliases that expand without "
+                  "bound?)");
+}
+
 // --- overrides ---
 
 LoadedScene load_example(const std::vector<std::string>& sets, LoadOptions options = without_hand()) {

@@ -38,7 +38,11 @@ std::string suggestion(const std::string& word, const std::vector<std::string>& 
 
 namespace {
 
+// aliases can make a short document expand without bound: walks stop at this many elements
+constexpr std::size_t kMaxElements = 100000;
+
 void collect(const YAML::Node& node, const std::string& path, std::vector<std::string>& out) {
+  if (out.size() > kMaxElements) return;
   if (node.IsMap()) {
     for (auto it = node.begin(); it != node.end(); ++it) {
       if (!it->first.IsScalar()) continue;
@@ -149,9 +153,11 @@ std::vector<std::string> NameSet::names() const {
 
 namespace {
 
-void duplicate_keys(const YAML::Node& node, const std::string& path, const std::string& file, Diagnostics& diags,
-                    int depth) {
-  if (depth > 256) return;  // yaml-cpp refuses deeper documents anyway
+// false once the walk has seen more than kMaxElements elements
+bool duplicate_keys(const YAML::Node& node, const std::string& path, const std::string& file, Diagnostics& diags,
+                    int depth, std::size_t& seen_elements) {
+  if (depth > 256) return true;  // yaml-cpp refuses deeper documents anyway
+  if (++seen_elements > kMaxElements) return false;
   if (node.IsMap()) {
     std::map<std::string, SourceLoc> seen;
     for (auto it = node.begin(); it != node.end(); ++it) {
@@ -165,20 +171,26 @@ void duplicate_keys(const YAML::Node& node, const std::string& path, const std::
                     "duplicate key `" + key + "` (first given at line " + std::to_string(first->second.line) + ")");
         continue;
       }
-      duplicate_keys(it->second, p, file, diags, depth + 1);
+      if (!duplicate_keys(it->second, p, file, diags, depth + 1, seen_elements)) return false;
     }
   } else if (node.IsSequence()) {
     for (std::size_t i = 0; i < node.size(); ++i) {
       const YAML::Node item = node[i];
-      duplicate_keys(item, join_path(path, item_key(item, i)), file, diags, depth + 1);
+      if (!duplicate_keys(item, join_path(path, item_key(item, i)), file, diags, depth + 1, seen_elements))
+        return false;
     }
   }
+  return true;
 }
 
 }  // namespace
 
 void check_duplicate_keys(const YAML::Node& root, const std::string& file, Diagnostics& diags) {
-  duplicate_keys(root, "", file, diags, 0);
+  std::size_t seen = 0;
+  if (!duplicate_keys(root, "", file, diags, 0, seen))
+    diags.error(loc_of(root, file), "",
+                "the document has more than " + std::to_string(kMaxElements) +
+                    " elements (aliases that expand without bound?)");
 }
 
 }  // namespace dexphase::control::scene
