@@ -2,11 +2,11 @@
 # The main job: install what is missing, build, check the example task and draw its
 # phase/event diagram (build/<scene>.svg).
 #
-#   scripts/main-job.sh [SCENE]     SCENE defaults to scenes/examples/two_finger_task.yaml
+#   scripts/main-job.sh [SCENE]     SCENE defaults to scenes/examples/two_finger_grasp.yaml
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 
-scene="${1:-scenes/examples/two_finger_task.yaml}"
+scene="${1:-scenes/examples/two_finger_grasp.yaml}"
 if [[ ! -f "$scene" ]]; then
   echo "main-job.sh: no scene file $scene" >&2
   exit 2
