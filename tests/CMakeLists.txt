@@ -32,3 +32,4 @@ dexphase_add_test(geometry_test SOURCES geometry_test.cpp LIBS dexphase::control
 dexphase_add_test(grasp_test SOURCES grasp_test.cpp LIBS dexphase::control)
 dexphase_add_test(sim_kinematics_test SOURCES sim_kinematics_test.cpp LIBS dexphase::sim)
 dexphase_add_test(sim_world_test SOURCES sim_world_test.cpp LIBS dexphase::sim)
+dexphase_add_test(sim_simulation_test SOURCES sim_simulation_test.cpp LIBS dexphase::sim)

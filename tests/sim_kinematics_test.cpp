@@ -116,6 +116,36 @@ TEST_P(HandKinematics, ForwardKinematicsAndJacobiansAgreeWithBullet) {
   EXPECT_LT(worst_fd, 1e-8) << GetParam();
 }
 
+// the joint controllers' joint-space inertia (from the HandModel) is Bullet's: a unit
+// torque on a hand at rest, without gravity, accelerates it by M^-1 e_i
+TEST_P(HandKinematics, JointInertiaAgreesWithBulletsResponseToTorque) {
+  const HandModel hand = HandModel::from_urdf_file(GetParam());
+  control::SceneSpec spec = bare_scene(GetParam());
+  spec.physics.gravity_m_per_s2.setZero();
+  World world(spec, hand);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-0.3, 0.3);
+  double worst = 0.0;
+  for (int trial = 0; trial < 5; ++trial) {
+    Eigen::VectorXd q(hand.dof());
+    for (int d = 0; d < hand.dof(); ++d) q[d] = u(rng);
+    const Eigen::MatrixXd M = world.joint_inertia(q);
+    EXPECT_LT((M - M.transpose()).cwiseAbs().maxCoeff(), 1e-15);
+    for (int i = 0; i < hand.dof(); ++i) {
+      world.set_joint_state(q, Eigen::VectorXd::Zero(hand.dof()));
+      Eigen::VectorXd tau = Eigen::VectorXd::Zero(hand.dof());
+      tau[i] = 1e-3;
+      world.bare_substep(tau);
+      Eigen::VectorXd qd(hand.dof());
+      for (int d = 0; d < hand.dof(); ++d) qd[d] = world.bullet_hand().getJointVel(world.bullet_link(hand.dof_joint(d).child_link));
+      const Eigen::VectorXd tau_back = M * qd / world.physics_dt_s();
+      worst = std::max(worst, (tau_back - tau).cwiseAbs().maxCoeff() / 1e-3);
+    }
+  }
+  std::printf("inertia: worst relative torque error %.3g\n", worst);
+  EXPECT_LT(worst, 1e-9) << GetParam();
+}
+
 INSTANTIATE_TEST_SUITE_P(ScenesHands, HandKinematics, ::testing::ValuesIn(hand_files()),
                          [](const ::testing::TestParamInfo<std::string>& p) {
                            return std::filesystem::path(p.param).stem().string();

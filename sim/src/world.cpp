@@ -25,6 +25,7 @@
 
 #include "bullet_convert.hpp"
 #include "dexphase/sim/bullet_globals.hpp"
+#include "joint_servo.hpp"
 
 namespace dexphase::sim {
 
@@ -184,13 +185,13 @@ struct World::Impl {
   std::vector<int> link_finger;  // HandModel link -> finger, -1 for none (palm)
   std::vector<int> tip_finger;   // HandModel link -> finger whose tip it is, -1 otherwise
   std::vector<Eigen::Vector3d> tip_axis_L;  // per finger: skin sensing axis in the tip link frame
-  std::vector<double> effort, damping;      // per dof
+  std::unique_ptr<detail::JointServo> servo;
 
   // per substep state
   btAlignedObjectArray<btQuaternion> w2l;  // world-to-local rotation, [0] base, [i+1] Bullet link i
   btAlignedObjectArray<btVector3> com_W;   // link CoM in W
   btAlignedObjectArray<btVector3> omega_L, vel_L;  // link velocities in the link's own frame
-  Eigen::VectorXd tau_applied;
+  Eigen::VectorXd q_now, qd_now, tau_applied, tau_total;
   std::vector<TipInput> tip_inputs;
   std::vector<Eigen::Vector3d> tip_force_W;
   std::vector<double> tip_best_force;
@@ -303,8 +304,6 @@ void World::Impl::build_hand() {
   mb->setBaseWorldTransform(to_bt(X_WB * X_LP[0]));
 
   dof_bl.assign(static_cast<std::size_t>(hand.dof()), -1);
-  effort.assign(static_cast<std::size_t>(hand.dof()), 0.0);
-  damping.assign(static_cast<std::size_t>(hand.dof()), 0.0);
   for (std::size_t k = 0; k < order.size(); ++k) {
     const control::Joint& j = joints[static_cast<std::size_t>(order[k])];
     const auto lp = static_cast<std::size_t>(j.parent_link), lc = static_cast<std::size_t>(j.child_link);
@@ -332,12 +331,7 @@ void World::Impl::build_hand() {
                        to_bt(pivot_to_com));
         break;
     }
-    if (j.dof >= 0) {
-      const auto d = static_cast<std::size_t>(j.dof);
-      dof_bl[d] = bl;
-      effort[d] = j.effort_limit;
-      damping[d] = j.damping;
-    }
+    if (j.dof >= 0) dof_bl[static_cast<std::size_t>(j.dof)] = bl;
   }
   mb->finalizeMultiDof();
   mb->setLinearDamping(0.0);
@@ -562,14 +556,12 @@ void World::Impl::apply_disturbances(double t0) {
 
 void World::Impl::apply_joint_law(const control::HandCommand& cmd) {
   for (int d = 0; d < hand.dof(); ++d) {
-    const auto i = static_cast<std::size_t>(d);
-    const int bl = dof_bl[i];
-    const double q = mb->getJointPos(bl), qd = mb->getJointVel(bl);
-    double tau = cmd.tau_ff[d] + cmd.kp[d] * (cmd.q_des[d] - q) + cmd.kd[d] * (cmd.qd_des[d] - qd);
-    if (effort[i] > 0.0) tau = std::clamp(tau, -effort[i], effort[i]);
-    tau_applied[d] = tau;
-    mb->addJointTorque(bl, tau - damping[i] * qd);
+    const int bl = dof_bl[static_cast<std::size_t>(d)];
+    q_now[d] = mb->getJointPos(bl);
+    qd_now[d] = mb->getJointVel(bl);
   }
+  servo->compute(q_now, qd_now, cmd, tau_applied, tau_total);
+  for (int d = 0; d < hand.dof(); ++d) mb->addJointTorque(dof_bl[static_cast<std::size_t>(d)], tau_total[d]);
 }
 
 void World::Impl::process_contacts() {
@@ -732,7 +724,11 @@ World::World(const control::SceneSpec& scene, const control::HandModel& hand) : 
 
   const int dof = hand.dof();
   const auto nf = hand.fingers().size();
+  m.q_now.setZero(dof);
+  m.qd_now.setZero(dof);
   m.tau_applied.setZero(dof);
+  m.tau_total.setZero(dof);
+  m.servo = std::make_unique<detail::JointServo>(m.hand, m.dt);
   m.tip_inputs.resize(nf);
   m.tip_force_W.assign(nf, Eigen::Vector3d::Zero());
   m.tip_best_force.assign(nf, -1.0);
@@ -818,7 +814,10 @@ void World::set_joint_state(const Eigen::VectorXd& q, const Eigen::VectorXd& qd)
   m.mb->forwardKinematics(m.w2l, m.com_W);
   m.mb->updateCollisionObjectWorldTransforms(m.w2l, m.com_W);
   m.refresh_kinematics();
+  m.servo->reset();
 }
+
+Eigen::MatrixXd World::joint_inertia(const Eigen::VectorXd& q) const { return impl_->servo->mass_matrix(q); }
 
 Eigen::Isometry3d World::link_pose_W(int link) const { return impl_->link_X_W(link); }
 

@@ -52,9 +52,11 @@ class World {
 
   // --- realtime: no allocation, no lock, no I/O ---
   // One control period under `cmd` (sized for the hand's dof; throws std::invalid_argument
-  // otherwise). Per substep and joint:
+  // otherwise). Per substep and joint the joint controllers apply
   //   tau = clamp(tau_ff + kp (q_des - q) + kd (qd_des - qd), +-effort_limit)
-  // with the true q, qd; the URDF joint damping acts on top as a passive -damping * qd.
+  // with the true joint state at the end of the substep (backward Euler in the gains, so
+  // that stiff gains on light fingers stay stable; docs/simulation.md); the URDF joint
+  // damping acts on top as a passive -damping * qd.
   void step(const control::HandCommand& cmd);
   // One bare Bullet substep: stepSimulation only, with the given joint torques and
   // nothing else (no law, sensors, contacts, disturbances or kinematic obstacles). The
@@ -79,6 +81,8 @@ class World {
   // Bullet's linear Jacobian (3 x dof, W, HandModel dof order) of the point p_L fixed in
   // `link`, from btMultiBody::fillContactJacobianMultiDof.
   Eigen::Matrix<double, 3, Eigen::Dynamic> link_point_jacobian_W(int link, const Eigen::Vector3d& p_L) const;
+  // The hand's joint-space inertia M(q) (dof x dof) that the joint controllers use.
+  Eigen::MatrixXd joint_inertia(const Eigen::VectorXd& q) const;
   // The skin accelerometer's sensing axis of a finger, in its tip link frame.
   Eigen::Vector3d skin_axis_L(int finger) const;
 
