@@ -252,6 +252,7 @@ bool require_force(YamlReader& rd, const BuildContext& ctx, const std::string& w
   const std::string law = ctx.phase && ctx.phase->law.present() ? "`" + ctx.phase->law.type + "`" : std::string("none");
   rd.error("", what + " ramps the law's force setpoint, and this phase's law (" + law +
                    ") has none; use normal_force, object_impedance or cartesian_impedance");
+  accept_all(rd);
   return false;
 }
 

@@ -34,7 +34,14 @@ bool require_space(YamlReader& r, const SetpointSpace& s, bool tips_ok, bool obj
   }
   const std::string has = s.law_type.empty() ? std::string("none") : "`" + s.law_type + "`";
   r.error("", what + " needs " + need + "; this phase's law is " + has);
+  accept_all(r);
   return false;
+}
+
+void accept_all(YamlReader& r) {
+  if (!r.node().IsMap()) return;
+  for (auto it = r.node().begin(); it != r.node().end(); ++it)
+    if (it->first.IsScalar()) r.accept(it->first.Scalar());
 }
 
 // --- continuing a tip setpoint ---

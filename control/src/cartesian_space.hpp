@@ -40,8 +40,11 @@ SetpointSpace space_of(const BuildContext& ctx);
 std::string tip_laws_text();
 std::string object_laws_text();
 // Adds "`what` needs ..., this phase's law is `type`" and returns false unless the
-// space is one of the allowed kinds.
+// space is one of the allowed kinds. On refusal the other keys count as read (the part
+// is not built: they are not also unknown).
 bool require_space(YamlReader& r, const SetpointSpace& s, bool tips_ok, bool object_ok, const std::string& what);
+// Mark every key of the map as read.
+void accept_all(YamlReader& r);
 
 // Continues a fingertip setpoint on phase entry: a finger whose joints the last command
 // held with stiffness (kp > 0) continues at the tip position of q_des (forward
