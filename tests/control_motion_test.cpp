@@ -276,6 +276,26 @@ TEST(HaltInside, ObjectSetpointGoesOnDownIntoTheSurface) {
   EXPECT_EQ(Eigen::Vector3d(rig.sp.x.tail<3>()), Eigen::Vector3d(x0.tail<3>()));
 }
 
+TEST(HaltInside, OnEntryTheMotionIsTheOneTheLastLawCommanded) {
+  LawRig rig(two_finger_hand(), {"left", "right"}, "{type: object_impedance, stiffness: 200}");
+  rig.hold_here();  // entering: the phase zeroes the setpoint velocity
+  CommandContext& cc = rig.dm.command_context();
+  cc.object_velocity_B = Eigen::Vector3d(0.0, 0.0, 0.005);
+  cc.object_tick = rig.dm.tick_count() - 1;  // the phase before moved the object up
+  const Eigen::VectorXd x0 = rig.sp.x;
+  auto halt = rig.startup("{type: halt_inside, duration_s: 0.1, force_n: 1}");
+  ASSERT_TRUE(halt) << rig.diags.str();
+  halt->start(rig.dm, rig.sp);
+  halt->update(rig.dm, 0.1, rig.sp);
+  EXPECT_NEAR(rig.sp.x[2], x0[2] + 1.0 / 200.0, 1e-15);
+  // with nothing commanded before, an object goes on down (gravity)
+  cc.object_tick = CommandContext::kNever;
+  rig.hold_here();
+  halt->start(rig.dm, rig.sp);
+  halt->update(rig.dm, 0.1, rig.sp);
+  EXPECT_NEAR(rig.sp.x[2], x0[2] - 1.0 / 200.0, 1e-15);
+}
+
 TEST(ForceRampStartup, RampsThenEnds) {
   LawRig rig(two_finger_hand(), {"left"}, "{type: normal_force, force_n: 1}");
   rig.hold_here();

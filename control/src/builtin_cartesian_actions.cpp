@@ -113,6 +113,17 @@ class HaltInside final : public SetpointAction {
     return c / static_cast<double>(fingers_.size());
   }
 
+  // the velocity a Cartesian or object law commanded on the tick before (zero if none)
+  Eigen::Vector3d commanded_velocity(const DataManager& dm, int b) const {
+    const CommandContext& cc = dm.command_context();
+    if (space_.kind == SetpointSpace::Kind::kObject)
+      return CommandContext::fresh(cc.object_tick, dm.tick_count()) ? cc.object_velocity_B : Eigen::Vector3d::Zero();
+    const auto f = static_cast<std::size_t>(fingers_[static_cast<std::size_t>(b)]);
+    if (f < cc.tip_tick.size() && CommandContext::fresh(cc.tip_tick[f], dm.tick_count()))
+      return cc.tip_velocity_B.col(static_cast<Eigen::Index>(f));
+    return Eigen::Vector3d::Zero();
+  }
+
   // the way the setpoint goes into the object
   Eigen::Vector3d direction(const DataManager& dm, const Setpoint& current, int b, const Eigen::Vector3d& contact) const {
     if (mode_ == Direction::kFixed) return dir_;
@@ -121,8 +132,11 @@ class HaltInside final : public SetpointAction {
       const Eigen::Vector3d f = dm.tip_force_B(fingers_[static_cast<std::size_t>(b)]);
       if (f.norm() >= threshold_n_) return -f.normalized();
     }
+    // the setpoint's motion; on entry (the phase zeroes it) the motion the last law commanded
     const Eigen::Vector3d v = current.xd.segment<3>(3 * b);
     if (v.norm() > kTinySpeed) return v.normalized();
+    const Eigen::Vector3d commanded = commanded_velocity(dm, b);
+    if (commanded.norm() > kTinySpeed) return commanded.normalized();
     const Eigen::Vector3d gap = current.x.segment<3>(3 * b) - contact;
     if (gap.norm() > kTinyGap) return gap.normalized();
     if (space_.kind == SetpointSpace::Kind::kObject && dm.gravity_B().norm() > 0.0) return dm.gravity_B().normalized();
