@@ -100,5 +100,19 @@ TEST(CartesianTickPath, NoHeapAllocationOver10000TicksOfTipAndObjectPhases) {
     EXPECT_GT(entered[static_cast<std::size_t>(exec.task().find_phase(name)->index())], 100) << name;
 }
 
+TEST(CartesianTickPath, CounterSeesAllocationsInThisBinary) {
+  // the counter above must be able to fail its test
+  if (!AllocCounter::available()) GTEST_SKIP() << "AddressSanitizer owns malloc";
+  std::uint64_t n = 0;
+  {
+    CountAllocations counter;
+    auto escape = [](void* p) { asm volatile("" : : "g"(p) : "memory"); };
+    Eigen::VectorXd v(64);
+    escape(v.data());
+    n = counter.count();
+  }
+  EXPECT_GE(n, 1u);
+}
+
 }  // namespace
 }  // namespace dexphase::testing
