@@ -36,3 +36,6 @@ dexphase_add_test(sim_simulation_test SOURCES sim_simulation_test.cpp LIBS dexph
 dexphase_add_test(control_laws_test
   SOURCES control_laws_test.cpp control_motion_test.cpp control_params_test.cpp control_alloc_test.cpp
   LIBS dexphase::control)
+dexphase_add_test(sim_sensors_test SOURCES sim_sensors_test.cpp LIBS dexphase::sim)
+dexphase_add_test(sim_hand_test SOURCES sim_hand_test.cpp LIBS dexphase::sim)
+dexphase_add_test(sim_determinism_test SOURCES sim_determinism_test.cpp LIBS dexphase::sim)
