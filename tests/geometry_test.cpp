@@ -87,11 +87,10 @@ TEST_F(CubeCase, SpherePenetratingBoxIsMinusTheDepth) {
   const HandModel hand = probe_hand(R"(<sphere radius="0.01"/>)");
   Geometry g(hand, cube, no_table());
   g.update(I, probe_at({0.0, 0.0, 0.055}), 0.0);
-  EXPECT_NEAR(g.distance(kProbe, 0), -0.005, 1e-7);
+  EXPECT_NEAR(g.distance(kProbe, 0), -0.005, 1e-9);
   // the deepest points of each shape inside the other
-  // the deepest points come from EPA: a few micrometres (header)
-  EXPECT_NEAR((g.nearest_on_link_W(kProbe, 0) - Eigen::Vector3d(0, 0, 0.045)).norm(), 0.0, 5e-6);
-  EXPECT_NEAR((g.nearest_on_obstacle_W(kProbe, 0) - Eigen::Vector3d(0, 0, 0.05)).norm(), 0.0, 5e-6);
+  EXPECT_NEAR((g.nearest_on_link_W(kProbe, 0) - Eigen::Vector3d(0, 0, 0.045)).norm(), 0.0, 1e-9);
+  EXPECT_NEAR((g.nearest_on_obstacle_W(kProbe, 0) - Eigen::Vector3d(0, 0, 0.05)).norm(), 0.0, 1e-9);
 }
 
 TEST_F(CubeCase, BoxBesideBoxAndRotatedByFortyFiveDegrees) {
@@ -130,6 +129,65 @@ TEST_F(CubeCase, CylinderUprightAndLyingBesideBox) {
   // sunk 4 mm into the top face
   g.update(I, probe_at({0.0, 0.0, 0.056}, Ry), 0.0);
   EXPECT_NEAR(g.distance(kProbe, 0), -0.004, 1e-6);
+}
+
+TEST_F(CubeCase, RotatedBoxCornerInBoxIsTheCornersDepth) {
+  const HandModel hand = probe_hand(R"(<box size="0.02 0.02 0.02"/>)");
+  Geometry g(hand, cube, no_table());
+  const Eigen::Matrix3d Rz = Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  g.update(I, probe_at({0.06, 0.0, 0.0}, Rz), 0.0);
+  const double depth = 0.05 - (0.06 - 0.01 * std::sqrt(2.0));
+  EXPECT_NEAR(g.distance(kProbe, 0), -depth, 1e-9);
+  // the corner's edge (on the x axis, at every z of the probe) and the face under it
+  EXPECT_NEAR(g.nearest_on_link_W(kProbe, 0).x(), 0.05 - depth, 1e-9);
+  EXPECT_NEAR(g.nearest_on_link_W(kProbe, 0).y(), 0.0, 1e-9);
+  EXPECT_NEAR(g.nearest_on_obstacle_W(kProbe, 0).x(), 0.05, 1e-9);
+}
+
+TEST(Geometry, BoxSunkOntoACapsulesCap) {
+  // an upright capsule obstacle: radius 10 mm, 40 mm between its cap centres (top at z = 0.03)
+  ObstacleSpec pill;
+  pill.name = "pill";
+  pill.shape.type = Shape::Type::kCapsule;
+  pill.shape.size_m = {0.01, 0.04, 0};
+  const HandModel hand = probe_hand(R"(<box size="0.02 0.02 0.02"/>)");
+  Geometry g(hand, {pill}, no_table());
+  g.update(I, probe_at({0.0, 0.0, 0.037}), 0.0);  // the box's bottom at z = 0.027
+  EXPECT_NEAR(g.distance(kProbe, 0), -0.003, 1e-9);
+  EXPECT_NEAR((g.nearest_on_link_W(kProbe, 0) - Eigen::Vector3d(0, 0, 0.027)).norm(), 0.0, 1e-6);
+  EXPECT_NEAR((g.nearest_on_obstacle_W(kProbe, 0) - Eigen::Vector3d(0, 0, 0.03)).norm(), 0.0, 1e-6);
+  g.update(I, probe_at({0.0, 0.0, 0.05}), 0.0);
+  EXPECT_NEAR(g.distance(kProbe, 0), 0.01, 1e-6);
+}
+
+// a finger-like cylinder through a wall, the deep overlap FCL's contact depth (MPR) gets
+// wrong many times over: the way out is along the cylinder's axis
+TEST(Geometry, CylinderThroughAWallIsPushedOutAlongItsAxis) {
+  const HandModel hand = probe_hand(R"(<cylinder radius="0.007" length="0.05"/>)");
+  Geometry g(hand, {box_obstacle("wall", {0.01, 0.3, 0.3}, {0.1, 0, 0.15})}, no_table());
+  const Eigen::Matrix3d Ry = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  // centred in the wall, axis along its normal: 5 mm of wall + 25 mm of cylinder
+  g.update(I, probe_at({0.1, 0.0, 0.1}, Ry), 0.0);
+  EXPECT_NEAR(g.distance(kProbe, 0), -0.030, 1e-9);
+  // 8 mm of it inside, from the near side
+  g.update(I, probe_at({0.095 - 0.025 + 0.008, 0.0, 0.1}, Ry), 0.0);
+  EXPECT_NEAR(g.distance(kProbe, 0), -0.008, 1e-9);
+  EXPECT_NEAR(g.nearest_on_obstacle_W(kProbe, 0).x(), 0.095, 1e-9);
+}
+
+TEST(Geometry, SpherePenetratingSphereIsTheOverlapOfTheRadii) {
+  const HandModel hand = probe_hand(R"(<sphere radius="0.01"/>)");
+  ObstacleSpec ball;
+  ball.name = "ball";
+  ball.shape.type = Shape::Type::kSphere;
+  ball.shape.size_m = {0.02, 0, 0};
+  Geometry g(hand, {ball}, no_table());
+  g.update(I, probe_at({0.0, 0.025, 0.0}), 0.0);
+  EXPECT_NEAR(g.distance(kProbe, 0), -0.005, 1e-9);
+  EXPECT_NEAR((g.nearest_on_link_W(kProbe, 0) - Eigen::Vector3d(0, 0.015, 0)).norm(), 0.0, 1e-6);
+  EXPECT_NEAR((g.nearest_on_obstacle_W(kProbe, 0) - Eigen::Vector3d(0, 0.02, 0)).norm(), 0.0, 1e-6);
+  g.update(I, probe_at({0.0, 0.04, 0.0}), 0.0);
+  EXPECT_NEAR(g.distance(kProbe, 0), 0.01, 1e-12);
 }
 
 TEST_F(CubeCase, ShapeOffsetInItsLinkAndTheBasePoseAreApplied) {
@@ -304,10 +362,10 @@ TEST(Geometry, FclNarrowphaseAllocationsPerExactQueryAreWhatTheHeaderSays) {
   const HandModel box = probe_hand(R"(<box size="0.02 0.02 0.02"/>)");
   Geometry gb(box, cube, no_table());
   EXPECT_EQ(allocations_of_update(gb, probe_at({0.08, 0.0, 0.0})), 2u);
-  // penetrating: the unsigned query, then EPA's polytope (tens of allocations)
-  const std::uint64_t inside = allocations_of_update(gb, probe_at({0.055, 0.0, 0.0}));
-  std::printf("FCL allocations of a penetrating box/box query: %llu\n", static_cast<unsigned long long>(inside));
-  EXPECT_GT(inside, 10u);
+  // penetrating: the same GJK query; the depth search allocates nothing
+  EXPECT_EQ(allocations_of_update(gb, probe_at({0.055, 0.0, 0.0})), 2u);
+  EXPECT_NEAR(gb.distance(kProbe, 0), -0.005, 1e-9);
+  EXPECT_EQ(allocations_of_update(gs, probe_at({0.055, 0.0, 0.0})), 0u);
   EXPECT_EQ(gb.exact_queries(), 1);
 }
 

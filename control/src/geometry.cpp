@@ -11,6 +11,7 @@
 #include <stdexcept>
 
 #include "dexphase/control/obstacle_motion.hpp"
+#include "penetration.hpp"
 
 namespace dexphase::control {
 namespace {
@@ -40,17 +41,18 @@ struct Geometry::Fcl {
   struct LinkShape {
     int link = -1;
     Eigen::Isometry3d X_LS = Eigen::Isometry3d::Identity();
+    detail::ConvexShape shape;  // the same shape for the penetration depth
     std::unique_ptr<fcl::CollisionObjectd> object;
     std::shared_ptr<fcl::Sphered> query_geometry;
     std::unique_ptr<fcl::CollisionObjectd> query;
   };
   std::vector<LinkShape> links;
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacles;
+  std::vector<detail::ConvexShape> obstacle_shapes;
   std::vector<int> obstacle_ids;  // user data of obstacles[i] points at obstacle_ids[i] == i
   std::vector<fcl::CollisionObjectd*> kinematic;
   fcl::DynamicAABBTreeCollisionManagerd manager;
-  fcl::DistanceRequestd request;           // signed: penetration depth and deepest points
-  fcl::DistanceRequestd unsigned_request;  // apart: gap and nearest points
+  fcl::DistanceRequestd request;  // apart: gap and nearest points
   fcl::DistanceResultd result;
 
   // broadphase output of one query: obstacle indices (reserved: no allocation)
@@ -103,6 +105,7 @@ Geometry::Geometry(const HandModel& hand, const std::vector<ObstacleSpec>& obsta
     obj->computeAABB();
     obj->setUserData(&f.obstacle_ids[i]);
     if (!o.waypoints.empty()) f.kinematic.push_back(obj.get());
+    f.obstacle_shapes.push_back({o.shape.type, o.shape.size_m, X});
     f.obstacles.push_back(std::move(obj));
   }
   std::vector<fcl::CollisionObjectd*> raw;
@@ -118,6 +121,8 @@ Geometry::Geometry(const HandModel& hand, const std::vector<ObstacleSpec>& obsta
       Fcl::LinkShape ls;
       ls.link = static_cast<int>(l);
       ls.X_LS = shape.X_LS;
+      ls.shape.type = shape.type;
+      ls.shape.size = shape.size;
       ls.object = std::make_unique<fcl::CollisionObjectd>(
           make_shape(shape.type, shape.size, "link `" + link.name + "` collision " + std::to_string(s)));
       ls.query_geometry = std::make_shared<fcl::Sphered>(1.0);
@@ -127,13 +132,11 @@ Geometry::Geometry(const HandModel& hand, const std::vector<ObstacleSpec>& obsta
   }
   f.candidates.reserve(no);
 
-  // exact signed distance with nearest points, libccd (never GST_INDEP: FIELD-NOTES.md)
+  // gap and nearest points; unsigned (penetration: penetration.hpp)
   f.request.enable_nearest_points = true;
-  f.request.enable_signed_distance = true;
+  f.request.enable_signed_distance = false;
   f.request.gjk_solver_type = fcl::GST_LIBCCD;
   f.request.distance_tolerance = options.distance_tolerance_m;
-  f.unsigned_request = f.request;
-  f.unsigned_request.enable_signed_distance = false;
 
   const std::size_t np = hand.links().size() * no;
   dist_.assign(np, kInf);
@@ -172,6 +175,7 @@ void Geometry::update(const Eigen::Isometry3d& X_WB, const std::vector<Eigen::Is
       if (obstacles_[i].waypoints.empty()) continue;
       X_WO_[i] = obstacle_pose_W(obstacles_[i], t_s);
       f.obstacles[i]->setTransform(X_WO_[i]);
+      f.obstacle_shapes[i].X_WS = X_WO_[i];
       f.obstacles[i]->computeAABB();
     }
     f.manager.update(f.kinematic);
@@ -192,6 +196,7 @@ void Geometry::update(const Eigen::Isometry3d& X_WB, const std::vector<Eigen::Is
     const Eigen::Isometry3d X_WS = X_WB * X_BL[static_cast<std::size_t>(ls.link)] * ls.X_LS;
     ls.object->setTransform(X_WS);
     ls.object->computeAABB();
+    ls.shape.X_WS = X_WS;
     const fcl::AABBd& box = ls.object->getAABB();
     ls.query_geometry->aabb_local.min_ = box.min_ - Eigen::Vector3d::Constant(range);
     ls.query_geometry->aabb_local.max_ = box.max_ + Eigen::Vector3d::Constant(range);
@@ -204,24 +209,31 @@ void Geometry::update(const Eigen::Isometry3d& X_WB, const std::vector<Eigen::Is
 
     // narrowphase: exact signed distance for each candidate
     for (int o : f.candidates) {
-      // unsigned first: closed form for sphere/box, sphere/sphere, sphere/capsule,
-      // sphere/cylinder and capsule/capsule (exact, no allocation), GJK otherwise; only
-      // a penetrating pair takes the signed (EPA) path
+      // apart: the unsigned distance (FCL's closed forms where it has them, libccd GJK
+      // otherwise). Touching or penetrating: the depth from the support functions
+      // (penetration.hpp), never libccd's signed-distance EPA, which aborts the process
+      // on some configurations (an assertion in ComputeVisiblePatch; fcl issues 541, 584),
+      // nor FCL's MPR contact depth, which overshoots deep overlaps many times over
       const fcl::CollisionObjectd* obstacle = f.obstacles[static_cast<std::size_t>(o)].get();
       f.result.clear();
-      fcl::distance(ls.object.get(), obstacle, f.unsigned_request, f.result);
-      if (!(f.result.min_distance > 0.0)) {
-        f.result.clear();
-        fcl::distance(ls.object.get(), obstacle, f.request, f.result);
-      }
+      fcl::distance(ls.object.get(), obstacle, f.request, f.result);
       ++exact_queries_;
-      const double d = f.result.min_distance;
+      double d = f.result.min_distance;
+      Eigen::Vector3d p_link = f.result.nearest_points[0], p_obstacle = f.result.nearest_points[1];
+      if (!(d > 0.0)) {
+        const detail::Penetration pen = detail::penetration(ls.shape, f.obstacle_shapes[static_cast<std::size_t>(o)]);
+        d = pen.depth_m > 0.0 ? -pen.depth_m : 0.0;  // not overlapping after all: touching
+        if (pen.depth_m > 0.0) {
+          p_link = pen.p_a_W;
+          p_obstacle = pen.p_b_W;
+        }
+      }
       if (!(d <= range)) continue;
       const std::size_t k = pair(ls.link, o);
       if (!(d < dist_[k])) continue;
       dist_[k] = d;
-      p_link_W_[k] = f.result.nearest_points[0];
-      p_obstacle_W_[k] = f.result.nearest_points[1];
+      p_link_W_[k] = p_link;
+      p_obstacle_W_[k] = p_obstacle;
     }
   }
 

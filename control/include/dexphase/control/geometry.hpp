@@ -5,28 +5,28 @@
 // Per `update`: the links' shapes move to X_WB * X_BL * X_LS; kinematic obstacles move
 // along their waypoints (obstacle_motion.hpp); a broadphase (FCL's dynamic AABB tree over
 // the obstacles) keeps the (link, obstacle) pairs whose bounding boxes come within
-// `max_range_m` of each other; for those the exact signed distance is computed with the
-// libccd solver (GST_LIBCCD: exact signed distance and nearest points for primitive
-// shapes). Pairs farther apart than `max_range_m` read +infinity.
+// `max_range_m` of each other; for those the exact distance is computed. Pairs farther
+// apart than `max_range_m` read +infinity.
+//
+// Exact distances: apart, FCL's distance query with the libccd solver (GST_LIBCCD; closed
+// forms for sphere/box, sphere/sphere, sphere/capsule, sphere/cylinder, capsule/capsule,
+// GJK for the other pairs, good to about 1e-9 m). Touching or penetrating, the depth is
+// the minimum over directions of the shapes' overlap, from their support functions
+// (src/penetration.hpp; exact for box/box, converged to 1e-9 m otherwise), because FCL's
+// own signed distance (libccd EPA) aborts the process on some configurations (an
+// assertion in ComputeVisiblePatch, seen in tests/geometry_bullet_test.cpp; fcl issues
+// 541, 584) and FCL's contact depth (MPR) overshoots deep overlaps many times over.
 //
 // Shapes: box (full sides), sphere, cylinder and capsule (radius, length along z; a
 // capsule's length is that of its cylindrical part, between the centres of its caps).
 // The table is an obstacle named "table" (a box whose top face is at the table height).
 //
-// Queries: first the unsigned distance (FCL's closed forms for sphere/box, sphere/sphere,
-// sphere/capsule, sphere/cylinder, capsule/capsule: exact; libccd GJK for the other
-// pairs: to about 1e-9 m); only a pair found touching or penetrating takes the signed
-// path (libccd EPA), whose depth is good to about 1e-7 m and whose deepest points to a
-// few micrometres.
-//
 // Allocation (measured in tests/geometry_test.cpp, FCL 0.7 as packaged by Debian 12):
-// after the first `update` the broadphase, the kinematic obstacles and the bookkeeping
-// allocate nothing, and neither do the closed-form pairs. FCL allocates inside the
-// libccd path: a GJK query (e.g. box/box, cylinder/box apart) news and frees two support
-// objects (2 allocations per near pair per update); a penetrating pair costs tens more
-// (EPA's polytope: 81 in the test's box/box case). Pairs pruned by the broadphase cost
-// nothing. So the tick allocates only while links are within `max_range_m` of an
-// obstacle in a non-closed-form pair, or penetrate one.
+// after the first `update` the broadphase, the kinematic obstacles, the closed-form pairs
+// and the penetration depth allocate nothing. FCL's GJK path allocates: each GJK query
+// (e.g. box/box, cylinder/box) news and frees two libccd support objects
+// (GJKInitializer::createGJKObject), i.e. 2 allocations per near non-closed-form pair
+// per update. Pairs pruned by the broadphase cost nothing.
 #pragma once
 
 #include <Eigen/Core>
