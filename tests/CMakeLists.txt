@@ -30,6 +30,7 @@ dexphase_add_test(task_check_test SOURCES task_check_test.cpp LIBS dexphase::con
 dexphase_add_test(loader_fuzz_test SOURCES loader_fuzz_test.cpp LIBS dexphase::control TIMEOUT 600)
 dexphase_add_test(geometry_test SOURCES geometry_test.cpp LIBS dexphase::control)
 dexphase_add_test(geometry_bullet_test SOURCES geometry_bullet_test.cpp LIBS dexphase::sim)
+dexphase_add_test(run_outputs_test SOURCES run_outputs_test.cpp LIBS dexphase::control)
 dexphase_add_test(grasp_test SOURCES grasp_test.cpp LIBS dexphase::control)
 dexphase_add_test(sim_kinematics_test SOURCES sim_kinematics_test.cpp LIBS dexphase::sim)
 dexphase_add_test(sim_world_test SOURCES sim_world_test.cpp LIBS dexphase::sim)

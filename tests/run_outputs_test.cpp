@@ -1,0 +1,468 @@
+// A run's outputs: SignalLog (columns, the ring buffer, the writer, a file that a killed
+// process leaves readable), TaskSignals (the standard columns of an executive), and the
+// exact content of events.jsonl and summary.json for a scripted run.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <thread>
+
+#include "dexphase/control/executive.hpp"
+#include "dexphase/control/run_outputs.hpp"
+#include "dexphase/control/signal_log.hpp"
+#include "dexphase/control/task_signals.hpp"
+#include "support/alloc_counter.hpp"
+#include "support/task_builder.hpp"
+
+namespace dexphase::testing {
+namespace {
+
+namespace fs = std::filesystem;
+using std::chrono::nanoseconds;
+
+nanoseconds at(int tick) { return nanoseconds(static_cast<std::int64_t>(tick) * 1'000'000); }
+
+// a fresh folder per test
+std::string work_dir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("dexphase_run_outputs_" + std::to_string(::getpid())) / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p.string();
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+std::vector<std::string> lines_of(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream s(text);
+  for (std::string line; std::getline(s, line);) out.push_back(line);
+  return out;
+}
+
+// --- SignalLog --------------------------------------------------------------------------
+
+TEST(SignalLog, ColumnsAreNamedOnceAndBeforeOpen) {
+  SignalLog log;
+  EXPECT_EQ(log.add_column("t"), 0);
+  EXPECT_EQ(log.add_index_column("phase", {"A", "B"}), 1);
+  EXPECT_EQ(log.column("phase"), 1);
+  EXPECT_EQ(log.column("nope"), -1);
+  EXPECT_TRUE(log.is_index_column(1));
+  EXPECT_FALSE(log.is_index_column(0));
+  EXPECT_EQ(log.index_names(1), (std::vector<std::string>{"A", "B"}));
+  auto message = [&](auto&& f) {
+    try {
+      f();
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string("no throw");
+  };
+  EXPECT_EQ(message([&] { log.add_column("t"); }), "SignalLog: duplicate column `t`");
+  EXPECT_EQ(message([&] { log.add_column(""); }), "SignalLog: empty column name");
+  EXPECT_EQ(message([&] { log.add_column("a,b"); }), "SignalLog: column name `a,b` holds a comma, quote or newline");
+  log.open(work_dir("columns") + "/s.csv");
+  EXPECT_EQ(message([&] { log.add_column("late"); }), "SignalLog: column `late` added after open()");
+  log.close();
+}
+
+TEST(SignalLog, RowsReachTheFileInOrderWithTheirValues) {
+  const std::string path = work_dir("rows") + "/signals.csv";
+  SignalLog log;
+  const int t = log.add_column("t");
+  const int phase = log.add_index_column("phase", {"A", "B"});
+  const int x = log.add_column("x");
+  log.open(path);
+  log.set(t, 0.0);
+  log.set(x, 1.0 / 3.0);
+  EXPECT_TRUE(log.commit());  // phase: -1 until set
+  log.set(t, 0.001);
+  log.set(phase, 1);
+  EXPECT_TRUE(log.commit());  // x keeps its value
+  log.set(t, 0.002);
+  log.set(x, std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(log.commit());
+  log.set(x, -std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(log.commit());
+  log.set(x, std::numeric_limits<double>::quiet_NaN());
+  log.set(t, 12345.678901234);
+  EXPECT_TRUE(log.commit());
+  log.close();
+  EXPECT_EQ(log.committed(), 5u);
+  EXPECT_EQ(log.written(), 5u);
+  EXPECT_EQ(log.dropped(), 0u);
+  EXPECT_EQ(read_file(path),
+            "t,phase,x\n"
+            "0,-1,0.333333333\n"
+            "0.001,1,0.333333333\n"
+            "0.002,1,inf\n"
+            "0.002,1,-inf\n"
+            "12345.6789,1,nan\n");
+}
+
+TEST(SignalLog, AFullRingDropsRowsInsteadOfWaiting) {
+  SignalLogOptions o;
+  o.capacity_rows = 4;
+  o.poll_period_s = 30.0;  // the writer sleeps through the test (close wakes it)
+  SignalLog log(o);
+  const int c = log.add_column("i");
+  const std::string path = work_dir("full") + "/s.csv";
+  log.open(path);
+  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the writer's first pass is over
+  for (int i = 0; i < 6; ++i) {
+    log.set(c, i);
+    EXPECT_EQ(log.commit(), i < 4) << i;
+  }
+  EXPECT_EQ(log.dropped(), 2u);
+  const auto t0 = std::chrono::steady_clock::now();
+  log.close();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));  // close does not wait for the poll
+  EXPECT_EQ(read_file(path), "i\n0\n1\n2\n3\n");
+}
+
+TEST(SignalLog, CommitAllocatesNothing) {
+  if (!AllocCounter::available()) GTEST_SKIP() << "allocation counter unavailable (sanitizer build)";
+  SignalLog log;
+  const int c = log.add_column("x");
+  log.open(work_dir("alloc") + "/s.csv");
+  {
+    CountAllocations count;
+    for (int i = 0; i < 1000; ++i) {
+      log.set(c, i);
+      log.commit();
+    }
+    EXPECT_EQ(count.count(), 0u);
+  }
+  log.close();
+  EXPECT_EQ(log.written(), 1000u);
+}
+
+TEST(SignalLog, OpeningAnUnwritableFileNamesIt) {
+  SignalLog log;
+  log.add_column("t");
+  try {
+    log.open("/nonexistent_dir/s.csv");
+    FAIL() << "no throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "/nonexistent_dir/s.csv: cannot create: No such file or directory");
+  }
+}
+
+double monotonic_s() {
+  timespec ts;
+  ::clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// A child process logs rows at 1 kHz, stamped with CLOCK_MONOTONIC (shared by both
+// processes), and is killed with SIGKILL: the rows of all but about the last flush period
+// are in the file, which ends with a complete row.
+TEST(SignalLog, AKilledProcessLeavesTheRowsOfAllButTheLastSecond) {
+  const std::string path = work_dir("killed") + "/signals.csv";
+  const pid_t pid = ::fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    SignalLog log;  // default flush period: 0.25 s
+    const int t = log.add_column("t");
+    const int i = log.add_column("i");
+    log.open(path);
+    for (int k = 0;; ++k) {
+      log.set(t, monotonic_s());
+      log.set(i, k);
+      log.commit();
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  const double killed_at = monotonic_s();
+  ASSERT_EQ(::kill(pid, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+  EXPECT_TRUE(WIFSIGNALED(status));
+
+  const std::string text = read_file(path);
+  ASSERT_FALSE(text.empty());
+  EXPECT_EQ(text.back(), '\n');  // whole rows only
+  const auto lines = lines_of(text);
+  ASSERT_GE(lines.size(), 2u);
+  EXPECT_EQ(lines[0], "t,i");
+  // consecutive rows from 0, and the last one less than a second before the kill
+  for (std::size_t k = 1; k < lines.size(); ++k) {
+    const auto comma = lines[k].find(',');
+    ASSERT_NE(comma, std::string::npos) << lines[k];
+    EXPECT_EQ(std::stoi(lines[k].substr(comma + 1)), static_cast<int>(k) - 1);
+  }
+  const double last_t = std::stod(lines.back().substr(0, lines.back().find(',')));
+  EXPECT_GT(last_t, killed_at - 1.0);
+  EXPECT_LE(last_t, killed_at);
+}
+
+// --- a scripted run -------------------------------------------------------------------
+
+// Reach (left finger) until contact, Grasp until a 0.2 s timeout: success. The force on
+// the left tip: 0 N, then 1 N from 0.1 s (contact at 0.5: the alert), 2 N from 0.2 s
+// (contact at 1: the commit), 4 N from 0.3 s (past Grasp's soft limit of 3 N).
+struct ScriptedRun {
+  ScriptedRun() : spec(make_spec()), hand(two_finger_hand()), backend(hand), exec(spec, hand, backend.layout()) {
+    backend.activate(nullptr);
+    backend.set_force(0, [](double t) { return t >= 0.3 ? 4.0 : (t >= 0.2 ? 2.0 : (t >= 0.1 ? 1.0 : 0.0)); });
+    frame.resize(backend.layout());
+  }
+  static TaskSpec make_spec() {
+    TaskBuilder b;
+    b.feature("fl", "{type: force_magnitude, finger: left}");
+    b.event("contact", 0.5, 0.9, 0.1, {term("fl", Cdf::ramp(0.5, 1.5))});
+    b.manager("Top", {chain("main", "Reach", {"Reach", "Grasp"})});
+    b.action("Reach", {"left"}).exits = {exit_to("contact", to_phase("Grasp"))};
+    auto& grasp = b.action("Grasp", {"left"});
+    ConstraintSpec c;
+    c.name = "squeeze";
+    c.impl = plugin("{type: feature, feature: fl}");
+    c.soft = 3.0;
+    c.event = "squeeze";
+    c.path = "task.phases.Grasp.constraints.squeeze";
+    grasp.constraints = {c};
+    grasp.timeout_s = 0.2;
+    grasp.exits = {exit_to("timeout", to_outcome("success"))};
+    return b.spec();
+  }
+  // one tick at `tick` ms; `signals` samples it when given
+  void step(TaskSignals* signals = nullptr, SignalLog* log = nullptr) {
+    backend.advance(tick * 1e-3);
+    backend.read(frame);
+    backend.write(exec.tick(at(tick), frame));
+    if (signals) signals->sample(at(tick));
+    if (log) log->commit();
+    ++tick;
+  }
+  void run(int ticks) {
+    while (tick < ticks && !exec.finished()) step();
+  }
+  TaskSpec spec;
+  const HandModel& hand;
+  ScriptedHand backend;
+  Executive exec;
+  SensorFrame frame;
+  int tick = 0;
+};
+
+TEST(RunOutputs, EventsJsonlHasOneResolvedLinePerRecordInTimeOrder) {
+  ScriptedRun r;
+  r.run(1000);
+  ASSERT_TRUE(r.exec.finished());
+  EXPECT_EQ(events_jsonl(r.exec),
+            R"({"kind":"alert","t":0.1,"event":"contact","confidence":0.5,"phase":"Reach"})"
+            "\n"
+            R"({"kind":"commit","t":0.2,"event":"contact","confidence":1.0,"phase":"Reach","to":"Grasp"})"
+            "\n"
+            R"({"kind":"violation","t":0.3,"phase":"Grasp","constraint":"squeeze","value":4.0,"limit":3.0,"limit_kind":"soft","event":null})"
+            "\n"
+            R"({"kind":"commit","t":0.4,"event":"timeout","confidence":1.0,"phase":"Grasp","to":"outcome:success"})"
+            "\n"
+            R"({"kind":"task_end","t":0.4,"phase":"Top","outcome":"success"})"
+            "\n");
+}
+
+TEST(RunOutputs, SummaryJsonHasTheDocumentedKeysAndValues) {
+  ScriptedRun r;
+  r.run(1000);
+  RunInfo info;
+  info.scene = "scripted";
+  info.seed = 42;
+  info.duration_s = 0.401;
+  info.metrics = {{"ticks", 401}, {"unbounded", std::numeric_limits<double>::infinity()}};
+  info.notes = {{"backend", "scripted"}};
+  EXPECT_EQ(run_outcome(r.exec, info), "success");
+  EXPECT_EQ(summary_json(r.exec, info), R"({
+  "outcome": "success",
+  "task_outcome": "success",
+  "reason": null,
+  "fault": null,
+  "duration_s": 0.401,
+  "scene": "scripted",
+  "seed": 42,
+  "transitions": [
+    {
+      "t": 0.2,
+      "from": "Reach",
+      "to": "Grasp",
+      "event": "contact",
+      "confidence": 1.0
+    },
+    {
+      "t": 0.4,
+      "from": "Grasp",
+      "to": "outcome:success",
+      "event": "timeout",
+      "confidence": 1.0
+    }
+  ],
+  "alerts": [
+    {
+      "t": 0.1,
+      "phase": "Reach",
+      "event": "contact",
+      "confidence": 0.5
+    }
+  ],
+  "violations": [
+    {
+      "t": 0.3,
+      "phase": "Grasp",
+      "constraint": "squeeze",
+      "value": 4.0,
+      "limit": 3.0,
+      "kind": "soft"
+    }
+  ],
+  "metrics": {
+    "ticks": 401.0,
+    "unbounded": null,
+    "records": 5,
+    "records_dropped": 0
+  },
+  "phases": [
+    "Top",
+    "Reach",
+    "Grasp"
+  ],
+  "backend": "scripted"
+}
+)");
+}
+
+TEST(RunOutputs, StoppedOrSafeRunsAreAbortedWithTheirReason) {
+  ScriptedRun r;
+  r.run(150);
+  RunInfo info;
+  EXPECT_EQ(run_outcome(r.exec, info), "running");
+  info.stopped_reason = "duration_s (0.15 s) reached before the task ended";
+  EXPECT_EQ(run_outcome(r.exec, info), "aborted");
+  const std::string s = summary_json(r.exec, info);
+  EXPECT_NE(s.find(R"("outcome": "aborted")"), std::string::npos) << s;
+  EXPECT_NE(s.find(R"("reason": "duration_s (0.15 s) reached before the task ended")"), std::string::npos) << s;
+  r.exec.enter_safe_phase(at(150), "operator stop");
+  EXPECT_EQ(run_outcome(r.exec, RunInfo{}), "aborted");
+  EXPECT_NE(summary_json(r.exec, RunInfo{}).find(R"("reason": "operator stop")"), std::string::npos);
+  const auto lines = lines_of(events_jsonl(r.exec));
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines.back(), R"({"kind":"safe_phase","t":0.15,"phase":null,"reason":"operator stop","fault":null})");
+}
+
+TEST(RunOutputs, WriteTextFileNamesAFileItCannotCreate) {
+  try {
+    write_text_file("/nonexistent_dir/summary.json", "{}");
+    FAIL() << "no throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), "/nonexistent_dir/summary.json: cannot create: No such file or directory");
+  }
+}
+
+// --- TaskSignals ------------------------------------------------------------------------
+
+TEST(TaskSignals, StandardColumnsInTheirOrder) {
+  ScriptedRun r;
+  SignalLog log;
+  TaskSignals signals(r.exec, log);
+  std::string joined;
+  for (const auto& n : log.column_names()) joined += (joined.empty() ? "" : " ") + n;
+  EXPECT_EQ(joined,
+            "t phase conf.contact conf.timeout conf.trajectory_done conf.startup_done conf.squeeze conf.success "
+            "q.left_j1 q.left_j2 q.right_j1 q.right_j2 qd.left_j1 qd.left_j2 qd.right_j1 qd.right_j2 "
+            "tau.left_j1 tau.left_j2 tau.right_j1 tau.right_j2 "
+            "cmd.tau_ff.left_j1 cmd.tau_ff.left_j2 cmd.tau_ff.right_j1 cmd.tau_ff.right_j2 "
+            "cmd.q_des.left_j1 cmd.q_des.left_j2 cmd.q_des.right_j1 cmd.q_des.right_j2 "
+            "cmd.qd_des.left_j1 cmd.qd_des.left_j2 cmd.qd_des.right_j1 cmd.qd_des.right_j2 "
+            "cmd.kp.left_j1 cmd.kp.left_j2 cmd.kp.right_j1 cmd.kp.right_j2 "
+            "cmd.kd.left_j1 cmd.kd.left_j2 cmd.kd.right_j1 cmd.kd.right_j2 "
+            "tip_force.left.x tip_force.left.y tip_force.left.z tip_force.right.x tip_force.right.y tip_force.right.z "
+            "skin_peak.left skin_peak.right stress_rate.left stress_rate.right feature.fl");
+  EXPECT_TRUE(log.is_index_column(1));
+  EXPECT_EQ(log.index_names(1), (std::vector<std::string>{"Top", "Reach", "Grasp"}));
+}
+
+TEST(TaskSignals, ValuesOfATickAndNoAllocation) {
+  ScriptedRun r;
+  SignalLog log;
+  TaskSignals signals(r.exec, log);
+  const std::string path = work_dir("task_signals") + "/signals.csv";
+  log.open(path);
+  // after the executive's first tick, sampling and committing allocate nothing
+  r.step(&signals, &log);
+  std::uint64_t allocations = 0;
+  for (int k = 1; k < 150; ++k) {
+    r.backend.advance(r.tick * 1e-3);
+    r.backend.read(r.frame);
+    r.backend.write(r.exec.tick(at(r.tick), r.frame));
+    CountAllocations count;
+    signals.sample(at(r.tick));
+    log.commit();
+    allocations += count.count();
+    ++r.tick;
+  }
+  if (AllocCounter::available()) {
+    EXPECT_EQ(allocations, 0u);
+  }
+  // tick 149: in Reach, 1 N on the left tip: contact at 0.5
+  EXPECT_DOUBLE_EQ(log.get(log.column("t")), 0.149);
+  EXPECT_EQ(log.get(log.column("phase")), 1.0);  // Reach
+  EXPECT_DOUBLE_EQ(log.get(log.column("conf.contact")), 0.5);
+  EXPECT_DOUBLE_EQ(log.get(log.column("conf.timeout")), 0.0);  // Reach has no timeout
+  EXPECT_DOUBLE_EQ(log.get(log.column("tip_force.left.z")), 1.0);
+  EXPECT_DOUBLE_EQ(log.get(log.column("feature.fl")), 1.0);
+  EXPECT_DOUBLE_EQ(log.get(log.column("cmd.kp.left_j1")), r.exec.command().kp[0]);
+  while (r.tick < 260) r.step(&signals, &log);
+  // tick 259: in Grasp since 0.2 s; its timeout exit reads time in phase over 0.2 s
+  EXPECT_EQ(log.get(log.column("phase")), 2.0);  // Grasp
+  EXPECT_DOUBLE_EQ(log.get(log.column("conf.contact")), 0.0);  // no active phase monitors it
+  log.close();
+  const auto lines = lines_of(read_file(path));
+  ASSERT_EQ(lines.size(), 261u);
+  EXPECT_EQ(lines[150].substr(0, 16), "0.149,1,0.5,0,0,");
+}
+
+TEST(TaskSignals, ParallelChainsGetAPhaseColumnEach) {
+  TaskBuilder b;
+  b.manager("Top", {chain("main", "Both", {"Both"})});
+  b.manager("Both", {chain("l", "L1", {"L1", "L2"}), chain("r", "R1", {"R1"})});
+  b.action("L1", {"left"}).timeout_s = 0.01;
+  b.phase("L1").exits = {exit_to("timeout", to_phase("L2"))};
+  b.action("L2", {"left"}).outcome = "success";
+  b.action("R1", {"right"}).timeout_s = 1.0;
+  b.phase("R1").exits = {exit_to("timeout", to_outcome("success"))};
+  TaskSpec spec = b.spec();
+  ScriptedHand backend(two_finger_hand());
+  Executive exec(spec, two_finger_hand(), backend.layout());
+  SignalLog log;
+  TaskSignals signals(exec, log);
+  ASSERT_EQ(log.column("phase.Both.l"), 2);
+  ASSERT_EQ(log.column("phase.Both.r"), 3);
+  SensorFrame frame;
+  frame.resize(backend.layout());
+  for (int k = 0; k < 20; ++k) {
+    backend.advance(k * 1e-3);
+    backend.read(frame);
+    exec.tick(at(k), frame);
+    signals.sample(at(k));
+  }
+  const auto index = [&](const std::string& name) { return exec.task().find_phase(name)->index(); };
+  EXPECT_EQ(log.get(log.column("phase")), index("L2"));  // depth first: the first chain's phase
+  EXPECT_EQ(log.get(log.column("phase.Both.l")), index("L2"));
+  EXPECT_EQ(log.get(log.column("phase.Both.r")), index("R1"));
+  EXPECT_DOUBLE_EQ(log.get(log.column("conf.timeout")), 0.0);  // R1's timeout (1 s) is a step: not reached
+}
+
+}  // namespace
+}  // namespace dexphase::testing
