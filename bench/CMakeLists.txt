@@ -12,3 +12,4 @@ function(dexphase_add_bench name)
 endfunction()
 
 dexphase_add_bench(tick_bench SOURCES tick_bench.cpp LIBS dexphase::control)
+dexphase_add_bench(sim_bench SOURCES sim_bench.cpp LIBS dexphase::sim)

@@ -255,7 +255,7 @@ physics: {rate_hz: 4000}
 }
 
 TEST(SimSensorModels, EncoderQuantisesAndAddsNoise) {
-  std::mt19937_64 rng(1);
+  Noise rng(1);
   EncoderModel e;
   e.resolution_rad = 1e-3;
   EXPECT_DOUBLE_EQ(e.measure(0.12345, rng), 0.123);

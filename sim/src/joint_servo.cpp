@@ -68,6 +68,12 @@ JointServo::JointServo(const control::HandModel& hand, double dt_s) : hand_(hand
 
 void JointServo::reset() { primed_ = false; }
 
+void JointServo::note_applied(const Eigen::VectorXd& qd, const Eigen::VectorXd& tau_total) {
+  qd_prev_ = qd;
+  tau_prev_ = tau_total;
+  primed_ = true;
+}
+
 void JointServo::block_inertia(Block& b) {
   const auto n = static_cast<Eigen::Index>(b.dofs.size());
   b.M.setZero();

@@ -38,6 +38,8 @@ class JointServo {
                Eigen::VectorXd& tau_act, Eigen::VectorXd& tau_total);
   // Forget the history (after a teleport).
   void reset();
+  // Torques applied from (qd) by someone else for one substep: keep the history right.
+  void note_applied(const Eigen::VectorXd& qd, const Eigen::VectorXd& tau_total);
 
   // Joint-space inertia at q (for tests; not realtime).
   Eigen::MatrixXd mass_matrix(const Eigen::VectorXd& q);

@@ -5,35 +5,26 @@
 #include <stdexcept>
 
 namespace dexphase::sim {
-namespace {
-
-double gaussian(double sigma, std::mt19937_64& rng) {
-  if (sigma <= 0.0) return 0.0;
-  std::normal_distribution<double> n(0.0, sigma);
-  return n(rng);
-}
-
-}  // namespace
 
 double low_pass_alpha(double bandwidth_hz, double dt_s) {
   if (bandwidth_hz <= 0.0) return 1.0;
   return 1.0 - std::exp(-2.0 * std::numbers::pi * bandwidth_hz * dt_s);
 }
 
-double EncoderModel::measure(double q, std::mt19937_64& rng) const {
+double EncoderModel::measure(double q, Noise& noise) const {
   const double quantised = resolution_rad > 0.0 ? resolution_rad * std::round(q / resolution_rad) : q;
-  return quantised + gaussian(noise_rad, rng);
+  return quantised + noise.gaussian(noise_rad);
 }
 
-double JointTorqueModel::measure(double tau, std::mt19937_64& rng) const { return tau + gaussian(noise_nm, rng); }
+double JointTorqueModel::measure(double tau, Noise& noise) const { return tau + noise.gaussian(noise_nm); }
 
 TipForceModel::TipForceModel(double bandwidth_hz, double noise_n, double dt_s)
     : alpha_(low_pass_alpha(bandwidth_hz, dt_s)), noise_n_(noise_n) {}
 
-Eigen::Vector3d TipForceModel::measure(std::mt19937_64& rng) const {
+Eigen::Vector3d TipForceModel::measure(Noise& noise) const {
   Eigen::Vector3d f = y_;
   if (noise_n_ > 0.0)
-    for (int i = 0; i < 3; ++i) f[i] += gaussian(noise_n_, rng);
+    for (int i = 0; i < 3; ++i) f[i] += noise.gaussian(noise_n_);
   return f;
 }
 
@@ -49,7 +40,7 @@ void StressRateModel::substep(double normal_force_n) {
   y_ += alpha_ * (rate - y_);
 }
 
-double StressRateModel::measure(std::mt19937_64& rng) const { return y_ + gaussian(noise_, rng); }
+double StressRateModel::measure(Noise& noise) const { return y_ + noise.gaussian(noise_); }
 
 SkinAccelModel::SkinAccelModel(double gain, double noise, double dt_s) : gain_(gain), noise_(noise), dt_s_(dt_s) {}
 
@@ -77,13 +68,13 @@ double SkinAccelModel::vibration(double dt_back_s) const {
   return vib_amp_ * std::sin(phase_ - vib_omega_ * dt_back_s);
 }
 
-double SkinAccelModel::measure(double dt_back_s, std::mt19937_64& rng) const {
-  return gain_ * (a_kin_ + vibration(dt_back_s)) + gaussian(noise_, rng);
+double SkinAccelModel::measure(double dt_back_s, Noise& noise) const {
+  return gain_ * (a_kin_ + vibration(dt_back_s)) + noise.gaussian(noise_);
 }
 
 Sensors::Sensors(const control::SensorSpec& spec, int dof, int fingers, double physics_dt_s, int substeps_per_tick,
                  int skin_samples_per_tick, std::uint64_t seed)
-    : rng_(seed) {
+    : noise_(seed) {
   if (substeps_per_tick < 1) throw std::invalid_argument("Sensors: substeps_per_tick must be at least 1");
   if (skin_samples_per_tick < 1) throw std::invalid_argument("Sensors: skin_samples_per_tick must be at least 1");
   layout_.dof = dof;
@@ -121,7 +112,7 @@ void Sensors::substep(int substep_in_tick, const std::vector<TipInput>& tips) {
   for (std::size_t j = 0; j < skin_substep_.size(); ++j) {
     if (skin_substep_[j] != substep_in_tick) continue;
     for (int f = 0; f < fingers; ++f)
-      skin_buffer_(f, static_cast<Eigen::Index>(j)) = skin_[static_cast<std::size_t>(f)].measure(skin_back_s_[j], rng_);
+      skin_buffer_(f, static_cast<Eigen::Index>(j)) = skin_[static_cast<std::size_t>(f)].measure(skin_back_s_[j], noise_);
   }
 }
 
@@ -130,13 +121,13 @@ void Sensors::sample(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const 
   out.stamp = stamp;
   out.sequence = ++sequence_;
   for (int i = 0; i < layout_.dof; ++i) {
-    out.q[i] = encoder_.measure(q[i], rng_);
+    out.q[i] = encoder_.measure(q[i], noise_);
     out.qd[i] = qd[i];
-    out.tau[i] = torque_.measure(tau[i], rng_);
+    out.tau[i] = torque_.measure(tau[i], noise_);
   }
   for (int f = 0; f < layout_.fingers; ++f) {
-    out.tip_force.col(f) = tip_force_[static_cast<std::size_t>(f)].measure(rng_);
-    out.stress_rate[f] = stress_[static_cast<std::size_t>(f)].measure(rng_);
+    out.tip_force.col(f) = tip_force_[static_cast<std::size_t>(f)].measure(noise_);
+    out.stress_rate[f] = stress_[static_cast<std::size_t>(f)].measure(noise_);
   }
   out.skin_accel = skin_buffer_;
 }

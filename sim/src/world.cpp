@@ -787,10 +787,17 @@ void World::step(const control::HandCommand& cmd) {
 
 void World::bare_substep(const Eigen::VectorXd& tau) {
   Impl& m = *impl_;
-  for (int d = 0; d < m.hand.dof(); ++d) m.mb->addJointTorque(m.dof_bl[static_cast<std::size_t>(d)], tau[d]);
+  for (int d = 0; d < m.hand.dof(); ++d) {
+    const int bl = m.dof_bl[static_cast<std::size_t>(d)];
+    m.qd_now[d] = m.mb->getJointVel(bl);
+    m.mb->addJointTorque(bl, tau[d]);
+  }
+  m.servo->note_applied(m.qd_now, tau);
   m.world->stepSimulation(m.dt, 0, m.dt);
   ++m.n_sub;
 }
+
+void World::bare_substep() { bare_substep(impl_->tau_total); }
 
 double World::time_s() const { return static_cast<double>(impl_->n_sub) * impl_->dt; }
 std::chrono::nanoseconds World::stamp() const { return std::chrono::nanoseconds(std::llround(time_s() * 1e9)); }

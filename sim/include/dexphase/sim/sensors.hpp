@@ -25,6 +25,18 @@
 
 namespace dexphase::sim {
 
+// The noise source of a hand's sensors: one seeded generator, zero-mean Gaussian draws.
+class Noise {
+ public:
+  explicit Noise(std::uint64_t seed) : rng_(seed) {}
+  // N(0, sigma); sigma <= 0 draws nothing and returns 0
+  double gaussian(double sigma) { return sigma > 0.0 ? sigma * unit_(rng_) : 0.0; }
+
+ private:
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> unit_{0.0, 1.0};
+};
+
 // A first-order low-pass y' = 2 pi f_c (x - y), discretised exactly for a held input:
 // y += alpha (x - y), alpha = 1 - exp(-2 pi f_c dt). f_c <= 0 passes the input through.
 double low_pass_alpha(double bandwidth_hz, double dt_s);
@@ -46,13 +58,13 @@ struct TipInput {
 struct EncoderModel {
   double resolution_rad = 1e-5;
   double noise_rad = 0.0;
-  double measure(double q, std::mt19937_64& rng) const;
+  double measure(double q, Noise& noise) const;
 };
 
 // Joint torque: the torque the joint controller applied (after its effort clamp) + N(0, noise).
 struct JointTorqueModel {
   double noise_nm = 0.0;
-  double measure(double tau, std::mt19937_64& rng) const;
+  double measure(double tau, Noise& noise) const;
 };
 
 // Fingertip force sensor: the 3-axis contact force on the tip link (sum over its contact
@@ -62,7 +74,7 @@ class TipForceModel {
  public:
   TipForceModel(double bandwidth_hz, double noise_n, double dt_s);
   void substep(const Eigen::Vector3d& force_L) { y_ += alpha_ * (force_L - y_); }
-  Eigen::Vector3d measure(std::mt19937_64& rng) const;
+  Eigen::Vector3d measure(Noise& noise) const;
   const Eigen::Vector3d& filtered() const { return y_; }
 
  private:
@@ -78,7 +90,7 @@ class StressRateModel {
  public:
   StressRateModel(double bandwidth_hz, double noise_kpa_per_s, double contact_area_m2, double dt_s);
   void substep(double normal_force_n);
-  double measure(std::mt19937_64& rng) const;
+  double measure(Noise& noise) const;
   double filtered() const { return y_; }
 
  private:
@@ -105,7 +117,7 @@ class SkinAccelModel {
   // after one physics substep
   void substep(const TipInput& in);
   // the sample taken `dt_back_s` >= 0 before the end of the last substep
-  double measure(double dt_back_s, std::mt19937_64& rng) const;
+  double measure(double dt_back_s, Noise& noise) const;
   double kinematic() const { return a_kin_; }
   double vibration(double dt_back_s) const;
 
@@ -150,7 +162,7 @@ class Sensors {
   std::vector<int> skin_substep_;       // per skin sample of a period: the substep that takes it
   std::vector<double> skin_back_s_;     // and how long before that substep's end it falls
   Eigen::MatrixXd skin_buffer_;         // fingers x samples of the current period
-  std::mt19937_64 rng_;
+  Noise noise_;
   std::uint64_t sequence_ = 0;
 };
 

@@ -62,6 +62,8 @@ class World {
   // nothing else (no law, sensors, contacts, disturbances or kinematic obstacles). The
   // benchmark's baseline; a world stepped this way is no longer a faithful simulation.
   void bare_substep(const Eigen::VectorXd& tau);
+  // The same, holding the total joint torques of the last substep.
+  void bare_substep();
 
   double time_s() const;                // simulated time at the end of the last substep
   std::chrono::nanoseconds stamp() const;  // the same, rounded to ns
