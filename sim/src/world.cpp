@@ -24,6 +24,7 @@
 #include <string>
 
 #include "bullet_convert.hpp"
+#include "dexphase/control/obstacle_motion.hpp"
 #include "dexphase/sim/bullet_globals.hpp"
 #include "joint_servo.hpp"
 
@@ -117,18 +118,6 @@ void principal_frame(const control::Inertial& in, Eigen::Isometry3d& X_LP, Eigen
   }
   X_LP = in.X_LC;
   X_LP.rotate(R_CP);
-}
-
-double waypoint_lerp(const std::vector<control::WaypointSpec>& w, double t, int axis) {
-  if (t <= w.front().t_s) return w.front().position_m[axis];
-  for (std::size_t i = 1; i < w.size(); ++i) {
-    if (t < w[i].t_s) {
-      const double span = w[i].t_s - w[i - 1].t_s;
-      const double u = span > 0.0 ? (t - w[i - 1].t_s) / span : 1.0;
-      return w[i - 1].position_m[axis] + u * (w[i].position_m[axis] - w[i - 1].position_m[axis]);
-    }
-  }
-  return w.back().position_m[axis];
 }
 
 void set_surface(btCollisionObject& o, double friction, const std::optional<control::ContactSpec>& contact) {
@@ -429,11 +418,8 @@ void World::Impl::build_environment() {
     const control::ObstacleSpec& o = scene.obstacles[i];
     btCollisionShape* shape = own(make_primitive(o.shape.type, o.shape.size_m, "obstacle " + o.name));
     btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, shape);
-    Eigen::Isometry3d X = o.pose.isometry();
     const bool moving = !o.waypoints.empty();
-    if (moving)
-      for (int a = 0; a < 3; ++a) X.translation()[a] = waypoint_lerp(o.waypoints, 0.0, a);
-    info.m_startWorldTransform = to_bt(X);
+    info.m_startWorldTransform = to_bt(control::obstacle_pose_W(o, 0.0));
     auto body = std::make_unique<btRigidBody>(info);
     tag(*body, BodyRef::Kind::kObstacle, static_cast<int>(i));
     set_surface(*body, o.friction, o.contact);
@@ -452,9 +438,7 @@ void World::Impl::build_environment() {
     const control::TableSpec& t = scene.table;
     btCollisionShape* shape = own(make_primitive(Shape::Type::kBox, t.size_m, "table"));
     btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, shape);
-    Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-    X.translation() = Eigen::Vector3d(t.center_xy_m.x(), t.center_xy_m.y(), t.height_m - 0.5 * t.size_m.z());
-    info.m_startWorldTransform = to_bt(X);
+    info.m_startWorldTransform = to_bt(control::table_pose_W(t));
     table = std::make_unique<btRigidBody>(info);
     tag(*table, BodyRef::Kind::kTable, 0);
     set_surface(*table, t.friction, t.contact);
@@ -515,13 +499,10 @@ const control::TextureSpec& World::Impl::texture_of(const BodyRef& r) const {
 
 void World::Impl::move_kinematic(double t) {
   for (int i : kinematic) {
-    const control::ObstacleSpec& o = scene.obstacles[static_cast<std::size_t>(i)];
-    btRigidBody& b = *obstacles[static_cast<std::size_t>(i)];
-    btTransform X = b.getWorldTransform();
-    X.setOrigin(btVector3(waypoint_lerp(o.waypoints, t, 0), waypoint_lerp(o.waypoints, t, 1),
-                          waypoint_lerp(o.waypoints, t, 2)));
-    // Bullet derives the body's velocity from the previous pose when it steps
-    b.setWorldTransform(X);
+    // the pose the controller's geometry uses too; Bullet derives the body's velocity
+    // from the previous pose when it steps
+    obstacles[static_cast<std::size_t>(i)]->setWorldTransform(
+        to_bt(control::obstacle_pose_W(scene.obstacles[static_cast<std::size_t>(i)], t)));
   }
 }
 
