@@ -158,13 +158,11 @@ std::string emit(const YAML::Node& root) {
 }
 
 bool is_number(const YAML::Node& n) {
-  if (!n.IsScalar()) return false;
-  try {
-    (void)n.as<double>();
-    return true;
-  } catch (const YAML::Exception&) {
-    return false;
-  }
+  if (!n.IsScalar() || n.Scalar().empty()) return false;
+  const char* s = n.Scalar().c_str();
+  char* end = nullptr;
+  (void)std::strtod(s, &end);
+  return end != s && *end == '\0';
 }
 
 // keys whose value must be > 0, and keys whose value must be >= 0 (outside plugin params)

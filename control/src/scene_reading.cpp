@@ -159,18 +159,19 @@ bool duplicate_keys(const YAML::Node& node, const std::string& path, const std::
   if (depth > 256) return true;  // yaml-cpp refuses deeper documents anyway
   if (++seen_elements > kMaxElements) return false;
   if (node.IsMap()) {
-    std::map<std::string, SourceLoc> seen;
+    std::vector<YAML::Node> seen;  // keys so far; maps are small: a linear search
     for (auto it = node.begin(); it != node.end(); ++it) {
       if (!it->first.IsScalar()) continue;
       const std::string& key = it->first.Scalar();
-      const SourceLoc loc = loc_of(it->first, file);
       const std::string p = join_path(path, key);
-      auto [first, inserted] = seen.emplace(key, loc);
-      if (!inserted) {
-        diags.error(loc, p,
-                    "duplicate key `" + key + "` (first given at line " + std::to_string(first->second.line) + ")");
+      auto first = std::find_if(seen.begin(), seen.end(), [&](const YAML::Node& k) { return k.Scalar() == key; });
+      if (first != seen.end()) {
+        diags.error(loc_of(it->first, file), p,
+                    "duplicate key `" + key + "` (first given at line " +
+                        std::to_string(loc_of(*first, file).line) + ")");
         continue;
       }
+      seen.push_back(it->first);
       if (!duplicate_keys(it->second, p, file, diags, depth + 1, seen_elements)) return false;
     }
   } else if (node.IsSequence()) {
