@@ -6,6 +6,9 @@ add_executable(dexphase
   check_command.cpp
   graph_command.cpp)
 target_link_libraries(dexphase PRIVATE dexphase::control CLI11::CLI11)
+# `dexphase run` drives the Bullet world
+target_sources(dexphase PRIVATE run_command.cpp)
+target_link_libraries(dexphase PRIVATE dexphase::sim)
 target_compile_definitions(dexphase PRIVATE DEXPHASE_VERSION="${PROJECT_VERSION}")
 dexphase_target_options(dexphase)
 # GCC 12 reports a false -Wnull-dereference inside CLI11's string helpers once inlined

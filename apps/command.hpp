@@ -29,6 +29,7 @@ struct Command {
 // One `add_<name>_command` per file: adds the subcommand and its options to `app`.
 Command add_check_command(CLI::App& app);
 Command add_graph_command(CLI::App& app);
+Command add_run_command(CLI::App& app);
 
 // SCENE and `--set path=value` (repeatable), as several subcommands take them.
 struct SceneArgs {

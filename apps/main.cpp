@@ -18,6 +18,7 @@ int main(int argc, char** argv) {
   const std::vector<Command> commands = {
       add_check_command(app),
       add_graph_command(app),
+      add_run_command(app),
   };
 
   // parse; help on stdout (exit 0), usage of the failing (sub)command on stderr (exit 2)

@@ -423,6 +423,12 @@ TEST(TaskSignals, ValuesOfATickAndNoAllocation) {
   EXPECT_DOUBLE_EQ(log.get(log.column("tip_force.left.z")), 1.0);
   EXPECT_DOUBLE_EQ(log.get(log.column("feature.fl")), 1.0);
   EXPECT_DOUBLE_EQ(log.get(log.column("cmd.kp.left_j1")), r.exec.command().kp[0]);
+  while (r.tick < 201) r.step(&signals, &log);
+  // tick 200: contact committed (Reach left, Grasp entered); the row keeps the commit's confidence
+  EXPECT_EQ(log.get(log.column("phase")), 2.0);
+  EXPECT_DOUBLE_EQ(log.get(log.column("conf.contact")), 1.0);
+  r.step(&signals, &log);
+  EXPECT_DOUBLE_EQ(log.get(log.column("conf.contact")), 0.0);  // Grasp does not monitor contact
   while (r.tick < 260) r.step(&signals, &log);
   // tick 259: in Grasp since 0.2 s; its timeout exit reads time in phase over 0.2 s
   EXPECT_EQ(log.get(log.column("phase")), 2.0);  // Grasp

@@ -83,7 +83,8 @@ void TaskSignals::sample(std::chrono::nanoseconds t) {
     log_.set(c.column, a ? a->index() : -1);
   }
 
-  // per event: the largest confidence among the active phases monitoring it
+  // per event: the largest confidence among the active phases monitoring it, and the
+  // confidence of a commit made in this tick (its phase has left and reset its exits)
   std::fill(conf_.begin(), conf_.end(), 0.0);
   for (const auto& p : task.phases()) {
     if (!p->active()) continue;
@@ -92,6 +93,13 @@ void TaskSignals::sample(std::chrono::nanoseconds t) {
       double& c = conf_[static_cast<std::size_t>(e.event_name)];
       c = std::max(c, e.confidence);
     }
+  }
+  const auto& records = exec_.recorder().records();
+  for (; next_record_ < records.size(); ++next_record_) {
+    const Record& r = records[next_record_];
+    if (r.kind != RecordKind::kCommit || r.event < 0) continue;
+    double& c = conf_[static_cast<std::size_t>(r.event)];
+    c = std::max(c, r.confidence);
   }
   for (std::size_t i = 0; i < conf_.size(); ++i) log_.set(conf0_ + static_cast<int>(i), conf_[i]);
 

@@ -8,7 +8,8 @@
 //   phase.<Manager>.<chain>        index column per chain of a manager with several
 //                                  chains: that chain's active phase (-1: none)
 //   conf.<event>                   per event name: the largest confidence among the
-//                                  active phases that monitor it (0 when none does)
+//                                  active phases that monitor it, or the confidence of
+//                                  its commit in this tick (0 when none)
 //   q.<joint> qd.<joint> tau.<joint>                    measured joint signals
 //   cmd.tau_ff.<joint> cmd.q_des.<joint> cmd.qd_des.<joint> cmd.kp.<joint> cmd.kd.<joint>
 //   tip_force.<finger>.x|y|z       fingertip force, tip frame (N)
@@ -54,6 +55,7 @@ class TaskSignals {
   std::vector<int> clearance_links_;
   int clearance0_ = -1, clearance_min_ = -1;
   std::vector<double> conf_;
+  std::size_t next_record_ = 0;  // recorder records already seen
 };
 
 }  // namespace dexphase::control

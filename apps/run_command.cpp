@@ -1,0 +1,319 @@
+// `dexphase run SCENE [--set PATH=VALUE]... [--seed N] [--duration S] [--out DIR]
+// [--backend sim]`: run the scene's task in closed loop against the Bullet world and
+// write DIR/summary.json, DIR/events.jsonl and DIR/signals.csv (docs/outputs.md).
+//
+// Exit codes: 0 the task ended in success; 1 it ended in failure or was aborted (its
+// duration ran out, or the safe phase), or the outputs could not be written; 2 bad input.
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+#include <limits>
+#include <optional>
+
+#include "command.hpp"
+#include "dexphase/control/geometry.hpp"
+#include "dexphase/control/geometry_check.hpp"
+#include "dexphase/control/run_outputs.hpp"
+#include "dexphase/control/signal_log.hpp"
+#include "dexphase/control/task_signals.hpp"
+#include "dexphase/sim/simulation.hpp"
+
+namespace dexphase::apps {
+namespace {
+
+namespace fs = std::filesystem;
+using control::SignalLog;
+
+// Ground truth of the simulated world, in columns prefixed `gt_` (never seen by the
+// controller). Values describe the world at the end of the tick's control period
+// (`gt_t`), one period after the sensor readings of the same row (`t`).
+class GroundTruthColumns {
+ public:
+  GroundTruthColumns(const sim::Simulation& s, SignalLog& log) : log_(log) {
+    const control::HandModel& hand = s.world().hand();
+    const control::SceneSpec& scene = s.world().scene();
+    t_ = log.add_column("gt_t");
+    joints0_ = static_cast<int>(log.columns());
+    for (const char* k : {"gt_q.", "gt_qd.", "gt_tau."})
+      for (const std::string& j : hand.dof_names()) log.add_column(k + j);
+    objects0_ = static_cast<int>(log.columns());
+    for (const control::ObjectSpec& o : scene.objects)
+      for (const char* k : {".x", ".y", ".z", ".qw", ".qx", ".qy", ".qz", ".vx", ".vy", ".vz"})
+        log.add_column("gt_object." + o.name + k);
+    tips0_ = static_cast<int>(log.columns());
+    for (const control::Finger& f : hand.fingers())
+      for (const char* k : {".touching", ".normal_force", ".slip_speed"}) log.add_column("gt_tip." + f.name + k);
+    obstacles0_ = static_cast<int>(log.columns());
+    for (std::size_t i = 0; i < scene.obstacles.size(); ++i) {
+      if (scene.obstacles[i].waypoints.empty()) continue;
+      kinematic_.push_back(static_cast<int>(i));
+      for (const char* k : {".x", ".y", ".z"}) log.add_column("gt_obstacle." + scene.obstacles[i].name + k);
+    }
+    contacts_ = log.add_column("gt_contacts");
+  }
+
+  void sample(const sim::GroundTruth& gt) {
+    log_.set(t_, gt.t_s);
+    const int n = static_cast<int>(gt.q.size());
+    for (int j = 0; j < n; ++j) {
+      log_.set(joints0_ + j, gt.q[j]);
+      log_.set(joints0_ + n + j, gt.qd[j]);
+      log_.set(joints0_ + 2 * n + j, gt.tau[j]);
+    }
+    int c = objects0_;
+    for (const sim::ObjectState& o : gt.objects) {
+      const Eigen::Quaterniond q(o.X_WO.linear());
+      const double v[] = {o.X_WO.translation().x(), o.X_WO.translation().y(), o.X_WO.translation().z(),
+                          q.w(), q.x(), q.y(), q.z(), o.v_W.x(), o.v_W.y(), o.v_W.z()};
+      for (double x : v) log_.set(c++, x);
+    }
+    c = tips0_;
+    for (const sim::TipContact& t : gt.tips) {
+      log_.set(c++, t.touching ? 1.0 : 0.0);
+      log_.set(c++, t.normal_force_n);
+      log_.set(c++, t.slip_speed_m_per_s);
+    }
+    c = obstacles0_;
+    for (int i : kinematic_)
+      for (int a = 0; a < 3; ++a) log_.set(c++, gt.obstacles_X[static_cast<std::size_t>(i)].translation()[a]);
+    log_.set(contacts_, static_cast<double>(gt.contacts.size()));
+  }
+
+ private:
+  SignalLog& log_;
+  int t_ = -1, joints0_ = -1, objects0_ = -1, tips0_ = -1, obstacles0_ = -1, contacts_ = -1;
+  std::vector<int> kinematic_;
+};
+
+// runs/<scene>-<YYYYmmdd-HHMMSS>
+std::string default_out_dir(const std::string& scene) {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  localtime_r(&now, &tm);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
+  return (fs::path("runs") / (scene + "-" + stamp)).string();
+}
+
+std::string seconds(double t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%8.3f s", t);
+  return buf;
+}
+
+std::string fixed(double v, int digits) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+// the phase/event sequence, one line per record
+void print_sequence(const control::Executive& exec, std::ostream& out) {
+  const control::Task& task = exec.task();
+  auto phase = [&](int i) {
+    return i >= 0 && i < static_cast<int>(task.phases().size()) ? task.phases()[static_cast<std::size_t>(i)]->name()
+                                                                 : std::string("-");
+  };
+  auto event = [&](int i) { return i >= 0 ? task.event_name(i) : std::string("-"); };
+  const control::ManagerPhase& root = task.root();
+  std::string entry;
+  for (const control::Chain* c : root.chains())
+    if (c->entry()) entry += (entry.empty() ? "" : ", ") + c->entry()->name();
+  out << seconds(0.0) << "  start  " << root.name() << " -> " << entry << "\n";
+  for (const control::Record& r : exec.recorder().records()) {
+    const double t = std::chrono::duration<double>(r.t).count();
+    switch (r.kind) {
+      case control::RecordKind::kCommit:
+        out << seconds(t) << "  " << phase(r.phase) << " -(" << event(r.event) << " " << fixed(r.confidence, 2)
+            << ")-> " << (r.phase_to >= 0 ? phase(r.phase_to) : "[" + task.outcome_name(r.outcome) + "]") << "\n";
+        break;
+      case control::RecordKind::kAlert:
+        out << seconds(t) << "  alert  " << event(r.event) << " " << fixed(r.confidence, 2) << " in " << phase(r.phase)
+            << "\n";
+        break;
+      case control::RecordKind::kViolation: {
+        const auto* a = dynamic_cast<const control::ActionPhase*>(task.phases()[static_cast<std::size_t>(r.phase)].get());
+        const std::string name = a ? a->constraints()[static_cast<std::size_t>(r.constraint)].name() : "?";
+        out << seconds(t) << "  " << (r.hard ? "hard" : "soft") << " violation  " << name << " in " << phase(r.phase)
+            << ": " << r.value << " past " << r.limit << "\n";
+        break;
+      }
+      case control::RecordKind::kBudgetSpent:
+        out << seconds(t) << "  retries spent  " << event(r.event) << " in " << phase(r.phase) << "\n";
+        break;
+      case control::RecordKind::kSafePhase:
+        out << seconds(t) << "  safe phase  " << phase(r.phase) << ": " << (exec.safe_reason() ? exec.safe_reason() : "")
+            << "\n";
+        break;
+      case control::RecordKind::kTaskEnd:
+        out << seconds(t) << "  end  " << phase(r.phase) << ": " << task.outcome_name(r.outcome) << "\n";
+        break;
+      case control::RecordKind::kStartupEnd: break;  // in events.jsonl
+    }
+  }
+}
+
+// A one-line progress report on a terminal, once the run has taken a couple of seconds.
+class Progress {
+ public:
+  explicit Progress(double duration_s) : duration_s_(duration_s), enabled_(isatty(STDERR_FILENO) != 0) {}
+  void tick(const sim::Simulation& s) {
+    if (!enabled_ || (s.ticks() & 127) != 0) return;
+    const auto now = std::chrono::steady_clock::now();
+    const double wall = std::chrono::duration<double>(now - start_).count();
+    if (wall < 2.0 || now - last_ < std::chrono::milliseconds(500)) return;
+    last_ = now;
+    shown_ = true;
+    std::string phase = s.executive().active_summary();
+    if (phase.size() > 40) phase = phase.substr(0, 37) + "...";
+    std::fprintf(stderr, "\r\033[K  t = %.2f / %.2f s  %s  (%.1fx real time)", s.time_s(), duration_s_, phase.c_str(),
+                 s.time_s() / wall);
+    std::fflush(stderr);
+  }
+  void done() {
+    if (shown_) std::fprintf(stderr, "\r\033[K");
+  }
+  double wall_s() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+
+ private:
+  double duration_s_;
+  bool enabled_;
+  bool shown_ = false;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point last_{};
+};
+
+struct RunArgs {
+  SceneArgs scene;
+  std::optional<std::uint64_t> seed;
+  double duration_s = 0.0;
+  std::string out;
+  std::string backend = "sim";
+};
+
+int run(const RunArgs& args) {
+  if (args.backend != "sim") {
+    std::cerr << "dexphase run: error: backend " << args.backend << " is not built yet (available: sim)\n";
+    return kExitBadInput;
+  }
+  std::optional<control::LoadedScene> scene = load_checked_scene(args.scene, std::cerr);
+  if (!scene) return kExitBadInput;
+  control::Diagnostics geometry_diags;
+  control::check_geometry_names(scene->spec, geometry_diags);
+  if (geometry_diags.has_errors()) {
+    for (const control::Diagnostic& d : geometry_diags.items()) std::cerr << d.str() << "\n";
+    return kExitBadInput;
+  }
+  if (args.seed) scene->spec.physics.seed = *args.seed;
+
+  // the closed loop, and the geometry when the task reads it
+  sim::SimulationOptions options;
+  options.duration_s = args.duration_s;
+  std::unique_ptr<sim::Simulation> simulation;
+  try {
+    simulation = std::make_unique<sim::Simulation>(*scene, options);
+  } catch (const control::LoadError& e) {
+    for (const control::Diagnostic& d : e.diagnostics().items()) std::cerr << d.str() << "\n";
+    return kExitBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "dexphase run: error: " << args.scene.file << ": " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  sim::Simulation& s = *simulation;
+  std::unique_ptr<control::Geometry> geometry;
+  if (control::task_uses_geometry(scene->spec.task)) {
+    geometry = std::make_unique<control::Geometry>(s.world().hand(), s.world().scene());
+    s.executive().data().set_geometry(geometry.get(), s.world().X_WB());
+  }
+
+  // outputs: the signal log runs while the task does
+  const std::string out = args.out.empty() ? default_out_dir(scene->spec.name) : args.out;
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) {
+    std::cerr << "dexphase run: error: cannot create " << out << ": " << ec.message() << "\n";
+    return kExitFailure;
+  }
+  SignalLog log;
+  control::TaskSignals signals(s.executive(), log);
+  GroundTruthColumns truth(s, log);
+  log.open((fs::path(out) / "signals.csv").string());
+
+  Progress progress(s.duration_s());
+  double min_clearance = std::numeric_limits<double>::infinity();
+  s.on_tick([&](const sim::Simulation& sim) {
+    const control::DataManager& dm = sim.executive().data();
+    signals.sample(std::chrono::nanoseconds(std::llround(dm.t_s() * 1e9)));
+    truth.sample(sim.ground_truth());
+    log.commit();
+    if (geometry) min_clearance = std::min(min_clearance, geometry->min_clearance());
+    progress.tick(sim);
+  });
+  const sim::Outcome outcome = s.run();
+  progress.done();
+  log.close();
+
+  // events and summary
+  const control::Executive& exec = s.executive();
+  control::RunInfo info;
+  info.scene = scene->spec.name;
+  info.seed = scene->spec.physics.seed;
+  info.duration_s = std::round(s.time_s() * 1e9) / 1e9;  // whole ns: 2.002, not 2.0020000000000002
+  if (outcome == sim::Outcome::kAborted && exec.status() == control::Executive::Status::kRunning)
+    info.stopped_reason = "duration_s (" + fixed(s.duration_s(), 3) + " s) reached before the task ended";
+  const double wall = progress.wall_s();
+  const double real_time_factor = wall > 0.0 ? s.time_s() / wall : 0.0;
+  info.metrics = {{"ticks", static_cast<double>(s.ticks())},
+                  {"wall_time_s", wall},
+                  {"real_time_factor", real_time_factor},
+                  {"signal_rows", static_cast<double>(log.written())},
+                  {"signal_rows_dropped", static_cast<double>(log.dropped())}};
+  for (std::size_t i = 0; i < s.world().scene().objects.size(); ++i) {
+    const control::ObjectSpec& o = s.world().scene().objects[i];
+    const Eigen::Vector3d moved = s.ground_truth().objects[i].X_WO.translation() - o.pose.position_m;
+    info.metrics.push_back({"object." + o.name + ".displacement_m", moved.norm()});
+    info.metrics.push_back({"object." + o.name + ".lift_m", moved.z()});
+  }
+  if (geometry) info.metrics.push_back({"min_clearance_m", min_clearance});
+  info.notes = {{"backend", "sim"}, {"scene_file", scene->spec.file}};
+  control::write_text_file((fs::path(out) / "events.jsonl").string(), control::events_jsonl(exec));
+  control::write_text_file((fs::path(out) / "summary.json").string(), control::summary_json(exec, info));
+
+  print_sequence(exec, std::cout);
+  const std::string result = control::run_outcome(exec, info);
+  std::cout << "outcome: " << result;
+  if (exec.status() == control::Executive::Status::kFinished && exec.outcome_name() != result)
+    std::cout << " (task outcome " << exec.outcome_name() << ")";
+  else if (!info.stopped_reason.empty())
+    std::cout << " (" << info.stopped_reason << ")";
+  else if (exec.status() == control::Executive::Status::kSafe && exec.safe_reason())
+    std::cout << " (safe phase: " << exec.safe_reason() << ")";
+  std::cout << " after " << fixed(s.time_s(), 3) << " s, " << fixed(real_time_factor, 1) << "x real time; wrote "
+            << out << "\n";
+  if (!exec.fault().empty()) std::cerr << "dexphase run: fault: " << exec.fault() << "\n";
+  return result == "success" ? kExitOk : kExitFailure;
+}
+
+}  // namespace
+
+Command add_run_command(CLI::App& app) {
+  auto args = std::make_shared<RunArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "run", "Run the scene's task in closed loop (the Bullet world) and write summary.json, events.jsonl and "
+             "signals.csv; exit 0 on success, 1 on failure or abort, 2 on bad input");
+  add_scene_args(*sub, args->scene);
+  sub->add_option("--seed", args->seed, "Physics and sensor-noise seed (default: the scene's physics.seed)");
+  sub->add_option("--duration", args->duration_s, "Longest simulated time in s (default: the scene's duration_s)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--out", args->out, "Output folder (default: runs/<scene>-<YYYYmmdd-HHMMSS>)");
+  sub->add_option("--backend", args->backend, "Where the hand is: sim (the Bullet world; dds and can are to come)")
+      ->default_val("sim");
+  return {sub, [args]() { return run(*args); }};
+}
+
+}  // namespace dexphase::apps

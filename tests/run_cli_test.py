@@ -1,0 +1,242 @@
+#!/usr/bin/env python3
+"""Tests of `dexphase run` as a user runs it: the three output files and their documented
+keys (docs/outputs.md), exit codes, messages, the default output folder.
+
+Usage: run_cli_test.py DEXPHASE SOURCE_DIR WORK_DIR CASE
+CASE is one of the names in CASES; each runs on its own and exits 1 on a failure.
+"""
+import csv
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+
+DEXPHASE = SOURCE = WORK = ""
+
+SUMMARY_KEYS = ["outcome", "task_outcome", "reason", "fault", "duration_s", "scene", "seed", "transitions",
+                "alerts", "violations", "metrics", "phases", "backend", "scene_file"]
+
+
+class Failure(Exception):
+    pass
+
+
+def run(*args, cwd=None):
+    p = subprocess.run([DEXPHASE, *args], capture_output=True, text=True, timeout=300, cwd=cwd)
+    print("$ dexphase " + " ".join(args) + f"  -> exit {p.returncode}")
+    return p
+
+
+def expect(cond, what, p=None):
+    if not cond:
+        detail = f"\n--- stdout\n{p.stdout}--- stderr\n{p.stderr}" if p is not None else ""
+        raise Failure(what + detail)
+
+
+def expect_exit(p, code):
+    expect(p.returncode == code, f"expected exit {code}, got {p.returncode}", p)
+
+
+def scene(name):
+    return os.path.join(SOURCE, "scenes", name)
+
+
+def out(name):
+    return os.path.join(WORK, name)
+
+
+def read_outputs(folder):
+    with open(os.path.join(folder, "summary.json")) as f:
+        summary = json.load(f)
+    with open(os.path.join(folder, "events.jsonl")) as f:
+        events = [json.loads(line) for line in f]
+    with open(os.path.join(folder, "signals.csv"), newline="") as f:
+        rows = list(csv.reader(f))
+    return summary, events, rows
+
+
+# --- the grasp scene ---------------------------------------------------------------------
+
+def grasp_cube_success():
+    folder = out("grasp")
+    p = run("run", scene("grasp_cube.yaml"), "--out", folder)
+    expect_exit(p, 0)
+    # the phase/event sequence with times, then the outcome
+    expect(re.search(r"^\s+0\.000 s  start  Top -> Close$", p.stdout, re.M) is not None, "the start line", p)
+    expect(re.search(r"^\s+1\.001 s  Close -\(trajectory_done 1\.00\)-> Hold$", p.stdout, re.M) is not None,
+           "the Close -> Hold commit with its time and confidence", p)
+    expect(re.search(r"^\s+2\.001 s  Hold -\(timeout 1\.00\)-> \[success\]$", p.stdout, re.M) is not None,
+           "the commit into the outcome", p)
+    expect(re.search(r"^outcome: success after 2\.002 s, [0-9.]+x real time; wrote " + re.escape(folder) + "$",
+                     p.stdout, re.M) is not None, "the outcome line", p)
+
+    summary, events, rows = read_outputs(folder)
+    expect(list(summary.keys()) == SUMMARY_KEYS, f"summary keys in order: {list(summary.keys())}")
+    expect(summary["outcome"] == "success" and summary["task_outcome"] == "success", "outcome success")
+    expect(summary["scene"] == "grasp_cube" and summary["seed"] == 1, "scene and seed")
+    expect(summary["duration_s"] == 2.002, f"duration_s {summary['duration_s']}")
+    expect(summary["transitions"] == [
+        {"t": 1.001, "from": "Close", "to": "Hold", "event": "trajectory_done", "confidence": 1.0},
+        {"t": 2.001, "from": "Hold", "to": "outcome:success", "event": "timeout", "confidence": 1.0}],
+        f"transitions {summary['transitions']}")
+    expect(summary["alerts"] == [] and summary["violations"] == [], "no alerts or violations")
+    for k in ("ticks", "wall_time_s", "real_time_factor", "signal_rows", "signal_rows_dropped",
+              "object.object.displacement_m", "object.object.lift_m", "records", "records_dropped"):
+        expect(k in summary["metrics"], f"metric {k}")
+    expect(summary["metrics"]["ticks"] == 2002 and summary["metrics"]["signal_rows"] == 2002,
+           f"one signal row per tick: {summary['metrics']}")
+    expect(summary["metrics"]["signal_rows_dropped"] == 0, "no row dropped")
+    expect(summary["phases"] == ["Top", "Close", "Hold", "Relax"], "the phase name table")
+
+    # events.jsonl: one object per record, in time order, names resolved
+    expect([e["kind"] for e in events] == ["commit", "commit", "task_end"], f"event kinds {events}")
+    expect(events[0] == {"kind": "commit", "t": 1.001, "event": "trajectory_done", "confidence": 1.0,
+                         "phase": "Close", "to": "Hold"}, f"first event {events[0]}")
+    expect(events[2] == {"kind": "task_end", "t": 2.001, "phase": "Top", "outcome": "success"}, "task_end")
+    expect([e["t"] for e in events] == sorted(e["t"] for e in events), "time order")
+
+    # signals.csv: documented columns, one row per tick, phases through the name table
+    header, body = rows[0], rows[1:]
+    expect(len(body) == 2002, f"{len(body)} rows")
+    for c in ("t", "phase", "conf.trajectory_done", "conf.timeout", "q.left_j1", "qd.right_j2", "tau.left_j2",
+              "cmd.q_des.left_j1", "cmd.kp.right_j1", "tip_force.left.x", "tip_force.right.z", "skin_peak.left",
+              "stress_rate.right", "gt_t", "gt_q.left_j1", "gt_object.object.z", "gt_object.object.qw",
+              "gt_tip.left.touching", "gt_tip.right.normal_force", "gt_tip.left.slip_speed", "gt_contacts"):
+        expect(c in header, f"column {c} in {header}")
+    col = {name: i for i, name in enumerate(header)}
+    expect(all(len(r) == len(header) for r in body), "every row complete")
+    expect(float(body[0][col["t"]]) == 0.0 and abs(float(body[-1][col["t"]]) - 2.001) < 1e-12, "t from 0 to 2.001")
+    phases = [summary["phases"][int(r[col["phase"]])] if int(r[col["phase"]]) >= 0 else None for r in body]
+    # the row of t = 1.001 is after the commit; the last row is after the exit into the outcome
+    expect(phases[0] == "Close" and phases[1000] == "Close" and phases[1001] == "Hold" and phases[-2] == "Hold"
+           and phases[-1] is None, "the active phase column follows the transitions")
+    expect(float(body[1001][col["conf.trajectory_done"]]) == 1.0, "the committed event's confidence")
+    # the fingertips squeeze the cube in Hold: the tip force sensors and the ground truth see it
+    expect(float(body[-1][col["gt_tip.left.touching"]]) == 1.0, "left tip touches the cube at the end")
+    expect(float(body[-1][col["gt_tip.left.normal_force"]]) > 0.1, "and pushes on it")
+    f = [float(body[-1][col["tip_force.left." + a]]) for a in "xyz"]
+    expect(math.sqrt(sum(v * v for v in f)) > 0.1, f"the left tip force sensor reads the squeeze: {f}")
+
+
+def duration_aborts_with_exit_1():
+    folder = out("short")
+    p = run("run", scene("grasp_cube.yaml"), "--out", folder, "--duration", "0.5", "--seed", "7")
+    expect_exit(p, 1)
+    expect("outcome: aborted (duration_s (0.500 s) reached before the task ended)" in p.stdout, "says why", p)
+    summary, events, rows = read_outputs(folder)
+    expect(summary["outcome"] == "aborted" and summary["task_outcome"] is None, "aborted")
+    expect(summary["reason"] == "duration_s (0.500 s) reached before the task ended", "the reason")
+    expect(summary["seed"] == 7 and summary["duration_s"] == 0.5, "seed and duration")
+    expect(events == [] and len(rows) == 501, "no records, 500 rows")
+
+
+def failure_exits_1():
+    # the close stalls against a hard joint-position constraint: Close -> Relax, outcome failure
+    folder = out("failure")
+    p = run("run", scene("grasp_cube.yaml"), "--out", folder,
+            "--set", "task.phases.Close.constraints=[{name: j1, type: joint_position, joint: left_j1, hard: -0.05}]",
+            "--set", "task.phases.Close.exits={j1: Relax, trajectory_done: Hold, timeout: Relax}")
+    expect_exit(p, 1)
+    summary, events, _ = read_outputs(folder)
+    expect(summary["outcome"] == "failure" and summary["task_outcome"] == "failure", f"failure: {summary}")
+    expect(summary["violations"] and summary["violations"][0]["constraint"] == "j1"
+           and summary["violations"][0]["kind"] == "hard", f"the violation: {summary['violations']}")
+    expect(summary["transitions"][0]["to"] == "Relax" and summary["transitions"][0]["event"] == "j1",
+           f"the shift: {summary['transitions']}")
+    kinds = [e["kind"] for e in events]
+    expect(kinds[0] == "violation" and events[0]["limit_kind"] == "hard", f"violation first: {events}")
+
+
+def default_out_folder():
+    cwd = out("cwd")
+    os.makedirs(cwd)
+    p = run("run", scene("grasp_cube.yaml"), cwd=cwd)
+    expect_exit(p, 0)
+    made = os.listdir(os.path.join(cwd, "runs"))
+    expect(len(made) == 1 and re.fullmatch(r"grasp_cube-\d{8}-\d{6}", made[0]) is not None,
+           f"runs/<scene>-<YYYYmmdd-HHMMSS>: {made}")
+    for f in ("summary.json", "events.jsonl", "signals.csv"):
+        expect(os.path.exists(os.path.join(cwd, "runs", made[0], f)), f"{f} written")
+
+
+def clearance_signals_with_geometry():
+    # a link_clearance feature makes the run build the geometry: clearance columns and a metric
+    folder = out("clearance")
+    p = run("run", scene("obstacles.yaml"), "--out", folder,
+            "--set", "task.features=[{name: clear_right, type: link_clearance, finger: right, obstacle: plate_front}]")
+    expect_exit(p, 0)
+    summary, _, rows = read_outputs(folder)
+    header = rows[0]
+    for c in ("feature.clear_right", "clearance.right_tip", "clearance.min", "gt_obstacle.sweeper.y"):
+        expect(c in header, f"column {c}")
+    col = header.index("feature.clear_right")
+    first = float(rows[1][col])
+    # the plates sit 4 mm from the finger links' sides (scenes/obstacles.yaml)
+    expect(abs(first - 0.004) < 1e-6, f"right finger to plate_front at the start: {first}")
+    expect(abs(summary["metrics"]["min_clearance_m"] - 0.004) < 1e-3, f"metric {summary['metrics']}")
+
+
+# --- bad input: exit 2 ---------------------------------------------------------------
+
+def backend_not_built():
+    p = run("run", scene("grasp_cube.yaml"), "--backend", "dds", "--out", out("dds"))
+    expect_exit(p, 2)
+    expect("dexphase run: error: backend dds is not built yet (available: sim)" in p.stderr, "a clear message", p)
+    expect(not os.path.exists(out("dds")), "writes nothing", p)
+
+
+def bad_scene():
+    p = run("run", os.path.join(SOURCE, "tests", "data", "invalid_task.yaml"), "--out", out("bad"))
+    expect_exit(p, 2)
+    expect(re.search(r"invalid_task\.yaml:34:18: error: task\.phases\.Reach\.exits\.contact: ", p.stderr) is not None,
+           "FILE:LINE:COL: error: PATH: message", p)
+    expect(not os.path.exists(out("bad")), "writes nothing", p)
+
+
+def unknown_obstacle():
+    p = run("run", scene("obstacles.yaml"), "--out", out("nope"),
+            "--set", "task.features=[{name: c, type: link_clearance, finger: left, obstacle: nope}]")
+    expect_exit(p, 2)
+    expect("error: task.features.c.obstacle: unknown obstacle `nope`; the scene's obstacles are plate_front, "
+           "plate_back, post_left, post_right, bar, sweeper, table" in p.stderr, "names the obstacles", p)
+
+
+def help_run():
+    p = run("run", "--help")
+    expect_exit(p, 0)
+    expect("Usage: dexphase run [OPTIONS] SCENE" in p.stdout, "run's usage", p)
+    for opt in ("--set PATH=VALUE", "--seed", "--duration", "--out", "--backend"):
+        expect(opt in p.stdout, f"documents {opt}", p)
+
+
+CASES = {f.__name__: f for f in (
+    grasp_cube_success, duration_aborts_with_exit_1, failure_exits_1, default_out_folder,
+    clearance_signals_with_geometry, backend_not_built, bad_scene, unknown_obstacle, help_run)}
+
+
+def main(argv):
+    global DEXPHASE, SOURCE, WORK
+    if len(argv) != 5:
+        print(__doc__)
+        return 2
+    DEXPHASE, SOURCE, work_root, case = (os.path.abspath(a) if i < 3 else a for i, a in enumerate(argv[1:]))
+    WORK = os.path.join(work_root, case)
+    shutil.rmtree(WORK, ignore_errors=True)
+    os.makedirs(WORK)
+    if case not in CASES:
+        print(f"unknown case {case}; cases: {', '.join(CASES)}")
+        return 2
+    try:
+        CASES[case]()
+    except Failure as e:
+        print(f"FAILED {case}: {e}")
+        return 1
+    print(f"passed {case}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
