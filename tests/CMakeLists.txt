@@ -49,3 +49,4 @@ foreach(case IN ITEMS grasp_cube_success duration_aborts_with_exit_1 failure_exi
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/run_cli_test ${case})
   set_tests_properties(run_cli_test.${case} PROPERTIES TIMEOUT 300)
 endforeach()
+dexphase_add_test(sim_alloc_test SOURCES sim_alloc_test.cpp LIBS dexphase::sim)

@@ -1,8 +1,9 @@
 // Ground truth of a simulated world: what really happened, for test oracles and logs.
 //
-// Never handed to the controller: a real hand has no such sensor. `World` refreshes it
-// after every physics substep; the values describe the last substep of the last
-// control period. Frames: W is the world. Forces are in N, positions in m.
+// Never handed to the controller: a real hand has no such sensor. `World` refreshes the
+// joint state, contacts, fingertip contacts and distances after every physics substep,
+// and the object and obstacle states at the end of every control period; after a step
+// everything describes its last substep. Frames: W is the world. Forces in N, lengths in m.
 #pragma once
 
 #include <Eigen/Core>
