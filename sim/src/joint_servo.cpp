@@ -106,6 +106,20 @@ void JointServo::block_inertia(Block& b) {
   }
 }
 
+void JointServo::begin_period(const Eigen::VectorXd& q, const control::HandCommand& cmd) {
+  hand_.forward_kinematics(q, X_BL_);
+  for (Block& b : blocks_) {
+    block_inertia(b);
+    b.A = b.M;
+    for (std::size_t r = 0; r < b.dofs.size(); ++r) {
+      const int d = b.dofs[r];
+      const auto i = static_cast<Eigen::Index>(r);
+      b.A(i, i) += dt_ * (cmd.kd[d] + dt_ * cmd.kp[d] + damping_[d]);
+    }
+    b.llt.compute(b.A);
+  }
+}
+
 void JointServo::compute(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const control::HandCommand& cmd,
                          Eigen::VectorXd& tau_act, Eigen::VectorXd& tau_total) {
   if (!primed_) {
@@ -113,9 +127,7 @@ void JointServo::compute(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, co
     tau_prev_.setZero();
     primed_ = true;
   }
-  hand_.forward_kinematics(q, X_BL_);
   for (Block& b : blocks_) {
-    block_inertia(b);
     const auto n = static_cast<Eigen::Index>(b.dofs.size());
     for (Eigen::Index r = 0; r < n; ++r) {
       const int d = b.dofs[static_cast<std::size_t>(r)];
@@ -125,12 +137,9 @@ void JointServo::compute(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, co
         const int e = b.dofs[static_cast<std::size_t>(c)];
         // the last substep's acceleration, extrapolated: qd + dt a_prev = 2 qd - qd_prev
         m_v += b.M(r, c) * (2.0 * qd[e] - qd_prev_[e]);
-        b.A(r, c) = b.M(r, c);
       }
-      b.A(r, r) += dt_ * (cmd.kd[d] + dt_ * cmd.kp[d] + damping_[d]);
       b.rhs[r] = m_v + dt_ * (tau0 - tau_prev_[d]);
     }
-    b.llt.compute(b.A);
     b.v = b.llt.solve(b.rhs);
     for (Eigen::Index r = 0; r < n; ++r) {
       const int d = b.dofs[static_cast<std::size_t>(r)];

@@ -16,6 +16,8 @@
 //   tau0 = tau_ff + kp (q_des - q) + kd qd_des,  q+ = q + dt qd+ (Bullet's semi-implicit Euler)
 // At rest the prediction is exact, so a static squeeze applies exactly tau_ff + kp (q_des - q).
 // Dofs are grouped into blocks of M (one per finger when the fingers branch at the palm).
+// M and the factorisation of M + dt D are computed once per control period (the gains are
+// constant over it and M(q) hardly changes in a millisecond); each substep solves with them.
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -32,8 +34,11 @@ class JointServo {
   JointServo(const control::HandModel& hand, double dt_s);
 
   // --- realtime ---
+  // At the start of a control period under `cmd`: the inertia at q and its factorisation.
+  void begin_period(const Eigen::VectorXd& q, const control::HandCommand& cmd);
   // The torques for the coming substep from the true joint state (q, qd): `tau_act` the
   // actuators' (clamped), `tau_total` what to apply (actuators + passive damping).
+  // begin_period() must have run for this command.
   void compute(const Eigen::VectorXd& q, const Eigen::VectorXd& qd, const control::HandCommand& cmd,
                Eigen::VectorXd& tau_act, Eigen::VectorXd& tau_total);
   // Forget the history (after a teleport).

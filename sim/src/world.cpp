@@ -753,6 +753,8 @@ void World::step(const control::HandCommand& cmd) {
   if (cmd.tau_ff.size() != dof || cmd.q_des.size() != dof || cmd.qd_des.size() != dof || cmd.kp.size() != dof ||
       cmd.kd.size() != dof)
     throw std::invalid_argument("sim::World::step: the command is not sized for the hand's dof");
+  for (int d = 0; d < dof; ++d) m.q_now[d] = m.mb->getJointPos(m.dof_bl[static_cast<std::size_t>(d)]);
+  m.servo->begin_period(m.q_now, cmd);
   for (int s = 0; s < m.substeps; ++s) {
     const double t0 = static_cast<double>(m.n_sub) * m.dt;
     m.move_kinematic(t0 + m.dt);
