@@ -175,6 +175,61 @@ TEST(SimSensors, SkinTransientAndStressRatePulseAtContactOnset) {
   EXPECT_GT(stress_peak, 500.0);
 }
 
+// The left finger's proximal link (not its tip) swings into a fixed bar: the jolt reaches
+// the fingertip's skin accelerometer through the finger's motion.
+TEST(SimSensors, SkinFeelsALinkOtherThanTheTipHittingAnObstacle) {
+  auto s = load_test_scene(R"(
+hand:
+  urdf: hands/two_finger.urdf
+  base: {position: [0, 0, 0.3]}
+obstacles:
+  - name: bar
+    shape: {type: box, size: [0.006, 0.04, 0.006]}
+    pose: {position: [-0.02, 0, 0.255]}
+sensors: {skin_accel: {rate_hz: 4000, noise: 0}}
+physics: {rate_hz: 4000}
+)" + std::string(kIdleTask));
+  World w(s.spec, *s.hand);
+  const control::HandModel& hand = w.hand();
+  const int proximal = hand.link_index("left_proximal");
+  control::HandCommand cmd;
+  cmd.resize(hand.dof());
+  cmd.kp.setConstant(2.0);
+  cmd.kd.setConstant(0.05);
+  std::vector<Eigen::Isometry3d> X_BL;
+  Eigen::VectorXd tau_g;
+  std::vector<double> skin;
+  int hit_tick = -1, tick = 0;
+  bool tip_touched = false;
+  while (w.time_s() < 0.8 - 1e-9) {
+    // the left finger's first joint closes at 0.5 rad/s, everything else holds still
+    const double t = w.time_s();
+    cmd.q_des[0] = 0.5 * t;
+    cmd.qd_des[0] = 0.5;
+    hand.forward_kinematics(w.ground_truth().q, X_BL);
+    hand.gravity_torques(X_BL, Eigen::Vector3d(0, 0, -9.81), tau_g);
+    cmd.tau_ff = tau_g;
+    w.step(cmd);
+    ++tick;
+    for (int j = 0; j < w.layout().skin_samples_per_tick; ++j) skin.push_back(w.frame().skin_accel(0, j));
+    for (const ContactPoint& c : w.ground_truth().contacts)
+      if (hit_tick < 0 && c.a.kind == BodyRef::Kind::kHandLink && c.a.index == proximal &&
+          c.b.kind == BodyRef::Kind::kObstacle)
+        hit_tick = tick;
+    tip_touched = tip_touched || w.ground_truth().tips[0].touching;
+  }
+  ASSERT_GT(hit_tick, 100) << "the proximal link never hit the bar";
+  EXPECT_FALSE(tip_touched);
+  const auto m = static_cast<std::size_t>(w.layout().skin_samples_per_tick);
+  double before = 0.0, jolt = 0.0;
+  for (std::size_t k = 50 * m; k < static_cast<std::size_t>(hit_tick - 5) * m; ++k) before = std::max(before, std::abs(skin[k]));
+  for (std::size_t k = static_cast<std::size_t>(hit_tick - 1) * m; k < static_cast<std::size_t>(hit_tick + 20) * m; ++k)
+    jolt = std::max(jolt, std::abs(skin[k]));
+  std::printf("proximal hits the bar at %.3f s: skin before %.3f, jolt %.3f m/s^2\n", hit_tick * 1e-3, before, jolt);
+  EXPECT_GT(jolt, 1.0);
+  EXPECT_GT(jolt, 10.0 * before);
+}
+
 // DFT magnitude peak of `x` (sampled at fs) in [f_lo, f_hi]; returns {frequency, amplitude}
 std::pair<double, double> spectral_peak(const std::vector<double>& x, double fs, double f_lo, double f_hi) {
   const std::size_t n = x.size();
