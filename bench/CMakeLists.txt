@@ -13,3 +13,4 @@ endfunction()
 
 dexphase_add_bench(tick_bench SOURCES tick_bench.cpp LIBS dexphase::control)
 dexphase_add_bench(sim_bench SOURCES sim_bench.cpp LIBS dexphase::sim)
+dexphase_add_bench(geometry_bench SOURCES geometry_bench.cpp LIBS dexphase::control fcl)

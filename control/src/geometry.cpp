@@ -49,20 +49,42 @@ struct Geometry::Fcl {
   std::vector<LinkShape> links;
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacles;
   std::vector<detail::ConvexShape> obstacle_shapes;
-  std::vector<int> obstacle_ids;  // user data of obstacles[i] points at obstacle_ids[i] == i
-  std::vector<fcl::CollisionObjectd*> kinematic;
+  // the broadphase holds one proxy per obstacle: an identity-placed object whose box is the
+  // obstacle's tight AABB (FCL's own AABB of a rotated shape bounds its bounding sphere)
+  std::vector<std::shared_ptr<fcl::Sphered>> proxy_geometries;
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> proxies;
+  std::vector<Eigen::Vector3d> obstacle_lo, obstacle_hi;
+  std::vector<int> obstacle_ids;  // user data of proxies[i] points at obstacle_ids[i] == i
+  std::vector<fcl::CollisionObjectd*> kinematic;  // their proxies
   fcl::DynamicAABBTreeCollisionManagerd manager;
   fcl::DistanceRequestd request;  // apart: gap and nearest points
   fcl::DistanceResultd result;
 
-  // broadphase output of one query: obstacle indices (reserved: no allocation)
+  // place obstacle i's proxy box
+  void place_proxy(std::size_t i) {
+    detail::tight_aabb(obstacle_shapes[i], obstacle_lo[i], obstacle_hi[i]);
+    proxy_geometries[i]->aabb_local.min_ = obstacle_lo[i];
+    proxy_geometries[i]->aabb_local.max_ = obstacle_hi[i];
+    proxies[i]->setIdentityTransform();
+    proxies[i]->computeAABB();
+  }
+
+  // broadphase output of one query: obstacle indices (reserved: no allocation), kept when
+  // the boxes are within the range (Euclidean gap between the two AABBs)
   std::vector<int> candidates;
+  Eigen::Vector3d query_lo, query_hi;
+  double range = 0.0;
   static bool collect(fcl::CollisionObjectd* a, fcl::CollisionObjectd* b, void* data) {
     auto* self = static_cast<Fcl*>(data);
-    // the tree's object carries the obstacle index; the query carries none
+    // the tree's proxy carries the obstacle index; the query carries none
     const void* ud = a->getUserData() ? a->getUserData() : b->getUserData();
-    if (ud && self->candidates.size() < self->candidates.capacity())
-      self->candidates.push_back(*static_cast<const int*>(ud));
+    if (!ud || self->candidates.size() >= self->candidates.capacity()) return false;
+    const int o = *static_cast<const int*>(ud);
+    const auto k = static_cast<std::size_t>(o);
+    const Eigen::Vector3d gap = (self->obstacle_lo[k] - self->query_hi)
+                                    .cwiseMax(self->query_lo - self->obstacle_hi[k])
+                                    .cwiseMax(0.0);
+    if (gap.squaredNorm() <= self->range * self->range) self->candidates.push_back(o);
     return false;  // keep going
   }
 };
@@ -90,10 +112,12 @@ Geometry::Geometry(const HandModel& hand, const std::vector<ObstacleSpec>& obsta
     obstacle_names_.push_back(kTableName);
   }
 
-  // obstacles, at t = 0, in the broadphase tree
+  // obstacles, at t = 0, and their proxies in the broadphase tree
   Fcl& f = *fcl_;
   const std::size_t no = obstacles_.size();
   f.obstacle_ids.resize(no);
+  f.obstacle_lo.resize(no);
+  f.obstacle_hi.resize(no);
   for (std::size_t i = 0; i < no; ++i) {
     const ObstacleSpec& o = obstacles_[i];
     f.obstacle_ids[i] = static_cast<int>(i);
@@ -103,15 +127,19 @@ Geometry::Geometry(const HandModel& hand, const std::vector<ObstacleSpec>& obsta
     X_WO_.push_back(X);
     obj->setTransform(X);
     obj->computeAABB();
-    obj->setUserData(&f.obstacle_ids[i]);
-    if (!o.waypoints.empty()) f.kinematic.push_back(obj.get());
-    f.obstacle_shapes.push_back({o.shape.type, o.shape.size_m, X});
     f.obstacles.push_back(std::move(obj));
+    f.obstacle_shapes.push_back({o.shape.type, o.shape.size_m, X});
+    f.proxy_geometries.push_back(std::make_shared<fcl::Sphered>(1.0));
+    f.proxies.push_back(std::make_unique<fcl::CollisionObjectd>(f.proxy_geometries.back()));
+    f.proxies.back()->setUserData(&f.obstacle_ids[i]);
+    f.place_proxy(i);
+    if (!o.waypoints.empty()) f.kinematic.push_back(f.proxies.back().get());
   }
   std::vector<fcl::CollisionObjectd*> raw;
-  for (auto& o : f.obstacles) raw.push_back(o.get());
+  for (auto& p : f.proxies) raw.push_back(p.get());
   f.manager.registerObjects(raw);
   f.manager.setup();
+  f.range = options.max_range_m;
 
   // every collision shape of every link
   for (std::size_t l = 0; l < hand.links().size(); ++l) {
@@ -142,6 +170,7 @@ Geometry::Geometry(const HandModel& hand, const std::vector<ObstacleSpec>& obsta
   dist_.assign(np, kInf);
   p_link_W_.assign(np, Eigen::Vector3d::Constant(kNaN));
   p_obstacle_W_.assign(np, Eigen::Vector3d::Constant(kNaN));
+  touched_.reserve(np);
   link_min_.assign(hand.links().size(), kInf);
   link_argmin_.assign(hand.links().size(), -1);
 }
@@ -176,30 +205,35 @@ void Geometry::update(const Eigen::Isometry3d& X_WB, const std::vector<Eigen::Is
       X_WO_[i] = obstacle_pose_W(obstacles_[i], t_s);
       f.obstacles[i]->setTransform(X_WO_[i]);
       f.obstacle_shapes[i].X_WS = X_WO_[i];
-      f.obstacles[i]->computeAABB();
+      f.place_proxy(i);
     }
     f.manager.update(f.kinematic);
   }
 
-  // forget the last tick
-  std::fill(dist_.begin(), dist_.end(), kInf);
+  // forget the last tick: only the pairs it measured hold values
+  const Eigen::Vector3d nan = Eigen::Vector3d::Constant(kNaN);
+  for (std::size_t k : touched_) {
+    dist_[k] = kInf;
+    p_link_W_[k] = nan;
+    p_obstacle_W_[k] = nan;
+  }
+  touched_.clear();
   std::fill(link_min_.begin(), link_min_.end(), kInf);
   std::fill(link_argmin_.begin(), link_argmin_.end(), -1);
   min_ = kInf;
   min_link_ = min_obstacle_ = -1;
   exact_queries_ = 0;
-  const Eigen::Vector3d nan = Eigen::Vector3d::Constant(kNaN);
 
+  if (obstacle_count() == 0) return;
   const double range = options_.max_range_m;
   for (Fcl::LinkShape& ls : f.links) {
     // the shape in W, and its query box: the shape's AABB grown by the range
     const Eigen::Isometry3d X_WS = X_WB * X_BL[static_cast<std::size_t>(ls.link)] * ls.X_LS;
     ls.object->setTransform(X_WS);
-    ls.object->computeAABB();
     ls.shape.X_WS = X_WS;
-    const fcl::AABBd& box = ls.object->getAABB();
-    ls.query_geometry->aabb_local.min_ = box.min_ - Eigen::Vector3d::Constant(range);
-    ls.query_geometry->aabb_local.max_ = box.max_ + Eigen::Vector3d::Constant(range);
+    detail::tight_aabb(ls.shape, f.query_lo, f.query_hi);
+    ls.query_geometry->aabb_local.min_ = f.query_lo - Eigen::Vector3d::Constant(range);
+    ls.query_geometry->aabb_local.max_ = f.query_hi + Eigen::Vector3d::Constant(range);
     ls.query->setIdentityTransform();
     ls.query->computeAABB();
 
@@ -229,32 +263,21 @@ void Geometry::update(const Eigen::Isometry3d& X_WB, const std::vector<Eigen::Is
         }
       }
       if (!(d <= range)) continue;
+      // the pair's distance is its nearest shape's; the minima follow
       const std::size_t k = pair(ls.link, o);
       if (!(d < dist_[k])) continue;
+      if (dist_[k] == kInf) touched_.push_back(k);  // capacity: every pair
       dist_[k] = d;
       p_link_W_[k] = p_link;
       p_obstacle_W_[k] = p_obstacle;
-    }
-  }
-
-  // per link and overall minima; pairs left at +inf get NaN points
-  const int no = obstacle_count();
-  for (int l = 0; l < link_count(); ++l) {
-    for (int o = 0; o < no; ++o) {
-      const std::size_t k = pair(l, o);
-      const double d = dist_[k];
-      if (d == kInf) {
-        p_link_W_[k] = nan;
-        p_obstacle_W_[k] = nan;
-        continue;
-      }
-      if (d < link_min_[static_cast<std::size_t>(l)]) {
-        link_min_[static_cast<std::size_t>(l)] = d;
-        link_argmin_[static_cast<std::size_t>(l)] = o;
+      const auto l = static_cast<std::size_t>(ls.link);
+      if (d < link_min_[l]) {
+        link_min_[l] = d;
+        link_argmin_[l] = o;
       }
       if (d < min_) {
         min_ = d;
-        min_link_ = l;
+        min_link_ = ls.link;
         min_obstacle_ = o;
       }
     }

@@ -103,6 +103,14 @@ Eigen::Vector3d support_point(const ConvexShape& s, const Eigen::Vector3d& n) {
   return c;
 }
 
+void tight_aabb(const ConvexShape& s, Eigen::Vector3d& lo, Eigen::Vector3d& hi) {
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector3d e = Eigen::Vector3d::Unit(i);
+    hi[i] = support_value(s, e);
+    lo[i] = -support_value(s, -e);
+  }
+}
+
 Penetration penetration(const ConvexShape& a, const ConvexShape& b, double tolerance_rad) {
   // candidate directions, both signs of each (fixed storage: no allocation)
   std::array<Eigen::Vector3d, 3> axes_a, axes_b;

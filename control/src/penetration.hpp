@@ -30,6 +30,10 @@ struct ConvexShape {
 double support_value(const ConvexShape& s, const Eigen::Vector3d& n_W);
 Eigen::Vector3d support_point(const ConvexShape& s, const Eigen::Vector3d& n_W);
 
+// The shape's tight axis-aligned bounding box in W (from the support function along the
+// axes of W).
+void tight_aabb(const ConvexShape& s, Eigen::Vector3d& lo_W, Eigen::Vector3d& hi_W);
+
 struct Penetration {
   double depth_m = 0.0;           // > 0 when overlapping; <= 0: they do not overlap
   Eigen::Vector3d n_W = Eigen::Vector3d::UnitZ();  // from A into B: A moves by -depth n to separate

@@ -122,6 +122,7 @@ class Geometry {
 
   std::vector<double> dist_;
   std::vector<Eigen::Vector3d> p_link_W_, p_obstacle_W_;
+  std::vector<std::size_t> touched_;  // pairs measured by the last update (reserved for all)
   std::vector<double> link_min_;
   std::vector<int> link_argmin_;
   double min_;
