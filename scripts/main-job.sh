@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The main job: install what is missing, build, check the example task and draw its
-# phase/event diagram (build/<scene>.svg).
+# phase/event diagram (build/<scene>.svg), then run the grasp scene in the Bullet world
+# (outputs in runs/grasp_cube/: summary.json, events.jsonl, signals.csv).
 #
 #   scripts/main-job.sh [SCENE]     SCENE defaults to scenes/examples/two_finger_grasp.yaml
 set -euo pipefail
@@ -19,3 +20,4 @@ cmake --build --preset default
 build/bin/dexphase check "$scene"
 build/bin/dexphase graph "$scene" -o "$svg"
 echo "main-job.sh: wrote $svg"
+build/bin/dexphase run scenes/grasp_cube.yaml --out runs/grasp_cube
