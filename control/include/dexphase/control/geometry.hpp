@@ -4,9 +4,12 @@
 //
 // Per `update`: the links' shapes move to X_WB * X_BL * X_LS; kinematic obstacles move
 // along their waypoints (obstacle_motion.hpp); a broadphase (FCL's dynamic AABB tree over
-// the obstacles) keeps the (link, obstacle) pairs whose bounding boxes come within
-// `max_range_m` of each other; for those the exact distance is computed. Pairs farther
-// apart than `max_range_m` read +infinity.
+// the obstacles' tight bounding boxes) keeps the (link shape, obstacle) pairs whose boxes
+// come within `max_range_m` of each other; for those the exact distance is computed.
+// Pairs farther apart than `max_range_m` read +infinity. Cost (bench/geometry_bench.cpp,
+// three-finger hand, random obstacles): about 21 us per update among 20 obstacles and 78
+// us among 100 at the default range of 0.10 m (5 and 14 us at 0.05 m), against 100 and
+// 500 us for exact distances of every pair.
 //
 // Exact distances: apart, FCL's distance query with the libccd solver (GST_LIBCCD; closed
 // forms for sphere/box, sphere/sphere, sphere/capsule, sphere/cylinder, capsule/capsule,
