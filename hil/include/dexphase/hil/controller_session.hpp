@@ -1,0 +1,95 @@
+// ControllerSession: runs a task against a remote hand through a ControllerLink, paced by
+// the wall clock.
+//
+//   handshake   offer our Hello, wait for the hand side's, check (handshake_mismatch);
+//               a mismatch is refused (link.refuse) and the session ends: refused
+//   activate    link.activate(); wait for the first sensor frame
+//   loop        at t = k / rate (session time, absolute deadlines):
+//                 read the newest frame (feeds the state watchdog; round trip from the
+//                 echoed command sequence)
+//                 watchdogs: state older than `state_timeout`, the hand's liveliness lost,
+//                 or the hand no longer active -> Executive::enter_safe_phase(reason)
+//                 operator stop (flag, e.g. SIGINT) -> enter_safe_phase
+//                 executive.tick(t, frame) -> link.write(command) -> timing -> tick hook
+//   ending      the task ended, the duration ran out, or `safe_hold_s` after entering the
+//               safe phase: link.deactivate() (kStop). Each ending records its reason.
+//
+// The executive's `t` is the session time at the cycle's deadline: a task's time-based
+// events fire on the same tick as in simulation. The frame's own stamp is the hand's clock.
+// Nothing in the loop allocates or blocks (the tick hook must keep that rule too).
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <string>
+
+#include "dexphase/control/executive.hpp"
+#include "dexphase/hil/link.hpp"
+#include "dexphase/hil/rt_loop.hpp"
+#include "dexphase/hil/session_log.hpp"
+#include "dexphase/hil/timing.hpp"
+#include "dexphase/hil/watchdog.hpp"
+
+namespace dexphase::hil {
+
+struct ControllerOptions {
+  double duration_s = 10.0;                     // longest session time (s)
+  std::chrono::nanoseconds state_timeout = std::chrono::milliseconds(50);  // stale state -> safe phase
+  std::chrono::nanoseconds handshake_timeout = std::chrono::seconds(10);   // wait for the hand's Hello
+  double safe_hold_s = 0.25;                    // keep commanding the safe phase this long, then end
+  RtOptions rt;
+};
+
+enum class SessionEnd {
+  kRunning,
+  kTaskEnded,     // the task reached an outcome
+  kDuration,      // duration_s passed first
+  kStateStale,    // watchdog: no fresh state for state_timeout (safe phase)
+  kPeerLost,      // watchdog: the hand's liveliness was lost (safe phase)
+  kHandInactive,  // the hand side left the active state (its own watchdog or stop; safe phase)
+  kOperatorStop,  // SIGINT / SIGTERM (safe phase)
+  kFault,         // a task part threw on the tick path (safe phase)
+  kRefused,       // handshake mismatch or activation refused
+  kNoPeer,        // no hand answered within handshake_timeout
+};
+const char* to_string(SessionEnd e);
+
+struct ControllerResult {
+  SessionEnd end = SessionEnd::kRunning;
+  std::string reason;  // human-readable, names both sides for refusals
+  std::uint64_t ticks = 0;
+  double session_s = 0.0;  // session time run
+  double wall_s = 0.0;
+  double safe_phase_latency_s = -1.0;  // watchdog endings: from the last fresh state to entering the safe phase
+  Hello peer;                          // the hand side's Hello (when one came)
+  TimingSummary timing;
+  std::uint64_t stale_cycles = 0;  // cycles without a fresh frame
+};
+
+class ControllerSession {
+ public:
+  // Called after each cycle's write (realtime: must not allocate or block).
+  using TickHook = std::function<void(std::chrono::nanoseconds t, const TimingStats& timing)>;
+
+  // `link`, `exec` and `log` (may be null) must outlive the session.
+  ControllerSession(ControllerLink& link, control::Executive& exec, Hello mine, const ControllerOptions& options,
+                    SessionLog* log);
+
+  void on_tick(TickHook hook) { hook_ = std::move(hook); }
+  // Run the whole session (blocks). `stop` (may be null) is polled once per cycle.
+  ControllerResult run(const std::atomic<bool>* stop);
+
+  const TimingStats& timing() const { return timing_; }
+
+ private:
+  ControllerLink& link_;
+  control::Executive& exec_;
+  Hello mine_;
+  ControllerOptions options_;
+  SessionLog* log_;
+  TickHook hook_;
+  TimingStats timing_;
+};
+
+}  // namespace dexphase::hil

@@ -1,0 +1,103 @@
+// The transport seam of a HIL session. A transport (bridge/dds, bridge/can) implements
+// ControllerLink on the controller side and PlantLink on the hand side; the session logic
+// (controller_session.hpp, plant_session.hpp: lifecycle, handshake, watchdogs, real-time
+// loop, timing, session log) is written against these interfaces only and never sees a
+// middleware or bus type.
+//
+// Protocol, in physical terms (docs/hil.md):
+//   1. the hand side offers its Hello and streams sensor frames at once (inactive: sensors
+//      flow, commands refused);
+//   2. the controller offers its Hello, waits for the hand side's, checks them
+//      (handshake_mismatch); on a mismatch it refuses (refuse()) and ends;
+//   3. the hand side checks the controller's Hello as well; ControllerLink::activate()
+//      asks it to activate (SessionMessage::kActivate) and waits for kAccept / kRefuse;
+//   4. active: commands flow at the control rate; each sensor frame echoes the sequence of
+//      the last command the hand applied (round-trip timing);
+//   5. ControllerLink::deactivate() sends kStop: the hand side goes inactive.
+//   Liveliness of each side is watched by the other (peer_alive()).
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "dexphase/control/hand_backend.hpp"
+#include "dexphase/hil/handshake.hpp"
+
+namespace dexphase::hil {
+
+// A message on the session channel (reliable, in order).
+struct SessionMessage {
+  enum class Kind {
+    kActivate,  // controller -> hand: the handshake matched, activate for session_id
+    kAccept,    // hand -> controller: active for session_id
+    kRefuse,    // either way: the handshake (or activation) was refused; `reason` says why
+    kStop,      // controller -> hand: the session ends; go inactive
+  };
+  Kind kind = Kind::kActivate;
+  Role from = Role::kController;
+  std::uint64_t session_id = 0;
+  std::string reason;
+};
+const char* to_string(SessionMessage::Kind k);
+
+// Controller side: the hand as the controller sees it, plus the session channel.
+//
+// HandBackend semantics for a remote hand:
+//   activate(why)  sends kActivate for the session of the last offered Hello and waits
+//                  (bounded) for kAccept; false with the hand side's reason on kRefuse or
+//                  on timeout (not realtime)
+//   deactivate()   sends kStop (not realtime)
+//   state()        kActive only while locally active AND the hand side reports active
+//   read(out)      the newest sensor frame received since the last read (never blocks)
+//   write(cmd)     hands the command to the transport (never blocks); false when not active
+class ControllerLink : public control::HandBackend {
+ public:
+  // --- not realtime ---
+  // Publish our Hello (kept for a hand side that appears later).
+  virtual void offer_hello(const Hello& mine) = 0;
+  // The hand side's Hello, waiting up to `timeout`; nullopt when none came.
+  virtual std::optional<Hello> wait_peer_hello(std::chrono::nanoseconds timeout) = 0;
+  // Tell the hand side that the handshake was refused and why.
+  virtual void refuse(const std::string& reason) = 0;
+
+  // --- realtime ---
+  // The hand side's liveliness as the transport sees it (DDS liveliness QoS, CAN
+  // heartbeat frames). False once it was lost.
+  virtual bool peer_alive() const = 0;
+  // The sequence of the last command the hand had applied when it sampled the frame
+  // returned by the last successful read() (0: none yet).
+  virtual std::uint64_t echoed_command_sequence() const = 0;
+};
+
+// Hand side: serves a hand (any HandBackend) to a remote controller.
+class PlantLink {
+ public:
+  virtual ~PlantLink() = default;
+
+  // --- not realtime ---
+  virtual void offer_hello(const Hello& mine) = 0;
+  virtual void send(const SessionMessage& m) = 0;
+
+  // --- cheap when nothing arrived (an atomic check); may allocate only when something
+  //     did (session traffic is rare and never part of the steady active cycle) ---
+  // A controller's Hello that arrived since the last call.
+  virtual std::optional<Hello> poll_peer_hello() = 0;
+  // A session message from the controller that arrived since the last call.
+  virtual std::optional<SessionMessage> poll_message() = 0;
+
+  // --- realtime ---
+  // The newest command received since the last call into `out` (presized for the hand's
+  // dof); false when none.
+  virtual bool take_command(control::HandCommand& out) = 0;
+  // Publish a sensor frame, the sequence of the last command applied and the hand's
+  // lifecycle state (never blocks).
+  virtual void publish_state(const control::SensorFrame& frame, std::uint64_t echoed_command_sequence,
+                             control::HandState state) = 0;
+  // The controller's liveliness: true while a controller's writers are alive, false
+  // before one appeared and once it was lost.
+  virtual bool peer_alive() const = 0;
+};
+
+}  // namespace dexphase::hil

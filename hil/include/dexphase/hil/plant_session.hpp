@@ -1,0 +1,91 @@
+// PlantSession: serves a hand (any control::HandBackend: the Bullet world's SimHand, or a
+// hand's own driver) to a remote controller through a PlantLink, paced by the wall clock.
+//
+// Every cycle: session traffic (a controller's Hello is checked, kActivate activates the
+// hand when it matched, kStop deactivates it), the newest command into the hand (feeds
+// the command watchdog), `advance` (the plant's own step, e.g. World::step; may be empty
+// for real hardware), then the hand's newest frame is published with the sequence of the
+// last command applied and the hand's state.
+//
+// Watchdog: while active, no command for `command_timeout` or the controller's liveliness
+// lost -> the fallback: kHold (hold the last measured position with hold_kp / hold_kd) or
+// kRelax (deactivate: zero torque). The hand is then `stopping`; it stays in the fallback
+// until a new controller activates it. With `once`, the session ends `fallback_hold_s`
+// after the fallback started, or when the controller stops the session.
+//
+// A simulated plant (pause_until_first_command) does not advance its world until the first
+// command of the first session arrived: the session starts from the scene's initial state,
+// as a simulation run does.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <functional>
+#include <string>
+
+#include "dexphase/control/hand_backend.hpp"
+#include "dexphase/hil/link.hpp"
+#include "dexphase/hil/rt_loop.hpp"
+#include "dexphase/hil/session_log.hpp"
+#include "dexphase/hil/timing.hpp"
+#include "dexphase/hil/watchdog.hpp"
+
+namespace dexphase::hil {
+
+enum class Fallback { kHold, kRelax };
+const char* to_string(Fallback f);  // "hold", "relax"
+
+struct PlantOptions {
+  double rate_hz = 1000.0;
+  std::chrono::nanoseconds command_timeout = std::chrono::milliseconds(50);
+  Fallback fallback = Fallback::kHold;
+  double hold_kp = 2.0;   // N m/rad
+  double hold_kd = 0.05;  // N m s/rad
+  bool once = false;      // end after the first session
+  double fallback_hold_s = 0.5;
+  bool pause_until_first_command = false;
+  double max_duration_s = 0.0;  // > 0: end after this much wall time in any case
+  RtOptions rt;
+};
+
+enum class PlantEnd {
+  kRunning,
+  kStopped,         // the controller ended the session (kStop)
+  kWatchdog,        // commands stopped or the controller's liveliness was lost (once)
+  kOperatorStop,    // SIGINT / SIGTERM
+  kDuration,        // max_duration_s
+};
+const char* to_string(PlantEnd e);
+
+struct PlantResult {
+  PlantEnd end = PlantEnd::kRunning;
+  std::string reason;
+  std::uint64_t cycles = 0;
+  std::uint64_t sessions = 0;  // activations
+  std::uint64_t refused = 0;   // controllers refused at the handshake
+  std::string last_refusal;
+  double watchdog_latency_s = -1.0;  // from the last command to the fallback
+  TimingSummary timing;
+};
+
+class PlantSession {
+ public:
+  // `advance` runs once per cycle after the command went to the hand (realtime for
+  // real-time use; the Bullet world's step allocates nothing once running).
+  PlantSession(PlantLink& link, control::HandBackend& hand, Hello mine, const PlantOptions& options,
+               SessionLog* log, std::function<void()> advance = {});
+
+  PlantResult run(const std::atomic<bool>* stop);
+  const TimingStats& timing() const { return timing_; }
+
+ private:
+  PlantLink& link_;
+  control::HandBackend& hand_;
+  Hello mine_;
+  PlantOptions options_;
+  SessionLog* log_;
+  std::function<void()> advance_;
+  TimingStats timing_;
+};
+
+}  // namespace dexphase::hil
