@@ -50,3 +50,7 @@ foreach(case IN ITEMS grasp_cube_success duration_aborts_with_exit_1 failure_exi
   set_tests_properties(run_cli_test.${case} PROPERTIES TIMEOUT 300)
 endforeach()
 dexphase_add_test(sim_alloc_test SOURCES sim_alloc_test.cpp LIBS dexphase::sim)
+# the CAN bridge: codec tests on the host, integration tests inside user-mode Linux
+if(TARGET dexphase::bridge_can)
+  include(can_tests.cmake)
+endif()
