@@ -1,0 +1,116 @@
+// Codecs: pure functions between the control structs and SocketCAN frames
+// (docs/can-protocol.md has every byte). No allocation, no I/O: safe on the tick path.
+//
+// Classic frames are built in a canfd_frame (the first 16 bytes of the two structs have
+// the same layout); to_classic/from_classic convert when a can_frame is wanted.
+// Out-of-range values saturate to the field's range and are counted in `saturated`.
+// Decoders never trust the frame: a wrong length, an unknown node or joint index, a
+// flag that does not belong, is a reject (the frame changes nothing).
+#pragma once
+
+#include <linux/can.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dexphase/bridge/can/protocol.hpp"
+
+namespace dexphase::bridge::can {
+
+struct CodecCounters {
+  std::uint64_t saturated = 0;  // fields clamped to their range while encoding
+  std::uint64_t rejects = 0;    // frames refused while decoding
+};
+
+// What a received frame is, from its identifier alone.
+enum class FrameKind { kOther, kSession, kHello, kCommand, kState, kHeartbeat, kError };
+struct FrameId {
+  FrameKind kind = FrameKind::kOther;
+  int node = -1;
+  int k = 0;  // frame index within the node's command or state message
+};
+FrameId classify(const canfd_frame& f);
+
+// SESSION frames (0x080 controller -> hand, 0x083 hand -> controller), 8 bytes:
+// 0 kind, 1 reason code, 2 seq, 3 reserved, 4..7 session id (low 32 bits)
+struct SessionMsg {
+  enum class Kind : std::uint8_t { kActivate = 0, kAccept = 1, kRefuse = 2, kStop = 3, kAlive = 4 };
+  Kind kind = Kind::kAlive;
+  std::uint8_t reason = 0;  // RefuseCode for kRefuse
+  std::uint8_t seq = 0;
+  std::uint32_t session_id = 0;
+};
+enum class RefuseCode : std::uint8_t { kNone = 0, kHandshake = 1, kNotReady = 2, kBackend = 3 };
+
+// HEARTBEAT (0x700 + node), 8 bytes: 0 node state, 1 seq, 2 joints, 3 fault code,
+// 4..7 hand model hash (low 32 bits)
+struct HeartbeatMsg {
+  NodeState state = NodeState::kInactive;
+  std::uint8_t seq = 0;
+  std::uint8_t joints = 0;
+  std::uint8_t fault_code = 0;  // FaultCode
+  std::uint32_t hand_hash = 0;
+};
+enum class FaultCode : std::uint8_t { kNone = 0, kCommandTimeout = 1, kBackend = 2 };
+
+// HELLO (0x081 controller, 0x082 hand side): 7 classic frames, byte 0 the multiplexer m;
+// m 0: 1 protocol version, 2 dof, 3 fingers, 4 skin samples per tick, 5 bus (0 classic, 1 FD)
+// m 1, 2: 4..7 hand model hash, low / high 32 bits;  m 3: 4..7 control rate (mHz)
+// m 4, 5: 4..7 session id, low / high 32 bits;      m 6: 4..7 joint-names digest (FNV-1a 32)
+struct HelloMsg {
+  std::uint8_t protocol_version = 0;
+  std::uint8_t dof = 0, fingers = 0, skin_samples = 0;
+  BusKind bus = BusKind::kFd;
+  std::uint64_t hand_hash = 0;
+  std::uint32_t rate_mhz = 0;
+  std::uint64_t session_id = 0;
+  std::uint32_t names_digest = 0;
+};
+std::uint32_t names_digest(const std::vector<std::string>& joint_names);
+
+// --- session, heartbeat, hello (classic 8-byte frames on either bus) ---
+void encode_session(std::uint32_t can_id, const SessionMsg& m, canfd_frame& out);
+bool decode_session(const canfd_frame& f, SessionMsg& m, CodecCounters& c);
+void encode_heartbeat(int node, const HeartbeatMsg& m, canfd_frame& out);
+bool decode_heartbeat(const canfd_frame& f, HeartbeatMsg& m, CodecCounters& c);
+void encode_hello(std::uint32_t can_id, const HelloMsg& m, canfd_frame out[kHelloFrames]);
+// One HELLO frame into `m`; returns its bit (1 << multiplexer), 0 on reject.
+unsigned decode_hello(const canfd_frame& f, HelloMsg& m, CodecCounters& c);
+
+// --- commands (controller -> node) ---
+// Fills out[0 .. layout.command_frames(node)); returns the count.
+int encode_command(const BusLayout& layout, int node, const control::HandCommand& cmd, std::uint8_t seq,
+                   canfd_frame* out, CodecCounters& c);
+// One received command frame into `cmd` (presized for layout.dof). Sets `seq` and
+// returns the bit of the node's message it filled (bit k), 0 on reject.
+unsigned decode_command(const BusLayout& layout, const canfd_frame& f, control::HandCommand& cmd, std::uint8_t& seq,
+                        CodecCounters& c);
+// The bits of a complete command message of `node`.
+unsigned command_parts(const BusLayout& layout, int node);
+
+// --- state (node -> controller) ---
+// What a state frame says besides the sensor values.
+struct StateMeta {
+  std::uint8_t seq = 0;
+  NodeState node_state = NodeState::kInactive;  // set when has_state
+  std::uint8_t echo = 0;                        // the last command seq the node applied; set when has_echo
+  bool has_state = false, has_echo = false;
+};
+int encode_state(const BusLayout& layout, int node, const control::SensorFrame& frame, std::uint8_t seq,
+                 std::uint8_t echo, NodeState state, canfd_frame* out, CodecCounters& c);
+// One received state frame into `frame` (presized with the session's SensorLayout).
+// Returns the bit it filled (as decode_command), 0 on reject.
+unsigned decode_state(const BusLayout& layout, const canfd_frame& f, control::SensorFrame& frame, StateMeta& meta,
+                      CodecCounters& c);
+unsigned state_parts(const BusLayout& layout, int node);
+
+// classic CAN skin channel: from the rms and the peak, `samples` values with the same
+// mean square and the same peak (the controller's skin-energy features see what the
+// hand measured); see docs/can-protocol.md
+void skin_from_rms_peak(double rms, double peak, int samples, double* out);
+
+can_frame to_classic(const canfd_frame& f);
+canfd_frame from_classic(const can_frame& f);
+
+}  // namespace dexphase::bridge::can

@@ -1,0 +1,130 @@
+// The dexphase CAN protocol (docs/can-protocol.md): one node per finger, 11-bit
+// identifiers, little-endian fixed-point payloads, an 8-bit sequence counter per cycle,
+// a heartbeat per node carrying its state, and a session frame from the controller.
+//
+// Identifiers (node n = the finger's index in the HandModel, 0..15):
+//   0x080               SESSION    controller -> hand   activate / stop / refuse / alive, session id
+//   0x081               HELLO      controller -> hand   the controller's Hello, 7 multiplexed frames
+//   0x082               HELLO      hand -> controller   the hand side's Hello, 7 multiplexed frames
+//   0x083               SESSION    hand -> controller   accept / refuse
+//   0x100 + 16 n + k    COMMAND    controller -> node   CAN FD: k = 0, all joints; classic: k = joint
+//   0x200 + 16 n + k    STATE      node -> controller   CAN FD: k = 0; classic: k = joint, 8 tip force, 9 tactile
+//   0x700 + n           HEARTBEAT  node -> controller   node state, hand hash, joints
+// Lower identifiers win arbitration: session, then commands, then state, then heartbeats.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "dexphase/control/hand_backend.hpp"
+#include "dexphase/control/hand_model.hpp"
+
+namespace dexphase::bridge::can {
+
+enum class BusKind { kClassic, kFd };
+const char* to_string(BusKind k);
+
+// A node's lifecycle, as its heartbeat reports it.
+enum class NodeState : std::uint8_t { kInactive = 0, kActive = 1, kFault = 2, kStopping = 3 };
+const char* to_string(NodeState s);
+
+inline constexpr int kMaxNodes = 16;
+inline constexpr int kMaxJointsFd = 4;       // joints per node on CAN FD (one 64-byte frame)
+inline constexpr int kMaxJointsClassic = 8;  // joints per node on classic CAN (one frame each)
+
+namespace id {
+inline constexpr std::uint32_t kSession = 0x080;
+inline constexpr std::uint32_t kControllerHello = 0x081;
+inline constexpr std::uint32_t kPlantHello = 0x082;
+inline constexpr std::uint32_t kPlantSession = 0x083;
+inline constexpr std::uint32_t kCommandBase = 0x100;
+inline constexpr std::uint32_t kStateBase = 0x200;
+inline constexpr std::uint32_t kHeartbeatBase = 0x700;
+inline constexpr int kTipFrame = 8;      // classic STATE k for the fingertip force
+inline constexpr int kTactileFrame = 9;  // classic STATE k for the skin and stress-rate channels
+constexpr std::uint32_t command(int node, int k = 0) { return kCommandBase + 16u * static_cast<std::uint32_t>(node) + static_cast<std::uint32_t>(k); }
+constexpr std::uint32_t state(int node, int k = 0) { return kStateBase + 16u * static_cast<std::uint32_t>(node) + static_cast<std::uint32_t>(k); }
+constexpr std::uint32_t heartbeat(int node) { return kHeartbeatBase + static_cast<std::uint32_t>(node); }
+}  // namespace id
+
+// Fixed-point scales (physical value = raw * scale), one place for codec, DBC and docs.
+namespace scale {
+// CAN FD
+inline constexpr double kFdQ = 1e-6;          // rad, int32
+inline constexpr double kFdQdes = 1e-6;       // rad, int32
+inline constexpr double kKp = 1e-3;           // N m/rad, uint16
+inline constexpr double kKd = 1e-5;           // N m s/rad, uint16
+// both buses
+inline constexpr double kQd = 1e-3;           // rad/s, int16
+inline constexpr double kTau = 1e-4;          // N m, int16
+inline constexpr double kForce = 1e-3;        // N, int16
+inline constexpr double kStressRate = 0.1;    // kPa/s, int16
+inline constexpr double kSkin = 0.01;         // m/s^2, int16 (samples, peak), uint16 (rms)
+inline constexpr double kStamp = 1e-6;        // s, uint32 (wraps after 71.6 min)
+// classic
+inline constexpr double kClassicQ = 1e-4;     // rad, int16
+inline constexpr double kClassicQdes = 1e-4;  // rad, int16
+inline constexpr double kClassicQddes = 0.05; // rad/s, int8
+inline constexpr double kClassicKp = 0.05;    // N m/rad, uint8
+inline constexpr double kClassicKd = 0.001;   // N m s/rad, uint8
+}  // namespace scale
+
+// One finger's node: which entries of q it carries.
+struct NodeLayout {
+  int finger = -1;
+  std::string name;
+  std::vector<int> dofs;   // q indices, palm to tip
+  int skin_on_bus = 0;     // skin samples carried per cycle (CAN FD when they fit; 0: rms + peak only)
+};
+
+// Byte offsets of the CAN FD frames of one node (they depend on the node's joints).
+struct FdOffsets {
+  // COMMAND: 0 seq, 1 flags, 2 joints, 3 reserved, then per joint at 4 + 12 i:
+  //   +0 tau_ff i16, +2 q_des i32, +6 qd_des i16, +8 kp u16, +10 kd u16
+  static constexpr int kCmdJoint0 = 4, kCmdJointSize = 12;
+  // STATE: 0 seq, 1 node state, 2 joints | samples << 4, 3 flags, 4 stamp u32 us,
+  //   8 fx, 10 fy, 12 fz i16, 14 stress rate i16, 16 skin rms u16, 18 skin peak i16,
+  //   then per joint at 20 + 8 i: +0 q i32, +4 qd i16, +6 tau i16; then the skin samples i16
+  static constexpr int kStateJoint0 = 20, kStateJointSize = 8;
+  static int command_bytes(int joints) { return kCmdJoint0 + kCmdJointSize * joints; }
+  static int state_samples_at(int joints) { return kStateJoint0 + kStateJointSize * joints; }
+  static int state_bytes(int joints, int samples) { return state_samples_at(joints) + 2 * samples; }
+};
+
+// Everything both ends must agree on for one bus: the nodes, the frame format, the skin
+// samples per control tick, and the hand model's hash (checked at session start).
+struct BusLayout {
+  BusKind kind = BusKind::kFd;
+  int dof = 0;
+  int skin_samples = 1;  // per control tick (SensorLayout::skin_samples_per_tick)
+  std::uint32_t hand_hash = 0;  // low 32 bits of HandModel::hash()
+  std::vector<NodeLayout> nodes;
+
+  // One node per finger. Throws std::invalid_argument when the hand does not fit the
+  // protocol (more than 16 fingers, a finger with more joints than a frame carries, a
+  // joint on no finger).
+  static BusLayout of(const control::HandModel& hand, const control::SensorLayout& sensors, BusKind kind);
+
+  int node_count() const { return static_cast<int>(nodes.size()); }
+  // frames per control cycle, each way
+  int command_frames(int node) const;
+  int state_frames(int node) const;
+  // payload bytes of the frames (the CAN FD length is rounded up to a valid DLC)
+  int command_len(int node) const;
+  int state_len(int node) const;
+};
+
+// Low 32 bits of a HandModel::hash() hex string.
+std::uint32_t hash32(const std::string& hex_hash);
+
+// Smallest CAN FD payload length (0..8, 12, 16, 20, 24, 32, 48, 64) holding `bytes`; -1 above 64.
+int fd_len_for(int bytes);
+
+// Periodic frames outside the control cycle (their rate counts in the bus load).
+inline constexpr double kHeartbeatHz = 20.0;  // every node's HEARTBEAT and the controller's SESSION alive
+inline constexpr double kHelloHz = 2.0;       // each side's HELLO (7 frames), repeated while the session lasts
+inline constexpr int kHelloFrames = 7;
+
+}  // namespace dexphase::bridge::can

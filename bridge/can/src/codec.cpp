@@ -1,0 +1,456 @@
+#include "dexphase/bridge/can/codec.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+
+namespace dexphase::bridge::can {
+namespace {
+
+// --- little-endian fixed-point fields ---
+
+template <typename T>
+T quantize(double v, double scale, CodecCounters& c) {
+  constexpr double lo = static_cast<double>(std::numeric_limits<T>::min());
+  constexpr double hi = static_cast<double>(std::numeric_limits<T>::max());
+  if (!std::isfinite(v)) {
+    ++c.saturated;
+    return v > 0 ? std::numeric_limits<T>::max() : (v < 0 ? std::numeric_limits<T>::min() : T{0});
+  }
+  const double r = std::nearbyint(v / scale);
+  if (r < lo) {
+    ++c.saturated;
+    return std::numeric_limits<T>::min();
+  }
+  if (r > hi) {
+    ++c.saturated;
+    return std::numeric_limits<T>::max();
+  }
+  return static_cast<T>(r);
+}
+
+template <typename T>
+void store(std::uint8_t* p, T v) {
+  using U = std::make_unsigned_t<T>;
+  U u = static_cast<U>(v);
+  for (std::size_t i = 0; i < sizeof(T); ++i) p[i] = static_cast<std::uint8_t>(u >> (8 * i));
+}
+
+template <typename T>
+T load(const std::uint8_t* p) {
+  using U = std::make_unsigned_t<T>;
+  U u = 0;
+  for (std::size_t i = 0; i < sizeof(T); ++i) u = static_cast<U>(u | (static_cast<U>(p[i]) << (8 * i)));
+  return static_cast<T>(u);
+}
+
+template <typename T>
+void put(std::uint8_t* data, int offset, double v, double scale, CodecCounters& c) {
+  store<T>(data + offset, quantize<T>(v, scale, c));
+}
+
+template <typename T>
+double get(const std::uint8_t* data, int offset, double scale) {
+  return static_cast<double>(load<T>(data + offset)) * scale;
+}
+
+void clear(canfd_frame& f, std::uint32_t can_id, int len, bool fd) {
+  std::memset(&f, 0, sizeof f);
+  f.can_id = can_id;
+  f.len = static_cast<std::uint8_t>(len);
+  f.flags = fd ? static_cast<std::uint8_t>(CANFD_BRS | CANFD_FDF) : 0;
+}
+
+bool is_fd(const canfd_frame& f) { return (f.flags & CANFD_FDF) != 0; }
+
+bool data_frame(const canfd_frame& f) {
+  return (f.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_ERR_FLAG)) == 0 && f.len <= CANFD_MAX_DLEN;
+}
+
+unsigned reject(CodecCounters& c) {
+  ++c.rejects;
+  return 0;
+}
+
+// largest-magnitude sample and the root mean square of a finger's skin samples
+void skin_rms_peak(const control::SensorFrame& frame, int finger, double& rms, double& peak) {
+  rms = 0.0;
+  peak = 0.0;
+  const Eigen::Index n = frame.skin_accel.cols();
+  if (n == 0 || finger >= frame.skin_accel.rows()) return;
+  double sum = 0.0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double a = frame.skin_accel(finger, k);
+    sum += a * a;
+    if (std::abs(a) > std::abs(peak)) peak = a;
+  }
+  rms = std::sqrt(sum / static_cast<double>(n));
+}
+
+}  // namespace
+
+FrameId classify(const canfd_frame& f) {
+  FrameId r;
+  if (f.can_id & CAN_ERR_FLAG) {
+    r.kind = FrameKind::kError;
+    return r;
+  }
+  if (f.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) return r;
+  const std::uint32_t id = f.can_id & CAN_SFF_MASK;
+  if (id == id::kSession || id == id::kPlantSession) {
+    r.kind = FrameKind::kSession;
+  } else if (id == id::kControllerHello || id == id::kPlantHello) {
+    r.kind = FrameKind::kHello;
+  } else if (id >= id::kCommandBase && id < id::kCommandBase + 16 * kMaxNodes) {
+    r.kind = FrameKind::kCommand;
+    r.node = static_cast<int>((id - id::kCommandBase) / 16);
+    r.k = static_cast<int>((id - id::kCommandBase) % 16);
+  } else if (id >= id::kStateBase && id < id::kStateBase + 16 * kMaxNodes) {
+    r.kind = FrameKind::kState;
+    r.node = static_cast<int>((id - id::kStateBase) / 16);
+    r.k = static_cast<int>((id - id::kStateBase) % 16);
+  } else if (id >= id::kHeartbeatBase && id < id::kHeartbeatBase + kMaxNodes) {
+    r.kind = FrameKind::kHeartbeat;
+    r.node = static_cast<int>(id - id::kHeartbeatBase);
+  }
+  return r;
+}
+
+// ---------------------------------------------------------------- session, heartbeat
+
+void encode_session(std::uint32_t can_id, const SessionMsg& m, canfd_frame& out) {
+  clear(out, can_id, 8, false);
+  out.data[0] = static_cast<std::uint8_t>(m.kind);
+  out.data[1] = m.reason;
+  out.data[2] = m.seq;
+  store<std::uint32_t>(out.data + 4, m.session_id);
+}
+
+bool decode_session(const canfd_frame& f, SessionMsg& m, CodecCounters& c) {
+  const std::uint32_t id = f.can_id & CAN_SFF_MASK;
+  if (!data_frame(f) || (id != id::kSession && id != id::kPlantSession) || f.len != 8 || is_fd(f) || f.data[0] > 4)
+    return reject(c) != 0;
+  m.kind = static_cast<SessionMsg::Kind>(f.data[0]);
+  m.reason = f.data[1];
+  m.seq = f.data[2];
+  m.session_id = load<std::uint32_t>(f.data + 4);
+  return true;
+}
+
+std::uint32_t names_digest(const std::vector<std::string>& joint_names) {
+  std::uint32_t h = 2166136261u;
+  for (const std::string& n : joint_names) {
+    for (char ch : n) h = (h ^ static_cast<std::uint8_t>(ch)) * 16777619u;
+    h = (h ^ static_cast<std::uint8_t>(',')) * 16777619u;
+  }
+  return h;
+}
+
+void encode_hello(std::uint32_t can_id, const HelloMsg& m, canfd_frame out[kHelloFrames]) {
+  for (int k = 0; k < kHelloFrames; ++k) {
+    clear(out[k], can_id, 8, false);
+    out[k].data[0] = static_cast<std::uint8_t>(k);
+  }
+  out[0].data[1] = m.protocol_version;
+  out[0].data[2] = m.dof;
+  out[0].data[3] = m.fingers;
+  out[0].data[4] = m.skin_samples;
+  out[0].data[5] = m.bus == BusKind::kFd ? 1 : 0;
+  store<std::uint32_t>(out[1].data + 4, static_cast<std::uint32_t>(m.hand_hash));
+  store<std::uint32_t>(out[2].data + 4, static_cast<std::uint32_t>(m.hand_hash >> 32));
+  store<std::uint32_t>(out[3].data + 4, m.rate_mhz);
+  store<std::uint32_t>(out[4].data + 4, static_cast<std::uint32_t>(m.session_id));
+  store<std::uint32_t>(out[5].data + 4, static_cast<std::uint32_t>(m.session_id >> 32));
+  store<std::uint32_t>(out[6].data + 4, m.names_digest);
+}
+
+unsigned decode_hello(const canfd_frame& f, HelloMsg& m, CodecCounters& c) {
+  const std::uint32_t id = f.can_id & CAN_SFF_MASK;
+  if (!data_frame(f) || (id != id::kControllerHello && id != id::kPlantHello) || f.len != 8 || is_fd(f) ||
+      f.data[0] >= kHelloFrames)
+    return reject(c);
+  const std::uint32_t v = load<std::uint32_t>(f.data + 4);
+  switch (f.data[0]) {
+    case 0:
+      if (f.data[5] > 1) return reject(c);
+      m.protocol_version = f.data[1];
+      m.dof = f.data[2];
+      m.fingers = f.data[3];
+      m.skin_samples = f.data[4];
+      m.bus = f.data[5] ? BusKind::kFd : BusKind::kClassic;
+      break;
+    case 1: m.hand_hash = (m.hand_hash & 0xffffffff00000000ull) | v; break;
+    case 2: m.hand_hash = (m.hand_hash & 0xffffffffull) | (static_cast<std::uint64_t>(v) << 32); break;
+    case 3: m.rate_mhz = v; break;
+    case 4: m.session_id = (m.session_id & 0xffffffff00000000ull) | v; break;
+    case 5: m.session_id = (m.session_id & 0xffffffffull) | (static_cast<std::uint64_t>(v) << 32); break;
+    default: m.names_digest = v; break;
+  }
+  return 1u << f.data[0];
+}
+
+void encode_heartbeat(int node, const HeartbeatMsg& m, canfd_frame& out) {
+  clear(out, id::heartbeat(node), 8, false);
+  out.data[0] = static_cast<std::uint8_t>(m.state);
+  out.data[1] = m.seq;
+  out.data[2] = m.joints;
+  out.data[3] = m.fault_code;
+  store<std::uint32_t>(out.data + 4, m.hand_hash);
+}
+
+bool decode_heartbeat(const canfd_frame& f, HeartbeatMsg& m, CodecCounters& c) {
+  const FrameId fid = classify(f);
+  if (fid.kind != FrameKind::kHeartbeat || f.len != 8 || is_fd(f) || f.data[0] > 3) return reject(c) != 0;
+  m.state = static_cast<NodeState>(f.data[0]);
+  m.seq = f.data[1];
+  m.joints = f.data[2];
+  m.fault_code = f.data[3];
+  m.hand_hash = load<std::uint32_t>(f.data + 4);
+  return true;
+}
+
+// ---------------------------------------------------------------- commands
+
+unsigned command_parts(const BusLayout& layout, int node) {
+  return (1u << layout.command_frames(node)) - 1u;
+}
+
+int encode_command(const BusLayout& layout, int node, const control::HandCommand& cmd, std::uint8_t seq,
+                   canfd_frame* out, CodecCounters& c) {
+  const NodeLayout& n = layout.nodes[static_cast<std::size_t>(node)];
+  const int joints = static_cast<int>(n.dofs.size());
+  if (layout.kind == BusKind::kFd) {
+    canfd_frame& f = out[0];
+    clear(f, id::command(node), layout.command_len(node), true);
+    f.data[0] = seq;
+    f.data[2] = static_cast<std::uint8_t>(joints);
+    for (int i = 0; i < joints; ++i) {
+      const Eigen::Index d = n.dofs[static_cast<std::size_t>(i)];
+      const int o = FdOffsets::kCmdJoint0 + FdOffsets::kCmdJointSize * i;
+      put<std::int16_t>(f.data, o + 0, cmd.tau_ff[d], scale::kTau, c);
+      put<std::int32_t>(f.data, o + 2, cmd.q_des[d], scale::kFdQdes, c);
+      put<std::int16_t>(f.data, o + 6, cmd.qd_des[d], scale::kQd, c);
+      put<std::uint16_t>(f.data, o + 8, cmd.kp[d], scale::kKp, c);
+      put<std::uint16_t>(f.data, o + 10, cmd.kd[d], scale::kKd, c);
+    }
+    return 1;
+  }
+  for (int i = 0; i < joints; ++i) {
+    const Eigen::Index d = n.dofs[static_cast<std::size_t>(i)];
+    canfd_frame& f = out[i];
+    clear(f, id::command(node, i), 8, false);
+    f.data[0] = seq;
+    put<std::int16_t>(f.data, 1, cmd.tau_ff[d], scale::kTau, c);
+    put<std::int16_t>(f.data, 3, cmd.q_des[d], scale::kClassicQdes, c);
+    put<std::int8_t>(f.data, 5, cmd.qd_des[d], scale::kClassicQddes, c);
+    put<std::uint8_t>(f.data, 6, cmd.kp[d], scale::kClassicKp, c);
+    put<std::uint8_t>(f.data, 7, cmd.kd[d], scale::kClassicKd, c);
+  }
+  return joints;
+}
+
+unsigned decode_command(const BusLayout& layout, const canfd_frame& f, control::HandCommand& cmd, std::uint8_t& seq,
+                        CodecCounters& c) {
+  const FrameId fid = classify(f);
+  if (fid.kind != FrameKind::kCommand || !data_frame(f) || fid.node >= layout.node_count()) return reject(c);
+  const NodeLayout& n = layout.nodes[static_cast<std::size_t>(fid.node)];
+  const int joints = static_cast<int>(n.dofs.size());
+  if (cmd.tau_ff.size() != layout.dof || cmd.q_des.size() != layout.dof || cmd.qd_des.size() != layout.dof ||
+      cmd.kp.size() != layout.dof || cmd.kd.size() != layout.dof)
+    return reject(c);
+  if (layout.kind == BusKind::kFd) {
+    if (fid.k != 0 || !is_fd(f) || f.len != layout.command_len(fid.node) || f.data[2] != joints) return reject(c);
+    seq = f.data[0];
+    for (int i = 0; i < joints; ++i) {
+      const Eigen::Index d = n.dofs[static_cast<std::size_t>(i)];
+      const int o = FdOffsets::kCmdJoint0 + FdOffsets::kCmdJointSize * i;
+      cmd.tau_ff[d] = get<std::int16_t>(f.data, o + 0, scale::kTau);
+      cmd.q_des[d] = get<std::int32_t>(f.data, o + 2, scale::kFdQdes);
+      cmd.qd_des[d] = get<std::int16_t>(f.data, o + 6, scale::kQd);
+      cmd.kp[d] = get<std::uint16_t>(f.data, o + 8, scale::kKp);
+      cmd.kd[d] = get<std::uint16_t>(f.data, o + 10, scale::kKd);
+    }
+    return 1u;
+  }
+  if (fid.k >= joints || is_fd(f) || f.len != 8) return reject(c);
+  const Eigen::Index d = n.dofs[static_cast<std::size_t>(fid.k)];
+  seq = f.data[0];
+  cmd.tau_ff[d] = get<std::int16_t>(f.data, 1, scale::kTau);
+  cmd.q_des[d] = get<std::int16_t>(f.data, 3, scale::kClassicQdes);
+  cmd.qd_des[d] = get<std::int8_t>(f.data, 5, scale::kClassicQddes);
+  cmd.kp[d] = get<std::uint8_t>(f.data, 6, scale::kClassicKp);
+  cmd.kd[d] = get<std::uint8_t>(f.data, 7, scale::kClassicKd);
+  return 1u << fid.k;
+}
+
+// ---------------------------------------------------------------- state
+
+unsigned state_parts(const BusLayout& layout, int node) {
+  if (layout.kind == BusKind::kFd) return 1u;
+  const int joints = static_cast<int>(layout.nodes[static_cast<std::size_t>(node)].dofs.size());
+  return ((1u << joints) - 1u) | (1u << id::kTipFrame) | (1u << id::kTactileFrame);
+}
+
+void skin_from_rms_peak(double rms, double peak, int samples, double* out) {
+  if (samples <= 0) return;
+  if (samples == 1) {
+    out[0] = peak;
+    return;
+  }
+  // one sample holds the peak, the others share the rest of the energy, alternating in sign
+  const double rest = (static_cast<double>(samples) * rms * rms - peak * peak) / static_cast<double>(samples - 1);
+  const double v = rest > 0.0 ? std::sqrt(rest) : 0.0;
+  out[0] = peak;
+  for (int k = 1; k < samples; ++k) out[k] = (k & 1) ? -v : v;
+}
+
+int encode_state(const BusLayout& layout, int node, const control::SensorFrame& frame, std::uint8_t seq,
+                 std::uint8_t echo, NodeState state, canfd_frame* out, CodecCounters& c) {
+  const NodeLayout& n = layout.nodes[static_cast<std::size_t>(node)];
+  const int joints = static_cast<int>(n.dofs.size());
+  const int finger = n.finger;
+  double rms = 0.0, peak = 0.0;
+  skin_rms_peak(frame, finger, rms, peak);
+  const double stress = finger < frame.stress_rate.size() ? frame.stress_rate[finger] : 0.0;
+  const bool tip = finger < frame.tip_force.cols();
+  if (layout.kind == BusKind::kFd) {
+    canfd_frame& f = out[0];
+    clear(f, id::state(node), layout.state_len(node), true);
+    f.data[0] = seq;
+    f.data[1] = static_cast<std::uint8_t>(state);
+    f.data[2] = static_cast<std::uint8_t>(joints | (n.skin_on_bus << 4));
+    f.data[3] = echo;
+    const auto us = static_cast<std::uint64_t>(frame.stamp.count() / 1000);
+    store<std::uint32_t>(f.data + 4, static_cast<std::uint32_t>(us));
+    for (int a = 0; a < 3; ++a) put<std::int16_t>(f.data, 8 + 2 * a, tip ? frame.tip_force(a, finger) : 0.0, scale::kForce, c);
+    put<std::int16_t>(f.data, 14, stress, scale::kStressRate, c);
+    put<std::uint16_t>(f.data, 16, rms, scale::kSkin, c);
+    put<std::int16_t>(f.data, 18, peak, scale::kSkin, c);
+    for (int i = 0; i < joints; ++i) {
+      const Eigen::Index d = n.dofs[static_cast<std::size_t>(i)];
+      const int o = FdOffsets::kStateJoint0 + FdOffsets::kStateJointSize * i;
+      put<std::int32_t>(f.data, o + 0, frame.q[d], scale::kFdQ, c);
+      put<std::int16_t>(f.data, o + 4, frame.qd[d], scale::kQd, c);
+      put<std::int16_t>(f.data, o + 6, frame.tau[d], scale::kTau, c);
+    }
+    const int s0 = FdOffsets::state_samples_at(joints);
+    for (int k = 0; k < n.skin_on_bus; ++k)
+      put<std::int16_t>(f.data, s0 + 2 * k, frame.skin_accel(finger, k), scale::kSkin, c);
+    return 1;
+  }
+  for (int i = 0; i < joints; ++i) {
+    const Eigen::Index d = n.dofs[static_cast<std::size_t>(i)];
+    canfd_frame& f = out[i];
+    clear(f, id::state(node, i), 8, false);
+    f.data[0] = seq;
+    put<std::int16_t>(f.data, 1, frame.q[d], scale::kClassicQ, c);
+    put<std::int16_t>(f.data, 3, frame.qd[d], scale::kQd, c);
+    put<std::int16_t>(f.data, 5, frame.tau[d], scale::kTau, c);
+    f.data[7] = static_cast<std::uint8_t>(state);
+  }
+  canfd_frame& t = out[joints];
+  clear(t, id::state(node, id::kTipFrame), 8, false);
+  t.data[0] = seq;
+  for (int a = 0; a < 3; ++a) put<std::int16_t>(t.data, 1 + 2 * a, tip ? frame.tip_force(a, finger) : 0.0, scale::kForce, c);
+  canfd_frame& s = out[joints + 1];
+  clear(s, id::state(node, id::kTactileFrame), 8, false);
+  s.data[0] = seq;
+  put<std::uint16_t>(s.data, 1, rms, scale::kSkin, c);
+  put<std::int16_t>(s.data, 3, peak, scale::kSkin, c);
+  put<std::int16_t>(s.data, 5, stress, scale::kStressRate, c);
+  s.data[7] = echo;
+  return joints + 2;
+}
+
+unsigned decode_state(const BusLayout& layout, const canfd_frame& f, control::SensorFrame& frame, StateMeta& meta,
+                      CodecCounters& c) {
+  const FrameId fid = classify(f);
+  if (fid.kind != FrameKind::kState || !data_frame(f) || fid.node >= layout.node_count()) return reject(c);
+  const NodeLayout& n = layout.nodes[static_cast<std::size_t>(fid.node)];
+  const int joints = static_cast<int>(n.dofs.size());
+  const int finger = n.finger;
+  if (frame.q.size() != layout.dof || frame.qd.size() != layout.dof || frame.tau.size() != layout.dof ||
+      frame.tip_force.cols() <= finger || frame.stress_rate.size() <= finger || frame.skin_accel.rows() <= finger ||
+      frame.skin_accel.cols() != layout.skin_samples)
+    return reject(c);
+  const int samples = static_cast<int>(frame.skin_accel.cols());
+  if (layout.kind == BusKind::kFd) {
+    if (fid.k != 0 || !is_fd(f) || f.len != layout.state_len(fid.node) || f.data[1] > 3 ||
+        f.data[2] != (joints | (n.skin_on_bus << 4)))
+      return reject(c);
+    meta.seq = f.data[0];
+    meta.node_state = static_cast<NodeState>(f.data[1]);
+    meta.echo = f.data[3];
+    meta.has_state = meta.has_echo = true;
+    frame.stamp = std::chrono::nanoseconds(static_cast<std::int64_t>(load<std::uint32_t>(f.data + 4)) * 1000);
+    for (int a = 0; a < 3; ++a) frame.tip_force(a, finger) = get<std::int16_t>(f.data, 8 + 2 * a, scale::kForce);
+    frame.stress_rate[finger] = get<std::int16_t>(f.data, 14, scale::kStressRate);
+    for (int i = 0; i < joints; ++i) {
+      const Eigen::Index d = n.dofs[static_cast<std::size_t>(i)];
+      const int o = FdOffsets::kStateJoint0 + FdOffsets::kStateJointSize * i;
+      frame.q[d] = get<std::int32_t>(f.data, o + 0, scale::kFdQ);
+      frame.qd[d] = get<std::int16_t>(f.data, o + 4, scale::kQd);
+      frame.tau[d] = get<std::int16_t>(f.data, o + 6, scale::kTau);
+    }
+    if (n.skin_on_bus == samples) {
+      const int s0 = FdOffsets::state_samples_at(joints);
+      for (int k = 0; k < samples; ++k) frame.skin_accel(finger, k) = get<std::int16_t>(f.data, s0 + 2 * k, scale::kSkin);
+    } else {
+      double buf[64];
+      const int m = std::min(samples, 64);
+      skin_from_rms_peak(get<std::uint16_t>(f.data, 16, scale::kSkin), get<std::int16_t>(f.data, 18, scale::kSkin), m, buf);
+      for (int k = 0; k < samples; ++k) frame.skin_accel(finger, k) = k < m ? buf[k] : 0.0;
+    }
+    return 1u;
+  }
+  if (is_fd(f) || f.len != 8) return reject(c);
+  if (fid.k < joints) {
+    if (f.data[7] > 3) return reject(c);
+    const Eigen::Index d = n.dofs[static_cast<std::size_t>(fid.k)];
+    meta.seq = f.data[0];
+    meta.node_state = static_cast<NodeState>(f.data[7]);
+    meta.has_state = true;
+    frame.q[d] = get<std::int16_t>(f.data, 1, scale::kClassicQ);
+    frame.qd[d] = get<std::int16_t>(f.data, 3, scale::kQd);
+    frame.tau[d] = get<std::int16_t>(f.data, 5, scale::kTau);
+    return 1u << fid.k;
+  }
+  if (fid.k == id::kTipFrame) {
+    meta.seq = f.data[0];
+    for (int a = 0; a < 3; ++a) frame.tip_force(a, finger) = get<std::int16_t>(f.data, 1 + 2 * a, scale::kForce);
+    return 1u << fid.k;
+  }
+  if (fid.k == id::kTactileFrame) {
+    meta.seq = f.data[0];
+    meta.echo = f.data[7];
+    meta.has_echo = true;
+    double buf[64];
+    const int m = std::min(samples, 64);
+    skin_from_rms_peak(get<std::uint16_t>(f.data, 1, scale::kSkin), get<std::int16_t>(f.data, 3, scale::kSkin), m, buf);
+    for (int k = 0; k < samples; ++k) frame.skin_accel(finger, k) = k < m ? buf[k] : 0.0;
+    frame.stress_rate[finger] = get<std::int16_t>(f.data, 5, scale::kStressRate);
+    return 1u << fid.k;
+  }
+  return reject(c);
+}
+
+can_frame to_classic(const canfd_frame& f) {
+  can_frame out;
+  std::memset(&out, 0, sizeof out);
+  out.can_id = f.can_id;
+  out.len = static_cast<std::uint8_t>(std::min<int>(f.len, CAN_MAX_DLEN));
+  std::memcpy(out.data, f.data, out.len);
+  return out;
+}
+
+canfd_frame from_classic(const can_frame& f) {
+  canfd_frame out;
+  std::memset(&out, 0, sizeof out);
+  out.can_id = f.can_id;
+  out.len = static_cast<std::uint8_t>(std::min<int>(f.len, CAN_MAX_DLEN));
+  std::memcpy(out.data, f.data, out.len);
+  return out;
+}
+
+}  // namespace dexphase::bridge::can

@@ -1,0 +1,98 @@
+#include "dexphase/bridge/can/protocol.hpp"
+
+#include <stdexcept>
+
+namespace dexphase::bridge::can {
+
+const char* to_string(BusKind k) { return k == BusKind::kFd ? "CAN FD" : "classic CAN"; }
+
+const char* to_string(NodeState s) {
+  switch (s) {
+    case NodeState::kInactive: return "inactive";
+    case NodeState::kActive: return "active";
+    case NodeState::kFault: return "fault";
+    case NodeState::kStopping: return "stopping";
+  }
+  return "?";
+}
+
+int fd_len_for(int bytes) {
+  if (bytes < 0) return -1;
+  if (bytes <= 8) return bytes;
+  for (int len : {12, 16, 20, 24, 32, 48, 64})
+    if (bytes <= len) return len;
+  return -1;
+}
+
+std::uint32_t hash32(const std::string& hex_hash) {
+  const std::string tail = hex_hash.size() > 8 ? hex_hash.substr(hex_hash.size() - 8) : hex_hash;
+  try {
+    return static_cast<std::uint32_t>(std::stoul(tail, nullptr, 16));
+  } catch (const std::exception&) {
+    // not hex: FNV-1a of the text
+    std::uint32_t h = 2166136261u;
+    for (char ch : hex_hash) h = (h ^ static_cast<std::uint8_t>(ch)) * 16777619u;
+    return h;
+  }
+}
+
+BusLayout BusLayout::of(const control::HandModel& hand, const control::SensorLayout& sensors, BusKind kind) {
+  BusLayout b;
+  b.kind = kind;
+  b.dof = hand.dof();
+  b.skin_samples = sensors.skin_samples_per_tick;
+  b.hand_hash = hash32(hand.hash());
+  const auto& fingers = hand.fingers();
+  if (fingers.size() > static_cast<std::size_t>(kMaxNodes))
+    throw std::invalid_argument("CAN layout: " + std::to_string(fingers.size()) + " fingers, the protocol has " +
+                                std::to_string(kMaxNodes) + " node ids");
+  std::vector<int> owner(static_cast<std::size_t>(hand.dof()), -1);
+  const int max_joints = kind == BusKind::kFd ? kMaxJointsFd : kMaxJointsClassic;
+  for (std::size_t f = 0; f < fingers.size(); ++f) {
+    NodeLayout n;
+    n.finger = static_cast<int>(f);
+    n.name = fingers[f].name;
+    n.dofs = fingers[f].dofs;
+    if (static_cast<int>(n.dofs.size()) > max_joints)
+      throw std::invalid_argument("CAN layout: finger " + n.name + " has " + std::to_string(n.dofs.size()) +
+                                  " joints, a " + to_string(kind) + " node carries at most " +
+                                  std::to_string(max_joints));
+    for (int d : n.dofs) {
+      if (owner[static_cast<std::size_t>(d)] >= 0)
+        throw std::invalid_argument("CAN layout: joint " + hand.dof_names()[static_cast<std::size_t>(d)] +
+                                    " is on two fingers");
+      owner[static_cast<std::size_t>(d)] = static_cast<int>(f);
+    }
+    const int joints = static_cast<int>(n.dofs.size());
+    if (kind == BusKind::kFd) {
+      const int room = (64 - FdOffsets::state_samples_at(joints)) / 2;
+      n.skin_on_bus = b.skin_samples <= room && b.skin_samples <= 15 ? b.skin_samples : 0;
+    }
+    b.nodes.push_back(std::move(n));
+  }
+  for (std::size_t d = 0; d < owner.size(); ++d)
+    if (owner[d] < 0)
+      throw std::invalid_argument("CAN layout: joint " + hand.dof_names()[d] + " is on no finger (no node carries it)");
+  return b;
+}
+
+int BusLayout::command_frames(int node) const {
+  return kind == BusKind::kFd ? 1 : static_cast<int>(nodes[static_cast<std::size_t>(node)].dofs.size());
+}
+
+int BusLayout::state_frames(int node) const {
+  return kind == BusKind::kFd ? 1 : static_cast<int>(nodes[static_cast<std::size_t>(node)].dofs.size()) + 2;
+}
+
+int BusLayout::command_len(int node) const {
+  const int joints = static_cast<int>(nodes[static_cast<std::size_t>(node)].dofs.size());
+  return kind == BusKind::kFd ? fd_len_for(FdOffsets::command_bytes(joints)) : 8;
+}
+
+int BusLayout::state_len(int node) const {
+  const NodeLayout& n = nodes[static_cast<std::size_t>(node)];
+  const int joints = static_cast<int>(n.dofs.size());
+  return kind == BusKind::kFd ? fd_len_for(FdOffsets::state_bytes(joints, n.skin_on_bus)) : 8;
+}
+
+}  // namespace dexphase::bridge::can

@@ -1,0 +1,399 @@
+// CAN codecs on bytes (no sockets): the documented layouts byte for byte, round trips
+// within the fixed-point resolution, saturation, the classic skin channel, hello and
+// session frames, a decode fuzz, and the bus-load budget from bit timings.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "dexphase/bridge/can/bus_load.hpp"
+#include "dexphase/bridge/can/codec.hpp"
+
+namespace {
+
+using namespace dexphase;
+using namespace dexphase::bridge::can;
+
+control::HandModel hand(const char* name) {
+  return control::HandModel::from_urdf_file(std::string(DEXPHASE_SCENES_DIR) + "/hands/" + name + ".urdf");
+}
+
+control::SensorLayout sensors(const control::HandModel& h, int skin) {
+  control::SensorLayout l;
+  l.dof = h.dof();
+  l.fingers = static_cast<int>(h.fingers().size());
+  l.skin_samples_per_tick = skin;
+  return l;
+}
+
+control::SensorFrame sample_frame(const control::SensorLayout& l, std::uint32_t seed) {
+  control::SensorFrame f;
+  f.resize(l);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int i = 0; i < l.dof; ++i) {
+    f.q[i] = 1.5 * u(rng);
+    f.qd[i] = 5.0 * u(rng);
+    f.tau[i] = 2.0 * u(rng);
+  }
+  for (int k = 0; k < l.fingers; ++k) {
+    for (int a = 0; a < 3; ++a) f.tip_force(a, k) = 5.0 * u(rng);
+    for (int s = 0; s < l.skin_samples_per_tick; ++s) f.skin_accel(k, s) = 20.0 * u(rng);
+    f.stress_rate[k] = 300.0 * u(rng);
+  }
+  f.stamp = std::chrono::microseconds(123456789);
+  return f;
+}
+
+control::HandCommand sample_command(int dof, std::uint32_t seed) {
+  control::HandCommand c;
+  c.resize(dof);
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int i = 0; i < dof; ++i) {
+    c.tau_ff[i] = 2.0 * (u(rng) - 0.5);
+    c.q_des[i] = 3.0 * (u(rng) - 0.5);
+    c.qd_des[i] = 6.0 * (u(rng) - 0.5);
+    c.kp[i] = 5.0 * u(rng);
+    c.kd[i] = 0.2 * u(rng);
+  }
+  return c;
+}
+
+// The CAN FD command of node 0 of the two-finger hand, byte for byte (docs/can-protocol.md).
+TEST(CanCodec, FdCommandBytes) {
+  const control::HandModel h = hand("two_finger");
+  const BusLayout b = BusLayout::of(h, sensors(h, 4), BusKind::kFd);
+  ASSERT_EQ(b.node_count(), 2);
+  ASSERT_EQ(b.nodes[0].dofs.size(), 2u);
+  control::HandCommand cmd;
+  cmd.resize(h.dof());
+  const int d0 = b.nodes[0].dofs[0];
+  cmd.tau_ff[d0] = 0.1234;   // 1234 = 0x04d2
+  cmd.q_des[d0] = -0.5;      // -500000 = 0xfff85ee0
+  cmd.qd_des[d0] = 1.0;      // 1000 = 0x03e8
+  cmd.kp[d0] = 2.0;          // 2000 = 0x07d0
+  cmd.kd[d0] = 0.05;         // 5000 = 0x1388
+  canfd_frame f[1];
+  CodecCounters c;
+  ASSERT_EQ(encode_command(b, 0, cmd, 0x2a, f, c), 1);
+  EXPECT_EQ(f[0].can_id, 0x100u);
+  EXPECT_EQ(f[0].len, 32);  // 4 + 2 x 12 = 28 -> DLC 32
+  EXPECT_EQ(f[0].flags, CANFD_BRS | CANFD_FDF);
+  const std::uint8_t want[] = {0x2a, 0, 2, 0, 0xd2, 0x04, 0xe0, 0x5e, 0xf8, 0xff, 0xe8, 0x03, 0xd0, 0x07, 0x88, 0x13};
+  EXPECT_EQ(std::memcmp(f[0].data, want, sizeof want), 0);
+  EXPECT_EQ(c.saturated, 0u);
+  // node 1's identifier
+  ASSERT_EQ(encode_command(b, 1, cmd, 0, f, c), 1);
+  EXPECT_EQ(f[0].can_id, 0x110u);
+}
+
+TEST(CanCodec, ClassicStateBytes) {
+  const control::HandModel h = hand("two_finger");
+  const BusLayout b = BusLayout::of(h, sensors(h, 4), BusKind::kClassic);
+  control::SensorFrame s;
+  s.resize(sensors(h, 4));
+  const int d = b.nodes[1].dofs[1];
+  s.q[d] = 0.25;     // 2500 = 0x09c4
+  s.qd[d] = -0.002;  // -2 = 0xfffe
+  s.tau[d] = 0.01;   // 100 = 0x0064
+  s.tip_force(2, 1) = -1.5;  // -1500 = 0xfa24
+  for (int k = 0; k < 4; ++k) s.skin_accel(1, k) = k == 2 ? -3.0 : 1.0;  // rms sqrt(3) = 1.732 -> 173, peak -300
+  s.stress_rate[1] = 12.3;   // 123
+  canfd_frame f[4];
+  CodecCounters c;
+  ASSERT_EQ(encode_state(b, 1, s, 7, 6, NodeState::kActive, f, c), 4);
+  EXPECT_EQ(f[1].can_id, 0x211u);
+  EXPECT_EQ(f[1].len, 8);
+  EXPECT_EQ(f[1].flags, 0);
+  const std::uint8_t joint[] = {7, 0xc4, 0x09, 0xfe, 0xff, 0x64, 0x00, 1};
+  EXPECT_EQ(std::memcmp(f[1].data, joint, 8), 0);
+  EXPECT_EQ(f[2].can_id, 0x218u);
+  const std::uint8_t tip[] = {7, 0, 0, 0, 0, 0x24, 0xfa, 0};
+  EXPECT_EQ(std::memcmp(f[2].data, tip, 8), 0);
+  EXPECT_EQ(f[3].can_id, 0x219u);
+  const std::uint8_t tactile[] = {7, 173, 0, 0xd4, 0xfe, 123, 0, 6};
+  EXPECT_EQ(std::memcmp(f[3].data, tactile, 8), 0);
+}
+
+void expect_state_near(const control::SensorFrame& a, const control::SensorFrame& b, double q_tol, bool samples) {
+  for (Eigen::Index i = 0; i < a.q.size(); ++i) {
+    EXPECT_NEAR(a.q[i], b.q[i], q_tol) << i;
+    EXPECT_NEAR(a.qd[i], b.qd[i], 0.5e-3) << i;
+    EXPECT_NEAR(a.tau[i], b.tau[i], 0.5e-4) << i;
+  }
+  EXPECT_LE((a.tip_force - b.tip_force).cwiseAbs().maxCoeff(), 0.5e-3);
+  EXPECT_LE((a.stress_rate - b.stress_rate).cwiseAbs().maxCoeff(), 0.05 + 1e-9);
+  for (Eigen::Index k = 0; k < a.skin_accel.rows(); ++k) {
+    if (samples) {
+      EXPECT_LE((a.skin_accel.row(k) - b.skin_accel.row(k)).cwiseAbs().maxCoeff(), 0.005 + 1e-9);
+    } else {
+      // the same energy and the same peak
+      EXPECT_NEAR(a.skin_accel.row(k).squaredNorm(), b.skin_accel.row(k).squaredNorm(),
+                  0.02 * a.skin_accel.row(k).squaredNorm() + 0.01);
+      EXPECT_NEAR(a.skin_accel.row(k).cwiseAbs().maxCoeff(), b.skin_accel.row(k).cwiseAbs().maxCoeff(), 0.006);
+    }
+  }
+}
+
+void round_trip(const char* hand_name, BusKind kind, int skin) {
+  SCOPED_TRACE(std::string(hand_name) + " " + to_string(kind));
+  const control::HandModel h = hand(hand_name);
+  const control::SensorLayout sl = sensors(h, skin);
+  const BusLayout b = BusLayout::of(h, sl, kind);
+  const control::SensorFrame in = sample_frame(sl, 11);
+  control::SensorFrame out;
+  out.resize(sl);
+  CodecCounters c;
+  for (int n = 0; n < b.node_count(); ++n) {
+    canfd_frame f[16];
+    const int count = encode_state(b, n, in, 200, 199, NodeState::kActive, f, c);
+    ASSERT_EQ(count, b.state_frames(n));
+    unsigned parts = 0;
+    for (int i = 0; i < count; ++i) {
+      EXPECT_EQ(f[i].len, b.state_len(n));
+      StateMeta m;
+      const unsigned bit = decode_state(b, f[i], out, m, c);
+      ASSERT_NE(bit, 0u) << "frame " << i;
+      parts |= bit;
+      EXPECT_EQ(m.seq, 200);
+      if (m.has_state) {
+        EXPECT_EQ(m.node_state, NodeState::kActive);
+      }
+      if (m.has_echo) {
+        EXPECT_EQ(m.echo, 199);
+      }
+    }
+    EXPECT_EQ(parts, state_parts(b, n));
+  }
+  EXPECT_EQ(c.rejects, 0u);
+  EXPECT_EQ(c.saturated, 0u);
+  const bool samples = kind == BusKind::kFd && b.nodes[0].skin_on_bus == skin;
+  expect_state_near(in, out, kind == BusKind::kFd ? 0.5e-6 : 0.5e-4, samples);
+  if (kind == BusKind::kFd) {
+    EXPECT_EQ(out.stamp, in.stamp);
+  }
+
+  const control::HandCommand cin = sample_command(h.dof(), 5);
+  control::HandCommand cout;
+  cout.resize(h.dof());
+  for (int n = 0; n < b.node_count(); ++n) {
+    canfd_frame f[16];
+    const int count = encode_command(b, n, cin, 9, f, c);
+    ASSERT_EQ(count, b.command_frames(n));
+    unsigned parts = 0;
+    for (int i = 0; i < count; ++i) {
+      std::uint8_t seq = 0;
+      parts |= decode_command(b, f[i], cout, seq, c);
+      EXPECT_EQ(seq, 9);
+    }
+    EXPECT_EQ(parts, command_parts(b, n));
+  }
+  EXPECT_EQ(c.rejects, 0u);
+  const bool fd = kind == BusKind::kFd;
+  for (int i = 0; i < h.dof(); ++i) {
+    EXPECT_NEAR(cin.tau_ff[i], cout.tau_ff[i], 0.5e-4);
+    EXPECT_NEAR(cin.q_des[i], cout.q_des[i], fd ? 0.5e-6 : 0.5e-4);
+    EXPECT_NEAR(cin.qd_des[i], cout.qd_des[i], fd ? 0.5e-3 : 0.025);
+    EXPECT_NEAR(cin.kp[i], cout.kp[i], fd ? 0.5e-3 : 0.025);
+    EXPECT_NEAR(cin.kd[i], cout.kd[i], fd ? 0.5e-5 : 0.0005);
+  }
+}
+
+TEST(CanCodec, RoundTripEveryHandAndBus) {
+  for (const char* name : {"two_finger", "three_finger", "four_finger"})
+    for (BusKind k : {BusKind::kFd, BusKind::kClassic}) round_trip(name, k, 4);
+  // more skin samples than a CAN FD frame carries: rms + peak, as on classic CAN
+  round_trip("four_finger", BusKind::kFd, 12);
+}
+
+TEST(CanCodec, SaturationIsCountedNotWrapped) {
+  const control::HandModel h = hand("two_finger");
+  const BusLayout b = BusLayout::of(h, sensors(h, 1), BusKind::kClassic);
+  control::HandCommand cmd;
+  cmd.resize(h.dof());
+  cmd.tau_ff.setConstant(10.0);  // above 3.2767 N m
+  cmd.kp.setConstant(-1.0);      // below 0
+  cmd.q_des.setConstant(std::nan(""));
+  canfd_frame f[8];
+  CodecCounters c;
+  encode_command(b, 0, cmd, 0, f, c);
+  EXPECT_EQ(c.saturated, 6u);  // 2 joints x (tau_ff, kp, q_des)
+  control::HandCommand out;
+  out.resize(h.dof());
+  std::uint8_t seq;
+  ASSERT_NE(decode_command(b, f[0], out, seq, c), 0u);
+  const int d = b.nodes[0].dofs[0];
+  EXPECT_NEAR(out.tau_ff[d], 3.2767, 1e-9);
+  EXPECT_EQ(out.kp[d], 0.0);
+  EXPECT_EQ(out.q_des[d], 0.0);
+}
+
+TEST(CanCodec, ClassicSkinKeepsEnergyAndPeak) {
+  double s[4];
+  skin_from_rms_peak(2.0, -3.0, 4, s);
+  double e = 0, peak = 0;
+  for (double v : s) {
+    e += v * v;
+    if (std::abs(v) > std::abs(peak)) peak = v;
+  }
+  EXPECT_NEAR(e / 4, 4.0, 1e-12);
+  EXPECT_EQ(peak, -3.0);
+  skin_from_rms_peak(0.0, 0.0, 4, s);
+  for (double v : s) EXPECT_EQ(v, 0.0);
+}
+
+TEST(CanCodec, HelloSessionHeartbeat) {
+  HelloMsg m;
+  m.protocol_version = 1;
+  m.dof = 12;
+  m.fingers = 4;
+  m.skin_samples = 4;
+  m.bus = BusKind::kClassic;
+  m.hand_hash = 0x0123456789abcdefull;
+  m.rate_mhz = 333000;
+  m.session_id = 0xfedcba9876543210ull;
+  m.names_digest = names_digest({"a", "b"});
+  canfd_frame f[kHelloFrames];
+  encode_hello(id::kPlantHello, m, f);
+  HelloMsg out;
+  CodecCounters c;
+  unsigned parts = 0;
+  for (int k = kHelloFrames - 1; k >= 0; --k) parts |= decode_hello(f[k], out, c);  // any order
+  EXPECT_EQ(parts, (1u << kHelloFrames) - 1);
+  EXPECT_EQ(out.hand_hash, m.hand_hash);
+  EXPECT_EQ(out.session_id, m.session_id);
+  EXPECT_EQ(out.rate_mhz, m.rate_mhz);
+  EXPECT_EQ(out.dof, 12);
+  EXPECT_EQ(out.bus, BusKind::kClassic);
+  EXPECT_EQ(out.names_digest, m.names_digest);
+  EXPECT_NE(names_digest({"a", "b"}), names_digest({"ab"}));
+
+  SessionMsg s;
+  s.kind = SessionMsg::Kind::kRefuse;
+  s.reason = 1;
+  s.seq = 3;
+  s.session_id = 0xdeadbeef;
+  canfd_frame sf;
+  encode_session(id::kPlantSession, s, sf);
+  EXPECT_EQ(sf.can_id, 0x083u);
+  SessionMsg so;
+  ASSERT_TRUE(decode_session(sf, so, c));
+  EXPECT_EQ(so.kind, SessionMsg::Kind::kRefuse);
+  EXPECT_EQ(so.session_id, 0xdeadbeefu);
+
+  HeartbeatMsg hb;
+  hb.state = NodeState::kFault;
+  hb.joints = 3;
+  hb.hand_hash = 0x89abcdef;
+  encode_heartbeat(5, hb, sf);
+  EXPECT_EQ(sf.can_id, 0x705u);
+  HeartbeatMsg ho;
+  ASSERT_TRUE(decode_heartbeat(sf, ho, c));
+  EXPECT_EQ(ho.state, NodeState::kFault);
+  EXPECT_EQ(ho.hand_hash, 0x89abcdefu);
+  EXPECT_EQ(c.rejects, 0u);
+}
+
+// Random frames (any identifier, flags, length, bytes) never crash a decoder; the ones
+// that look like ours but are malformed are counted as rejects and change nothing.
+TEST(CanCodec, FuzzedDecodeNeverCrashesAndCountsRejects) {
+  const control::HandModel h = hand("three_finger");
+  const control::SensorLayout sl = sensors(h, 4);
+  for (BusKind kind : {BusKind::kFd, BusKind::kClassic}) {
+    const BusLayout b = BusLayout::of(h, sl, kind);
+    control::SensorFrame frame;
+    frame.resize(sl);
+    control::HandCommand cmd;
+    cmd.resize(h.dof());
+    std::mt19937_64 rng(42);
+    CodecCounters c;
+    std::uint64_t ours = 0, accepted = 0;
+    for (int i = 0; i < 200000; ++i) {
+      canfd_frame f;
+      std::memset(&f, 0, sizeof f);
+      const std::uint64_t r = rng();
+      // half the identifiers in the protocol's range, the rest anywhere (with flags)
+      f.can_id = (r & 1) ? static_cast<canid_t>(0x080 + (r >> 8) % 0x700) : static_cast<canid_t>(r >> 16);
+      f.len = static_cast<std::uint8_t>((r >> 40) % 80);  // also lengths past 64
+      f.flags = static_cast<std::uint8_t>((r >> 48) & 0x07);
+      for (auto& byte : f.data) byte = static_cast<std::uint8_t>(rng());
+      const FrameId fid = classify(f);
+      StateMeta m;
+      std::uint8_t seq;
+      SessionMsg s;
+      HeartbeatMsg hb;
+      HelloMsg hm;
+      unsigned bit = 0;
+      switch (fid.kind) {
+        case FrameKind::kState: ++ours; bit = decode_state(b, f, frame, m, c); break;
+        case FrameKind::kCommand: ++ours; bit = decode_command(b, f, cmd, seq, c); break;
+        case FrameKind::kSession: ++ours; bit = decode_session(f, s, c) ? 1 : 0; break;
+        case FrameKind::kHeartbeat: ++ours; bit = decode_heartbeat(f, hb, c) ? 1 : 0; break;
+        case FrameKind::kHello: ++ours; bit = decode_hello(f, hm, c); break;
+        default: break;
+      }
+      if (bit) ++accepted;
+    }
+    EXPECT_GT(ours, 25000u);
+    EXPECT_EQ(c.rejects + accepted, ours);  // every frame of ours is either accepted or counted
+    EXPECT_GT(c.rejects, ours / 2);
+    // whatever got through decodes to finite numbers
+    EXPECT_TRUE(frame.q.allFinite() && frame.tip_force.allFinite() && frame.skin_accel.allFinite());
+    EXPECT_TRUE(cmd.kp.allFinite() && (cmd.kp.array() >= 0).all());
+  }
+}
+
+TEST(CanBusLoad, FrameTimesFromBitTimings) {
+  EXPECT_EQ(classic_frame_bits(8), 135);  // 98 bits, 24 stuff bits, 13 bits of ACK, EOF and IFS
+  EXPECT_EQ(classic_frame_bits(0), 55);
+  BitTiming t;  // 1 Mbit/s, 5 Mbit/s data
+  EXPECT_NEAR(classic_frame_time_s(8, t) * 1e6, 135.0, 1e-9);
+  // 64 bytes at 1/5 Mbit/s: 34 nominal bits + 678 data bits = 169.6 us
+  EXPECT_NEAR(fd_frame_time_s(64, t) * 1e6, 169.6, 1e-9);
+  // without the bit-rate switch the data phase runs at the nominal rate
+  BitTiming slow;
+  slow.data_bps = slow.nominal_bps;
+  EXPECT_NEAR(fd_frame_time_s(64, slow) * 1e6, 34 + 678, 1e-9);
+}
+
+TEST(CanBusLoad, ClassicCannotCarryTheDefaultHandAt1kHz) {
+  const control::HandModel h = hand("two_finger");
+  const BusLayout classic = BusLayout::of(h, sensors(h, 4), BusKind::kClassic);
+  const BitTiming t;
+  const BusLoad at1k = bus_load(classic, t, 1000.0);
+  EXPECT_EQ(at1k.frames_per_cycle, 12);  // per finger 2 commands + 2 joints + tip + tactile
+  EXPECT_FALSE(at1k.fits());
+  EXPECT_NEAR(at1k.cycle_time_s, 12 * 135e-6, 1e-12);
+  // the highest rate keeps the load within the ceiling, one more Hz does not
+  EXPECT_TRUE(bus_load(classic, t, at1k.max_rate_hz).fits());
+  EXPECT_FALSE(bus_load(classic, t, at1k.max_rate_hz + 1).fits());
+  EXPECT_GT(at1k.max_rate_hz, 333.0);
+  EXPECT_LT(at1k.max_rate_hz, 500.0);
+  const std::string text = at1k.describe(classic, t);
+  EXPECT_NE(text.find("above the 70% ceiling"), std::string::npos) << text;
+  EXPECT_NE(text.find("highest rate that fits is " + std::to_string(static_cast<int>(at1k.max_rate_hz)) + " Hz"),
+            std::string::npos)
+      << text;
+  // the rate the budget picks among the control rates a 4 kHz plant can run
+  EXPECT_EQ(pick_rate(classic, t, 0.7, {1000, 800, 500, 400, 250, 200}), 400.0);
+  // CAN FD carries it at 1 kHz
+  const BusLayout fd = BusLayout::of(h, sensors(h, 4), BusKind::kFd);
+  EXPECT_TRUE(bus_load(fd, t, 1000.0).fits()) << bus_load(fd, t, 1000.0).describe(fd, t);
+}
+
+TEST(CanLayout, RefusesHandsThatDoNotFit) {
+  const control::HandModel h = hand("four_finger");
+  const BusLayout b = BusLayout::of(h, sensors(h, 4), BusKind::kFd);
+  EXPECT_EQ(b.node_count(), 4);
+  EXPECT_EQ(b.nodes[0].skin_on_bus, 4);
+  EXPECT_EQ(b.state_len(0), 64);  // 20 + 3 x 8 + 2 x 4 = 52 bytes -> DLC 64
+  EXPECT_EQ(b.command_len(0), 48);  // 4 + 3 x 12 = 40 -> DLC 48
+  const control::HandModel two = hand("two_finger");
+  const BusLayout t = BusLayout::of(two, sensors(two, 4), BusKind::kFd);
+  EXPECT_EQ(t.state_len(0), 48);  // 20 + 2 x 8 + 8 = 44 -> 48
+  EXPECT_EQ(t.command_len(0), 32);
+}
+
+}  // namespace
