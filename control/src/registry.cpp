@@ -23,6 +23,7 @@ const Registry& Registry::builtin() {
     builtin::register_constraints(r);
     builtin::register_cartesian(r);
     builtin::register_geometry(r);
+    builtin::register_contact_constraints(r);
     builtin::register_energy_features(r);
     return r;
   }();
