@@ -2,13 +2,18 @@
 // within the fixed-point resolution, saturation, the classic skin channel, hello and
 // session frames, a decode fuzz, and the bus-load budget from bit timings.
 #include <gtest/gtest.h>
+#include <linux/can/error.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <random>
 
 #include "dexphase/bridge/can/bus_load.hpp"
 #include "dexphase/bridge/can/codec.hpp"
+#include "dexphase/bridge/can/dbc.hpp"
 
 namespace {
 
@@ -394,6 +399,110 @@ TEST(CanLayout, RefusesHandsThatDoNotFit) {
   const BusLayout t = BusLayout::of(two, sensors(two, 4), BusKind::kFd);
   EXPECT_EQ(t.state_len(0), 48);  // 20 + 2 x 8 + 8 = 44 -> 48
   EXPECT_EQ(t.command_len(0), 32);
+}
+
+}  // namespace
+
+namespace {
+
+// The shipped DBC files are dbc_text() of the two-finger hand (4 skin samples per tick);
+// DEXPHASE_UPDATE_DBC=1 rewrites them.
+TEST(CanDbc, ShippedFilesMatchTheLayout) {
+  const control::HandModel h = hand("two_finger");
+  for (BusKind kind : {BusKind::kFd, BusKind::kClassic}) {
+    const BusLayout b = BusLayout::of(h, sensors(h, 4), kind);
+    const std::string path = std::string(DEXPHASE_SOURCE_DIR) + "/bridge/can/dexphase_" +
+                             (kind == BusKind::kFd ? "fd" : "classic") + ".dbc";
+    const std::string text = dbc_text(b);
+    if (std::getenv("DEXPHASE_UPDATE_DBC")) {
+      std::ofstream(path) << text;
+    }
+    std::ifstream in(path);
+    ASSERT_TRUE(in) << path;
+    std::stringstream ss;
+    ss << in.rdbuf();
+    EXPECT_EQ(ss.str(), text) << path << " is stale: run DEXPHASE_UPDATE_DBC=1 can_codec_test --gtest_filter=CanDbc.*";
+  }
+}
+
+// Every frame the codecs write decodes through the DBC reader to the values the codecs
+// decode themselves.
+TEST(CanDbc, DecodesWhatTheCodecsWrite) {
+  for (BusKind kind : {BusKind::kFd, BusKind::kClassic}) {
+    const control::HandModel h = hand("three_finger");
+    const control::SensorLayout sl = sensors(h, 4);
+    const BusLayout b = BusLayout::of(h, sl, kind);
+    const Dbc dbc = Dbc::parse(dbc_text(b), "generated");
+    const control::SensorFrame in = sample_frame(sl, 3);
+    control::SensorFrame out;
+    out.resize(sl);
+    CodecCounters c;
+    for (int n = 0; n < b.node_count(); ++n) {
+      canfd_frame f[16];
+      const int count = encode_state(b, n, in, 17, 16, NodeState::kActive, f, c);
+      for (int i = 0; i < count; ++i) {
+        StateMeta m;
+        ASSERT_NE(decode_state(b, f[i], out, m, c), 0u);
+        const std::optional<DecodedFrame> d = dbc.decode(f[i]);
+        ASSERT_TRUE(d) << std::hex << f[i].can_id;
+        EXPECT_EQ(d->signal("seq"), 17);
+      }
+      const NodeLayout& node = b.nodes[static_cast<std::size_t>(n)];
+      // the last frames of the node, once more, for their signals
+      for (int i = 0; i < count; ++i) {
+        const DecodedFrame d = *dbc.decode(f[i]);
+        if (kind == BusKind::kFd) {
+          for (std::size_t j = 0; j < node.dofs.size(); ++j) {
+            EXPECT_DOUBLE_EQ(d.signal("q" + std::to_string(j)), out.q[node.dofs[j]]);
+            EXPECT_DOUBLE_EQ(d.signal("tau" + std::to_string(j)), out.tau[node.dofs[j]]);
+          }
+          EXPECT_DOUBLE_EQ(d.signal("fz"), out.tip_force(2, node.finger));
+          EXPECT_DOUBLE_EQ(d.signal("skin0"), out.skin_accel(node.finger, 0));
+        } else if (i < static_cast<int>(node.dofs.size())) {
+          EXPECT_DOUBLE_EQ(d.signal("q"), out.q[node.dofs[static_cast<std::size_t>(i)]]);
+        } else if (d.message.rfind("TACTILE_", 0) == 0) {
+          EXPECT_DOUBLE_EQ(d.signal("stress_rate"), out.stress_rate[node.finger]);
+          EXPECT_EQ(d.signal("echo"), 16);
+        }
+      }
+    }
+    // hello, multiplexed
+    HelloMsg hm;
+    hm.rate_mhz = 250000;
+    hm.dof = 9;
+    canfd_frame hf[kHelloFrames];
+    encode_hello(id::kPlantHello, hm, hf);
+    EXPECT_EQ(dbc.decode(hf[0])->signal("dof"), 9);
+    EXPECT_TRUE(std::isnan(dbc.decode(hf[0])->signal("rate")));
+    EXPECT_DOUBLE_EQ(dbc.decode(hf[3])->signal("rate"), 250.0);
+  }
+}
+
+TEST(CanDbc, CandumpLines) {
+  std::optional<canfd_frame> f = parse_candump_line("(1700000000.123456) vcan0 210##1112233");
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f->can_id, 0x210u);
+  EXPECT_EQ(f->len, 3);
+  EXPECT_EQ(f->flags, CANFD_FDF | CANFD_BRS);
+  EXPECT_EQ(f->data[0], 0x11);
+  f = parse_candump_line("(1700000000.123456) vcan1 705#0102030405060708");
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f->len, 8);
+  EXPECT_EQ(f->flags, 0);
+  f = parse_candump_line("(1700000000.123456) vcan0 20000040#0000000000000000");
+  ASSERT_TRUE(f);
+  EXPECT_EQ(f->can_id, CAN_ERR_FLAG | CAN_ERR_BUSOFF);
+  EXPECT_FALSE(parse_candump_line("garbage"));
+  EXPECT_FALSE(parse_candump_line("(1.0) vcan0 12#00"));
+  EXPECT_FALSE(parse_candump_line("(1.0) vcan0 123#0"));
+  EXPECT_FALSE(parse_candump_line("(1.0) vcan0 123#00112233445566778899"));  // 10 bytes classic
+  // bad DBC text is reported with its line
+  try {
+    Dbc::parse("BO_ 1 X: 8 N\n SG_ a : 0|8@0+ (1,0) [0|1] \"\" N\n", "t.dbc");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("t.dbc:2:"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

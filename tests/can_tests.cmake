@@ -1,3 +1,28 @@
 # CAN bridge tests (docs/can-protocol.md).
 # On the host: the codecs, the bus-load budget and the DBC file, on bytes.
 dexphase_add_test(can_codec_test SOURCES can_codec_test.cpp LIBS dexphase::bridge_can)
+
+# Inside user-mode Linux (tests/uml/): the can_uml_boot test boots ONE kernel, loads the
+# CAN modules, creates vcan0 (CAN FD) and vcan1 (classic), runs the integration binaries
+# and keeps their results; one ctest test per case reads its result (skipped, with the
+# reason, when user-mode Linux cannot be used).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_executable(can_session_test can_session_test.cpp)
+target_link_libraries(can_session_test PRIVATE dexphase::bridge_can dexphase::hil dexphase::sim GTest::gtest GTest::gtest_main)
+target_compile_definitions(can_session_test PRIVATE
+  DEXPHASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DEXPHASE_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+dexphase_target_options(can_session_test)
+set(DEXPHASE_CAN_UML_DIR ${CMAKE_CURRENT_BINARY_DIR}/can_uml)
+add_test(NAME can_uml_boot
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/uml/run_can_uml.py
+                 --job-dir ${DEXPHASE_CAN_UML_DIR} --init ${CMAKE_CURRENT_SOURCE_DIR}/uml/can_uml_init.sh
+                 --timeout 170 $<TARGET_FILE:can_session_test>)
+set_tests_properties(can_uml_boot PROPERTIES FIXTURES_SETUP can_uml TIMEOUT 180 RUN_SERIAL TRUE)
+foreach(case IN ITEMS IdenticalChainsOverCanFdAndCandumpDecodes ClassicAtTheBudgetRateCompletesTheTask
+                      SilentNodeTripsTheWatchdog InterfaceDownGoesToTheSafePhase
+                      InjectedErrorFramesAreCountedAndBusOffIsAFault)
+  add_test(NAME can_uml.CanSession.${case}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/uml/can_uml_result.py
+                   ${DEXPHASE_CAN_UML_DIR} can_session_test CanSession.${case})
+  set_tests_properties(can_uml.CanSession.${case} PROPERTIES FIXTURES_REQUIRED can_uml SKIP_RETURN_CODE 77 TIMEOUT 30)
+endforeach()

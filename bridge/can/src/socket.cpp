@@ -8,6 +8,8 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <sys/uio.h>
+
 #include <cerrno>
 #include <cstring>
 #include <stdexcept>
@@ -20,6 +22,12 @@ namespace {
 }
 
 }  // namespace
+
+struct CanSocket::Batch {
+  mmsghdr msgs[kBatch];
+  iovec iov[kBatch];
+  canfd_frame tx[kBatch];
+};
 
 CanSocket::CanSocket(const SocketOptions& options) : options_(options) {
   if (options.iface.empty() || options.iface.size() >= IFNAMSIZ)
@@ -42,6 +50,7 @@ CanSocket::CanSocket(const SocketOptions& options) : options_(options) {
     addr.can_family = AF_CAN;
     addr.can_ifindex = static_cast<int>(index);
     if (::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) < 0) fail("bind", options.iface);
+    batch_ = new Batch();
   } catch (...) {
     ::close(fd_);
     throw;
@@ -50,6 +59,59 @@ CanSocket::CanSocket(const SocketOptions& options) : options_(options) {
 
 CanSocket::~CanSocket() {
   if (fd_ >= 0) ::close(fd_);
+  delete batch_;
+}
+
+int CanSocket::read_many(canfd_frame* f, int max) {
+  const int n = max < kBatch ? max : kBatch;
+  for (int i = 0; i < n; ++i) {
+    batch_->iov[i] = {&f[i], sizeof(canfd_frame)};
+    batch_->msgs[i] = {};
+    batch_->msgs[i].msg_hdr.msg_iov = &batch_->iov[i];
+    batch_->msgs[i].msg_hdr.msg_iovlen = 1;
+  }
+  const int got = ::recvmmsg(fd_, batch_->msgs, static_cast<unsigned>(n), MSG_DONTWAIT, nullptr);
+  if (got < 0) {
+    if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) return 0;
+    errno_ = errno;
+    return -1;
+  }
+  for (int i = 0; i < got; ++i) {
+    if (batch_->msgs[i].msg_len == CANFD_MTU)
+      f[i].flags = static_cast<std::uint8_t>(f[i].flags | CANFD_FDF);
+    else
+      f[i].flags = 0;
+  }
+  return got;
+}
+
+int CanSocket::write_many(const canfd_frame* f, int n) {
+  int sent = 0;
+  while (sent < n) {
+    const int m = n - sent < kBatch ? n - sent : kBatch;
+    for (int i = 0; i < m; ++i) {
+      canfd_frame& out = batch_->tx[i];
+      out = f[sent + i];
+      const bool fd = (out.flags & CANFD_FDF) != 0;
+      out.flags = fd ? static_cast<std::uint8_t>(out.flags & CANFD_BRS) : 0;
+      if (!fd && out.len > CAN_MAX_DLEN) out.len = CAN_MAX_DLEN;
+      batch_->iov[i] = {&out, fd ? CANFD_MTU : CAN_MTU};
+      batch_->msgs[i] = {};
+      batch_->msgs[i].msg_hdr.msg_iov = &batch_->iov[i];
+      batch_->msgs[i].msg_hdr.msg_iovlen = 1;
+    }
+    const int r = ::sendmmsg(fd_, batch_->msgs, static_cast<unsigned>(m), MSG_DONTWAIT);
+    if (r <= 0) {
+      errno_ = r < 0 ? errno : EIO;
+      return sent;
+    }
+    sent += r;
+    if (r < m) {
+      errno_ = EAGAIN;
+      return sent;
+    }
+  }
+  return sent;
 }
 
 int CanSocket::read(canfd_frame& f) {

@@ -34,6 +34,14 @@ class CanSocket {
   // true when queued; false with last_errno() (EAGAIN/ENOBUFS: the queue is full; ENETDOWN).
   bool write(const canfd_frame& f);
   int last_errno() const { return errno_; }
+  // Batches (one recvmmsg / sendmmsg each, up to kBatch frames): fewer system calls per
+  // cycle, which matters where a system call is expensive (user-mode Linux).
+  static constexpr int kBatch = 64;
+  // Frames read into f[0..n) (n <= max, <= kBatch); 0 none waiting; -1 an error.
+  int read_many(canfd_frame* f, int max);
+  // Frames queued from f[0..n) (as write() each); returns how many went out, and sets
+  // last_errno() when fewer than n did.
+  int write_many(const canfd_frame* f, int n);
 
   // --- not realtime ---
   // Wait until a frame (or an error) can be read, at most `timeout`. False on timeout.
@@ -48,6 +56,8 @@ class CanSocket {
  private:
   SocketOptions options_;
   int fd_ = -1;
+  struct Batch;
+  Batch* batch_ = nullptr;
   int errno_ = 0;
 };
 

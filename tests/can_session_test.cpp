@@ -1,0 +1,514 @@
+// CAN integration tests on the real kernel CAN stack: run inside user-mode Linux by the
+// can_uml_boot test (tests/uml/), with vcan0 (CAN FD, mtu 72) and vcan1 (classic, mtu 16).
+// Each test forks a plant process (the Bullet world behind CanPlantLink and
+// hil::PlantSession) and runs the task through CanHand and hil::ControllerSession.
+// Outside user-mode Linux (no DEXPHASE_CAN_FD_IFACE) every test skips with the reason.
+#include <fcntl.h>
+#include <net/if.h>
+#include <sys/ioctl.h>
+#include <gtest/gtest.h>
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <sstream>
+#include <thread>
+
+#include "dexphase/bridge/can/can_hand.hpp"
+#include "dexphase/bridge/can/dbc.hpp"
+#include "dexphase/control/executive.hpp"
+#include "dexphase/control/scene_loader.hpp"
+#include "dexphase/hil/controller_session.hpp"
+#include "dexphase/hil/plant_session.hpp"
+#include "dexphase/sim/simulation.hpp"
+
+namespace {
+
+using namespace dexphase;
+using namespace dexphase::bridge::can;
+using namespace std::chrono_literals;
+
+const char* env(const char* name) {
+  const char* v = std::getenv(name);
+  return v && *v ? v : nullptr;
+}
+
+#define REQUIRE_UML()                                                                                      \
+  if (!env("DEXPHASE_CAN_FD_IFACE")) {                                                                     \
+    GTEST_SKIP() << "needs the vcan interfaces inside user-mode Linux; ctest runs this binary there "      \
+                    "through the can_uml_boot test (tests/uml/)";                                          \
+  }
+
+// User-mode Linux runs every guest process on one virtual CPU and switches between them
+// slowly (hundreds of microseconds, tens of milliseconds when the host is loaded): the
+// sessions run the task at 100 Hz (the simulation it is compared with too), with
+// watchdog timeouts that tolerate such stalls, and the test plant steps its world once per
+// command received (the controller's clock paces the world, as in a simulation run).
+constexpr double kTestRateHz = 100.0;
+constexpr auto kStateTimeout = 250ms;
+
+std::string fd_iface() { return env("DEXPHASE_CAN_FD_IFACE") ? env("DEXPHASE_CAN_FD_IFACE") : "vcan0"; }
+std::string classic_iface() { return env("DEXPHASE_CAN_CLASSIC_IFACE") ? env("DEXPHASE_CAN_CLASSIC_IFACE") : "vcan1"; }
+
+// The identical-chains task: acquire_lift_replace.yaml when it is there and loads, else grasp_cube.yaml.
+std::string task_file() {
+  const std::string alr = std::string(DEXPHASE_SCENES_DIR) + "/acquire_lift_replace.yaml";
+  if (std::filesystem::exists(alr)) {
+    try {
+      control::LoadedScene s = control::load_scene_file(alr);
+      if (s.hand) return alr;
+    } catch (const std::exception&) {
+    }
+  }
+  return std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml";
+}
+
+control::LoadedScene load(const std::string& file, double rate_hz = kTestRateHz) {
+  control::LoadedScene s = control::load_scene_file(file);
+  if (!s.hand) throw std::runtime_error("no hand in " + file);
+  if (rate_hz > 0.0) s.spec.task.control_rate_hz = rate_hz;
+  return s;
+}
+
+struct PlantTweaks {
+  std::uint64_t silence_node_after = 0;  // > 0: node 1 falls silent after this many steps
+  double max_duration_s = 30.0;
+};
+
+// The plant process: the Bullet world served over CAN. Exits 0 when its session ended.
+pid_t start_plant(const control::LoadedScene& scene, const std::string& iface, bool fd, PlantTweaks tweaks = {}) {
+  const pid_t pid = ::fork();
+  if (pid != 0) return pid;
+  int code = 0;
+  try {
+    sim::World world(scene.spec, *scene.hand);
+    sim::SimHand hand(world);
+    CanOptions o;
+    o.socket.iface = iface;
+    o.socket.fd = fd;
+    o.liveliness_timeout = 2 * kStateTimeout;
+    CanPlantLink link(*scene.hand, world.layout(), o);
+    const double rate = scene.spec.task.control_rate_hz;
+    hil::Hello mine = hil::make_hello(hil::Role::kPlant, "plant (test)", *scene.hand, world.layout(), rate);
+    hil::PlantOptions po;
+    po.rate_hz = rate;
+    po.once = true;
+    po.pause_until_first_command = true;
+    po.max_duration_s = tweaks.max_duration_s;
+    po.fallback = hil::Fallback::kRelax;
+    po.fallback_hold_s = 0.2;
+    po.command_timeout = kStateTimeout;
+    std::uint64_t steps = 0;
+    std::uint64_t stepped = 0;
+    hil::PlantSession session(link, hand, mine, po, nullptr, [&] {
+      // one world step per command the hand applied (while the hand falls back on its
+      // own after a watchdog, one per cycle)
+      const std::uint64_t seq = hand.command().sequence;
+      if (seq == stepped && hand.state() == control::HandState::kActive) return;
+      stepped = seq;
+      world.step(hand.command());
+      if (tweaks.silence_node_after && ++steps == tweaks.silence_node_after) link.silence_node(1);
+    });
+    const hil::PlantResult pr = session.run(nullptr);
+    std::fprintf(stderr, "plant: %s (%s), %llu cycles; %s\n%s\n", hil::to_string(pr.end), pr.reason.c_str(),
+                 static_cast<unsigned long long>(pr.cycles), link.stats().describe().c_str(), pr.timing.table().c_str());
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "plant: %s\n", e.what());
+    code = 3;
+  }
+  ::_exit(code);
+}
+
+int wait_plant(pid_t pid) {
+  for (int i = 0; i < 500; ++i) {  // up to 5 s
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+    std::this_thread::sleep_for(10ms);
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  return -1;
+}
+
+// A ControllerLink that records every frame the controller read (the session's signals).
+class RecordingLink : public hil::ControllerLink {
+ public:
+  explicit RecordingLink(CanHand& hand) : hand_(hand) { frames_.reserve(20000); }
+  control::SensorLayout layout() const override { return hand_.layout(); }
+  bool activate(std::string* why) override { return hand_.activate(why); }
+  void deactivate() override { hand_.deactivate(); }
+  std::string fault_reason() const override { return hand_.fault_reason(); }
+  control::HandState state() const override { return hand_.state(); }
+  bool read(control::SensorFrame& out) override {
+    const bool fresh = hand_.read(out);
+    if (fresh && frames_.size() < frames_.capacity()) frames_.push_back(out);
+    return fresh;
+  }
+  bool write(const control::HandCommand& cmd) override { return hand_.write(cmd); }
+  void offer_hello(const hil::Hello& mine) override { hand_.offer_hello(mine); }
+  std::optional<hil::Hello> wait_peer_hello(std::chrono::nanoseconds timeout) override { return hand_.wait_peer_hello(timeout); }
+  void refuse(const std::string& reason) override { hand_.refuse(reason); }
+  bool peer_alive() const override { return hand_.peer_alive(); }
+  std::uint64_t echoed_command_sequence() const override { return hand_.echoed_command_sequence(); }
+  std::chrono::nanoseconds received_at() const override { return hand_.received_at(); }
+  const std::vector<control::SensorFrame>& frames() const { return frames_; }
+
+ private:
+  CanHand& hand_;
+  std::vector<control::SensorFrame> frames_;
+};
+
+// The controller's session time (s), published by the tick hook; -1 before the loop.
+std::atomic<double> g_session_t{-1.0};
+
+// Wait until the session has run `t_s` seconds (at most 30 s of wall time).
+void wait_session_time(double t_s) {
+  for (int i = 0; i < 3000 && g_session_t.load() < t_s; ++i) std::this_thread::sleep_for(10ms);
+}
+
+struct SessionRun {
+  hil::ControllerResult result;
+  std::unique_ptr<control::Executive> exec;
+  std::unique_ptr<CanHand> hand;
+  std::vector<control::SensorFrame> frames;
+  std::vector<std::pair<double, double>> hand_time;  // per tick: session time, the stamp of the newest frame (hand clock)
+  int plant_exit = 0;
+};
+
+// One session: plant process + controller here. `during` runs in a thread while the
+// session goes (fault injection).
+SessionRun run_session(const control::LoadedScene& scene, const std::string& iface, bool fd, PlantTweaks tweaks = {},
+                std::function<void()> during = {}) {
+  SessionRun r;
+  const double rate = scene.spec.task.control_rate_hz;
+  control::SensorLayout layout;
+  {
+    sim::World w(scene.spec, *scene.hand);
+    layout = w.layout();
+  }
+  CanOptions o;
+  o.socket.iface = iface;
+  o.socket.fd = fd;
+  o.liveliness_timeout = 2 * kStateTimeout;
+  r.hand = std::make_unique<CanHand>(*scene.hand, layout, rate, o);
+  RecordingLink link(*r.hand);
+  r.exec = std::make_unique<control::Executive>(scene.spec.task, *scene.hand, layout);
+  hil::Hello mine = hil::make_hello(hil::Role::kController, "controller (test)", *scene.hand, layout, rate);
+  mine.session_id = (static_cast<std::uint64_t>(::getpid()) << 32) ^ static_cast<std::uint64_t>(hil::monotonic_now().count());
+  hil::ControllerOptions co;
+  co.duration_s = scene.spec.duration_s;
+  co.state_timeout = kStateTimeout;
+  co.handshake_timeout = 10s;
+  g_session_t = -1.0;
+  const pid_t plant = start_plant(scene, iface, fd, tweaks);
+  std::thread side;
+  if (during) side = std::thread(during);
+  hil::ControllerSession session(link, *r.exec, mine, co, nullptr);
+  r.hand_time.reserve(static_cast<std::size_t>(co.duration_s * rate) + 16);
+  session.on_tick([&](std::chrono::nanoseconds t, const hil::TimingStats&) {
+    const double ts = std::chrono::duration<double>(t).count();
+    g_session_t = ts;
+    if (!link.frames().empty() && r.hand_time.size() < r.hand_time.capacity())
+      r.hand_time.emplace_back(ts, std::chrono::duration<double>(link.frames().back().stamp).count());
+  });
+  r.result = session.run(nullptr);
+  g_session_t = 1e9;  // releases any waiting injector
+  if (side.joinable()) side.join();
+  r.plant_exit = wait_plant(plant);
+  r.frames = link.frames();
+  std::printf("session on %s: %s after %.3f s (%llu ticks, %llu stale); plant exit %d\n  %s\n%s\n", iface.c_str(),
+              hil::to_string(r.result.end), r.result.session_s, static_cast<unsigned long long>(r.result.ticks),
+              static_cast<unsigned long long>(r.result.stale_cycles), r.plant_exit, r.hand->stats().describe().c_str(),
+              r.result.timing.table().c_str());
+  return r;
+}
+
+struct Commit {
+  std::string from, to, event;
+  double t;
+};
+
+std::vector<Commit> commits(const control::Executive& exec) {
+  std::vector<Commit> out;
+  const control::Task& task = exec.task();
+  for (const control::Record& r : exec.recorder().records()) {
+    if (r.kind != control::RecordKind::kCommit) continue;
+    Commit c;
+    c.from = task.phases()[static_cast<std::size_t>(r.phase)]->name();
+    c.to = r.phase_to >= 0 ? task.phases()[static_cast<std::size_t>(r.phase_to)]->name()
+                           : "outcome:" + task.outcome_name(r.outcome);
+    c.event = task.event_name(r.event);
+    c.t = std::chrono::duration<double>(r.t).count();
+    out.push_back(c);
+  }
+  return out;
+}
+
+std::string show(const std::vector<Commit>& v) {
+  std::ostringstream os;
+  for (const Commit& c : v) os << "  " << c.t << " s  " << c.from << " -(" << c.event << ")-> " << c.to << "\n";
+  return os.str();
+}
+
+bool entered_safe_phase(const control::Executive& exec) {
+  for (const control::Record& r : exec.recorder().records())
+    if (r.kind == control::RecordKind::kSafePhase) return true;
+  return false;
+}
+
+// `ip link set IFACE up|down`, as an ioctl (a shell would take a second in the guest)
+void set_link(const std::string& iface, bool up) {
+  SocketOptions so;
+  so.iface = iface;
+  so.fd = false;
+  CanSocket s(so);
+  ifreq r{};
+  std::strncpy(r.ifr_name, iface.c_str(), IFNAMSIZ - 1);
+  ASSERT_EQ(::ioctl(s.fd(), SIOCGIFFLAGS, &r), 0);
+  r.ifr_flags = static_cast<short>(up ? (r.ifr_flags | IFF_UP) : (r.ifr_flags & ~IFF_UP));
+  ASSERT_EQ(::ioctl(s.fd(), SIOCSIFFLAGS, &r), 0) << std::strerror(errno);
+}
+
+// ------------------------------------------------------------------------------------
+
+// The task over CAN FD against a plant process: the same phase sequence and the same
+// committed events, in the same order, as in simulation. Commit times within 50 ms + 10% of
+// the time: the controller paces itself on the wall clock, and the guest's single CPU misses
+// deadlines, which the session skips.
+// A candump log of the session, decoded with the DBC file through the project's decoder,
+// matches the frames the controller read.
+TEST(CanSession, IdenticalChainsOverCanFdAndCandumpDecodes) {
+  REQUIRE_UML();
+  const std::string file = task_file();
+  const control::LoadedScene scene = load(file);
+  sim::Simulation simulation(scene);
+  simulation.run();
+  const std::vector<Commit> want = commits(simulation.executive());
+  ASSERT_FALSE(want.empty());
+
+  const std::string log = "/tmp/can_session_candump.log";
+  const pid_t dump = ::fork();
+  if (dump == 0) {
+    const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(fd, 1);
+    ::execlp("candump", "candump", "-L", fd_iface().c_str(), static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  std::this_thread::sleep_for(200ms);
+  SessionRun r = run_session(scene, fd_iface(), true);
+  std::this_thread::sleep_for(100ms);
+  ::kill(dump, SIGINT);
+  ::waitpid(dump, nullptr, 0);
+
+  EXPECT_EQ(r.result.end, hil::SessionEnd::kTaskEnded) << r.result.reason;
+  EXPECT_EQ(r.exec->outcome_name(), simulation.task_outcome());
+  const std::vector<Commit> got = commits(*r.exec);
+  ASSERT_EQ(got.size(), want.size()) << "simulation:\n" << show(want) << "over CAN FD:\n" << show(got);
+  // the same commits (phase left, phase entered, event), each within the time tolerance;
+  // in the same order, except that commits of parallel chains less than 0.15 s apart may
+  // swap (their order rests on a tick or two)
+  std::vector<int> match(want.size(), -1);
+  std::vector<bool> used(got.size(), false);
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    for (std::size_t j = 0; j < got.size(); ++j) {
+      if (used[j] || got[j].from != want[i].from || got[j].to != want[i].to || got[j].event != want[i].event) continue;
+      match[i] = static_cast<int>(j);
+      used[j] = true;
+      break;
+    }
+    ASSERT_GE(match[i], 0) << "commit " << i << " of the simulation is missing over CAN FD:\n" << show(want) << "over CAN FD:\n"
+                           << show(got);
+    EXPECT_NEAR(got[static_cast<std::size_t>(match[i])].t, want[i].t, 0.05 + 0.1 * want[i].t) << i << " " << want[i].event;
+  }
+  for (std::size_t i = 0; i < want.size(); ++i)
+    for (std::size_t k = i + 1; k < want.size(); ++k)
+      if (want[k].t - want[i].t > 0.15) {
+        EXPECT_LT(match[i], match[k]) << "commits " << i << " and " << k << " swapped";
+      }
+  double worst = 0.0;
+  for (std::size_t i = 0; i < want.size(); ++i)
+    worst = std::max(worst, std::abs(got[static_cast<std::size_t>(match[i])].t - want[i].t));
+  std::printf("%s over CAN FD: %zu commits in the order of the simulation, largest time difference %.3f s "
+              "\n", file.c_str(), got.size(), worst);
+  EXPECT_EQ(r.hand->stats().rejects, 0u);
+  EXPECT_EQ(r.plant_exit, 0);
+
+  // the candump log through the DBC file
+  const Dbc dbc = Dbc::parse(dbc_text(r.hand->bus()), "generated");
+  std::ifstream in(log);
+  ASSERT_TRUE(in) << log;
+  std::vector<DecodedFrame> decoded;
+  std::string line;
+  std::size_t lines = 0, bad = 0;
+  while (std::getline(in, line)) {
+    ++lines;
+    std::optional<canfd_frame> f = parse_candump_line(line);
+    if (!f) {
+      ++bad;
+      continue;
+    }
+    if (std::optional<DecodedFrame> d = dbc.decode(*f)) decoded.push_back(*d);
+  }
+  EXPECT_EQ(bad, 0u);
+  ASSERT_GT(lines, r.frames.size());
+  // the state frames of node 0 and 1, by sequence, against what the controller read
+  const BusLayout& bus = r.hand->bus();
+  std::size_t matched = 0;
+  std::size_t next = 0;
+  for (const control::SensorFrame& fr : r.frames) {
+    const auto seq = static_cast<std::uint8_t>(fr.sequence);
+    for (int n = 0; n < bus.node_count(); ++n) {
+      const std::string msg = "STATE_" + bus.nodes[static_cast<std::size_t>(n)].name;
+      std::size_t k = next;
+      for (; k < decoded.size(); ++k)
+        if (decoded[k].message == msg && static_cast<std::uint8_t>(decoded[k].signal("seq")) == seq) break;
+      if (k == decoded.size()) continue;
+      const NodeLayout& node = bus.nodes[static_cast<std::size_t>(n)];
+      for (std::size_t j = 0; j < node.dofs.size(); ++j) {
+        const int d = node.dofs[j];
+        EXPECT_DOUBLE_EQ(decoded[k].signal("q" + std::to_string(j)), fr.q[d]);
+        EXPECT_DOUBLE_EQ(decoded[k].signal("tau" + std::to_string(j)), fr.tau[d]);
+      }
+      EXPECT_DOUBLE_EQ(decoded[k].signal("fz"), fr.tip_force(2, node.finger));
+      EXPECT_DOUBLE_EQ(decoded[k].signal("stress_rate"), fr.stress_rate[node.finger]);
+      ++matched;
+      if (n == 0) next = k;
+    }
+  }
+  EXPECT_GT(matched, r.frames.size() * static_cast<std::size_t>(bus.node_count()) * 9 / 10)
+      << matched << " of " << r.frames.size() << " cycles found in the candump log";
+}
+
+// Classic CAN at 1 Mbit/s cannot carry the hand at the task's 1 kHz: refused with the
+// numbers; at the rate the budget picks the task completes.
+TEST(CanSession, ClassicAtTheBudgetRateCompletesTheTask) {
+  REQUIRE_UML();
+  const control::LoadedScene full = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml", 0.0);
+  control::SensorLayout layout;
+  {
+    sim::World w(full.spec, *full.hand);
+    layout = w.layout();
+  }
+  CanOptions o;
+  o.socket.iface = classic_iface();
+  o.socket.fd = false;
+  try {
+    CanHand refused(*full.hand, layout, full.spec.task.control_rate_hz, o);
+    FAIL() << "a classic bus at 1 kHz was accepted";
+  } catch (const BudgetError& e) {
+    EXPECT_NE(std::string(e.what()).find("above the 70% ceiling"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("highest rate that fits"), std::string::npos) << e.what();
+  }
+  // the highest control rate that fits among those the plant's 4 kHz physics can run
+  const BusLayout bus = BusLayout::of(*full.hand, layout, BusKind::kClassic);
+  std::vector<double> rates;
+  for (int div = 1; div <= 40; ++div)
+    if (full.spec.physics.physics_rate_hz / div <= full.spec.task.control_rate_hz)
+      rates.push_back(full.spec.physics.physics_rate_hz / div);
+  const double rate = pick_rate(bus, o.timing, o.ceiling, rates);
+  ASSERT_GT(rate, 0.0);
+  std::printf("classic CAN: %s; running at %g Hz\n", bus_load(bus, o.timing, 1000.0).describe(bus, o.timing).c_str(), rate);
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml", rate);
+  SessionRun r = run_session(scene, classic_iface(), false);
+  EXPECT_EQ(r.result.end, hil::SessionEnd::kTaskEnded) << r.result.reason;
+  EXPECT_EQ(r.exec->outcome_name(), "success");
+  EXPECT_EQ(r.hand->stats().rejects, 0u);
+  std::printf("classic CAN at %g Hz: %s\n", rate, r.hand->stats().describe().c_str());
+}
+
+// A node falls silent mid-task: its cycles never complete, the state watchdog moves the
+// task to its safe phase.
+TEST(CanSession, SilentNodeTripsTheWatchdog) {
+  REQUIRE_UML();
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml");
+  PlantTweaks t;
+  t.silence_node_after = static_cast<std::uint64_t>(0.5 * kTestRateHz);  // 0.5 s into the task
+  SessionRun r = run_session(scene, fd_iface(), true, t);
+  EXPECT_TRUE(r.result.end == hil::SessionEnd::kStateStale || r.result.end == hil::SessionEnd::kPeerLost)
+      << hil::to_string(r.result.end) << ": " << r.result.reason;
+  EXPECT_EQ(r.exec->status(), control::Executive::Status::kSafe);
+  EXPECT_TRUE(entered_safe_phase(*r.exec));
+  EXPECT_GT(r.result.safe_phase_latency_s, 0.0);
+  EXPECT_LT(r.result.safe_phase_latency_s, 0.250 + 0.100);
+  EXPECT_GE(r.result.session_s, 0.45);
+  EXPECT_LT(r.result.session_s, 3.0);
+}
+
+// The interface goes down mid-task: CanHand faults with the reason, the task goes to its
+// safe phase.
+TEST(CanSession, InterfaceDownGoesToTheSafePhase) {
+  REQUIRE_UML();
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml");
+  const std::string iface = fd_iface();
+  SessionRun r = run_session(scene, iface, true, {}, [&] {
+    wait_session_time(0.4);
+    set_link(iface, false);
+  });
+  set_link(iface, true);
+  EXPECT_EQ(r.hand->state(), control::HandState::kFault);
+  EXPECT_NE(r.hand->fault_reason().find(iface), std::string::npos) << r.hand->fault_reason();
+  EXPECT_NE(r.hand->fault_reason().find("down"), std::string::npos) << r.hand->fault_reason();
+  EXPECT_EQ(r.exec->status(), control::Executive::Status::kSafe) << hil::to_string(r.result.end);
+  EXPECT_TRUE(entered_safe_phase(*r.exec));
+  std::printf("interface down: %s; session end %s (%s)\n", r.hand->fault_reason().c_str(), hil::to_string(r.result.end),
+              r.result.reason.c_str());
+}
+
+// Error frames on the bus are counted by class; warnings leave the task running, a bus-off
+// ends it in the safe phase with the reason.
+TEST(CanSession, InjectedErrorFramesAreCountedAndBusOffIsAFault) {
+  REQUIRE_UML();
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml");
+  const std::string iface = fd_iface();
+  SessionRun r = run_session(scene, iface, true, {}, [&] {
+    SocketOptions so;
+    so.iface = iface;
+    so.fd = true;
+    CanSocket s(so);
+    wait_session_time(0.3);
+    canfd_frame e{};
+    e.len = CAN_ERR_DLC;
+    for (int i = 0; i < 5; ++i) {
+      e.can_id = CAN_ERR_FLAG | CAN_ERR_CRTL;
+      e.data[1] = CAN_ERR_CRTL_RX_WARNING;
+      s.write(e);
+      std::this_thread::sleep_for(10ms);
+    }
+    for (int i = 0; i < 3; ++i) {
+      e = canfd_frame{};
+      e.len = CAN_ERR_DLC;
+      e.can_id = CAN_ERR_FLAG | CAN_ERR_PROT;
+      e.data[2] = CAN_ERR_PROT_STUFF;
+      s.write(e);
+      std::this_thread::sleep_for(10ms);
+    }
+    wait_session_time(1.0);
+    e = canfd_frame{};
+    e.len = CAN_ERR_DLC;
+    e.can_id = CAN_ERR_FLAG | CAN_ERR_BUSOFF;
+    s.write(e);
+  });
+  const CanStats& st = r.hand->stats();
+  std::printf("error frames: %s\n", st.describe().c_str());
+  EXPECT_EQ(st.errors_controller, 5u);
+  EXPECT_EQ(st.errors_protocol, 3u);
+  EXPECT_EQ(st.errors_bus_off, 1u);
+  EXPECT_EQ(st.error_frames, 9u);
+  EXPECT_NE(r.hand->fault_reason().find("bus-off"), std::string::npos) << r.hand->fault_reason();
+  EXPECT_EQ(r.exec->status(), control::Executive::Status::kSafe) << hil::to_string(r.result.end);
+  EXPECT_TRUE(entered_safe_phase(*r.exec));
+  // the warnings did not stop the task: the bus-off did, 1 s into the session
+  EXPECT_GT(r.result.session_s, 0.95);
+}
+
+}  // namespace
