@@ -23,6 +23,7 @@
 #include <string>
 
 #include "dexphase/control/hand_backend.hpp"
+#include "dexphase/control/recorder.hpp"
 #include "dexphase/hil/handshake.hpp"
 
 namespace dexphase::hil {
@@ -69,6 +70,13 @@ class ControllerLink : public control::HandBackend {
   // The sequence of the last command the hand had applied when it sampled the frame
   // returned by the last successful read() (0: none yet).
   virtual std::uint64_t echoed_command_sequence() const = 0;
+  // Monotonic time (hil::monotonic_now) at which the frame returned by the last successful
+  // read() arrived; negative when the transport does not know (the session then uses the
+  // time it read the frame).
+  virtual std::chrono::nanoseconds received_at() const { return std::chrono::nanoseconds(-1); }
+  // Offer one of the executive's records to monitors on the bus (realtime: never blocks;
+  // may drop). Names resolve through the task given to the transport, if any.
+  virtual void publish_record(const control::Record& record) { (void)record; }
 };
 
 // Hand side: serves a hand (any HandBackend) to a remote controller.

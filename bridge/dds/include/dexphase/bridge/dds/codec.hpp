@@ -1,0 +1,49 @@
+// Codecs between the control structs and the DDS samples of idl/dexphase_hand.idl. Pure
+// functions: no DDS calls, no allocation for the streaming types (state, command, event),
+// so they run on the tick path. A sample that does not fit the bounds of the IDL
+// (MAX_DOF joints, MAX_FINGERS fingers, MAX_SKIN skin samples per tick) or the
+// receiver's layout is refused (false), never truncated silently.
+#pragma once
+
+#include <cstdint>
+
+#include "dexphase/control/hand_backend.hpp"
+#include "dexphase/control/recorder.hpp"
+#include "dexphase/hil/link.hpp"
+#include "dexphase_hand.h"
+
+namespace dexphase::control {
+class Task;
+}
+
+namespace dexphase::bridge::dds {
+
+struct StateMeta {
+  std::uint64_t command_sequence = 0;
+  std::uint64_t session_id = 0;
+  control::HandState state = control::HandState::kInactive;
+};
+
+std::uint8_t encode_hand_state(control::HandState s);
+control::HandState decode_hand_state(std::uint8_t v);  // unknown values: kFault
+
+// --- realtime ---
+bool encode_state(const control::SensorFrame& f, const StateMeta& meta, dexphase_msg_HandState& out);
+// `out` must be presized (SensorFrame::resize) for the layout the sample carries.
+bool decode_state(const dexphase_msg_HandState& m, control::SensorFrame& out, StateMeta& meta);
+bool encode_command(const control::HandCommand& c, std::uint64_t session_id, dexphase_msg_HandCommand& out);
+// `out` must be presized (HandCommand::resize) for the sample's dof.
+bool decode_command(const dexphase_msg_HandCommand& m, control::HandCommand& out, std::uint64_t& session_id);
+// Names from `task` (may be null: names stay empty).
+void encode_event(const control::Record& r, const control::Task* task, std::uint64_t session_id,
+                  dexphase_msg_Event& out);
+
+// --- not realtime ---
+// False when a joint name or the hash does not fit, or there are more than MAX_DOF joints
+// (the name is truncated to fit).
+bool encode_hello(const hil::Hello& h, dexphase_msg_Hello& out);
+hil::Hello decode_hello(const dexphase_msg_Hello& m);
+void encode_session(const hil::SessionMessage& s, dexphase_msg_Session& out);  // reason truncated to fit
+hil::SessionMessage decode_session(const dexphase_msg_Session& m);
+
+}  // namespace dexphase::bridge::dds

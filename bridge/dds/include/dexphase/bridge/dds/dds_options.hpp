@@ -1,0 +1,30 @@
+// Where and how the DDS bridge talks: domain, topic prefix, Cyclone configuration, QoS
+// timing. Topics (docs/hil.md): <prefix>/hand_state, <prefix>/hand_command,
+// <prefix>/hello, <prefix>/session, <prefix>/events, <prefix>/heartbeat.
+#pragma once
+
+#include <chrono>
+#include <string>
+
+namespace dexphase::bridge::dds {
+
+struct DdsOptions {
+  int domain = 0;
+  std::string prefix = "dexphase/hand";
+  // Cyclone configuration: XML text or a file:// URI. Empty: the CYCLONEDDS_URI
+  // environment variable when set, otherwise the shipped loopback configuration
+  // (loopback_config(): no traffic leaves the machine).
+  std::string config;
+  // deadline QoS of the state and command streams: a reader that sees no sample for this
+  // long reports the stream stale (watchdogs)
+  std::chrono::nanoseconds stream_deadline = std::chrono::milliseconds(50);
+  // automatic liveliness lease of every writer: a side whose process stops is seen lost
+  // after this long at most
+  std::chrono::nanoseconds liveliness_lease = std::chrono::milliseconds(250);
+  std::chrono::nanoseconds activation_timeout = std::chrono::seconds(3);
+};
+
+// bridge/dds/cyclonedds-loopback.xml, compiled in.
+const char* loopback_config();
+
+}  // namespace dexphase::bridge::dds

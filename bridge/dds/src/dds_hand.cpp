@@ -1,0 +1,290 @@
+#include "dexphase/bridge/dds/dds_hand.hpp"
+
+#include <unistd.h>
+
+#include <array>
+#include <random>
+
+#include "dexphase/bridge/dds/codec.hpp"
+#include "dexphase/hil/mailbox.hpp"
+#include "dexphase/hil/rt_loop.hpp"
+#include "participant.hpp"
+
+namespace dexphase::bridge::dds {
+
+struct DdsHand::Impl {
+  struct Rx {
+    dexphase_msg_HandState msg{};
+    std::chrono::nanoseconds received{0};
+  };
+
+  Impl(const DdsOptions& o, const control::SensorLayout& l) : layout(l), part(o) {}
+  ~Impl() {
+    sender.stop();
+    part.close();  // waits for listeners: nothing below is touched afterwards
+  }
+
+  control::SensorLayout layout;
+  detail::Participant part;
+  dds_entity_t state_reader = 0, hello_reader = 0, session_reader = 0;
+  dds_entity_t command_writer = 0, hello_writer = 0, session_writer = 0, event_writer = 0, heartbeat_writer = 0;
+
+  hil::Mailbox<Rx> rx;
+  hil::Mailbox<dexphase_msg_HandCommand> tx;
+  std::atomic<bool> tx_posted{false};
+  // event records: single producer (tick), single consumer (sender)
+  std::array<control::Record, 1024> events{};
+  std::atomic<std::uint64_t> ev_head{0}, ev_tail{0};
+  const control::Task* task = nullptr;
+
+  detail::Sender sender;
+  detail::Inbox<hil::Hello> hellos;
+  detail::Inbox<hil::SessionMessage> messages;
+  detail::Signal state_signal;
+  std::atomic<std::uint64_t> rx_session{0};
+  std::atomic<bool> alive{false};
+  std::atomic<bool> stale{false};
+  std::atomic<std::uint64_t> deadline_misses{0};
+  std::atomic<std::uint64_t> bad{0};
+  std::atomic<std::uint64_t> heartbeats{0};
+
+  // tick side
+  std::atomic<bool> local_active{false};
+  std::uint64_t session_id = 0;
+  StateMeta last_meta;
+  std::uint64_t last_frame_seq = ~std::uint64_t{0};
+  std::chrono::nanoseconds received_at{-1};
+
+  void send(const hil::SessionMessage& m) {
+    dexphase_msg_Session s{};
+    encode_session(m, s);
+    dds_write(session_writer, &s);
+  }
+};
+
+namespace {
+
+void on_state(dds_entity_t rd, void* arg) {
+  auto* s = static_cast<DdsHand::Impl*>(arg);
+  for (;;) {
+    DdsHand::Impl::Rx& b = s->rx.back();
+    void* buf[1] = {&b.msg};
+    dds_sample_info_t info;
+    if (dds_take(rd, buf, &info, 1, 1) <= 0) break;
+    if (!info.valid_data) continue;
+    b.received = hil::monotonic_now();
+    s->rx_session.store(b.msg.session_id, std::memory_order_release);
+    s->stale.store(false, std::memory_order_release);
+    s->rx.publish();
+    s->state_signal.bump();
+  }
+}
+
+void on_state_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
+  static_cast<DdsHand::Impl*>(arg)->alive.store(status.alive_count > 0, std::memory_order_release);
+}
+
+void on_state_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t, void* arg) {
+  auto* s = static_cast<DdsHand::Impl*>(arg);
+  s->deadline_misses.fetch_add(1);
+  s->stale.store(true, std::memory_order_release);
+}
+
+void on_hello(dds_entity_t rd, void* arg) {
+  auto* s = static_cast<DdsHand::Impl*>(arg);
+  dexphase_msg_Hello m{};
+  void* buf[1] = {&m};
+  dds_sample_info_t info;
+  while (dds_take(rd, buf, &info, 1, 1) > 0)
+    if (info.valid_data && m.role == 1) s->hellos.push(decode_hello(m));
+}
+
+void on_session(dds_entity_t rd, void* arg) {
+  auto* s = static_cast<DdsHand::Impl*>(arg);
+  dexphase_msg_Session m{};
+  void* buf[1] = {&m};
+  dds_sample_info_t info;
+  while (dds_take(rd, buf, &info, 1, 1) > 0)
+    if (info.valid_data && m.from == 1) s->messages.push(decode_session(m));
+}
+
+}  // namespace
+
+DdsHand::DdsHand(const DdsOptions& options, const control::SensorLayout& layout)
+    : impl_(std::make_unique<Impl>(options, layout)) {
+  Impl& s = *impl_;
+  const detail::Participant& p = s.part;
+  s.rx.init(Impl::Rx{});
+  s.tx.init(dexphase_msg_HandCommand{});
+
+  dds_listener_t* l = dds_create_listener(&s);
+  dds_lset_data_available(l, on_state);
+  dds_lset_liveliness_changed(l, on_state_liveliness);
+  dds_lset_requested_deadline_missed(l, on_state_deadline);
+  s.state_reader = p.reader(p.topics().state, p.stream_qos(), l);
+  dds_delete_listener(l);
+  l = dds_create_listener(&s);
+  dds_lset_data_available(l, on_hello);
+  s.hello_reader = p.reader(p.topics().hello, p.hello_qos(), l);
+  dds_delete_listener(l);
+  l = dds_create_listener(&s);
+  dds_lset_data_available(l, on_session);
+  s.session_reader = p.reader(p.topics().session, p.session_qos(), l);
+  dds_delete_listener(l);
+
+  s.command_writer = p.writer(p.topics().command, p.stream_qos());
+  s.hello_writer = p.writer(p.topics().hello, p.hello_qos());
+  s.session_writer = p.writer(p.topics().session, p.session_qos());
+  s.event_writer = p.writer(p.topics().events, p.events_qos());
+  s.heartbeat_writer = p.writer(p.topics().heartbeat, p.heartbeat_qos());
+
+  s.sender.start(
+      [&s] {
+        if (s.tx.fetch()) dds_write(s.command_writer, &s.tx.front());
+        const std::uint64_t head = s.ev_head.load(std::memory_order_acquire);
+        std::uint64_t tail = s.ev_tail.load(std::memory_order_relaxed);
+        for (; tail < head; ++tail) {
+          dexphase_msg_Event e{};
+          encode_event(s.events[tail % s.events.size()], s.task, s.session_id, e);
+          dds_write(s.event_writer, &e);
+        }
+        s.ev_tail.store(tail, std::memory_order_release);
+      },
+      [&s] {
+        dexphase_msg_Heartbeat h{};
+        h.role = 0;
+        h.session_id = s.session_id;
+        h.count = s.heartbeats.fetch_add(1);
+        h.stamp_ns = hil::monotonic_now().count();
+        h.state = encode_hand_state(s.local_active.load() ? control::HandState::kActive : control::HandState::kInactive);
+        dds_write(s.heartbeat_writer, &h);
+      },
+      std::chrono::milliseconds(100));
+}
+
+DdsHand::~DdsHand() {
+  try {
+    deactivate();
+  } catch (...) {
+  }
+}
+
+void DdsHand::set_task(const control::Task* task) { impl_->task = task; }
+
+control::SensorLayout DdsHand::layout() const { return impl_->layout; }
+
+void DdsHand::offer_hello(const hil::Hello& mine) {
+  Impl& s = *impl_;
+  s.session_id = mine.session_id;
+  if (s.session_id == 0) {
+    std::random_device rd;
+    s.session_id = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^ static_cast<std::uint64_t>(getpid());
+  }
+  hil::Hello h = mine;
+  h.session_id = s.session_id;
+  dexphase_msg_Hello m{};
+  encode_hello(h, m);
+  dds_write(s.hello_writer, &m);
+}
+
+std::optional<hil::Hello> DdsHand::wait_peer_hello(std::chrono::nanoseconds timeout) {
+  return impl_->hellos.wait(timeout, [](const hil::Hello& h) { return h.role == hil::Role::kPlant; });
+}
+
+void DdsHand::refuse(const std::string& reason) {
+  impl_->send({hil::SessionMessage::Kind::kRefuse, hil::Role::kController, impl_->session_id, reason});
+}
+
+bool DdsHand::activate(std::string* why) {
+  Impl& s = *impl_;
+  const std::uint64_t id = s.session_id;
+  const auto timeout = s.part.options().activation_timeout;
+  s.send({hil::SessionMessage::Kind::kActivate, hil::Role::kController, id, ""});
+  const std::optional<hil::SessionMessage> m = s.messages.wait(timeout, [id](const hil::SessionMessage& x) {
+    return x.session_id == id &&
+           (x.kind == hil::SessionMessage::Kind::kAccept || x.kind == hil::SessionMessage::Kind::kRefuse);
+  });
+  if (!m) {
+    if (why) *why = "the hand side did not answer the activation within " +
+                    std::to_string(std::chrono::duration<double>(timeout).count()) + " s";
+    return false;
+  }
+  if (m->kind == hil::SessionMessage::Kind::kRefuse) {
+    if (why) *why = m->reason;
+    return false;
+  }
+  // the first frame of this session
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (s.rx_session.load(std::memory_order_acquire) != id) {
+    if (std::chrono::steady_clock::now() > until) {
+      if (why) *why = "the hand side accepted but sent no sensor frame of the session";
+      return false;
+    }
+    s.state_signal.wait_past(s.state_signal.count(), std::chrono::milliseconds(20));
+  }
+  s.last_meta = StateMeta{0, id, control::HandState::kActive};
+  s.local_active.store(true);
+  return true;
+}
+
+void DdsHand::deactivate() {
+  Impl& s = *impl_;
+  if (!s.local_active.exchange(false)) return;
+  s.send({hil::SessionMessage::Kind::kStop, hil::Role::kController, s.session_id, "the controller ended the session"});
+}
+
+control::HandState DdsHand::state() const {
+  const Impl& s = *impl_;
+  if (!s.local_active.load(std::memory_order_relaxed)) return control::HandState::kInactive;
+  if (s.last_meta.session_id != s.session_id) return control::HandState::kInactive;
+  return s.last_meta.state;
+}
+
+bool DdsHand::read(control::SensorFrame& out) {
+  Impl& s = *impl_;
+  if (!s.rx.fetch()) return false;
+  const Impl::Rx& r = s.rx.front();
+  StateMeta meta;
+  if (!decode_state(r.msg, out, meta)) {
+    s.bad.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  s.last_meta = meta;
+  if (r.msg.frame_seq == s.last_frame_seq) return false;
+  s.last_frame_seq = r.msg.frame_seq;
+  s.received_at = r.received;
+  return true;
+}
+
+bool DdsHand::write(const control::HandCommand& cmd) {
+  Impl& s = *impl_;
+  if (!s.local_active.load(std::memory_order_relaxed)) return false;
+  if (!encode_command(cmd, s.session_id, s.tx.back())) return false;
+  s.tx.publish();
+  s.sender.wake();
+  return true;
+}
+
+bool DdsHand::peer_alive() const {
+  return impl_->alive.load(std::memory_order_acquire) && !impl_->stale.load(std::memory_order_acquire);
+}
+std::uint64_t DdsHand::echoed_command_sequence() const { return impl_->last_meta.command_sequence; }
+std::chrono::nanoseconds DdsHand::received_at() const { return impl_->received_at; }
+
+void DdsHand::publish_record(const control::Record& record) {
+  Impl& s = *impl_;
+  const std::uint64_t head = s.ev_head.load(std::memory_order_relaxed);
+  if (head - s.ev_tail.load(std::memory_order_acquire) >= s.events.size()) return;  // full: dropped
+  s.events[head % s.events.size()] = record;
+  s.ev_head.store(head + 1, std::memory_order_release);
+}
+
+std::uint64_t DdsHand::states_received() const { return impl_->state_signal.count(); }
+bool DdsHand::wait_for_state(std::uint64_t seen, std::chrono::nanoseconds timeout) {
+  return impl_->state_signal.wait_past(seen, timeout);
+}
+
+std::uint64_t DdsHand::deadline_misses() const { return impl_->deadline_misses.load(); }
+std::uint64_t DdsHand::bad_samples() const { return impl_->bad.load(); }
+
+}  // namespace dexphase::bridge::dds

@@ -1,0 +1,186 @@
+#include "dexphase/bridge/dds/dds_plant_server.hpp"
+
+#include "dexphase/bridge/dds/codec.hpp"
+#include "dexphase/hil/mailbox.hpp"
+#include "dexphase/hil/rt_loop.hpp"
+#include "participant.hpp"
+
+namespace dexphase::bridge::dds {
+
+struct DdsPlantLink::Impl {
+  Impl(const DdsOptions& o, const control::SensorLayout& l) : layout(l), part(o) {}
+  ~Impl() {
+    sender.stop();
+    part.close();
+  }
+
+  control::SensorLayout layout;
+  detail::Participant part;
+  dds_entity_t command_reader = 0, hello_reader = 0, session_reader = 0;
+  dds_entity_t state_writer = 0, hello_writer = 0, session_writer = 0, heartbeat_writer = 0;
+
+  hil::Mailbox<dexphase_msg_HandCommand> rx;
+  hil::Mailbox<dexphase_msg_HandState> tx;
+  detail::Sender sender;
+  detail::Inbox<hil::Hello> hellos;
+  detail::Inbox<hil::SessionMessage> messages;
+  detail::Signal command_signal;
+  std::atomic<bool> alive{false};
+  std::atomic<bool> stale{false};
+  std::atomic<std::uint64_t> accepted{0};
+  std::atomic<std::uint64_t> bad{0};
+  std::atomic<std::uint64_t> heartbeats{0};
+  std::atomic<std::uint8_t> state{0};
+};
+
+namespace {
+
+void on_command(dds_entity_t rd, void* arg) {
+  auto* s = static_cast<DdsPlantLink::Impl*>(arg);
+  for (;;) {
+    void* buf[1] = {&s->rx.back()};
+    dds_sample_info_t info;
+    if (dds_take(rd, buf, &info, 1, 1) <= 0) break;
+    if (!info.valid_data) continue;
+    s->stale.store(false, std::memory_order_release);
+    s->rx.publish();
+    s->command_signal.bump();
+  }
+}
+
+void on_command_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
+  static_cast<DdsPlantLink::Impl*>(arg)->alive.store(status.alive_count > 0, std::memory_order_release);
+}
+
+void on_command_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t, void* arg) {
+  static_cast<DdsPlantLink::Impl*>(arg)->stale.store(true, std::memory_order_release);
+}
+
+void on_hello(dds_entity_t rd, void* arg) {
+  auto* s = static_cast<DdsPlantLink::Impl*>(arg);
+  dexphase_msg_Hello m{};
+  void* buf[1] = {&m};
+  dds_sample_info_t info;
+  while (dds_take(rd, buf, &info, 1, 1) > 0)
+    if (info.valid_data && m.role == 0) s->hellos.push(decode_hello(m));
+}
+
+void on_session(dds_entity_t rd, void* arg) {
+  auto* s = static_cast<DdsPlantLink::Impl*>(arg);
+  dexphase_msg_Session m{};
+  void* buf[1] = {&m};
+  dds_sample_info_t info;
+  while (dds_take(rd, buf, &info, 1, 1) > 0)
+    if (info.valid_data && m.from == 0) s->messages.push(decode_session(m));
+}
+
+}  // namespace
+
+DdsPlantLink::DdsPlantLink(const DdsOptions& options, const control::SensorLayout& layout)
+    : impl_(std::make_unique<Impl>(options, layout)) {
+  Impl& s = *impl_;
+  const detail::Participant& p = s.part;
+  s.rx.init(dexphase_msg_HandCommand{});
+  s.tx.init(dexphase_msg_HandState{});
+
+  dds_listener_t* l = dds_create_listener(&s);
+  dds_lset_data_available(l, on_command);
+  dds_lset_liveliness_changed(l, on_command_liveliness);
+  dds_lset_requested_deadline_missed(l, on_command_deadline);
+  s.command_reader = p.reader(p.topics().command, p.stream_qos(), l);
+  dds_delete_listener(l);
+  l = dds_create_listener(&s);
+  dds_lset_data_available(l, on_hello);
+  s.hello_reader = p.reader(p.topics().hello, p.hello_qos(), l);
+  dds_delete_listener(l);
+  l = dds_create_listener(&s);
+  dds_lset_data_available(l, on_session);
+  s.session_reader = p.reader(p.topics().session, p.session_qos(), l);
+  dds_delete_listener(l);
+
+  s.state_writer = p.writer(p.topics().state, p.stream_qos());
+  s.hello_writer = p.writer(p.topics().hello, p.hello_qos());
+  s.session_writer = p.writer(p.topics().session, p.session_qos());
+  s.heartbeat_writer = p.writer(p.topics().heartbeat, p.heartbeat_qos());
+
+  s.sender.start(
+      [&s] {
+        if (s.tx.fetch()) dds_write(s.state_writer, &s.tx.front());
+      },
+      [&s] {
+        dexphase_msg_Heartbeat h{};
+        h.role = 1;
+        h.session_id = s.accepted.load();
+        h.count = s.heartbeats.fetch_add(1);
+        h.stamp_ns = hil::monotonic_now().count();
+        h.state = s.state.load();
+        dds_write(s.heartbeat_writer, &h);
+      },
+      std::chrono::milliseconds(100));
+}
+
+DdsPlantLink::~DdsPlantLink() = default;
+
+void DdsPlantLink::offer_hello(const hil::Hello& mine) {
+  dexphase_msg_Hello m{};
+  encode_hello(mine, m);
+  dds_write(impl_->hello_writer, &m);
+}
+
+void DdsPlantLink::send(const hil::SessionMessage& m) {
+  if (m.kind == hil::SessionMessage::Kind::kAccept) impl_->accepted.store(m.session_id);
+  dexphase_msg_Session s{};
+  encode_session(m, s);
+  dds_write(impl_->session_writer, &s);
+}
+
+std::optional<hil::Hello> DdsPlantLink::poll_peer_hello() { return impl_->hellos.pop(); }
+std::optional<hil::SessionMessage> DdsPlantLink::poll_message() { return impl_->messages.pop(); }
+
+bool DdsPlantLink::take_command(control::HandCommand& out) {
+  Impl& s = *impl_;
+  if (!s.rx.fetch()) return false;
+  const dexphase_msg_HandCommand& m = s.rx.front();
+  const std::uint64_t accepted = s.accepted.load(std::memory_order_relaxed);
+  if (accepted == 0 || m.session_id != accepted) return false;
+  std::uint64_t session = 0;
+  if (!decode_command(m, out, session)) {
+    s.bad.fetch_add(1, std::memory_order_relaxed);
+    return false;
+  }
+  return true;
+}
+
+void DdsPlantLink::publish_state(const control::SensorFrame& frame, std::uint64_t echoed_command_sequence,
+                                 control::HandState state) {
+  Impl& s = *impl_;
+  StateMeta meta;
+  meta.command_sequence = echoed_command_sequence;
+  meta.state = state;
+  meta.session_id = state == control::HandState::kInactive ? 0 : s.accepted.load(std::memory_order_relaxed);
+  s.state.store(encode_hand_state(state), std::memory_order_relaxed);
+  if (!encode_state(frame, meta, s.tx.back())) {
+    s.bad.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  s.tx.publish();
+  s.sender.wake();
+}
+
+bool DdsPlantLink::peer_alive() const {
+  return impl_->alive.load(std::memory_order_acquire) && !impl_->stale.load(std::memory_order_acquire);
+}
+
+std::uint64_t DdsPlantLink::commands_received() const { return impl_->command_signal.count(); }
+bool DdsPlantLink::wait_for_command(std::uint64_t seen, std::chrono::nanoseconds timeout) {
+  return impl_->command_signal.wait_past(seen, timeout);
+}
+void DdsPlantLink::accept_session(std::uint64_t session_id) { impl_->accepted.store(session_id); }
+
+DdsPlantServer::DdsPlantServer(control::HandBackend& hand, hil::Hello mine, const hil::PlantOptions& plant,
+                               const DdsOptions& dds, hil::SessionLog* log, std::function<void()> advance)
+    : link_(dds, mine.layout), session_(link_, hand, mine, plant, log, std::move(advance)) {}
+
+hil::PlantResult DdsPlantServer::run(const std::atomic<bool>* stop) { return session_.run(stop); }
+
+}  // namespace dexphase::bridge::dds

@@ -1,0 +1,240 @@
+#include "dexphase/hil/controller_session.hpp"
+
+#include <array>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+
+#include "dexphase/hil/operator_stop.hpp"
+
+namespace dexphase::hil {
+
+namespace {
+
+using std::chrono::nanoseconds;
+
+double seconds(nanoseconds d) { return static_cast<double>(d.count()) * 1e-9; }
+
+nanoseconds period_of(double rate_hz) { return nanoseconds(std::llround(1e9 / rate_hz)); }
+
+std::size_t capacity_for(const ControllerOptions& o, double rate_hz) {
+  return static_cast<std::size_t>(std::max(0.0, o.duration_s + o.safe_hold_s + 1.0) * rate_hz) + 1024;
+}
+
+constexpr const char* kStaleReason = "watchdog: no fresh sensor frame from the hand within the state timeout";
+constexpr const char* kPeerLostReason = "watchdog: the hand's liveliness was lost";
+constexpr const char* kInactiveReason = "the hand left the active state (its own watchdog or stop)";
+constexpr const char* kSigintReason = "operator stop (SIGINT)";
+constexpr const char* kSigtermReason = "operator stop (SIGTERM)";
+constexpr const char* kStopReason = "operator stop";
+
+}  // namespace
+
+ControllerSession::ControllerSession(ControllerLink& link, control::Executive& exec, Hello mine,
+                                     const ControllerOptions& options, SessionLog* log)
+    : link_(link),
+      exec_(exec),
+      mine_(std::move(mine)),
+      options_(options),
+      log_(log),
+      timing_(period_of(mine_.control_rate_hz), capacity_for(options, mine_.control_rate_hz)) {}
+
+ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
+  ControllerResult res;
+  const nanoseconds period = period_of(mine_.control_rate_hz);
+  const nanoseconds wall0 = monotonic_now();
+  auto note = [&](const std::string& kind, const std::string& text) {
+    if (log_) log_->note(kind, nanoseconds(0), text);
+  };
+
+  // handshake
+  link_.offer_hello(mine_);
+  note("hello", "offered: " + mine_.name + ", hand " + mine_.hand_name + " " + mine_.hand_model_hash);
+  std::optional<Hello> peer = link_.wait_peer_hello(options_.handshake_timeout);
+  if (!peer) {
+    res.end = SessionEnd::kNoPeer;
+    res.reason = "no hand answered within " + std::to_string(seconds(options_.handshake_timeout)) + " s";
+    note("refused", res.reason);
+    return res;
+  }
+  res.peer = *peer;
+  note("hello", "hand side: " + peer->name + ", hand " + peer->hand_name + " " + peer->hand_model_hash);
+  const std::string mismatch = handshake_mismatch(mine_, *peer);
+  if (!mismatch.empty()) {
+    link_.refuse(mismatch);
+    res.end = SessionEnd::kRefused;
+    res.reason = "handshake refused: " + mismatch;
+    note("refused", res.reason);
+    return res;
+  }
+  std::string why;
+  if (!link_.activate(&why)) {
+    res.end = SessionEnd::kRefused;
+    res.reason = "activation refused by " + peer->name + ": " + why;
+    note("refused", res.reason);
+    return res;
+  }
+  const std::string warning = apply_realtime(options_.rt);
+  if (!warning.empty()) {
+    std::fprintf(stderr, "dexphase: warning: %s\n", warning.c_str());
+    note("warning", warning);
+  }
+
+  // the loop
+  control::SensorFrame frame;
+  frame.resize(link_.layout());
+  struct Sent {
+    std::uint64_t seq = 0;
+    nanoseconds at{0};
+  };
+  std::array<Sent, 512> sent{};
+  std::uint64_t last_echo = 0;
+  Watchdog state_wd(options_.state_timeout);
+  PeriodicClock clock(period);
+  clock.start(monotonic_now());
+  if (log_) log_->session(nanoseconds(0), "active", "handshake matched; the hand accepted the session");
+  state_wd.arm(clock.start_time());
+  nanoseconds last_fresh = clock.start_time();
+  bool safe = false;
+  nanoseconds safe_at{0};
+  const auto max_ticks = static_cast<std::uint64_t>(std::llround(options_.duration_s * mine_.control_rate_hz));
+  const auto hold_ticks = static_cast<std::uint64_t>(std::llround(options_.safe_hold_s * mine_.control_rate_hz));
+  std::uint64_t safe_ticks = 0;
+  std::uint64_t skipped_seen = 0;
+  std::size_t records_seen = 0;
+  nanoseconds next_timing_line = clock.start_time() + std::chrono::seconds(1);
+  double win_wake = 0, win_compute = 0, win_rtt = 0;
+  nanoseconds t{0};
+
+  for (;;) {
+    const nanoseconds deadline = clock.wait();
+    const nanoseconds woke = clock.woke();
+    t = deadline - clock.start_time();
+    if (clock.skipped() != skipped_seen) {
+      timing_.add_skipped(clock.skipped() - skipped_seen);
+      skipped_seen = clock.skipped();
+    }
+
+    // the newest frame
+    nanoseconds rtt{-1};
+    if (link_.read(frame)) {
+      const nanoseconds rx = link_.received_at().count() >= 0 ? link_.received_at() : woke;
+      state_wd.feed(woke);
+      last_fresh = rx;
+      const std::uint64_t echo = link_.echoed_command_sequence();
+      if (echo != last_echo && echo != 0) {
+        const Sent& s = sent[echo % sent.size()];
+        if (s.seq == echo) rtt = rx - s.at;
+        last_echo = echo;
+      }
+    } else {
+      ++res.stale_cycles;
+    }
+
+    // watchdogs and the operator stop
+    if (!safe) {
+      const char* reason = nullptr;
+      SessionEnd end = SessionEnd::kRunning;
+      if (stop && stop->load(std::memory_order_relaxed)) {
+        const int sig = operator_stop_signal();
+        reason = sig == SIGINT ? kSigintReason : sig == SIGTERM ? kSigtermReason : kStopReason;
+        end = SessionEnd::kOperatorStop;
+      } else if (state_wd.expired(woke)) {
+        reason = kStaleReason;
+        end = SessionEnd::kStateStale;
+      } else if (!link_.peer_alive()) {
+        reason = kPeerLostReason;
+        end = SessionEnd::kPeerLost;
+      } else if (link_.state() != control::HandState::kActive) {
+        reason = kInactiveReason;
+        end = SessionEnd::kHandInactive;
+      }
+      if (reason) {
+        exec_.enter_safe_phase(t, reason);
+        safe = true;
+        safe_at = t;
+        res.end = end;
+        if (end != SessionEnd::kOperatorStop) {
+          res.safe_phase_latency_s = seconds(woke - last_fresh);
+          if (log_) log_->watchdog(t, reason, seconds(woke - last_fresh));
+        }
+        if (log_) log_->session(t, "stopping", reason);
+      }
+    }
+
+    const control::HandCommand& cmd = exec_.tick(t, frame);
+    if (!safe && exec_.status() == control::Executive::Status::kSafe) {
+      // a task part threw: the executive went to its safe phase by itself
+      safe = true;
+      safe_at = t;
+      res.end = SessionEnd::kFault;
+      if (log_) log_->session(t, "stopping", exec_.safe_reason());
+    }
+    if (link_.write(cmd)) {
+      Sent& s = sent[cmd.sequence % sent.size()];
+      s.seq = cmd.sequence;
+      s.at = monotonic_now();
+    }
+    CycleTiming ct;
+    ct.deadline = deadline;
+    ct.woke = woke;
+    ct.done = monotonic_now();
+    ct.round_trip = rtt;
+    timing_.record(ct);
+    ++res.ticks;
+
+    // the session log: new records, a timing line per second
+    const auto& records = exec_.recorder().records();
+    for (; records_seen < records.size(); ++records_seen) {
+      if (log_) log_->record(records[records_seen]);
+      link_.publish_record(records[records_seen]);
+    }
+    if (log_) {
+      win_wake = std::max(win_wake, timing_.last_wake_latency_us());
+      win_compute = std::max(win_compute, timing_.last_compute_us());
+      if (rtt.count() >= 0) win_rtt = std::max(win_rtt, timing_.last_round_trip_us());
+      if (woke >= next_timing_line) {
+        LogEntry e;
+        e.kind = LogEntry::Kind::kTiming;
+        e.t = t;
+        e.a = static_cast<double>(timing_.cycles());
+        e.b = static_cast<double>(timing_.missed());
+        e.c = win_wake;
+        e.d = win_compute;
+        e.e = win_rtt;
+        log_->push(e);
+        win_wake = win_compute = win_rtt = 0;
+        next_timing_line = woke + std::chrono::seconds(1);
+      }
+    }
+    if (hook_) hook_(t, timing_);
+
+    // endings
+    if (exec_.status() == control::Executive::Status::kFinished) {
+      res.end = SessionEnd::kTaskEnded;
+      break;
+    }
+    if (safe && ++safe_ticks > hold_ticks) break;
+    if (!safe && res.ticks >= max_ticks) {
+      res.end = SessionEnd::kDuration;
+      break;
+    }
+  }
+  (void)safe_at;
+
+  link_.deactivate();
+  res.session_s = seconds(t + period);
+  res.wall_s = seconds(monotonic_now() - wall0);
+  res.timing = timing_.summary();
+  switch (res.end) {
+    case SessionEnd::kTaskEnded: res.reason = "the task ended: " + exec_.outcome_name(); break;
+    case SessionEnd::kDuration:
+      res.reason = "duration_s (" + std::to_string(options_.duration_s) + " s) reached before the task ended";
+      break;
+    default: res.reason = exec_.safe_reason() ? exec_.safe_reason() : to_string(res.end); break;
+  }
+  if (log_) log_->session(t, "inactive", to_string(res.end));
+  return res;
+}
+
+}  // namespace dexphase::hil
