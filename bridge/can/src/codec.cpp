@@ -18,16 +18,18 @@ T quantize(double v, double scale, CodecCounters& c) {
     ++c.saturated;
     return v > 0 ? std::numeric_limits<T>::max() : (v < 0 ? std::numeric_limits<T>::min() : T{0});
   }
-  const double r = std::nearbyint(v / scale);
-  if (r < lo) {
+  const double x = v / scale;
+  if (x < lo - 0.5) {
     ++c.saturated;
     return std::numeric_limits<T>::min();
   }
-  if (r > hi) {
+  if (x > hi + 0.5) {
     ++c.saturated;
     return std::numeric_limits<T>::max();
   }
-  return static_cast<T>(r);
+  // round half away from zero without a libm call (x lies within the field's range here)
+  const auto r = static_cast<std::int64_t>(x + (x >= 0.0 ? 0.5 : -0.5));
+  return static_cast<T>(std::clamp<std::int64_t>(r, static_cast<std::int64_t>(lo), static_cast<std::int64_t>(hi)));
 }
 
 template <typename T>
