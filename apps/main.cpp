@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
       add_check_command(app),
       add_graph_command(app),
       add_run_command(app),
+      add_suite_command(app),
   };
 
   // parse; help on stdout (exit 0), usage of the failing (sub)command on stderr (exit 2)

@@ -1,0 +1,118 @@
+# A compact grasp-and-lift for the suites: the two-finger hand closes on the 40 mm cube
+# (joint impedance, as grasp_cube.yaml), lifts it 20 mm in joint space (the tips rise at
+# constant x: the joint targets are the inverse kinematics of the closed tips raised by
+# 20 mm), holds it, and ends in success. Every phase watches the links' clearance to the
+# obstacles (FCL) and the force the world exerts on the fingers' skin: a link that
+# touches an obstacle commits `link_collision` and the task retreats into `Retreat`
+# (outcome failure). The obstacles are parked out of reach; the obstacle suite
+# (obstacles.suite.yaml) moves them into place with --set.
+name: lift
+duration_s: 3.5
+hand:
+  urdf: ../hands/two_finger.urdf
+  base: {position: [0, 0, 0.14], rpy: [0, 0, 0]}
+  initial_q: {left_j1: -0.1, left_j2: 0.1, right_j1: -0.1, right_j2: 0.1}
+  fingertip:
+    friction: 1.0
+    spinning_friction: 0.003
+    contact: {stiffness: 3000, damping: 1}
+objects:
+  - name: object
+    shape: {type: box, size: [0.04, 0.04, 0.04]}
+    mass: 0.075
+    pose: {position: [0, 0, 0.02], rpy: [0, 0, 0]}
+    friction: 0.8
+table: {height: 0, size: [0.6, 0.6, 0.05], friction: 0.6}
+obstacles:
+  # parked out of reach (x, y >= 0.25 m); the obstacle suite moves them into place
+  - name: post
+    shape: {type: cylinder, radius: 0.005, length: 0.08}
+    pose: {position: [0.25, 0.25, 0.04]}
+  - name: tip_post
+    shape: {type: cylinder, radius: 0.002, length: 0.03}
+    pose: {position: [0.25, 0.30, 0.02]}
+  - name: plate_front
+    shape: {type: box, size: [0.16, 0.004, 0.054]}
+    pose: {position: [0.25, 0.35, 0.093]}
+  - name: plate_back
+    shape: {type: box, size: [0.16, 0.004, 0.054]}
+    pose: {position: [0.25, 0.40, 0.093]}
+  - name: bar
+    shape: {type: box, size: [0.016, 0.06, 0.006]}
+    pose: {position: [0.25, 0.45, 0.1]}
+  # kinematic: held at its first waypoint until a case gives it a path
+  - name: intruder
+    shape: {type: cylinder, radius: 0.005, length: 0.08}
+    pose: {position: [0.30, 0.25, 0.04]}
+    waypoints:
+      - {t: 0, position: [0.30, 0.25, 0.04]}
+      - {t: 10, position: [0.30, 0.25, 0.04]}
+physics: {rate_hz: 4000, solver_iterations: 50, seed: 1}
+task:
+  root: Top
+  safe_phase: Relax
+  control_rate_hz: 1000
+  features:
+    - {name: clear_left, type: link_clearance, finger: left}
+    - {name: clear_right, type: link_clearance, finger: right}
+  events:
+    # a link of either finger within 0.5 mm of (or into) an obstacle or the table: each
+    # finger's term weighs 0.5, so one finger alone commits
+    - name: link_collision
+      preparatory: 0.4
+      commitment: 0.45
+      hysteresis: 0.05
+      sensor:
+        - {feature: clear_left, weight: 1, cdf: {type: step, at: 0.0005, falling: true}}
+        - {feature: clear_right, weight: 1, cdf: {type: step, at: 0.0005, falling: true}}
+  phases:
+    - name: Top
+      type: manager
+      chains:
+        - {name: main, entry: Close, phases: [Close, Lift, Hold, Retreat, Relax]}
+    - name: Close
+      fingers: [left, right]
+      law: {type: joint_impedance, kp: 2.0, kd: 0.05}
+      trajectory:
+        type: min_jerk
+        duration_s: 0.8
+        target: {left_j1: 0.1, left_j2: 0.2, right_j1: 0.1, right_j2: 0.2}
+      timeout_s: 2
+      exits:
+        link_collision: Retreat
+        trajectory_done: Lift
+        timeout: Relax
+    - name: Lift
+      fingers: [left, right]
+      law: {type: joint_impedance, kp: 2.0, kd: 0.05}
+      trajectory:
+        type: min_jerk
+        duration_s: 1.0
+        target: {left_j1: -0.3196, left_j2: 1.2342, right_j1: -0.3196, right_j2: 1.2342}
+      timeout_s: 2
+      exits:
+        link_collision: Retreat
+        trajectory_done: Hold
+        timeout: Relax
+    - name: Hold
+      fingers: [left, right]
+      law: {type: joint_impedance, kp: 2.0, kd: 0.05}
+      trajectory: {type: hold}
+      timeout_s: 0.5
+      exits:
+        link_collision: Retreat
+        timeout: {outcome: success}
+    - name: Retreat
+      description: a link touched an obstacle; open the fingers and stop
+      fingers: [left, right]
+      law: {type: joint_impedance, kp: 2.0, kd: 0.05}
+      trajectory:
+        type: min_jerk
+        duration_s: 0.3
+        target: {left_j1: -0.1, left_j2: 0.1, right_j1: -0.1, right_j2: 0.1}
+      exits:
+        trajectory_done: {outcome: collision}
+    - name: Relax
+      fingers: [left, right]
+      law: {type: relax}
+      outcome: failure
