@@ -56,3 +56,5 @@ if(TARGET dexphase::bridge_can)
 endif()
 # the short-time energy features on synthetic signals
 dexphase_add_test(energy_features_test SOURCES energy_features_test.cpp LIBS dexphase::control)
+# the suite runner, the obstacle and constraint-violation suites, the contact constraints
+include(suite_tests.cmake)

@@ -1,0 +1,21 @@
+# The contact and workspace constraints, `dexphase suite` itself (suite_cli_test.py: a
+# tiny suite with a failing case, shards, filters, JUnit), and the two suites of
+# scenes/suites/ run as ctest tests. Included by tests/CMakeLists.txt.
+dexphase_add_test(contact_constraints_test SOURCES contact_constraints_test.cpp LIBS dexphase::control)
+
+foreach(case IN ITEMS failing_case_report shard_partition filter_glob junit_well_formed bad_suite_file
+                      sweep_expansion help_suite)
+  add_test(NAME suite_cli_test.${case}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/suite_cli_test.py $<TARGET_FILE:dexphase>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/suite_cli_test ${case})
+  set_tests_properties(suite_cli_test.${case} PROPERTIES TIMEOUT 300)
+endforeach()
+
+# the suites: each case a `dexphase run`, two at a time
+foreach(suite IN ITEMS obstacles constraints)
+  add_test(NAME suite.${suite}
+           COMMAND $<TARGET_FILE:dexphase> suite ${PROJECT_SOURCE_DIR}/scenes/suites/${suite}.suite.yaml --jobs 2
+                   --out ${CMAKE_CURRENT_BINARY_DIR}/suites/${suite}
+                   --junit ${CMAKE_CURRENT_BINARY_DIR}/suites/${suite}.junit.xml)
+  set_tests_properties(suite.${suite} PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+endforeach()
