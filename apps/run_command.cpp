@@ -16,6 +16,7 @@
 #include <optional>
 
 #include "command.hpp"
+#include "transition_probe.hpp"
 #include "dexphase/control/geometry.hpp"
 #include "dexphase/control/geometry_check.hpp"
 #include "dexphase/control/run_outputs.hpp"
@@ -43,7 +44,7 @@ class GroundTruthColumns {
       for (const std::string& j : hand.dof_names()) log.add_column(k + j);
     objects0_ = static_cast<int>(log.columns());
     for (const control::ObjectSpec& o : scene.objects)
-      for (const char* k : {".x", ".y", ".z", ".qw", ".qx", ".qy", ".qz", ".vx", ".vy", ".vz"})
+      for (const char* k : {".x", ".y", ".z", ".qw", ".qx", ".qy", ".qz", ".vx", ".vy", ".vz", ".world_force"})
         log.add_column("gt_object." + o.name + k);
     tips0_ = static_cast<int>(log.columns());
     for (const control::Finger& f : hand.fingers())
@@ -55,6 +56,7 @@ class GroundTruthColumns {
       for (const char* k : {".x", ".y", ".z"}) log.add_column("gt_obstacle." + scene.obstacles[i].name + k);
     }
     contacts_ = log.add_column("gt_contacts");
+    penetration_ = log.add_column("gt_penetration.max");
   }
 
   void sample(const sim::GroundTruth& gt) {
@@ -69,7 +71,8 @@ class GroundTruthColumns {
     for (const sim::ObjectState& o : gt.objects) {
       const Eigen::Quaterniond q(o.X_WO.linear());
       const double v[] = {o.X_WO.translation().x(), o.X_WO.translation().y(), o.X_WO.translation().z(),
-                          q.w(), q.x(), q.y(), q.z(), o.v_W.x(), o.v_W.y(), o.v_W.z()};
+                          q.w(), q.x(), q.y(), q.z(), o.v_W.x(), o.v_W.y(), o.v_W.z(),
+                          o.world_contact_force_W.norm()};
       for (double x : v) log_.set(c++, x);
     }
     c = tips0_;
@@ -82,11 +85,14 @@ class GroundTruthColumns {
     for (int i : kinematic_)
       for (int a = 0; a < 3; ++a) log_.set(c++, gt.obstacles_X[static_cast<std::size_t>(i)].translation()[a]);
     log_.set(contacts_, static_cast<double>(gt.contacts.size()));
+    // deepest penetration of any hand link into any obstacle or the table
+    const double min_d = gt.link_obstacle_distance_m.size() > 0 ? gt.link_obstacle_distance_m.minCoeff() : 0.0;
+    log_.set(penetration_, min_d < 0.0 ? -min_d : 0.0);
   }
 
  private:
   SignalLog& log_;
-  int t_ = -1, joints0_ = -1, objects0_ = -1, tips0_ = -1, obstacles0_ = -1, contacts_ = -1;
+  int t_ = -1, joints0_ = -1, objects0_ = -1, tips0_ = -1, obstacles0_ = -1, contacts_ = -1, penetration_ = -1;
   std::vector<int> kinematic_;
 };
 
@@ -245,11 +251,13 @@ int run(const RunArgs& args) {
   log.open((fs::path(out) / "signals.csv").string());
 
   Progress progress(s.duration_s());
+  TransitionProbe transition(scene->spec, s);
   double min_clearance = std::numeric_limits<double>::infinity();
   s.on_tick([&](const sim::Simulation& sim) {
     const control::DataManager& dm = sim.executive().data();
     signals.sample(std::chrono::nanoseconds(std::llround(dm.t_s() * 1e9)));
     truth.sample(sim.ground_truth());
+    transition.sample(sim.ground_truth());
     log.commit();
     if (geometry) min_clearance = std::min(min_clearance, geometry->min_clearance());
     progress.tick(sim);
@@ -280,6 +288,7 @@ int run(const RunArgs& args) {
     info.metrics.push_back({"object." + o.name + ".lift_m", moved.z()});
   }
   if (geometry) info.metrics.push_back({"min_clearance_m", min_clearance});
+  transition.append_metrics(exec, info.metrics);
   info.notes = {{"backend", "sim"}, {"scene_file", scene->spec.file}};
   control::write_text_file((fs::path(out) / "events.jsonl").string(), control::events_jsonl(exec));
   control::write_text_file((fs::path(out) / "summary.json").string(), control::summary_json(exec, info));

@@ -32,9 +32,11 @@ dexphase_add_test(geometry_test SOURCES geometry_test.cpp LIBS dexphase::control
 dexphase_add_test(geometry_bullet_test SOURCES geometry_bullet_test.cpp LIBS dexphase::sim)
 dexphase_add_test(run_outputs_test SOURCES run_outputs_test.cpp LIBS dexphase::control)
 dexphase_add_test(grasp_test SOURCES grasp_test.cpp LIBS dexphase::control)
+dexphase_add_test(transition_metrics_test SOURCES transition_metrics_test.cpp LIBS dexphase::control)
 dexphase_add_test(sim_kinematics_test SOURCES sim_kinematics_test.cpp LIBS dexphase::sim)
 dexphase_add_test(sim_world_test SOURCES sim_world_test.cpp LIBS dexphase::sim)
 dexphase_add_test(sim_simulation_test SOURCES sim_simulation_test.cpp LIBS dexphase::sim)
+dexphase_add_test(acquire_lift_replace_test SOURCES acquire_lift_replace_test.cpp LIBS dexphase::sim TIMEOUT 900)
 dexphase_add_test(control_laws_test
   SOURCES control_laws_test.cpp control_motion_test.cpp control_params_test.cpp control_alloc_test.cpp
   LIBS dexphase::control)

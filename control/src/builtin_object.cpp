@@ -8,11 +8,21 @@
 //   s_i   = max(0, f_sq + k_sq (f_sq - n_i . [(I - G^+ G) a]_i))   squeeze per contact,
 //           a = -f_tip (measured forces the tips apply), n_i = unit(c - p_i)
 //   f_int = (I - G^+ G) [s_1 n_1; ...; s_n n_n]                    internal: zero net wrench
-//   tau   = J_i^T (f_ext,i + f_int,i) + g(q)
+//   tau   = J_c,i^T (f_ext,i + f_int,i) + g(q) + B qd
+//
+// J_c,i is the Jacobian of the contact point p_i + r n_i, on the fingertip's surface (r: the
+// radius of the tip's sphere), not of its centre: a force along the object's face (the
+// weight it carries, or the push onto a table) has a lever arm of a few millimetres about
+// the distal joint, and the radius changes it by half or more. B qd cancels the hand
+// model's joint damping (URDF <dynamics damping>) at the measured joint velocities: near a
+// stretched finger a small joint damping is a large damping of the tip along the finger,
+// which would make the object lag its setpoint by millimetres per cm/s. The object
+// impedance's own damping D remains.
 //
 // Cooperative fingers, free motion or constrained by the environment.
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "cartesian_space.hpp"
 
@@ -27,6 +37,8 @@ struct ObjectParams {
   double squeeze_n = 1.0, squeeze_gain = 0.5;
   double max_tip_force_n = 10.0;
   bool gravity = true;
+  std::optional<double> contact_radius_m;  // default: the tip link's sphere at the tip point
+  bool damping_compensation = true;        // cancel the model's joint damping
 };
 
 class ObjectImpedance final : public ControlLaw {
@@ -37,7 +49,12 @@ class ObjectImpedance final : public ControlLaw {
         V_(Points3::Zero(3, n_)), normals_(Points3::Zero(3, n_)), f_(Points3::Zero(3, n_)),
         f_ext_(Eigen::VectorXd::Zero(3 * n_)), f_int_(Eigen::VectorXd::Zero(3 * n_)),
         q_sq_(Eigen::VectorXd::Zero(3 * n_)), a_(Eigen::VectorXd::Zero(3 * n_)), a_int_(Eigen::VectorXd::Zero(3 * n_)),
-        scratch_tips_(Eigen::VectorXd::Zero(3 * n_)), scratch_xd_(Eigen::VectorXd::Zero(3 * n_)), scratch_P_(Points3::Zero(3, n_)), scratch_V_(Points3::Zero(3, n_)) {}
+        scratch_tips_(Eigen::VectorXd::Zero(3 * n_)), scratch_xd_(Eigen::VectorXd::Zero(3 * n_)), scratch_P_(Points3::Zero(3, n_)), scratch_V_(Points3::Zero(3, n_)),
+        J_c_(3, hand.dof()) {
+    J_c_.setZero();
+    for (int f : fingers_)
+      radius_.push_back(p_.contact_radius_m ? *p_.contact_radius_m : tip_sphere_radius(hand, f));
+  }
 
   int motion_size() const override { return p_.orientation ? 6 : 3; }
   int force_size() const override { return 1; }
@@ -120,7 +137,7 @@ class ObjectImpedance final : public ControlLaw {
       const double mag = f.norm();
       if (mag > p_.max_tip_force_n) f *= p_.max_tip_force_n / mag;
       f_.col(i) = f;
-      command_tip_force(dm, fingers_[static_cast<std::size_t>(i)], f, p_.gravity, cmd);
+      command_contact_force(dm, i, f, cmd);
     }
   }
 
@@ -163,6 +180,26 @@ class ObjectImpedance final : public ControlLaw {
     est.update(P, V);
   }
 
+  // tau = J_c^T f + g(q), J_c at the contact point on the tip's surface toward the centroid
+  void command_contact_force(const DataManager& dm, int i, const Eigen::Vector3d& f_B, HandCommand& cmd) {
+    const int finger = fingers_[static_cast<std::size_t>(i)];
+    const double r = radius_[static_cast<std::size_t>(i)];
+    const Finger& fg = dm.hand().fingers()[static_cast<std::size_t>(finger)];
+    const Eigen::Isometry3d& X_BT = dm.X_BL()[static_cast<std::size_t>(fg.tip_link)];
+    const Eigen::Vector3d p_c_B = P_.col(i) + r * normals_.col(i);
+    dm.hand().point_jacobian(dm.X_BL(), fg.tip_link, X_BT.inverse() * p_c_B, J_c_);
+    const int m = static_cast<int>(fg.dofs.size());
+    for (int k = 0; k < m; ++k) {
+      const int d = fg.dofs[static_cast<std::size_t>(k)];
+      cmd.tau_ff[d] = J_c_.col(d).dot(f_B) + (p_.gravity ? dm.gravity_torques()[d] : 0.0) +
+                      (p_.damping_compensation ? dm.hand().dof_joint(d).damping * dm.sensors().qd[d] : 0.0);
+      cmd.q_des[d] = dm.sensors().q[d];
+      cmd.qd_des[d] = 0.0;
+      cmd.kp[d] = 0.0;
+      cmd.kd[d] = 0.0;
+    }
+  }
+
   std::vector<int> fingers_;
   int n_;
   ObjectParams p_;
@@ -176,6 +213,8 @@ class ObjectImpedance final : public ControlLaw {
   // scratch for the const calls (measure, continue_from)
   mutable Eigen::VectorXd scratch_tips_, scratch_xd_;
   mutable Points3 scratch_P_, scratch_V_;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J_c_;  // contact-point Jacobian (3 x dof)
+  std::vector<double> radius_;                    // per finger (m)
 };
 
 std::unique_ptr<ControlLaw> make_object_impedance(YamlReader& rd, const BuildContext& ctx) {
@@ -196,6 +235,8 @@ std::unique_ptr<ControlLaw> make_object_impedance(YamlReader& rd, const BuildCon
   p.squeeze_gain = rd.number("squeeze_gain", p.squeeze_gain, Range::at_least(0.0));
   p.max_tip_force_n = rd.number("max_tip_force_n", p.max_tip_force_n, Range::positive_only());
   p.gravity = rd.boolean("gravity_compensation", true);
+  p.contact_radius_m = rd.optional_number("contact_radius_m", Range::at_least(0.0));
+  p.damping_compensation = rd.boolean("damping_compensation", true);
   return std::make_unique<ObjectImpedance>(ctx.hand, ctx.fingers, p);
 }
 
@@ -210,7 +251,10 @@ void register_object_laws(Registry& r) {
              "vector; 3+: rotation vector); f: squeeze force per contact (N). params: stiffness (N/m, default "
              "300), damping (N s/m, default 6), orientation (default true), rot_stiffness (N m/rad, default 0.3), "
              "rot_damping (N m s/rad, default 0.005), mass (kg, default 0), squeeze_n (N, default 1), "
-             "squeeze_gain (default 0.5), max_tip_force_n (N, default 10), gravity_compensation (default true)"});
+             "squeeze_gain (default 0.5), max_tip_force_n (N, default 10), gravity_compensation (default true), "
+             "contact_radius_m (m, default: the radius of the tip link's sphere at the tip point, else 0), "
+             "damping_compensation (cancel the model's joint damping at the measured joint velocities, default "
+             "true)"});
 }
 
 }  // namespace dexphase::control::builtin

@@ -113,6 +113,13 @@ void command_tip_force(const DataManager& dm, int finger, const Eigen::Vector3d&
   }
 }
 
+double tip_sphere_radius(const HandModel& hand, int finger) {
+  const Finger& f = hand.fingers()[static_cast<std::size_t>(finger)];
+  for (const Shape& s : hand.links()[static_cast<std::size_t>(f.tip_link)].collisions)
+    if (s.type == Shape::Type::kSphere && (s.X_LS.translation() - f.p_tip_L).norm() < 1e-6) return s.size.x();
+  return 0.0;
+}
+
 // --- params ---
 
 Eigen::Vector3d read_xyz(YamlReader& r, const std::string& key, double def, bool non_negative) {

@@ -72,6 +72,9 @@ void measure_tips(const DataManager& dm, const std::vector<int>& fingers, Eigen:
 std::uint64_t finger_mask(const std::vector<int>& fingers);
 // Write tau = J^T f (+ g) into the command of `finger`'s joints, torque mode (realtime).
 void command_tip_force(const DataManager& dm, int finger, const Eigen::Vector3d& f_B, bool gravity, HandCommand& cmd);
+// The radius of a sphere collision shape of the finger's tip link centred at its tip point
+// (m); 0 when it has none. Where a rounded fingertip touches, offset from the tip point.
+double tip_sphere_radius(const HandModel& hand, int finger);
 
 // --- params ---
 

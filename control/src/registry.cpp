@@ -23,8 +23,9 @@ const Registry& Registry::builtin() {
     builtin::register_constraints(r);
     builtin::register_cartesian(r);
     builtin::register_geometry(r);
-    builtin::register_contact_constraints(r);
     builtin::register_energy_features(r);
+    builtin::register_grasp_features(r);
+    builtin::register_contact_constraints(r);
     return r;
   }();
   return registry;

@@ -67,6 +67,7 @@ class SceneReader {
     read_sensors(r.child("sensors"), s.sensors);
     read_disturbances(r, s);
     read_physics(r.child("physics"), s.physics);
+    read_metrics(r.child("metrics"), s);
     s.task.root = "Top";
     if (require(r, "task", "phases, events and features")) {
       const YAML::Node task = r.child("task");
@@ -80,6 +81,7 @@ class SceneReader {
     }
     r.finish();
     check_rates(s);
+    check_metrics(s);
   }
 
  private:
@@ -384,7 +386,46 @@ class SceneReader {
     r.finish();
   }
 
+  void read_metrics(const YAML::Node& node, SceneSpec& s) {
+    if (!node.IsDefined()) return;
+    YamlReader r(node, "metrics", file_, d_);
+    if (!r.valid()) return;
+    if (r.has("transition")) {
+      MetricsSpec::Transition& t = s.metrics.transition;
+      YamlReader x(r.child("transition"), "metrics.transition", file_, d_);
+      if (x.valid()) {
+        t.present = true;
+        t.loc = x.loc();
+        t.phase = x.required_string("phase");
+        t.object = x.string("object", t.object);
+        t.force_n = x.number("force_n", t.force_n, kPositive);
+        t.band = x.number("band", t.band, Range::between(0.0, 1.0));
+        x.finish();
+        if (!object_exists(s, t.object)) {
+          std::vector<std::string> known;
+          for (const auto& o : s.objects) known.push_back(o.name);
+          std::string msg = "unknown object `" + t.object + "`";
+          msg += known.empty() ? std::string("; the scene has no objects") : scene::suggestion(t.object, known);
+          x.error("object", msg);
+        }
+      }
+    }
+    r.finish();
+  }
+
   // --- checks across sections ---
+
+  // a transition's phase is an action phase of the task
+  void check_metrics(const SceneSpec& s) {
+    const MetricsSpec::Transition& t = s.metrics.transition;
+    if (!t.present || t.phase.empty() || !notes_.has_task) return;
+    const PhaseSpec* p = s.task.find_phase(t.phase);
+    if (p == nullptr) {
+      std::vector<std::string> known;
+      for (const auto& q : s.task.phases) known.push_back(q.name);
+      d_.error(t.loc, "metrics.transition.phase", "unknown phase `" + t.phase + "`" + scene::suggestion(t.phase, known));
+    }
+  }
 
   static bool object_exists(const SceneSpec& s, const std::string& name) {
     for (const auto& o : s.objects)

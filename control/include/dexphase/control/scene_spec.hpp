@@ -131,6 +131,20 @@ struct PhysicsSpec {
   std::uint64_t seed = 1;
 };
 
+// What a run measures beyond its default metrics (docs/scene-format.md, `metrics`).
+struct MetricsSpec {
+  // The free-motion -> contact transition of the paper's Figure 5: the object/world force
+  // after the contact phase `phase` was entered, against `force_n`.
+  struct Transition {
+    bool present = false;
+    std::string phase;           // the contact phase (its entry is the commitment)
+    std::string object = "object";
+    double force_n = 2.0;        // the object/world force the startup ramps to (N)
+    double band = 0.05;          // settled: within band x force_n from then on
+    SourceLoc loc;
+  } transition;
+};
+
 struct SceneSpec {
   std::string file;  // absolute path of the scene file ("" when loaded from a string)
   std::string name;  // scene name (default: the file's stem)
@@ -142,6 +156,7 @@ struct SceneSpec {
   std::vector<DisturbanceSpec> disturbances;
   PhysicsSpec physics;
   double duration_s = 10.0;  // longest run before `aborted`
+  MetricsSpec metrics;
   TaskSpec task;
 };
 

@@ -1,0 +1,233 @@
+# The task of Hyde, Tremblay and Cutkosky (1995), Figure 1, on the planar two-finger hand:
+# acquire a 40 mm, 75 g cube from the table, lift it, put it back down, let go.
+#
+#   Top:      Acquire -> Lift -> Replace -> Retract
+#   Acquire:  one chain per finger, in parallel: open, extend toward the object until the
+#             fingertip feels it (contact event), then halt the setpoint inside the object
+#             so that the contact force ramps up to 0.8 N. A finger that feels nothing in
+#             time re-opens and tries again (twice); then the task fails cleanly.
+#   Lift:     cooperative object impedance: squeeze to 3 N, raise the object by 25 mm. An
+#             object stripped from the grasp (the fingertips lose it) sends the task back
+#             to the start of Acquire (once).
+#   Replace:  lower the object; near the table the object_world_contact event's confidence
+#             passes its preparatory threshold and the alert slows the object to a constant
+#             approach velocity; at commitment the contact phase starts and its startup
+#             halts the object setpoint inside the table so that the object/world force
+#             ramps to 2 N (the paper's Figure 5).
+#   Retract:  release and open the fingers.
+#
+# `metrics.transition` names the Figure 5 transition that summary.json measures
+# (docs/outputs.md). Without the alert: --set task.phases.Lower.alerts={}
+name: acquire_lift_replace
+duration_s: 10
+hand:
+  urdf: hands/two_finger.urdf
+  base: {position: [0, 0, 0.14], rpy: [0, 0, 0]}
+  initial_q: {left_j1: -0.1, left_j2: 0.1, right_j1: -0.1, right_j2: 0.1}
+  fingertip:
+    friction: 1.0
+    spinning_friction: 0.003
+    contact: {stiffness: 3000, damping: 1}
+objects:
+  - name: object
+    shape: {type: box, size: [0.04, 0.04, 0.04]}
+    mass: 0.075
+    pose: {position: [0, 0, 0.02], rpy: [0, 0, 0]}
+    friction: 0.8
+    texture: {wavelength: 0.0005, amplitude: 5}
+# a padded table: the impact of the object is a pulse of a few milliseconds
+table: {height: 0, size: [0.6, 0.6, 0.05], friction: 0.6, contact: {stiffness: 20000, damping: 5}}
+sensors:
+  encoder: {resolution: 1e-5, noise: 1e-5}
+  joint_torque: {noise: 0.001}
+  tip_force: {bandwidth_hz: 200, noise: 0.005}
+  skin_accel: {rate_hz: 4000, noise: 0.05, gain: 1}
+  stress_rate: {bandwidth_hz: 200, noise: 0.5, contact_area: 5e-5}
+physics: {rate_hz: 4000, solver_iterations: 50, seed: 1}
+metrics:
+  transition: {phase: Place, object: object, force_n: 2.0}
+task:
+  root: Top
+  safe_phase: Relax
+  control_rate_hz: 1000
+  features:
+    - {name: force_left, type: force_magnitude, finger: left}
+    - {name: force_right, type: force_magnitude, finger: right}
+    - {name: grasp_height, type: grasp_position, fingers: [left, right], axis: z}
+    - {name: load, type: grasp_load, fingers: [left, right]}
+    - {name: skin_left, type: skin_accel_peak, finger: left}
+    - {name: skin_right, type: skin_accel_peak, finger: right}
+  events:
+    - name: contact_left
+      preparatory: 0.3
+      commitment: 0.8
+      sensor:
+        - {feature: force_left, cdf: {type: ramp, from: 0.05, to: 0.3}}
+      context:
+        - {feature: time_in_phase, cdf: {type: step, at: 0.02}}
+    - name: contact_right
+      preparatory: 0.3
+      commitment: 0.8
+      sensor:
+        - {feature: force_right, cdf: {type: ramp, from: 0.05, to: 0.3}}
+      context:
+        - {feature: time_in_phase, cdf: {type: step, at: 0.02}}
+    # the object is stripped from the grasp: it slides through both fingertips (the skin
+    # feels the slip vibration) or both fingertips lose it
+    - name: stripped
+      preparatory: 0.3
+      commitment: 0.45
+      hysteresis: 0.1
+      sensor:
+        - {feature: force_left, weight: 1, cdf: {type: ramp, from: 0.4, to: 0.15}}
+        - {feature: force_right, weight: 1, cdf: {type: ramp, from: 0.4, to: 0.15}}
+        - {feature: skin_left, weight: 1, cdf: {type: ramp, from: 3, to: 15}}
+        - {feature: skin_right, weight: 1, cdf: {type: ramp, from: 3, to: 15}}
+      context:
+        - {feature: time_in_phase, cdf: {type: step, at: 0.05}}
+    # the table under the object: the grasp is near the height it had on the table (B: the
+    # table top is 0.14 m below the palm; the fingertips hold the cube 16 mm above it, at
+    # z = -0.124) and the fingers no longer carry the object's weight
+    - name: object_world_contact
+      preparatory: 0.3
+      commitment: 0.8
+      sensor:
+        - {feature: grasp_height, weight: 0.4, cdf: {type: ramp, from: -0.117, to: -0.120}}
+        - {feature: load, weight: 0.6, cdf: {type: ramp, from: 0.35, to: 0.1}}
+      context:
+        - {feature: time_in_phase, cdf: {type: step, at: 0.02}}
+  phases:
+    - name: Top
+      type: manager
+      chains:
+        - {name: main, entry: Acquire, phases: [Acquire, Lift, Replace, Retract, Relax]}
+
+    # --- Acquire: one chain per finger -------------------------------------------------
+    - name: Acquire
+      type: manager
+      description: both fingers reach the object and press on it, each on its own
+      chains:
+        - {name: left, entry: OpenL, phases: [OpenL, ExtendL, PressL, HeldL]}
+        - {name: right, entry: OpenR, phases: [OpenR, ExtendR, PressR, HeldR]}
+      exits:
+        success: Lift
+        failure: Relax
+    - name: OpenL
+      description: open the finger beside the object (free motion)
+      fingers: [left]
+      law: {type: joint_impedance, kp: 2.0, kd: 0.05}
+      trajectory: {type: min_jerk, duration_s: 0.3, target: {left_j1: -0.15, left_j2: 0.15}}
+      exits:
+        trajectory_done: ExtendL
+    - name: ExtendL
+      description: the fingertip moves toward the object until it feels it
+      fingers: [left]
+      law: {type: cartesian_impedance, stiffness: 200, damping: 4}
+      trajectory: {type: constant_velocity_tip, velocity: [0.04, 0, 0], duration_s: 0.85}
+      alerts: {contact_left: {type: approach_velocity, speed_m_per_s: 0.01}}
+      timeout_s: 1.5
+      exits:
+        contact_left: PressL
+        timeout: {to: OpenL, retries: 2, exhausted: {outcome: failure}}
+    - name: PressL
+      description: halt the setpoint inside the object; the contact force ramps to 0.8 N
+      fingers: [left]
+      law: {type: cartesian_impedance, stiffness: 200, damping: 4}
+      trajectory: {type: hold}
+      startup: {type: halt_inside, force_n: 0.8, duration_s: 0.15}
+      exits:
+        startup_done: HeldL
+    - name: HeldL
+      description: keep pressing until the other finger is there too
+      fingers: [left]
+      law: {type: cartesian_impedance, stiffness: 200, damping: 4}
+      trajectory: {type: hold}
+      outcome: success
+    - name: OpenR
+      description: open the finger beside the object (free motion)
+      fingers: [right]
+      law: {type: joint_impedance, kp: 2.0, kd: 0.05}
+      trajectory: {type: min_jerk, duration_s: 0.3, target: {right_j1: -0.15, right_j2: 0.15}}
+      exits:
+        trajectory_done: ExtendR
+    - name: ExtendR
+      description: the fingertip moves toward the object until it feels it
+      fingers: [right]
+      law: {type: cartesian_impedance, stiffness: 200, damping: 4}
+      trajectory: {type: constant_velocity_tip, velocity: [-0.04, 0, 0], duration_s: 0.85}
+      alerts: {contact_right: {type: approach_velocity, speed_m_per_s: 0.01}}
+      timeout_s: 1.5
+      exits:
+        contact_right: PressR
+        timeout: {to: OpenR, retries: 2, exhausted: {outcome: failure}}
+    - name: PressR
+      description: halt the setpoint inside the object; the contact force ramps to 0.8 N
+      fingers: [right]
+      law: {type: cartesian_impedance, stiffness: 200, damping: 4}
+      trajectory: {type: hold}
+      startup: {type: halt_inside, force_n: 0.8, duration_s: 0.15}
+      exits:
+        startup_done: HeldR
+    - name: HeldR
+      description: keep pressing until the other finger is there too
+      fingers: [right]
+      law: {type: cartesian_impedance, stiffness: 200, damping: 4}
+      trajectory: {type: hold}
+      outcome: success
+
+    # --- Lift: cooperative, free motion --------------------------------------------------
+    - name: Lift
+      description: squeeze to 3 N, then raise the object 25 mm
+      fingers: [left, right]
+      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: false, mass: 0.075, squeeze_n: 0.8}
+      startup: {type: force_ramp, to_n: 3.0, duration_s: 0.3}
+      trajectory: {type: object_min_jerk, duration_s: 1.0, offset: [0, 0, 0.025]}
+      timeout_s: 3
+      exits:
+        trajectory_done: Replace
+        stripped: {to: Acquire, retries: 1, exhausted: Relax}
+        timeout: Relax
+
+    # --- Replace: cooperative, free motion then constrained by the table -----------------
+    - name: Replace
+      type: manager
+      description: lower the object onto the table and press it there with 2 N
+      chains:
+        - {name: place, entry: Lower, phases: [Lower, Place]}
+      exits:
+        success: Retract
+        failure: Relax
+    - name: Lower
+      description: carry the object down at 4 cm/s; near the table slow to 1 cm/s
+      fingers: [left, right]
+      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: false, mass: 0.075, squeeze_n: 3.0}
+      trajectory: {type: object_constant_velocity, velocity: [0, 0, -0.04], duration_s: 3}
+      alerts: {object_world_contact: {type: approach_velocity, speed_m_per_s: 0.01, blend_s: 0.05}}
+      timeout_s: 4
+      exits:
+        object_world_contact: Place
+        timeout: {outcome: failure}
+    - name: Place
+      description: halt the object setpoint inside the table; the object/world force ramps to 2 N
+      fingers: [left, right]
+      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: false, mass: 0.075, squeeze_n: 3.0}
+      startup: {type: halt_inside, force_n: 2.0, duration_s: 0.25, direction: [0, 0, -1]}
+      trajectory: {type: hold, duration_s: 0.5}
+      exits:
+        trajectory_done: {outcome: success}
+
+    # --- Retract: independent fingers, free motion ---------------------------------------
+    - name: Retract
+      description: release the object and open the fingers
+      fingers: [left, right]
+      law: {type: cartesian_impedance, stiffness: 200, damping: 4}
+      trajectory: {type: min_jerk_tip, duration_s: 0.6, offset: {left: [-0.025, 0, 0.01], right: [0.025, 0, 0.01]}}
+      exits:
+        trajectory_done: {outcome: success}
+
+    # the safe phase, and where the task ends when it fails
+    - name: Relax
+      description: let the fingers go limp (gravity compensated)
+      fingers: [left, right]
+      law: {type: relax}
+      outcome: failure
