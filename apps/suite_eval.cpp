@@ -207,7 +207,7 @@ std::vector<Check> evaluate_case(const SuiteCase& c, const std::string& run_dir)
     };
     for (const json& tr : transitions) {
       see(string_of(tr["to"]), number_of(tr["t"]));
-      see(string_of(tr["from"]), 0.0);
+      see(string_of(tr["from"]), number_of(tr["t"]));  // active until then; the signals say since when
     }
     const json& names = summary["phases"];
     const std::vector<double>& t = sig.columns["t"];

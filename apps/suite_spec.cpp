@@ -363,13 +363,15 @@ Suite load_suite(const std::string& file, Diagnostics& d) {
   }
   std::set<std::string> names;
   for (std::size_t i = 0; i < cases.size(); ++i) {
-    const std::string path = "cases." + std::to_string(i);
+    const YAML::Node name_node = cases[i].IsMap() ? cases[i]["name"] : YAML::Node();
+    const std::string given = name_node.IsDefined() && name_node.IsScalar() ? name_node.Scalar() : "";
+    const std::string path = "cases." + (given.empty() ? std::to_string(i) : given);
     YamlReader r(cases[i], path, file, d);
     if (!r.valid()) continue;
     SuiteCase c;
     c.where = where(cases[i], file);
     c.name = r.required_string("name");
-    const std::string item = "cases." + (c.name.empty() ? std::to_string(i) : c.name);
+    const std::string& item = path;
     std::string scene = r.string("scene", default_scene);
     if (scene.empty()) r.error("scene", "missing: give `scene` here or in `defaults`");
     const fs::path scene_path = fs::path(scene).is_absolute() ? fs::path(scene) : dir / scene;
