@@ -659,6 +659,24 @@ void World::Impl::after_substep(int s) {
     in.texture_amplitude_m_per_s2 = tex.amplitude_m_per_s2;
   }
   sensors->substep(s, tip_inputs);
+
+  // the substep's onsets
+  SubstepTruth& st = gt.substeps[static_cast<std::size_t>(s)];
+  st.t_s = static_cast<double>(n_sub) * dt;
+  st.object_world_contact = false;
+  st.link_world_contact = false;
+  for (const ContactPoint& c : gt.contacts) {
+    const auto fixed_body = [](const BodyRef& r) { return r.kind == BodyRef::Kind::kObstacle || r.kind == BodyRef::Kind::kTable; };
+    if ((c.a.kind == BodyRef::Kind::kObject && fixed_body(c.b)) || (c.b.kind == BodyRef::Kind::kObject && fixed_body(c.a)))
+      st.object_world_contact = true;
+    if ((c.a.kind == BodyRef::Kind::kHandLink && fixed_body(c.b)) || (c.b.kind == BodyRef::Kind::kHandLink && fixed_body(c.a)))
+      st.link_world_contact = true;
+  }
+  st.link_world_distance_m = gt.link_obstacle_distance_m.size() > 0 ? gt.link_obstacle_distance_m.minCoeff()
+                                                                    : GroundTruth::kNoContact;
+  st.max_slip_m_per_s = 0.0;
+  for (const TipContact& tc : gt.tips)
+    if (tc.touching) st.max_slip_m_per_s = std::max(st.max_slip_m_per_s, tc.slip_speed_m_per_s);
 }
 
 void World::Impl::finish_tick() {
@@ -725,6 +743,7 @@ World::World(const control::SceneSpec& scene, const control::HandModel& hand) : 
                                           static_cast<Eigen::Index>(scene.obstacles.size() + 1),
                                           GroundTruth::kNoContact);
   gt.contacts.reserve(1024);
+  gt.substeps.assign(static_cast<std::size_t>(m.substeps), SubstepTruth{});
 
   m.sensors = std::make_unique<Sensors>(scene.sensors, dof, static_cast<int>(nf), m.dt, m.substeps, m.skin_per_tick,
                                         scene.physics.seed);

@@ -54,8 +54,19 @@ struct ObjectState {
   Eigen::Vector3d world_contact_force_W = Eigen::Vector3d::Zero();
 };
 
+// What one physics substep of the last control period saw: the onsets of events inside a
+// period at the physics rate (the experiment's true event times, docs/event-detection.md).
+struct SubstepTruth {
+  double t_s = 0.0;                   // the substep's end time
+  bool object_world_contact = false;  // any object touches (or is loaded by) the table or an obstacle
+  bool link_world_contact = false;    // any hand link touches (or is loaded by) the table or an obstacle
+  double link_world_distance_m = std::numeric_limits<double>::infinity();  // smallest link-obstacle/table contact distance
+  double max_slip_m_per_s = 0.0;      // largest fingertip slip speed
+};
+
 struct GroundTruth {
   double t_s = 0.0;
+  std::vector<SubstepTruth> substeps;  // the substeps of the last control period, in order
   Eigen::VectorXd q, qd;     // true joint positions and velocities (HandModel order)
   Eigen::VectorXd tau;       // joint torque applied by the joint controllers (after the effort clamp)
   std::vector<ObjectState> objects;            // scene order
