@@ -12,6 +12,9 @@ target_link_libraries(dexphase PRIVATE dexphase::sim)
 # `dexphase suite` runs suites of cases as child processes and judges their outputs
 target_sources(dexphase PRIVATE suite_command.cpp suite_spec.cpp suite_eval.cpp)
 target_link_libraries(dexphase PRIVATE nlohmann_json::nlohmann_json)
+# `dexphase plant` and `dexphase run --backend dds`: HIL sessions over Cyclone DDS
+target_sources(dexphase PRIVATE plant_command.cpp run_dds.cpp)
+target_link_libraries(dexphase PRIVATE dexphase::bridge_dds)
 target_compile_definitions(dexphase PRIVATE DEXPHASE_VERSION="${PROJECT_VERSION}")
 dexphase_target_options(dexphase)
 # GCC 12 reports a false -Wnull-dereference inside CLI11's string helpers once inlined

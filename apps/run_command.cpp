@@ -16,6 +16,7 @@
 #include <optional>
 
 #include "command.hpp"
+#include "run_dds.hpp"
 #include "transition_probe.hpp"
 #include "dexphase/control/geometry.hpp"
 #include "dexphase/control/geometry_check.hpp"
@@ -200,11 +201,13 @@ struct RunArgs {
   double duration_s = 0.0;
   std::string out;
   std::string backend = "sim";
+  HilArgs hil;  // --backend dds
 };
 
 int run(const RunArgs& args) {
+  if (args.backend == "dds") return run_dds(args.scene, args.duration_s, args.out, args.hil);
   if (args.backend != "sim") {
-    std::cerr << "dexphase run: error: backend " << args.backend << " is not built yet (available: sim)\n";
+    std::cerr << "dexphase run: error: backend " << args.backend << " is not built yet (available: sim, dds)\n";
     return kExitBadInput;
   }
   std::optional<control::LoadedScene> scene = load_checked_scene(args.scene, std::cerr);
@@ -320,8 +323,11 @@ Command add_run_command(CLI::App& app) {
   sub->add_option("--duration", args->duration_s, "Longest simulated time in s (default: the scene's duration_s)")
       ->check(CLI::PositiveNumber);
   sub->add_option("--out", args->out, "Output folder (default: runs/<scene>-<YYYYmmdd-HHMMSS>)");
-  sub->add_option("--backend", args->backend, "Where the hand is: sim (the Bullet world; dds and can are to come)")
+  sub->add_option("--backend", args->backend,
+                  "Where the hand is: sim (the Bullet world) or dds (whatever hand answers on the DDS bus: a "
+                  "`dexphase plant` process or a hand's driver; docs/hil.md); can is to come")
       ->default_val("sim");
+  add_hil_options(*sub, args->hil);
   return {sub, [args]() { return run(*args); }};
 }
 

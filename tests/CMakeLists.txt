@@ -56,6 +56,10 @@ dexphase_add_test(sim_alloc_test SOURCES sim_alloc_test.cpp LIBS dexphase::sim)
 if(TARGET dexphase::bridge_can)
   include(can_tests.cmake)
 endif()
+# the DDS bridge and HIL sessions between real processes
+if(TARGET dexphase::bridge_dds)
+  include(dds_tests.cmake)
+endif()
 # the short-time energy features on synthetic signals
 dexphase_add_test(energy_features_test SOURCES energy_features_test.cpp LIBS dexphase::control)
 # the suite runner, the obstacle and constraint-violation suites, the contact constraints

@@ -182,10 +182,10 @@ def clearance_signals_with_geometry():
 # --- bad input: exit 2 ---------------------------------------------------------------
 
 def backend_not_built():
-    p = run("run", scene("grasp_cube.yaml"), "--backend", "dds", "--out", out("dds"))
+    p = run("run", scene("grasp_cube.yaml"), "--backend", "can", "--out", out("can"))
     expect_exit(p, 2)
-    expect("dexphase run: error: backend dds is not built yet (available: sim)" in p.stderr, "a clear message", p)
-    expect(not os.path.exists(out("dds")), "writes nothing", p)
+    expect("dexphase run: error: backend can is not built yet (available: sim, dds)" in p.stderr, "a clear message", p)
+    expect(not os.path.exists(out("can")), "writes nothing", p)
 
 
 def bad_scene():

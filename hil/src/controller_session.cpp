@@ -4,6 +4,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <ctime>
 
 #include "dexphase/hil/operator_stop.hpp"
 
@@ -117,7 +118,14 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
 
     // the newest frame
     nanoseconds rtt{-1};
-    if (link_.read(frame)) {
+    bool fresh = link_.read(frame);
+    const nanoseconds wait_until = deadline + nanoseconds(std::llround(options_.frame_wait_periods * static_cast<double>(period.count())));
+    while (!fresh && monotonic_now() < wait_until) {
+      const timespec pause{0, 20000};  // 20 us
+      nanosleep(&pause, nullptr);
+      fresh = link_.read(frame);
+    }
+    if (fresh) {
       const nanoseconds rx = link_.received_at().count() >= 0 ? link_.received_at() : woke;
       state_wd.feed(woke);
       last_fresh = rx;

@@ -121,7 +121,7 @@ DdsHand::DdsHand(const DdsOptions& options, const control::SensorLayout& layout)
   dds_lset_data_available(l, on_state);
   dds_lset_liveliness_changed(l, on_state_liveliness);
   dds_lset_requested_deadline_missed(l, on_state_deadline);
-  s.state_reader = p.reader(p.topics().state, p.stream_qos(), l);
+  s.state_reader = p.reader(p.topics().state, p.stream_qos(false), l);
   dds_delete_listener(l);
   l = dds_create_listener(&s);
   dds_lset_data_available(l, on_hello);
@@ -132,7 +132,7 @@ DdsHand::DdsHand(const DdsOptions& options, const control::SensorLayout& layout)
   s.session_reader = p.reader(p.topics().session, p.session_qos(), l);
   dds_delete_listener(l);
 
-  s.command_writer = p.writer(p.topics().command, p.stream_qos());
+  s.command_writer = p.writer(p.topics().command, p.stream_qos(true));
   s.hello_writer = p.writer(p.topics().hello, p.hello_qos());
   s.session_writer = p.writer(p.topics().session, p.session_qos());
   s.event_writer = p.writer(p.topics().events, p.events_qos());
@@ -225,6 +225,13 @@ bool DdsHand::activate(std::string* why) {
   s.last_meta = StateMeta{0, id, control::HandState::kActive};
   s.local_active.store(true);
   return true;
+}
+
+void DdsHand::activate_without_handshake(std::uint64_t session_id) {
+  Impl& s = *impl_;
+  s.session_id = session_id;
+  s.last_meta = StateMeta{0, session_id, control::HandState::kActive};
+  s.local_active.store(true);
 }
 
 void DdsHand::deactivate() {

@@ -87,7 +87,7 @@ DdsPlantLink::DdsPlantLink(const DdsOptions& options, const control::SensorLayou
   dds_lset_data_available(l, on_command);
   dds_lset_liveliness_changed(l, on_command_liveliness);
   dds_lset_requested_deadline_missed(l, on_command_deadline);
-  s.command_reader = p.reader(p.topics().command, p.stream_qos(), l);
+  s.command_reader = p.reader(p.topics().command, p.stream_qos(false), l);
   dds_delete_listener(l);
   l = dds_create_listener(&s);
   dds_lset_data_available(l, on_hello);
@@ -98,7 +98,7 @@ DdsPlantLink::DdsPlantLink(const DdsOptions& options, const control::SensorLayou
   s.session_reader = p.reader(p.topics().session, p.session_qos(), l);
   dds_delete_listener(l);
 
-  s.state_writer = p.writer(p.topics().state, p.stream_qos());
+  s.state_writer = p.writer(p.topics().state, p.stream_qos(true));
   s.hello_writer = p.writer(p.topics().hello, p.hello_qos());
   s.session_writer = p.writer(p.topics().session, p.session_qos());
   s.heartbeat_writer = p.writer(p.topics().heartbeat, p.heartbeat_qos());

@@ -1,5 +1,6 @@
 #include "participant.hpp"
 
+#include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -44,12 +45,12 @@ void Participant::close() {
   participant_ = 0;
 }
 
-dds_qos_t* Participant::stream_qos() const {
+dds_qos_t* Participant::stream_qos(bool writer) const {
   dds_qos_t* q = dds_create_qos();
   dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
   dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-  dds_qset_deadline(q, ns(options_.stream_deadline));
+  dds_qset_deadline(q, ns(writer ? std::min(options_.writer_deadline, options_.stream_deadline) : options_.stream_deadline));
   dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, ns(options_.liveliness_lease));
   return q;
 }

@@ -38,7 +38,9 @@ class Participant {
   const DdsOptions& options() const { return options_; }
 
   // QoS per topic (docs/hil.md); the caller owns the result (dds_delete_qos).
-  dds_qos_t* stream_qos() const;    // state, command: best-effort, keep-last 1, deadline, liveliness
+  // state, command: best-effort, keep-last 1, deadline (requested by readers: stream_deadline,
+  // offered by writers: writer_deadline), automatic liveliness
+  dds_qos_t* stream_qos(bool writer) const;
   dds_qos_t* hello_qos() const;     // reliable, transient-local, keep-last 1 per role
   dds_qos_t* session_qos() const;   // reliable, transient-local, keep-last 16
   dds_qos_t* events_qos() const;    // reliable, keep-last 256

@@ -38,6 +38,11 @@ struct ControllerOptions {
   std::chrono::nanoseconds state_timeout = std::chrono::milliseconds(50);  // stale state -> safe phase
   std::chrono::nanoseconds handshake_timeout = std::chrono::seconds(10);   // wait for the hand's Hello
   double safe_hold_s = 0.25;                    // keep commanding the safe phase this long, then end
+  // when no fresh frame is there at the deadline, poll for it this long (a fraction of a
+  // period) before ticking with the previous one: the hand's clock runs at the same rate
+  // with an arbitrary phase, and a frame that arrives just after the deadline would
+  // otherwise be seen twice and skipped
+  double frame_wait_periods = 0.5;
   RtOptions rt;
 };
 

@@ -49,6 +49,10 @@ class DdsHand : public hil::ControllerLink {
   std::chrono::nanoseconds received_at() const override;
   void publish_record(const control::Record& record) override;
 
+  // Active for `session_id` without the session handshake (benchmarks only: the hand side
+  // must accept the same id, DdsPlantLink::accept_session).
+  void activate_without_handshake(std::uint64_t session_id);
+
   // State samples received so far, and a wait until more than `seen` arrived or `timeout`
   // passed (not realtime; benchmarks and set-up).
   std::uint64_t states_received() const;

@@ -18,6 +18,9 @@ struct DdsOptions {
   // deadline QoS of the state and command streams: a reader that sees no sample for this
   // long reports the stream stale (watchdogs)
   std::chrono::nanoseconds stream_deadline = std::chrono::milliseconds(50);
+  // deadline offered by the state and command writers: a reader matches only when it
+  // requests at least this (DDS deadline compatibility: offered <= requested)
+  std::chrono::nanoseconds writer_deadline = std::chrono::milliseconds(20);
   // automatic liveliness lease of every writer: a side whose process stops is seen lost
   // after this long at most
   std::chrono::nanoseconds liveliness_lease = std::chrono::milliseconds(250);

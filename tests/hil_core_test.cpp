@@ -1,0 +1,243 @@
+// The transport-agnostic HIL pieces: handshake checks naming both sides, the watchdog,
+// the absolute-deadline clock, timing statistics, the mailbox and the session log.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "dexphase/hil/handshake.hpp"
+#include "dexphase/hil/mailbox.hpp"
+#include "dexphase/hil/rt_loop.hpp"
+#include "dexphase/hil/session_log.hpp"
+#include "dexphase/hil/timing.hpp"
+#include "dexphase/hil/watchdog.hpp"
+#include "support/alloc_counter.hpp"
+
+namespace dexphase::hil {
+namespace {
+
+using namespace std::chrono_literals;
+
+Hello hello(Role role, std::string name) {
+  Hello h;
+  h.role = role;
+  h.name = std::move(name);
+  h.hand_name = "two_finger";
+  h.hand_model_hash = "aaaa";
+  h.joint_names = {"a", "b"};
+  h.control_rate_hz = 1000;
+  h.layout.dof = 2;
+  h.layout.fingers = 1;
+  h.layout.skin_samples_per_tick = 4;
+  return h;
+}
+
+TEST(Handshake, MatchingSidesPass) {
+  EXPECT_EQ(handshake_mismatch(hello(Role::kController, "c"), hello(Role::kPlant, "p")), "");
+}
+
+TEST(Handshake, EachMismatchNamesBothSides) {
+  const Hello c = hello(Role::kController, "ctl");
+  struct Case {
+    std::function<void(Hello&)> change;
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {[](Hello& h) { h.hand_model_hash = "bbbb"; },
+       "hand model hash differs: controller \"ctl\" has aaaa (two_finger), plant \"plt\" has bbbb (two_finger)"},
+      {[](Hello& h) { h.joint_names = {"a", "c"}; },
+       "joint names differs: controller \"ctl\" has [a, b], plant \"plt\" has [a, c]"},
+      {[](Hello& h) { h.control_rate_hz = 500; },
+       "control rate differs: controller \"ctl\" has 1000 Hz, plant \"plt\" has 500 Hz"},
+      {[](Hello& h) { h.protocol_version = kProtocolVersion + 1; },
+       "protocol version differs: controller \"ctl\" has " + std::to_string(kProtocolVersion) + ", plant \"plt\" has " +
+           std::to_string(kProtocolVersion + 1)},
+      {[](Hello& h) { h.layout.skin_samples_per_tick = 2; },
+       "sensor layout differs: controller \"ctl\" has 2 joints, 1 fingers, 4 skin samples per tick, plant \"plt\" has "
+       "2 joints, 1 fingers, 2 skin samples per tick"},
+  };
+  for (const Case& k : cases) {
+    Hello p = hello(Role::kPlant, "plt");
+    k.change(p);
+    EXPECT_EQ(handshake_mismatch(c, p), k.expected);
+  }
+  Hello p = hello(Role::kPlant, "plt");
+  p.hand_model_hash = "x";
+  p.control_rate_hz = 2;
+  std::istringstream lines(handshake_mismatch(c, p));
+  std::string line;
+  int n = 0;
+  while (std::getline(lines, line)) ++n;
+  EXPECT_EQ(n, 2) << "one line per difference";
+}
+
+TEST(Watchdog, ExpiresOnlyAfterTheTimeout) {
+  Watchdog w(50ms);
+  EXPECT_FALSE(w.expired(1s)) << "never armed";
+  w.arm(1s);
+  EXPECT_FALSE(w.expired(1s + 50ms));
+  EXPECT_TRUE(w.expired(1s + 51ms));
+  w.feed(2s);
+  EXPECT_FALSE(w.expired(2s + 10ms));
+  EXPECT_EQ(w.age(2s + 10ms), 10ms);
+}
+
+TEST(PeriodicClock, KeepsAbsoluteDeadlinesAndSkipsWhenFarBehind) {
+  PeriodicClock c(2ms);
+  const auto t0 = monotonic_now() + 1ms;
+  c.start(t0);
+  EXPECT_EQ(c.wait(), t0);
+  EXPECT_GE(c.woke(), t0);
+  std::this_thread::sleep_for(3ms);  // a late cycle: the next deadlines stay on the grid
+  const auto d = c.wait();
+  EXPECT_EQ((d - t0) % 2ms, 0ns);
+  EXPECT_GE(c.woke(), d);
+  EXPECT_GE(c.skipped(), 1u);
+  const auto d2 = c.wait();
+  EXPECT_EQ(d2 - d, 2ms);
+}
+
+TEST(TimingStats, PercentilesMissesAndNoAllocation) {
+  TimingStats s(1ms, 1000);
+  testing::CountAllocations count;
+  for (int i = 0; i < 100; ++i) {
+    CycleTiming c;
+    c.deadline = std::chrono::milliseconds(i);
+    c.woke = c.deadline + std::chrono::microseconds(i < 99 ? 10 : 500);
+    c.done = c.woke + std::chrono::microseconds(i == 50 ? 2000 : 100);  // one overrun
+    c.round_trip = std::chrono::microseconds(20 + i % 2);
+    s.record(c);
+  }
+  s.add_skipped(1);
+  EXPECT_EQ(count.count(), 0u);
+  const TimingSummary t = s.summary();
+  EXPECT_EQ(t.cycles, 100u);
+  EXPECT_EQ(t.missed, 2u);  // the overrun and the skipped deadline
+  EXPECT_NEAR(t.on_time_share, 99.0 / 101.0, 1e-12);
+  EXPECT_NEAR(t.wake_latency.p50, 10.0, 1e-3);
+  EXPECT_NEAR(t.wake_latency.max, 500.0, 1e-3);
+  EXPECT_NEAR(t.compute.max, 2000.0, 1e-3);
+  EXPECT_NEAR(t.round_trip.p50, 20.5, 0.6);
+  EXPECT_NE(t.table().find("on time"), std::string::npos);
+}
+
+TEST(Mailbox, NewestValueWinsAcrossThreads) {
+  Mailbox<std::uint64_t> m;
+  m.init(0);
+  EXPECT_FALSE(m.fetch());
+  std::atomic<bool> done{false};
+  std::thread producer([&] {
+    for (std::uint64_t i = 1; i <= 200000; ++i) {
+      m.back() = i;
+      m.publish();
+    }
+    done = true;
+  });
+  std::uint64_t last = 0;
+  bool monotonic = true;
+  for (;;) {
+    const bool finished = done.load();
+    if (m.fetch()) {
+      monotonic &= m.front() > last;
+      last = m.front();
+    } else if (finished) {
+      break;
+    }
+  }
+  producer.join();
+  EXPECT_TRUE(monotonic);
+  EXPECT_EQ(last, 200000u);
+}
+
+TEST(SessionLog, RealtimePushesBecomeJsonLinesAndAKilledWriterLosesAtMostAFlush) {
+  const std::string path = ::testing::TempDir() + "/hil_core_session.jsonl";
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    SessionLog log;
+    log.open(path);
+    log.note("hello", 0ns, "a \"quoted\" note");
+    log.session(1ms, "active", "handshake matched");
+    control::Record r;
+    r.kind = control::RecordKind::kCommit;
+    r.t = 2ms;
+    r.event = 1;
+    r.confidence = 1.0;
+    log.record(r);
+    log.watchdog(3ms, "watchdog: stale", 0.051);
+    std::this_thread::sleep_for(600ms);  // more than a flush period
+    log.session(4ms, "late", nullptr);   // may be lost: the process dies now
+    _exit(0);                             // no close(): as if killed
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  std::ifstream f(path);
+  std::vector<std::string> lines;
+  for (std::string l; std::getline(f, l);) lines.push_back(l);
+  ASSERT_GE(lines.size(), 4u);
+  EXPECT_EQ(lines[0].rfind("{\"kind\":\"hello\"", 0), 0u);
+  EXPECT_NE(lines[0].find("a \\\"quoted\\\" note"), std::string::npos);
+  EXPECT_NE(lines[1].find("\"state\":\"active\""), std::string::npos);
+  EXPECT_NE(lines[2].find("\"kind\":\"commit\""), std::string::npos);
+  EXPECT_NE(lines[3].find("\"kind\":\"watchdog\""), std::string::npos);
+  EXPECT_NE(lines[3].find("\"age_s\":0.051"), std::string::npos);
+  for (const std::string& l : lines) EXPECT_EQ(l.back(), '}');
+
+  // close() ends with the end line
+  {
+    SessionLog log;
+    log.open(path);
+    EXPECT_TRUE(log.is_open());
+    log.session(0ns, "active", nullptr);
+    testing::CountAllocations count;
+    for (int i = 0; i < 100; ++i) log.watchdog(1ms, "x", 0.0);
+    EXPECT_EQ(count.count(), 0u) << "push allocates nothing";
+    log.close("done", "\"end\":\"task_ended\"");
+  }
+  std::ifstream g(path);
+  std::string last;
+  int n = 0;
+  for (std::string l; std::getline(g, l); ++n) last = l;
+  EXPECT_EQ(n, 102);
+  EXPECT_NE(last.find("\"kind\":\"end\""), std::string::npos);
+  EXPECT_NE(last.find("\"end\":\"task_ended\""), std::string::npos);
+}
+
+TEST(Realtime, NotPermittedIsAWarningNotAFailure) {
+  RtOptions o;
+  EXPECT_EQ(apply_realtime(o), "") << "nothing asked";
+  // in a child, so this process keeps its scheduler: either permitted (no warning) or a
+  // warning that says what and why
+  int fds[2];
+  ASSERT_EQ(pipe(fds), 0);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    RtOptions rt;
+    rt.realtime = true;
+    rt.priority = 10;
+    const std::string w = apply_realtime(rt);
+    if (write(fds[1], w.data(), w.size()) < 0) _exit(2);
+    _exit(0);
+  }
+  close(fds[1]);
+  std::string w;
+  char buf[512];
+  for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;) w.append(buf, static_cast<std::size_t>(n));
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+  if (w.empty()) {
+    std::printf("SCHED_FIFO and mlockall permitted here: no warning\n");
+    return;
+  }
+  EXPECT_TRUE(w.find("SCHED_FIFO") != std::string::npos || w.find("mlockall") != std::string::npos) << w;
+  EXPECT_NE(w.find("deadlines may be missed"), std::string::npos) << w;
+}
+
+}  // namespace
+}  // namespace dexphase::hil

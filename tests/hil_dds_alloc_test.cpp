@@ -1,0 +1,81 @@
+// The controller's real-time loop over DDS allocates nothing: a plant thread serves the
+// grasp_cube Bullet world over DDS (DdsPlantServer), the controller runs the task through
+// DdsHand and hil::ControllerSession in this thread, and the allocation counter is armed
+// from tick 200 to tick 1200 of the loop (clock wait, read, watchdogs, executive tick,
+// write, timing, session log). The DDS threads (listeners, senders) are off the tick path
+// and not counted.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <thread>
+
+#include "dexphase/bridge/dds/dds_hand.hpp"
+#include "dexphase/bridge/dds/dds_plant_server.hpp"
+#include "dexphase/control/scene_loader.hpp"
+#include "dexphase/hil/controller_session.hpp"
+#include "dexphase/sim/sim_hand.hpp"
+#include "dexphase/sim/world.hpp"
+#include "support/alloc_counter.hpp"
+
+namespace dexphase {
+namespace {
+
+TEST(HilDdsAlloc, ControllerLoopAllocatesNothing) {
+  ASSERT_TRUE(testing::AllocCounter::available()) << "allocation counter unavailable (sanitizer build)";
+  control::LoadedScene scene = control::load_scene_file(DEXPHASE_SCENES_DIR "/grasp_cube.yaml");
+  ASSERT_TRUE(scene.ok());
+  bridge::dds::DdsOptions dds;
+  dds.domain = 69;
+  dds.prefix = "dexphase_alloc_test";
+  const double rate = scene.spec.task.control_rate_hz;
+
+  // the plant
+  sim::World world(scene.spec, *scene.hand);
+  sim::SimHand sim_hand(world);
+  hil::PlantOptions po;
+  po.rate_hz = rate;
+  po.once = true;
+  po.pause_until_first_command = true;
+  po.max_duration_s = 30;
+  bridge::dds::DdsPlantServer server(sim_hand,
+                                     hil::make_hello(hil::Role::kPlant, "plant", *scene.hand, sim_hand.layout(), rate),
+                                     po, dds, nullptr, [&] { world.step(sim_hand.command()); });
+  std::thread plant([&] { server.run(nullptr); });
+
+  // the controller
+  const control::SensorLayout layout = sim_hand.layout();
+  control::ExecutiveOptions eo;
+  eo.gravity_B = world.X_WB().linear().transpose() * scene.spec.physics.gravity_m_per_s2;
+  control::Executive exec(scene.spec.task, *scene.hand, layout, control::Registry::builtin(), eo);
+  bridge::dds::DdsHand hand(dds, layout);
+  hand.set_task(&exec.task());
+  hil::SessionLog log;
+  log.set_task(&exec.task());
+  log.open(::testing::TempDir() + "/hil_dds_alloc_session.jsonl");
+  hil::ControllerOptions co;
+  co.duration_s = 5;
+  hil::ControllerSession session(hand, exec, hil::make_hello(hil::Role::kController, "controller", *scene.hand, layout, rate),
+                                 co, &log);
+  std::uint64_t ticks = 0, allocations = 0;
+  session.on_tick([&](std::chrono::nanoseconds, const hil::TimingStats&) {
+    ++ticks;
+    if (ticks == 200) {
+      testing::AllocCounter::count = 0;
+      testing::AllocCounter::armed = true;
+    } else if (ticks == 1200) {
+      testing::AllocCounter::armed = false;
+      allocations = testing::AllocCounter::count;
+    }
+  });
+  const hil::ControllerResult r = session.run(nullptr);
+  plant.join();
+  log.close(r.reason);
+  EXPECT_EQ(r.end, hil::SessionEnd::kTaskEnded) << r.reason;
+  EXPECT_EQ(exec.outcome_name(), "success");
+  ASSERT_GE(ticks, 1200u);
+  EXPECT_EQ(allocations, 0u) << "allocations in 1000 ticks of the controller's loop";
+  EXPECT_GT(r.timing.round_trip.n, 1000u) << "commands came back as states";
+}
+
+}  // namespace
+}  // namespace dexphase

@@ -1,0 +1,309 @@
+#!/usr/bin/env python3
+"""HIL sessions over Cyclone DDS between real processes on loopback: `dexphase plant` (the
+Bullet world as a real-time plant) and `dexphase run --backend dds` (the controller), as a
+user starts them. Every case uses its own DDS domain id, so cases may run in parallel; the
+shipped loopback configuration keeps all traffic on this machine.
+
+Usage: hil_dds_test.py DEXPHASE SOURCE_DIR WORK_DIR CASE [DOMAIN]
+"""
+import csv
+import json
+import os
+import re
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+DEXPHASE = SOURCE = WORK = ""
+DOMAIN = 0
+STARTED = []  # every process a case started: none outlives the case
+# commit times over DDS against simulation (s): time-based events fire on the same tick;
+# sensor-based ones may move by the bus's one-period command latency and the plant's
+# wall-clock phase against the controller's
+COMMIT_TOLERANCE_S = 0.02
+
+
+class Failure(Exception):
+    pass
+
+
+def expect(cond, what, *procs):
+    if not cond:
+        detail = ""
+        for p in procs:
+            detail += f"\n--- stdout\n{p['out']}\n--- stderr\n{p['err']}" if isinstance(p, dict) else f"\n{p}"
+        raise Failure(what + detail)
+
+
+def scene(name):
+    return os.path.join(SOURCE, "scenes", name)
+
+
+def path(*parts):
+    return os.path.join(WORK, *parts)
+
+
+def start(*args, name):
+    out = open(path(name + ".out"), "w")
+    err = open(path(name + ".err"), "w")
+    p = subprocess.Popen([DEXPHASE, *args], stdout=out, stderr=err)
+    STARTED.append(p)
+    print(f"$ dexphase {' '.join(args)}  (pid {p.pid})")
+    p.log_name = name
+    return p
+
+
+def finish(p, timeout=60):
+    try:
+        rc = p.wait(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        p.wait()
+        raise Failure(f"{p.log_name} did not end within {timeout} s")
+    out = open(path(p.log_name + ".out")).read()
+    err = open(path(p.log_name + ".err")).read()
+    print(f"  {p.log_name} -> exit {rc}")
+    return {"rc": rc, "out": out, "err": err}
+
+
+# Watchdog timeouts: generous by default (this machine is shared and loaded); the cases
+# that test a watchdog set their own. Both sides ask for SCHED_FIFO (a warning where it is
+# not permitted).
+def plant(scene_file, *extra, name="plant"):
+    timeout = [] if "--command-timeout" in extra else ["--command-timeout", "0.25"]
+    return start("plant", scene_file, "--transport", "dds", "--domain", str(DOMAIN), "--once", "--realtime",
+                 *timeout, "--log", path(name + ".jsonl"), *extra, name=name)
+
+
+def controller(scene_file, out, *extra, name="run"):
+    timeout = [] if "--state-timeout" in extra else ["--state-timeout", "0.25"]
+    return start("run", scene_file, "--backend", "dds", "--domain", str(DOMAIN), "--out", out, "--realtime",
+                 *timeout, *extra, name=name)
+
+
+def read_jsonl(file):
+    """Every line must be a complete JSON object (a killed process leaves whole lines)."""
+    with open(file) as f:
+        text = f.read()
+    expect(text == "" or text.endswith("\n"), f"{file} ends with a whole line")
+    return [json.loads(line) for line in text.splitlines()]
+
+
+def read_csv(file):
+    with open(file) as f:
+        rows = list(csv.reader(f))
+    expect(len(rows) >= 2, f"{file} has a header and rows")
+    n = len(rows[0])
+    expect(all(len(r) == n for r in rows), f"{file}: every row complete")
+    return rows
+
+
+def wait_for_ticks(signals_csv, rows, timeout=30):
+    """Wait until the controller's signal log holds `rows` rows (the session is running)."""
+    end = time.time() + timeout
+    while time.time() < end:
+        if os.path.exists(signals_csv):
+            with open(signals_csv) as f:
+                if sum(1 for _ in f) > rows:
+                    return
+        time.sleep(0.05)
+    raise Failure(f"{signals_csv} did not reach {rows} rows")
+
+
+def transitions(summary):
+    return [(t["from"], t["to"], t["event"], t["t"]) for t in summary["transitions"]]
+
+
+# --- cases ---
+
+def identical_chains(scene_name):
+    def case():
+        scene_file = scene(scene_name)
+        sim = subprocess.run([DEXPHASE, "run", scene_file, "--out", path("sim")], capture_output=True, text=True,
+                             timeout=300)
+        print(f"$ dexphase run {scene_file} --out sim  -> exit {sim.returncode}")
+        expect(sim.returncode in (0, 1), "the simulation run ends", sim.stdout + sim.stderr)
+        p = plant(scene_file)
+        c = controller(scene_file, path("dds"))
+        rc = finish(c, timeout=120)
+        rp = finish(p)
+        sim_summary = json.load(open(path("sim", "summary.json")))
+        dds_summary = json.load(open(path("dds", "summary.json")))
+        a, b = transitions(sim_summary), transitions(dds_summary)
+        print("simulation:", [(x[0], x[1], x[2], round(x[3], 3)) for x in a])
+        print("over DDS:  ", [(x[0], x[1], x[2], round(x[3], 3)) for x in b])
+        expect([x[:3] for x in a] == [x[:3] for x in b], "the same phase sequence and events", rc)
+        worst = max((abs(x[3] - y[3]) for x, y in zip(a, b)), default=0.0)
+        print(f"largest commit-time difference: {worst * 1000:.1f} ms (tolerance {COMMIT_TOLERANCE_S * 1000:.0f} ms)")
+        expect(worst <= COMMIT_TOLERANCE_S, f"commit times within {COMMIT_TOLERANCE_S} s (worst {worst:.4f} s)", rc)
+        # the committed events of events.jsonl in the same order
+        ev_sim = [(e["event"], e["phase"], e["to"]) for e in read_jsonl(path("sim", "events.jsonl")) if e["kind"] == "commit"]
+        ev_dds = [(e["event"], e["phase"], e["to"]) for e in read_jsonl(path("dds", "events.jsonl")) if e["kind"] == "commit"]
+        expect(ev_sim == ev_dds, "the same committed events in events.jsonl", rc)
+        expect(dds_summary["outcome"] == sim_summary["outcome"], "the same outcome", rc)
+        expect(rc["rc"] == sim.returncode, "the same exit code as the simulation run", rc)
+        expect(dds_summary["backend"] == "dds", "backend dds", rc)
+        m = dds_summary["metrics"]
+        for k in ("timing.on_time_share", "timing.wake_latency_p99_us", "timing.round_trip_p50_us",
+                  "timing.missed_deadlines", "ticks", "wall_time_s"):
+            expect(k in m, f"summary.json metrics has {k}", rc)
+        expect(m["timing.round_trips"] > 0.5 * m["ticks"], "round trips measured on most ticks", rc)
+        read_csv(path("dds", "signals.csv"))
+        log = read_jsonl(path("dds", "session.jsonl"))
+        expect(log[-1]["kind"] == "end" and log[-1]["end"] == "task_ended", "session.jsonl ends with the task's end", rc)
+        expect(rp["rc"] == 0 and "the controller ended the session" in rp["out"], "the plant ends cleanly", rp)
+    return case
+
+
+def handshake_mismatch():
+    # a plant built for a different hand: same joint names, one joint limit changed
+    urdf = open(scene("hands/two_finger.urdf")).read()
+    changed, n = re.subn(r'upper="([0-9.]+)"', lambda m: f'upper="{float(m.group(1)) + 0.1}"', urdf, count=1)
+    expect(n == 1, "the test's URDF edit applies")
+    other = path("other_hand.urdf")
+    open(other, "w").write(changed)
+    p = plant(scene("grasp_cube.yaml"), "--set", f"hand.urdf={other}", "--max-duration", "8")
+    c = controller(scene("grasp_cube.yaml"), path("dds"), "--handshake-timeout", "5")
+    rc = finish(c)
+    p.send_signal(signal.SIGINT)
+    rp = finish(p)
+    expect(rc["rc"] == 2, "the controller refuses with exit 2", rc)
+    expect("hand model hash differs" in rc["err"], "names what differs", rc)
+    expect(re.search(r'controller "controller grasp_cube \(pid \d+\)" has [0-9a-f]+', rc["err"]) is not None,
+           "names the controller side and its hash", rc)
+    expect(re.search(r'plant "plant grasp_cube \(pid \d+\)" has [0-9a-f]+', rc["err"]) is not None,
+           "names the plant side and its hash", rc)
+    expect("refused" in rp["err"] and "hand model hash differs" in rp["err"], "the plant refuses too", rp)
+    plog = read_jsonl(path("plant.jsonl"))
+    expect(any(e["kind"] == "refused" and "hand model hash differs" in e["text"] for e in plog),
+           "the plant's log records the refusal", rp)
+    expect(not any(e.get("state") == "active" for e in plog), "the plant never activated", rp)
+    clog = read_jsonl(path("dds", "session.jsonl"))
+    expect(clog[-1]["kind"] == "end" and clog[-1]["end"] == "refused", "the controller's log records the refusal", rc)
+    expect(not os.path.exists(path("dds", "summary.json")), "no summary for a refused session", rc)
+
+
+def plant_killed():
+    p = plant(scene("grasp_cube.yaml"))
+    c = controller(scene("grasp_cube.yaml"), path("dds"), "--state-timeout", "0.1")
+    wait_for_ticks(path("dds", "signals.csv"), 300)
+    p.send_signal(signal.SIGKILL)
+    killed_at = time.time()
+    rc = finish(c)
+    finish(p)
+    expect(rc["rc"] == 1, "the run ends aborted (exit 1)", rc)
+    s = json.load(open(path("dds", "summary.json")))
+    expect(s["outcome"] == "aborted", "outcome aborted", rc)
+    expect(s["reason"].startswith("watchdog:"), f"the reason names the watchdog: {s['reason']}", rc)
+    latency = s["metrics"]["hil.safe_phase_latency_s"]
+    print(f"safe phase {latency * 1000:.1f} ms after the last fresh frame (state timeout 100 ms)")
+    expect(0.1 <= latency <= 0.1 + 0.03, f"safe phase within the state timeout plus scheduling ({latency:.4f} s)", rc)
+    ev = read_jsonl(path("dds", "events.jsonl"))
+    safe = [e for e in ev if e["kind"] == "safe_phase"]
+    expect(len(safe) == 1 and safe[0]["phase"] == "Relax" and safe[0]["reason"].startswith("watchdog:"),
+           "events.jsonl: the safe phase Relax and why", rc)
+    log = read_jsonl(path("dds", "session.jsonl"))
+    expect(any(e["kind"] == "watchdog" for e in log), "session.jsonl records the watchdog", rc)
+    expect(log[-1]["kind"] == "end" and log[-1]["end"] in ("state_stale", "peer_lost"), "and the ending", rc)
+    rows = read_csv(path("dds", "signals.csv"))
+    phase = rows[0].index("phase")
+    expect(rows[-1][phase] == str(s["phases"].index("Relax")), "signals.csv ends in the safe phase", rc)
+    print(f"controller ended {time.time() - killed_at:.2f} s after the kill")
+
+
+def controller_killed():
+    p = plant(scene("grasp_cube.yaml"), "--command-timeout", "0.1", "--fallback-hold", "0.3")
+    c = controller(scene("grasp_cube.yaml"), path("dds"))
+    wait_for_ticks(path("dds", "signals.csv"), 300)
+    c.send_signal(signal.SIGKILL)
+    rp = finish(p, timeout=20)
+    finish(c)
+    expect(rp["rc"] == 1, "the plant's watchdog ends its session (exit 1)", rp)
+    log = read_jsonl(path("plant.jsonl"))
+    wd = [e for e in log if e["kind"] == "watchdog"]
+    expect(len(wd) == 1 and "no command" in wd[0]["reason"] or len(wd) == 1 and "liveliness" in wd[0]["reason"],
+           "the plant's log records its watchdog and why", rp)
+    print(f"plant watchdog after {wd[0]['age_s'] * 1000:.1f} ms without a command (timeout 100 ms)")
+    # the DDS deadline counts from the last command's arrival, the session's watchdog from the
+    # cycle that took it: either may fire first, within a period of each other
+    expect(0.099 <= wd[0]["age_s"] <= 0.13, "within the command timeout plus scheduling", rp)
+    expect(any(e.get("state") == "stopping" and e.get("reason") == "holding position" for e in log),
+           "the hand holds its position", rp)
+    expect(log[-1]["kind"] == "end" and log[-1]["end"] == "watchdog", "the plant's log ends with the reason", rp)
+    # the killed controller's logs are readable up to the last flush
+    clog = read_jsonl(path("dds", "session.jsonl"))
+    expect(any(e["kind"] == "session" and e["state"] == "active" for e in clog), "the killed session's log", rp)
+    rows = read_csv(path("dds", "signals.csv"))
+    expect(len(rows) > 300, "the killed session's signals up to the last flush", rp)
+
+
+def sigint():
+    p = plant(scene("grasp_cube.yaml"))
+    c = controller(scene("grasp_cube.yaml"), path("dds"))
+    wait_for_ticks(path("dds", "signals.csv"), 400)
+    c.send_signal(signal.SIGINT)
+    rc = finish(c)
+    rp = finish(p)
+    expect(rc["rc"] == 1, "an operator stop is an abort (exit 1)", rc)
+    s = json.load(open(path("dds", "summary.json")))
+    expect(s["outcome"] == "aborted" and s["reason"] == "operator stop (SIGINT)", "summary: aborted, operator stop", rc)
+    expect(s["session_end"] == "operator_stop", "session_end", rc)
+    ev = read_jsonl(path("dds", "events.jsonl"))
+    expect([e["phase"] for e in ev if e["kind"] == "safe_phase"] == ["Relax"], "through the safe phase", rc)
+    log = read_jsonl(path("dds", "session.jsonl"))
+    expect(log[-1]["kind"] == "end" and log[-1]["end"] == "operator_stop", "session.jsonl ends with why", rc)
+    expect(rp["rc"] == 0 and "the controller ended the session" in rp["out"], "the plant sees a clean end", rp)
+    plog = read_jsonl(path("plant.jsonl"))
+    expect(not any(e["kind"] == "watchdog" for e in plog), "no watchdog on the plant: a clean stop", rp)
+
+
+def plant_can_not_built():
+    p = subprocess.run([DEXPHASE, "plant", scene("grasp_cube.yaml"), "--transport", "can"], capture_output=True,
+                       text=True, timeout=60)
+    expect(p.returncode == 2 and "transport can is not built yet" in p.stderr, "a clear message, exit 2", p.stderr)
+
+
+CASES = {
+    "identical_chains.grasp_cube": identical_chains("grasp_cube.yaml"),
+    "identical_chains.acquire_lift_replace": identical_chains("acquire_lift_replace.yaml"),
+    "handshake_mismatch": handshake_mismatch,
+    "plant_killed": plant_killed,
+    "controller_killed": controller_killed,
+    "sigint": sigint,
+    "plant_can_not_built": plant_can_not_built,
+}
+
+
+def main(argv):
+    global DEXPHASE, SOURCE, WORK, DOMAIN
+    if len(argv) not in (5, 6):
+        print(__doc__)
+        return 2
+    DEXPHASE, SOURCE = os.path.abspath(argv[1]), os.path.abspath(argv[2])
+    case = argv[4]
+    DOMAIN = int(argv[5]) if len(argv) == 6 else 0
+    WORK = os.path.join(os.path.abspath(argv[3]), case)
+    shutil.rmtree(WORK, ignore_errors=True)
+    os.makedirs(WORK)
+    os.environ.pop("CYCLONEDDS_URI", None)  # the shipped loopback configuration
+    if case not in CASES:
+        print(f"unknown case {case}; cases: {', '.join(CASES)}")
+        return 2
+    try:
+        CASES[case]()
+    except Failure as e:
+        print(f"FAILED {case}: {e}")
+        return 1
+    finally:
+        for p in STARTED:
+            if p.poll() is None:
+                p.kill()
+                p.wait()
+    print(f"passed {case}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
