@@ -9,6 +9,9 @@ target_link_libraries(dexphase PRIVATE dexphase::control CLI11::CLI11)
 # `dexphase run` drives the Bullet world
 target_sources(dexphase PRIVATE run_command.cpp)
 target_link_libraries(dexphase PRIVATE dexphase::sim)
+# `dexphase experiment` runs the paper's experiments in this process (the Bullet world)
+target_sources(dexphase PRIVATE experiment_command.cpp)
+target_link_libraries(dexphase PRIVATE nlohmann_json::nlohmann_json)
 # `dexphase suite` runs suites of cases as child processes and judges their outputs
 target_sources(dexphase PRIVATE suite_command.cpp suite_spec.cpp suite_eval.cpp)
 target_link_libraries(dexphase PRIVATE nlohmann_json::nlohmann_json)

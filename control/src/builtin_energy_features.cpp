@@ -9,6 +9,9 @@
 //   force_energy       fingertip force (the chosen tip-frame axes, summed), sampled once
 //                      per control tick; N^2
 //   skin_accel_energy  skin accelerometer, every sample of the tick (its own rate); (m/s^2)^2
+//
+// And velocity_deficit: how much of the commanded fingertip velocity (a Cartesian or
+// object law's, CommandContext) the tips fail to achieve: a carry that stalls.
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -159,6 +162,31 @@ class SkinEnergy final : public Feature {
   std::vector<WindowEnergy> windows_;
 };
 
+// The part of the commanded fingertip velocity not achieved along its direction,
+// 1 - v . v_c / |v_c|^2 (0: on track, 1: stalled, > 1: going back), the largest over the
+// fingers; 0 while a finger is commanded slower than min_speed or no law commands it.
+class VelocityDeficit final : public Feature {
+ public:
+  VelocityDeficit(std::vector<int> fingers, double min_speed) : fingers_(std::move(fingers)), min_speed_(min_speed) {}
+  double update(const DataManager& dm) override {
+    const CommandContext& cc = dm.command_context();
+    double best = 0.0;
+    for (int f : fingers_) {
+      const auto fi = static_cast<std::size_t>(f);
+      if (fi >= cc.tip_tick.size() || !CommandContext::fresh(cc.tip_tick[fi], dm.tick_count())) continue;
+      const Eigen::Vector3d vc = cc.tip_velocity_B.col(f);
+      const double v2 = vc.squaredNorm();
+      if (v2 < min_speed_ * min_speed_) continue;
+      best = std::max(best, 1.0 - dm.tip_velocity_B(f).dot(vc) / v2);
+    }
+    return best;
+  }
+
+ private:
+  std::vector<int> fingers_;
+  double min_speed_;
+};
+
 // `finger: NAME` or `fingers: [NAME, ...]`; neither: every finger of the hand
 std::vector<int> read_fingers(YamlReader& r, const HandModel& hand, bool& ok) {
   std::vector<int> out;
@@ -248,6 +276,17 @@ void register_energy_features(Registry& r) {
        },
        "short-time energy of the high-passed fingertip force, max over fingers (N^2). params: finger or fingers "
        "(default all), axes (tip frame, default xyz), window_s (s, default 0.005), cutoff_hz (Hz, default 20)"});
+  r.add_feature("velocity_deficit",
+                {FeatureKind::kSensor,
+                 [](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<Feature> {
+                   bool ok = true;
+                   std::vector<int> fingers = read_fingers(rd, ctx.hand, ok);
+                   const double min_speed = rd.number("min_speed", 0.002, Range::positive_only());
+                   if (!ok) return nullptr;
+                   return std::make_unique<VelocityDeficit>(std::move(fingers), min_speed);
+                 },
+                 "part of the commanded fingertip velocity not achieved, 1 - v.v_c/|v_c|^2, max over fingers (0 on "
+                 "track, 1 stalled). params: finger or fingers (default all), min_speed (m/s, default 0.002)"});
   r.add_feature(
       "skin_accel_energy",
       {FeatureKind::kSensor,
