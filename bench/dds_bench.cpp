@@ -27,6 +27,7 @@
 #include <thread>
 #include <vector>
 
+#include "dexphase/bridge/dds/codec.hpp"
 #include "dexphase/bridge/dds/dds_hand.hpp"
 #include "dexphase/bridge/dds/dds_plant_server.hpp"
 #include "dexphase/control/scene_loader.hpp"
