@@ -17,7 +17,7 @@ import sys
 DEXPHASE = SOURCE = WORK = ""
 
 SUMMARY_KEYS = ["outcome", "task_outcome", "reason", "fault", "duration_s", "scene", "seed", "transitions",
-                "alerts", "violations", "metrics", "phases", "backend", "scene_file"]
+                "alerts", "violations", "metrics", "phases", "events", "backend", "scene_file"]
 
 
 class Failure(Exception):

@@ -338,6 +338,38 @@ TEST(RunOutputs, SummaryJsonHasTheDocumentedKeysAndValues) {
     "Reach",
     "Grasp"
   ],
+  "events": [
+    {
+      "name": "contact",
+      "preparatory": 0.5,
+      "commitment": 0.9
+    },
+    {
+      "name": "timeout",
+      "preparatory": null,
+      "commitment": 0.5
+    },
+    {
+      "name": "trajectory_done",
+      "preparatory": null,
+      "commitment": 0.5
+    },
+    {
+      "name": "startup_done",
+      "preparatory": null,
+      "commitment": 0.5
+    },
+    {
+      "name": "squeeze",
+      "preparatory": null,
+      "commitment": 0.5
+    },
+    {
+      "name": "success",
+      "preparatory": null,
+      "commitment": 0.5
+    }
+  ],
   "backend": "scripted"
 }
 )");

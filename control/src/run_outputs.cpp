@@ -159,6 +159,19 @@ std::string summary_json(const Executive& exec, const RunInfo& info) {
   Json phases = Json::array();
   for (const auto& p : task.phases()) phases.push_back(p->name());
   s["phases"] = phases;
+  // every event (the conf.<event> columns' order) with the thresholds its exits use; the
+  // built-in binary sources have no preparatory threshold (null)
+  Json events = Json::array();
+  for (const std::string& name : task.event_names()) {
+    Exit x;
+    x.event = task.find_event(name);
+    Json j;
+    j["name"] = name;
+    j["preparatory"] = number(x.preparatory());
+    j["commitment"] = number(x.commitment());
+    events.push_back(j);
+  }
+  s["events"] = events;
   for (const auto& [k, v] : info.notes) s[k] = v;
   return s.dump(2) + "\n";
 }
