@@ -30,6 +30,7 @@ struct Command {
 Command add_check_command(CLI::App& app);
 Command add_graph_command(CLI::App& app);
 Command add_run_command(CLI::App& app);
+Command add_plot_command(CLI::App& app);
 Command add_experiment_command(CLI::App& app);
 Command add_plant_command(CLI::App& app);
 Command add_suite_command(CLI::App& app);

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
       add_check_command(app),
       add_graph_command(app),
       add_run_command(app),
+      add_plot_command(app),
       add_experiment_command(app),
       add_plant_command(app),
       add_suite_command(app),

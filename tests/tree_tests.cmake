@@ -31,6 +31,19 @@ foreach(scene IN LISTS DEXPHASE_EXAMPLE_SCENES)
   set_tests_properties(cli_test.example.${name} PROPERTIES TIMEOUT 120)
 endforeach()
 
+# `dexphase plot`: one ctest test per case of plot_cli_test.py (PNGs of a real and of
+# hand-written runs, exit codes), and the run-folder reader behind it
+set(DEXPHASE_PLOT_CASES
+  grasp_cube_plots transition_from_events transition_from_metrics killed_run_without_summary
+  missing_run_dir run_dir_without_signals malformed_signals unknown_phase_or_object gnuplot_missing help_plot)
+foreach(case IN LISTS DEXPHASE_PLOT_CASES)
+  add_test(NAME plot_cli_test.${case}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/plot_cli_test.py $<TARGET_FILE:dexphase>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plot_cli_test ${case})
+  set_tests_properties(plot_cli_test.${case} PROPERTIES TIMEOUT 120)
+endforeach()
+dexphase_add_test(run_reader_test SOURCES run_reader_test.cpp LIBS dexphase_run_reader)
+
 # `cmake --install` into a fresh prefix, then build and run tests/install_consumer against it
 get_property(_multi_config GLOBAL PROPERTY GENERATOR_IS_MULTI_CONFIG)
 if(_multi_config)

@@ -1,0 +1,38 @@
+// The figures of `dexphase plot` as gnuplot scripts (data inline, PNG output): the event
+// confidences with their thresholds and the phase timeline (the paper's Figure 2), and the
+// free motion -> contact transition of an object (Figure 5). docs/outputs.md shows them.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "run_reader.hpp"
+
+namespace dexphase::apps {
+
+// A gnuplot script that writes one PNG of width_px x height_px.
+struct Figure {
+  std::string script;
+  int width_px = 0, height_px = 0;
+  std::string description;  // one line for the terminal
+};
+
+// The events drawn in confidence.png: each conf.<event> column that is ever non-zero,
+// except built-in binary sources (no preparatory threshold) that never committed; in the
+// order their confidences first rise.
+std::vector<std::string> plotted_events(const Run& run);
+
+// confidence.png: one panel per plotted event (confidence, preparatory and commitment
+// thresholds, alerts and commits marked, phase shifts as dotted lines), then one timeline
+// row per phase column.
+Figure confidence_figure(const Run& run, const std::string& png, int width_px);
+
+// transition.png: object height, approach velocity and object/world force around the
+// transition (0.3 s before the alert to 0.6 s after the commit, or to the startup end),
+// alert / commit / startup end as vertical lines, then the whole run's height with the
+// window shaded and the phase timeline.
+Figure transition_figure(const Run& run, const Transition& tr, const std::string& object, const std::string& png,
+                         int width_px);
+
+}  // namespace dexphase::apps
