@@ -64,3 +64,8 @@ endif()
 dexphase_add_test(energy_features_test SOURCES energy_features_test.cpp LIBS dexphase::control)
 # the suite runner, the obstacle and constraint-violation suites, the contact constraints
 include(suite_tests.cmake)
+# the paper's Figure 4 experiment through `dexphase experiment figure4`, the default matrix
+dexphase_add_test(figure4_test SOURCES figure4_test.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 600)
+target_compile_definitions(figure4_test PRIVATE DEXPHASE_BIN="$<TARGET_FILE:dexphase>"
+                                                DEXPHASE_TEST_OUT="${CMAKE_CURRENT_BINARY_DIR}")
+add_dependencies(figure4_test dexphase)
