@@ -86,9 +86,22 @@ double percentile(std::vector<double> v, double q) {
 }
 
 // bridge round trips (us)
+// a child of this program in another mode: a fresh process image (Cyclone's threads do not
+// survive a fork)
+pid_t spawn(const std::vector<std::string>& args) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    std::vector<char*> argv;
+    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv("/proc/self/exe", argv.data());
+    _exit(127);
+  }
+  return pid;
+}
+
 std::vector<double> bridge_round_trips(int domain, int samples) {
-  const pid_t child = fork();
-  if (child == 0) pong(domain);
+  const pid_t child = spawn({"dds_bench", "--pong", std::to_string(domain)});
   bridge::dds::DdsOptions o;
   o.domain = domain;
   o.config = kLoopback;
@@ -155,10 +168,44 @@ std::vector<double> ddsperf_medians(int domain, int size, int seconds) {
   return medians;
 }
 
-int session(int domain, double seconds) {
+control::LoadedScene held_scene(double seconds) {
   control::LoadOptions lo;
   lo.overrides = {{"task.phases.Hold.timeout_s", std::to_string(seconds)}, {"duration_s", std::to_string(seconds + 5)}};
-  control::LoadedScene scene = control::load_scene_file(DEXPHASE_SCENES_DIR "/grasp_cube.yaml", lo);
+  return control::load_scene_file(DEXPHASE_SCENES_DIR "/grasp_cube.yaml", lo);
+}
+
+// the plant child: the Bullet world served over DDS; its timing table goes to `fd`
+int plant_main(int domain, double seconds, int fd) {
+  control::LoadedScene scene = held_scene(seconds);
+  if (!scene.ok()) return 1;
+  bridge::dds::DdsOptions dds;
+  dds.domain = domain;
+  dds.config = kLoopback;
+  dds.stream_deadline = std::chrono::milliseconds(100);
+  const double rate = scene.spec.task.control_rate_hz;
+  const std::string w = hil::apply_realtime(hil::RtOptions{true, 80});
+  sim::World world(scene.spec, *scene.hand);
+  sim::SimHand hand(world);
+  hil::PlantOptions po;
+  po.rate_hz = rate;
+  po.once = true;
+  po.pause_until_first_command = true;
+  po.command_timeout = std::chrono::milliseconds(100);
+  po.max_duration_s = seconds + 30;
+  hil::PlantResult r;
+  {
+    bridge::dds::DdsPlantServer server(hand, hil::make_hello(hil::Role::kPlant, "bench plant", *scene.hand, hand.layout(), rate),
+                                       po, dds, nullptr, [&] { world.step(hand.command()); });
+    r = server.run(nullptr);
+  }
+  const std::string out = "plant (another process" + std::string(w.empty() ? ", SCHED_FIFO" : ", normal scheduler") +
+                          "): " + hil::to_string(r.end) + "\n" + r.timing.table();
+  if (write(fd, out.data(), out.size()) < 0) return 2;
+  return 0;
+}
+
+int session(int domain, double seconds) {
+  control::LoadedScene scene = held_scene(seconds);
   if (!scene.ok()) {
     std::fprintf(stderr, "grasp_cube.yaml does not load\n");
     return 1;
@@ -172,26 +219,8 @@ int session(int domain, double seconds) {
   rt.realtime = true;
   int fds[2];
   if (pipe(fds) != 0) return 1;
-  const pid_t child = fork();
-  if (child == 0) {
-    close(fds[0]);
-    const std::string w = hil::apply_realtime(rt);
-    sim::World world(scene.spec, *scene.hand);
-    sim::SimHand hand(world);
-    hil::PlantOptions po;
-    po.rate_hz = rate;
-    po.once = true;
-    po.pause_until_first_command = true;
-    po.command_timeout = std::chrono::milliseconds(100);
-    po.max_duration_s = seconds + 30;
-    bridge::dds::DdsPlantServer server(hand, hil::make_hello(hil::Role::kPlant, "bench plant", *scene.hand, hand.layout(), rate),
-                                       po, dds, nullptr, [&] { world.step(hand.command()); });
-    const hil::PlantResult r = server.run(nullptr);
-    const std::string out = "plant (child process" + std::string(w.empty() ? ", SCHED_FIFO" : ", normal scheduler") +
-                            "): " + hil::to_string(r.end) + "\n" + r.timing.table();
-    if (write(fds[1], out.data(), out.size()) < 0) _exit(2);
-    _exit(0);
-  }
+  const pid_t child = spawn({"dds_bench", "--plant", std::to_string(domain), std::to_string(seconds),
+                             std::to_string(fds[1])});
   close(fds[1]);
   const std::string w = hil::apply_realtime(rt);
   if (!w.empty()) std::printf("warning: %s\n", w.c_str());
@@ -233,6 +262,8 @@ int main(int argc, char** argv) {
   double session_s = 60.0;
   bool run_session = true;
   int domain = 150;
+  if (argc == 3 && std::string(argv[1]) == "--pong") pong(std::atoi(argv[2]));
+  if (argc == 5 && std::string(argv[1]) == "--plant") return plant_main(std::atoi(argv[2]), std::atof(argv[3]), std::atoi(argv[4]));
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--samples" && i + 1 < argc) samples = std::atoi(argv[++i]);

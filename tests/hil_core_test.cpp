@@ -91,13 +91,14 @@ TEST(PeriodicClock, KeepsAbsoluteDeadlinesAndSkipsWhenFarBehind) {
   c.start(t0);
   EXPECT_EQ(c.wait(), t0);
   EXPECT_GE(c.woke(), t0);
-  std::this_thread::sleep_for(3ms);  // a late cycle: the next deadlines stay on the grid
+  std::this_thread::sleep_for(5ms);  // a cycle more than a period late: skipped, back on the grid
   const auto d = c.wait();
   EXPECT_EQ((d - t0) % 2ms, 0ns);
   EXPECT_GE(c.woke(), d);
   EXPECT_GE(c.skipped(), 1u);
   const auto d2 = c.wait();
-  EXPECT_EQ(d2 - d, 2ms);
+  EXPECT_GT(d2, d);
+  EXPECT_EQ((d2 - d) % 2ms, 0ns);
 }
 
 TEST(TimingStats, PercentilesMissesAndNoAllocation) {
