@@ -36,7 +36,7 @@ objects:
     friction: 0.8
     texture: {wavelength: 0.0005, amplitude: 5}
 # a padded table: the impact of the object is a pulse of a few milliseconds
-table: {height: 0, size: [0.6, 0.6, 0.05], friction: 0.6, contact: {stiffness: 20000, damping: 5}}
+table: {height: 0, size: [0.6, 0.6, 0.05], friction: 0.6, contact: {stiffness: 20000, damping: 30}}
 sensors:
   encoder: {resolution: 1e-5, noise: 1e-5}
   joint_torque: {noise: 0.001}

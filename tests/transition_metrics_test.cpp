@@ -120,6 +120,18 @@ TEST(MeasureTransition, TheWindowEndsWhereThePhaseEnded) {
   EXPECT_TRUE(std::isnan(all.settling_time_s));  // ends outside the band: never settled
 }
 
+TEST(MeasureTransition, ABounceBeforeTheCommitBelongsToTheSameContact) {
+  Trace tr;
+  for (int i = 480; i < 485; ++i) tr.f[static_cast<std::size_t>(i)] = 0.4;  // first touch at 0.480 s, then 15 ms off
+  TransitionTimes times;
+  times.commit_t = 0.510;
+  EXPECT_NEAR(measure_transition({tr.t, tr.f, {}}, times, {}).contact_t, 0.480, 1e-12);
+  // a touch 100 ms before is another contact
+  Trace far;
+  for (int i = 380; i < 385; ++i) far.f[static_cast<std::size_t>(i)] = 0.4;
+  EXPECT_NEAR(measure_transition({far.t, far.f, {}}, times, {}).contact_t, 0.500, 1e-12);
+}
+
 TEST(MeasureTransition, ACommitBeforeContactFindsTheContactAfterIt) {
   const Trace tr;
   TransitionTimes times;

@@ -59,10 +59,22 @@ TransitionMeasures measure_transition(const TransitionTrace& trace, const Transi
   // the sample of the commit (the last one at or before it)
   std::size_t k = 0;
   while (k + 1 < n && trace.t_s[k + 1] <= times.commit_t + 1e-12) ++k;
-  // the contact episode: back from the commit while in contact; forward when not yet
+  // the contact episode: back from the commit over contact samples and bounces (gaps of
+  // at most bounce_gap_s out of contact); forward to the first contact when not yet touching
   std::size_t c = k;
-  if (trace.force_n[k] > o.contact_threshold_n) {
-    while (c > 0 && trace.force_n[c - 1] > o.contact_threshold_n) --c;
+  const bool touching = trace.force_n[k] > o.contact_threshold_n;
+  std::size_t first = k;
+  bool found = touching;
+  for (std::size_t i = k + 1; i-- > 0;) {
+    if (trace.force_n[i] > o.contact_threshold_n) {
+      first = i;
+      found = true;
+    } else if (found && trace.t_s[first] - trace.t_s[i] > o.bounce_gap_s) {
+      break;
+    }
+  }
+  if (found) {
+    c = first;
   } else {
     while (c < n && trace.force_n[c] <= o.contact_threshold_n) ++c;
     if (c == n) return m;  // no contact after the commit

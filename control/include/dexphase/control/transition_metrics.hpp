@@ -37,7 +37,7 @@ TransitionTimes transition_times(const std::vector<Record>& records, int phase);
 // What the force trace says about the transition.
 struct TransitionMeasures {
   static constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
-  double contact_t = kNone;          // first sample of the contact episode that the commit belongs to
+  double contact_t = kNone;          // first sample of the contact episode (bounces included) of the commit
   double contact_speed_m_per_s = kNone;  // |object velocity| at contact (when a velocity trace is given)
   double impact_force_n = kNone;     // peak force within impact_window_s after contact: the impact transient
   double peak_force_n = kNone;       // peak force from contact to the end of the trace window
@@ -57,6 +57,7 @@ struct TransitionOptions {
   double target_force_n = 2.0;
   double band = 0.05;                  // settled within band x target
   double contact_threshold_n = 0.01;   // a force above it is contact
+  double bounce_gap_s = 0.05;          // shorter losses of contact are bounces of one contact
   double impact_window_s = 0.02;       // the impact transient
   double end_t = std::numeric_limits<double>::infinity();  // measure up to here (e.g. the contact phase's exit)
 };
