@@ -55,6 +55,7 @@ task:
   features:
     - {name: clear_left, type: link_clearance, finger: left}
     - {name: clear_right, type: link_clearance, finger: right}
+    - {name: load, type: grasp_load, fingers: [left, right]}
   events:
     # a link of either finger within 0.5 mm of (or into) an obstacle or the table: each
     # finger's term weighs 0.5, so one finger alone commits
@@ -65,11 +66,20 @@ task:
       sensor:
         - {feature: clear_left, weight: 1, cdf: {type: step, at: 0.0005, falling: true}}
         - {feature: clear_right, weight: 1, cdf: {type: step, at: 0.0005, falling: true}}
+    # the lifted cube meets something above it: the fingertips carry much more than its
+    # weight (0.74 N)
+    - name: object_world_contact
+      preparatory: 0.5
+      commitment: 0.9
+      sensor:
+        - {feature: load, cdf: {type: ramp, from: 1.2, to: 2.0}}
+      context:
+        - {feature: time_in_phase, cdf: {type: step, at: 0.05}}
   phases:
     - name: Top
       type: manager
       chains:
-        - {name: main, entry: Close, phases: [Close, Lift, Hold, Retreat, Relax]}
+        - {name: main, entry: Close, phases: [Close, Lift, Hold, Blocked, Retreat, Relax]}
     - name: Close
       fingers: [left, right]
       law: {type: joint_impedance, kp: 2.0, kd: 0.05}
@@ -92,6 +102,7 @@ task:
       timeout_s: 2
       exits:
         link_collision: Retreat
+        object_world_contact: Blocked
         trajectory_done: Hold
         timeout: Relax
     - name: Hold
@@ -102,6 +113,13 @@ task:
       exits:
         link_collision: Retreat
         timeout: {outcome: success}
+    - name: Blocked
+      description: the cube met an obstacle above it; stop the lift where it is
+      fingers: [left, right]
+      law: {type: joint_impedance, kp: 2.0, kd: 0.05}
+      trajectory: {type: hold, duration_s: 0.3}
+      exits:
+        trajectory_done: {outcome: blocked}
     - name: Retreat
       description: a link touched an obstacle; open the fingers and stop
       fingers: [left, right]

@@ -21,7 +21,7 @@ cases:
       outcome: success
       entered: [Close, Lift, Hold]
       never_entered: [Retreat, Relax]
-      never_commits: [link_collision]
+      never_commits: [link_collision, object_world_contact]
       signals:
         gt_penetration.max: {max: 0.0}
         gt_object.object.z: {final_min: 0.035}
@@ -74,8 +74,10 @@ cases:
       grid:
         obstacles.bar.pose.position: [[0, 0, 0.053], [0, 0, 0.048]]
     expect:
+      task_outcome: blocked
       entered: [Lift]
       never_commits: [link_collision]
+      commits: [{event: object_world_contact, from: Lift, to: Blocked}]
       signals:
         gt_object.object.world_force: {reaches: 0.3, from_s: 1.2}
         gt_object.object.z: {max: 0.047}
