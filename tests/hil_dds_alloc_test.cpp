@@ -27,6 +27,7 @@ TEST(HilDdsAlloc, ControllerLoopAllocatesNothing) {
   bridge::dds::DdsOptions dds;
   dds.domain = 69;
   dds.prefix = "dexphase_alloc_test";
+  dds.stream_deadline = std::chrono::milliseconds(250);
   const double rate = scene.spec.task.control_rate_hz;
 
   // the plant
@@ -37,6 +38,7 @@ TEST(HilDdsAlloc, ControllerLoopAllocatesNothing) {
   po.once = true;
   po.pause_until_first_command = true;
   po.max_duration_s = 30;
+  po.command_timeout = std::chrono::milliseconds(250);  // this machine is shared: no false stops
   bridge::dds::DdsPlantServer server(sim_hand,
                                      hil::make_hello(hil::Role::kPlant, "plant", *scene.hand, sim_hand.layout(), rate),
                                      po, dds, nullptr, [&] { world.step(sim_hand.command()); });
@@ -54,6 +56,7 @@ TEST(HilDdsAlloc, ControllerLoopAllocatesNothing) {
   log.open(::testing::TempDir() + "/hil_dds_alloc_session.jsonl");
   hil::ControllerOptions co;
   co.duration_s = 5;
+  co.state_timeout = std::chrono::milliseconds(250);
   hil::ControllerSession session(hand, exec, hil::make_hello(hil::Role::kController, "controller", *scene.hand, layout, rate),
                                  co, &log);
   std::uint64_t ticks = 0, allocations = 0;
