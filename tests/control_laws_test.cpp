@@ -358,7 +358,7 @@ Eigen::Vector3d tip_force_from(const LawRig& rig, int f) {
 
 TEST(ObjectImpedance, DistributesTheObjectWrenchAndSqueezesWithZeroNetWrench) {
   LawRig rig(three_finger_hand(), {"f1", "f2", "f3"},
-             "{type: object_impedance, stiffness: 300, damping: 0, rot_stiffness: 0.3, rot_damping: 0, "
+             "{type: object_impedance, contact_radius_m: 0, damping_compensation: false, stiffness: 300, damping: 0, rot_stiffness: 0.3, rot_damping: 0, "
              "squeeze_n: 1, squeeze_gain: 0.5, gravity_compensation: false}");
   rig.frame.q = bent3(0.0);  // symmetric: the contacts form an equilateral triangle
   rig.tick();
@@ -384,7 +384,7 @@ TEST(ObjectImpedance, DistributesTheObjectWrenchAndSqueezesWithZeroNetWrench) {
 
 TEST(ObjectImpedance, InternalForcesAloneSumToZero) {
   LawRig rig(three_finger_hand(), {"f1", "f2", "f3"},
-             "{type: object_impedance, squeeze_n: 2, squeeze_gain: 0, gravity_compensation: false}");
+             "{type: object_impedance, contact_radius_m: 0, damping_compensation: false, squeeze_n: 2, squeeze_gain: 0, gravity_compensation: false}");
   Eigen::VectorXd q = bent3(0.0);
   q[0] = 0.15;  // not symmetric any more
   q[4] = 0.2;
@@ -409,7 +409,7 @@ TEST(ObjectImpedance, InternalForcesAloneSumToZero) {
 
 TEST(ObjectImpedance, TwoFingersCompensateTheObjectWeightAndSqueezeAlongTheirLine) {
   LawRig rig(two_finger_hand(), {"left", "right"},
-             "{type: object_impedance, damping: 0, mass: 0.1, squeeze_n: 1, squeeze_gain: 0.5, "
+             "{type: object_impedance, contact_radius_m: 0, damping_compensation: false, damping: 0, mass: 0.1, squeeze_n: 1, squeeze_gain: 0.5, "
              "gravity_compensation: false}");
   rig.hold_here();
   // the tips already press 1.2 N each toward each other: the squeeze drops to 0.9 N
@@ -434,7 +434,7 @@ TEST(ObjectImpedance, TwoFingersCompensateTheObjectWeightAndSqueezeAlongTheirLin
 
 TEST(ObjectImpedance, OrientationErrorBecomesAMomentAboutTheObject) {
   LawRig rig(three_finger_hand(), {"f1", "f2", "f3"},
-             "{type: object_impedance, damping: 0, rot_stiffness: 0.3, rot_damping: 0, squeeze_n: 0, "
+             "{type: object_impedance, contact_radius_m: 0, damping_compensation: false, damping: 0, rot_stiffness: 0.3, rot_damping: 0, squeeze_n: 0, "
              "gravity_compensation: false}");
   rig.frame.q = bent3(0.0);
   rig.tick();
@@ -457,7 +457,7 @@ TEST(ObjectImpedance, OrientationErrorBecomesAMomentAboutTheObject) {
 
 TEST(ObjectImpedance, FourFingersShareALiftEqually) {
   LawRig rig(four_finger_hand(), {"middle", "index", "thumb", "ring"},
-             "{type: object_impedance, damping: 0, mass: 0.2, squeeze_n: 0, gravity_compensation: false}");
+             "{type: object_impedance, contact_radius_m: 0, damping_compensation: false, damping: 0, mass: 0.2, squeeze_n: 0, gravity_compensation: false}");
   Eigen::VectorXd q(12);
   for (int i = 0; i < 4; ++i) q.segment<3>(3 * i) << 0.0, 0.05, 0.2;
   rig.frame.q = q;

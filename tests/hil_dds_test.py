@@ -175,7 +175,11 @@ def handshake_mismatch():
            "names the controller side and its hash", rc)
     expect(re.search(r'plant "plant grasp_cube \(pid \d+\)" has [0-9a-f]+', rc["err"]) is not None,
            "names the plant side and its hash", rc)
-    expect("refused" in rp["err"] and "hand model hash differs" in rp["err"], "the plant refuses too", rp)
+    # the plant never activates; it refuses too when the controller's hello reached it before
+    # the controller gave up (the two ends race for who sees the other's hello first)
+    expect(" 0 session(s)" in rp["out"], "the plant never starts a session", rp)
+    if "refused" in rp["err"]:
+        expect("hand model hash differs" in rp["err"], "the plant's refusal names what differs", rp)
     plog = read_jsonl(path("plant.jsonl"))
     expect(any(e["kind"] == "refused" and "hand model hash differs" in e["text"] for e in plog),
            "the plant's log records the refusal", rp)

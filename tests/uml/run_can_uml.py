@@ -42,11 +42,16 @@ def main():
     a = ap.parse_args()
 
     job = os.path.abspath(a.job_dir)
-    if job == "/tmp" or job.startswith("/tmp/") or job.startswith("/run/"):
-        print("run_can_uml.py: --job-dir must lie outside /tmp and /run (the guest mounts tmpfs there)")
-        return 2
     shutil.rmtree(job, ignore_errors=True)
     os.makedirs(job)
+    # the guest mounts tmpfs over /tmp and /run: a tree there (the job folder, the test
+    # binaries, the sources and scenes they read) is invisible inside it
+    def hidden(path):
+        path = os.path.abspath(path)
+        return path in ("/tmp", "/run") or path.startswith("/tmp/") or path.startswith("/run/")
+    if any(hidden(p) for p in [job, a.init] + a.binaries):
+        return skip(job, "the source or build tree is under /tmp or /run, which the user-mode Linux guest "
+                    "replaces with tmpfs; build outside /tmp to run the CAN integration tests")
 
     kernel = next((k for k in UML_KERNELS if os.access(k, os.X_OK)), None)
     if kernel is None:
