@@ -7,7 +7,7 @@ add_executable(dexphase
   graph_command.cpp)
 target_link_libraries(dexphase PRIVATE dexphase::control CLI11::CLI11)
 # `dexphase run` drives the Bullet world
-target_sources(dexphase PRIVATE run_command.cpp)
+target_sources(dexphase PRIVATE run_command.cpp run_report.cpp)
 target_link_libraries(dexphase PRIVATE dexphase::sim)
 # the reader of run folders, for the commands that look at runs afterwards (and its test)
 add_library(dexphase_run_reader STATIC run_reader.cpp)

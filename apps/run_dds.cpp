@@ -10,6 +10,7 @@
 #include <iostream>
 #include <memory>
 
+#include "run_report.hpp"
 #include "dexphase/bridge/dds/dds_hand.hpp"
 #include "dexphase/control/executive.hpp"
 #include "dexphase/control/geometry.hpp"
@@ -24,56 +25,6 @@ namespace dexphase::apps {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string default_out_dir(const std::string& scene) {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  localtime_r(&now, &tm);
-  char stamp[32];
-  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &tm);
-  return (fs::path("runs") / (scene + "-" + stamp)).string();
-}
-
-std::string fixed(double v, int digits) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-// the phase/event sequence (as a simulation run prints it)
-void print_sequence(const control::Executive& exec, std::ostream& out) {
-  const control::Task& task = exec.task();
-  auto phase = [&](int i) {
-    return i >= 0 && i < static_cast<int>(task.phases().size()) ? task.phases()[static_cast<std::size_t>(i)]->name()
-                                                                 : std::string("-");
-  };
-  auto event = [&](int i) { return i >= 0 ? task.event_name(i) : std::string("-"); };
-  auto at = [](std::chrono::nanoseconds t) {
-    char buf[32];
-    std::snprintf(buf, sizeof buf, "%8.3f s", std::chrono::duration<double>(t).count());
-    return std::string(buf);
-  };
-  for (const control::Record& r : exec.recorder().records()) {
-    switch (r.kind) {
-      case control::RecordKind::kCommit:
-        out << at(r.t) << "  " << phase(r.phase) << " -(" << event(r.event) << " " << fixed(r.confidence, 2) << ")-> "
-            << (r.phase_to >= 0 ? phase(r.phase_to) : "[" + task.outcome_name(r.outcome) + "]") << "\n";
-        break;
-      case control::RecordKind::kAlert:
-        out << at(r.t) << "  alert  " << event(r.event) << " " << fixed(r.confidence, 2) << " in " << phase(r.phase)
-            << "\n";
-        break;
-      case control::RecordKind::kSafePhase:
-        out << at(r.t) << "  safe phase  " << phase(r.phase) << ": " << (exec.safe_reason() ? exec.safe_reason() : "")
-            << "\n";
-        break;
-      case control::RecordKind::kTaskEnd:
-        out << at(r.t) << "  end  " << phase(r.phase) << ": " << task.outcome_name(r.outcome) << "\n";
-        break;
-      default: break;
-    }
-  }
-}
 
 // per-tick timing columns next to the task's signals
 struct TimingColumns {
