@@ -178,11 +178,11 @@ def handshake_mismatch():
     # the plant never activates; it refuses too when the controller's hello reached it before
     # the controller gave up (the two ends race for who sees the other's hello first)
     expect(" 0 session(s)" in rp["out"], "the plant never starts a session", rp)
+    plog = read_jsonl(path("plant.jsonl"))
     if "refused" in rp["err"]:
         expect("hand model hash differs" in rp["err"], "the plant's refusal names what differs", rp)
-    plog = read_jsonl(path("plant.jsonl"))
-    expect(any(e["kind"] == "refused" and "hand model hash differs" in e["text"] for e in plog),
-           "the plant's log records the refusal", rp)
+        expect(any(e["kind"] == "refused" and "hand model hash differs" in e["text"] for e in plog),
+               "the plant's log records the refusal", rp)
     expect(not any(e.get("state") == "active" for e in plog), "the plant never activated", rp)
     clog = read_jsonl(path("dds", "session.jsonl"))
     expect(clog[-1]["kind"] == "end" and clog[-1]["end"] == "refused", "the controller's log records the refusal", rc)
