@@ -203,7 +203,8 @@ def plant_killed():
     expect(s["reason"].startswith("watchdog:"), f"the reason names the watchdog: {s['reason']}", rc)
     latency = s["metrics"]["hil.safe_phase_latency_s"]
     print(f"safe phase {latency * 1000:.1f} ms after the last fresh frame (state timeout 100 ms)")
-    expect(0.1 <= latency <= 0.1 + 0.03, f"safe phase within the state timeout plus scheduling ({latency:.4f} s)", rc)
+    # the watchdog fires on the first tick past the timeout: 0.1 s, give or take the clock's rounding
+    expect(0.1 - 1e-6 <= latency <= 0.1 + 0.03, f"safe phase within the state timeout plus scheduling ({latency:.4f} s)", rc)
     ev = read_jsonl(path("dds", "events.jsonl"))
     safe = [e for e in ev if e["kind"] == "safe_phase"]
     expect(len(safe) == 1 and safe[0]["phase"] == "Relax" and safe[0]["reason"].startswith("watchdog:"),
