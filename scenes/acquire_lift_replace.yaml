@@ -62,14 +62,14 @@ task:
       preparatory: 0.3
       commitment: 0.8
       sensor:
-        - {feature: force_left, cdf: {type: ramp, from: 0.05, to: 0.3}}
+        - {feature: force_left, cdf: {type: ramp, from: 0.03, to: 0.2}}
       context:
         - {feature: time_in_phase, cdf: {type: step, at: 0.02}}
     - name: contact_right
       preparatory: 0.3
       commitment: 0.8
       sensor:
-        - {feature: force_right, cdf: {type: ramp, from: 0.05, to: 0.3}}
+        - {feature: force_right, cdf: {type: ramp, from: 0.03, to: 0.2}}
       context:
         - {feature: time_in_phase, cdf: {type: step, at: 0.02}}
     # the object is stripped from the grasp: it slides through both fingertips (the skin

@@ -116,7 +116,40 @@ def transitions(summary):
     return [(t["from"], t["to"], t["event"], t["t"]) for t in summary["transitions"]]
 
 
-# --- cases ---
+def keyed(commits):
+    """Commits keyed by (the phase left, how many times it was left before): each phase
+    belongs to one chain, so equal keyed maps mean every chain took the same phases on the
+    same events in the same order. Parallel chains are not ordered against each other by
+    position in the list: two commits of different chains on ticks a millisecond apart may
+    swap between runs, and the time tolerance below orders any two commits that are further
+    apart than twice the tolerance."""
+    seen, out = {}, {}
+    for c in commits:
+        n = seen.get(c[0], 0)
+        seen[c[0]] = n + 1
+        out[(c[0], n)] = c
+    return out
+
+
+def compare_chains(a, b, what, *procs):
+    """a, b: lists of (phase left, target, event, t) in record order. Returns the largest
+    commit-time difference."""
+    ka, kb = keyed(a), keyed(b)
+    expect(sorted(ka) == sorted(kb), f"{what}: the same phases left, as often",
+           f"only in simulation: {sorted(set(ka) - set(kb))}; only over the bus: {sorted(set(kb) - set(ka))}", *procs)
+    for k in ka:
+        expect(ka[k][1:3] == kb[k][1:3], f"{what}: {k[0]} (time {k[1] + 1}) left for the same target on the same event",
+               f"simulation {ka[k]}, bus {kb[k]}", *procs)
+    worst = max((abs(ka[k][3] - kb[k][3]) for k in ka), default=0.0)
+    print(f"{what}: largest commit-time difference {worst * 1000:.1f} ms (tolerance {COMMIT_TOLERANCE_S * 1000:.0f} ms)")
+    expect(worst <= COMMIT_TOLERANCE_S, f"{what}: commit times within {COMMIT_TOLERANCE_S} s (worst {worst:.4f} s)",
+           *procs)
+    return worst
+
+
+def commits_jsonl(file):
+    return [(e["phase"], e["to"], e["event"], e["t"]) for e in read_jsonl(file) if e["kind"] == "commit"]
+
 
 def identical_chains(scene_name):
     def case():
@@ -134,14 +167,10 @@ def identical_chains(scene_name):
         a, b = transitions(sim_summary), transitions(dds_summary)
         print("simulation:", [(x[0], x[1], x[2], round(x[3], 3)) for x in a])
         print("over DDS:  ", [(x[0], x[1], x[2], round(x[3], 3)) for x in b])
-        expect([x[:3] for x in a] == [x[:3] for x in b], "the same phase sequence and events", rc)
-        worst = max((abs(x[3] - y[3]) for x, y in zip(a, b)), default=0.0)
-        print(f"largest commit-time difference: {worst * 1000:.1f} ms (tolerance {COMMIT_TOLERANCE_S * 1000:.0f} ms)")
-        expect(worst <= COMMIT_TOLERANCE_S, f"commit times within {COMMIT_TOLERANCE_S} s (worst {worst:.4f} s)", rc)
-        # the committed events of events.jsonl in the same order
-        ev_sim = [(e["event"], e["phase"], e["to"]) for e in read_jsonl(path("sim", "events.jsonl")) if e["kind"] == "commit"]
-        ev_dds = [(e["event"], e["phase"], e["to"]) for e in read_jsonl(path("dds", "events.jsonl")) if e["kind"] == "commit"]
-        expect(ev_sim == ev_dds, "the same committed events in events.jsonl", rc)
+        compare_chains(a, b, "summary.json transitions", rc)
+        # the committed events of events.jsonl, likewise
+        compare_chains(commits_jsonl(path("sim", "events.jsonl")), commits_jsonl(path("dds", "events.jsonl")),
+                       "events.jsonl commits", rc)
         expect(dds_summary["outcome"] == sim_summary["outcome"], "the same outcome", rc)
         expect(rc["rc"] == sim.returncode, "the same exit code as the simulation run", rc)
         expect(dds_summary["backend"] == "dds", "backend dds", rc)
