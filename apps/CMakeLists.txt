@@ -26,6 +26,8 @@ target_link_libraries(dexphase PRIVATE nlohmann_json::nlohmann_json)
 # `dexphase plant` and `dexphase run --backend dds`: HIL sessions over Cyclone DDS
 target_sources(dexphase PRIVATE plant_command.cpp run_dds.cpp)
 target_link_libraries(dexphase PRIVATE dexphase::bridge_dds)
+# `dexphase monitor`: a controller's events as they happen, from the bus
+target_sources(dexphase PRIVATE monitor_command.cpp)
 target_compile_definitions(dexphase PRIVATE DEXPHASE_VERSION="${PROJECT_VERSION}")
 dexphase_target_options(dexphase)
 # GCC 12 reports a false -Wnull-dereference inside CLI11's string helpers once inlined

@@ -34,6 +34,7 @@ Command add_plot_command(CLI::App& app);
 Command add_experiment_command(CLI::App& app);
 Command add_plant_command(CLI::App& app);
 Command add_suite_command(CLI::App& app);
+Command add_monitor_command(CLI::App& app);
 
 // SCENE and `--set path=value` (repeatable), as several subcommands take them.
 struct SceneArgs {

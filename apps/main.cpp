@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
       add_experiment_command(app),
       add_plant_command(app),
       add_suite_command(app),
+      add_monitor_command(app),
   };
 
   // parse; help on stdout (exit 0), usage of the failing (sub)command on stderr (exit 2)

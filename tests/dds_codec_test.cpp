@@ -6,6 +6,9 @@
 #include <limits>
 
 #include "dexphase/bridge/dds/codec.hpp"
+#include "dexphase/control/action_phase.hpp"
+#include "dexphase/control/executive.hpp"
+#include "dexphase/control/scene_loader.hpp"
 #include "support/alloc_counter.hpp"
 
 namespace dexphase::bridge::dds {
@@ -162,6 +165,74 @@ TEST(DdsCodec, HelloAndSessionRoundTrip) {
   s.reason = std::string(5000, 'x');  // truncated to the bound, still a valid string
   encode_session(s, sm);
   EXPECT_EQ(decode_session(sm).reason.size(), 1023u);
+}
+
+// Event records keep their names (resolved through the task), the violated constraint, its
+// kind and the safe phase's reason; a kind this build does not know is flagged.
+TEST(DdsCodec, EventRoundTripCarriesNamesConstraintAndReason) {
+  const control::LoadedScene scene = control::load_scene_file(DEXPHASE_SCENES_DIR "/suites/constraints.yaml");
+  ASSERT_TRUE(scene.ok());
+  control::SensorLayout l = layout(scene.hand->dof(), static_cast<int>(scene.hand->fingers().size()), 4);
+  control::Executive exec(scene.spec.task, *scene.hand, l, control::Registry::builtin(), control::ExecutiveOptions{});
+  const control::Task& task = exec.task();
+  int move = -1, retreat = -1;
+  for (std::size_t i = 0; i < task.phases().size(); ++i) {
+    if (task.phases()[i]->name() == "Move") move = static_cast<int>(i);
+    if (task.phases()[i]->name() == "Retreat") retreat = static_cast<int>(i);
+  }
+  ASSERT_GE(move, 0);
+  ASSERT_GE(retreat, 0);
+  const auto* a = dynamic_cast<const control::ActionPhase*>(task.phases()[static_cast<std::size_t>(move)].get());
+  ASSERT_NE(a, nullptr);
+  ASSERT_GE(a->constraints().size(), 1u);
+
+  control::Record v;
+  v.kind = control::RecordKind::kViolation;
+  v.t = std::chrono::milliseconds(1234);
+  v.phase = move;
+  v.constraint = 0;
+  v.value = 1.52;
+  v.limit = 1.5;
+  v.hard = true;
+  dexphase_msg_Event m{};
+  encode_event(v, &task, 77, m, "not a safe phase: ignored");
+  EventSample e = decode_event(m);
+  EXPECT_TRUE(e.kind_known);
+  EXPECT_EQ(e.kind, control::RecordKind::kViolation);
+  EXPECT_EQ(e.session_id, 77u);
+  EXPECT_EQ(e.t, std::chrono::milliseconds(1234));
+  EXPECT_EQ(e.phase, "Move");
+  EXPECT_EQ(e.constraint, a->constraints()[0].name());
+  EXPECT_TRUE(e.hard);
+  EXPECT_DOUBLE_EQ(e.value, 1.52);
+  EXPECT_DOUBLE_EQ(e.limit, 1.5);
+  EXPECT_EQ(e.reason, "");
+
+  control::Record c;
+  c.kind = control::RecordKind::kCommit;
+  c.phase = move;
+  c.phase_to = retreat;
+  c.event = 0;
+  c.confidence = 0.9;
+  encode_event(c, &task, 77, m);
+  e = decode_event(m);
+  EXPECT_EQ(e.phase, "Move");
+  EXPECT_EQ(e.to, "Retreat");
+  EXPECT_EQ(e.event, task.event_name(0));
+  EXPECT_DOUBLE_EQ(e.confidence, 0.9);
+  EXPECT_EQ(e.constraint, "");
+
+  control::Record safe;
+  safe.kind = control::RecordKind::kSafePhase;
+  safe.phase = retreat;
+  encode_event(safe, &task, 77, m, "state stale for 0.05 s");
+  EXPECT_EQ(decode_event(m).reason, "state stale for 0.05 s");
+  const std::string long_reason(600, 'r');  // truncated to the bound
+  encode_event(safe, &task, 77, m, long_reason.c_str());
+  EXPECT_EQ(decode_event(m).reason, std::string(255, 'r'));
+
+  m.kind = 200;
+  EXPECT_FALSE(decode_event(m).kind_known);
 }
 
 TEST(DdsCodec, StreamingCodecsDoNotAllocate) {

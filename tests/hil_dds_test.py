@@ -293,6 +293,44 @@ def sigint():
     expect(not any(e["kind"] == "watchdog" for e in plog), "no watchdog on the plant: a clean stop", rp)
 
 
+def monitor():
+    # `dexphase monitor` started first, then a session stopped by the operator halfway: the
+    # monitor hears every record of events.jsonl, in order, the safe phase with its reason,
+    # and the session's activation, acceptance and stop; --once ends it with the session
+    m = start("monitor", "--domain", str(DOMAIN), "--out", path("monitor.jsonl"), "--once", "--idle-timeout", "60",
+              name="monitor")
+    end = time.time() + 10
+    while "watching" not in open(path("monitor.out")).read() and time.time() < end:
+        time.sleep(0.05)
+    p = plant(scene("acquire_lift_replace.yaml"))
+    c = controller(scene("acquire_lift_replace.yaml"), path("dds"))
+    wait_for_ticks(path("dds", "signals.csv"), 2000)  # in Lift
+    c.send_signal(signal.SIGINT)
+    rc = finish(c)
+    finish(p)
+    rm = finish(m)
+    expect(rm["rc"] == 0 and "ended" in rm["out"], "the monitor ends with the session (--once)", rm)
+    heard = read_jsonl(path("monitor.jsonl"))
+    records = [e for e in heard if e["kind"] != "session"]
+    logged = read_jsonl(path("dds", "events.jsonl"))
+    keys = ("kind", "t", "event", "phase", "to", "reason", "outcome", "constraint")
+    a = [tuple(e.get(k) for k in keys) for e in logged]
+    b = [tuple(e.get(k) for k in keys) for e in records]
+    print(f"events.jsonl: {len(a)} records; the monitor heard {len(b)}")
+    expect(len(a) >= 10, "the session produced records to compare", rc)
+    expect(a == b, "the monitor heard every record of events.jsonl, in order",
+           "\n".join(f"{x}  |  {y}" for x, y in zip(a + [None] * len(b), b + [None] * len(a)) if x != y), rm)
+    safe = [e for e in records if e["kind"] == "safe_phase"]
+    expect(len(safe) == 1 and safe[0]["reason"] == "operator stop (SIGINT)" and safe[0]["phase"] == "Relax",
+           "the safe phase with its reason", rm)
+    expect(len({e["session_id"] for e in records}) == 1, "one session id on every record", rm)
+    sessions = [(e["message"], e["from"]) for e in heard if e["kind"] == "session"]
+    expect(sessions == [("activate", "controller"), ("accept", "plant"), ("stop", "controller")],
+           f"the session's activation, acceptance and stop (heard {sessions})", rm)
+    expect("-(contact_left" in rm["out"] and "safe phase  Relax: operator stop (SIGINT)" in rm["out"],
+           "printed as it happened", rm)
+
+
 def plant_can_not_built():
     p = subprocess.run([DEXPHASE, "plant", scene("grasp_cube.yaml"), "--transport", "can"], capture_output=True,
                        text=True, timeout=60)
@@ -306,6 +344,7 @@ CASES = {
     "plant_killed": plant_killed,
     "controller_killed": controller_killed,
     "sigint": sigint,
+    "monitor": monitor,
     "plant_can_not_built": plant_can_not_built,
 }
 

@@ -195,7 +195,7 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
     const auto& records = exec_.recorder().records();
     for (; records_seen < records.size(); ++records_seen) {
       if (log_) log_->record(records[records_seen]);
-      link_.publish_record(records[records_seen]);
+      link_.publish_record(records[records_seen], exec_.safe_reason());
     }
     if (log_) {
       win_wake = std::max(win_wake, timing_.last_wake_latency_us());

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "dexphase/control/action_phase.hpp"
 #include "dexphase/control/task.hpp"
 
 namespace dexphase::bridge::dds {
@@ -145,14 +146,16 @@ bool decode_command(const dexphase_msg_HandCommand& m, control::HandCommand& out
 }
 
 void encode_event(const control::Record& r, const control::Task* task, std::uint64_t session_id,
-                  dexphase_msg_Event& out) {
+                  dexphase_msg_Event& out, const char* safe_reason) {
   out.session_id = session_id;
   out.t_ns = r.t.count();
   out.kind = static_cast<std::uint8_t>(r.kind);
   out.confidence = r.confidence;
   out.value = r.value;
   out.limit = r.limit;
-  out.event_name[0] = out.phase_name[0] = out.to_name[0] = '\0';
+  out.hard = r.hard;
+  out.event_name[0] = out.phase_name[0] = out.to_name[0] = out.constraint_name[0] = '\0';
+  copy_cstring(out.reason, r.kind == control::RecordKind::kSafePhase ? safe_reason : nullptr);
   if (!task) return;
   const auto& phases = task->phases();
   if (r.event >= 0 && r.event < static_cast<int>(task->event_names().size()))
@@ -163,6 +166,29 @@ void encode_event(const control::Record& r, const control::Task* task, std::uint
     copy_cstring(out.to_name, phases[static_cast<std::size_t>(r.phase_to)]->name().c_str());
   else if (r.outcome >= 0 && r.outcome < static_cast<int>(task->outcome_names().size()))
     copy_cstring(out.to_name, task->outcome_name(r.outcome).c_str());
+  if (r.kind == control::RecordKind::kViolation && r.phase >= 0 && r.phase < static_cast<int>(phases.size())) {
+    const auto* a = dynamic_cast<const control::ActionPhase*>(phases[static_cast<std::size_t>(r.phase)].get());
+    if (a && r.constraint >= 0 && r.constraint < static_cast<int>(a->constraints().size()))
+      copy_cstring(out.constraint_name, a->constraints()[static_cast<std::size_t>(r.constraint)].name().c_str());
+  }
+}
+
+EventSample decode_event(const dexphase_msg_Event& m) {
+  EventSample e;
+  e.session_id = m.session_id;
+  e.t = std::chrono::nanoseconds(m.t_ns);
+  e.kind_known = m.kind <= static_cast<std::uint8_t>(control::RecordKind::kTaskEnd);
+  if (e.kind_known) e.kind = static_cast<control::RecordKind>(m.kind);
+  e.event = to_string(m.event_name);
+  e.phase = to_string(m.phase_name);
+  e.to = to_string(m.to_name);
+  e.constraint = to_string(m.constraint_name);
+  e.reason = to_string(m.reason);
+  e.confidence = m.confidence;
+  e.value = m.value;
+  e.limit = m.limit;
+  e.hard = m.hard;
+  return e;
 }
 
 bool encode_hello(const hil::Hello& h, dexphase_msg_Hello& out) {

@@ -33,7 +33,11 @@ struct DdsHand::Impl {
   hil::Mailbox<dexphase_msg_HandCommand> tx;
   std::atomic<bool> tx_posted{false};
   // event records: single producer (tick), single consumer (sender)
-  std::array<control::Record, 1024> events{};
+  struct Published {
+    control::Record record;
+    const char* safe_reason = nullptr;
+  };
+  std::array<Published, 1024> events{};
   std::atomic<std::uint64_t> ev_head{0}, ev_tail{0};
   const control::Task* task = nullptr;
 
@@ -145,7 +149,8 @@ DdsHand::DdsHand(const DdsOptions& options, const control::SensorLayout& layout)
         std::uint64_t tail = s.ev_tail.load(std::memory_order_relaxed);
         for (; tail < head; ++tail) {
           dexphase_msg_Event e{};
-          encode_event(s.events[tail % s.events.size()], s.task, s.session_id, e);
+          const Impl::Published& pub = s.events[tail % s.events.size()];
+          encode_event(pub.record, s.task, s.session_id, e, pub.safe_reason);
           dds_write(s.event_writer, &e);
         }
         s.ev_tail.store(tail, std::memory_order_release);
@@ -278,11 +283,11 @@ bool DdsHand::peer_alive() const {
 std::uint64_t DdsHand::echoed_command_sequence() const { return impl_->last_meta.command_sequence; }
 std::chrono::nanoseconds DdsHand::received_at() const { return impl_->received_at; }
 
-void DdsHand::publish_record(const control::Record& record) {
+void DdsHand::publish_record(const control::Record& record, const char* safe_reason) {
   Impl& s = *impl_;
   const std::uint64_t head = s.ev_head.load(std::memory_order_relaxed);
   if (head - s.ev_tail.load(std::memory_order_acquire) >= s.events.size()) return;  // full: dropped
-  s.events[head % s.events.size()] = record;
+  s.events[head % s.events.size()] = Impl::Published{record, safe_reason};
   s.ev_head.store(head + 1, std::memory_order_release);
 }
 

@@ -75,8 +75,13 @@ class ControllerLink : public control::HandBackend {
   // time it read the frame).
   virtual std::chrono::nanoseconds received_at() const { return std::chrono::nanoseconds(-1); }
   // Offer one of the executive's records to monitors on the bus (realtime: never blocks;
-  // may drop). Names resolve through the task given to the transport, if any.
-  virtual void publish_record(const control::Record& record) { (void)record; }
+  // may drop). Names resolve through the task given to the transport, if any;
+  // `safe_reason` (Executive::safe_reason(), static text or null) goes with a safe-phase
+  // record.
+  virtual void publish_record(const control::Record& record, const char* safe_reason) {
+    (void)record;
+    (void)safe_reason;
+  }
 };
 
 // Hand side: serves a hand (any HandBackend) to a remote controller.

@@ -5,7 +5,9 @@
 // receiver's layout is refused (false), never truncated silently.
 #pragma once
 
+#include <chrono>
 #include <cstdint>
+#include <string>
 
 #include "dexphase/control/hand_backend.hpp"
 #include "dexphase/control/recorder.hpp"
@@ -34,9 +36,10 @@ bool decode_state(const dexphase_msg_HandState& m, control::SensorFrame& out, St
 bool encode_command(const control::HandCommand& c, std::uint64_t session_id, dexphase_msg_HandCommand& out);
 // `out` must be presized (HandCommand::resize) for the sample's dof.
 bool decode_command(const dexphase_msg_HandCommand& m, control::HandCommand& out, std::uint64_t& session_id);
-// Names from `task` (may be null: names stay empty).
+// Names from `task` (may be null: names stay empty); `safe_reason` (may be null) for a
+// safe-phase record (Executive::safe_reason()).
 void encode_event(const control::Record& r, const control::Task* task, std::uint64_t session_id,
-                  dexphase_msg_Event& out);
+                  dexphase_msg_Event& out, const char* safe_reason = nullptr);
 
 // --- not realtime ---
 // False when a joint name or the hash does not fit, or there are more than MAX_DOF joints
@@ -45,5 +48,17 @@ bool encode_hello(const hil::Hello& h, dexphase_msg_Hello& out);
 hil::Hello decode_hello(const dexphase_msg_Hello& m);
 void encode_session(const hil::SessionMessage& s, dexphase_msg_Session& out);  // reason truncated to fit
 hil::SessionMessage decode_session(const dexphase_msg_Session& m);
+
+// An event record as a monitor receives it.
+struct EventSample {
+  std::uint64_t session_id = 0;
+  std::chrono::nanoseconds t{0};
+  control::RecordKind kind = control::RecordKind::kCommit;
+  bool kind_known = true;  // false: a kind this build does not know (`kind` is then meaningless)
+  std::string event, phase, to, constraint, reason;
+  double confidence = 0.0, value = 0.0, limit = 0.0;
+  bool hard = false;
+};
+EventSample decode_event(const dexphase_msg_Event& m);
 
 }  // namespace dexphase::bridge::dds

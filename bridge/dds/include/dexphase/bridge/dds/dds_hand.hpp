@@ -47,7 +47,7 @@ class DdsHand : public hil::ControllerLink {
   bool peer_alive() const override;
   std::uint64_t echoed_command_sequence() const override;
   std::chrono::nanoseconds received_at() const override;
-  void publish_record(const control::Record& record) override;
+  void publish_record(const control::Record& record, const char* safe_reason) override;
 
   // Active for `session_id` without the session handshake (benchmarks only: the hand side
   // must accept the same id, DdsPlantLink::accept_session).

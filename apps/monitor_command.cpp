@@ -1,0 +1,194 @@
+// `dexphase monitor [--domain N] [--prefix P] [--out FILE] [--once] [--idle-timeout S]`:
+// watch the sessions of a controller on the bus (`dexphase run --backend dds`, or any
+// program using the DDS bridge): the phase/event sequence as it happens, printed as
+// `dexphase run` prints it afterwards, and optionally written as JSON lines with the keys
+// of events.jsonl (docs/hil.md, "Watching a session").
+//
+// Exit codes: 0 the monitor ended normally (--once: the session it watched ended; an
+// operator stop); 1 DDS could not start, --out cannot be written, or --idle-timeout passed
+// without anything heard; 2 bad arguments.
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <memory>
+
+#include <nlohmann/json.hpp>
+
+#include "command.hpp"
+#include "run_report.hpp"
+#include "dexphase/bridge/dds/event_monitor.hpp"
+#include "dexphase/hil/operator_stop.hpp"
+
+namespace dexphase::apps {
+namespace {
+
+using Json = nlohmann::ordered_json;
+using Item = bridge::dds::DdsEventMonitor::Item;
+
+struct MonitorArgs {
+  int domain = 0;
+  std::string prefix = "dexphase/hand";
+  std::string dds_config;
+  std::string out;
+  bool once = false;
+  double idle_timeout_s = 0.0;
+};
+
+std::string hex(std::uint64_t v) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
+Json name(const std::string& s) { return s.empty() ? Json(nullptr) : Json(s); }
+
+// the keys of events.jsonl (control/run_outputs.cpp), plus the session id
+Json event_json(const bridge::dds::EventSample& e) {
+  Json j;
+  j["kind"] = control::to_string(e.kind);
+  j["t"] = std::chrono::duration<double>(e.t).count();
+  switch (e.kind) {
+    case control::RecordKind::kCommit:
+      j["event"] = name(e.event);
+      j["confidence"] = number(e.confidence);
+      j["phase"] = name(e.phase);
+      j["to"] = name(e.to);
+      break;
+    case control::RecordKind::kAlert:
+    case control::RecordKind::kBudgetSpent:
+      j["event"] = name(e.event);
+      j["confidence"] = number(e.confidence);
+      j["phase"] = name(e.phase);
+      break;
+    case control::RecordKind::kStartupEnd: j["phase"] = name(e.phase); break;
+    case control::RecordKind::kViolation:
+      j["phase"] = name(e.phase);
+      j["constraint"] = name(e.constraint);
+      j["value"] = number(e.value);
+      j["limit"] = number(e.limit);
+      j["limit_kind"] = e.hard ? "hard" : "soft";
+      j["event"] = name(e.event);
+      break;
+    case control::RecordKind::kSafePhase:
+      j["phase"] = name(e.phase);
+      j["reason"] = name(e.reason);
+      break;
+    case control::RecordKind::kTaskEnd:
+      j["phase"] = name(e.phase);
+      j["outcome"] = name(e.to);
+      break;
+  }
+  j["session_id"] = hex(e.session_id);
+  return j;
+}
+
+// one line as `dexphase run` prints the sequence (apps/run_report.cpp)
+std::string event_line(const bridge::dds::EventSample& e) {
+  const std::string t = seconds(std::chrono::duration<double>(e.t).count());
+  switch (e.kind) {
+    case control::RecordKind::kCommit:
+      return t + "  " + e.phase + " -(" + e.event + " " + fixed(e.confidence, 2) + ")-> " + e.to;
+    case control::RecordKind::kAlert: return t + "  alert  " + e.event + " " + fixed(e.confidence, 2) + " in " + e.phase;
+    case control::RecordKind::kViolation:
+      return t + "  " + (e.hard ? "hard" : "soft") + " violation  " + e.constraint + " in " + e.phase + ": " +
+             fixed(e.value, 4) + " past " + fixed(e.limit, 4);
+    case control::RecordKind::kBudgetSpent: return t + "  retries spent  " + e.event + " in " + e.phase;
+    case control::RecordKind::kSafePhase: return t + "  safe phase  " + e.phase + ": " + e.reason;
+    case control::RecordKind::kTaskEnd: return t + "  end  " + e.phase + ": " + e.to;
+    case control::RecordKind::kStartupEnd: return t + "  startup end  " + e.phase;
+  }
+  return t;
+}
+
+int run_monitor(const MonitorArgs& args) {
+  std::ofstream out;
+  if (!args.out.empty()) {
+    out.open(args.out, std::ios::out | std::ios::trunc);
+    if (!out) {
+      std::cerr << "dexphase monitor: error: cannot write " << args.out << "\n";
+      return kExitFailure;
+    }
+  }
+  bridge::dds::DdsOptions dds;
+  dds.domain = args.domain;
+  dds.prefix = args.prefix;
+  if (!args.dds_config.empty()) dds.config = "file://" + args.dds_config;
+  std::unique_ptr<bridge::dds::DdsEventMonitor> monitor;
+  try {
+    monitor = std::make_unique<bridge::dds::DdsEventMonitor>(dds);
+  } catch (const std::runtime_error& e) {
+    std::cerr << "dexphase monitor: error: DDS: " << e.what() << "\n";
+    return kExitFailure;
+  }
+  const std::atomic<bool>& stop = hil::install_operator_stop();
+  std::cout << "monitor: watching " << args.prefix << " on DDS domain " << args.domain << std::endl;
+
+  std::uint64_t watched = 0;  // the session being watched (its activation was seen), 0: none yet
+  bool heard = false;
+  auto last = std::chrono::steady_clock::now();
+  const auto idle = std::chrono::duration<double>(args.idle_timeout_s);
+  while (!stop.load()) {
+    const std::optional<Item> item = monitor->next(std::chrono::milliseconds(100));
+    if (!item) {
+      if (args.idle_timeout_s > 0 && std::chrono::steady_clock::now() - last > idle) {
+        std::cerr << "dexphase monitor: " << (heard ? "nothing more" : "nothing") << " heard for "
+                  << args.idle_timeout_s << " s\n";
+        return heard ? kExitOk : kExitFailure;
+      }
+      continue;
+    }
+    heard = true;
+    last = std::chrono::steady_clock::now();
+    Json j;
+    if (item->kind == Item::Kind::kEvent) {
+      std::cout << event_line(item->event) << "\n";
+      j = event_json(item->event);
+    } else {
+      const hil::SessionMessage& m = item->session;
+      const char* from = m.from == hil::Role::kController ? "controller" : "plant";
+      std::cout << "session " << hex(m.session_id) << ": " << hil::to_string(m.kind) << " from " << from
+                << (m.reason.empty() ? "" : " (" + m.reason + ")") << "\n";
+      j["kind"] = "session";
+      j["message"] = hil::to_string(m.kind);
+      j["from"] = from;
+      j["session_id"] = hex(m.session_id);
+      j["reason"] = name(m.reason);
+      if (m.kind == hil::SessionMessage::Kind::kActivate && m.from == hil::Role::kController) watched = m.session_id;
+    }
+    std::cout.flush();
+    if (out) {
+      out << j.dump() << "\n";
+      out.flush();
+    }
+    if (args.once && item->kind == Item::Kind::kSession && watched != 0 && item->session.session_id == watched &&
+        (item->session.kind == hil::SessionMessage::Kind::kStop ||
+         item->session.kind == hil::SessionMessage::Kind::kRefuse)) {
+      std::cout << "monitor: session " << hex(watched) << " ended" << std::endl;
+      break;
+    }
+  }
+  if (monitor->bad_samples() > 0)
+    std::cerr << "dexphase monitor: " << monitor->bad_samples() << " event sample(s) of an unknown kind ignored\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+Command add_monitor_command(CLI::App& app) {
+  auto args = std::make_shared<MonitorArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "monitor", "Watch a controller's sessions on the bus: its events as they happen (docs/hil.md)");
+  sub->add_option("--domain", args->domain, "DDS domain id")->default_val(0)->check(CLI::Range(0, 232));
+  sub->add_option("--prefix", args->prefix, "DDS topic prefix")->default_val("dexphase/hand");
+  sub->add_option("--dds-config", args->dds_config,
+                  "Cyclone DDS configuration file (default: CYCLONEDDS_URI, else the loopback configuration)");
+  sub->add_option("--out", args->out, "Also write every record as a JSON line (the keys of events.jsonl)");
+  sub->add_flag("--once", args->once, "End when the first session seen starting ends (stop or refusal)");
+  sub->add_option("--idle-timeout", args->idle_timeout_s, "End when nothing was heard for this long (s; 0: never)")
+      ->default_val(0.0)
+      ->check(CLI::NonNegativeNumber);
+  return {sub, [args]() { return run_monitor(*args); }};
+}
+
+}  // namespace dexphase::apps
