@@ -1,17 +1,23 @@
-// `dexphase plant SCENE [--set PATH=VALUE]... --transport dds [--domain N] [--realtime]`:
-// the scene's Bullet world as a real-time plant, paced by the wall clock, serving the hand
-// over a bus exactly where a hand's driver would sit (docs/hil.md).
+// `dexphase plant SCENE [--set PATH=VALUE]... --transport dds|can [--domain N] [--iface IFACE
+// --fd] [--rate HZ] [--realtime] [--lockstep]`: the scene's Bullet world as a real-time
+// plant, paced by the wall clock, serving the hand over a bus exactly where a hand's driver
+// would sit (docs/hil.md, docs/can-protocol.md). Every session starts from the scene's
+// initial state: an activation after the first rebuilds the world.
 //
 // Exit codes: 0 the plant ended normally (the controller ended the session with --once, an
-// operator stop, --max-duration); 1 its watchdog ended the session (--once), or DDS could
-// not start; 2 bad input (arguments, a scene with errors, a transport that is not built).
+// operator stop, --max-duration); 1 its watchdog ended the session (--once), or the bus
+// could not be used; 2 bad input (arguments, a scene with errors, a rate the bus or the
+// scene cannot run).
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <memory>
 
 #include "command.hpp"
+#include "run_can.hpp"
+#include "dexphase/bridge/can/can_hand.hpp"
 #include "dexphase/bridge/dds/dds_plant_server.hpp"
 #include "dexphase/hil/operator_stop.hpp"
 #include "dexphase/hil/rt_loop.hpp"
@@ -22,9 +28,68 @@
 namespace dexphase::apps {
 namespace {
 
+// The scene's world and its SimHand behind one HandBackend that outlives both: restart()
+// rebuilds them from the scene's initial state (a new session), advance() steps the world
+// one control period under the hand's command.
+class ScenePlant : public control::HandBackend {
+ public:
+  ScenePlant(const control::SceneSpec& spec, const control::HandModel& model, bool lockstep)
+      : spec_(spec), model_(model), lockstep_(lockstep) {
+    build();
+  }
+
+  // not realtime: a world that has not moved is already in its initial state
+  void restart() {
+    if (world_->ticks() == 0) return;
+    hand_.reset();
+    world_.reset();
+    build();
+    ++restarts_;
+  }
+  // One control period under the last command; with lockstep only when a new command came
+  // (the controller's clock paces the world, as in a simulation run) or the hand is not
+  // active (its fallback runs on the plant's clock).
+  void advance() {
+    if (lockstep_) {
+      const std::uint64_t seq = hand_->command().sequence;
+      if (seq == stepped_ && hand_->state() == control::HandState::kActive) return;
+      stepped_ = seq;
+    }
+    world_->step(hand_->command());
+  }
+  int restarts() const { return restarts_; }
+
+  control::SensorLayout layout() const override { return hand_->layout(); }
+  bool activate(std::string* why) override { return hand_->activate(why); }
+  void deactivate() override { hand_->deactivate(); }
+  std::string fault_reason() const override { return hand_->fault_reason(); }
+  control::HandState state() const override { return hand_->state(); }
+  bool read(control::SensorFrame& out) override { return hand_->read(out); }
+  bool write(const control::HandCommand& cmd) override { return hand_->write(cmd); }
+
+ private:
+  void build() {
+    world_ = std::make_unique<sim::World>(spec_, model_);
+    hand_ = std::make_unique<sim::SimHand>(*world_);
+    stepped_ = 0;
+  }
+
+  const control::SceneSpec& spec_;
+  const control::HandModel& model_;
+  bool lockstep_;
+  std::unique_ptr<sim::World> world_;
+  std::unique_ptr<sim::SimHand> hand_;
+  std::uint64_t stepped_ = 0;
+  int restarts_ = 0;
+};
+
 struct PlantArgs {
   SceneArgs scene;
   std::string transport = "dds";
+  std::string iface = "vcan0";
+  bool fd = false;
+  double rate_hz = 0.0;
+  bool lockstep = false;
   int domain = 0;
   std::string prefix = "dexphase/hand";
   std::string dds_config;
@@ -38,28 +103,25 @@ struct PlantArgs {
 };
 
 int run_plant(const PlantArgs& args) {
-  if (args.transport != "dds") {
-    std::cerr << "dexphase plant: error: transport " << args.transport << " is not built yet (available: dds)\n";
-    return kExitBadInput;
-  }
   std::optional<control::LoadedScene> scene = load_checked_scene(args.scene, std::cerr);
   if (!scene) return kExitBadInput;
   if (!scene->hand) {
     std::cerr << "dexphase plant: error: " << args.scene.file << ": the scene has no hand model\n";
     return kExitBadInput;
   }
-  std::unique_ptr<sim::World> world;
+  if (args.rate_hz > 0) scene->spec.task.control_rate_hz = args.rate_hz;
+  std::unique_ptr<ScenePlant> plant;
   try {
-    world = std::make_unique<sim::World>(scene->spec, *scene->hand);
+    plant = std::make_unique<ScenePlant>(scene->spec, *scene->hand, args.lockstep);
   } catch (const std::invalid_argument& e) {
     std::cerr << "dexphase plant: error: " << args.scene.file << ": " << e.what() << "\n";
     return kExitBadInput;
   }
-  sim::SimHand hand(*world);
   const double rate = scene->spec.task.control_rate_hz;
+  const control::SensorLayout layout = plant->layout();
   hil::Hello hello = hil::make_hello(hil::Role::kPlant,
                                      "plant " + scene->spec.name + " (pid " + std::to_string(getpid()) + ")",
-                                     *scene->hand, hand.layout(), rate);
+                                     *scene->hand, layout, rate);
 
   hil::PlantOptions options;
   options.rate_hz = rate;
@@ -69,39 +131,79 @@ int run_plant(const PlantArgs& args) {
   options.fallback_hold_s = args.fallback_hold_s;
   options.max_duration_s = args.max_duration_s;
   options.pause_until_first_command = true;
-  // real-time set-up before any DDS thread starts, so that they inherit it
+  // every session from the scene's initial state
+  options.on_activate = [&] { plant->restart(); };
+
+  // the CAN bus first: its budget and interface are checked before anything starts
+  bridge::can::CanOptions can;
+  std::unique_ptr<bridge::can::CanPlantLink> can_link;
+  if (args.transport == "can") {
+    can.socket.iface = args.iface;
+    can.socket.fd = args.fd;
+    can.liveliness_timeout = std::max<std::chrono::nanoseconds>(std::chrono::milliseconds(150),
+                                                                 2 * options.command_timeout);
+    const bridge::can::BusLayout bus = bridge::can::BusLayout::of(
+        *scene->hand, layout, args.fd ? bridge::can::BusKind::kFd : bridge::can::BusKind::kClassic);
+    const std::string refusal = can_budget_refusal(scene->spec, bus, can, rate);
+    if (!refusal.empty()) {
+      std::cerr << "dexphase plant: error: " << refusal << "\n";
+      return kExitBadInput;
+    }
+    const std::string problem = can_interface_problem(args.iface, args.fd);
+    if (!problem.empty()) {
+      std::cerr << "dexphase plant: error: " << problem << "\n";
+      return kExitFailure;
+    }
+  }
+  // real-time set-up before any bus thread starts, so that they inherit it
   if (args.realtime) {
     const std::string warning = hil::apply_realtime(hil::RtOptions{true, 80});
     if (!warning.empty()) std::cerr << "dexphase plant: warning: " << warning << "\n";
   }
 
-  bridge::dds::DdsOptions dds;
-  dds.domain = args.domain;
-  dds.prefix = args.prefix;
-  if (!args.dds_config.empty()) dds.config = "file://" + args.dds_config;
-  dds.stream_deadline = options.command_timeout;
-
   hil::SessionLog log;
   if (!args.log.empty()) log.open(args.log);
+  hil::SessionLog* log_ptr = args.log.empty() ? nullptr : &log;
   const std::atomic<bool>& stop = hil::install_operator_stop();
-  std::unique_ptr<bridge::dds::DdsPlantServer> server;
-  try {
-    server = std::make_unique<bridge::dds::DdsPlantServer>(hand, hello, options, dds, args.log.empty() ? nullptr : &log,
-                                                           [&] { world->step(hand.command()); });
-  } catch (const std::runtime_error& e) {
-    std::cerr << "dexphase plant: error: DDS: " << e.what() << "\n";
-    return kExitFailure;
+  auto advance = [&] { plant->advance(); };
+  hil::PlantResult result;
+  if (args.transport == "can") {
+    try {
+      can_link = std::make_unique<bridge::can::CanPlantLink>(*scene->hand, layout, can);
+    } catch (const std::exception& e) {
+      std::cerr << "dexphase plant: error: " << e.what() << "\n";
+      return kExitFailure;
+    }
+    hil::PlantSession session(*can_link, *plant, hello, options, log_ptr, advance);
+    std::cout << "plant " << scene->spec.name << ": serving hand " << scene->hand->name() << " ("
+              << scene->hand->hash() << ") on " << bridge::can::to_string(can_link->bus().kind) << " " << args.iface
+              << ", " << rate << " Hz" << std::endl;
+    result = session.run(&stop);
+  } else {
+    bridge::dds::DdsOptions dds;
+    dds.domain = args.domain;
+    dds.prefix = args.prefix;
+    if (!args.dds_config.empty()) dds.config = "file://" + args.dds_config;
+    dds.stream_deadline = options.command_timeout;
+    std::unique_ptr<bridge::dds::DdsPlantServer> server;
+    try {
+      server = std::make_unique<bridge::dds::DdsPlantServer>(*plant, hello, options, dds, log_ptr, advance);
+    } catch (const std::runtime_error& e) {
+      std::cerr << "dexphase plant: error: DDS: " << e.what() << "\n";
+      return kExitFailure;
+    }
+    std::cout << "plant " << scene->spec.name << ": serving hand " << scene->hand->name() << " ("
+              << scene->hand->hash() << ") on DDS domain " << args.domain << ", " << rate << " Hz" << std::endl;
+    result = server->run(&stop);
   }
-  std::cout << "plant " << scene->spec.name << ": serving hand " << scene->hand->name() << " ("
-            << scene->hand->hash() << ") on DDS domain " << args.domain << ", " << rate << " Hz" << std::endl;
-  const hil::PlantResult result = server->run(&stop);
-  server.reset();
   log.close(result.reason, "\"end\":\"" + std::string(hil::to_string(result.end)) + "\",\"sessions\":" +
                                std::to_string(result.sessions) + ",\"refused\":" + std::to_string(result.refused) +
+                               ",\"restarts\":" + std::to_string(plant->restarts()) +
                                ",\"watchdog_latency_s\":" + std::to_string(result.watchdog_latency_s));
   std::cout << "plant ended: " << hil::to_string(result.end) << " (" << result.reason << "), " << result.sessions
-            << " session(s), " << result.refused << " refused\n"
+            << " session(s), " << result.refused << " refused, world restarted " << plant->restarts() << " time(s)\n"
             << result.timing.table();
+  if (can_link) std::cout << can_link->stats().describe() << "\n";
   std::cout.flush();
   return result.end == hil::PlantEnd::kWatchdog ? kExitFailure : kExitOk;
 }
@@ -113,7 +215,17 @@ Command add_plant_command(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "plant", "Run the scene's Bullet world as a real-time plant serving the hand over a bus (docs/hil.md)");
   add_scene_args(*sub, args->scene);
-  sub->add_option("--transport", args->transport, "Bus: dds (can is to come)")->default_val("dds");
+  sub->add_option("--transport", args->transport, "Bus: dds (docs/hil.md) or can (SocketCAN, docs/can-protocol.md)")
+      ->default_val("dds")
+      ->check(CLI::IsMember({"dds", "can"}));
+  sub->add_option("--iface", args->iface, "transport can: the SocketCAN interface")->default_val("vcan0");
+  sub->add_flag("--fd", args->fd, "transport can: CAN FD frames (64-byte payloads); default classic CAN (8 bytes)");
+  sub->add_option("--rate", args->rate_hz,
+                  "Control rate in Hz (default: the task's control_rate_hz); the controller must run the same")
+      ->check(CLI::PositiveNumber);
+  sub->add_flag("--lockstep", args->lockstep,
+                "Step the world once per command received (the controller's clock paces the world; for machines "
+                "that stall, e.g. a virtual one)");
   sub->add_option("--domain", args->domain, "DDS domain id")->default_val(0)->check(CLI::Range(0, 232));
   sub->add_option("--prefix", args->prefix, "DDS topic prefix")->default_val("dexphase/hand");
   sub->add_option("--dds-config", args->dds_config,

@@ -1,5 +1,5 @@
 // `dexphase run SCENE [--set PATH=VALUE]... [--seed N] [--duration S] [--out DIR]
-// [--backend sim]`: run the scene's task in closed loop against the Bullet world and
+// [--backend sim|dds|can]`: run the scene's task in closed loop against the Bullet world and
 // write DIR/summary.json, DIR/events.jsonl and DIR/signals.csv (docs/outputs.md).
 //
 // Exit codes: 0 the task ended in success; 1 it ended in failure or was aborted (its
@@ -17,6 +17,7 @@
 
 #include "command.hpp"
 #include "run_report.hpp"
+#include "run_can.hpp"
 #include "run_dds.hpp"
 #include "transition_probe.hpp"
 #include "dexphase/control/geometry.hpp"
@@ -134,15 +135,12 @@ struct RunArgs {
   double duration_s = 0.0;
   std::string out;
   std::string backend = "sim";
-  HilArgs hil;  // --backend dds
+  HilArgs hil;  // --backend dds, can
 };
 
 int run(const RunArgs& args) {
   if (args.backend == "dds") return run_dds(args.scene, args.duration_s, args.out, args.hil);
-  if (args.backend != "sim") {
-    std::cerr << "dexphase run: error: backend " << args.backend << " is not built yet (available: sim, dds)\n";
-    return kExitBadInput;
-  }
+  if (args.backend == "can") return run_can(args.scene, args.duration_s, args.out, args.hil);
   std::optional<control::LoadedScene> scene = load_checked_scene(args.scene, std::cerr);
   if (!scene) return kExitBadInput;
   control::Diagnostics geometry_diags;
@@ -257,9 +255,11 @@ Command add_run_command(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--out", args->out, "Output folder (default: runs/<scene>-<YYYYmmdd-HHMMSS>)");
   sub->add_option("--backend", args->backend,
-                  "Where the hand is: sim (the Bullet world) or dds (whatever hand answers on the DDS bus: a "
-                  "`dexphase plant` process or a hand's driver; docs/hil.md); can is to come")
-      ->default_val("sim");
+                  "Where the hand is: sim (the Bullet world), dds (whatever hand answers on the DDS bus: a "
+                  "`dexphase plant` process or a hand's driver; docs/hil.md) or can (the same over SocketCAN, "
+                  "--iface, --fd, --rate; docs/can-protocol.md)")
+      ->default_val("sim")
+      ->check(CLI::IsMember({"sim", "dds", "can"}));
   add_hil_options(*sub, args->hil);
   return {sub, [args]() { return run(*args); }};
 }

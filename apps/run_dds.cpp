@@ -1,197 +1,55 @@
 #include "run_dds.hpp"
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <ctime>
-#include <filesystem>
 #include <iostream>
 #include <memory>
 
-#include "run_report.hpp"
 #include "dexphase/bridge/dds/dds_hand.hpp"
-#include "dexphase/control/executive.hpp"
-#include "dexphase/control/geometry.hpp"
-#include "dexphase/control/geometry_check.hpp"
-#include "dexphase/control/run_outputs.hpp"
-#include "dexphase/control/signal_log.hpp"
-#include "dexphase/control/task_signals.hpp"
-#include "dexphase/hil/controller_session.hpp"
-#include "dexphase/hil/operator_stop.hpp"
 
 namespace dexphase::apps {
 namespace {
 
-namespace fs = std::filesystem;
+// The controller's side over Cyclone DDS: DdsHand (docs/hil.md).
+class DdsTransport : public HilTransport {
+ public:
+  std::string backend() const override { return "dds"; }
 
-// per-tick timing columns next to the task's signals
-struct TimingColumns {
-  TimingColumns(control::SignalLog& log)
-      : wake(log.add_column("hil.wake_latency_us")),
-        compute(log.add_column("hil.compute_us")),
-        rtt(log.add_column("hil.round_trip_us")),
-        missed(log.add_column("hil.missed_deadlines")) {}
-  int wake, compute, rtt, missed;
+  hil::ControllerLink* open(const HilSession& s, int& exit_code) override {
+    bridge::dds::DdsOptions dds;
+    dds.domain = s.args.domain;
+    dds.prefix = s.args.prefix;
+    if (!s.args.dds_config.empty()) dds.config = "file://" + s.args.dds_config;
+    dds.stream_deadline = std::chrono::nanoseconds(std::llround(s.args.state_timeout_s * 1e9));
+    domain_ = s.args.domain;
+    try {
+      hand_ = std::make_unique<bridge::dds::DdsHand>(dds, s.layout);
+    } catch (const std::runtime_error& e) {
+      std::cerr << "dexphase run: error: DDS: " << e.what() << "\n";
+      exit_code = kExitFailure;
+      return nullptr;
+    }
+    hand_->set_task(&s.task);
+    return hand_.get();
+  }
+
+  std::string where() const override { return "DDS domain " + std::to_string(domain_); }
+
+  void add_metrics(std::vector<std::pair<std::string, double>>& m) const override {
+    m.push_back({"dds.deadline_misses", static_cast<double>(hand_->deadline_misses())});
+    m.push_back({"dds.bad_samples", static_cast<double>(hand_->bad_samples())});
+  }
+
+ private:
+  int domain_ = 0;
+  std::unique_ptr<bridge::dds::DdsHand> hand_;
 };
 
 }  // namespace
 
-void add_hil_options(CLI::App& sub, HilArgs& args) {
-  sub.add_option("--domain", args.domain, "backend dds: DDS domain id")->default_val(0)->check(CLI::Range(0, 232));
-  sub.add_option("--prefix", args.prefix, "backend dds: topic prefix")->default_val("dexphase/hand");
-  sub.add_option("--dds-config", args.dds_config,
-                 "backend dds: Cyclone DDS configuration file (default: CYCLONEDDS_URI, else loopback only)");
-  sub.add_flag("--realtime", args.realtime, "HIL: SCHED_FIFO and mlockall (a warning when not permitted)");
-  sub.add_option("--state-timeout", args.state_timeout_s, "HIL watchdog: longest time without a fresh frame (s)")
-      ->default_val(0.05)
-      ->check(CLI::PositiveNumber);
-  sub.add_option("--safe-hold", args.safe_hold_s, "HIL: time commanding the safe phase before the session ends (s)")
-      ->default_val(0.25);
-  sub.add_option("--handshake-timeout", args.handshake_timeout_s, "HIL: wait this long for the hand to answer (s)")
-      ->default_val(10.0);
-}
-
 int run_dds(const SceneArgs& scene_args, double duration_s, const std::string& out_arg, const HilArgs& args) {
-  std::optional<control::LoadedScene> scene = load_checked_scene(scene_args, std::cerr);
-  if (!scene) return kExitBadInput;
-  if (!scene->hand) {
-    std::cerr << "dexphase run: error: " << scene_args.file << ": the scene has no hand model\n";
-    return kExitBadInput;
-  }
-  control::Diagnostics geometry_diags;
-  control::check_geometry_names(scene->spec, geometry_diags);
-  if (geometry_diags.has_errors()) {
-    for (const control::Diagnostic& d : geometry_diags.items()) std::cerr << d.str() << "\n";
-    return kExitBadInput;
-  }
-  const control::SceneSpec& spec = scene->spec;
-  const control::HandModel& model = *scene->hand;
-  const double rate = spec.task.control_rate_hz;
-  control::SensorLayout layout;
-  layout.dof = model.dof();
-  layout.fingers = static_cast<int>(model.fingers().size());
-  layout.skin_samples_per_tick = std::max(1, static_cast<int>(std::lround(spec.sensors.skin_accel_rate_hz / rate)));
-
-  // the executive, as the simulation builds it
-  const Eigen::Isometry3d X_WB = spec.hand.base.isometry();
-  control::ExecutiveOptions eo;
-  eo.gravity_B = X_WB.linear().transpose() * spec.physics.gravity_m_per_s2;
-  std::unique_ptr<control::Executive> exec;
-  try {
-    exec = std::make_unique<control::Executive>(spec.task, model, layout, control::Registry::builtin(), eo);
-  } catch (const control::LoadError& e) {
-    for (const control::Diagnostic& d : e.diagnostics().items()) std::cerr << d.str() << "\n";
-    return kExitBadInput;
-  }
-  std::unique_ptr<control::Geometry> geometry;
-  if (control::task_uses_geometry(spec.task)) {
-    geometry = std::make_unique<control::Geometry>(model, spec);
-    exec->data().set_geometry(geometry.get(), X_WB);
-  }
-
-  const std::string out = out_arg.empty() ? default_out_dir(spec.name) : out_arg;
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) {
-    std::cerr << "dexphase run: error: cannot create " << out << ": " << ec.message() << "\n";
-    return kExitFailure;
-  }
-
-  bridge::dds::DdsOptions dds;
-  dds.domain = args.domain;
-  dds.prefix = args.prefix;
-  if (!args.dds_config.empty()) dds.config = "file://" + args.dds_config;
-  dds.stream_deadline = std::chrono::nanoseconds(std::llround(args.state_timeout_s * 1e9));
-  // real-time set-up before any DDS thread starts, so that they inherit it
-  if (args.realtime) {
-    const std::string warning = hil::apply_realtime(hil::RtOptions{true, 80});
-    if (!warning.empty()) std::cerr << "dexphase run: warning: " << warning << "\n";
-  }
-  std::unique_ptr<bridge::dds::DdsHand> hand;
-  try {
-    hand = std::make_unique<bridge::dds::DdsHand>(dds, layout);
-  } catch (const std::runtime_error& e) {
-    std::cerr << "dexphase run: error: DDS: " << e.what() << "\n";
-    return kExitFailure;
-  }
-  hand->set_task(&exec->task());
-
-  // logs: signals.csv and session.jsonl run while the session does
-  control::SignalLog log;
-  control::TaskSignals signals(*exec, log);
-  TimingColumns timing_cols(log);
-  log.open((fs::path(out) / "signals.csv").string());
-  hil::SessionLog session_log;
-  session_log.set_task(&exec->task());
-  session_log.open((fs::path(out) / "session.jsonl").string());
-
-  hil::ControllerOptions co;
-  co.duration_s = duration_s > 0 ? duration_s : spec.duration_s;
-  co.state_timeout = std::chrono::nanoseconds(std::llround(args.state_timeout_s * 1e9));
-  co.handshake_timeout = std::chrono::nanoseconds(std::llround(args.handshake_timeout_s * 1e9));
-  co.safe_hold_s = args.safe_hold_s;
-  hil::Hello hello = hil::make_hello(hil::Role::kController,
-                                     "controller " + spec.name + " (pid " + std::to_string(getpid()) + ")", model,
-                                     layout, rate);
-  hil::ControllerSession session(*hand, *exec, hello, co, &session_log);
-  session.on_tick([&](std::chrono::nanoseconds t, const hil::TimingStats& timing) {
-    signals.sample(t);
-    log.set(timing_cols.wake, timing.last_wake_latency_us());
-    log.set(timing_cols.compute, timing.last_compute_us());
-    log.set(timing_cols.rtt, timing.last_round_trip_us());
-    log.set(timing_cols.missed, static_cast<double>(timing.missed()));
-    log.commit();
-  });
-  const std::atomic<bool>& stop = hil::install_operator_stop();
-  std::cout << "run " << spec.name << ": waiting for a hand on DDS domain " << args.domain << std::endl;
-  const hil::ControllerResult result = session.run(&stop);
-  log.close();
-
-  if (result.end == hil::SessionEnd::kRefused || result.end == hil::SessionEnd::kNoPeer) {
-    session_log.close(result.reason, "\"end\":\"" + std::string(hil::to_string(result.end)) + "\"");
-    std::cerr << "dexphase run: error: " << result.reason << "\n";
-    return result.end == hil::SessionEnd::kRefused ? kExitBadInput : kExitFailure;
-  }
-
-  control::RunInfo info;
-  info.scene = spec.name;
-  info.seed = spec.physics.seed;
-  info.duration_s = std::round(result.session_s * 1e9) / 1e9;
-  if (result.end == hil::SessionEnd::kDuration) info.stopped_reason = result.reason;
-  info.metrics = {{"ticks", static_cast<double>(result.ticks)},
-                  {"wall_time_s", result.wall_s},
-                  {"real_time_factor", result.wall_s > 0 ? result.session_s / result.wall_s : 0.0},
-                  {"signal_rows", static_cast<double>(log.written())},
-                  {"signal_rows_dropped", static_cast<double>(log.dropped())}};
-  for (const auto& m : result.timing.metrics()) info.metrics.push_back(m);
-  info.metrics.push_back({"hil.stale_cycles", static_cast<double>(result.stale_cycles)});
-  info.metrics.push_back({"hil.safe_phase_latency_s", result.safe_phase_latency_s});
-  info.metrics.push_back({"dds.deadline_misses", static_cast<double>(hand->deadline_misses())});
-  info.metrics.push_back({"dds.bad_samples", static_cast<double>(hand->bad_samples())});
-  info.notes = {{"backend", "dds"},
-                {"scene_file", spec.file},
-                {"session_end", hil::to_string(result.end)},
-                {"session_reason", result.reason},
-                {"hand", result.peer.name}};
-  const std::string outcome = control::run_outcome(*exec, info);
-  try {
-    control::write_text_file((fs::path(out) / "events.jsonl").string(), control::events_jsonl(*exec));
-    control::write_text_file((fs::path(out) / "summary.json").string(), control::summary_json(*exec, info));
-  } catch (const std::runtime_error& e) {
-    std::cerr << "dexphase run: error: " << e.what() << "\n";
-    return kExitFailure;
-  }
-  session_log.close(result.reason, "\"end\":\"" + std::string(hil::to_string(result.end)) + "\",\"outcome\":\"" +
-                                       outcome + "\"");
-
-  print_sequence(*exec, std::cout);
-  std::cout << "outcome: " << outcome << " (" << hil::to_string(result.end) << ": " << result.reason << ") after "
-            << fixed(result.session_s, 3) << " s against " << result.peer.name << "; wrote " << out << "\n"
-            << result.timing.table();
-  if (!exec->fault().empty()) std::cerr << "dexphase run: fault: " << exec->fault() << "\n";
-  return outcome == "success" ? kExitOk : kExitFailure;
+  DdsTransport dds;
+  return run_hil(scene_args, duration_s, out_arg, args, dds);
 }
 
 }  // namespace dexphase::apps

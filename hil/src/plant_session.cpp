@@ -64,6 +64,12 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
   std::uint64_t skipped_seen = 0;
   nanoseconds t{0};
 
+  // an activation restarts a simulated plant's world first (PlantOptions::on_activate)
+  auto restart_and_activate = [&](std::string* why) {
+    if (options_.on_activate) options_.on_activate();
+    return hand_.activate(why);
+  };
+
   for (;;) {
     const nanoseconds deadline = clock.wait();
     const nanoseconds woke = clock.woke();
@@ -114,11 +120,12 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
         } else if (m->session_id == 0 || m->session_id != matched) {
           link_.send({SessionMessage::Kind::kRefuse, Role::kPlant, m->session_id,
                       "no matching Hello for this session (the handshake was refused or never offered)"});
-        } else if (!hand_.activate(&why)) {
+        } else if (!restart_and_activate(&why)) {
           link_.send({SessionMessage::Kind::kRefuse, Role::kPlant, m->session_id, "the hand refused: " + why});
         } else {
           active = m->session_id;
           state = control::HandState::kActive;
+          if (options_.pause_until_first_command) world_running = false;
           fallback = false;
           cmd_wd.arm(woke);
           last_cmd_at = woke;

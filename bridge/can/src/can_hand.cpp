@@ -2,6 +2,7 @@
 
 #include <linux/can/error.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -581,6 +582,12 @@ void CanPlantLink::send(const hil::SessionMessage& m) {
     case hil::SessionMessage::Kind::kAccept:
       s.kind = SessionMsg::Kind::kAccept;
       accepted_ = m.session_id;
+      // a new controller counts its commands from 1 again: forget the last session's
+      // sequence, or its first 128 commands would look late
+      cmd_any_ = false;
+      fresh_ = false;
+      std::fill(node_parts_.begin(), node_parts_.end(), 0u);
+      std::fill(node_done_seq_.begin(), node_done_seq_.end(), -1);
       break;
     case hil::SessionMessage::Kind::kRefuse:
       s.kind = SessionMsg::Kind::kRefuse;

@@ -46,6 +46,11 @@ struct PlantOptions {
   bool pause_until_first_command = false;
   double max_duration_s = 0.0;  // > 0: end after this much wall time in any case
   RtOptions rt;
+  // Called on each activation that matched, before the hand is activated (not realtime):
+  // a simulated plant restarts its world from the scene's initial state here, so that every
+  // session starts where a simulation run does. With pause_until_first_command the world
+  // then waits for the new session's first command again.
+  std::function<void()> on_activate;
 };
 
 enum class PlantEnd {

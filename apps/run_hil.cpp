@@ -1,0 +1,285 @@
+#include "run_hil.hpp"
+
+#include <unistd.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+
+#include "run_report.hpp"
+#include "dexphase/control/executive.hpp"
+#include "dexphase/control/geometry.hpp"
+#include "dexphase/control/geometry_check.hpp"
+#include "dexphase/control/run_outputs.hpp"
+#include "dexphase/control/signal_log.hpp"
+#include "dexphase/control/task_signals.hpp"
+#include "dexphase/hil/controller_session.hpp"
+#include "dexphase/hil/operator_stop.hpp"
+
+namespace dexphase::apps {
+namespace {
+
+namespace fs = std::filesystem;
+
+// per-tick timing columns next to the task's signals
+struct TimingColumns {
+  TimingColumns(control::SignalLog& log)
+      : wake(log.add_column("hil.wake_latency_us")),
+        compute(log.add_column("hil.compute_us")),
+        rtt(log.add_column("hil.round_trip_us")),
+        missed(log.add_column("hil.missed_deadlines")) {}
+  int wake, compute, rtt, missed;
+};
+
+// The link as the session sees it (for a transport whose faults carry a reason; it has no
+// records to publish), with one addition: when the transport faults with a
+// reason of its own (CAN: interface down, bus-off), the task enters its safe phase with
+// that reason, in the cycle that read the fault and before the session's own check (which
+// would record only "the hand left the active state"). The reason lands in events.jsonl,
+// summary.json (session_reason) and session.jsonl (a `session` line, state `fault`).
+class FaultReasonLink : public hil::ControllerLink {
+ public:
+  // `reason` holds the copied reason: it must outlive the executive
+  FaultReasonLink(hil::ControllerLink& link, control::Executive& exec, hil::SessionLog& log, double rate_hz,
+                  std::array<char, 256>& reason)
+      : link_(link), exec_(exec), log_(log), period_(std::llround(1e9 / rate_hz)), reason_(reason) {}
+
+  control::SensorLayout layout() const override { return link_.layout(); }
+  bool activate(std::string* why) override { return link_.activate(why); }
+  void deactivate() override { link_.deactivate(); }
+  std::string fault_reason() const override { return link_.fault_reason(); }
+  control::HandState state() const override { return link_.state(); }
+  bool read(control::SensorFrame& out) override {
+    const bool fresh = link_.read(out);
+    if (!faulted_ && link_.state() == control::HandState::kFault) check_fault();
+    return fresh;
+  }
+  bool write(const control::HandCommand& cmd) override { return link_.write(cmd); }
+  void offer_hello(const hil::Hello& mine) override { link_.offer_hello(mine); }
+  std::optional<hil::Hello> wait_peer_hello(std::chrono::nanoseconds timeout) override {
+    return link_.wait_peer_hello(timeout);
+  }
+  void refuse(const std::string& reason) override { link_.refuse(reason); }
+  bool peer_alive() const override { return link_.peer_alive(); }
+  std::uint64_t echoed_command_sequence() const override { return link_.echoed_command_sequence(); }
+  std::chrono::nanoseconds received_at() const override { return link_.received_at(); }
+
+ private:
+  // once per session, on the fault path (the reason is copied once)
+  void check_fault() {
+    if (exec_.status() != control::Executive::Status::kRunning) return;
+    const std::string why = link_.fault_reason();
+    if (why.empty()) return;  // a node reported a fault without a reason: the session's own check
+    faulted_ = true;
+    std::snprintf(reason_.data(), reason_.size(), "%s", why.c_str());
+    // this cycle's time: the previous tick's + one period
+    const std::chrono::nanoseconds t(std::llround(exec_.data().t_s() * 1e9) + period_);
+    exec_.enter_safe_phase(t, reason_.data());
+    log_.session(t, "fault", reason_.data());
+  }
+
+  hil::ControllerLink& link_;
+  control::Executive& exec_;
+  hil::SessionLog& log_;
+  std::int64_t period_;
+  bool faulted_ = false;
+  std::array<char, 256>& reason_;
+};
+
+// A control rate the scene's plant can run: the physics and the skin accelerometer rates
+// whole multiples of it. Empty when it can, else why not.
+std::string rate_problem(const control::SceneSpec& spec, double rate) {
+  auto whole = [&](double r) {
+    const double k = r / rate;
+    return k >= 1.0 - 1e-9 && std::abs(k - std::round(k)) < 1e-9;
+  };
+  char buf[256];
+  if (!whole(spec.physics.physics_rate_hz)) {
+    std::snprintf(buf, sizeof buf, "--rate %g Hz: the scene's physics rate (%g Hz) must be a whole multiple of it",
+                  rate, spec.physics.physics_rate_hz);
+    return buf;
+  }
+  if (!whole(spec.sensors.skin_accel_rate_hz)) {
+    std::snprintf(buf, sizeof buf,
+                  "--rate %g Hz: the scene's skin accelerometer rate (%g Hz) must be a whole multiple of it", rate,
+                  spec.sensors.skin_accel_rate_hz);
+    return buf;
+  }
+  return {};
+}
+
+}  // namespace
+
+void add_hil_options(CLI::App& sub, HilArgs& args) {
+  sub.add_option("--domain", args.domain, "backend dds: DDS domain id")->default_val(0)->check(CLI::Range(0, 232));
+  sub.add_option("--prefix", args.prefix, "backend dds: topic prefix")->default_val("dexphase/hand");
+  sub.add_option("--dds-config", args.dds_config,
+                 "backend dds: Cyclone DDS configuration file (default: CYCLONEDDS_URI, else loopback only)");
+  sub.add_option("--iface", args.iface, "backend can: the SocketCAN interface (docs/can-protocol.md)")
+      ->default_val("vcan0");
+  sub.add_flag("--fd", args.fd, "backend can: CAN FD frames (64-byte payloads); default classic CAN (8 bytes)");
+  sub.add_option("--rate", args.rate_hz,
+                 "HIL: control rate over the bus in Hz (default: the task's control_rate_hz); the plant must run "
+                 "the same")
+      ->check(CLI::PositiveNumber);
+  sub.add_flag("--realtime", args.realtime, "HIL: SCHED_FIFO and mlockall (a warning when not permitted)");
+  sub.add_option("--state-timeout", args.state_timeout_s, "HIL watchdog: longest time without a fresh frame (s)")
+      ->default_val(0.05)
+      ->check(CLI::PositiveNumber);
+  sub.add_option("--safe-hold", args.safe_hold_s, "HIL: time commanding the safe phase before the session ends (s)")
+      ->default_val(0.25);
+  sub.add_option("--handshake-timeout", args.handshake_timeout_s, "HIL: wait this long for the hand to answer (s)")
+      ->default_val(10.0);
+}
+
+int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& out_arg, const HilArgs& args,
+            HilTransport& transport) {
+  std::optional<control::LoadedScene> scene = load_checked_scene(scene_args, std::cerr);
+  if (!scene) return kExitBadInput;
+  if (!scene->hand) {
+    std::cerr << "dexphase run: error: " << scene_args.file << ": the scene has no hand model\n";
+    return kExitBadInput;
+  }
+  control::Diagnostics geometry_diags;
+  control::check_geometry_names(scene->spec, geometry_diags);
+  if (geometry_diags.has_errors()) {
+    for (const control::Diagnostic& d : geometry_diags.items()) std::cerr << d.str() << "\n";
+    return kExitBadInput;
+  }
+  if (args.rate_hz > 0) {
+    const std::string problem = rate_problem(scene->spec, args.rate_hz);
+    if (!problem.empty()) {
+      std::cerr << "dexphase run: error: " << problem << "\n";
+      return kExitBadInput;
+    }
+    scene->spec.task.control_rate_hz = args.rate_hz;
+  }
+  const control::SceneSpec& spec = scene->spec;
+  const control::HandModel& model = *scene->hand;
+  const double rate = spec.task.control_rate_hz;
+  control::SensorLayout layout;
+  layout.dof = model.dof();
+  layout.fingers = static_cast<int>(model.fingers().size());
+  layout.skin_samples_per_tick = std::max(1, static_cast<int>(std::lround(spec.sensors.skin_accel_rate_hz / rate)));
+
+  // the executive, as the simulation builds it (after the buffer of a transport's fault
+  // reason, which it may point to)
+  std::array<char, 256> fault_reason{};
+  const Eigen::Isometry3d X_WB = spec.hand.base.isometry();
+  control::ExecutiveOptions eo;
+  eo.gravity_B = X_WB.linear().transpose() * spec.physics.gravity_m_per_s2;
+  std::unique_ptr<control::Executive> exec;
+  try {
+    exec = std::make_unique<control::Executive>(spec.task, model, layout, control::Registry::builtin(), eo);
+  } catch (const control::LoadError& e) {
+    for (const control::Diagnostic& d : e.diagnostics().items()) std::cerr << d.str() << "\n";
+    return kExitBadInput;
+  }
+  std::unique_ptr<control::Geometry> geometry;
+  if (control::task_uses_geometry(spec.task)) {
+    geometry = std::make_unique<control::Geometry>(model, spec);
+    exec->data().set_geometry(geometry.get(), X_WB);
+  }
+
+  // real-time set-up before the transport starts any thread, so that they inherit it
+  if (args.realtime) {
+    const std::string warning = hil::apply_realtime(hil::RtOptions{true, 80});
+    if (!warning.empty()) std::cerr << "dexphase run: warning: " << warning << "\n";
+  }
+  int open_code = kExitFailure;
+  hil::ControllerLink* bus = transport.open(HilSession{spec, model, layout, exec->task(), args}, open_code);
+  if (!bus) return open_code;
+
+  const std::string out = out_arg.empty() ? default_out_dir(spec.name) : out_arg;
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (ec) {
+    std::cerr << "dexphase run: error: cannot create " << out << ": " << ec.message() << "\n";
+    return kExitFailure;
+  }
+
+  // logs: signals.csv and session.jsonl run while the session does
+  control::SignalLog log;
+  control::TaskSignals signals(*exec, log);
+  TimingColumns timing_cols(log);
+  log.open((fs::path(out) / "signals.csv").string());
+  hil::SessionLog session_log;
+  session_log.set_task(&exec->task());
+  session_log.open((fs::path(out) / "session.jsonl").string());
+
+  hil::ControllerOptions co;
+  co.duration_s = duration_s > 0 ? duration_s : spec.duration_s;
+  co.state_timeout = std::chrono::nanoseconds(std::llround(args.state_timeout_s * 1e9));
+  co.handshake_timeout = std::chrono::nanoseconds(std::llround(args.handshake_timeout_s * 1e9));
+  co.safe_hold_s = args.safe_hold_s;
+  hil::Hello hello = hil::make_hello(hil::Role::kController,
+                                     "controller " + spec.name + " (pid " + std::to_string(getpid()) + ")", model,
+                                     layout, rate);
+  FaultReasonLink fault_link(*bus, *exec, session_log, rate, fault_reason);
+  hil::ControllerLink& link = transport.faults_with_reason() ? fault_link : *bus;
+  hil::ControllerSession session(link, *exec, hello, co, &session_log);
+  session.on_tick([&](std::chrono::nanoseconds t, const hil::TimingStats& timing) {
+    signals.sample(t);
+    log.set(timing_cols.wake, timing.last_wake_latency_us());
+    log.set(timing_cols.compute, timing.last_compute_us());
+    log.set(timing_cols.rtt, timing.last_round_trip_us());
+    log.set(timing_cols.missed, static_cast<double>(timing.missed()));
+    log.commit();
+  });
+  const std::atomic<bool>& stop = hil::install_operator_stop();
+  std::cout << "run " << spec.name << ": waiting for a hand on " << transport.where() << std::endl;
+  const hil::ControllerResult result = session.run(&stop);
+  log.close();
+
+  if (result.end == hil::SessionEnd::kRefused || result.end == hil::SessionEnd::kNoPeer) {
+    session_log.close(result.reason, "\"end\":\"" + std::string(hil::to_string(result.end)) + "\"");
+    std::cerr << "dexphase run: error: " << result.reason << "\n";
+    return result.end == hil::SessionEnd::kRefused ? kExitBadInput : kExitFailure;
+  }
+
+  control::RunInfo info;
+  info.scene = spec.name;
+  info.seed = spec.physics.seed;
+  info.duration_s = std::round(result.session_s * 1e9) / 1e9;
+  if (result.end == hil::SessionEnd::kDuration) info.stopped_reason = result.reason;
+  info.metrics = {{"ticks", static_cast<double>(result.ticks)},
+                  {"wall_time_s", result.wall_s},
+                  {"real_time_factor", result.wall_s > 0 ? result.session_s / result.wall_s : 0.0},
+                  {"signal_rows", static_cast<double>(log.written())},
+                  {"signal_rows_dropped", static_cast<double>(log.dropped())}};
+  for (const auto& m : result.timing.metrics()) info.metrics.push_back(m);
+  info.metrics.push_back({"hil.stale_cycles", static_cast<double>(result.stale_cycles)});
+  info.metrics.push_back({"hil.safe_phase_latency_s", result.safe_phase_latency_s});
+  transport.add_metrics(info.metrics);
+  info.notes = {{"backend", transport.backend()},
+                {"scene_file", spec.file},
+                {"session_end", hil::to_string(result.end)},
+                {"session_reason", result.reason},
+                {"hand", result.peer.name}};
+  const std::string outcome = control::run_outcome(*exec, info);
+  try {
+    control::write_text_file((fs::path(out) / "events.jsonl").string(), control::events_jsonl(*exec));
+    control::write_text_file((fs::path(out) / "summary.json").string(), control::summary_json(*exec, info));
+  } catch (const std::runtime_error& e) {
+    std::cerr << "dexphase run: error: " << e.what() << "\n";
+    return kExitFailure;
+  }
+  session_log.close(result.reason, "\"end\":\"" + std::string(hil::to_string(result.end)) + "\",\"outcome\":\"" +
+                                       outcome + "\"");
+
+  print_sequence(*exec, std::cout);
+  std::cout << "outcome: " << outcome << " (" << hil::to_string(result.end) << ": " << result.reason << ") after "
+            << fixed(result.session_s, 3) << " s against " << result.peer.name << "; wrote " << out << "\n"
+            << result.timing.table();
+  const std::string stats = transport.stats();
+  if (!stats.empty()) std::cout << stats << "\n";
+  if (!exec->fault().empty()) std::cerr << "dexphase run: fault: " << exec->fault() << "\n";
+  return outcome == "success" ? kExitOk : kExitFailure;
+}
+
+}  // namespace dexphase::apps
