@@ -45,7 +45,8 @@ dexphase_add_test(sim_hand_test SOURCES sim_hand_test.cpp LIBS dexphase::sim)
 dexphase_add_test(sim_determinism_test SOURCES sim_determinism_test.cpp LIBS dexphase::sim)
 # `dexphase run`: one ctest test per case of run_cli_test.py (the three output files, exit codes)
 foreach(case IN ITEMS grasp_cube_success duration_aborts_with_exit_1 failure_exits_1 default_out_folder
-                      clearance_signals_with_geometry backend_not_built bad_scene unknown_obstacle help_run)
+                      clearance_signals_with_geometry backend_can_no_interface backend_can_over_budget bad_scene
+                      unknown_obstacle help_run)
   add_test(NAME run_cli_test.${case}
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/run_cli_test.py $<TARGET_FILE:dexphase>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/run_cli_test ${case})

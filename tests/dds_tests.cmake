@@ -7,7 +7,7 @@ dexphase_add_test(hil_dds_alloc_test SOURCES hil_dds_alloc_test.cpp LIBS dexphas
 # `dexphase plant` and `dexphase run --backend dds` as separate processes: one ctest test
 # per case of hil_dds_test.py, each on its own DDS domain
 set(DEXPHASE_HIL_CASES identical_chains.grasp_cube identical_chains.acquire_lift_replace handshake_mismatch
-                       plant_killed controller_killed sigint monitor plant_can_not_built)
+                       plant_killed controller_killed sigint monitor plant_restarts_world plant_can_no_interface)
 set(_domain 60)
 foreach(case IN LISTS DEXPHASE_HIL_CASES)
   add_test(NAME hil_dds_test.${case}

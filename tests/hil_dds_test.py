@@ -331,10 +331,58 @@ def monitor():
            "printed as it happened", rm)
 
 
-def plant_can_not_built():
-    p = subprocess.run([DEXPHASE, "plant", scene("grasp_cube.yaml"), "--transport", "can"], capture_output=True,
-                       text=True, timeout=60)
-    expect(p.returncode == 2 and "transport can is not built yet" in p.stderr, "a clear message, exit 2", p.stderr)
+def first_q(run_dir):
+    """The joint positions of the first row of a run's signals.csv (the initial state)."""
+    rows = read_csv(os.path.join(run_dir, "signals.csv"))
+    cols = [i for i, c in enumerate(rows[0]) if c.startswith("q.")]
+    expect(len(cols) > 0, f"{run_dir}/signals.csv has q.* columns")
+    return [rows[1][i] for i in cols]
+
+
+def plant_restarts_world():
+    # one plant (no --once), two controllers after each other: each session starts from the
+    # scene's initial state (the first frame equals the simulation's), and both give the
+    # simulation's phase sequence; without the restart the second controller would find the
+    # hand where the first left it
+    scene_file = scene("grasp_cube.yaml")
+    sim = subprocess.run([DEXPHASE, "run", scene_file, "--out", path("sim")], capture_output=True, text=True,
+                         timeout=300)
+    expect(sim.returncode == 0, "the simulation run succeeds", sim.stdout + sim.stderr)
+    p = start("plant", scene_file, "--transport", "dds", "--domain", str(DOMAIN), "--command-timeout", "0.25",
+              "--max-duration", "90", "--log", path("plant.jsonl"), name="plant")
+    want = transitions(json.load(open(path("sim", "summary.json"))))
+    q0 = first_q(path("sim"))
+    for k in (1, 2):
+        c = start("run", scene_file, "--backend", "dds", "--domain", str(DOMAIN), "--state-timeout", "0.25",
+                  "--out", path(f"dds{k}"), name=f"run{k}")
+        rc = finish(c, timeout=120)
+        got = transitions(json.load(open(path(f"dds{k}", "summary.json"))))
+        print(f"session {k}:", [(x[0], x[1], x[2], round(x[3], 3)) for x in got])
+        expect(rc["rc"] == 0, f"session {k} succeeds", rc)
+        expect([x[:3] for x in got] == [x[:3] for x in want], f"session {k}: the simulation's phase sequence", rc)
+        expect(first_q(path(f"dds{k}")) == q0, f"session {k} starts from the scene's initial state "
+               f"({first_q(path(f'dds{k}'))} against {q0})", rc)
+    p.send_signal(signal.SIGINT)
+    rp = finish(p, timeout=30)
+    expect(rp["rc"] == 0 and "2 session(s)" in rp["out"] and "world restarted 1 time(s)" in rp["out"],
+           "the plant served two sessions and restarted its world once", rp)
+    log = read_jsonl(path("plant.jsonl"))
+    expect(log[-1]["kind"] == "end" and log[-1]["restarts"] == 1, "the plant's log counts the restart", rp)
+
+
+def plant_can_no_interface():
+    # the CAN transport on an interface that does not exist (or a kernel without CAN): the
+    # error names the interface, exit 1, no log written
+    p = subprocess.run([DEXPHASE, "plant", scene("grasp_cube.yaml"), "--transport", "can", "--iface", "dexphase_nope0",
+                        "--fd", "--log", path("plant.jsonl")], capture_output=True, text=True, timeout=60)
+    expect(p.returncode == 1, f"exit 1 (got {p.returncode})", p.stderr)
+    expect("dexphase plant: error: CAN dexphase_nope0: " in p.stderr, "the error names the interface", p.stderr)
+    expect(not os.path.exists(path("plant.jsonl")), "writes no log", p.stderr)
+    # a classic bus at the task's 1 kHz: refused by the bus-load budget before any socket (exit 2)
+    p = subprocess.run([DEXPHASE, "plant", scene("grasp_cube.yaml"), "--transport", "can", "--iface", "dexphase_nope0"],
+                       capture_output=True, text=True, timeout=60)
+    expect(p.returncode == 2 and "above the 70% ceiling" in p.stderr and "use --rate 400" in p.stderr,
+           "the budget refuses with the numbers, exit 2", p.stderr)
 
 
 CASES = {
@@ -345,7 +393,8 @@ CASES = {
     "controller_killed": controller_killed,
     "sigint": sigint,
     "monitor": monitor,
-    "plant_can_not_built": plant_can_not_built,
+    "plant_restarts_world": plant_restarts_world,
+    "plant_can_no_interface": plant_can_no_interface,
 }
 
 

@@ -181,11 +181,33 @@ def clearance_signals_with_geometry():
 
 # --- bad input: exit 2 ---------------------------------------------------------------
 
-def backend_not_built():
-    p = run("run", scene("grasp_cube.yaml"), "--backend", "can", "--out", out("can"))
-    expect_exit(p, 2)
-    expect("dexphase run: error: backend can is not built yet (available: sim, dds)" in p.stderr, "a clear message", p)
+def backend_can_no_interface():
+    # the CAN backend on an interface that does not exist (or a kernel without CAN): the error
+    # names the interface, exit 1, nothing written
+    p = run("run", scene("grasp_cube.yaml"), "--backend", "can", "--iface", "dexphase_nope0", "--fd",
+            "--out", out("can"))
+    expect_exit(p, 1)
+    expect("dexphase run: error: CAN dexphase_nope0: " in p.stderr, "the error names the interface", p)
     expect(not os.path.exists(out("can")), "writes nothing", p)
+
+
+def backend_can_over_budget():
+    # classic CAN at 1 Mbit/s cannot carry the two-finger hand at the task's 1 kHz: refused
+    # before any socket opens, with the load, the ceiling and the rates that fit (exit 2)
+    p = run("run", scene("grasp_cube.yaml"), "--backend", "can", "--iface", "dexphase_nope0", "--out", out("can"))
+    expect_exit(p, 2)
+    expect("dexphase run: error: bus load 163.2% of classic CAN at 1 Mbit/s at 1000 Hz" in p.stderr, "the load", p)
+    expect("above the 70% ceiling; the highest rate that fits is 424 Hz" in p.stderr, "the ceiling and the fit", p)
+    expect("use --rate 400" in p.stderr, "the highest rate the scene's plant can run", p)
+    expect(not os.path.exists(out("can")), "writes nothing", p)
+    # a rate the scene's physics cannot run
+    p = run("run", scene("grasp_cube.yaml"), "--backend", "can", "--rate", "333", "--out", out("can"))
+    expect_exit(p, 2)
+    expect("--rate 333 Hz: the scene's physics rate (4000 Hz) must be a whole multiple of it" in p.stderr, "why", p)
+    # an unknown backend
+    p = run("run", scene("grasp_cube.yaml"), "--backend", "serial", "--out", out("can"))
+    expect_exit(p, 2)
+    expect("serial" in p.stderr and not os.path.exists(out("can")), "refused, nothing written", p)
 
 
 def bad_scene():
@@ -214,7 +236,7 @@ def help_run():
 
 CASES = {f.__name__: f for f in (
     grasp_cube_success, duration_aborts_with_exit_1, failure_exits_1, default_out_folder,
-    clearance_signals_with_geometry, backend_not_built, bad_scene, unknown_obstacle, help_run)}
+    clearance_signals_with_geometry, backend_can_no_interface, backend_can_over_budget, bad_scene, unknown_obstacle, help_run)}
 
 
 def main(argv):
