@@ -13,6 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -22,6 +23,9 @@
 #include <functional>
 #include <sstream>
 #include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
 
 #include "dexphase/bridge/can/can_hand.hpp"
 #include "dexphase/bridge/can/dbc.hpp"
@@ -256,6 +260,43 @@ std::string show(const std::vector<Commit>& v) {
   return os.str();
 }
 
+// The commits of a session against those of the simulation: the same (phase left, phase
+// entered, event), each within kCommitTolerance of its time; in the same order, except that
+// commits of parallel chains less than kSwapWindowS apart may swap (their order rests on a
+// tick or two). Returns the largest time difference (s).
+constexpr double kSwapWindowS = 0.15;
+double commit_tolerance(double t) { return 0.1 + 0.1 * t; }  // s: 0.1 s + 10% of the time
+
+double expect_same_commits(const std::vector<Commit>& want, const std::vector<Commit>& got, const char* where) {
+  EXPECT_EQ(got.size(), want.size()) << "simulation:\n" << show(want) << where << ":\n" << show(got);
+  if (got.size() != want.size()) return 1e9;
+  std::vector<int> match(want.size(), -1);
+  std::vector<bool> used(got.size(), false);
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    for (std::size_t j = 0; j < got.size(); ++j) {
+      if (used[j] || got[j].from != want[i].from || got[j].to != want[i].to || got[j].event != want[i].event) continue;
+      match[i] = static_cast<int>(j);
+      used[j] = true;
+      break;
+    }
+    EXPECT_GE(match[i], 0) << "commit " << i << " of the simulation is missing " << where << ":\n" << show(want)
+                           << where << ":\n" << show(got);
+    if (match[i] < 0) return 1e9;
+    EXPECT_NEAR(got[static_cast<std::size_t>(match[i])].t, want[i].t, commit_tolerance(want[i].t))
+        << i << " " << want[i].event << "\nsimulation:\n" << show(want) << where << ":\n" << show(got);
+  }
+  for (std::size_t i = 0; i < want.size(); ++i)
+    for (std::size_t k = i + 1; k < want.size(); ++k)
+      if (want[k].t - want[i].t > kSwapWindowS) {
+        EXPECT_LT(match[i], match[k]) << "commits " << i << " and " << k << " swapped\nsimulation:\n" << show(want)
+                                      << where << ":\n" << show(got);
+      }
+  double worst = 0.0;
+  for (std::size_t i = 0; i < want.size(); ++i)
+    worst = std::max(worst, std::abs(got[static_cast<std::size_t>(match[i])].t - want[i].t));
+  return worst;
+}
+
 bool entered_safe_phase(const control::Executive& exec) {
   for (const control::Record& r : exec.recorder().records())
     if (r.kind == control::RecordKind::kSafePhase) return true;
@@ -309,33 +350,9 @@ TEST(CanSession, IdenticalChainsOverCanFdAndCandumpDecodes) {
   EXPECT_EQ(r.result.end, hil::SessionEnd::kTaskEnded) << r.result.reason;
   EXPECT_EQ(r.exec->outcome_name(), simulation.task_outcome());
   const std::vector<Commit> got = commits(*r.exec);
-  ASSERT_EQ(got.size(), want.size()) << "simulation:\n" << show(want) << "over CAN FD:\n" << show(got);
-  // the same commits (phase left, phase entered, event), each within the time tolerance;
-  // in the same order, except that commits of parallel chains less than 0.15 s apart may
-  // swap (their order rests on a tick or two)
-  std::vector<int> match(want.size(), -1);
-  std::vector<bool> used(got.size(), false);
-  for (std::size_t i = 0; i < want.size(); ++i) {
-    for (std::size_t j = 0; j < got.size(); ++j) {
-      if (used[j] || got[j].from != want[i].from || got[j].to != want[i].to || got[j].event != want[i].event) continue;
-      match[i] = static_cast<int>(j);
-      used[j] = true;
-      break;
-    }
-    ASSERT_GE(match[i], 0) << "commit " << i << " of the simulation is missing over CAN FD:\n" << show(want) << "over CAN FD:\n"
-                           << show(got);
-    EXPECT_NEAR(got[static_cast<std::size_t>(match[i])].t, want[i].t, 0.1 + 0.1 * want[i].t) << i << " " << want[i].event;
-  }
-  for (std::size_t i = 0; i < want.size(); ++i)
-    for (std::size_t k = i + 1; k < want.size(); ++k)
-      if (want[k].t - want[i].t > 0.15) {
-        EXPECT_LT(match[i], match[k]) << "commits " << i << " and " << k << " swapped";
-      }
-  double worst = 0.0;
-  for (std::size_t i = 0; i < want.size(); ++i)
-    worst = std::max(worst, std::abs(got[static_cast<std::size_t>(match[i])].t - want[i].t));
-  std::printf("%s over CAN FD: %zu commits in the order of the simulation, largest time difference %.3f s "
-              "\n", file.c_str(), got.size(), worst);
+  const double worst = expect_same_commits(want, got, "over CAN FD");
+  std::printf("%s over CAN FD: %zu commits in the order of the simulation, largest time difference %.3f s\n",
+              file.c_str(), got.size(), worst);
   EXPECT_EQ(r.hand->stats().rejects, 0u);
   EXPECT_EQ(r.plant_exit, 0);
 
@@ -386,7 +403,8 @@ TEST(CanSession, IdenticalChainsOverCanFdAndCandumpDecodes) {
 }
 
 // Classic CAN at 1 Mbit/s cannot carry the hand at the task's 1 kHz: refused with the
-// numbers; at the rate the budget picks the task completes.
+// numbers; at the rate the budget picks (400 Hz) acquire_lift_replace.yaml completes with
+// the commits of its simulation at that rate.
 TEST(CanSession, ClassicAtTheBudgetRateCompletesTheTask) {
   REQUIRE_UML();
   const control::LoadedScene full = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml", 0.0);
@@ -414,10 +432,16 @@ TEST(CanSession, ClassicAtTheBudgetRateCompletesTheTask) {
   const double rate = pick_rate(bus, o.timing, o.ceiling, rates);
   ASSERT_GT(rate, 0.0);
   std::printf("classic CAN: %s; running at %g Hz\n", bus_load(bus, o.timing, 1000.0).describe(bus, o.timing).c_str(), rate);
-  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml", rate);
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/acquire_lift_replace.yaml", rate);
+  sim::Simulation simulation(scene);
+  simulation.run();
+  ASSERT_EQ(simulation.task_outcome(), "success");
   SessionRun r = run_session(scene, classic_iface(), false);
   EXPECT_EQ(r.result.end, hil::SessionEnd::kTaskEnded) << r.result.reason;
   EXPECT_EQ(r.exec->outcome_name(), "success");
+  const double worst = expect_same_commits(commits(simulation.executive()), commits(*r.exec), "over classic CAN");
+  std::printf("acquire_lift_replace.yaml over classic CAN at %g Hz: the simulation's commits, largest time "
+              "difference %.3f s\n", rate, worst);
   EXPECT_EQ(r.hand->stats().rejects, 0u);
   std::printf("classic CAN at %g Hz: %s\n", rate, r.hand->stats().describe().c_str());
 }
@@ -505,6 +529,265 @@ TEST(CanSession, InjectedErrorFramesAreCountedAndBusOffIsAFault) {
   EXPECT_TRUE(entered_safe_phase(*r.exec));
   // the warnings did not stop the task: the bus-off did, 1 s into the session
   EXPECT_GT(r.result.session_s, 0.95);
+}
+
+// ------------------------------------------------------------------------------------
+// The command line inside user-mode Linux: `dexphase plant --transport can` and `dexphase
+// run --backend can` as two processes, as a user starts them.
+
+// Run DEXPHASE_BIN with `args`, stdout and stderr into `log`; returns its pid.
+pid_t start_cli(const std::vector<std::string>& args, const std::string& log) {
+  std::vector<std::string> argv = {DEXPHASE_BIN};
+  argv.insert(argv.end(), args.begin(), args.end());
+  std::string line = "$ dexphase";
+  for (const std::string& a : args) line += " " + a;
+  std::printf("%s\n", line.c_str());
+  std::fflush(stdout);
+  const pid_t pid = ::fork();
+  if (pid != 0) return pid;
+  const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  ::dup2(fd, 1);
+  ::dup2(fd, 2);
+  std::vector<char*> c;
+  for (std::string& a : argv) c.push_back(a.data());
+  c.push_back(nullptr);
+  ::execv(c[0], c.data());
+  ::_exit(127);
+}
+
+// Its exit status, waiting up to `timeout_s` (then killed: -1).
+int wait_cli(pid_t pid, double timeout_s) {
+  for (int i = 0; i < static_cast<int>(timeout_s * 100); ++i) {
+    int status = 0;
+    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+    std::this_thread::sleep_for(10ms);
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, nullptr, 0);
+  return -1;
+}
+
+std::string slurp(const std::string& file) {
+  std::ifstream in(file);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+nlohmann::json read_json(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) return nlohmann::json();
+  return nlohmann::json::parse(in, nullptr, false);
+}
+
+std::vector<nlohmann::json> read_jsonl(const std::string& file) {
+  std::vector<nlohmann::json> out;
+  std::ifstream in(file);
+  std::string line;
+  while (std::getline(in, line))
+    if (!line.empty()) out.push_back(nlohmann::json::parse(line, nullptr, false));
+  return out;
+}
+
+// summary.json's transitions as commits
+std::vector<Commit> commits_of(const nlohmann::json& summary) {
+  std::vector<Commit> out;
+  if (!summary.is_object() || !summary.contains("transitions")) return out;
+  for (const auto& t : summary["transitions"])
+    out.push_back({t["from"].get<std::string>(), t["to"].get<std::string>(), t["event"].get<std::string>(),
+                   t["t"].get<double>()});
+  return out;
+}
+
+// events.jsonl's commits (event, phase left, phase entered), in file order
+std::vector<std::string> event_commits(const std::string& file) {
+  std::vector<std::string> out;
+  for (const nlohmann::json& e : read_jsonl(file))
+    if (e.is_object() && e.value("kind", "") == "commit")
+      out.push_back(e.value("event", "") + " " + e.value("phase", "") + "->" + e.value("to", ""));
+  return out;
+}
+
+// Rows of a growing signals.csv (the session is running once it has some)
+std::size_t csv_rows(const std::string& file) {
+  std::ifstream in(file);
+  std::size_t n = 0;
+  std::string line;
+  while (std::getline(in, line)) ++n;
+  return n > 0 ? n - 1 : 0;
+}
+
+std::string fixed_rate(double hz) { return std::to_string(static_cast<int>(hz)); }
+
+// The rate of the identical-chains run through the command line: the highest rate the
+// guest sustains reliably (docs/can-protocol.md, "Tests": the guest runs every process on one
+// virtual CPU; at 1 kHz its stalls starve the 0.5 s watchdog or skip ticks), a divisor of
+// the scene's 4 kHz physics at which the simulation of acquire_lift_replace.yaml succeeds.
+constexpr double kCliRateHz = 500.0;
+constexpr const char* kCliStateTimeout = "0.5";
+
+struct CliSession {
+  int run_exit = -1, plant_exit = -1;
+  std::string dir;
+  nlohmann::json summary;
+  std::string run_log, plant_log;
+};
+
+// A plant process and a controller process over `iface`; `during` runs while they do.
+CliSession cli_session(const std::string& scene, const std::string& dir, const std::string& iface, bool fd,
+                       double rate, std::function<void(const std::string& dir)> during = {}) {
+  CliSession r;
+  r.dir = dir;
+  std::vector<std::string> bus = {"--iface", iface, "--rate", fixed_rate(rate)};
+  if (fd) bus.push_back("--fd");
+  std::vector<std::string> plant = {"plant", scene, "--transport", "can", "--once", "--lockstep", "--command-timeout",
+                                    kCliStateTimeout, "--fallback-hold", "0.2", "--max-duration", "60", "--log",
+                                    dir + "/plant.jsonl"};
+  plant.insert(plant.end(), bus.begin(), bus.end());
+  const pid_t p = start_cli(plant, dir + "/plant.log");
+  std::vector<std::string> run = {"run", scene, "--backend", "can", "--state-timeout", kCliStateTimeout, "--out",
+                                  dir + "/can"};
+  run.insert(run.end(), bus.begin(), bus.end());
+  const pid_t c = start_cli(run, dir + "/run.log");
+  std::thread side;
+  if (during) side = std::thread(during, dir);
+  r.run_exit = wait_cli(c, 90);
+  if (side.joinable()) side.join();
+  r.plant_exit = wait_cli(p, 10);
+  r.summary = read_json(dir + "/can/summary.json");
+  r.run_log = slurp(dir + "/run.log");
+  r.plant_log = slurp(dir + "/plant.log");
+  std::printf("run exit %d, plant exit %d\n---- run\n%s---- plant\n%s", r.run_exit, r.plant_exit, r.run_log.c_str(),
+              r.plant_log.c_str());
+  return r;
+}
+
+std::string make_dir(const std::string& name) {
+  const std::string dir = "cli_" + name;
+  std::string cmd = "rm -rf '" + dir + "' && mkdir -p '" + dir + "'";
+  if (std::system(cmd.c_str()) != 0) return "";
+  return dir;
+}
+
+// acquire_lift_replace.yaml through the command line over CAN FD, against `dexphase run` in
+// simulation at the same rate: the same phase sequence and committed events in the same order
+// (commits of parallel chains less than 0.15 s apart may swap), commit times within 0.1 s +
+// 10% of the time; the outputs of a DDS run plus the CAN counters.
+TEST(CanCli, IdenticalChainsThroughTheCommandLineOverCanFd) {
+  REQUIRE_UML();
+  const std::string scene = std::string(DEXPHASE_SCENES_DIR) + "/acquire_lift_replace.yaml";
+  const std::string dir = make_dir("identical");
+  ASSERT_FALSE(dir.empty());
+  const pid_t sim = start_cli({"run", scene, "--set", "task.control_rate_hz=" + fixed_rate(kCliRateHz), "--out",
+                               dir + "/sim"},
+                              dir + "/sim.log");
+  const int sim_exit = wait_cli(sim, 120);
+  ASSERT_TRUE(sim_exit == 0 || sim_exit == 1) << slurp(dir + "/sim.log");
+  const nlohmann::json sim_summary = read_json(dir + "/sim/summary.json");
+  ASSERT_EQ(sim_summary.value("outcome", ""), "success") << slurp(dir + "/sim.log");
+
+  const CliSession r = cli_session(scene, dir, fd_iface(), true, kCliRateHz);
+  ASSERT_TRUE(r.summary.is_object()) << "no summary.json";
+  EXPECT_EQ(r.run_exit, sim_exit);
+  EXPECT_EQ(r.plant_exit, 0);
+  EXPECT_EQ(r.summary.value("outcome", ""), sim_summary.value("outcome", "?"));
+  EXPECT_EQ(r.summary.value("backend", ""), "can");
+  EXPECT_EQ(r.summary.value("session_end", ""), "task_ended");
+  const double worst = expect_same_commits(commits_of(sim_summary), commits_of(r.summary), "over CAN FD (CLI)");
+  // events.jsonl: the same committed events (the parallel chains' first contacts may swap)
+  std::vector<std::string> ev_sim = event_commits(dir + "/sim/events.jsonl"), ev_can = event_commits(dir + "/can/events.jsonl");
+  EXPECT_EQ(ev_sim.size(), ev_can.size());
+  std::vector<std::string> a = ev_sim, b = ev_can;
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  EXPECT_EQ(a, b) << "the same committed events in events.jsonl";
+  std::printf("acquire_lift_replace.yaml through the CLI over CAN FD at %g Hz: %zu commits as in simulation, largest "
+              "time difference %.3f s (tolerance 0.1 s + 10%%)\n",
+              kCliRateHz, ev_can.size(), worst);
+  // the outputs of a HIL run and the CAN counters
+  const nlohmann::json& m = r.summary["metrics"];
+  for (const char* k : {"timing.on_time_share", "timing.wake_latency_p99_us", "timing.round_trip_p50_us", "ticks",
+                        "can.frames_rx", "can.frames_tx", "can.rejects", "can.error_frames", "can.bus_load"})
+    EXPECT_TRUE(m.contains(k)) << k;
+  EXPECT_EQ(m.value("can.rejects", -1.0), 0.0);
+  EXPECT_EQ(m.value("can.error_frames", -1.0), 0.0);
+  EXPECT_NEAR(m.value("can.bus_load", 0.0), 0.287, 0.001);  // two fingers, 8 skin samples a tick, CAN FD, 500 Hz
+  EXPECT_GT(m.value("can.frames_rx", 0.0), m.value("ticks", 0.0));
+  EXPECT_GT(m.value("timing.round_trips", 0.0), 0.5 * m.value("ticks", 0.0));
+  EXPECT_GT(csv_rows(dir + "/can/signals.csv"), 100u);
+  const std::vector<nlohmann::json> log = read_jsonl(dir + "/can/session.jsonl");
+  ASSERT_FALSE(log.empty());
+  EXPECT_EQ(log.back().value("kind", ""), "end");
+  EXPECT_EQ(log.back().value("end", ""), "task_ended");
+  EXPECT_NE(r.run_log.find("bus load 28.7% of CAN FD"), std::string::npos) << "the CAN stats on the terminal";
+  EXPECT_NE(r.run_log.find("wake latency"), std::string::npos) << "the timing table";
+  EXPECT_NE(r.plant_log.find("the controller ended the session"), std::string::npos);
+}
+
+// A CAN fault through the command line: the reason of the safe-phase entry in events.jsonl,
+// summary.json's session_reason and the session log is the CAN bridge's own.
+void expect_fault_reason(const CliSession& r, const std::string& reason) {
+  ASSERT_TRUE(r.summary.is_object()) << "no summary.json";
+  EXPECT_EQ(r.run_exit, 1);
+  EXPECT_EQ(r.summary.value("outcome", ""), "aborted");
+  EXPECT_NE(r.summary.value("session_reason", "").find(reason), std::string::npos) << r.summary.dump(1);
+  bool safe = false;
+  for (const nlohmann::json& e : read_jsonl(r.dir + "/can/events.jsonl"))
+    if (e.value("kind", "") == "safe_phase") {
+      safe = true;
+      EXPECT_NE(e["reason"].is_string() ? e["reason"].get<std::string>().find(reason) : std::string::npos,
+                std::string::npos)
+          << e.dump();
+    }
+  EXPECT_TRUE(safe) << "a safe_phase record in events.jsonl";
+  bool logged = false;
+  const std::vector<nlohmann::json> log = read_jsonl(r.dir + "/can/session.jsonl");
+  for (const nlohmann::json& e : log)
+    if (e.value("kind", "") == "session" && e.value("state", "") == "fault" && e["reason"].is_string() &&
+        e["reason"].get<std::string>().find(reason) != std::string::npos)
+      logged = true;
+  EXPECT_TRUE(logged) << "a session line {state: fault, reason} in session.jsonl";
+  ASSERT_FALSE(log.empty());
+  EXPECT_NE(log.back().value("reason", "").find(reason), std::string::npos) << log.back().dump();
+}
+
+TEST(CanCli, InterfaceDownIsTheSafePhaseReason) {
+  REQUIRE_UML();
+  const std::string dir = make_dir("down");
+  ASSERT_FALSE(dir.empty());
+  const std::string iface = fd_iface();
+  const CliSession r = cli_session(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml", dir, iface, true,
+                                   kTestRateHz, [&](const std::string& d) {
+                                     for (int i = 0; i < 3000 && csv_rows(d + "/can/signals.csv") < 30; ++i)
+                                       std::this_thread::sleep_for(10ms);
+                                     set_link(iface, false);
+                                   });
+  set_link(iface, true);
+  expect_fault_reason(r, "CAN interface went down: " + iface);
+}
+
+TEST(CanCli, BusOffIsTheSafePhaseReason) {
+  REQUIRE_UML();
+  const std::string dir = make_dir("busoff");
+  ASSERT_FALSE(dir.empty());
+  const std::string iface = fd_iface();
+  const CliSession r = cli_session(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml", dir, iface, true,
+                                   kTestRateHz, [&](const std::string& d) {
+                                     for (int i = 0; i < 3000 && csv_rows(d + "/can/signals.csv") < 30; ++i)
+                                       std::this_thread::sleep_for(10ms);
+                                     SocketOptions so;
+                                     so.iface = iface;
+                                     so.fd = true;
+                                     CanSocket s(so);
+                                     canfd_frame e{};
+                                     e.len = CAN_ERR_DLC;
+                                     e.can_id = CAN_ERR_FLAG | CAN_ERR_BUSOFF;
+                                     s.write(e);
+                                   });
+  expect_fault_reason(r, "bus-off on CAN interface " + iface);
+  ASSERT_TRUE(r.summary.is_object());
+  EXPECT_EQ(r.summary["metrics"].value("can.errors_bus_off", -1.0), 1.0);
+  EXPECT_EQ(r.summary["metrics"].value("can.error_frames", -1.0), 1.0);
 }
 
 }  // namespace

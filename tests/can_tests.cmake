@@ -8,9 +8,13 @@ dexphase_add_test(can_codec_test SOURCES can_codec_test.cpp LIBS dexphase::bridg
 # reason, when user-mode Linux cannot be used).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_executable(can_session_test can_session_test.cpp)
-target_link_libraries(can_session_test PRIVATE dexphase::bridge_can dexphase::hil dexphase::sim GTest::gtest GTest::gtest_main)
+target_link_libraries(can_session_test PRIVATE dexphase::bridge_can dexphase::hil dexphase::sim nlohmann_json::nlohmann_json
+                      GTest::gtest GTest::gtest_main)
+# the CanCli cases run `dexphase plant` and `dexphase run` as processes
+add_dependencies(can_session_test dexphase)
 target_compile_definitions(can_session_test PRIVATE
-  DEXPHASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DEXPHASE_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+  DEXPHASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DEXPHASE_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+  DEXPHASE_BIN="$<TARGET_FILE:dexphase>")
 dexphase_target_options(can_session_test)
 set(DEXPHASE_CAN_UML_DIR ${CMAKE_CURRENT_BINARY_DIR}/can_uml)
 add_test(NAME can_uml_boot
@@ -20,9 +24,13 @@ add_test(NAME can_uml_boot
 set_tests_properties(can_uml_boot PROPERTIES FIXTURES_SETUP can_uml TIMEOUT 180 RUN_SERIAL TRUE)
 foreach(case IN ITEMS IdenticalChainsOverCanFdAndCandumpDecodes ClassicAtTheBudgetRateCompletesTheTask
                       SilentNodeTripsTheWatchdog InterfaceDownGoesToTheSafePhase
-                      InjectedErrorFramesAreCountedAndBusOffIsAFault)
-  add_test(NAME can_uml.CanSession.${case}
+                      InjectedErrorFramesAreCountedAndBusOffIsAFault CanCli.IdenticalChainsThroughTheCommandLineOverCanFd
+                      CanCli.InterfaceDownIsTheSafePhaseReason CanCli.BusOffIsTheSafePhaseReason)
+  if(NOT case MATCHES "\\.")
+    set(case CanSession.${case})
+  endif()
+  add_test(NAME can_uml.${case}
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/uml/can_uml_result.py
-                   ${DEXPHASE_CAN_UML_DIR} can_session_test CanSession.${case})
-  set_tests_properties(can_uml.CanSession.${case} PROPERTIES FIXTURES_REQUIRED can_uml SKIP_RETURN_CODE 77 TIMEOUT 30)
+                   ${DEXPHASE_CAN_UML_DIR} can_session_test ${case})
+  set_tests_properties(can_uml.${case} PROPERTIES FIXTURES_REQUIRED can_uml SKIP_RETURN_CODE 77 TIMEOUT 30)
 endforeach()

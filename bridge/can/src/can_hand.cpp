@@ -1,6 +1,7 @@
 #include "dexphase/bridge/can/can_hand.hpp"
 
 #include <linux/can/error.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -345,7 +346,11 @@ bool CanHand::write(const control::HandCommand& cmd) {
 
 void CanHand::offer_hello(const hil::Hello& mine) {
   mine_ = mine;
-  const HelloMsg m = hello_msg(mine, bus_.kind);
+  // a session needs an id (the hand side refuses 0); the bus carries its low 32 bits
+  if (static_cast<std::uint32_t>(mine_->session_id) == 0)
+    mine_->session_id = ((static_cast<std::uint64_t>(::getpid()) << 32) ^
+                         static_cast<std::uint64_t>(hil::monotonic_now().count())) | 1u;
+  const HelloMsg m = hello_msg(*mine_, bus_.kind);
   encode_hello(id::kControllerHello, m, hello_frames_.data());
   next_hello_ = nanoseconds(0);
   periodic(hil::monotonic_now());
