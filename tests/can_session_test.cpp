@@ -59,15 +59,16 @@ const char* env(const char* name) {
 // command received (the controller's clock paces the world, as in a simulation run).
 constexpr double kTestRateHz = 100.0;
 constexpr auto kStateTimeout = 500ms;
-// the identical-chains session (acquire_lift_replace's grasp slips at 100 Hz, in simulation too)
+// the in-process identical-chains session with its candump log: grasp_cube.yaml at 200 Hz
+// (candump writing every frame to the host's file system is a third busy process on the
+// guest's one CPU: acquire_lift_replace at 500 Hz then misses most deadlines and its grasp
+// slips); acquire_lift_replace.yaml runs at 500 Hz through the command line (CanCli)
 constexpr double kIdenticalRateHz = 200.0;
 
 std::string fd_iface() { return env("DEXPHASE_CAN_FD_IFACE") ? env("DEXPHASE_CAN_FD_IFACE") : "vcan0"; }
 std::string classic_iface() { return env("DEXPHASE_CAN_CLASSIC_IFACE") ? env("DEXPHASE_CAN_CLASSIC_IFACE") : "vcan1"; }
 
-// The identical-chains task: grasp_cube.yaml, or the scene named by DEXPHASE_CAN_TASK
-// (e.g. acquire_lift_replace.yaml, whose contact events need a quieter machine than a
-// loaded one running the guest: a stall of the guest is a stale state for the watchdog).
+// The in-process identical-chains task: grasp_cube.yaml, or the scene named by DEXPHASE_CAN_TASK.
 std::string task_file() {
   if (const char* t = env("DEXPHASE_CAN_TASK")) return t;
   return std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml";
