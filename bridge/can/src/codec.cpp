@@ -1,6 +1,7 @@
 #include "dexphase/bridge/can/codec.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <limits>
@@ -10,50 +11,64 @@ namespace {
 
 // --- little-endian fixed-point fields ---
 
+// A value off the fast path of quantize: out of the field's range (saturated, counted),
+// exactly on the rounding edge of its range, NaN (sent as 0, counted) or infinite.
 template <typename T>
-T quantize(double v, double scale, CodecCounters& c) {
+[[gnu::noinline]] T saturate(double x, CodecCounters& c) {
   constexpr double lo = static_cast<double>(std::numeric_limits<T>::min());
   constexpr double hi = static_cast<double>(std::numeric_limits<T>::max());
-  if (!std::isfinite(v)) {
-    ++c.saturated;
-    return v > 0 ? std::numeric_limits<T>::max() : (v < 0 ? std::numeric_limits<T>::min() : T{0});
-  }
-  const double x = v / scale;
-  if (x < lo - 0.5) {
-    ++c.saturated;
-    return std::numeric_limits<T>::min();
-  }
-  if (x > hi + 0.5) {
-    ++c.saturated;
-    return std::numeric_limits<T>::max();
-  }
-  // round half away from zero without a libm call (x lies within the field's range here)
-  const auto r = static_cast<std::int64_t>(x + (x >= 0.0 ? 0.5 : -0.5));
-  return static_cast<T>(std::clamp<std::int64_t>(r, static_cast<std::int64_t>(lo), static_cast<std::int64_t>(hi)));
+  if (x == lo - 0.5) return std::numeric_limits<T>::min();
+  if (x == hi + 0.5) return std::numeric_limits<T>::max();
+  ++c.saturated;
+  if (std::isnan(x)) return T{0};
+  return x < 0 ? std::numeric_limits<T>::min() : std::numeric_limits<T>::max();
 }
 
+// raw = round(v / scale), half away from zero. `scale` is a compile-time constant at every
+// call site: once inlined, 1 / scale folds into a constant and the per-field cost is a
+// multiplication, one range test and a truncation (no division, no libm call).
 template <typename T>
-void store(std::uint8_t* p, T v) {
+[[gnu::always_inline]] inline T quantize(double v, double scale, CodecCounters& c) {
+  constexpr double lo = static_cast<double>(std::numeric_limits<T>::min());
+  constexpr double hi = static_cast<double>(std::numeric_limits<T>::max());
+  const double x = v * (1.0 / scale);
+  // inside (lo - 0.5, hi + 0.5) the rounded value lies in [lo, hi]; false for NaN
+  if (x > lo - 0.5 && x < hi + 0.5) [[likely]]
+    return static_cast<T>(static_cast<std::int64_t>(x + std::copysign(0.5, x)));
+  return saturate<T>(x, c);
+}
+
+// little-endian stores and loads (one move each on a little-endian host)
+template <typename T>
+[[gnu::always_inline]] inline void store(std::uint8_t* p, T v) {
   using U = std::make_unsigned_t<T>;
   U u = static_cast<U>(v);
-  for (std::size_t i = 0; i < sizeof(T); ++i) p[i] = static_cast<std::uint8_t>(u >> (8 * i));
+  if constexpr (std::endian::native == std::endian::little) {
+    std::memcpy(p, &u, sizeof u);
+  } else {
+    for (std::size_t i = 0; i < sizeof(T); ++i) p[i] = static_cast<std::uint8_t>(u >> (8 * i));
+  }
 }
 
 template <typename T>
-T load(const std::uint8_t* p) {
+[[gnu::always_inline]] inline T load(const std::uint8_t* p) {
   using U = std::make_unsigned_t<T>;
   U u = 0;
-  for (std::size_t i = 0; i < sizeof(T); ++i) u = static_cast<U>(u | (static_cast<U>(p[i]) << (8 * i)));
+  if constexpr (std::endian::native == std::endian::little) {
+    std::memcpy(&u, p, sizeof u);
+  } else {
+    for (std::size_t i = 0; i < sizeof(T); ++i) u = static_cast<U>(u | (static_cast<U>(p[i]) << (8 * i)));
+  }
   return static_cast<T>(u);
 }
 
 template <typename T>
-void put(std::uint8_t* data, int offset, double v, double scale, CodecCounters& c) {
+[[gnu::always_inline]] inline void put(std::uint8_t* data, int offset, double v, double scale, CodecCounters& c) {
   store<T>(data + offset, quantize<T>(v, scale, c));
 }
 
 template <typename T>
-double get(const std::uint8_t* data, int offset, double scale) {
+[[gnu::always_inline]] inline double get(const std::uint8_t* data, int offset, double scale) {
   return static_cast<double>(load<T>(data + offset)) * scale;
 }
 
