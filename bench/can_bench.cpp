@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <functional>
@@ -25,11 +26,12 @@ control::HandModel hand(const char* name) {
   return control::HandModel::from_urdf_file(std::string(DEXPHASE_SCENES_DIR) + "/hands/" + name + ".urdf");
 }
 
-control::SensorLayout sensors(const control::HandModel& h) {
+// the scenes' 4 kHz skin accelerometer: 4 samples a tick at 1 kHz control, 8 at 500 Hz, 12 at 333 Hz
+control::SensorLayout sensors(const control::HandModel& h, double rate_hz = 1000.0) {
   control::SensorLayout l;
   l.dof = h.dof();
   l.fingers = static_cast<int>(h.fingers().size());
-  l.skin_samples_per_tick = 4;  // the scenes' 4 kHz skin at 1 kHz control
+  l.skin_samples_per_tick = static_cast<int>(std::lround(4000.0 / rate_hz));
   return l;
 }
 
@@ -80,14 +82,17 @@ double ns_per(const std::function<void()>& body, int iterations = 200000) {
 void print_bus_table() {
   const BitTiming t;
   std::printf("Bus load (worst-case stuffing, interframe space; 1 Mbit/s nominal, CAN FD data 5 Mbit/s, "
-              "ceiling 70%%; heartbeats and hellos included)\n");
+              "ceiling 70%%; heartbeats and hellos included; a 4 kHz skin: 12, 8, 4 samples a tick; frames, us/cycle "
+              "and max rate at 1 kHz)\n");
   std::printf("%-14s %-12s %7s %12s %9s %9s %9s %12s\n", "hand", "bus", "frames", "us/cycle", "333 Hz", "500 Hz",
               "1 kHz", "max rate");
   for (const char* name : {"two_finger", "three_finger", "four_finger"}) {
     const control::HandModel h = hand(name);
     for (BusKind k : {BusKind::kClassic, BusKind::kFd}) {
+      // each rate with its own skin samples per tick (CAN FD state frames carry them)
       const BusLayout b = BusLayout::of(h, sensors(h), k);
-      const BusLoad l333 = bus_load(b, t, 333.0), l500 = bus_load(b, t, 500.0), l1k = bus_load(b, t, 1000.0);
+      const BusLoad l333 = bus_load(BusLayout::of(h, sensors(h, 333.0), k), t, 333.0),
+                    l500 = bus_load(BusLayout::of(h, sensors(h, 500.0), k), t, 500.0), l1k = bus_load(b, t, 1000.0);
       auto cell = [](const BusLoad& l) {
         static char buf[4][16];
         static int i = 0;
