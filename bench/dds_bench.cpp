@@ -1,19 +1,40 @@
-// The DDS bridge's timing, against Cyclone's own `ddsperf` measured in the same run.
+// The DDS bridge's timing, against baselines measured in the same run.
 //
-// 1. Round trip: DdsHand::write(command) -> a pong process (DdsPlantLink) takes it and
-//    publishes a state echoing its sequence -> DdsHand::read() sees the echo. Both sides
-//    block (no spinning), as ddsperf's listener mode does. Baseline: `ddsperf ping` /
-//    `ddsperf pong` with samples of the same size (the state and command samples are about
-//    1.5 kB), on another domain, both on the shipped loopback configuration. Prints the
-//    medians and their ratio.
-// 2. A session: the grasp_cube task held for --session-s seconds at 1 kHz by the
-//    controller (DdsHand + hil::ControllerSession) in this process against the Bullet plant
-//    (DdsPlantServer) in a child process, both with SCHED_FIFO when permitted. Prints the
-//    share of cycles on time and the p50/p99/max jitter of both loops as tables.
+// 1. Round trip: DdsHand::write(command) -> a pong process (DdsPlantLink) -> the state
+//    that echoes the command's sequence back in the controller process. What is timed:
+//    from just before DdsHand::write (encode + dds_write on the calling thread; no thread
+//    hand-off) to the arrival of the echoing state in DdsHand's listener (its receive
+//    stamp, DdsHand::received_at(), Cyclone's receive thread): the same interval a HIL
+//    session records as its command -> state round trip. The pong answers from its
+//    listener (DdsPlantLink::set_command_hook, on Cyclone's receive thread: take_command +
+//    publish_state), as ddsperf's pong does and as an event-driven driver would; a driver
+//    that answers on its own clock adds up to one period. A second row adds the wake-up
+//    of the thread that waits for the state (futex) and reads it.
+//    Baseline: `ddsperf ping` / `ddsperf pong` (listener mode, keep-last 1) on another
+//    domain with samples of the same size, both on the shipped loopback configuration,
+//    best-effort (-u, the streams' QoS) and reliable (ddsperf's default); ddsperf's
+//    latency is from its ping's write (time stamp in the sample) to its ping listener's
+//    receipt of the pong's echo: per round trip two listener wake-ups, as ours. The ratio
+//    is the bridge's median over the best-effort ddsperf median (per-second medians,
+//    before and after the bridge's samples). Both run with the normal scheduler.
+//    Also counted: heap allocations on the writing thread in all the bridge's writes
+//    (cross-process: serialisation, Cyclone's write and send path).
+// 2. Timing of a 1 kHz session against the bare machine: first a bare loop (clock_nanosleep
+//    on absolute deadlines, no work: what cyclictest measures) at the same priority for
+//    the same duration, then the grasp_cube task held for --session-s seconds at 1 kHz by
+//    the controller (DdsHand + hil::ControllerSession) in this process against the Bullet
+//    plant (DdsPlantServer) in a child process, all with SCHED_FIFO 80 and mlockall when
+//    permitted (Cyclone's threads at 79). One table: share of cycles on time, p50/p99/max
+//    wake latency and period jitter of each loop, its involuntary context switches and
+//    page faults, the machine's CPU use in each phase (/proc/stat, with steal), and the
+//    ratio of each loop's on-time share to the bare loop's.
 //
-// Usage: dds_bench [--samples N] [--session-s S] [--no-session] [--domain D]
+// Usage: dds_bench [--samples N] [--session-s S] [--no-session] [--no-round-trip] [--domain D]
 // Not part of ctest (shared, noisy machines).
+#include <pthread.h>
+#include <sched.h>
 #include <signal.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -35,6 +56,7 @@
 #include "dexphase/hil/rt_loop.hpp"
 #include "dexphase/sim/sim_hand.hpp"
 #include "dexphase/sim/world.hpp"
+#include "support/alloc_counter.hpp"
 
 namespace {
 
@@ -51,26 +73,34 @@ control::SensorLayout grasp_layout() {
   return l;
 }
 
-// the pong side: echo every command as a state, until killed
+// the pong side: answers every command from its listener (Cyclone's receive thread),
+// until killed
+struct Pong {
+  bridge::dds::DdsPlantLink* link = nullptr;
+  control::HandCommand cmd;
+  control::SensorFrame frame;
+};
+
+void answer(void* arg) {
+  auto* p = static_cast<Pong*>(arg);
+  if (p->link->take_command(p->cmd)) {
+    p->frame.sequence = p->cmd.sequence;
+    p->link->publish_state(p->frame, p->cmd.sequence, control::HandState::kActive);
+  }
+}
+
 [[noreturn]] void pong(int domain) {
   bridge::dds::DdsOptions o;
   o.domain = domain;
   o.config = kLoopback;
   bridge::dds::DdsPlantLink link(o, grasp_layout());
   link.accept_session(1);
-  control::HandCommand cmd;
-  cmd.resize(4);
-  control::SensorFrame frame;
-  frame.resize(grasp_layout());
-  std::uint64_t seen = 0;
-  for (;;) {
-    link.wait_for_command(seen, std::chrono::seconds(1));
-    seen = link.commands_received();
-    if (link.take_command(cmd)) {
-      frame.sequence = cmd.sequence;
-      link.publish_state(frame, cmd.sequence, control::HandState::kActive);
-    }
-  }
+  Pong p;
+  p.link = &link;
+  p.cmd.resize(4);
+  p.frame.resize(grasp_layout());
+  link.set_command_hook(answer, &p);
+  for (;;) pause();
 }
 
 double median(std::vector<double> v) {
@@ -100,12 +130,18 @@ pid_t spawn(const std::vector<std::string>& args) {
   return pid;
 }
 
-std::vector<double> bridge_round_trips(int domain, int samples) {
+struct RoundTrips {
+  std::vector<double> arrival;  // write -> the echo's arrival in the listener (us)
+  std::vector<double> read;     // write -> the echo read by the waiting thread (us)
+  std::uint64_t writes = 0, allocations = 0;
+};
+
+RoundTrips bridge_round_trips(int domain, int samples) {
   const pid_t child = spawn({"dds_bench", "--pong", std::to_string(domain)});
   bridge::dds::DdsOptions o;
   o.domain = domain;
   o.config = kLoopback;
-  std::vector<double> rtt;
+  RoundTrips rt;
   {
     bridge::dds::DdsHand hand(o, grasp_layout());
     hand.activate_without_handshake(1);
@@ -121,36 +157,49 @@ std::vector<double> bridge_round_trips(int domain, int samples) {
       if (hand.wait_for_state(seen, std::chrono::milliseconds(20))) break;
     }
     hand.read(frame);
-    rtt.reserve(static_cast<std::size_t>(samples));
+    rt.arrival.reserve(static_cast<std::size_t>(samples));
+    rt.read.reserve(static_cast<std::size_t>(samples));
     for (int i = 0; i < samples + 200; ++i) {
       cmd.sequence = static_cast<std::uint64_t>(i + 2);
       const std::uint64_t seen = hand.states_received();
       const nanoseconds t0 = hil::monotonic_now();
-      hand.write(cmd);
+      {
+        testing::CountAllocations count;
+        hand.write(cmd);
+        rt.allocations += count.count();
+        ++rt.writes;
+      }
       bool got = false;
       for (int tries = 0; tries < 100 && !got; ++tries) {
         hand.wait_for_state(seen, std::chrono::milliseconds(100));
         got = hand.read(frame) && hand.echoed_command_sequence() == cmd.sequence;
       }
-      const nanoseconds t1 = hil::monotonic_now();
-      if (got && i >= 200) rtt.push_back(static_cast<double>((t1 - t0).count()) * 1e-3);  // 200 warm-up
+      const nanoseconds t2 = hil::monotonic_now();
+      if (got && i >= 200) {  // 200 warm-up
+        rt.arrival.push_back(static_cast<double>((hand.received_at() - t0).count()) * 1e-3);
+        rt.read.push_back(static_cast<double>((t2 - t0).count()) * 1e-3);
+      }
     }
   }
   kill(child, SIGKILL);
   waitpid(child, nullptr, 0);
-  return rtt;
+  return rt;
 }
 
 // ddsperf's per-second medians (us), sample size `size`
-std::vector<double> ddsperf_medians(int domain, int size, int seconds) {
+std::vector<double> ddsperf_medians(int domain, int size, int seconds, bool best_effort) {
   setenv("CYCLONEDDS_URI", kLoopback.c_str(), 1);
   const std::string d = std::to_string(domain);
   const pid_t pong_pid = fork();
   if (pong_pid == 0) {
-    execlp("ddsperf", "ddsperf", "-i", d.c_str(), "pong", static_cast<char*>(nullptr));
+    if (FILE* null = std::freopen("/dev/null", "w", stdout)) (void)null;  // its per-second statistics
+    if (best_effort)
+      execlp("ddsperf", "ddsperf", "-u", "-i", d.c_str(), "pong", static_cast<char*>(nullptr));
+    else
+      execlp("ddsperf", "ddsperf", "-i", d.c_str(), "pong", static_cast<char*>(nullptr));
     _exit(127);
   }
-  const std::string cmd = "ddsperf -i " + d + " -D " + std::to_string(seconds) + " ping size " + std::to_string(size) +
+  const std::string cmd = std::string("ddsperf ") + (best_effort ? "-u " : "") + "-i " + d + " -D " + std::to_string(seconds) + " ping size " + std::to_string(size) +
                           " 2>&1";
   std::vector<double> medians;
   if (FILE* p = popen(cmd.c_str(), "r")) {
@@ -168,13 +217,142 @@ std::vector<double> ddsperf_medians(int domain, int size, int seconds) {
   return medians;
 }
 
+// --- what the machine and a thread did during a phase
+struct CpuTimes {
+  unsigned long long user = 0, nice = 0, system = 0, idle = 0, iowait = 0, irq = 0, softirq = 0, steal = 0;
+  unsigned long long total() const { return user + nice + system + idle + iowait + irq + softirq + steal; }
+};
+
+CpuTimes cpu_times() {
+  CpuTimes c;
+  if (FILE* f = std::fopen("/proc/stat", "r")) {
+    if (std::fscanf(f, "cpu %llu %llu %llu %llu %llu %llu %llu %llu", &c.user, &c.nice, &c.system, &c.idle, &c.iowait,
+                    &c.irq, &c.softirq, &c.steal) != 8)
+      c = CpuTimes{};
+    std::fclose(f);
+  }
+  return c;
+}
+
+// "busy 97 % (steal 0.0 %, iowait 0.1 %), load 3.1" between two snapshots
+std::string cpu_use(const CpuTimes& a, const CpuTimes& b) {
+  const double all = static_cast<double>(b.total() - a.total());
+  if (all <= 0) return "?";
+  auto pc = [&](unsigned long long x, unsigned long long y) { return 100.0 * static_cast<double>(y - x) / all; };
+  double load = 0;
+  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf", &load) != 1) load = 0;
+    std::fclose(f);
+  }
+  char buf[160];
+  std::snprintf(buf, sizeof buf, "busy %.0f %% (steal %.1f %%, iowait %.1f %%), load %.1f", 100.0 - pc(a.idle, b.idle) - pc(a.iowait, b.iowait),
+                pc(a.steal, b.steal), pc(a.iowait, b.iowait), load);
+  return buf;
+}
+
+struct ThreadUsage {
+  long nivcsw = 0, minflt = 0, majflt = 0;
+};
+
+ThreadUsage thread_usage() {
+  rusage u{};
+  getrusage(RUSAGE_THREAD, &u);
+  return ThreadUsage{u.ru_nivcsw, u.ru_minflt, u.ru_majflt};
+}
+
+// one loop's row of the timing table
+struct LoopRow {
+  std::string name;
+  hil::TimingSummary timing;
+  ThreadUsage usage;  // during the loop (differences)
+  std::string machine;
+};
+
+// the row as one line of numbers (the plant child sends its row through a pipe)
+std::string encode_row(const hil::TimingSummary& t, const ThreadUsage& u) {
+  char buf[512];
+  std::snprintf(buf, sizeof buf, "%llu %llu %llu %.9f %.3f %.3f %.3f %.3f %.3f %.3f %.3f %.3f %.3f %ld %ld %ld",
+                static_cast<unsigned long long>(t.cycles), static_cast<unsigned long long>(t.missed),
+                static_cast<unsigned long long>(t.skipped), t.on_time_share, t.wake_latency.p50, t.wake_latency.p99,
+                t.wake_latency.max, t.period_error.p50, t.period_error.p99, t.period_error.max, t.compute.p50,
+                t.compute.p99, t.compute.max, u.nivcsw, u.minflt, u.majflt);
+  return buf;
+}
+
+bool decode_row(const std::string& line, hil::TimingSummary& t, ThreadUsage& u) {
+  unsigned long long cycles = 0, missed = 0, skipped = 0;
+  const int n = std::sscanf(line.c_str(), "%llu %llu %llu %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %ld %ld %ld", &cycles,
+                            &missed, &skipped, &t.on_time_share, &t.wake_latency.p50, &t.wake_latency.p99,
+                            &t.wake_latency.max, &t.period_error.p50, &t.period_error.p99, &t.period_error.max,
+                            &t.compute.p50, &t.compute.p99, &t.compute.max, &u.nivcsw, &u.minflt, &u.majflt);
+  t.cycles = cycles;
+  t.missed = missed;
+  t.skipped = skipped;
+  return n == 16;
+}
+
+void print_table(const std::vector<LoopRow>& rows, double seconds, double rate) {
+  std::printf("\n%.0f s at %.0f Hz, SCHED_FIFO 80 (us)\n", seconds, rate);
+  std::printf("%-30s %9s %8s %8s %8s %8s %8s %8s %8s %8s %7s %7s\n", "loop", "on time", "wake p50", "p99", "max",
+              "jit p50", "p99", "max", "comp p99", "vs bare", "invcsw", "minflt");
+  const double bare = rows.empty() ? 1.0 : rows[0].timing.on_time_share;
+  for (const LoopRow& r : rows) {
+    const hil::TimingSummary& t = r.timing;
+    std::printf("%-30s %8.3f%% %8.1f %8.1f %8.1f %8.1f %8.1f %8.1f %8.1f %8.4f %7ld %7ld\n", r.name.c_str(),
+                100.0 * t.on_time_share, t.wake_latency.p50, t.wake_latency.p99, t.wake_latency.max, t.period_error.p50,
+                t.period_error.p99, t.period_error.max, t.compute.p99, bare > 0 ? t.on_time_share / bare : 0.0,
+                r.usage.nivcsw, r.usage.minflt);
+  }
+  for (const LoopRow& r : rows)
+    std::printf("  %s: %llu cycles, missed %llu (skipped %llu); machine: %s\n", r.name.c_str(),
+                static_cast<unsigned long long>(r.timing.cycles), static_cast<unsigned long long>(r.timing.missed),
+                static_cast<unsigned long long>(r.timing.skipped), r.machine.c_str());
+}
+
+// the bare loop: absolute 1 kHz deadlines, no work, SCHED_FIFO at `priority` (cyclictest's
+// measurement); on time = woke before the next deadline, as for the session's loops
+LoopRow bare_loop(double seconds, double rate, int priority) {
+  LoopRow row;
+  row.name = "bare clock_nanosleep loop";
+  std::thread t([&] {
+    const std::string w = hil::apply_realtime(hil::RtOptions{true, priority});
+    if (!w.empty()) std::printf("warning: bare loop: %s\n", w.c_str());
+    const nanoseconds period(std::llround(1e9 / rate));
+    const auto n = static_cast<std::uint64_t>(std::llround(seconds * rate));
+    hil::TimingStats stats(period, static_cast<std::size_t>(n) + 16);
+    hil::PeriodicClock clock(period);
+    clock.start(hil::monotonic_now() + period);
+    std::uint64_t skipped_seen = 0;
+    const CpuTimes c0 = cpu_times();
+    const ThreadUsage u0 = thread_usage();
+    while (stats.cycles() < n) {
+      const nanoseconds deadline = clock.wait();
+      if (clock.skipped() != skipped_seen) {
+        stats.add_skipped(clock.skipped() - skipped_seen);
+        skipped_seen = clock.skipped();
+      }
+      hil::CycleTiming ct;
+      ct.deadline = deadline;
+      ct.woke = clock.woke();
+      ct.done = hil::monotonic_now();
+      stats.record(ct);
+    }
+    const ThreadUsage u1 = thread_usage();
+    row.machine = cpu_use(c0, cpu_times());
+    row.usage = ThreadUsage{u1.nivcsw - u0.nivcsw, u1.minflt - u0.minflt, u1.majflt - u0.majflt};
+    row.timing = stats.summary();
+  });
+  t.join();
+  return row;
+}
+
 control::LoadedScene held_scene(double seconds) {
   control::LoadOptions lo;
   lo.overrides = {{"task.phases.Hold.timeout_s", std::to_string(seconds)}, {"duration_s", std::to_string(seconds + 5)}};
   return control::load_scene_file(DEXPHASE_SCENES_DIR "/grasp_cube.yaml", lo);
 }
 
-// the plant child: the Bullet world served over DDS; its timing table goes to `fd`
+// the plant child: the Bullet world served over DDS; its row goes to `fd`
 int plant_main(int domain, double seconds, int fd) {
   control::LoadedScene scene = held_scene(seconds);
   if (!scene.ok()) return 1;
@@ -183,6 +361,7 @@ int plant_main(int domain, double seconds, int fd) {
   dds.config = kLoopback;
   dds.stream_deadline = std::chrono::milliseconds(100);
   const double rate = scene.spec.task.control_rate_hz;
+  // before any DDS thread: Cyclone's threads then run one step below (thread_priority auto)
   const std::string w = hil::apply_realtime(hil::RtOptions{true, 80});
   sim::World world(scene.spec, *scene.hand);
   sim::SimHand hand(world);
@@ -193,13 +372,26 @@ int plant_main(int domain, double seconds, int fd) {
   po.command_timeout = std::chrono::milliseconds(100);
   po.max_duration_s = seconds + 30;
   hil::PlantResult r;
+  ThreadUsage u0, u1;
+  bool first = true;
+  CpuTimes c0, c1;
   {
     bridge::dds::DdsPlantServer server(hand, hil::make_hello(hil::Role::kPlant, "bench plant", *scene.hand, hand.layout(), rate),
-                                       po, dds, nullptr, [&] { world.step(hand.command()); });
+                                       po, dds, nullptr, [&] {
+                                         if (first) {
+                                           u0 = thread_usage();
+                                           first = false;
+                                         }
+                                         world.step(hand.command());
+                                       });
+    c0 = cpu_times();
     r = server.run(nullptr);
+    u1 = thread_usage();
+    c1 = cpu_times();
   }
-  const std::string out = "plant (another process" + std::string(w.empty() ? ", SCHED_FIFO" : ", normal scheduler") +
-                          "): " + hil::to_string(r.end) + "\n" + r.timing.table();
+  const std::string out = std::string(w.empty() ? "fifo" : "normal") + "\n" + hil::to_string(r.end) + "\n" +
+                          encode_row(r.timing, ThreadUsage{u1.nivcsw - u0.nivcsw, u1.minflt - u0.minflt, u1.majflt - u0.majflt}) +
+                          "\n" + cpu_use(c0, c1) + "\n";
   if (write(fd, out.data(), out.size()) < 0) return 2;
   return 0;
 }
@@ -210,18 +402,26 @@ int session(int domain, double seconds) {
     std::fprintf(stderr, "grasp_cube.yaml does not load\n");
     return 1;
   }
+  const double rate = scene.spec.task.control_rate_hz;
+  std::vector<LoopRow> rows;
+  std::printf("\nbare loop: %.0f s at %.0f Hz ...\n", seconds, rate);
+  std::fflush(stdout);
+  rows.push_back(bare_loop(seconds, rate, 80));
+
   bridge::dds::DdsOptions dds;
   dds.domain = domain;
   dds.config = kLoopback;
   dds.stream_deadline = std::chrono::milliseconds(100);
-  const double rate = scene.spec.task.control_rate_hz;
   hil::RtOptions rt;
   rt.realtime = true;
   int fds[2];
   if (pipe(fds) != 0) return 1;
+  std::printf("session: %.0f s at %.0f Hz, plant in another process ...\n", seconds, rate);
+  std::fflush(stdout);
   const pid_t child = spawn({"dds_bench", "--plant", std::to_string(domain), std::to_string(seconds),
                              std::to_string(fds[1])});
   close(fds[1]);
+  // before any DDS thread: Cyclone's threads then run one step below (thread_priority auto)
   const std::string w = hil::apply_realtime(rt);
   if (!w.empty()) std::printf("warning: %s\n", w.c_str());
   control::SensorLayout layout;
@@ -232,6 +432,8 @@ int session(int domain, double seconds) {
   eo.gravity_B = scene.spec.hand.base.isometry().linear().transpose() * scene.spec.physics.gravity_m_per_s2;
   control::Executive exec(scene.spec.task, *scene.hand, layout, control::Registry::builtin(), eo);
   hil::ControllerResult r;
+  ThreadUsage u0, u1;
+  CpuTimes c0, c1;
   {
     bridge::dds::DdsHand hand(dds, layout);
     hil::ControllerOptions co;
@@ -239,19 +441,52 @@ int session(int domain, double seconds) {
     co.state_timeout = std::chrono::milliseconds(100);
     hil::ControllerSession s(hand, exec, hil::make_hello(hil::Role::kController, "bench controller", *scene.hand, layout, rate),
                              co, nullptr);
+    std::uint64_t ticks = 0;
+    s.on_tick([&](nanoseconds, const hil::TimingStats&) {
+      if (++ticks == 1) {
+        u0 = thread_usage();
+        c0 = cpu_times();
+      }
+    });
     r = s.run(nullptr);
+    u1 = thread_usage();
+    c1 = cpu_times();
   }
+  // back to the normal scheduler for the rest
+  sched_param sp{};
+  sched_setscheduler(0, SCHED_OTHER, &sp);
   std::string plant_out;
   char buf[4096];
   for (ssize_t n; (n = read(fds[0], buf, sizeof buf)) > 0;) plant_out.append(buf, static_cast<std::size_t>(n));
   close(fds[0]);
   waitpid(child, nullptr, 0);
-  std::printf("\n%.0f s session at %.0f Hz, plant in another process (%s)\n", r.session_s, rate,
-              hil::to_string(r.end));
-  std::printf("controller (this process%s): task %s\n%s", w.empty() ? ", SCHED_FIFO" : ", normal scheduler",
-              exec.outcome_name().c_str(), r.timing.table().c_str());
-  std::printf("%s", plant_out.c_str());
-  std::printf("goal: 99.9 %% of cycles on time -> controller %.3f %%\n", 100.0 * r.timing.on_time_share);
+
+  LoopRow ctl;
+  ctl.name = std::string("controller (DdsHand") + (w.empty() ? ")" : ", normal sched)");
+  ctl.timing = r.timing;
+  ctl.usage = ThreadUsage{u1.nivcsw - u0.nivcsw, u1.minflt - u0.minflt, u1.majflt - u0.majflt};
+  ctl.machine = cpu_use(c0, c1);
+  rows.push_back(ctl);
+  // the plant's lines: scheduling, ending, its row, the machine
+  std::vector<std::string> lines;
+  for (std::size_t a = 0, b; (b = plant_out.find('\n', a)) != std::string::npos; a = b + 1)
+    lines.push_back(plant_out.substr(a, b - a));
+  LoopRow pl;
+  pl.name = "plant (other process)";
+  if (lines.size() >= 4 && decode_row(lines[2], pl.timing, pl.usage)) {
+    if (lines[0] != "fifo") pl.name += ", normal sched";
+    pl.machine = lines[3] + "; " + lines[1];
+    rows.push_back(pl);
+  } else {
+    std::printf("the plant sent no timing (%s)\n", plant_out.c_str());
+  }
+  std::printf("\nsession: %s, task %s, %.1f s; command->state round trip p50 %.1f us, p99 %.1f us\n",
+              hil::to_string(r.end), exec.outcome_name().c_str(), r.session_s, r.timing.round_trip.p50,
+              r.timing.round_trip.p99);
+  print_table(rows, seconds, rate);
+  std::printf("goal: 99.9 %% of cycles on time -> controller %.3f %%, plant %.3f %%, bare loop %.3f %%\n",
+              100.0 * r.timing.on_time_share, rows.size() > 2 ? 100.0 * rows[2].timing.on_time_share : 0.0,
+              100.0 * rows[0].timing.on_time_share);
   return r.end == hil::SessionEnd::kTaskEnded ? 0 : 1;
 }
 
@@ -260,7 +495,7 @@ int session(int domain, double seconds) {
 int main(int argc, char** argv) {
   int samples = 20000;
   double session_s = 60.0;
-  bool run_session = true;
+  bool run_session = true, run_rtt = true;
   int domain = 150;
   if (argc == 3 && std::string(argv[1]) == "--pong") pong(std::atoi(argv[2]));
   if (argc == 5 && std::string(argv[1]) == "--plant") return plant_main(std::atoi(argv[2]), std::atof(argv[3]), std::atoi(argv[4]));
@@ -269,27 +504,42 @@ int main(int argc, char** argv) {
     if (a == "--samples" && i + 1 < argc) samples = std::atoi(argv[++i]);
     else if (a == "--session-s" && i + 1 < argc) session_s = std::atof(argv[++i]);
     else if (a == "--no-session") run_session = false;
+    else if (a == "--no-round-trip") run_rtt = false;
     else if (a == "--domain" && i + 1 < argc) domain = std::atoi(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: dds_bench [--samples N] [--session-s S] [--no-session] [--domain D]\n");
+      std::fprintf(stderr, "usage: dds_bench [--samples N] [--session-s S] [--no-session] [--no-round-trip] [--domain D]\n");
       return 2;
     }
   }
-  const int size = static_cast<int>((sizeof(dexphase_msg_HandState) + sizeof(dexphase_msg_HandCommand)) / 2);
-  std::printf("round trip on loopback, %d samples (state %zu B, command %zu B; ddsperf size %d B)\n", samples,
-              sizeof(dexphase_msg_HandState), sizeof(dexphase_msg_HandCommand), size);
-  const std::vector<double> base = ddsperf_medians(domain + 1, size, 6);
-  const std::vector<double> ours = bridge_round_trips(domain, samples);
-  const std::vector<double> base_after = ddsperf_medians(domain + 1, size, 6);
-  std::vector<double> all_base = base;
-  all_base.insert(all_base.end(), base_after.begin(), base_after.end());
-  const double b = median(all_base), m = median(ours);
-  std::printf("%-44s %10s %10s %10s\n", "(us)", "p50", "p99", "max");
-  std::printf("%-44s %10.1f %10.1f %10.1f\n", "bridge: DdsHand write -> pong -> read", m, percentile(ours, 0.99),
-              ours.empty() ? 0.0 : *std::max_element(ours.begin(), ours.end()));
-  std::printf("%-44s %10.1f %10s %10s   (median of %zu per-second medians, before and after)\n", "ddsperf ping/pong", b,
-              "-", "-", all_base.size());
-  std::printf("ratio bridge / ddsperf (medians): %.2f   (goal: within 1.5)\n", m / b);
+  if (run_rtt) {
+    const int size = static_cast<int>((sizeof(dexphase_msg_HandState) + sizeof(dexphase_msg_HandCommand)) / 2);
+    std::printf("round trip on loopback, %d samples (state %zu B, command %zu B; ddsperf size %d B)\n", samples,
+                sizeof(dexphase_msg_HandState), sizeof(dexphase_msg_HandCommand), size);
+    std::fflush(stdout);
+    std::vector<double> be = ddsperf_medians(domain + 1, size, 6, true);
+    std::vector<double> rel = ddsperf_medians(domain + 3, size, 6, false);
+    const RoundTrips ours = bridge_round_trips(domain, samples);
+    const std::vector<double> be_after = ddsperf_medians(domain + 1, size, 6, true);
+    const std::vector<double> rel_after = ddsperf_medians(domain + 3, size, 6, false);
+    be.insert(be.end(), be_after.begin(), be_after.end());
+    rel.insert(rel.end(), rel_after.begin(), rel_after.end());
+    const double b = median(be), m = median(ours.arrival);
+    auto row = [](const char* name, const std::vector<double>& v) {
+      std::printf("%-52s %10.1f %10.1f %10.1f\n", name, median(v), percentile(v, 0.99),
+                  v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()));
+    };
+    std::printf("%-52s %10s %10s %10s\n", "(us)", "p50", "p99", "max");
+    row("bridge: DdsHand write -> pong -> state arrives", ours.arrival);
+    row("bridge: ... -> read by the waiting thread", ours.read);
+    std::printf("%-52s %10.1f %10s %10s   (median of %zu per-second medians)\n", "ddsperf ping/pong, best-effort (-u)", b,
+                "-", "-", be.size());
+    std::printf("%-52s %10.1f %10s %10s   (median of %zu per-second medians)\n", "ddsperf ping/pong, reliable", median(rel),
+                "-", "-", rel.size());
+    std::printf("ratio bridge / ddsperf best-effort (medians): %.2f   (goal: within 1.5); / reliable: %.2f\n", m / b,
+                m / median(rel));
+    std::printf("heap allocations on the writing thread: %llu in %llu bridge writes\n",
+                static_cast<unsigned long long>(ours.allocations), static_cast<unsigned long long>(ours.writes));
+  }
   if (!run_session) return 0;
   return session(domain + 2, session_s);
 }

@@ -1,11 +1,25 @@
 // The DDS codecs on their own: control structs <-> IDL samples, round trips, bounds,
-// layout mismatches refused, and no allocation on the streaming types.
+// layout mismatches refused, and no allocation on the streaming types. The streams' own
+// wire codec (stream_type.hpp): XCDR1 little-endian bytes at the IDL's offsets, XCDR2 and
+// big-endian payloads read, and real Cyclone (domain 70) reading our
+// samples through idlc's type and writing samples we read, in XCDR1 and XCDR2 (a peer
+// process with idlc's types only).
 #include <gtest/gtest.h>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <limits>
+#include <thread>
+#include <vector>
 
 #include "dexphase/bridge/dds/codec.hpp"
+#include "dexphase/bridge/dds/stream_type.hpp"
 #include "dexphase/control/action_phase.hpp"
 #include "dexphase/control/executive.hpp"
 #include "dexphase/control/scene_loader.hpp"
@@ -259,6 +273,288 @@ TEST(DdsCodec, StreamingCodecsDoNotAllocate) {
     encode_event(r, nullptr, 3, em);
   }
   EXPECT_EQ(count.count(), 0u);
+}
+
+// --- the streams' wire codec
+
+dexphase_msg_HandCommand some_command() {
+  dexphase_msg_HandCommand c;
+  std::memset(&c, 0xAB, sizeof c);  // padding with garbage: the codec must zero it
+  c.stamp_ns = -123456789012345;
+  c.sequence_number = 0x0102030405060708ull;
+  c.session_id = 77;
+  c.dof = 4;
+  for (int i = 0; i < dexphase_msg_MAX_DOF; ++i) {
+    c.tau_ff[i] = 0.5 * i - 3;
+    c.q_des[i] = -0.25 * i;
+    c.qd_des[i] = 1e-3 * i;
+    c.kp[i] = 10.0 + i;
+    c.kd[i] = 0.1 * i;
+  }
+  return c;
+}
+
+dexphase_msg_HandState some_state() {
+  dexphase_msg_HandState m;
+  std::memset(&m, 0xCD, sizeof m);
+  m.stamp_ns = 987654321;
+  m.frame_seq = 11;
+  m.command_seq = 10;
+  m.session_id = 77;
+  m.state = 1;
+  m.dof = 4;
+  m.fingers = 2;
+  m.skin_per_tick = 4;
+  for (int i = 0; i < dexphase_msg_MAX_DOF; ++i) {
+    m.q[i] = 0.01 * i;
+    m.qd[i] = -0.02 * i;
+    m.tau[i] = 0.003 * i;
+  }
+  for (int i = 0; i < dexphase_msg_MAX_TIP_FORCE; ++i) m.tip_force[i] = 0.1 * i - 1;
+  for (int i = 0; i < dexphase_msg_MAX_SKIN; ++i) m.skin_accel[i] = 2.0 * i;
+  for (int i = 0; i < dexphase_msg_MAX_FINGERS; ++i) m.stress_rate[i] = -1.5 * i;
+  return m;
+}
+
+bool same_command(const dexphase_msg_HandCommand& a, const dexphase_msg_HandCommand& b) {
+  return a.stamp_ns == b.stamp_ns && a.sequence_number == b.sequence_number && a.session_id == b.session_id &&
+         a.dof == b.dof && std::memcmp(a.tau_ff, b.tau_ff, sizeof a.tau_ff) == 0 &&
+         std::memcmp(a.q_des, b.q_des, sizeof a.q_des) == 0 && std::memcmp(a.qd_des, b.qd_des, sizeof a.qd_des) == 0 &&
+         std::memcmp(a.kp, b.kp, sizeof a.kp) == 0 && std::memcmp(a.kd, b.kd, sizeof a.kd) == 0;
+}
+
+bool same_state(const dexphase_msg_HandState& a, const dexphase_msg_HandState& b) {
+  return a.stamp_ns == b.stamp_ns && a.frame_seq == b.frame_seq && a.command_seq == b.command_seq &&
+         a.session_id == b.session_id && a.state == b.state && a.dof == b.dof && a.fingers == b.fingers &&
+         a.skin_per_tick == b.skin_per_tick && std::memcmp(a.q, b.q, sizeof a.q) == 0 &&
+         std::memcmp(a.qd, b.qd, sizeof a.qd) == 0 && std::memcmp(a.tau, b.tau, sizeof a.tau) == 0 &&
+         std::memcmp(a.tip_force, b.tip_force, sizeof a.tip_force) == 0 &&
+         std::memcmp(a.skin_accel, b.skin_accel, sizeof a.skin_accel) == 0 &&
+         std::memcmp(a.stress_rate, b.stress_rate, sizeof a.stress_rate) == 0;
+}
+
+// An independent CDR writer, member by member (the reference the codec is checked against).
+struct CdrWriter {
+  bool big = false;
+  std::size_t max_align = 8;  // XCDR1: 8, XCDR2: 4
+  std::vector<unsigned char> out;
+  explicit CdrWriter(std::uint16_t id, bool big_endian, std::size_t align) : big(big_endian), max_align(align) {
+    out = {static_cast<unsigned char>(id >> 8), static_cast<unsigned char>(id & 0xff), 0, 0};
+  }
+  template <class T>
+  void put(T v) {
+    const std::size_t a = std::min(sizeof(T), max_align);
+    while ((out.size() - 4) % a) out.push_back(0);
+    unsigned char b[sizeof(T)];
+    std::memcpy(b, &v, sizeof(T));
+    for (std::size_t i = 0; i < sizeof(T); ++i) out.push_back(big ? b[sizeof(T) - 1 - i] : b[i]);
+  }
+  template <class T, std::size_t N>
+  void put(const T (&v)[N]) {
+    for (const T& x : v) put(x);
+  }
+};
+
+std::vector<unsigned char> reference_command(const dexphase_msg_HandCommand& c, std::uint16_t id, bool big,
+                                             std::size_t align) {
+  CdrWriter w(id, big, align);
+  w.put(c.stamp_ns);
+  w.put(c.sequence_number);
+  w.put(c.session_id);
+  w.put(c.dof);
+  w.put(c.tau_ff);
+  w.put(c.q_des);
+  w.put(c.qd_des);
+  w.put(c.kp);
+  w.put(c.kd);
+  return w.out;
+}
+
+TEST(StreamCodec, CommandIsXcdr1LittleEndianWithZeroPadding) {
+  const dexphase_msg_HandCommand c = some_command();
+  std::vector<unsigned char> buf(stream_cdr_size(StreamKind::kCommand), 0xEE);
+  ASSERT_EQ(stream_serialize(StreamKind::kCommand, &c, buf.data()), buf.size());
+  const std::vector<unsigned char> ref = reference_command(c, 0x0001, false, 8);
+  ASSERT_EQ(buf.size(), ref.size());
+  EXPECT_TRUE(std::memcmp(buf.data(), ref.data(), ref.size()) == 0) << "bytes differ from member-wise XCDR1";
+  dexphase_msg_HandCommand back{};
+  ASSERT_TRUE(stream_deserialize(StreamKind::kCommand, buf.data(), buf.size(), &back));
+  EXPECT_TRUE(same_command(back, c));
+}
+
+TEST(StreamCodec, StateRoundTripIsExact) {
+  const dexphase_msg_HandState m = some_state();
+  std::vector<unsigned char> buf(stream_cdr_size(StreamKind::kState));
+  ASSERT_EQ(stream_serialize(StreamKind::kState, &m, buf.data()), 4 + sizeof m);
+  EXPECT_EQ(buf[0], 0x00);
+  EXPECT_EQ(buf[1], 0x01);  // CDR_LE
+  EXPECT_EQ(buf[4 + 33], 0x00);  // the padding between state (octet) and dof, zeroed
+  dexphase_msg_HandState back{};
+  ASSERT_TRUE(stream_deserialize(StreamKind::kState, buf.data(), buf.size(), &back));
+  EXPECT_TRUE(same_state(back, m));
+}
+
+TEST(StreamCodec, ReadsBigEndianAndXcdr2) {
+  const dexphase_msg_HandCommand c = some_command();
+  struct Case {
+    const char* name;
+    std::uint16_t id;
+    bool big;
+    std::size_t align;
+  };
+  for (const Case& k : {Case{"XCDR1 BE", 0x0000, true, 8}, Case{"XCDR2 LE", 0x0007, false, 4},
+                        Case{"XCDR2 BE", 0x0006, true, 4}}) {
+    const std::vector<unsigned char> bytes = reference_command(c, k.id, k.big, k.align);
+    dexphase_msg_HandCommand back{};
+    ASSERT_TRUE(stream_deserialize(StreamKind::kCommand, bytes.data(), bytes.size(), &back)) << k.name;
+    EXPECT_TRUE(same_command(back, c)) << k.name;
+  }
+  // XCDR2 aligns doubles to 4: the command's arrays start 4 bytes earlier than in XCDR1
+  EXPECT_EQ(reference_command(c, 0x0007, false, 4).size() + 4, reference_command(c, 0x0001, false, 8).size());
+}
+
+TEST(StreamCodec, TruncatedOrUnknownPayloadsAreRefused) {
+  const dexphase_msg_HandCommand c = some_command();
+  std::vector<unsigned char> be = reference_command(c, 0x0000, true, 8);
+  dexphase_msg_HandCommand back{};
+  EXPECT_FALSE(stream_deserialize(StreamKind::kCommand, be.data(), be.size() - 8, &back)) << "one double short";
+  std::vector<unsigned char> le(stream_cdr_size(StreamKind::kCommand));
+  stream_serialize(StreamKind::kCommand, &c, le.data());
+  EXPECT_FALSE(stream_deserialize(StreamKind::kCommand, le.data(), le.size() - 1, &back)) << "one byte short";
+  le[1] = 0x03;  // PL_CDR_LE: a mutable type's encoding, not this one's
+  EXPECT_FALSE(stream_deserialize(StreamKind::kCommand, le.data(), le.size(), &back));
+  EXPECT_FALSE(stream_deserialize(StreamKind::kCommand, le.data(), 3, &back));
+}
+
+TEST(StreamCodec, SerialisingDoesNotAllocate) {
+  ASSERT_TRUE(testing::AllocCounter::available()) << "allocation counter unavailable (sanitizer build)";
+  const dexphase_msg_HandState m = some_state();
+  const dexphase_msg_HandCommand c = some_command();
+  std::vector<unsigned char> sbuf(stream_cdr_size(StreamKind::kState)), cbuf(stream_cdr_size(StreamKind::kCommand));
+  dexphase_msg_HandState ms{};
+  dexphase_msg_HandCommand mc{};
+  testing::CountAllocations count;
+  for (int i = 0; i < 100; ++i) {
+    stream_serialize(StreamKind::kState, &m, sbuf.data());
+    stream_deserialize(StreamKind::kState, sbuf.data(), sbuf.size(), &ms);
+    stream_serialize(StreamKind::kCommand, &c, cbuf.data());
+    stream_deserialize(StreamKind::kCommand, cbuf.data(), cbuf.size(), &mc);
+  }
+  EXPECT_EQ(count.count(), 0u);
+}
+
+// --- against Cyclone's own (idlc) type, through real Cyclone in this process
+
+const char* kWireConfig =
+    "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
+    "<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
+    "<Peers><Peer address=\"127.0.0.1\"/></Peers></Discovery></Domain></CycloneDDS>";
+
+template <class T>
+bool take_one(dds_entity_t reader, T& out, std::chrono::seconds timeout) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    void* buf[1] = {&out};
+    dds_sample_info_t info;
+    if (dds_take(reader, buf, &info, 1, 1) > 0 && info.valid_data) return true;
+    if (std::chrono::steady_clock::now() >= until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+dds_qos_t* stream_like_qos(dds_data_representation_id_t rep) {
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));  // no loss in the test
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  dds_qset_data_representation(q, 1, &rep);
+  return q;
+}
+
+// The plain side, in a process of its own (this binary started again with
+// DEXPHASE_STREAM_WIRE_PEER=1|2, the data representation of its writers: XCDR1 / XCDR2):
+// idlc's types only. It reads a command from wire/hand_command and writes it back on
+// wire/echo_command, and writes some_state() on wire/hand_state, until killed.
+int plain_peer(int xcdr) {
+  const dds_entity_t domain = dds_create_domain(70, kWireConfig);
+  if (domain < 0) return 3;
+  const dds_entity_t pp = dds_create_participant(70, nullptr, nullptr);
+  const dds_entity_t cmd = dds_create_topic(pp, &dexphase_msg_HandCommand_desc, "wire/hand_command", nullptr, nullptr);
+  const dds_entity_t echo = dds_create_topic(pp, &dexphase_msg_HandCommand_desc, "wire/echo_command", nullptr, nullptr);
+  const dds_entity_t state = dds_create_topic(pp, &dexphase_msg_HandState_desc, "wire/hand_state", nullptr, nullptr);
+  dds_qos_t* rq = stream_like_qos(DDS_DATA_REPRESENTATION_XCDR1);
+  dds_qos_t* wq = stream_like_qos(xcdr == 2 ? DDS_DATA_REPRESENTATION_XCDR2 : DDS_DATA_REPRESENTATION_XCDR1);
+  const dds_entity_t rd = dds_create_reader(pp, cmd, rq, nullptr);
+  const dds_entity_t ewr = dds_create_writer(pp, echo, wq, nullptr);
+  const dds_entity_t swr = dds_create_writer(pp, state, wq, nullptr);
+  if (rd < 0 || ewr < 0 || swr < 0) return 4;
+  const dexphase_msg_HandState m = some_state();
+  for (int i = 0; i < 3000; ++i) {  // at most 30 s
+    dexphase_msg_HandCommand c{};
+    if (take_one(rd, c, std::chrono::seconds(0))) dds_write(ewr, &c);
+    dds_write(swr, &m);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return 0;
+}
+
+[[maybe_unused]] const bool kPeerRan = [] {
+  if (const char* role = std::getenv("DEXPHASE_STREAM_WIRE_PEER")) std::_Exit(plain_peer(std::atoi(role)));
+  return false;
+}();
+
+TEST(StreamWire, PlainCycloneProgramsReadAndWriteTheStreams) {
+  const dds_entity_t domain = dds_create_domain(70, kWireConfig);
+  ASSERT_TRUE(domain > 0 || domain == DDS_RETCODE_PRECONDITION_NOT_MET) << dds_strretcode(domain);
+  const dds_entity_t pp = dds_create_participant(70, nullptr, nullptr);
+  ASSERT_GT(pp, 0);
+  const dds_entity_t cmd = create_stream_topic(pp, StreamKind::kCommand, "wire/hand_command");
+  const dds_entity_t echo = create_stream_topic(pp, StreamKind::kCommand, "wire/echo_command");
+  const dds_entity_t state = create_stream_topic(pp, StreamKind::kState, "wire/hand_state");
+  dds_qos_t* wq = stream_like_qos(DDS_DATA_REPRESENTATION_XCDR1);
+  dds_qos_t* rq = dds_create_qos();
+  dds_qset_reliability(rq, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
+  dds_qset_history(rq, DDS_HISTORY_KEEP_LAST, 1);
+  set_stream_representation(rq, false);
+  const dds_entity_t wr = dds_create_writer(pp, cmd, wq, nullptr);
+  const dds_entity_t erd = dds_create_reader(pp, echo, rq, nullptr);
+  const dds_entity_t srd = dds_create_reader(pp, state, rq, nullptr);
+  dds_delete_qos(wq);
+  dds_delete_qos(rq);
+  ASSERT_GT(wr, 0);
+  ASSERT_GT(erd, 0);
+  ASSERT_GT(srd, 0);
+  for (int xcdr : {1, 2}) {
+    const std::string env = "DEXPHASE_STREAM_WIRE_PEER=" + std::to_string(xcdr);
+    const pid_t peer = fork();
+    if (peer == 0) {
+      putenv(const_cast<char*>(env.c_str()));
+      execl("/proc/self/exe", "dds_codec_test", static_cast<char*>(nullptr));
+      std::_Exit(127);
+    }
+    ASSERT_GT(peer, 0);
+    dexphase_msg_HandCommand c = some_command();
+    c.sequence_number += static_cast<std::uint64_t>(xcdr);  // this round's
+    dexphase_msg_HandCommand back{};
+    dexphase_msg_HandState s{};
+    bool got_echo = false, got_state = false;
+    for (int i = 0; i < 1000 && !(got_echo && got_state); ++i) {  // at most ~20 s (discovery)
+      dds_write(wr, &c);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      if (!got_echo && take_one(erd, back, std::chrono::seconds(0)))
+        got_echo = back.sequence_number == c.sequence_number;
+      if (!got_state) got_state = take_one(srd, s, std::chrono::seconds(0));
+    }
+    kill(peer, SIGKILL);
+    waitpid(peer, nullptr, 0);
+    const std::string name = "the plain peer writing XCDR" + std::to_string(xcdr);
+    EXPECT_TRUE(got_echo) << name << ": no echo of our command (idlc's reader did not read it, or we did not read "
+                                     "its writer)";
+    EXPECT_TRUE(same_command(back, c)) << name;
+    EXPECT_TRUE(got_state) << name << ": no state from idlc's writer";
+    EXPECT_TRUE(same_state(s, some_state())) << name;
+  }
+  EXPECT_EQ(stream_pool_misses(), 0u);
+  dds_delete(pp);
 }
 
 }  // namespace

@@ -1,9 +1,13 @@
-// The controller's real-time loop over DDS allocates nothing: a plant thread serves the
-// grasp_cube Bullet world over DDS (DdsPlantServer), the controller runs the task through
-// DdsHand and hil::ControllerSession in this thread, and the allocation counter is armed
-// from tick 200 to tick 1200 of the loop (clock wait, read, watchdogs, executive tick,
-// write, timing, session log). The DDS threads (listeners, senders) are off the tick path
-// and not counted.
+// Both real-time loops over DDS allocate nothing: a plant thread serves the grasp_cube
+// Bullet world over DDS (DdsPlantServer), the controller runs the task through DdsHand and
+// hil::ControllerSession in this thread. The allocation counter (per thread) is armed from
+// tick 200 to tick 1200 of each loop: on the controller, clock wait, read, watchdogs,
+// executive tick, write (dds_write of the command on this thread), timing, session log;
+// on the plant, everything but the Bullet world's own step: clock wait, session polls,
+// the command taken, the state published (dds_write on the plant's thread). Both sides share one
+// process, so each dds_write also delivers locally into the other side's reader (and runs
+// its listener) on the writing thread: counted too. Cyclone's own threads and the
+// heartbeat/event sender are off the tick path and not counted.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -11,6 +15,7 @@
 
 #include "dexphase/bridge/dds/dds_hand.hpp"
 #include "dexphase/bridge/dds/dds_plant_server.hpp"
+#include "dexphase/bridge/dds/stream_type.hpp"
 #include "dexphase/control/scene_loader.hpp"
 #include "dexphase/hil/controller_session.hpp"
 #include "dexphase/sim/sim_hand.hpp"
@@ -39,9 +44,27 @@ TEST(HilDdsAlloc, ControllerLoopAllocatesNothing) {
   po.pause_until_first_command = true;
   po.max_duration_s = 30;
   po.command_timeout = std::chrono::milliseconds(250);  // this machine is shared: no false stops
+  // the plant's cycles, counted through its step (once per cycle, on its loop's thread)
+  std::uint64_t plant_steps = 0, plant_allocations = 0;
+  auto step = [&] {
+    ++plant_steps;
+    if (plant_steps == 200) {
+      testing::AllocCounter::count = 0;
+      testing::AllocCounter::armed = true;
+    } else if (plant_steps == 1200) {
+      testing::AllocCounter::armed = false;
+      plant_allocations = testing::AllocCounter::count;
+    }
+    // the simulated hand's own step is not the transport's loop: Bullet allocates at
+    // contact onset (new manifolds); a real hand's driver stands here instead
+    const bool armed = testing::AllocCounter::armed;
+    testing::AllocCounter::armed = false;
+    world.step(sim_hand.command());
+    testing::AllocCounter::armed = armed;
+  };
   bridge::dds::DdsPlantServer server(sim_hand,
                                      hil::make_hello(hil::Role::kPlant, "plant", *scene.hand, sim_hand.layout(), rate),
-                                     po, dds, nullptr, [&] { world.step(sim_hand.command()); });
+                                     po, dds, nullptr, step);
   std::thread plant([&] { server.run(nullptr); });
 
   // the controller
@@ -77,6 +100,9 @@ TEST(HilDdsAlloc, ControllerLoopAllocatesNothing) {
   EXPECT_EQ(exec.outcome_name(), "success");
   ASSERT_GE(ticks, 1200u);
   EXPECT_EQ(allocations, 0u) << "allocations in 1000 ticks of the controller's loop";
+  ASSERT_GE(plant_steps, 1200u);
+  EXPECT_EQ(plant_allocations, 0u) << "allocations in 1000 cycles of the plant's loop";
+  EXPECT_EQ(bridge::dds::stream_pool_misses(), 0u) << "stream samples that did not fit the pool";
   EXPECT_GT(r.timing.round_trip.n, 1000u) << "commands came back as states";
 }
 

@@ -30,8 +30,7 @@ struct DdsHand::Impl {
   dds_entity_t command_writer = 0, hello_writer = 0, session_writer = 0, event_writer = 0, heartbeat_writer = 0;
 
   hil::Mailbox<Rx> rx;
-  hil::Mailbox<dexphase_msg_HandCommand> tx;
-  std::atomic<bool> tx_posted{false};
+  dexphase_msg_HandCommand tx{};  // the tick's command sample
   // event records: single producer (tick), single consumer (sender)
   struct Published {
     control::Record record;
@@ -119,7 +118,6 @@ DdsHand::DdsHand(const DdsOptions& options, const control::SensorLayout& layout)
   Impl& s = *impl_;
   const detail::Participant& p = s.part;
   s.rx.init(Impl::Rx{});
-  s.tx.init(dexphase_msg_HandCommand{});
 
   dds_listener_t* l = dds_create_listener(&s);
   dds_lset_data_available(l, on_state);
@@ -144,7 +142,6 @@ DdsHand::DdsHand(const DdsOptions& options, const control::SensorLayout& layout)
 
   s.sender.start(
       [&s] {
-        if (s.tx.fetch()) dds_write(s.command_writer, &s.tx.front());
         const std::uint64_t head = s.ev_head.load(std::memory_order_acquire);
         std::uint64_t tail = s.ev_tail.load(std::memory_order_relaxed);
         for (; tail < head; ++tail) {
@@ -164,7 +161,7 @@ DdsHand::DdsHand(const DdsOptions& options, const control::SensorLayout& layout)
         h.state = encode_hand_state(s.local_active.load() ? control::HandState::kActive : control::HandState::kInactive);
         dds_write(s.heartbeat_writer, &h);
       },
-      std::chrono::milliseconds(100));
+      std::chrono::milliseconds(100), p.thread_priority());
 }
 
 DdsHand::~DdsHand() {
@@ -271,10 +268,9 @@ bool DdsHand::read(control::SensorFrame& out) {
 bool DdsHand::write(const control::HandCommand& cmd) {
   Impl& s = *impl_;
   if (!s.local_active.load(std::memory_order_relaxed)) return false;
-  if (!encode_command(cmd, s.session_id, s.tx.back())) return false;
-  s.tx.publish();
-  s.sender.wake();
-  return true;
+  if (!encode_command(cmd, s.session_id, s.tx)) return false;
+  // on the calling thread: the stream's pooled serdata make this allocation-free
+  return dds_write(s.command_writer, &s.tx) == DDS_RETCODE_OK;
 }
 
 bool DdsHand::peer_alive() const {
@@ -289,6 +285,7 @@ void DdsHand::publish_record(const control::Record& record, const char* safe_rea
   if (head - s.ev_tail.load(std::memory_order_acquire) >= s.events.size()) return;  // full: dropped
   s.events[head % s.events.size()] = Impl::Published{record, safe_reason};
   s.ev_head.store(head + 1, std::memory_order_release);
+  s.sender.wake();
 }
 
 std::uint64_t DdsHand::states_received() const { return impl_->state_signal.count(); }

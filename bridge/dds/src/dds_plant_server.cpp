@@ -20,7 +20,7 @@ struct DdsPlantLink::Impl {
   dds_entity_t state_writer = 0, hello_writer = 0, session_writer = 0, heartbeat_writer = 0;
 
   hil::Mailbox<dexphase_msg_HandCommand> rx;
-  hil::Mailbox<dexphase_msg_HandState> tx;
+  dexphase_msg_HandState tx{};  // the tick's state sample
   detail::Sender sender;
   detail::Inbox<hil::Hello> hellos;
   detail::Inbox<hil::SessionMessage> messages;
@@ -31,6 +31,8 @@ struct DdsPlantLink::Impl {
   std::atomic<std::uint64_t> bad{0};
   std::atomic<std::uint64_t> heartbeats{0};
   std::atomic<std::uint8_t> state{0};
+  void (*hook)(void*) = nullptr;
+  void* hook_arg = nullptr;
 };
 
 namespace {
@@ -45,6 +47,7 @@ void on_command(dds_entity_t rd, void* arg) {
     s->stale.store(false, std::memory_order_release);
     s->rx.publish();
     s->command_signal.bump();
+    if (s->hook) s->hook(s->hook_arg);
   }
 }
 
@@ -81,7 +84,6 @@ DdsPlantLink::DdsPlantLink(const DdsOptions& options, const control::SensorLayou
   Impl& s = *impl_;
   const detail::Participant& p = s.part;
   s.rx.init(dexphase_msg_HandCommand{});
-  s.tx.init(dexphase_msg_HandState{});
 
   dds_listener_t* l = dds_create_listener(&s);
   dds_lset_data_available(l, on_command);
@@ -104,9 +106,7 @@ DdsPlantLink::DdsPlantLink(const DdsOptions& options, const control::SensorLayou
   s.heartbeat_writer = p.writer(p.topics().heartbeat, p.heartbeat_qos());
 
   s.sender.start(
-      [&s] {
-        if (s.tx.fetch()) dds_write(s.state_writer, &s.tx.front());
-      },
+      {},
       [&s] {
         dexphase_msg_Heartbeat h{};
         h.role = 1;
@@ -116,7 +116,7 @@ DdsPlantLink::DdsPlantLink(const DdsOptions& options, const control::SensorLayou
         h.state = s.state.load();
         dds_write(s.heartbeat_writer, &h);
       },
-      std::chrono::milliseconds(100));
+      std::chrono::milliseconds(100), p.thread_priority());
 }
 
 DdsPlantLink::~DdsPlantLink() = default;
@@ -159,12 +159,12 @@ void DdsPlantLink::publish_state(const control::SensorFrame& frame, std::uint64_
   meta.state = state;
   meta.session_id = state == control::HandState::kInactive ? 0 : s.accepted.load(std::memory_order_relaxed);
   s.state.store(encode_hand_state(state), std::memory_order_relaxed);
-  if (!encode_state(frame, meta, s.tx.back())) {
+  if (!encode_state(frame, meta, s.tx)) {
     s.bad.fetch_add(1, std::memory_order_relaxed);
     return;
   }
-  s.tx.publish();
-  s.sender.wake();
+  // on the calling thread: the stream's pooled serdata make this allocation-free
+  dds_write(s.state_writer, &s.tx);
 }
 
 bool DdsPlantLink::peer_alive() const {
@@ -176,6 +176,10 @@ bool DdsPlantLink::wait_for_command(std::uint64_t seen, std::chrono::nanoseconds
   return impl_->command_signal.wait_past(seen, timeout);
 }
 void DdsPlantLink::accept_session(std::uint64_t session_id) { impl_->accepted.store(session_id); }
+void DdsPlantLink::set_command_hook(void (*hook)(void*), void* arg) {
+  impl_->hook_arg = arg;
+  impl_->hook = hook;
+}
 
 DdsPlantServer::DdsPlantServer(control::HandBackend& hand, hil::Hello mine, const hil::PlantOptions& plant,
                                const DdsOptions& dds, hil::SessionLog* log, std::function<void()> advance)

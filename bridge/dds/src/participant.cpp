@@ -1,9 +1,16 @@
 #include "participant.hpp"
 
+#include <linux/futex.h>
+#include <pthread.h>
+#include <sched.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdlib>
 #include <stdexcept>
 
+#include "dexphase/bridge/dds/stream_type.hpp"
 #include "dexphase_hand.h"
 
 namespace dexphase::bridge::dds::detail {
@@ -25,15 +32,33 @@ Participant::Participant(const DdsOptions& options) : options_(options) {
   std::string config = options.config;
   const char* env = std::getenv("CYCLONEDDS_URI");
   if (config.empty() && !(env && *env)) config = loopback_config();
-  if (!config.empty()) {
-    const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(options.domain), config.c_str());
-    if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET) check(d, "dds_create_domain");
+  // Cyclone starts its threads (receive, delivery, timed events, gc) with the domain; they
+  // inherit the scheduling of the thread that starts it. With a priority, that thread is a
+  // helper running SCHED_FIFO one step below the real-time loop.
+  priority_ = effective_thread_priority(options);
+  dds_entity_t domain_rc = 0;
+  auto start = [&] {
+    if (!config.empty()) domain_rc = dds_create_domain(static_cast<dds_domainid_t>(options.domain), config.c_str());
+    if (domain_rc >= 0 || domain_rc == DDS_RETCODE_PRECONDITION_NOT_MET)
+      participant_ = dds_create_participant(static_cast<dds_domainid_t>(options.domain), nullptr, nullptr);
+  };
+  if (priority_ > 0) {
+    std::thread helper([&] {
+      sched_param sp{};
+      sp.sched_priority = priority_;
+      pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+      start();
+    });
+    helper.join();
+  } else {
+    start();
   }
-  participant_ = check(dds_create_participant(static_cast<dds_domainid_t>(options.domain), nullptr, nullptr),
-                       "dds_create_participant");
+  if (domain_rc < 0 && domain_rc != DDS_RETCODE_PRECONDITION_NOT_MET) check(domain_rc, "dds_create_domain");
+  check(participant_, "dds_create_participant");
   const std::string p = options.prefix + "/";
-  topics_.state = check(dds_create_topic(participant_, &dexphase_msg_HandState_desc, (p + "hand_state").c_str(), nullptr, nullptr), "topic hand_state");
-  topics_.command = check(dds_create_topic(participant_, &dexphase_msg_HandCommand_desc, (p + "hand_command").c_str(), nullptr, nullptr), "topic hand_command");
+  // the streams: pooled serdata, written from the tick thread without allocating
+  topics_.state = create_stream_topic(participant_, StreamKind::kState, (p + "hand_state").c_str());
+  topics_.command = create_stream_topic(participant_, StreamKind::kCommand, (p + "hand_command").c_str());
   topics_.hello = check(dds_create_topic(participant_, &dexphase_msg_Hello_desc, (p + "hello").c_str(), nullptr, nullptr), "topic hello");
   topics_.session = check(dds_create_topic(participant_, &dexphase_msg_Session_desc, (p + "session").c_str(), nullptr, nullptr), "topic session");
   topics_.events = check(dds_create_topic(participant_, &dexphase_msg_Event_desc, (p + "events").c_str(), nullptr, nullptr), "topic events");
@@ -52,6 +77,7 @@ dds_qos_t* Participant::stream_qos(bool writer) const {
   dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
   dds_qset_deadline(q, ns(writer ? std::min(options_.writer_deadline, options_.stream_deadline) : options_.stream_deadline));
   dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, ns(options_.liveliness_lease));
+  set_stream_representation(q, writer);
   return q;
 }
 
@@ -99,24 +125,35 @@ dds_entity_t Participant::reader(dds_entity_t topic, dds_qos_t* qos, dds_listene
   return check(r, "dds_create_reader");
 }
 
-void Sender::start(std::function<void()> flush, std::function<void()> idle, std::chrono::milliseconds idle_period) {
+int effective_thread_priority_impl(const DdsOptions& options) {
+  if (options.thread_priority >= 0) return options.thread_priority;
+  int policy = 0;
+  sched_param sp{};
+  if (pthread_getschedparam(pthread_self(), &policy, &sp) != 0) return 0;
+  if (policy != SCHED_FIFO && policy != SCHED_RR) return 0;
+  return std::max(1, sp.sched_priority - 1);
+}
+
+void Sender::start(std::function<void()> flush, std::function<void()> idle, std::chrono::milliseconds idle_period,
+                   int priority) {
   stop_ = false;
-  thread_ = std::thread([this, flush = std::move(flush), idle = std::move(idle), idle_period] {
+  thread_ = std::thread([this, flush = std::move(flush), idle = std::move(idle), idle_period, priority] {
+    if (priority > 0) {
+      sched_param sp{};
+      sp.sched_priority = priority;
+      pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+    }
+    // asleep until woken or the next idle time (steady_clock is CLOCK_MONOTONIC)
     auto next_idle = std::chrono::steady_clock::now();
     while (!stop_.load(std::memory_order_acquire)) {
-      timespec ts{};
-      clock_gettime(CLOCK_REALTIME, &ts);
-      ts.tv_nsec += 20 * 1000 * 1000;
-      if (ts.tv_nsec >= 1000000000) {
-        ts.tv_nsec -= 1000000000;
-        ++ts.tv_sec;
-      }
-      const bool woken = sem_timedwait(&sem_, &ts) == 0;
+      const auto at = std::chrono::duration_cast<std::chrono::nanoseconds>(next_idle.time_since_epoch()).count();
+      const timespec ts{static_cast<time_t>(at / 1000000000), static_cast<long>(at % 1000000000)};
+      const bool woken = sem_clockwait(&sem_, CLOCK_MONOTONIC, &ts) == 0;
       if (stop_.load(std::memory_order_acquire)) break;
       if (woken && flush) flush();
       const auto now = std::chrono::steady_clock::now();
-      if (idle && now >= next_idle) {
-        idle();
+      if (now >= next_idle) {
+        if (idle) idle();
         next_idle = now + idle_period;
       }
     }
@@ -129,4 +166,32 @@ void Sender::stop() {
   if (thread_.joinable()) thread_.join();
 }
 
+void Signal::bump() {
+  count_.fetch_add(1);  // seq_cst throughout: the waiter count and the word pair up
+  word_.fetch_add(1);
+  if (waiters_.load() != 0)
+    syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word_), FUTEX_WAKE_PRIVATE, INT32_MAX, nullptr, nullptr, 0);
+}
+
+bool Signal::wait_past(std::uint64_t seen, std::chrono::nanoseconds timeout) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  waiters_.fetch_add(1);
+  bool past = false;
+  for (;;) {
+    const std::uint32_t w = word_.load();
+    if ((past = count() > seen)) break;
+    const auto left = until - std::chrono::steady_clock::now();
+    if (left <= std::chrono::nanoseconds(0)) break;
+    const auto ns_left = std::chrono::duration_cast<std::chrono::nanoseconds>(left).count();
+    timespec ts{static_cast<time_t>(ns_left / 1000000000), static_cast<long>(ns_left % 1000000000)};
+    syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word_), FUTEX_WAIT_PRIVATE, w, &ts, nullptr, 0);
+  }
+  waiters_.fetch_sub(1);
+  return past;
+}
+
 }  // namespace dexphase::bridge::dds::detail
+
+namespace dexphase::bridge::dds {
+int effective_thread_priority(const DdsOptions& options) { return detail::effective_thread_priority_impl(options); }
+}  // namespace dexphase::bridge::dds

@@ -1,6 +1,7 @@
-// Internal: what DdsHand and DdsPlantLink share: the participant and its topics, the QoS
-// of each topic, a sender thread woken from the tick path, and a queue for session
-// traffic.
+// Internal: what DdsHand and DdsPlantLink share: the participant and its topics (the
+// streams with the pooled sertype of stream_type.hpp), the QoS of each topic, the
+// scheduling of Cyclone's threads, a sender thread for heartbeats and event records, and
+// a queue for session traffic.
 #pragma once
 
 #include <semaphore.h>
@@ -20,6 +21,8 @@
 
 namespace dexphase::bridge::dds::detail {
 
+int effective_thread_priority_impl(const DdsOptions& options);
+
 // Throws std::runtime_error "what: Cyclone's message" when rc < 0.
 dds_entity_t check(dds_entity_t rc, const char* what);
 
@@ -36,6 +39,8 @@ class Participant {
   dds_entity_t handle() const { return participant_; }
   const Topics& topics() const { return topics_; }
   const DdsOptions& options() const { return options_; }
+  // SCHED_FIFO priority given to Cyclone's threads (0: as created)
+  int thread_priority() const { return priority_; }
 
   // QoS per topic (docs/hil.md); the caller owns the result (dds_delete_qos).
   // state, command: best-effort, keep-last 1, deadline (requested by readers: stream_deadline,
@@ -51,17 +56,21 @@ class Participant {
 
  private:
   DdsOptions options_;
+  int priority_ = 0;
   dds_entity_t participant_ = 0;
   Topics topics_;
 };
 
 // A thread that runs `flush` whenever woken (wake() is realtime: sem_post) and `idle`
-// every `idle_period` (heartbeats).
+// every `idle_period` (heartbeats). The streams do not go through it (dds_write on the
+// tick); event records (reliable, rare) do.
 class Sender {
  public:
   Sender() { sem_init(&sem_, 0, 0); }
   ~Sender() { stop(); sem_destroy(&sem_); }
-  void start(std::function<void()> flush, std::function<void()> idle, std::chrono::milliseconds idle_period);
+  // `priority` > 0: the thread runs SCHED_FIFO at it
+  void start(std::function<void()> flush, std::function<void()> idle, std::chrono::milliseconds idle_period,
+             int priority);
   void wake() { sem_post(&sem_); }
   void stop();
 
@@ -123,29 +132,18 @@ class Inbox {
   std::atomic<bool> pending_{false};
 };
 
-// A counter a listener bumps and a non-realtime caller can wait on.
+// A counter a listener bumps (lock-free: an atomic increment, and a futex wake only when
+// someone waits) and a non-realtime caller can wait on.
 class Signal {
  public:
-  void bump() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      ++count_;
-    }
-    cv_.notify_all();
-  }
-  std::uint64_t count() const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return count_;
-  }
-  bool wait_past(std::uint64_t seen, std::chrono::nanoseconds timeout) {
-    std::unique_lock<std::mutex> lock(mutex_);
-    return cv_.wait_for(lock, timeout, [&] { return count_ > seen; });
-  }
+  void bump();
+  std::uint64_t count() const { return count_.load(std::memory_order_acquire); }
+  bool wait_past(std::uint64_t seen, std::chrono::nanoseconds timeout);
 
  private:
-  mutable std::mutex mutex_;
-  std::condition_variable cv_;
-  std::uint64_t count_ = 0;
+  std::atomic<std::uint64_t> count_{0};
+  std::atomic<std::uint32_t> word_{0};  // the futex: bumped with count_
+  std::atomic<std::uint32_t> waiters_{0};
 };
 
 }  // namespace dexphase::bridge::dds::detail

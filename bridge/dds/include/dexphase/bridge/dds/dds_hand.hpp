@@ -4,9 +4,11 @@
 //
 // Off the tick path: a Cyclone listener takes each state sample into a lock-free mailbox
 // (the newest wins) and watches the hand's liveliness and deadline; a sender thread writes
-// the commands. On the tick path read() decodes the newest sample from the mailbox and
-// write() encodes into the mailbox and wakes the sender: no allocation, no lock, no DDS
-// call, nothing that waits for the middleware.
+// heartbeats and event records. On the tick path read() decodes the newest sample from
+// the mailbox and write() encodes the command and calls dds_write on the calling thread:
+// the command stream's pooled sertype (stream_type.hpp) makes that allocation-free (no
+// heap, no thread hand-off; Cyclone's writer lock, short and taken by its own threads
+// only, and one UDP send, which does not wait for the receiver).
 #pragma once
 
 #include <memory>

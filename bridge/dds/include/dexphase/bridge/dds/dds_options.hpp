@@ -25,7 +25,16 @@ struct DdsOptions {
   // after this long at most
   std::chrono::nanoseconds liveliness_lease = std::chrono::milliseconds(250);
   std::chrono::nanoseconds activation_timeout = std::chrono::seconds(3);
+  // SCHED_FIFO priority of Cyclone's threads (receive, delivery, timed events, gc) and of
+  // the bridge's heartbeat sender. -1 (auto): when the thread creating the endpoints runs
+  // SCHED_FIFO/SCHED_RR at priority p (e.g. after --realtime), p - 1, so the real-time
+  // loop preempts them and they preempt everything else; otherwise as created. 0: as
+  // created (they inherit the creator's scheduling).
+  int thread_priority = -1;
 };
+
+// The priority `options.thread_priority` resolves to on the calling thread (0: none).
+int effective_thread_priority(const DdsOptions& options);
 
 // bridge/dds/cyclonedds-loopback.xml, compiled in.
 const char* loopback_config();

@@ -1,5 +1,6 @@
 // The hand side of the DDS bridge. DdsPlantLink is the hil::PlantLink over DDS: state out
-// (a sender thread), commands in (a listener into a lock-free mailbox), the session
+// (dds_write on the caller's thread, allocation-free), commands in (a listener into a
+// lock-free mailbox), the session
 // channel and the controller's liveliness. DdsPlantServer serves any control::HandBackend
 // (the Bullet world's SimHand, a hand's own driver) over it with hil::PlantSession:
 // handshake, lifecycle, command watchdog, real-time loop, timing.
@@ -36,6 +37,11 @@ class DdsPlantLink : public hil::PlantLink {
   bool wait_for_command(std::uint64_t seen, std::chrono::nanoseconds timeout);
   // Accept commands of `session_id` without the session handshake (benchmarks only).
   void accept_session(std::uint64_t session_id);
+  // Called on Cyclone's receive thread right after each command reached the mailbox, for
+  // a driver that answers each command as it arrives (event-driven, like ddsperf's pong)
+  // instead of on its own clock: it may take_command() and publish_state() there. Set
+  // before commands flow (not synchronised with the listener); null: none.
+  void set_command_hook(void (*hook)(void*), void* arg);
 
   struct Impl;
 
