@@ -46,16 +46,20 @@ class ScenePlant : public control::HandBackend {
     build();
     ++restarts_;
   }
-  // One control period under the last command; with lockstep only when a new command came
-  // (the controller's clock paces the world, as in a simulation run) or the hand is not
-  // active (its fallback runs on the plant's clock).
+  // One control period under the last command. With lockstep one period per controller
+  // tick instead (the controller's clock paces the world, as in a simulation run): none
+  // until a new command came, one per command sequence number since the last step when this
+  // cycle came late and the link kept only the newest command (at most kMaxCatchUp); while
+  // the hand is not active, one per cycle (its fallback runs on the plant's clock).
   void advance() {
-    if (lockstep_) {
+    int steps = 1;
+    if (lockstep_ && hand_->state() == control::HandState::kActive) {
       const std::uint64_t seq = hand_->command().sequence;
-      if (seq == stepped_ && hand_->state() == control::HandState::kActive) return;
+      if (seq == stepped_) return;
+      if (stepped_ != 0 && seq > stepped_) steps = static_cast<int>(std::min<std::uint64_t>(seq - stepped_, kMaxCatchUp));
       stepped_ = seq;
     }
-    world_->step(hand_->command());
+    for (int i = 0; i < steps; ++i) world_->step(hand_->command());
   }
   int restarts() const { return restarts_; }
 
@@ -74,6 +78,7 @@ class ScenePlant : public control::HandBackend {
     stepped_ = 0;
   }
 
+  static constexpr std::uint64_t kMaxCatchUp = 8;
   const control::SceneSpec& spec_;
   const control::HandModel& model_;
   bool lockstep_;

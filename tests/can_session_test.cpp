@@ -627,6 +627,22 @@ std::string fixed_rate(double hz) { return std::to_string(static_cast<int>(hz));
 constexpr double kCliRateHz = 500.0;
 constexpr const char* kCliStateTimeout = "0.5";
 
+// A case's folder on the guest's tmpfs (/tmp): the processes' outputs and logs stay off the
+// host's file system while the session runs (each hostfs write is a slow system call of the
+// guest's one CPU); keep() copies it into the job folder (cli_NAME) afterwards.
+std::string make_dir(const std::string& name) {
+  const std::string dir = "/tmp/dexphase_cli/" + name;
+  std::string cmd = "rm -rf '" + dir + "' && mkdir -p '" + dir + "'";
+  if (std::system(cmd.c_str()) != 0) return "";
+  return dir;
+}
+
+void keep(const std::string& dir) {
+  const std::string name = dir.substr(dir.rfind('/') + 1);
+  const std::string cmd = "rm -rf 'cli_" + name + "' && cp -r '" + dir + "' 'cli_" + name + "'";
+  if (std::system(cmd.c_str()) != 0) std::printf("could not keep %s\n", dir.c_str());
+}
+
 struct CliSession {
   int run_exit = -1, plant_exit = -1;
   std::string dir;
@@ -641,13 +657,13 @@ CliSession cli_session(const std::string& scene, const std::string& dir, const s
   r.dir = dir;
   std::vector<std::string> bus = {"--iface", iface, "--rate", fixed_rate(rate)};
   if (fd) bus.push_back("--fd");
-  std::vector<std::string> plant = {"plant", scene, "--transport", "can", "--once", "--lockstep", "--command-timeout",
-                                    kCliStateTimeout, "--fallback-hold", "0.2", "--max-duration", "60", "--log",
-                                    dir + "/plant.jsonl"};
+  std::vector<std::string> plant = {"plant", scene, "--transport", "can", "--once", "--lockstep",
+                                    "--command-timeout", kCliStateTimeout, "--fallback-hold", "0.2", "--max-duration", "60",
+                                    "--log", dir + "/plant.jsonl"};
   plant.insert(plant.end(), bus.begin(), bus.end());
   const pid_t p = start_cli(plant, dir + "/plant.log");
-  std::vector<std::string> run = {"run", scene, "--backend", "can", "--state-timeout", kCliStateTimeout, "--out",
-                                  dir + "/can"};
+  std::vector<std::string> run = {"run", scene, "--backend", "can", "--state-timeout", kCliStateTimeout,
+                                  "--out", dir + "/can"};
   run.insert(run.end(), bus.begin(), bus.end());
   const pid_t c = start_cli(run, dir + "/run.log");
   std::thread side;
@@ -658,16 +674,10 @@ CliSession cli_session(const std::string& scene, const std::string& dir, const s
   r.summary = read_json(dir + "/can/summary.json");
   r.run_log = slurp(dir + "/run.log");
   r.plant_log = slurp(dir + "/plant.log");
+  keep(dir);
   std::printf("run exit %d, plant exit %d\n---- run\n%s---- plant\n%s", r.run_exit, r.plant_exit, r.run_log.c_str(),
               r.plant_log.c_str());
   return r;
-}
-
-std::string make_dir(const std::string& name) {
-  const std::string dir = "cli_" + name;
-  std::string cmd = "rm -rf '" + dir + "' && mkdir -p '" + dir + "'";
-  if (std::system(cmd.c_str()) != 0) return "";
-  return dir;
 }
 
 // acquire_lift_replace.yaml through the command line over CAN FD, against `dexphase run` in
