@@ -112,12 +112,17 @@ pid_t start_plant(const control::LoadedScene& scene, const std::string& iface, b
     std::uint64_t steps = 0;
     std::uint64_t stepped = 0;
     hil::PlantSession session(link, hand, mine, po, nullptr, [&] {
-      // one world step per command the hand applied (while the hand falls back on its
-      // own after a watchdog, one per cycle)
+      // one world step per controller tick: per command sequence number since the last
+      // step, catching up the commands a late cycle missed, as `dexphase plant --lockstep`
+      // (while the hand falls back on its own after a watchdog, one per cycle)
       const std::uint64_t seq = hand.command().sequence;
-      if (seq == stepped && hand.state() == control::HandState::kActive) return;
+      std::uint64_t n = 1;
+      if (hand.state() == control::HandState::kActive) {
+        if (seq == stepped) return;
+        if (stepped != 0 && seq > stepped) n = std::min<std::uint64_t>(seq - stepped, 8);
+      }
       stepped = seq;
-      world.step(hand.command());
+      for (std::uint64_t i = 0; i < n; ++i) world.step(hand.command());
       if (tweaks.silence_node_after && ++steps == tweaks.silence_node_after) link.silence_node(1);
     });
     const hil::PlantResult pr = session.run(nullptr);
