@@ -62,7 +62,7 @@ constexpr auto kStateTimeout = 500ms;
 // the in-process identical-chains session with its candump log: grasp_cube.yaml at 200 Hz
 // (candump writing every frame to the host's file system is a third busy process on the
 // guest's one CPU: acquire_lift_replace at 500 Hz then misses most deadlines and its grasp
-// slips); acquire_lift_replace.yaml runs at 500 Hz through the command line (CanCli)
+// slips); acquire_lift_replace.yaml runs at 400 Hz through the command line (CanCli)
 constexpr double kIdenticalRateHz = 200.0;
 
 std::string fd_iface() { return env("DEXPHASE_CAN_FD_IFACE") ? env("DEXPHASE_CAN_FD_IFACE") : "vcan0"; }
@@ -625,11 +625,12 @@ std::size_t csv_rows(const std::string& file) {
 
 std::string fixed_rate(double hz) { return std::to_string(static_cast<int>(hz)); }
 
-// The rate of the identical-chains run through the command line: the highest rate the
-// guest sustains reliably (docs/can-protocol.md, "Tests": the guest runs every process on one
-// virtual CPU; at 1 kHz its stalls starve the 0.5 s watchdog or skip ticks), a divisor of
-// the scene's 4 kHz physics at which the simulation of acquire_lift_replace.yaml succeeds.
-constexpr double kCliRateHz = 500.0;
+// The rate of the identical-chains run through the command line: the highest divisor of the
+// scene's 4 kHz physics the guest sustains reliably (docs/can-protocol.md, "Rates inside
+// user-mode Linux": the guest runs every process on one virtual CPU; at 1 kHz it keeps a
+// third of its cycles on time and the grasp slips; at 500 Hz it slips in one run of four or
+// five on a loaded host; at 400 Hz 82-98% of the cycles are on time).
+constexpr double kCliRateHz = 400.0;
 constexpr const char* kCliStateTimeout = "0.5";
 
 // A case's folder on the guest's tmpfs (/tmp): the processes' outputs and logs stay off the
@@ -727,7 +728,17 @@ TEST(CanCli, IdenticalChainsThroughTheCommandLineOverCanFd) {
     EXPECT_TRUE(m.contains(k)) << k;
   EXPECT_EQ(m.value("can.rejects", -1.0), 0.0);
   EXPECT_EQ(m.value("can.error_frames", -1.0), 0.0);
-  EXPECT_NEAR(m.value("can.bus_load", 0.0), 0.287, 0.001);  // two fingers, 8 skin samples a tick, CAN FD, 500 Hz
+  // the budget's load of the two-finger hand on CAN FD at this rate (10 skin samples a tick at 400 Hz)
+  const control::LoadedScene loaded = load(scene, kCliRateHz);
+  control::SensorLayout sensors;
+  {
+    sim::World w(loaded.spec, *loaded.hand);
+    sensors = w.layout();
+  }
+  const double want_load = bus_load(BusLayout::of(*loaded.hand, sensors, BusKind::kFd), BitTiming{}, kCliRateHz).load;
+  EXPECT_NEAR(m.value("can.bus_load", 0.0), want_load, 1e-9);
+  char load_text[64];
+  std::snprintf(load_text, sizeof load_text, "bus load %.1f%% of CAN FD", 100.0 * want_load);
   EXPECT_GT(m.value("can.frames_rx", 0.0), m.value("ticks", 0.0));
   EXPECT_GT(m.value("timing.round_trips", 0.0), 0.5 * m.value("ticks", 0.0));
   EXPECT_GT(csv_rows(dir + "/can/signals.csv"), 100u);
@@ -735,7 +746,7 @@ TEST(CanCli, IdenticalChainsThroughTheCommandLineOverCanFd) {
   ASSERT_FALSE(log.empty());
   EXPECT_EQ(log.back().value("kind", ""), "end");
   EXPECT_EQ(log.back().value("end", ""), "task_ended");
-  EXPECT_NE(r.run_log.find("bus load 28.7% of CAN FD"), std::string::npos) << "the CAN stats on the terminal";
+  EXPECT_NE(r.run_log.find(load_text), std::string::npos) << "the CAN stats on the terminal: " << load_text;
   EXPECT_NE(r.run_log.find("wake latency"), std::string::npos) << "the timing table";
   EXPECT_NE(r.plant_log.find("the controller ended the session"), std::string::npos);
 }
@@ -767,43 +778,104 @@ void expect_fault_reason(const CliSession& r, const std::string& reason) {
   EXPECT_NE(log.back().value("reason", "").find(reason), std::string::npos) << log.back().dump();
 }
 
+// grasp_cube.yaml through the command line over CAN FD at 100 Hz; `inject` runs once the
+// controller logged 30 rows (0.3 s into the task)
+CliSession cli_fault_session(const std::string& name, const std::string& iface, std::function<void()> inject) {
+  const std::string dir = make_dir(name);
+  EXPECT_FALSE(dir.empty());
+  return cli_session(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml", dir, iface, true, kTestRateHz,
+                     [&](const std::string& d) {
+                       for (int i = 0; i < 3000 && csv_rows(d + "/can/signals.csv") < 30; ++i)
+                         std::this_thread::sleep_for(10ms);
+                       inject();
+                     });
+}
+
 TEST(CanCli, InterfaceDownIsTheSafePhaseReason) {
   REQUIRE_UML();
-  const std::string dir = make_dir("down");
-  ASSERT_FALSE(dir.empty());
   const std::string iface = fd_iface();
-  const CliSession r = cli_session(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml", dir, iface, true,
-                                   kTestRateHz, [&](const std::string& d) {
-                                     for (int i = 0; i < 3000 && csv_rows(d + "/can/signals.csv") < 30; ++i)
-                                       std::this_thread::sleep_for(10ms);
-                                     set_link(iface, false);
-                                   });
+  const CliSession r = cli_fault_session("down", iface, [&] { set_link(iface, false); });
   set_link(iface, true);
   expect_fault_reason(r, "CAN interface went down: " + iface);
 }
 
 TEST(CanCli, BusOffIsTheSafePhaseReason) {
   REQUIRE_UML();
-  const std::string dir = make_dir("busoff");
-  ASSERT_FALSE(dir.empty());
   const std::string iface = fd_iface();
-  const CliSession r = cli_session(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml", dir, iface, true,
-                                   kTestRateHz, [&](const std::string& d) {
-                                     for (int i = 0; i < 3000 && csv_rows(d + "/can/signals.csv") < 30; ++i)
-                                       std::this_thread::sleep_for(10ms);
-                                     SocketOptions so;
-                                     so.iface = iface;
-                                     so.fd = true;
-                                     CanSocket s(so);
-                                     canfd_frame e{};
-                                     e.len = CAN_ERR_DLC;
-                                     e.can_id = CAN_ERR_FLAG | CAN_ERR_BUSOFF;
-                                     s.write(e);
-                                   });
+  const CliSession r = cli_fault_session("busoff", iface, [&] {
+    SocketOptions so;
+    so.iface = iface;
+    so.fd = true;
+    CanSocket s(so);
+    canfd_frame e{};
+    e.len = CAN_ERR_DLC;
+    e.can_id = CAN_ERR_FLAG | CAN_ERR_BUSOFF;
+    s.write(e);
+  });
   expect_fault_reason(r, "bus-off on CAN interface " + iface);
   ASSERT_TRUE(r.summary.is_object());
   EXPECT_EQ(r.summary["metrics"].value("can.errors_bus_off", -1.0), 1.0);
   EXPECT_EQ(r.summary["metrics"].value("can.error_frames", -1.0), 1.0);
+}
+
+// The joint positions of a run's first signals.csv row (the q.* columns, as written).
+std::vector<std::string> first_q(const std::string& csv) {
+  std::ifstream in(csv);
+  std::string header, row;
+  std::getline(in, header);
+  std::getline(in, row);
+  auto split = [](const std::string& line) {
+    std::vector<std::string> out;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) out.push_back(cell);
+    return out;
+  };
+  const std::vector<std::string> h = split(header), r = split(row);
+  std::vector<std::string> q;
+  for (std::size_t i = 0; i < h.size() && i < r.size(); ++i)
+    if (h[i].rfind("q.", 0) == 0) q.push_back(r[i]);
+  return q;
+}
+
+// One CAN plant (no --once), two controllers after each other: each session starts from the
+// scene's initial state (its first frame is the simulation's first) and succeeds; the plant
+// rebuilt its world once.
+TEST(CanCli, EverySessionStartsFromTheInitialState) {
+  REQUIRE_UML();
+  const std::string scene = std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml";
+  const std::string dir = make_dir("restart");
+  ASSERT_FALSE(dir.empty());
+  const std::string rate = fixed_rate(kTestRateHz);
+  const pid_t sim = start_cli({"run", scene, "--set", "task.control_rate_hz=" + rate, "--out", dir + "/sim"},
+                              dir + "/sim.log");
+  ASSERT_EQ(wait_cli(sim, 120), 0) << slurp(dir + "/sim.log");
+  const std::vector<std::string> q0 = first_q(dir + "/sim/signals.csv");
+  ASSERT_FALSE(q0.empty());
+  const pid_t plant = start_cli({"plant", scene, "--transport", "can", "--iface", fd_iface(), "--fd", "--rate", rate,
+                                 "--lockstep", "--command-timeout", kCliStateTimeout, "--max-duration", "60", "--log",
+                                 dir + "/plant.jsonl"},
+                                dir + "/plant.log");
+  for (int k = 1; k <= 2; ++k) {
+    const std::string out = dir + "/can" + std::to_string(k);
+    const pid_t run = start_cli({"run", scene, "--backend", "can", "--iface", fd_iface(), "--fd", "--rate", rate,
+                                 "--state-timeout", kCliStateTimeout, "--out", out},
+                                out + ".log");
+    EXPECT_EQ(wait_cli(run, 60), 0) << slurp(out + ".log");
+    EXPECT_EQ(read_json(out + "/summary.json").value("outcome", ""), "success") << slurp(out + ".log");
+    // equal to the CAN FD resolution of q (1e-6 rad); the first session ends with the
+    // fingers closed on the cube, 0.13 rad and more from where they start
+    const std::vector<std::string> q = first_q(out + "/signals.csv");
+    ASSERT_EQ(q.size(), q0.size());
+    for (std::size_t j = 0; j < q.size(); ++j)
+      EXPECT_NEAR(std::stod(q[j]), std::stod(q0[j]), 1e-6) << "session " << k << " starts from the initial state";
+  }
+  ::kill(plant, SIGINT);
+  EXPECT_EQ(wait_cli(plant, 10), 0);
+  const std::string plant_log = slurp(dir + "/plant.log");
+  keep(dir);
+  EXPECT_NE(plant_log.find("2 session(s)"), std::string::npos) << plant_log;
+  EXPECT_NE(plant_log.find("world restarted 1 time(s)"), std::string::npos) << plant_log;
 }
 
 }  // namespace

@@ -25,7 +25,8 @@ set_tests_properties(can_uml_boot PROPERTIES FIXTURES_SETUP can_uml TIMEOUT 210 
 foreach(case IN ITEMS IdenticalChainsOverCanFdAndCandumpDecodes ClassicAtTheBudgetRateCompletesTheTask
                       SilentNodeTripsTheWatchdog InterfaceDownGoesToTheSafePhase
                       InjectedErrorFramesAreCountedAndBusOffIsAFault CanCli.IdenticalChainsThroughTheCommandLineOverCanFd
-                      CanCli.InterfaceDownIsTheSafePhaseReason CanCli.BusOffIsTheSafePhaseReason)
+                      CanCli.InterfaceDownIsTheSafePhaseReason CanCli.BusOffIsTheSafePhaseReason
+                      CanCli.EverySessionStartsFromTheInitialState)
   if(NOT case MATCHES "\\.")
     set(case CanSession.${case})
   endif()

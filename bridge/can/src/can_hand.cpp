@@ -482,6 +482,8 @@ void CanPlantLink::handle(const canfd_frame& f, nanoseconds now) {
         if (m.session_id != stopped_) message_ = m;
         stopped_ = m.session_id;
         accepted_ = 0;
+        // the next controller's Hello assembles from its own frames only
+        if (static_cast<std::uint32_t>(peer_hello_.session_id) == m.session_id) peer_hello_parts_ = 0;
       } else if (m.kind == SessionMsg::Kind::kActivate) {
         // only once the Hello of that session is complete (the controller repeats it)
         if (peer_hello_parts_ == (1u << kHelloFrames) - 1 &&
