@@ -135,8 +135,9 @@ pid_t start_plant(const control::LoadedScene& scene, const std::string& iface, b
   ::_exit(code);
 }
 
-int wait_plant(pid_t pid) {
-  for (int i = 0; i < 500; ++i) {  // up to 5 s
+// A child's exit status, waiting up to `timeout_s` (then killed: -1).
+int wait_child(pid_t pid, double timeout_s) {
+  for (int i = 0; i < static_cast<int>(timeout_s * 100); ++i) {
     int status = 0;
     if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
     std::this_thread::sleep_for(10ms);
@@ -230,7 +231,7 @@ SessionRun run_session(const control::LoadedScene& scene, const std::string& ifa
   r.result = session.run(nullptr);
   g_session_t = 1e9;  // releases any waiting injector
   if (side.joinable()) side.join();
-  r.plant_exit = wait_plant(plant);
+  r.plant_exit = wait_child(plant, 5);
   r.frames = link.frames();
   std::printf("session on %s: %s after %.3f s (%llu ticks, %llu stale); plant exit %d\n  %s\n%s\n", iface.c_str(),
               hil::to_string(r.result.end), r.result.session_s, static_cast<unsigned long long>(r.result.ticks),
@@ -561,18 +562,6 @@ pid_t start_cli(const std::vector<std::string>& args, const std::string& log) {
   ::_exit(127);
 }
 
-// Its exit status, waiting up to `timeout_s` (then killed: -1).
-int wait_cli(pid_t pid, double timeout_s) {
-  for (int i = 0; i < static_cast<int>(timeout_s * 100); ++i) {
-    int status = 0;
-    if (::waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
-    std::this_thread::sleep_for(10ms);
-  }
-  ::kill(pid, SIGKILL);
-  ::waitpid(pid, nullptr, 0);
-  return -1;
-}
-
 std::string slurp(const std::string& file) {
   std::ifstream in(file);
   std::stringstream ss;
@@ -674,9 +663,9 @@ CliSession cli_session(const std::string& scene, const std::string& dir, const s
   const pid_t c = start_cli(run, dir + "/run.log");
   std::thread side;
   if (during) side = std::thread(during, dir);
-  r.run_exit = wait_cli(c, 90);
+  r.run_exit = wait_child(c, 90);
   if (side.joinable()) side.join();
-  r.plant_exit = wait_cli(p, 10);
+  r.plant_exit = wait_child(p, 10);
   r.summary = read_json(dir + "/can/summary.json");
   r.run_log = slurp(dir + "/run.log");
   r.plant_log = slurp(dir + "/plant.log");
@@ -684,6 +673,13 @@ CliSession cli_session(const std::string& scene, const std::string& dir, const s
   std::printf("run exit %d, plant exit %d\n---- run\n%s---- plant\n%s", r.run_exit, r.plant_exit, r.run_log.c_str(),
               r.plant_log.c_str());
   return r;
+}
+
+// `dexphase run SCENE` in simulation at `rate` into DIR/sim; its exit code
+int cli_simulation(const std::string& scene, const std::string& dir, double rate) {
+  return wait_child(start_cli({"run", scene, "--set", "task.control_rate_hz=" + fixed_rate(rate), "--out", dir + "/sim"},
+                            dir + "/sim.log"),
+                  120);
 }
 
 // acquire_lift_replace.yaml through the command line over CAN FD, against `dexphase run` in
@@ -695,13 +691,9 @@ TEST(CanCli, IdenticalChainsThroughTheCommandLineOverCanFd) {
   const std::string scene = std::string(DEXPHASE_SCENES_DIR) + "/acquire_lift_replace.yaml";
   const std::string dir = make_dir("identical");
   ASSERT_FALSE(dir.empty());
-  const pid_t sim = start_cli({"run", scene, "--set", "task.control_rate_hz=" + fixed_rate(kCliRateHz), "--out",
-                               dir + "/sim"},
-                              dir + "/sim.log");
-  const int sim_exit = wait_cli(sim, 120);
-  ASSERT_TRUE(sim_exit == 0 || sim_exit == 1) << slurp(dir + "/sim.log");
+  const int sim_exit = cli_simulation(scene, dir, kCliRateHz);
+  ASSERT_EQ(sim_exit, 0) << slurp(dir + "/sim.log");
   const nlohmann::json sim_summary = read_json(dir + "/sim/summary.json");
-  ASSERT_EQ(sim_summary.value("outcome", ""), "success") << slurp(dir + "/sim.log");
 
   const CliSession r = cli_session(scene, dir, fd_iface(), true, kCliRateHz);
   ASSERT_TRUE(r.summary.is_object()) << "no summary.json";
@@ -847,9 +839,7 @@ TEST(CanCli, EverySessionStartsFromTheInitialState) {
   const std::string dir = make_dir("restart");
   ASSERT_FALSE(dir.empty());
   const std::string rate = fixed_rate(kTestRateHz);
-  const pid_t sim = start_cli({"run", scene, "--set", "task.control_rate_hz=" + rate, "--out", dir + "/sim"},
-                              dir + "/sim.log");
-  ASSERT_EQ(wait_cli(sim, 120), 0) << slurp(dir + "/sim.log");
+  ASSERT_EQ(cli_simulation(scene, dir, kTestRateHz), 0) << slurp(dir + "/sim.log");
   const std::vector<std::string> q0 = first_q(dir + "/sim/signals.csv");
   ASSERT_FALSE(q0.empty());
   const pid_t plant = start_cli({"plant", scene, "--transport", "can", "--iface", fd_iface(), "--fd", "--rate", rate,
@@ -861,7 +851,7 @@ TEST(CanCli, EverySessionStartsFromTheInitialState) {
     const pid_t run = start_cli({"run", scene, "--backend", "can", "--iface", fd_iface(), "--fd", "--rate", rate,
                                  "--state-timeout", kCliStateTimeout, "--out", out},
                                 out + ".log");
-    EXPECT_EQ(wait_cli(run, 60), 0) << slurp(out + ".log");
+    EXPECT_EQ(wait_child(run, 60), 0) << slurp(out + ".log");
     EXPECT_EQ(read_json(out + "/summary.json").value("outcome", ""), "success") << slurp(out + ".log");
     // equal to the CAN FD resolution of q (1e-6 rad); the first session ends with the
     // fingers closed on the cube, 0.13 rad and more from where they start
@@ -871,7 +861,7 @@ TEST(CanCli, EverySessionStartsFromTheInitialState) {
       EXPECT_NEAR(std::stod(q[j]), std::stod(q0[j]), 1e-6) << "session " << k << " starts from the initial state";
   }
   ::kill(plant, SIGINT);
-  EXPECT_EQ(wait_cli(plant, 10), 0);
+  EXPECT_EQ(wait_child(plant, 10), 0);
   const std::string plant_log = slurp(dir + "/plant.log");
   keep(dir);
   EXPECT_NE(plant_log.find("2 session(s)"), std::string::npos) << plant_log;
