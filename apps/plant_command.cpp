@@ -229,8 +229,8 @@ Command add_plant_command(CLI::App& app) {
                   "Control rate in Hz (default: the task's control_rate_hz); the controller must run the same")
       ->check(CLI::PositiveNumber);
   sub->add_flag("--lockstep", args->lockstep,
-                "Step the world once per command received (the controller's clock paces the world; for machines "
-                "that stall, e.g. a virtual one)");
+                "Step the world once per controller tick, by the commands' sequence numbers (the controller's "
+                "ticks pace the world; for machines that stall, e.g. a virtual one)");
   sub->add_option("--domain", args->domain, "DDS domain id")->default_val(0)->check(CLI::Range(0, 232));
   sub->add_option("--prefix", args->prefix, "DDS topic prefix")->default_val("dexphase/hand");
   sub->add_option("--dds-config", args->dds_config,
