@@ -44,6 +44,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -84,6 +85,7 @@ struct Pong {
 void answer(void* arg) {
   auto* p = static_cast<Pong*>(arg);
   if (p->link->take_command(p->cmd)) {
+    p->frame.stamp = hil::monotonic_now();  // when the pong had it (CLOCK_MONOTONIC is system-wide)
     p->frame.sequence = p->cmd.sequence;
     p->link->publish_state(p->frame, p->cmd.sequence, control::HandState::kActive);
   }
@@ -119,6 +121,7 @@ double percentile(std::vector<double> v, double q) {
 // a child of this program in another mode: a fresh process image (Cyclone's threads do not
 // survive a fork)
 pid_t spawn(const std::vector<std::string>& args) {
+  std::fflush(stdout);
   const pid_t pid = fork();
   if (pid == 0) {
     std::vector<char*> argv;
@@ -133,10 +136,13 @@ pid_t spawn(const std::vector<std::string>& args) {
 struct RoundTrips {
   std::vector<double> arrival;  // write -> the echo's arrival in the listener (us)
   std::vector<double> read;     // write -> the echo read by the waiting thread (us)
+  std::vector<double> call, there, back;  // the write call; write -> the pong has it; -> back here
   std::uint64_t writes = 0, allocations = 0;
 };
 
-RoundTrips bridge_round_trips(int domain, int samples) {
+// `rounds` blocks of samples / rounds round trips, `between()` before each block and
+// after the last (the baseline, interleaved so that both see the same machine)
+RoundTrips bridge_round_trips(int domain, int samples, int rounds, const std::function<void()>& between) {
   const pid_t child = spawn({"dds_bench", "--pong", std::to_string(domain)});
   bridge::dds::DdsOptions o;
   o.domain = domain;
@@ -159,8 +165,12 @@ RoundTrips bridge_round_trips(int domain, int samples) {
     hand.read(frame);
     rt.arrival.reserve(static_cast<std::size_t>(samples));
     rt.read.reserve(static_cast<std::size_t>(samples));
+    const int block = std::max(1, samples / rounds);
+    std::uint64_t seq = 1;
     for (int i = 0; i < samples + 200; ++i) {
-      cmd.sequence = static_cast<std::uint64_t>(i + 2);
+      // 200 warm-up, then blocks with the baseline between them
+      if (i >= 200 && (i - 200) % block == 0) between();
+      cmd.sequence = ++seq;
       const std::uint64_t seen = hand.states_received();
       const nanoseconds t0 = hil::monotonic_now();
       {
@@ -169,6 +179,7 @@ RoundTrips bridge_round_trips(int domain, int samples) {
         rt.allocations += count.count();
         ++rt.writes;
       }
+      const nanoseconds tw = hil::monotonic_now();
       bool got = false;
       for (int tries = 0; tries < 100 && !got; ++tries) {
         hand.wait_for_state(seen, std::chrono::milliseconds(100));
@@ -178,9 +189,13 @@ RoundTrips bridge_round_trips(int domain, int samples) {
       if (got && i >= 200) {  // 200 warm-up
         rt.arrival.push_back(static_cast<double>((hand.received_at() - t0).count()) * 1e-3);
         rt.read.push_back(static_cast<double>((t2 - t0).count()) * 1e-3);
+        rt.call.push_back(static_cast<double>((tw - t0).count()) * 1e-3);
+        rt.there.push_back(static_cast<double>((frame.stamp - t0).count()) * 1e-3);
+        rt.back.push_back(static_cast<double>((hand.received_at() - frame.stamp).count()) * 1e-3);
       }
     }
   }
+  between();
   kill(child, SIGKILL);
   waitpid(child, nullptr, 0);
   return rt;
@@ -190,6 +205,7 @@ RoundTrips bridge_round_trips(int domain, int samples) {
 std::vector<double> ddsperf_medians(int domain, int size, int seconds, bool best_effort) {
   setenv("CYCLONEDDS_URI", kLoopback.c_str(), 1);
   const std::string d = std::to_string(domain);
+  std::fflush(stdout);
   const pid_t pong_pid = fork();
   if (pong_pid == 0) {
     if (FILE* null = std::freopen("/dev/null", "w", stdout)) (void)null;  // its per-second statistics
@@ -516,12 +532,13 @@ int main(int argc, char** argv) {
     std::printf("round trip on loopback, %d samples (state %zu B, command %zu B; ddsperf size %d B)\n", samples,
                 sizeof(dexphase_msg_HandState), sizeof(dexphase_msg_HandCommand), size);
     std::fflush(stdout);
-    std::vector<double> be = ddsperf_medians(domain + 1, size, 6, true);
-    std::vector<double> rel = ddsperf_medians(domain + 3, size, 6, false);
-    const RoundTrips ours = bridge_round_trips(domain, samples);
-    const std::vector<double> be_after = ddsperf_medians(domain + 1, size, 6, true);
-    const std::vector<double> rel_after = ddsperf_medians(domain + 3, size, 6, false);
-    be.insert(be.end(), be_after.begin(), be_after.end());
+    // ddsperf best-effort interleaved with the bridge's blocks; reliable before and after
+    std::vector<double> be, rel = ddsperf_medians(domain + 3, size, 4, false);
+    const RoundTrips ours = bridge_round_trips(domain, samples, 5, [&] {
+      const std::vector<double> v = ddsperf_medians(domain + 1, size, 3, true);
+      be.insert(be.end(), v.begin(), v.end());
+    });
+    const std::vector<double> rel_after = ddsperf_medians(domain + 3, size, 4, false);
     rel.insert(rel.end(), rel_after.begin(), rel_after.end());
     const double b = median(be), m = median(ours.arrival);
     auto row = [](const char* name, const std::vector<double>& v) {
@@ -531,9 +548,12 @@ int main(int argc, char** argv) {
     std::printf("%-52s %10s %10s %10s\n", "(us)", "p50", "p99", "max");
     row("bridge: DdsHand write -> pong -> state arrives", ours.arrival);
     row("bridge: ... -> read by the waiting thread", ours.read);
-    std::printf("%-52s %10.1f %10s %10s   (median of %zu per-second medians)\n", "ddsperf ping/pong, best-effort (-u)", b,
+    row("  of which: the write call (encode, dds_write)", ours.call);
+    row("  write -> the pong's listener has the command", ours.there);
+    row("  the pong's listener -> our listener has the state", ours.back);
+    std::printf("%-52s %10.1f %10s %10s   (median of %zu per-second medians, interleaved)\n", "ddsperf ping/pong, best-effort (-u)", b,
                 "-", "-", be.size());
-    std::printf("%-52s %10.1f %10s %10s   (median of %zu per-second medians)\n", "ddsperf ping/pong, reliable", median(rel),
+    std::printf("%-52s %10.1f %10s %10s   (median of %zu per-second medians, before/after)\n", "ddsperf ping/pong, reliable", median(rel),
                 "-", "-", rel.size());
     std::printf("ratio bridge / ddsperf best-effort (medians): %.2f   (goal: within 1.5); / reliable: %.2f\n", m / b,
                 m / median(rel));

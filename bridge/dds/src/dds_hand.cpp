@@ -26,7 +26,7 @@ struct DdsHand::Impl {
 
   control::SensorLayout layout;
   detail::Participant part;
-  dds_entity_t state_reader = 0, hello_reader = 0, session_reader = 0;
+  dds_entity_t state_reader = 0, hello_reader = 0, session_reader = 0, heartbeat_reader = 0;
   dds_entity_t command_writer = 0, hello_writer = 0, session_writer = 0, event_writer = 0, heartbeat_writer = 0;
 
   hil::Mailbox<Rx> rx;
@@ -77,7 +77,6 @@ void on_state(dds_entity_t rd, void* arg) {
     if (!info.valid_data) continue;
     b.received = hil::monotonic_now();
     s->rx_session.store(b.msg.session_id, std::memory_order_release);
-    s->stale.store(false, std::memory_order_release);
     s->rx.publish();
     s->state_signal.bump();
   }
@@ -87,7 +86,17 @@ void on_state_liveliness(dds_entity_t, const dds_liveliness_changed_status_t sta
   static_cast<DdsHand::Impl*>(arg)->alive.store(status.alive_count > 0, std::memory_order_release);
 }
 
-void on_state_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t, void* arg) {
+// the hand side's heartbeats: their deadline (one liveliness lease) marks it stale
+void on_heartbeat(dds_entity_t rd, void* arg) {
+  auto* s = static_cast<DdsHand::Impl*>(arg);
+  dexphase_msg_Heartbeat h{};
+  void* buf[1] = {&h};
+  dds_sample_info_t info;
+  while (dds_take(rd, buf, &info, 1, 1) > 0)
+    if (info.valid_data && h.role == 1) s->stale.store(false, std::memory_order_release);
+}
+
+void on_heartbeat_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t, void* arg) {
   auto* s = static_cast<DdsHand::Impl*>(arg);
   s->deadline_misses.fetch_add(1);
   s->stale.store(true, std::memory_order_release);
@@ -122,8 +131,12 @@ DdsHand::DdsHand(const DdsOptions& options, const control::SensorLayout& layout)
   dds_listener_t* l = dds_create_listener(&s);
   dds_lset_data_available(l, on_state);
   dds_lset_liveliness_changed(l, on_state_liveliness);
-  dds_lset_requested_deadline_missed(l, on_state_deadline);
   s.state_reader = p.reader(p.topics().state, p.stream_qos(false), l);
+  dds_delete_listener(l);
+  l = dds_create_listener(&s);
+  dds_lset_data_available(l, on_heartbeat);
+  dds_lset_requested_deadline_missed(l, on_heartbeat_deadline);
+  s.heartbeat_reader = p.reader(p.topics().heartbeat, p.heartbeat_qos(false), l);
   dds_delete_listener(l);
   l = dds_create_listener(&s);
   dds_lset_data_available(l, on_hello);
@@ -138,7 +151,7 @@ DdsHand::DdsHand(const DdsOptions& options, const control::SensorLayout& layout)
   s.hello_writer = p.writer(p.topics().hello, p.hello_qos());
   s.session_writer = p.writer(p.topics().session, p.session_qos());
   s.event_writer = p.writer(p.topics().events, p.events_qos());
-  s.heartbeat_writer = p.writer(p.topics().heartbeat, p.heartbeat_qos());
+  s.heartbeat_writer = p.writer(p.topics().heartbeat, p.heartbeat_qos(true));
 
   s.sender.start(
       [&s] {

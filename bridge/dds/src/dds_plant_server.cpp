@@ -16,7 +16,7 @@ struct DdsPlantLink::Impl {
 
   control::SensorLayout layout;
   detail::Participant part;
-  dds_entity_t command_reader = 0, hello_reader = 0, session_reader = 0;
+  dds_entity_t command_reader = 0, hello_reader = 0, session_reader = 0, heartbeat_reader = 0;
   dds_entity_t state_writer = 0, hello_writer = 0, session_writer = 0, heartbeat_writer = 0;
 
   hil::Mailbox<dexphase_msg_HandCommand> rx;
@@ -44,7 +44,6 @@ void on_command(dds_entity_t rd, void* arg) {
     dds_sample_info_t info;
     if (dds_take(rd, buf, &info, 1, 1) <= 0) break;
     if (!info.valid_data) continue;
-    s->stale.store(false, std::memory_order_release);
     s->rx.publish();
     s->command_signal.bump();
     if (s->hook) s->hook(s->hook_arg);
@@ -55,7 +54,17 @@ void on_command_liveliness(dds_entity_t, const dds_liveliness_changed_status_t s
   static_cast<DdsPlantLink::Impl*>(arg)->alive.store(status.alive_count > 0, std::memory_order_release);
 }
 
-void on_command_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t, void* arg) {
+// the controller's heartbeats: their deadline (one liveliness lease) marks it stale
+void on_heartbeat(dds_entity_t rd, void* arg) {
+  auto* s = static_cast<DdsPlantLink::Impl*>(arg);
+  dexphase_msg_Heartbeat h{};
+  void* buf[1] = {&h};
+  dds_sample_info_t info;
+  while (dds_take(rd, buf, &info, 1, 1) > 0)
+    if (info.valid_data && h.role == 0) s->stale.store(false, std::memory_order_release);
+}
+
+void on_heartbeat_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t, void* arg) {
   static_cast<DdsPlantLink::Impl*>(arg)->stale.store(true, std::memory_order_release);
 }
 
@@ -88,8 +97,12 @@ DdsPlantLink::DdsPlantLink(const DdsOptions& options, const control::SensorLayou
   dds_listener_t* l = dds_create_listener(&s);
   dds_lset_data_available(l, on_command);
   dds_lset_liveliness_changed(l, on_command_liveliness);
-  dds_lset_requested_deadline_missed(l, on_command_deadline);
   s.command_reader = p.reader(p.topics().command, p.stream_qos(false), l);
+  dds_delete_listener(l);
+  l = dds_create_listener(&s);
+  dds_lset_data_available(l, on_heartbeat);
+  dds_lset_requested_deadline_missed(l, on_heartbeat_deadline);
+  s.heartbeat_reader = p.reader(p.topics().heartbeat, p.heartbeat_qos(false), l);
   dds_delete_listener(l);
   l = dds_create_listener(&s);
   dds_lset_data_available(l, on_hello);
@@ -103,7 +116,7 @@ DdsPlantLink::DdsPlantLink(const DdsOptions& options, const control::SensorLayou
   s.state_writer = p.writer(p.topics().state, p.stream_qos(true));
   s.hello_writer = p.writer(p.topics().hello, p.hello_qos());
   s.session_writer = p.writer(p.topics().session, p.session_qos());
-  s.heartbeat_writer = p.writer(p.topics().heartbeat, p.heartbeat_qos());
+  s.heartbeat_writer = p.writer(p.topics().heartbeat, p.heartbeat_qos(true));
 
   s.sender.start(
       {},

@@ -75,7 +75,10 @@ dds_qos_t* Participant::stream_qos(bool writer) const {
   dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
   dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-  dds_qset_deadline(q, ns(writer ? std::min(options_.writer_deadline, options_.stream_deadline) : options_.stream_deadline));
+  // no deadline QoS here: Cyclone 0.10 reschedules its timed-event thread for every sample
+  // of a stream with a deadline (a futex wake-up per sample, measured), which doubled the
+  // round trip; the sessions' watchdogs judge staleness from arrival times instead, and
+  // the heartbeat topic carries the deadline
   dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, ns(options_.liveliness_lease));
   set_stream_representation(q, writer);
   return q;
@@ -105,11 +108,15 @@ dds_qos_t* Participant::events_qos() const {
   return q;
 }
 
-dds_qos_t* Participant::heartbeat_qos() const {
+dds_qos_t* Participant::heartbeat_qos(bool writer) const {
   dds_qos_t* q = dds_create_qos();
   dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
   dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, ns(options_.liveliness_lease));
+  // 10 Hz heartbeats, deadline one liveliness lease (offered = requested); a reader hears
+  // the other side only, not its own participant's heartbeat
+  dds_qset_deadline(q, ns(options_.liveliness_lease));
+  if (!writer) dds_qset_ignorelocal(q, DDS_IGNORELOCAL_PARTICIPANT);
   return q;
 }
 

@@ -43,13 +43,15 @@ class Participant {
   int thread_priority() const { return priority_; }
 
   // QoS per topic (docs/hil.md); the caller owns the result (dds_delete_qos).
-  // state, command: best-effort, keep-last 1, deadline (requested by readers: stream_deadline,
-  // offered by writers: writer_deadline), automatic liveliness
+  // state, command: best-effort, keep-last 1, volatile, automatic liveliness (no deadline:
+  // see participant.cpp), XCDR1 written, XCDR1/XCDR2 read
   dds_qos_t* stream_qos(bool writer) const;
   dds_qos_t* hello_qos() const;     // reliable, transient-local, keep-last 1 per role
   dds_qos_t* session_qos() const;   // reliable, transient-local, keep-last 16
   dds_qos_t* events_qos() const;    // reliable, keep-last 256
-  dds_qos_t* heartbeat_qos() const; // best-effort, keep-last 1, liveliness
+  // best-effort, keep-last 1, automatic liveliness, deadline liveliness_lease; readers
+  // ignore their own participant
+  dds_qos_t* heartbeat_qos(bool writer) const;
 
   dds_entity_t writer(dds_entity_t topic, dds_qos_t* qos) const;  // deletes qos
   dds_entity_t reader(dds_entity_t topic, dds_qos_t* qos, dds_listener_t* listener) const;  // deletes qos

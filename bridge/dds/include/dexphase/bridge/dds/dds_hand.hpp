@@ -59,7 +59,8 @@ class DdsHand : public hil::ControllerLink {
   // passed (not realtime; benchmarks and set-up).
   std::uint64_t states_received() const;
   bool wait_for_state(std::uint64_t seen, std::chrono::nanoseconds timeout);
-  // Streams seen stale by the deadline QoS, samples refused by the codec (wrong layout).
+  // Deadlines of the hand side's heartbeats missed (docs/hil.md), samples refused by the codec
+  // (wrong layout).
   std::uint64_t deadline_misses() const;
   std::uint64_t bad_samples() const;
 

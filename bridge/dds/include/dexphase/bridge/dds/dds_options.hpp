@@ -15,14 +15,15 @@ struct DdsOptions {
   // environment variable when set, otherwise the shipped loopback configuration
   // (loopback_config(): no traffic leaves the machine).
   std::string config;
-  // deadline QoS of the state and command streams: a reader that sees no sample for this
-  // long reports the stream stale (watchdogs)
+  // Unused since the streams carry no deadline QoS (Cyclone 0.10 wakes its timed-event
+  // thread for every sample of a stream with a deadline; docs/hil.md): the sessions'
+  // watchdogs (state / command timeout) judge staleness from arrival times. Kept so that
+  // callers setting them still build.
   std::chrono::nanoseconds stream_deadline = std::chrono::milliseconds(50);
-  // deadline offered by the state and command writers: a reader matches only when it
-  // requests at least this (DDS deadline compatibility: offered <= requested)
   std::chrono::nanoseconds writer_deadline = std::chrono::milliseconds(20);
   // automatic liveliness lease of every writer: a side whose process stops is seen lost
-  // after this long at most
+  // after this long at most; also the deadline of the 10 Hz heartbeat topic (a side whose
+  // heartbeats stop for this long is seen lost: peer_alive() false)
   std::chrono::nanoseconds liveliness_lease = std::chrono::milliseconds(250);
   std::chrono::nanoseconds activation_timeout = std::chrono::seconds(3);
   // SCHED_FIFO priority of Cyclone's threads (receive, delivery, timed events, gc) and of
