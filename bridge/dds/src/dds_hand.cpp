@@ -46,8 +46,7 @@ struct DdsHand::Impl {
   detail::Signal state_signal;
   std::atomic<std::uint64_t> rx_session{0};
   std::atomic<bool> alive{false};
-  std::atomic<bool> stale{false};
-  std::atomic<std::uint64_t> deadline_misses{0};
+  detail::PeerHeartbeat heartbeat;  // the other side's heartbeats
   std::atomic<std::uint64_t> bad{0};
   std::atomic<std::uint64_t> heartbeats{0};
 
@@ -86,22 +85,6 @@ void on_state_liveliness(dds_entity_t, const dds_liveliness_changed_status_t sta
   static_cast<DdsHand::Impl*>(arg)->alive.store(status.alive_count > 0, std::memory_order_release);
 }
 
-// the hand side's heartbeats: their deadline (one liveliness lease) marks it stale
-void on_heartbeat(dds_entity_t rd, void* arg) {
-  auto* s = static_cast<DdsHand::Impl*>(arg);
-  dexphase_msg_Heartbeat h{};
-  void* buf[1] = {&h};
-  dds_sample_info_t info;
-  while (dds_take(rd, buf, &info, 1, 1) > 0)
-    if (info.valid_data && h.role == 1) s->stale.store(false, std::memory_order_release);
-}
-
-void on_heartbeat_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t, void* arg) {
-  auto* s = static_cast<DdsHand::Impl*>(arg);
-  s->deadline_misses.fetch_add(1);
-  s->stale.store(true, std::memory_order_release);
-}
-
 void on_hello(dds_entity_t rd, void* arg) {
   auto* s = static_cast<DdsHand::Impl*>(arg);
   dexphase_msg_Hello m{};
@@ -133,11 +116,8 @@ DdsHand::DdsHand(const DdsOptions& options, const control::SensorLayout& layout)
   dds_lset_liveliness_changed(l, on_state_liveliness);
   s.state_reader = p.reader(p.topics().state, p.stream_qos(false), l);
   dds_delete_listener(l);
-  l = dds_create_listener(&s);
-  dds_lset_data_available(l, on_heartbeat);
-  dds_lset_requested_deadline_missed(l, on_heartbeat_deadline);
-  s.heartbeat_reader = p.reader(p.topics().heartbeat, p.heartbeat_qos(false), l);
-  dds_delete_listener(l);
+  s.heartbeat.peer_role = 1;
+  s.heartbeat_reader = detail::heartbeat_reader(p, s.heartbeat);
   l = dds_create_listener(&s);
   dds_lset_data_available(l, on_hello);
   s.hello_reader = p.reader(p.topics().hello, p.hello_qos(), l);
@@ -287,7 +267,7 @@ bool DdsHand::write(const control::HandCommand& cmd) {
 }
 
 bool DdsHand::peer_alive() const {
-  return impl_->alive.load(std::memory_order_acquire) && !impl_->stale.load(std::memory_order_acquire);
+  return impl_->alive.load(std::memory_order_acquire) && impl_->heartbeat.ok();
 }
 std::uint64_t DdsHand::echoed_command_sequence() const { return impl_->last_meta.command_sequence; }
 std::chrono::nanoseconds DdsHand::received_at() const { return impl_->received_at; }
@@ -306,7 +286,7 @@ bool DdsHand::wait_for_state(std::uint64_t seen, std::chrono::nanoseconds timeou
   return impl_->state_signal.wait_past(seen, timeout);
 }
 
-std::uint64_t DdsHand::deadline_misses() const { return impl_->deadline_misses.load(); }
+std::uint64_t DdsHand::deadline_misses() const { return impl_->heartbeat.deadline_misses.load(); }
 std::uint64_t DdsHand::bad_samples() const { return impl_->bad.load(); }
 
 }  // namespace dexphase::bridge::dds

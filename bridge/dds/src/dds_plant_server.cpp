@@ -26,7 +26,7 @@ struct DdsPlantLink::Impl {
   detail::Inbox<hil::SessionMessage> messages;
   detail::Signal command_signal;
   std::atomic<bool> alive{false};
-  std::atomic<bool> stale{false};
+  detail::PeerHeartbeat heartbeat;  // the other side's heartbeats
   std::atomic<std::uint64_t> accepted{0};
   std::atomic<std::uint64_t> bad{0};
   std::atomic<std::uint64_t> heartbeats{0};
@@ -52,20 +52,6 @@ void on_command(dds_entity_t rd, void* arg) {
 
 void on_command_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
   static_cast<DdsPlantLink::Impl*>(arg)->alive.store(status.alive_count > 0, std::memory_order_release);
-}
-
-// the controller's heartbeats: their deadline (one liveliness lease) marks it stale
-void on_heartbeat(dds_entity_t rd, void* arg) {
-  auto* s = static_cast<DdsPlantLink::Impl*>(arg);
-  dexphase_msg_Heartbeat h{};
-  void* buf[1] = {&h};
-  dds_sample_info_t info;
-  while (dds_take(rd, buf, &info, 1, 1) > 0)
-    if (info.valid_data && h.role == 0) s->stale.store(false, std::memory_order_release);
-}
-
-void on_heartbeat_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t, void* arg) {
-  static_cast<DdsPlantLink::Impl*>(arg)->stale.store(true, std::memory_order_release);
 }
 
 void on_hello(dds_entity_t rd, void* arg) {
@@ -99,11 +85,8 @@ DdsPlantLink::DdsPlantLink(const DdsOptions& options, const control::SensorLayou
   dds_lset_liveliness_changed(l, on_command_liveliness);
   s.command_reader = p.reader(p.topics().command, p.stream_qos(false), l);
   dds_delete_listener(l);
-  l = dds_create_listener(&s);
-  dds_lset_data_available(l, on_heartbeat);
-  dds_lset_requested_deadline_missed(l, on_heartbeat_deadline);
-  s.heartbeat_reader = p.reader(p.topics().heartbeat, p.heartbeat_qos(false), l);
-  dds_delete_listener(l);
+  s.heartbeat.peer_role = 0;
+  s.heartbeat_reader = detail::heartbeat_reader(p, s.heartbeat);
   l = dds_create_listener(&s);
   dds_lset_data_available(l, on_hello);
   s.hello_reader = p.reader(p.topics().hello, p.hello_qos(), l);
@@ -181,7 +164,7 @@ void DdsPlantLink::publish_state(const control::SensorFrame& frame, std::uint64_
 }
 
 bool DdsPlantLink::peer_alive() const {
-  return impl_->alive.load(std::memory_order_acquire) && !impl_->stale.load(std::memory_order_acquire);
+  return impl_->alive.load(std::memory_order_acquire) && impl_->heartbeat.ok();
 }
 
 std::uint64_t DdsPlantLink::commands_received() const { return impl_->command_signal.count(); }

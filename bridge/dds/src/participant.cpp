@@ -75,11 +75,11 @@ dds_qos_t* Participant::stream_qos(bool writer) const {
   dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
   dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-  // no deadline QoS here: Cyclone 0.10 reschedules its timed-event thread for every sample
-  // of a stream with a deadline (a futex wake-up per sample, measured), which doubled the
-  // round trip; the sessions' watchdogs judge staleness from arrival times instead, and
-  // the heartbeat topic carries the deadline
-  dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, ns(options_.liveliness_lease));
+  // no deadline and no finite liveliness lease here: with either, Cyclone 0.10 does timed-
+  // event work for every sample (futex wake-ups and lock contention with its timed-event
+  // thread, measured per round trip); the sessions' watchdogs judge staleness from arrival
+  // times, and the 10 Hz heartbeat topic carries the deadline and the 250 ms lease.
+  // Liveliness stays automatic with an infinite lease: the writer is alive while matched.
   set_stream_representation(q, writer);
   return q;
 }
@@ -139,6 +139,41 @@ int effective_thread_priority_impl(const DdsOptions& options) {
   if (pthread_getschedparam(pthread_self(), &policy, &sp) != 0) return 0;
   if (policy != SCHED_FIFO && policy != SCHED_RR) return 0;
   return std::max(1, sp.sched_priority - 1);
+}
+
+namespace {
+
+void on_heartbeat(dds_entity_t rd, void* arg) {
+  auto* hb = static_cast<PeerHeartbeat*>(arg);
+  dexphase_msg_Heartbeat h{};
+  void* buf[1] = {&h};
+  dds_sample_info_t info;
+  while (dds_take(rd, buf, &info, 1, 1) > 0)
+    if (info.valid_data && h.role == hb->peer_role) hb->stale.store(false, std::memory_order_release);
+}
+
+void on_heartbeat_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t, void* arg) {
+  auto* hb = static_cast<PeerHeartbeat*>(arg);
+  hb->deadline_misses.fetch_add(1);
+  hb->stale.store(true, std::memory_order_release);
+}
+
+void on_heartbeat_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
+  auto* hb = static_cast<PeerHeartbeat*>(arg);
+  if (status.alive_count > 0) hb->seen.store(true, std::memory_order_release);
+  hb->alive.store(status.alive_count > 0, std::memory_order_release);
+}
+
+}  // namespace
+
+dds_entity_t heartbeat_reader(const Participant& p, PeerHeartbeat& hb) {
+  dds_listener_t* l = dds_create_listener(&hb);
+  dds_lset_data_available(l, on_heartbeat);
+  dds_lset_requested_deadline_missed(l, on_heartbeat_deadline);
+  dds_lset_liveliness_changed(l, on_heartbeat_liveliness);
+  const dds_entity_t r = p.reader(p.topics().heartbeat, p.heartbeat_qos(false), l);
+  dds_delete_listener(l);
+  return r;
 }
 
 void Sender::start(std::function<void()> flush, std::function<void()> idle, std::chrono::milliseconds idle_period,

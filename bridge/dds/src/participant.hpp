@@ -63,6 +63,25 @@ class Participant {
   Topics topics_;
 };
 
+// What a side knows of the other side's heartbeats: updated by a listener, read on the
+// tick (atomics).
+struct PeerHeartbeat {
+  std::uint8_t peer_role = 0;           // whose heartbeats count
+  std::atomic<bool> stale{false};       // its deadline was missed since the last heartbeat
+  std::atomic<bool> seen{false};        // a heartbeat writer was alive once
+  std::atomic<bool> alive{false};       // one is alive now (liveliness lease)
+  std::atomic<std::uint64_t> deadline_misses{0};
+  // false once heartbeats stopped (a peer without heartbeats is not judged by them)
+  bool ok() const {
+    return !stale.load(std::memory_order_acquire) &&
+           (!seen.load(std::memory_order_acquire) || alive.load(std::memory_order_acquire));
+  }
+};
+
+// A heartbeat reader on `p` whose listener keeps `hb` (not realtime; `hb` must outlive
+// the participant's listeners).
+dds_entity_t heartbeat_reader(const Participant& p, PeerHeartbeat& hb);
+
 // A thread that runs `flush` whenever woken (wake() is realtime: sem_post) and `idle`
 // every `idle_period` (heartbeats). The streams do not go through it (dds_write on the
 // tick); event records (reliable, rare) do.
