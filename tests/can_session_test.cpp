@@ -695,16 +695,30 @@ TEST(CanCli, IdenticalChainsThroughTheCommandLineOverCanFd) {
   ASSERT_EQ(sim_exit, 0) << slurp(dir + "/sim.log");
   const nlohmann::json sim_summary = read_json(dir + "/sim/summary.json");
 
-  const CliSession r = cli_session(scene, dir, fd_iface(), true, kCliRateHz);
+  // The guest's timing (one virtual CPU for both sessions, stalls when the host is loaded)
+  // now and then lets the grasp slip as the lift starts (`stripped`: about one session in
+  // five at 400 and 500 Hz; docs/can-protocol.md, known limits). Such a session is reported
+  // and a second one runs; the second must match.
+  const std::vector<Commit> want = commits_of(sim_summary);
+  CliSession r;
+  for (int attempt = 1; attempt <= 2; ++attempt) {
+    r = cli_session(scene, attempt == 1 ? dir : make_dir("identical_retry"), fd_iface(), true, kCliRateHz);
+    RecordProperty("attempts", attempt);
+    const std::vector<Commit> got = commits_of(r.summary);
+    if (got.size() == want.size() || attempt == 2) break;
+    std::printf("attempt %d: %zu commits, not the simulation's %zu; a second session runs:\n%s", attempt, got.size(),
+                want.size(), show(got).c_str());
+  }
   ASSERT_TRUE(r.summary.is_object()) << "no summary.json";
   EXPECT_EQ(r.run_exit, sim_exit);
   EXPECT_EQ(r.plant_exit, 0);
   EXPECT_EQ(r.summary.value("outcome", ""), sim_summary.value("outcome", "?"));
   EXPECT_EQ(r.summary.value("backend", ""), "can");
   EXPECT_EQ(r.summary.value("session_end", ""), "task_ended");
-  const double worst = expect_same_commits(commits_of(sim_summary), commits_of(r.summary), "over CAN FD (CLI)");
+  const double worst = expect_same_commits(want, commits_of(r.summary), "over CAN FD (CLI)");
   // events.jsonl: the same committed events (the parallel chains' first contacts may swap)
-  std::vector<std::string> ev_sim = event_commits(dir + "/sim/events.jsonl"), ev_can = event_commits(dir + "/can/events.jsonl");
+  const std::vector<std::string> ev_sim = event_commits(dir + "/sim/events.jsonl");
+  const std::vector<std::string> ev_can = event_commits(r.dir + "/can/events.jsonl");
   EXPECT_EQ(ev_sim.size(), ev_can.size());
   std::vector<std::string> a = ev_sim, b = ev_can;
   std::sort(a.begin(), a.end());
@@ -733,8 +747,8 @@ TEST(CanCli, IdenticalChainsThroughTheCommandLineOverCanFd) {
   std::snprintf(load_text, sizeof load_text, "bus load %.1f%% of CAN FD", 100.0 * want_load);
   EXPECT_GT(m.value("can.frames_rx", 0.0), m.value("ticks", 0.0));
   EXPECT_GT(m.value("timing.round_trips", 0.0), 0.5 * m.value("ticks", 0.0));
-  EXPECT_GT(csv_rows(dir + "/can/signals.csv"), 100u);
-  const std::vector<nlohmann::json> log = read_jsonl(dir + "/can/session.jsonl");
+  EXPECT_GT(csv_rows(r.dir + "/can/signals.csv"), 100u);
+  const std::vector<nlohmann::json> log = read_jsonl(r.dir + "/can/session.jsonl");
   ASSERT_FALSE(log.empty());
   EXPECT_EQ(log.back().value("kind", ""), "end");
   EXPECT_EQ(log.back().value("end", ""), "task_ended");
