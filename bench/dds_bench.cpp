@@ -19,17 +19,18 @@
 //    before and after the bridge's samples). Both run with the normal scheduler.
 //    Also counted: heap allocations on the writing thread in all the bridge's writes
 //    (cross-process: serialisation, Cyclone's write and send path).
-// 2. Timing of a 1 kHz session against the bare machine: first a bare loop (clock_nanosleep
-//    on absolute deadlines, no work: what cyclictest measures) at the same priority for
-//    the same duration, then the grasp_cube task held for --session-s seconds at 1 kHz by
-//    the controller (DdsHand + hil::ControllerSession) in this process against the Bullet
-//    plant (DdsPlantServer) in a child process, all with SCHED_FIFO 80 and mlockall when
+// 2. Timing of a 1 kHz session against the bare machine: a bare loop (clock_nanosleep on
+//    absolute deadlines, no work: what cyclictest measures) at the same priority for the
+//    same duration, in a thread of its own alongside the session (--baseline-first: before
+//    it), and the grasp_cube task held for --session-s seconds at 1 kHz by the controller
+//    (DdsHand + hil::ControllerSession) in this process against the Bullet plant
+//    (DdsPlantServer) in a child process, all with SCHED_FIFO 80 and mlockall when
 //    permitted (Cyclone's threads at 79). One table: share of cycles on time, p50/p99/max
 //    wake latency and period jitter of each loop, its involuntary context switches and
 //    page faults, the machine's CPU use in each phase (/proc/stat, with steal), and the
 //    ratio of each loop's on-time share to the bare loop's.
 //
-// Usage: dds_bench [--samples N] [--session-s S] [--no-session] [--no-round-trip] [--domain D]
+// Usage: dds_bench [--samples N] [--session-s S] [--no-session] [--no-round-trip] [--baseline-first] [--domain D]
 // Not part of ctest (shared, noisy machines).
 #include <pthread.h>
 #include <sched.h>
@@ -375,7 +376,6 @@ int plant_main(int domain, double seconds, int fd) {
   bridge::dds::DdsOptions dds;
   dds.domain = domain;
   dds.config = kLoopback;
-  dds.stream_deadline = std::chrono::milliseconds(100);
   const double rate = scene.spec.task.control_rate_hz;
   // before any DDS thread: Cyclone's threads then run one step below (thread_priority auto)
   const std::string w = hil::apply_realtime(hil::RtOptions{true, 80});
@@ -412,22 +412,27 @@ int plant_main(int domain, double seconds, int fd) {
   return 0;
 }
 
-int session(int domain, double seconds) {
+int session(int domain, double seconds, bool baseline_first) {
   control::LoadedScene scene = held_scene(seconds);
   if (!scene.ok()) {
     std::fprintf(stderr, "grasp_cube.yaml does not load\n");
     return 1;
   }
   const double rate = scene.spec.task.control_rate_hz;
-  std::vector<LoopRow> rows;
-  std::printf("\nbare loop: %.0f s at %.0f Hz ...\n", seconds, rate);
-  std::fflush(stdout);
-  rows.push_back(bare_loop(seconds, rate, 80));
+  std::vector<LoopRow> rows(1);
+  std::thread bare;
+  if (baseline_first) {
+    std::printf("\nbare loop: %.0f s at %.0f Hz ...\n", seconds, rate);
+    std::fflush(stdout);
+    rows[0] = bare_loop(seconds, rate, 80);
+  } else {
+    // alongside the session: both see the same moments of the machine
+    bare = std::thread([&] { rows[0] = bare_loop(seconds, rate, 80); });
+  }
 
   bridge::dds::DdsOptions dds;
   dds.domain = domain;
   dds.config = kLoopback;
-  dds.stream_deadline = std::chrono::milliseconds(100);
   hil::RtOptions rt;
   rt.realtime = true;
   int fds[2];
@@ -468,6 +473,7 @@ int session(int domain, double seconds) {
     u1 = thread_usage();
     c1 = cpu_times();
   }
+  if (bare.joinable()) bare.join();
   // back to the normal scheduler for the rest
   sched_param sp{};
   sched_setscheduler(0, SCHED_OTHER, &sp);
@@ -511,7 +517,7 @@ int session(int domain, double seconds) {
 int main(int argc, char** argv) {
   int samples = 20000;
   double session_s = 60.0;
-  bool run_session = true, run_rtt = true;
+  bool run_session = true, run_rtt = true, baseline_first = false;
   int domain = 150;
   if (argc == 3 && std::string(argv[1]) == "--pong") pong(std::atoi(argv[2]));
   if (argc == 5 && std::string(argv[1]) == "--plant") return plant_main(std::atoi(argv[2]), std::atof(argv[3]), std::atoi(argv[4]));
@@ -521,9 +527,10 @@ int main(int argc, char** argv) {
     else if (a == "--session-s" && i + 1 < argc) session_s = std::atof(argv[++i]);
     else if (a == "--no-session") run_session = false;
     else if (a == "--no-round-trip") run_rtt = false;
+    else if (a == "--baseline-first") baseline_first = true;
     else if (a == "--domain" && i + 1 < argc) domain = std::atoi(argv[++i]);
     else {
-      std::fprintf(stderr, "usage: dds_bench [--samples N] [--session-s S] [--no-session] [--no-round-trip] [--domain D]\n");
+      std::fprintf(stderr, "usage: dds_bench [--samples N] [--session-s S] [--no-session] [--no-round-trip] [--baseline-first] [--domain D]\n");
       return 2;
     }
   }
@@ -561,5 +568,5 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(ours.allocations), static_cast<unsigned long long>(ours.writes));
   }
   if (!run_session) return 0;
-  return session(domain + 2, session_s);
+  return session(domain + 2, session_s, baseline_first);
 }

@@ -25,6 +25,21 @@
 namespace dexphase {
 namespace {
 
+// Counts the allocations of the calling thread from its 200th to its 1200th cycle.
+struct CycleWindow {
+  std::uint64_t cycles = 0, allocations = 0;
+  void cycle() {
+    ++cycles;
+    if (cycles == 200) {
+      testing::AllocCounter::count = 0;
+      testing::AllocCounter::armed = true;
+    } else if (cycles == 1200) {
+      testing::AllocCounter::armed = false;
+      allocations = testing::AllocCounter::count;
+    }
+  }
+};
+
 TEST(HilDdsAlloc, ControllerLoopAllocatesNothing) {
   ASSERT_TRUE(testing::AllocCounter::available()) << "allocation counter unavailable (sanitizer build)";
   control::LoadedScene scene = control::load_scene_file(DEXPHASE_SCENES_DIR "/grasp_cube.yaml");
@@ -32,7 +47,6 @@ TEST(HilDdsAlloc, ControllerLoopAllocatesNothing) {
   bridge::dds::DdsOptions dds;
   dds.domain = 69;
   dds.prefix = "dexphase_alloc_test";
-  dds.stream_deadline = std::chrono::milliseconds(250);
   const double rate = scene.spec.task.control_rate_hz;
 
   // the plant
@@ -45,16 +59,9 @@ TEST(HilDdsAlloc, ControllerLoopAllocatesNothing) {
   po.max_duration_s = 30;
   po.command_timeout = std::chrono::milliseconds(250);  // this machine is shared: no false stops
   // the plant's cycles, counted through its step (once per cycle, on its loop's thread)
-  std::uint64_t plant_steps = 0, plant_allocations = 0;
+  CycleWindow plant_window;
   auto step = [&] {
-    ++plant_steps;
-    if (plant_steps == 200) {
-      testing::AllocCounter::count = 0;
-      testing::AllocCounter::armed = true;
-    } else if (plant_steps == 1200) {
-      testing::AllocCounter::armed = false;
-      plant_allocations = testing::AllocCounter::count;
-    }
+    plant_window.cycle();
     // the simulated hand's own step is not the transport's loop: Bullet allocates at
     // contact onset (new manifolds); a real hand's driver stands here instead
     const bool armed = testing::AllocCounter::armed;
@@ -82,26 +89,17 @@ TEST(HilDdsAlloc, ControllerLoopAllocatesNothing) {
   co.state_timeout = std::chrono::milliseconds(250);
   hil::ControllerSession session(hand, exec, hil::make_hello(hil::Role::kController, "controller", *scene.hand, layout, rate),
                                  co, &log);
-  std::uint64_t ticks = 0, allocations = 0;
-  session.on_tick([&](std::chrono::nanoseconds, const hil::TimingStats&) {
-    ++ticks;
-    if (ticks == 200) {
-      testing::AllocCounter::count = 0;
-      testing::AllocCounter::armed = true;
-    } else if (ticks == 1200) {
-      testing::AllocCounter::armed = false;
-      allocations = testing::AllocCounter::count;
-    }
-  });
+  CycleWindow window;
+  session.on_tick([&](std::chrono::nanoseconds, const hil::TimingStats&) { window.cycle(); });
   const hil::ControllerResult r = session.run(nullptr);
   plant.join();
   log.close(r.reason);
   EXPECT_EQ(r.end, hil::SessionEnd::kTaskEnded) << r.reason;
   EXPECT_EQ(exec.outcome_name(), "success");
-  ASSERT_GE(ticks, 1200u);
-  EXPECT_EQ(allocations, 0u) << "allocations in 1000 ticks of the controller's loop";
-  ASSERT_GE(plant_steps, 1200u);
-  EXPECT_EQ(plant_allocations, 0u) << "allocations in 1000 cycles of the plant's loop";
+  ASSERT_GE(window.cycles, 1200u);
+  EXPECT_EQ(window.allocations, 0u) << "allocations in 1000 ticks of the controller's loop";
+  ASSERT_GE(plant_window.cycles, 1200u);
+  EXPECT_EQ(plant_window.allocations, 0u) << "allocations in 1000 cycles of the plant's loop";
   EXPECT_EQ(bridge::dds::stream_pool_misses(), 0u) << "stream samples that did not fit the pool";
   EXPECT_GT(r.timing.round_trip.n, 1000u) << "commands came back as states";
 }
