@@ -78,7 +78,7 @@ dds_qos_t* Participant::stream_qos(bool writer) const {
   // no deadline and no finite liveliness lease here: with either, Cyclone 0.10 does timed-
   // event work for every sample (futex wake-ups and lock contention with its timed-event
   // thread, measured per round trip); the sessions' watchdogs judge staleness from arrival
-  // times, and the 10 Hz heartbeat topic carries the deadline and the 250 ms lease.
+  // times, and the 10 Hz heartbeat topic carries a 250 ms deadline.
   // Liveliness stays automatic with an infinite lease: the writer is alive while matched.
   set_stream_representation(q, writer);
   return q;
@@ -112,9 +112,11 @@ dds_qos_t* Participant::heartbeat_qos(bool writer) const {
   dds_qos_t* q = dds_create_qos();
   dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
-  dds_qset_liveliness(q, DDS_LIVELINESS_AUTOMATIC, ns(options_.liveliness_lease));
-  // 10 Hz heartbeats, deadline one liveliness lease (offered = requested); a reader hears
-  // the other side only, not its own participant's heartbeat
+  // 10 Hz heartbeats, deadline one liveliness lease (offered = requested): a side whose
+  // heartbeats stop for that long is lost. No finite liveliness lease: Cyclone renews a
+  // participant's automatic lease on every message it receives from it, streams included
+  // (measured: about 0.26 futex calls per round trip); automatic with an infinite lease.
+  // A reader hears the other side only, not its own participant's heartbeat.
   dds_qset_deadline(q, ns(options_.liveliness_lease));
   if (!writer) dds_qset_ignorelocal(q, DDS_IGNORELOCAL_PARTICIPANT);
   return q;

@@ -49,8 +49,8 @@ class Participant {
   dds_qos_t* hello_qos() const;     // reliable, transient-local, keep-last 1 per role
   dds_qos_t* session_qos() const;   // reliable, transient-local, keep-last 16
   dds_qos_t* events_qos() const;    // reliable, keep-last 256
-  // best-effort, keep-last 1, automatic liveliness, deadline liveliness_lease; readers
-  // ignore their own participant
+  // best-effort, keep-last 1, deadline liveliness_lease (no finite lease); readers ignore
+  // their own participant
   dds_qos_t* heartbeat_qos(bool writer) const;
 
   dds_entity_t writer(dds_entity_t topic, dds_qos_t* qos) const;  // deletes qos
@@ -69,7 +69,7 @@ struct PeerHeartbeat {
   std::uint8_t peer_role = 0;           // whose heartbeats count
   std::atomic<bool> stale{false};       // its deadline was missed since the last heartbeat
   std::atomic<bool> seen{false};        // a heartbeat writer was alive once
-  std::atomic<bool> alive{false};       // one is alive now (liveliness lease)
+  std::atomic<bool> alive{false};       // one is matched and alive now
   std::atomic<std::uint64_t> deadline_misses{0};
   // false once heartbeats stopped (a peer without heartbeats is not judged by them)
   bool ok() const {

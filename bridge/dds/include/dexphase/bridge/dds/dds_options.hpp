@@ -21,9 +21,9 @@ struct DdsOptions {
   // callers setting them still build.
   std::chrono::nanoseconds stream_deadline = std::chrono::milliseconds(50);
   std::chrono::nanoseconds writer_deadline = std::chrono::milliseconds(20);
-  // automatic liveliness lease of every writer: a side whose process stops is seen lost
-  // after this long at most; also the deadline of the 10 Hz heartbeat topic (a side whose
-  // heartbeats stop for this long is seen lost: peer_alive() false)
+  // the deadline of the 10 Hz heartbeat topic: a side whose heartbeats stop (or come
+  // late) for this long is seen lost (peer_alive() false). No writer has a finite
+  // liveliness lease (docs/hil.md: Cyclone renews it per received message).
   std::chrono::nanoseconds liveliness_lease = std::chrono::milliseconds(250);
   std::chrono::nanoseconds activation_timeout = std::chrono::seconds(3);
   // SCHED_FIFO priority of Cyclone's threads (receive, delivery, timed events, gc) and of
