@@ -189,7 +189,6 @@ int run_plant(const PlantArgs& args) {
     dds.domain = args.domain;
     dds.prefix = args.prefix;
     if (!args.dds_config.empty()) dds.config = "file://" + args.dds_config;
-    dds.stream_deadline = options.command_timeout;
     std::unique_ptr<bridge::dds::DdsPlantServer> server;
     try {
       server = std::make_unique<bridge::dds::DdsPlantServer>(*plant, hello, options, dds, log_ptr, advance);

@@ -20,7 +20,6 @@ class DdsTransport : public HilTransport {
     dds.domain = s.args.domain;
     dds.prefix = s.args.prefix;
     if (!s.args.dds_config.empty()) dds.config = "file://" + s.args.dds_config;
-    dds.stream_deadline = std::chrono::nanoseconds(std::llround(s.args.state_timeout_s * 1e9));
     domain_ = s.args.domain;
     try {
       hand_ = std::make_unique<bridge::dds::DdsHand>(dds, s.layout);

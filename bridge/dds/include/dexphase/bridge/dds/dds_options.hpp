@@ -15,12 +15,9 @@ struct DdsOptions {
   // environment variable when set, otherwise the shipped loopback configuration
   // (loopback_config(): no traffic leaves the machine).
   std::string config;
-  // Unused since the streams carry no deadline QoS (Cyclone 0.10 wakes its timed-event
-  // thread for every sample of a stream with a deadline; docs/hil.md): the sessions'
-  // watchdogs (state / command timeout) judge staleness from arrival times. Kept so that
-  // callers setting them still build.
-  std::chrono::nanoseconds stream_deadline = std::chrono::milliseconds(50);
-  std::chrono::nanoseconds writer_deadline = std::chrono::milliseconds(20);
+  // (The state and command streams carry no deadline QoS: Cyclone 0.10 wakes its
+  // timed-event thread for every sample of a stream with a deadline, docs/hil.md. The
+  // sessions' watchdogs, state / command timeout, judge staleness from arrival times.)
   // the deadline of the 10 Hz heartbeat topic: a side whose heartbeats stop (or come
   // late) for this long is seen lost (peer_alive() false). No writer has a finite
   // liveliness lease (docs/hil.md: Cyclone renews it per received message).
