@@ -24,7 +24,7 @@ target_link_libraries(dexphase PRIVATE nlohmann_json::nlohmann_json)
 target_sources(dexphase PRIVATE suite_command.cpp suite_spec.cpp suite_eval.cpp)
 target_link_libraries(dexphase PRIVATE nlohmann_json::nlohmann_json)
 # `dexphase plant` and `dexphase run --backend dds|can`: HIL sessions over Cyclone DDS and SocketCAN
-target_sources(dexphase PRIVATE plant_command.cpp run_hil.cpp run_dds.cpp run_can.cpp)
+target_sources(dexphase PRIVATE dds_args.cpp plant_command.cpp run_hil.cpp run_dds.cpp run_can.cpp)
 target_link_libraries(dexphase PRIVATE dexphase::bridge_dds dexphase::bridge_can)
 # `dexphase monitor`: a controller's events as they happen, from the bus
 target_sources(dexphase PRIVATE monitor_command.cpp)

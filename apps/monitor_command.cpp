@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "dds_args.hpp"
 #include "run_report.hpp"
 #include "dexphase/bridge/dds/event_monitor.hpp"
 #include "dexphase/hil/operator_stop.hpp"
@@ -26,9 +27,7 @@ using Json = nlohmann::ordered_json;
 using Item = bridge::dds::DdsEventMonitor::Item;
 
 struct MonitorArgs {
-  int domain = 0;
-  std::string prefix = "dexphase/hand";
-  std::string dds_config;
+  DdsArgs dds;
   std::string out;
   bool once = false;
   double idle_timeout_s = 0.0;
@@ -110,10 +109,7 @@ int run_monitor(const MonitorArgs& args) {
       return kExitFailure;
     }
   }
-  bridge::dds::DdsOptions dds;
-  dds.domain = args.domain;
-  dds.prefix = args.prefix;
-  if (!args.dds_config.empty()) dds.config = "file://" + args.dds_config;
+  const bridge::dds::DdsOptions dds = dds_options(args.dds);
   std::unique_ptr<bridge::dds::DdsEventMonitor> monitor;
   try {
     monitor = std::make_unique<bridge::dds::DdsEventMonitor>(dds);
@@ -122,7 +118,7 @@ int run_monitor(const MonitorArgs& args) {
     return kExitFailure;
   }
   const std::atomic<bool>& stop = hil::install_operator_stop();
-  std::cout << "monitor: watching " << args.prefix << " on DDS domain " << args.domain << std::endl;
+  std::cout << "monitor: watching " << args.dds.prefix << " on DDS domain " << args.dds.domain << std::endl;
 
   std::uint64_t watched = 0;  // the session being watched (its activation was seen), 0: none yet
   bool heard = false;
@@ -179,10 +175,7 @@ Command add_monitor_command(CLI::App& app) {
   auto args = std::make_shared<MonitorArgs>();
   CLI::App* sub = app.add_subcommand(
       "monitor", "Watch a controller's sessions on the bus: its events as they happen (docs/hil.md)");
-  sub->add_option("--domain", args->domain, "DDS domain id")->default_val(0)->check(CLI::Range(0, 232));
-  sub->add_option("--prefix", args->prefix, "DDS topic prefix")->default_val("dexphase/hand");
-  sub->add_option("--dds-config", args->dds_config,
-                  "Cyclone DDS configuration file (default: CYCLONEDDS_URI, else the loopback configuration)");
+  add_dds_options(*sub, args->dds);
   sub->add_option("--out", args->out, "Also write every record as a JSON line (the keys of events.jsonl)");
   sub->add_flag("--once", args->once, "End when the first session seen starting ends (stop or refusal)");
   sub->add_option("--idle-timeout", args->idle_timeout_s, "End when nothing was heard for this long (s; 0: never)")

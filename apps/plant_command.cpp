@@ -16,6 +16,7 @@
 #include <memory>
 
 #include "command.hpp"
+#include "dds_args.hpp"
 #include "run_can.hpp"
 #include "dexphase/bridge/can/can_hand.hpp"
 #include "dexphase/bridge/dds/dds_plant_server.hpp"
@@ -95,9 +96,7 @@ struct PlantArgs {
   bool fd = false;
   double rate_hz = 0.0;
   bool lockstep = false;
-  int domain = 0;
-  std::string prefix = "dexphase/hand";
-  std::string dds_config;
+  DdsArgs dds;
   bool realtime = false;
   bool once = false;
   std::string fallback = "hold";
@@ -185,10 +184,7 @@ int run_plant(const PlantArgs& args) {
               << ", " << rate << " Hz" << std::endl;
     result = session.run(&stop);
   } else {
-    bridge::dds::DdsOptions dds;
-    dds.domain = args.domain;
-    dds.prefix = args.prefix;
-    if (!args.dds_config.empty()) dds.config = "file://" + args.dds_config;
+    const bridge::dds::DdsOptions dds = dds_options(args.dds);
     std::unique_ptr<bridge::dds::DdsPlantServer> server;
     try {
       server = std::make_unique<bridge::dds::DdsPlantServer>(*plant, hello, options, dds, log_ptr, advance);
@@ -197,7 +193,7 @@ int run_plant(const PlantArgs& args) {
       return kExitFailure;
     }
     std::cout << "plant " << scene->spec.name << ": serving hand " << scene->hand->name() << " ("
-              << scene->hand->hash() << ") on DDS domain " << args.domain << ", " << rate << " Hz" << std::endl;
+              << scene->hand->hash() << ") on DDS domain " << args.dds.domain << ", " << rate << " Hz" << std::endl;
     result = server->run(&stop);
   }
   log.close(result.reason, "\"end\":\"" + std::string(hil::to_string(result.end)) + "\",\"sessions\":" +
@@ -230,10 +226,7 @@ Command add_plant_command(CLI::App& app) {
   sub->add_flag("--lockstep", args->lockstep,
                 "Step the world once per controller tick, by the commands' sequence numbers (the controller's "
                 "ticks pace the world; for machines that stall, e.g. a virtual one)");
-  sub->add_option("--domain", args->domain, "DDS domain id")->default_val(0)->check(CLI::Range(0, 232));
-  sub->add_option("--prefix", args->prefix, "DDS topic prefix")->default_val("dexphase/hand");
-  sub->add_option("--dds-config", args->dds_config,
-                  "Cyclone DDS configuration file (default: CYCLONEDDS_URI, else the loopback configuration)");
+  add_dds_options(*sub, args->dds, "transport dds: ");
   sub->add_flag("--realtime", args->realtime, "SCHED_FIFO and mlockall (a warning when not permitted)");
   sub->add_flag("--once", args->once, "End after the first session");
   sub->add_option("--fallback", args->fallback, "What the hand does when commands stop: hold or relax")

@@ -16,11 +16,8 @@ class DdsTransport : public HilTransport {
   std::string backend() const override { return "dds"; }
 
   hil::ControllerLink* open(const HilSession& s, int& exit_code) override {
-    bridge::dds::DdsOptions dds;
-    dds.domain = s.args.domain;
-    dds.prefix = s.args.prefix;
-    if (!s.args.dds_config.empty()) dds.config = "file://" + s.args.dds_config;
-    domain_ = s.args.domain;
+    const bridge::dds::DdsOptions dds = dds_options(s.args.dds);
+    domain_ = s.args.dds.domain;
     try {
       hand_ = std::make_unique<bridge::dds::DdsHand>(dds, s.layout);
     } catch (const std::runtime_error& e) {

@@ -116,10 +116,7 @@ std::string rate_problem(const control::SceneSpec& spec, double rate) {
 }  // namespace
 
 void add_hil_options(CLI::App& sub, HilArgs& args) {
-  sub.add_option("--domain", args.domain, "backend dds: DDS domain id")->default_val(0)->check(CLI::Range(0, 232));
-  sub.add_option("--prefix", args.prefix, "backend dds: topic prefix")->default_val("dexphase/hand");
-  sub.add_option("--dds-config", args.dds_config,
-                 "backend dds: Cyclone DDS configuration file (default: CYCLONEDDS_URI, else loopback only)");
+  add_dds_options(sub, args.dds, "backend dds: ");
   sub.add_option("--iface", args.iface, "backend can: the SocketCAN interface (docs/can-protocol.md)")
       ->default_val("vcan0");
   sub.add_flag("--fd", args.fd, "backend can: CAN FD frames (64-byte payloads); default classic CAN (8 bytes)");

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "command.hpp"
+#include "dds_args.hpp"
 #include "dexphase/control/hand_model.hpp"
 #include "dexphase/control/scene_spec.hpp"
 #include "dexphase/control/task.hpp"
@@ -23,9 +24,7 @@ namespace dexphase::apps {
 
 struct HilArgs {
   // --backend dds
-  int domain = 0;
-  std::string prefix = "dexphase/hand";
-  std::string dds_config;
+  DdsArgs dds;
   // --backend can
   std::string iface = "vcan0";
   bool fd = false;
