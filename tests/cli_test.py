@@ -7,31 +7,16 @@ CASE is one of the names in CASES; each runs on its own and exits 1 on a failure
 """
 import os
 import re
-import shutil
-import subprocess
 import sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "support"))
+import cli_harness  # noqa: E402
+from cli_harness import Failure, expect, expect_exit  # noqa: E402,F401
 
 DEXPHASE = SOURCE = WORK = DATA = ""
 
 
-class Failure(Exception):
-    pass
-
-
 def run(*args, env=None):
-    p = subprocess.run([DEXPHASE, *args], capture_output=True, text=True, timeout=60, env=env)
-    print("$ dexphase " + " ".join(args) + f"  -> exit {p.returncode}")
-    return p
-
-
-def expect(cond, what, p=None):
-    if not cond:
-        detail = f"\n--- stdout\n{p.stdout}--- stderr\n{p.stderr}" if p is not None else ""
-        raise Failure(what + detail)
-
-
-def expect_exit(p, code):
-    expect(p.returncode == code, f"expected exit {code}, got {p.returncode}", p)
+    return cli_harness.run(DEXPHASE, args, 60, env=env)
 
 
 def data(name):
@@ -219,31 +204,17 @@ CASES = {f.__name__: f for f in (
     graph_dot, graph_svg, graph_invalid, graph_svg_without_dot)}
 
 
-def main(argv):
+def lookup(case):
+    if case.startswith("example:"):
+        return lambda: example(case[len("example:"):])
+    return CASES.get(case)
+
+
+def setup(dexphase, source, work, extra):
     global DEXPHASE, SOURCE, WORK, DATA
-    if len(argv) != 5:
-        print(__doc__)
-        return 2
-    DEXPHASE, SOURCE, work_root, case = argv[1:]
+    DEXPHASE, SOURCE, WORK = dexphase, source, work
     DATA = os.path.join(SOURCE, "tests", "data")
-    # each case in a folder of its own, so cases can run in parallel
-    WORK = os.path.join(work_root, case.replace(os.sep, "_").replace(":", "_"))
-    shutil.rmtree(WORK, ignore_errors=True)
-    os.makedirs(WORK)
-    try:
-        if case.startswith("example:"):
-            example(case[len("example:"):])
-        elif case in CASES:
-            CASES[case]()
-        else:
-            print(f"unknown case {case}; cases: {', '.join(CASES)}")
-            return 2
-    except Failure as e:
-        print(f"FAILED {case}: {e}")
-        return 1
-    print(f"passed {case}")
-    return 0
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv))
+    sys.exit(cli_harness.main(sys.argv, __doc__, lookup, CASES, setup))

@@ -10,11 +10,13 @@ import csv
 import json
 import os
 import re
-import shutil
 import signal
 import subprocess
 import sys
 import time
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "support"))
+import cli_harness  # noqa: E402
+from cli_harness import Failure, expect  # noqa: E402
 
 DEXPHASE = SOURCE = WORK = ""
 DOMAIN = 0
@@ -23,18 +25,6 @@ STARTED = []  # every process a case started: none outlives the case
 # sensor-based ones may move by the bus's one-period command latency and the plant's
 # wall-clock phase against the controller's
 COMMIT_TOLERANCE_S = 0.02
-
-
-class Failure(Exception):
-    pass
-
-
-def expect(cond, what, *procs):
-    if not cond:
-        detail = ""
-        for p in procs:
-            detail += f"\n--- stdout\n{p['out']}\n--- stderr\n{p['err']}" if isinstance(p, dict) else f"\n{p}"
-        raise Failure(what + detail)
 
 
 def scene(name):
@@ -398,34 +388,19 @@ CASES = {
 }
 
 
-def main(argv):
+def setup(dexphase, source, work, extra):
     global DEXPHASE, SOURCE, WORK, DOMAIN
-    if len(argv) not in (5, 6):
-        print(__doc__)
-        return 2
-    DEXPHASE, SOURCE = os.path.abspath(argv[1]), os.path.abspath(argv[2])
-    case = argv[4]
-    DOMAIN = int(argv[5]) if len(argv) == 6 else 0
-    WORK = os.path.join(os.path.abspath(argv[3]), case)
-    shutil.rmtree(WORK, ignore_errors=True)
-    os.makedirs(WORK)
+    DEXPHASE, SOURCE, WORK = dexphase, source, work
+    DOMAIN = int(extra[0]) if extra else 0
     os.environ.pop("CYCLONEDDS_URI", None)  # the shipped loopback configuration
-    if case not in CASES:
-        print(f"unknown case {case}; cases: {', '.join(CASES)}")
-        return 2
-    try:
-        CASES[case]()
-    except Failure as e:
-        print(f"FAILED {case}: {e}")
-        return 1
-    finally:
-        for p in STARTED:
-            if p.poll() is None:
-                p.kill()
-                p.wait()
-    print(f"passed {case}")
-    return 0
+
+
+def cleanup():
+    for p in STARTED:
+        if p.poll() is None:
+            p.kill()
+            p.wait()
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv))
+    sys.exit(cli_harness.main(sys.argv, __doc__, CASES.get, CASES, setup, extra_args=1, cleanup=cleanup))

@@ -10,9 +10,10 @@ import json
 import math
 import os
 import re
-import shutil
-import subprocess
 import sys
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "support"))
+import cli_harness  # noqa: E402
+from cli_harness import Failure, expect, expect_exit  # noqa: E402,F401
 
 DEXPHASE = SOURCE = WORK = ""
 
@@ -20,24 +21,8 @@ SUMMARY_KEYS = ["outcome", "task_outcome", "reason", "fault", "duration_s", "sce
                 "alerts", "violations", "metrics", "phases", "events", "backend", "scene_file"]
 
 
-class Failure(Exception):
-    pass
-
-
 def run(*args, cwd=None):
-    p = subprocess.run([DEXPHASE, *args], capture_output=True, text=True, timeout=300, cwd=cwd)
-    print("$ dexphase " + " ".join(args) + f"  -> exit {p.returncode}")
-    return p
-
-
-def expect(cond, what, p=None):
-    if not cond:
-        detail = f"\n--- stdout\n{p.stdout}--- stderr\n{p.stderr}" if p is not None else ""
-        raise Failure(what + detail)
-
-
-def expect_exit(p, code):
-    expect(p.returncode == code, f"expected exit {code}, got {p.returncode}", p)
+    return cli_harness.run(DEXPHASE, args, 300, cwd=cwd)
 
 
 def scene(name):
@@ -239,26 +224,10 @@ CASES = {f.__name__: f for f in (
     clearance_signals_with_geometry, backend_can_no_interface, backend_can_over_budget, bad_scene, unknown_obstacle, help_run)}
 
 
-def main(argv):
+def setup(dexphase, source, work, extra):
     global DEXPHASE, SOURCE, WORK
-    if len(argv) != 5:
-        print(__doc__)
-        return 2
-    DEXPHASE, SOURCE, work_root, case = (os.path.abspath(a) if i < 3 else a for i, a in enumerate(argv[1:]))
-    WORK = os.path.join(work_root, case)
-    shutil.rmtree(WORK, ignore_errors=True)
-    os.makedirs(WORK)
-    if case not in CASES:
-        print(f"unknown case {case}; cases: {', '.join(CASES)}")
-        return 2
-    try:
-        CASES[case]()
-    except Failure as e:
-        print(f"FAILED {case}: {e}")
-        return 1
-    print(f"passed {case}")
-    return 0
+    DEXPHASE, SOURCE, WORK = dexphase, source, work
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv))
+    sys.exit(cli_harness.main(sys.argv, __doc__, CASES.get, CASES, setup))

@@ -9,28 +9,17 @@ Usage: suite_cli_test.py DEXPHASE SOURCE_DIR WORK_DIR CASE
 import json
 import os
 import re
-import shutil
-import subprocess
 import sys
 import xml.etree.ElementTree as ET
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "support"))
+import cli_harness  # noqa: E402
+from cli_harness import Failure, expect, expect_exit  # noqa: E402,F401
 
 DEXPHASE = SOURCE = WORK = ""
 
 
-class Failure(Exception):
-    pass
-
-
 def run(*args):
-    p = subprocess.run([DEXPHASE, *args], capture_output=True, text=True, timeout=280)
-    print("$ dexphase " + " ".join(args) + f"  -> exit {p.returncode}")
-    return p
-
-
-def expect(cond, what, p=None):
-    if not cond:
-        detail = f"\n--- stdout\n{p.stdout}--- stderr\n{p.stderr}" if p is not None else ""
-        raise Failure(what + detail)
+    return cli_harness.run(DEXPHASE, args, 280)
 
 
 def write(name, text):
@@ -236,23 +225,10 @@ def case_help_suite():
 CASES = {name[len("case_"):]: fn for name, fn in globals().items() if name.startswith("case_")}
 
 
-def main():
+def setup(dexphase, source, work, extra):
     global DEXPHASE, SOURCE, WORK
-    if len(sys.argv) != 5 or sys.argv[4] not in CASES:
-        print(__doc__ + "\ncases: " + " ".join(CASES))
-        return 2
-    DEXPHASE, SOURCE, work, case = sys.argv[1:]
-    WORK = os.path.join(work, case)
-    shutil.rmtree(WORK, ignore_errors=True)
-    os.makedirs(WORK)
-    try:
-        CASES[case]()
-    except Failure as e:
-        print(f"FAILED {case}: {e}")
-        return 1
-    print(f"passed {case}")
-    return 0
+    DEXPHASE, SOURCE, WORK = dexphase, source, work
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(cli_harness.main(sys.argv, __doc__, CASES.get, CASES, setup))
