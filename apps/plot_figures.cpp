@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include "run_report.hpp"
+
 namespace dexphase::apps {
 namespace {
 
@@ -39,12 +41,6 @@ std::string num(double v) {
   if (!std::isfinite(v)) return "NaN";
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.9g", v);
-  return buf;
-}
-
-std::string fixed(double v, int digits) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
   return buf;
 }
 

@@ -23,7 +23,6 @@ std::string percent(double x) {
 class CanTransport : public HilTransport {
  public:
   std::string backend() const override { return "can"; }
-  bool faults_with_reason() const override { return true; }
 
   hil::ControllerLink* open(const HilSession& s, int& exit_code) override {
     const double rate = s.spec.task.control_rate_hz;

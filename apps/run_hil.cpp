@@ -2,7 +2,6 @@
 
 #include <unistd.h>
 
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -34,61 +33,6 @@ struct TimingColumns {
         rtt(log.add_column("hil.round_trip_us")),
         missed(log.add_column("hil.missed_deadlines")) {}
   int wake, compute, rtt, missed;
-};
-
-// The link as the session sees it (for a transport whose faults carry a reason; it has no
-// records to publish), with one addition: when the transport faults with a
-// reason of its own (CAN: interface down, bus-off), the task enters its safe phase with
-// that reason, in the cycle that read the fault and before the session's own check (which
-// would record only "the hand left the active state"). The reason lands in events.jsonl,
-// summary.json (session_reason) and session.jsonl (a `session` line, state `fault`).
-class FaultReasonLink : public hil::ControllerLink {
- public:
-  // `reason` holds the copied reason: it must outlive the executive
-  FaultReasonLink(hil::ControllerLink& link, control::Executive& exec, hil::SessionLog& log, double rate_hz,
-                  std::array<char, 256>& reason)
-      : link_(link), exec_(exec), log_(log), period_(std::llround(1e9 / rate_hz)), reason_(reason) {}
-
-  control::SensorLayout layout() const override { return link_.layout(); }
-  bool activate(std::string* why) override { return link_.activate(why); }
-  void deactivate() override { link_.deactivate(); }
-  std::string fault_reason() const override { return link_.fault_reason(); }
-  control::HandState state() const override { return link_.state(); }
-  bool read(control::SensorFrame& out) override {
-    const bool fresh = link_.read(out);
-    if (!faulted_ && link_.state() == control::HandState::kFault) check_fault();
-    return fresh;
-  }
-  bool write(const control::HandCommand& cmd) override { return link_.write(cmd); }
-  void offer_hello(const hil::Hello& mine) override { link_.offer_hello(mine); }
-  std::optional<hil::Hello> wait_peer_hello(std::chrono::nanoseconds timeout) override {
-    return link_.wait_peer_hello(timeout);
-  }
-  void refuse(const std::string& reason) override { link_.refuse(reason); }
-  bool peer_alive() const override { return link_.peer_alive(); }
-  std::uint64_t echoed_command_sequence() const override { return link_.echoed_command_sequence(); }
-  std::chrono::nanoseconds received_at() const override { return link_.received_at(); }
-
- private:
-  // once per session, on the fault path (the reason is copied once)
-  void check_fault() {
-    if (exec_.status() != control::Executive::Status::kRunning) return;
-    const std::string why = link_.fault_reason();
-    if (why.empty()) return;  // a node reported a fault without a reason: the session's own check
-    faulted_ = true;
-    std::snprintf(reason_.data(), reason_.size(), "%s", why.c_str());
-    // this cycle's time: the previous tick's + one period
-    const std::chrono::nanoseconds t(std::llround(exec_.data().t_s() * 1e9) + period_);
-    exec_.enter_safe_phase(t, reason_.data());
-    log_.session(t, "fault", reason_.data());
-  }
-
-  hil::ControllerLink& link_;
-  control::Executive& exec_;
-  hil::SessionLog& log_;
-  std::int64_t period_;
-  bool faulted_ = false;
-  std::array<char, 256>& reason_;
 };
 
 // A control rate the scene's plant can run: the physics and the skin accelerometer rates
@@ -164,9 +108,7 @@ int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& o
   layout.fingers = static_cast<int>(model.fingers().size());
   layout.skin_samples_per_tick = std::max(1, static_cast<int>(std::lround(spec.sensors.skin_accel_rate_hz / rate)));
 
-  // the executive, as the simulation builds it (after the buffer of a transport's fault
-  // reason, which it may point to)
-  std::array<char, 256> fault_reason{};
+  // the executive, as the simulation builds it
   const Eigen::Isometry3d X_WB = spec.hand.base.isometry();
   control::ExecutiveOptions eo;
   eo.gravity_B = X_WB.linear().transpose() * spec.physics.gravity_m_per_s2;
@@ -217,9 +159,7 @@ int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& o
   hil::Hello hello = hil::make_hello(hil::Role::kController,
                                      "controller " + spec.name + " (pid " + std::to_string(getpid()) + ")", model,
                                      layout, rate);
-  FaultReasonLink fault_link(*bus, *exec, session_log, rate, fault_reason);
-  hil::ControllerLink& link = transport.faults_with_reason() ? fault_link : *bus;
-  hil::ControllerSession session(link, *exec, hello, co, &session_log);
+  hil::ControllerSession session(*bus, *exec, hello, co, &session_log);
   session.on_tick([&](std::chrono::nanoseconds t, const hil::TimingStats& timing) {
     signals.sample(t);
     log.set(timing_cols.wake, timing.last_wake_latency_us());

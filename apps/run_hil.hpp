@@ -66,9 +66,6 @@ class HilTransport {
   virtual void add_metrics(std::vector<std::pair<std::string, double>>& metrics) const = 0;
   // printed after the timing table (after the session); may be empty
   virtual std::string stats() const { return {}; }
-  // true when the link's faults carry their own reason (HandBackend::fault_reason): the
-  // task's safe phase is then entered with it (CAN: interface down, bus-off)
-  virtual bool faults_with_reason() const { return false; }
 };
 
 // Exit codes as `dexphase run`: 0 success; 1 failure, aborted (duration, safe phase), no

@@ -1,5 +1,6 @@
 // The transport-agnostic HIL pieces: handshake checks naming both sides, the watchdog,
-// the absolute-deadline clock, timing statistics, the mailbox and the session log.
+// the absolute-deadline clock, timing statistics, the mailbox, the session log, and the
+// controller session's ending on a link fault (against a scripted link).
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -8,6 +9,9 @@
 #include <sstream>
 #include <thread>
 
+#include "dexphase/control/executive.hpp"
+#include "dexphase/control/scene_loader.hpp"
+#include "dexphase/hil/controller_session.hpp"
 #include "dexphase/hil/handshake.hpp"
 #include "dexphase/hil/mailbox.hpp"
 #include "dexphase/hil/rt_loop.hpp"
@@ -205,6 +209,78 @@ TEST(SessionLog, RealtimePushesBecomeJsonLinesAndAKilledWriterLosesAtMostAFlush)
   EXPECT_EQ(n, 102);
   EXPECT_NE(last.find("\"kind\":\"end\""), std::string::npos);
   EXPECT_NE(last.find("\"end\":\"task_ended\""), std::string::npos);
+}
+
+// A link that answers the handshake, streams fresh frames, and reports a fault with a reason
+// of its own (as CanHand does on interface down or bus-off) from cycle `fault_at` on.
+class ScriptedLink : public ControllerLink {
+ public:
+  ScriptedLink(Hello peer, int fault_at) : peer_(std::move(peer)), fault_at_(fault_at) {}
+  control::SensorLayout layout() const override { return peer_.layout; }
+  bool activate(std::string*) override { return active_ = true; }
+  void deactivate() override { active_ = false; }
+  control::HandState state() const override {
+    if (!active_) return control::HandState::kInactive;
+    return reads_ >= fault_at_ ? control::HandState::kFault : control::HandState::kActive;
+  }
+  std::string fault_reason() const override { return reads_ >= fault_at_ ? "bus-off on CAN interface test0" : ""; }
+  bool read(control::SensorFrame& out) override {
+    ++reads_;
+    out.sequence = static_cast<std::uint64_t>(reads_);
+    return true;
+  }
+  bool write(const control::HandCommand&) override { return active_; }
+  void offer_hello(const Hello&) override {}
+  std::optional<Hello> wait_peer_hello(std::chrono::nanoseconds) override { return peer_; }
+  void refuse(const std::string&) override {}
+  bool peer_alive() const override { return true; }
+  std::uint64_t echoed_command_sequence() const override { return 0; }
+
+ private:
+  Hello peer_;
+  int fault_at_;
+  int reads_ = 0;
+  bool active_ = false;
+};
+
+TEST(ControllerSession, ALinkFaultWithAReasonIsTheSafePhasesReason) {
+  const control::LoadedScene scene = control::load_scene_file(DEXPHASE_SCENES_DIR "/grasp_cube.yaml");
+  ASSERT_TRUE(scene.ok());
+  control::SensorLayout layout;
+  layout.dof = scene.hand->dof();
+  layout.fingers = static_cast<int>(scene.hand->fingers().size());
+  layout.skin_samples_per_tick = 4;
+  control::Executive exec(scene.spec.task, *scene.hand, layout, control::Registry::builtin(), control::ExecutiveOptions{});
+  const double rate = scene.spec.task.control_rate_hz;
+  const Hello mine = make_hello(Role::kController, "controller (test)", *scene.hand, layout, rate);
+  Hello peer = make_hello(Role::kPlant, "hand (test)", *scene.hand, layout, rate);
+  ScriptedLink link(peer, 50);
+  ControllerOptions o;
+  o.duration_s = 2.0;
+  o.state_timeout = 1s;  // the fault, not staleness, must end it
+  o.safe_hold_s = 0.05;
+  const std::string path = ::testing::TempDir() + "/fault_session.jsonl";
+  SessionLog log;
+  log.open(path);
+  ControllerSession session(link, exec, mine, o, &log);
+  const ControllerResult r = session.run(nullptr);
+  log.close(r.reason, "");
+  EXPECT_EQ(r.end, SessionEnd::kHandFault);
+  EXPECT_STREQ(to_string(r.end), "hand_fault");
+  EXPECT_EQ(r.reason, "bus-off on CAN interface test0");
+  ASSERT_EQ(exec.status(), control::Executive::Status::kSafe);
+  ASSERT_NE(exec.safe_reason(), nullptr);
+  EXPECT_STREQ(exec.safe_reason(), "bus-off on CAN interface test0");
+  EXPECT_GE(r.ticks, 50u);
+  EXPECT_LT(r.session_s, 0.5);  // the fault at cycle 50 plus the safe hold, not the duration
+  std::ifstream in(path);
+  bool fault_line = false, watchdog_line = false;
+  for (std::string l; std::getline(in, l);) {
+    if (l.find("\"state\":\"fault\"") != std::string::npos && l.find("bus-off") != std::string::npos) fault_line = true;
+    if (l.find("\"kind\":\"watchdog\"") != std::string::npos) watchdog_line = true;
+  }
+  EXPECT_TRUE(fault_line) << "a session line {state: fault, reason} in " << path;
+  EXPECT_FALSE(watchdog_line) << "a fault is not a watchdog";
 }
 
 TEST(Realtime, NotPermittedIsAWarningNotAFailure) {

@@ -143,10 +143,22 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
     if (!safe) {
       const char* reason = nullptr;
       SessionEnd end = SessionEnd::kRunning;
+      // a link fault with its own reason (CAN: interface down, bus-off) is named as such, before
+      // the staleness and liveliness it causes; its text is copied once, on this fault path
+      auto link_fault = [&] {
+        if (link_.state() != control::HandState::kFault) return false;
+        const std::string text = link_.fault_reason();
+        if (text.empty()) return false;
+        std::snprintf(fault_reason_.data(), fault_reason_.size(), "%s", text.c_str());
+        return true;
+      };
       if (stop && stop->load(std::memory_order_relaxed)) {
         const int sig = operator_stop_signal();
         reason = sig == SIGINT ? kSigintReason : sig == SIGTERM ? kSigtermReason : kStopReason;
         end = SessionEnd::kOperatorStop;
+      } else if (link_fault()) {
+        reason = fault_reason_.data();
+        end = SessionEnd::kHandFault;
       } else if (state_wd.expired(woke)) {
         reason = kStaleReason;
         end = SessionEnd::kStateStale;
@@ -162,7 +174,9 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
         safe = true;
         safe_at = t;
         res.end = end;
-        if (end != SessionEnd::kOperatorStop) {
+        if (end == SessionEnd::kHandFault) {
+          if (log_) log_->session(t, "fault", reason);
+        } else if (end != SessionEnd::kOperatorStop) {
           res.safe_phase_latency_s = seconds(woke - last_fresh);
           if (log_) log_->watchdog(t, reason, seconds(woke - last_fresh));
         }

@@ -23,6 +23,7 @@ const char* to_string(SessionEnd e) {
     case SessionEnd::kStateStale: return "state_stale";
     case SessionEnd::kPeerLost: return "peer_lost";
     case SessionEnd::kHandInactive: return "hand_inactive";
+    case SessionEnd::kHandFault: return "hand_fault";
     case SessionEnd::kOperatorStop: return "operator_stop";
     case SessionEnd::kFault: return "fault";
     case SessionEnd::kRefused: return "refused";

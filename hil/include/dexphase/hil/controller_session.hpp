@@ -19,6 +19,7 @@
 // Nothing in the loop allocates or blocks (the tick hook must keep that rule too).
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <functional>
@@ -53,6 +54,7 @@ enum class SessionEnd {
   kStateStale,    // watchdog: no fresh state for state_timeout (safe phase)
   kPeerLost,      // watchdog: the hand's liveliness was lost (safe phase)
   kHandInactive,  // the hand side left the active state (its own watchdog or stop; safe phase)
+  kHandFault,     // the link reports a fault with a reason of its own (CAN: interface down, bus-off; safe phase)
   kOperatorStop,  // SIGINT / SIGTERM (safe phase)
   kFault,         // a task part threw on the tick path (safe phase)
   kRefused,       // handshake mismatch or activation refused
@@ -95,6 +97,7 @@ class ControllerSession {
   SessionLog* log_;
   TickHook hook_;
   TimingStats timing_;
+  std::array<char, 256> fault_reason_{};  // a link fault's reason, copied once: the executive points to it
 };
 
 }  // namespace dexphase::hil
