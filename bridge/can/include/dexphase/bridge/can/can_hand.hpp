@@ -96,9 +96,6 @@ class CanHand : public hil::ControllerLink {
   const BusLayout& bus() const { return bus_; }
   const BusLoad& load() const { return load_; }
   const CanStats& stats() const { return stats_; }
-  // The fault reason as a C string that lives as long as the hand (for
-  // Executive::enter_safe_phase); empty when no fault.
-  const char* fault_cstr() const { return fault_buf_.data(); }
 
  private:
   void pump(std::chrono::nanoseconds now);
