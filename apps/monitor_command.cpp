@@ -120,7 +120,7 @@ int run_monitor(const MonitorArgs& args) {
   const std::atomic<bool>& stop = hil::install_operator_stop();
   std::cout << "monitor: watching " << args.dds.prefix << " on DDS domain " << args.dds.domain << std::endl;
 
-  std::uint64_t watched = 0;  // the session being watched (its activation was seen), 0: none yet
+  std::uint64_t watched = 0;  // the session being watched (its start was seen), 0: none yet
   bool heard = false;
   auto last = std::chrono::steady_clock::now();
   const auto idle = std::chrono::duration<double>(args.idle_timeout_s);
@@ -150,7 +150,12 @@ int run_monitor(const MonitorArgs& args) {
       j["from"] = from;
       j["session_id"] = hex(m.session_id);
       j["reason"] = name(m.reason);
-      if (m.kind == hil::SessionMessage::Kind::kActivate && m.from == hil::Role::kController) watched = m.session_id;
+      // the session starts with the controller's activate, or the plant's answer to it, which
+      // may arrive first (DDS orders each writer's samples, not samples of different writers)
+      const bool starts = (m.kind == hil::SessionMessage::Kind::kActivate && m.from == hil::Role::kController) ||
+                          (m.kind == hil::SessionMessage::Kind::kAccept && m.from == hil::Role::kPlant) ||
+                          m.kind == hil::SessionMessage::Kind::kRefuse;  // a refused handshake starts and ends one
+      if (watched == 0 && starts) watched = m.session_id;
     }
     std::cout.flush();
     if (out) {

@@ -315,8 +315,13 @@ def monitor():
            "the safe phase with its reason", rm)
     expect(len({e["session_id"] for e in records}) == 1, "one session id on every record", rm)
     sessions = [(e["message"], e["from"]) for e in heard if e["kind"] == "session"]
-    expect(sessions == [("activate", "controller"), ("accept", "plant"), ("stop", "controller")],
-           f"the session's activation, acceptance and stop (heard {sessions})", rm)
+    # DDS keeps each writer's samples in order, not samples of different writers: the plant's
+    # accept may reach the monitor before the controller's activate that caused it
+    expect(sorted(sessions) == sorted([("activate", "controller"), ("accept", "plant"), ("stop", "controller")]),
+           f"the session's activation, acceptance and stop, each once (heard {sessions})", rm)
+    expect([m for m, f in sessions if f == "controller"] == ["activate", "stop"],
+           f"the controller's messages in the order it sent them (heard {sessions})", rm)
+    expect(sessions[-1] == ("stop", "controller"), f"the stop last (heard {sessions})", rm)
     expect("-(contact_left" in rm["out"] and "safe phase  Relax: operator stop (SIGINT)" in rm["out"],
            "printed as it happened", rm)
 
