@@ -13,10 +13,12 @@
 //    Baseline: `ddsperf ping` / `ddsperf pong` (listener mode, keep-last 1) on another
 //    domain with samples of the same size, both on the shipped loopback configuration,
 //    best-effort (-u, the streams' QoS) and reliable (ddsperf's default); ddsperf's
-//    latency is from its ping's write (time stamp in the sample) to its ping listener's
-//    receipt of the pong's echo: per round trip two listener wake-ups, as ours. The ratio
-//    is the bridge's median over the best-effort ddsperf median (per-second medians,
-//    before and after the bridge's samples). Both run with the normal scheduler.
+//    round trip is from its ping's write (time stamp in the sample) to its ping listener's
+//    receipt of the pong's echo: per round trip two listener wake-ups, as ours. ddsperf
+//    prints half of that interval (a one-way estimate); the bench doubles it and checks the
+//    factor against ddsperf's echo count (its pings go back to back). The ratio is the
+//    bridge's median over the median of the best-effort ddsperf per-second medians, taken
+//    between the bridge's blocks. Both run with the normal scheduler.
 //    Also counted: heap allocations on the writing thread in all the bridge's writes
 //    (cross-process: serialisation, Cyclone's write and send path).
 // 2. Timing of a 1 kHz session against the bare machine: a bare loop (clock_nanosleep on
@@ -202,8 +204,18 @@ RoundTrips bridge_round_trips(int domain, int samples, int rounds, const std::fu
   return rt;
 }
 
-// ddsperf's per-second medians (us), sample size `size`
-std::vector<double> ddsperf_medians(int domain, int size, int seconds, bool best_effort) {
+// ddsperf's figures, one per second of its ping (the first second skipped).
+// `ddsperf ping` prints (t_receipt - t_write) / 2 for each echo: half the round trip, an
+// estimate of the one-way latency (ddsperf.c, process_pong: update_roundtrip(..., (tnow -
+// source_timestamp) / 2, ...)). The round trip is twice its figures. Its ping writes the
+// next ping as soon as the echo arrives, so the count of echoes per second gives the mean
+// round trip independently: 1 s / cnt, printed next to 2 x mean as a check of the factor.
+struct DdsperfSecond {
+  double p50 = 0, p99 = 0, mean = 0;  // round trip (us): twice ddsperf's printed figures
+  double per_count = 0;               // 1 s / echoes that second (us)
+};
+
+std::vector<DdsperfSecond> ddsperf_seconds(int domain, int size, int seconds, bool best_effort) {
   setenv("CYCLONEDDS_URI", kLoopback.c_str(), 1);
   const std::string d = std::to_string(domain);
   std::fflush(stdout);
@@ -218,20 +230,38 @@ std::vector<double> ddsperf_medians(int domain, int size, int seconds, bool best
   }
   const std::string cmd = std::string("ddsperf ") + (best_effort ? "-u " : "") + "-i " + d + " -D " + std::to_string(seconds) + " ping size " + std::to_string(size) +
                           " 2>&1";
-  std::vector<double> medians;
+  std::vector<DdsperfSecond> out;
   if (FILE* p = popen(cmd.c_str(), "r")) {
     char line[1024];
     int n = 0;
+    // "... size 1444 mean 16.161us min 11.005us 50% 15.604us 90% 16.105us 99% 30.006us max 2032.918us cnt 30762"
     while (fgets(line, sizeof line, p)) {
-      const char* m = std::strstr(line, " 50% ");
-      if (std::strstr(line, " size ") && m && ++n > 1) medians.push_back(std::atof(m + 5));  // skip the first second
+      const char* mean = std::strstr(line, " mean ");
+      const char* p50 = std::strstr(line, " 50% ");
+      const char* p99 = std::strstr(line, " 99% ");
+      const char* cnt = std::strstr(line, " cnt ");
+      if (!std::strstr(line, " size ") || !mean || !p50 || !p99 || !cnt || ++n == 1) continue;  // skip the first second
+      DdsperfSecond s;
+      s.mean = 2.0 * std::atof(mean + 6);
+      s.p50 = 2.0 * std::atof(p50 + 5);
+      s.p99 = 2.0 * std::atof(p99 + 5);
+      const double c = std::atof(cnt + 5);
+      s.per_count = c > 0 ? 1e6 / c : std::nan("");
+      out.push_back(s);
     }
     pclose(p);
   }
   kill(pong_pid, SIGKILL);
   waitpid(pong_pid, nullptr, 0);
   unsetenv("CYCLONEDDS_URI");
-  return medians;
+  return out;
+}
+
+template <typename F>
+std::vector<double> field(const std::vector<DdsperfSecond>& v, F f) {
+  std::vector<double> r;
+  for (const DdsperfSecond& s : v) r.push_back(f(s));
+  return r;
 }
 
 // --- what the machine and a thread did during a phase
@@ -540,30 +570,37 @@ int main(int argc, char** argv) {
                 sizeof(dexphase_msg_HandState), sizeof(dexphase_msg_HandCommand), size);
     std::fflush(stdout);
     // ddsperf best-effort interleaved with the bridge's blocks; reliable before and after
-    std::vector<double> be, rel = ddsperf_medians(domain + 3, size, 4, false);
+    std::vector<DdsperfSecond> be, rel = ddsperf_seconds(domain + 3, size, 4, false);
     const RoundTrips ours = bridge_round_trips(domain, samples, 5, [&] {
-      const std::vector<double> v = ddsperf_medians(domain + 1, size, 3, true);
+      const std::vector<DdsperfSecond> v = ddsperf_seconds(domain + 1, size, 3, true);
       be.insert(be.end(), v.begin(), v.end());
     });
-    const std::vector<double> rel_after = ddsperf_medians(domain + 3, size, 4, false);
+    const std::vector<DdsperfSecond> rel_after = ddsperf_seconds(domain + 3, size, 4, false);
     rel.insert(rel.end(), rel_after.begin(), rel_after.end());
-    const double b = median(be), m = median(ours.arrival);
+    auto p50 = [](const DdsperfSecond& s) { return s.p50; };
+    auto p99 = [](const DdsperfSecond& s) { return s.p99; };
+    const double b = median(field(be, p50)), r = median(field(rel, p50)), m = median(ours.arrival);
     auto row = [](const char* name, const std::vector<double>& v) {
       std::printf("%-52s %10.1f %10.1f %10.1f\n", name, median(v), percentile(v, 0.99),
                   v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()));
     };
-    std::printf("%-52s %10s %10s %10s\n", "(us)", "p50", "p99", "max");
+    std::printf("%-52s %10s %10s %10s\n", "round trip (us)", "p50", "p99", "max");
     row("bridge: DdsHand write -> pong -> state arrives", ours.arrival);
     row("bridge: ... -> read by the waiting thread", ours.read);
     row("  of which: the write call (encode, dds_write)", ours.call);
     row("  write -> the pong's listener has the command", ours.there);
     row("  the pong's listener -> our listener has the state", ours.back);
-    std::printf("%-52s %10.1f %10s %10s   (median of %zu per-second medians, interleaved)\n", "ddsperf ping/pong, best-effort (-u)", b,
-                "-", "-", be.size());
-    std::printf("%-52s %10.1f %10s %10s   (median of %zu per-second medians, before/after)\n", "ddsperf ping/pong, reliable", median(rel),
-                "-", "-", rel.size());
-    std::printf("ratio bridge / ddsperf best-effort (medians): %.2f   (goal: within 1.5); / reliable: %.2f\n", m / b,
-                m / median(rel));
+    std::printf("%-52s %10.1f %10.1f %10s   (medians of %zu seconds, interleaved)\n",
+                "ddsperf ping/pong, best-effort (-u)", b, median(field(be, p99)), "-", be.size());
+    std::printf("%-52s %10.1f %10.1f %10s   (medians of %zu seconds, before/after)\n", "ddsperf ping/pong, reliable", r,
+                median(field(rel, p99)), "-", rel.size());
+    std::printf("ddsperf prints half the round trip; the round trip is twice it. Check, best-effort: mean 2 x %.1f = %.1f us,\n"
+                "1 s / echoes per second = %.1f us\n",
+                median(field(be, [](const DdsperfSecond& s) { return s.mean; })) / 2,
+                median(field(be, [](const DdsperfSecond& s) { return s.mean; })),
+                median(field(be, [](const DdsperfSecond& s) { return s.per_count; })));
+    std::printf("ratio bridge / ddsperf best-effort (round-trip medians): %.2f   (goal: within 1.5); / reliable: %.2f\n", m / b,
+                m / r);
     std::printf("heap allocations on the writing thread: %llu in %llu bridge writes\n",
                 static_cast<unsigned long long>(ours.allocations), static_cast<unsigned long long>(ours.writes));
   }
