@@ -161,6 +161,33 @@ TEST(AcquireLiftReplace, StrippedDuringLiftLoopsBackToAcquireThenSucceeds) {
   EXPECT_NEAR(r.final_object_z, 0.02, 3e-3);
 }
 
+// Behind a bus the hand applies each command a period after the state it was computed
+// from. At 400 Hz with that delay the task keeps the chain it has without it; the
+// squeeze loop's low-pass is what keeps it (without it the squeeze rings, the tips
+// micro-slip and the grasp is stripped as the lift starts).
+TEST(AcquireLiftReplace, OnePeriodOfCommandDelayAt400HzKeepsTheChain) {
+  const std::vector<Override> at400 = {{"task.control_rate_hz", "400"}};
+  std::vector<Override> delayed = at400;
+  delayed.push_back({"physics.command_delay_periods", "1"});
+  const RunResult ref = run_task(at400);
+  const RunResult r = run_task(delayed);
+  std::printf("no delay: %s\none period: %s\n", ref.describe().c_str(), r.describe().c_str());
+  ASSERT_EQ(ref.outcome, Outcome::kSuccess) << ref.describe();
+  ASSERT_EQ(r.outcome, Outcome::kSuccess) << r.describe();
+  EXPECT_EQ(r.commits_of_event.count("stripped"), 0u) << r.describe();
+  EXPECT_EQ(r.entered, ref.entered) << r.describe();
+  EXPECT_NEAR(r.end_t, ref.end_t, 0.1) << r.describe();
+  EXPECT_GT(r.max_lift_m, 0.02);
+
+  std::vector<Override> unfiltered = delayed;
+  unfiltered.push_back({"task.phases.Lift.law.squeeze_filter_hz", "0"});
+  const RunResult u = run_task(unfiltered);
+  std::printf("one period, squeeze unfiltered: %s\n", u.describe().c_str());
+  EXPECT_GE(u.commits_of_event.count("stripped"), 1u) << "the delay no longer strips the unfiltered grasp; "
+                                                          "this test no longer shows what the filter is for\n"
+                                                       << u.describe();
+}
+
 TEST(AcquireLiftReplace, Figure5TransitionWithAndWithoutTheAlert) {
   const RunResult with = run_task();
   const RunResult without = run_task({{"task.phases.Lower.alerts", "{}"}});

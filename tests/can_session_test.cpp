@@ -695,10 +695,11 @@ TEST(CanCli, IdenticalChainsThroughTheCommandLineOverCanFd) {
   ASSERT_EQ(sim_exit, 0) << slurp(dir + "/sim.log");
   const nlohmann::json sim_summary = read_json(dir + "/sim/summary.json");
 
-  // The guest's timing (one virtual CPU for both sessions, stalls when the host is loaded)
-  // now and then lets the grasp slip as the lift starts (`stripped`: about one session in
-  // five at 400 and 500 Hz; docs/can-protocol.md, known limits). Such a session is reported
-  // and a second one runs; the second must match.
+  // The guest's timing (one virtual CPU for both sessions, stalls of tens of milliseconds
+  // when the host is loaded) can change a session's chain; before the object law's squeeze
+  // low-pass the grasp slipped as the lift started in about one session in five
+  // (docs/can-protocol.md, known limits). A session whose chain differs is reported and a
+  // second one runs; the second must match.
   const std::vector<Commit> want = commits_of(sim_summary);
   CliSession r;
   for (int attempt = 1; attempt <= 2; ++attempt) {

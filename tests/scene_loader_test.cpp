@@ -408,6 +408,18 @@ TEST(SceneLoader, RateNotPositive) {
             (Strings{"test.yaml:12:20: error: task.control_rate_hz: expected a number > 0, got -5"}));
 }
 
+TEST(SceneLoader, CommandDelayIsAWholeNumberOfPeriodsUpTo16) {
+  const auto s = load(kBase + "physics: {command_delay_periods: 2}\n");
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  EXPECT_EQ(s.spec.physics.command_delay_periods, 2);
+  EXPECT_EQ(load(kBase).spec.physics.command_delay_periods, 0);
+  const auto too_many = load(kBase + "physics: {command_delay_periods: 17}\n");
+  EXPECT_EQ(errors(too_many),
+            (Strings{"test.yaml:12:34: error: physics.command_delay_periods: expected a number in [0, 16], got 17"}));
+  EXPECT_FALSE(load(kBase + "physics: {command_delay_periods: 0.5}\n").ok());
+  EXPECT_FALSE(load(kBase + "physics: {command_delay_periods: -1}\n").ok());
+}
+
 TEST(SceneLoader, PhysicsRateNotAMultipleOfControlRate) {
   EXPECT_EQ(errors(load(kBase + "physics: {rate_hz: 2500}\n")),
             (Strings{"test.yaml:12:20: error: physics.rate_hz: the physics rate 2500 Hz is not a whole multiple of "

@@ -1,10 +1,11 @@
 // The simulated closed loop allocates nothing once running: the World's substeps (joint
 // controllers, contact processing, sensor models), the sensor sample, SimHand's read and
-// write and the executive's tick. Bullet grows its pools when a contact first appears, so
-// the count starts once the grasp has closed.
+// write (with and without a command delay) and the executive's tick. Bullet grows its
+// pools when a contact first appears, so the count starts once the grasp has closed.
 #include <gtest/gtest.h>
 
 #include <string>
+#include <vector>
 
 #include "dexphase/sim/simulation.hpp"
 #include "support/alloc_counter.hpp"
@@ -20,8 +21,14 @@ class SimAllocation : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(SimAllocation, ClosedLoopTicksDoNotAllocate) {
   if (!testing::AllocCounter::available()) GTEST_SKIP() << "no allocation counter under AddressSanitizer";
-  auto scene = load_scene(GetParam());
+  const std::string param = GetParam();
+  const bool delayed = param.find("+delay") != std::string::npos;  // the hand's command delay ring too
+  auto scene = load_scene(param.substr(0, param.find('+')),
+                          delayed ? std::vector<control::Override>{{"physics.command_delay_periods", "2"}}
+                                  : std::vector<control::Override>{});
+  ASSERT_TRUE(scene.ok()) << scene.diagnostics.str();
   Simulation sim(scene);
+  ASSERT_EQ(sim.hand().command_delay_periods(), delayed ? 2 : 0);
   for (int i = 0; i < 1200; ++i) sim.step();
   ASSERT_FALSE(sim.finished());
   std::uint64_t bare = 0, closed = 0;
@@ -46,9 +53,10 @@ TEST_P(SimAllocation, ClosedLoopTicksDoNotAllocate) {
   EXPECT_EQ(closed, 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, SimAllocation, ::testing::Values("grasp_cube.yaml", "obstacles.yaml"),
+INSTANTIATE_TEST_SUITE_P(Scenes, SimAllocation, ::testing::Values("grasp_cube.yaml", "obstacles.yaml", "grasp_cube.yaml+delay"),
                          [](const ::testing::TestParamInfo<const char*>& p) {
-                           return std::string(p.param).substr(0, std::string(p.param).find('.'));
+                           const std::string s(p.param);
+                           return s.substr(0, s.find('.')) + (s.find("+delay") != std::string::npos ? "_delayed" : "");
                          });
 
 }  // namespace

@@ -93,6 +93,50 @@ TEST(SimHand, ActiveHandStoresCommandsForTheNextStep) {
   EXPECT_EQ(w.ground_truth().tau.norm(), 0.0);
 }
 
+TEST(SimHand, CommandDelayAppliesEachCommandThatManyWritesLater) {
+  auto s = two_finger_scene();
+  s.spec.physics.command_delay_periods = 2;
+  World w(s.spec, *s.hand);
+  SimHand hand(w);
+  EXPECT_EQ(hand.command_delay_periods(), 2);
+  std::string why;
+  ASSERT_TRUE(hand.activate(&why));
+  control::HandCommand c = push_command(4);
+  auto write = [&](std::uint64_t seq) {
+    c.sequence = seq;
+    c.q_des.setConstant(0.01 * static_cast<double>(seq));
+    return hand.write(c);
+  };
+  // the first two writes: the hand keeps the relaxed command
+  ASSERT_TRUE(write(1));
+  EXPECT_EQ(hand.command().kp.norm(), 0.0);
+  ASSERT_TRUE(write(2));
+  EXPECT_EQ(hand.command().kp.norm(), 0.0);
+  EXPECT_EQ(hand.command().sequence, 0u);
+  // from the third on, the one written two writes before, whole
+  ASSERT_TRUE(write(3));
+  EXPECT_EQ(hand.command().sequence, 1u);
+  EXPECT_DOUBLE_EQ(hand.command().q_des[0], 0.01);
+  EXPECT_EQ(hand.command().kp, c.kp);
+  // a refused command does not enter the queue
+  control::HandCommand wrong;
+  wrong.resize(3);
+  EXPECT_FALSE(hand.write(wrong));
+  ASSERT_TRUE(write(4));
+  EXPECT_EQ(hand.command().sequence, 2u);
+  ASSERT_TRUE(write(5));
+  EXPECT_EQ(hand.command().sequence, 3u);
+  EXPECT_DOUBLE_EQ(hand.command().q_des[3], 0.03);
+  // deactivation drops what is pending: a new activation starts relaxed again
+  hand.deactivate();
+  ASSERT_TRUE(hand.activate(&why));
+  ASSERT_TRUE(write(6));
+  ASSERT_TRUE(write(7));
+  EXPECT_EQ(hand.command().kp.norm(), 0.0);
+  ASSERT_TRUE(write(8));
+  EXPECT_EQ(hand.command().sequence, 6u);
+}
+
 TEST(SimHand, EachFrameIsReadOnce) {
   auto s = two_finger_scene();
   World w(s.spec, *s.hand);

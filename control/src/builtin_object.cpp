@@ -5,8 +5,9 @@
 //   W     = [ K (x_d - c) + D (xd_d - v_c) + m (xdd_d - g) ;      object wrench about c
 //             K_r err(R_d, R) + D_r (w_d - w) ]
 //   f_ext = G^+ W                                                 contact forces for W
-//   s_i   = max(0, f_sq + k_sq (f_sq - n_i . [(I - G^+ G) a]_i))   squeeze per contact,
-//           a = -f_tip (measured forces the tips apply), n_i = unit(c - p_i)
+//   s_i   = max(0, f_sq + k_sq (f_sq - LP(n_i . [(I - G^+ G) a]_i)))   squeeze per contact,
+//           a = -f_tip (measured forces the tips apply), n_i = unit(c - p_i),
+//           LP a first-order low-pass (squeeze_filter_hz, default 10 Hz)
 //   f_int = (I - G^+ G) [s_1 n_1; ...; s_n n_n]                    internal: zero net wrench
 //   tau   = J_c,i^T (f_ext,i + f_int,i) + g(q) + B qd
 //
@@ -18,6 +19,15 @@
 // stretched finger a small joint damping is a large damping of the tip along the finger,
 // which would make the object lag its setpoint by millimetres per cm/s. The object
 // impedance's own damping D remains.
+//
+// The squeeze loop closes on the measured tip forces. The contact and the fingers ring at
+// about 60 Hz; behind a bus, where the hand applies each command a period after the state
+// it was computed from, the unfiltered loop feeds that ringing back in phase: at 400 Hz with
+// one period of delay the squeeze oscillates, the tips micro-slip and acquire_lift_replace's
+// grasp is stripped as the lift starts (reproducible in simulation with
+// physics.command_delay_periods: 1). The low-pass keeps the loop's correction of slow force
+// errors and takes it out of the contact's band. It restarts from the measured force on
+// the phase's first tick.
 //
 // Cooperative fingers, free motion or constrained by the environment.
 #include <algorithm>
@@ -39,6 +49,7 @@ struct ObjectParams {
   bool gravity = true;
   std::optional<double> contact_radius_m;  // default: the tip link's sphere at the tip point
   bool damping_compensation = true;        // cancel the model's joint damping
+  double squeeze_filter_hz = 10.0;         // low-pass of the measured squeeze force (0: none)
 };
 
 class ObjectImpedance final : public ControlLaw {
@@ -50,7 +61,7 @@ class ObjectImpedance final : public ControlLaw {
         f_ext_(Eigen::VectorXd::Zero(3 * n_)), f_int_(Eigen::VectorXd::Zero(3 * n_)),
         q_sq_(Eigen::VectorXd::Zero(3 * n_)), a_(Eigen::VectorXd::Zero(3 * n_)), a_int_(Eigen::VectorXd::Zero(3 * n_)),
         scratch_tips_(Eigen::VectorXd::Zero(3 * n_)), scratch_xd_(Eigen::VectorXd::Zero(3 * n_)), scratch_P_(Points3::Zero(3, n_)), scratch_V_(Points3::Zero(3, n_)),
-        J_c_(3, hand.dof()) {
+        J_c_(3, hand.dof()), squeeze_lp_(static_cast<std::size_t>(n_), 0.0) {
     J_c_.setZero();
     for (int f : fingers_)
       radius_.push_back(p_.contact_radius_m ? *p_.contact_radius_m : tip_sphere_radius(hand, f));
@@ -122,11 +133,21 @@ class ObjectImpedance final : public ControlLaw {
     for (int i = 0; i < n_; ++i) a_.segment<3>(3 * i) = -dm.tip_force_B(fingers_[static_cast<std::size_t>(i)]);
     grasp_.project_internal(a_, a_int_);
     const double f_sq = sp.f[0];
+    // the filter continues from the last tick, else (a phase's first tick) restarts
+    const bool continuing = have_tick_ && last_tick_ + 1 == dm.tick_count();
+    have_tick_ = true;
+    last_tick_ = dm.tick_count();
+    const double alpha = 1.0 - std::exp(-2.0 * M_PI * p_.squeeze_filter_hz * dm.dt_s());
     for (int i = 0; i < n_; ++i) {
       const Eigen::Vector3d r = c - P_.col(i);
       const Eigen::Vector3d n = r.norm() > 0.0 ? Eigen::Vector3d(r.normalized()) : Eigen::Vector3d::Zero();
       normals_.col(i) = n;
-      const double measured = n.dot(a_int_.segment<3>(3 * i));
+      double measured = n.dot(a_int_.segment<3>(3 * i));
+      if (p_.squeeze_filter_hz > 0.0) {
+        double& lp = squeeze_lp_[static_cast<std::size_t>(i)];
+        lp = continuing ? lp + alpha * (measured - lp) : measured;
+        measured = lp;
+      }
       const double s = std::max(0.0, f_sq + p_.squeeze_gain * (f_sq - measured));
       q_sq_.segment<3>(3 * i) = s * n;
     }
@@ -215,6 +236,9 @@ class ObjectImpedance final : public ControlLaw {
   mutable Points3 scratch_P_, scratch_V_;
   Eigen::Matrix<double, 3, Eigen::Dynamic> J_c_;  // contact-point Jacobian (3 x dof)
   std::vector<double> radius_;                    // per finger (m)
+  std::vector<double> squeeze_lp_;                // low-passed measured squeeze per contact (N)
+  bool have_tick_ = false;
+  std::uint64_t last_tick_ = 0;
 };
 
 std::unique_ptr<ControlLaw> make_object_impedance(YamlReader& rd, const BuildContext& ctx) {
@@ -237,6 +261,7 @@ std::unique_ptr<ControlLaw> make_object_impedance(YamlReader& rd, const BuildCon
   p.gravity = rd.boolean("gravity_compensation", true);
   p.contact_radius_m = rd.optional_number("contact_radius_m", Range::at_least(0.0));
   p.damping_compensation = rd.boolean("damping_compensation", true);
+  p.squeeze_filter_hz = rd.number("squeeze_filter_hz", p.squeeze_filter_hz, Range::at_least(0.0));
   return std::make_unique<ObjectImpedance>(ctx.hand, ctx.fingers, p);
 }
 
@@ -254,7 +279,8 @@ void register_object_laws(Registry& r) {
              "squeeze_gain (default 0.5), max_tip_force_n (N, default 10), gravity_compensation (default true), "
              "contact_radius_m (m, default: the radius of the tip link's sphere at the tip point, else 0), "
              "damping_compensation (cancel the model's joint damping at the measured joint velocities, default "
-             "true)"});
+             "true), squeeze_filter_hz (Hz, default 10: first-order low-pass of the measured squeeze force the "
+             "squeeze loop closes on; 0: none)"});
 }
 
 }  // namespace dexphase::control::builtin

@@ -371,6 +371,7 @@ class SceneReader {
     p.physics_rate_hz = r.number("rate_hz", p.physics_rate_hz, kPositive);
     p.gravity_m_per_s2 = r.vec3("gravity", p.gravity_m_per_s2);
     p.solver_iterations = r.integer("solver_iterations", p.solver_iterations, {1.0, std::nullopt, false});
+    p.command_delay_periods = r.integer("command_delay_periods", p.command_delay_periods, {0.0, 16.0, false});
     const YAML::Node seed = r.child("seed");
     if (seed.IsDefined()) {
       bool ok = seed.IsScalar() && !seed.Scalar().empty() && seed.Scalar()[0] != '-';

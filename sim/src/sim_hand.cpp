@@ -1,13 +1,37 @@
 #include "dexphase/sim/sim_hand.hpp"
 
+#include <algorithm>
+
 namespace dexphase::sim {
 
-SimHand::SimHand(const World& world) : world_(world) { cmd_.resize(world.hand().dof()); }
+namespace {
+
+void copy_command(const control::HandCommand& from, control::HandCommand& to) {
+  to.stamp = from.stamp;
+  to.sequence = from.sequence;
+  to.tau_ff = from.tau_ff;  // same sizes: Eigen copies without allocating
+  to.q_des = from.q_des;
+  to.qd_des = from.qd_des;
+  to.kp = from.kp;
+  to.kd = from.kd;
+}
+
+}  // namespace
+
+SimHand::SimHand(const World& world) : world_(world) {
+  const int dof = world.hand().dof();
+  cmd_.resize(dof);
+  pending_.resize(static_cast<std::size_t>(std::max(0, world.scene().physics.command_delay_periods)));
+  for (control::HandCommand& c : pending_) c.resize(dof);
+}
 
 control::SensorLayout SimHand::layout() const { return world_.layout(); }
 
 bool SimHand::activate(std::string* /*why*/) {
-  if (state_ != control::HandState::kActive) cmd_.relax();
+  if (state_ != control::HandState::kActive) {
+    cmd_.relax();
+    writes_ = 0;
+  }
   state_ = control::HandState::kActive;
   return true;
 }
@@ -15,6 +39,7 @@ bool SimHand::activate(std::string* /*why*/) {
 void SimHand::deactivate() {
   state_ = control::HandState::kInactive;
   cmd_.relax();
+  writes_ = 0;
 }
 
 bool SimHand::read(control::SensorFrame& out) {
@@ -38,13 +63,15 @@ bool SimHand::write(const control::HandCommand& cmd) {
   if (cmd.tau_ff.size() != dof || cmd.q_des.size() != dof || cmd.qd_des.size() != dof || cmd.kp.size() != dof ||
       cmd.kd.size() != dof)
     return false;
-  cmd_.stamp = cmd.stamp;
-  cmd_.sequence = cmd.sequence;
-  cmd_.tau_ff = cmd.tau_ff;
-  cmd_.q_des = cmd.q_des;
-  cmd_.qd_des = cmd.qd_des;
-  cmd_.kp = cmd.kp;
-  cmd_.kd = cmd.kd;
+  if (pending_.empty()) {
+    copy_command(cmd, cmd_);
+    return true;
+  }
+  // the slot of the command written pending_.size() writes ago: apply it, then reuse it
+  control::HandCommand& slot = pending_[writes_ % pending_.size()];
+  if (writes_ >= pending_.size()) copy_command(slot, cmd_);
+  copy_command(cmd, slot);
+  ++writes_;
   return true;
 }
 

@@ -129,6 +129,9 @@ struct PhysicsSpec {
   Eigen::Vector3d gravity_m_per_s2{0.0, 0.0, -9.81};
   int solver_iterations = 50;
   std::uint64_t seed = 1;
+  // the simulated hand applies each command this many control periods after it was
+  // written (0: on the next step), to try a task against a bus's delay before hardware
+  int command_delay_periods = 0;
 };
 
 // What a run measures beyond its default metrics (docs/scene-format.md, `metrics`).

@@ -7,9 +7,16 @@
 // zero torque, zero gains (the fingers go limp under gravity; only the URDF joint
 // damping acts). activate() always succeeds; the command is relaxed until the first
 // write(). deactivate() relaxes it again.
+//
+// Command delay (scene `physics.command_delay_periods`, default 0): a command takes effect
+// that many control periods after it is written, as behind a bus whose hand applies each
+// command on its next cycle (one period, the usual case). Until the first delayed command
+// arrives the hand keeps the relaxed command. The pending commands live in a ring sized
+// once at construction: write() copies, it does not allocate.
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "dexphase/control/hand_backend.hpp"
 #include "dexphase/sim/world.hpp"
@@ -30,9 +37,11 @@ class SimHand : public control::HandBackend {
   control::HandState state() const override { return state_; }
   // The World's last sampled frame (stamp = simulated time). False when it has been read already.
   bool read(control::SensorFrame& out) override;
-  // Store `cmd` for the next World::step. False (and nothing stored) when inactive or
-  // when `cmd` is not sized for the hand.
+  // Store `cmd` for the next World::step (with a command delay of d periods: the step d
+  // writes later). False (and nothing stored) when inactive or when `cmd` is not sized for
+  // the hand.
   bool write(const control::HandCommand& cmd) override;
+  int command_delay_periods() const { return static_cast<int>(pending_.size()); }
 
   // The command the next World::step applies: the last one written while active, relaxed otherwise.
   const control::HandCommand& command() const { return cmd_; }
@@ -42,6 +51,8 @@ class SimHand : public control::HandBackend {
   control::HandState state_ = control::HandState::kInactive;
   control::HandCommand cmd_;
   std::uint64_t last_read_ = 0;
+  std::vector<control::HandCommand> pending_;  // written, not yet applied (ring, oldest at writes_ % size)
+  std::uint64_t writes_ = 0;                   // writes since activation
 };
 
 }  // namespace dexphase::sim
