@@ -188,6 +188,34 @@ TEST(AcquireLiftReplace, OnePeriodOfCommandDelayAt400HzKeepsTheChain) {
                                                        << u.describe();
 }
 
+// At 200 Hz one period of delay is 5 ms: the fingertip phases' dampers, computed on the
+// delayed velocity, ring up in Extend and the task fails. With servo_damping the hand's
+// joint servo closes them without the delay, and the task completes up to three periods.
+TEST(AcquireLiftReplace, ServoDampingCarriesThe200HzTaskThroughThreePeriodsOfDelay) {
+  auto at = [](int delay, bool servo) {
+    std::vector<Override> o = {{"task.control_rate_hz", "200"},
+                               {"physics.command_delay_periods", std::to_string(delay)}};
+    if (servo)
+      for (const char* p : {"ExtendL", "PressL", "HeldL", "ExtendR", "PressR", "HeldR", "Retract"})
+        o.push_back({std::string("task.phases.") + p + ".law.servo_damping", "true"});
+    return o;
+  };
+  const RunResult plain = run_task(at(1, false));
+  std::printf("200 Hz, one period, damping in tau_ff: %s\n", plain.describe().c_str());
+  EXPECT_NE(plain.outcome, Outcome::kSuccess) << "the delay no longer defeats the plain law at 200 Hz; this "
+                                                 "test no longer shows what servo_damping is for";
+  const RunResult ref = run_task(at(0, true));
+  ASSERT_EQ(ref.outcome, Outcome::kSuccess) << ref.describe();
+  for (int d : {1, 3}) {
+    const RunResult r = run_task(at(d, true));
+    std::printf("200 Hz, %d period(s), servo damping: %s\n", d, r.describe().c_str());
+    EXPECT_EQ(r.outcome, Outcome::kSuccess) << r.describe();
+    EXPECT_EQ(only(r.entered, kTop), (std::vector<std::string>{"Lift", "Replace", "Retract"})) << r.describe();
+    EXPECT_EQ(r.commits_of_event.count("stripped"), 0u) << r.describe();
+    EXPECT_GT(r.max_lift_m, 0.02);
+  }
+}
+
 TEST(AcquireLiftReplace, Figure5TransitionWithAndWithoutTheAlert) {
   const RunResult with = run_task();
   const RunResult without = run_task({{"task.phases.Lower.alerts", "{}"}});

@@ -77,6 +77,42 @@ TEST(CartesianImpedance, DampingAndFeedforwardEnterTheTipForce) {
   for (int d : rig.hand.fingers()[0].dofs) EXPECT_NEAR(rig.cmd.tau_ff[d], J.col(d).dot(F), 1e-15);
 }
 
+// servo_damping: the same joint torque at the measured velocity, the tip damper's diagonal
+// through the joints' kd (closed by the hand), the joints' coupling in tau_ff
+TEST(CartesianImpedance, ServoDampingIsTheSameTorqueWithTheDamperInTheJointServo) {
+  const char* law = "{type: cartesian_impedance, stiffness: [100, 200, 300], damping: [2, 3, 4], gravity_compensation: true%s}";
+  char plain_yaml[256], servo_yaml[256];
+  std::snprintf(plain_yaml, sizeof plain_yaml, law, "");
+  std::snprintf(servo_yaml, sizeof servo_yaml, law, ", servo_damping: true");
+  LawRig plain(three_finger_hand(), {"f1", "f2"}, plain_yaml);
+  LawRig servo(three_finger_hand(), {"f1", "f2"}, servo_yaml);
+  for (LawRig* rig : {&plain, &servo}) {
+    rig->frame.q = bent3();
+    rig->frame.q[0] = 0.2;
+    for (int d = 0; d < rig->hand.dof(); ++d) rig->frame.qd[d] = 0.3 * std::sin(1.7 * d + 0.4);  // moving joints
+    rig->tick();
+    rig->hold_here();
+    rig->sp.x.segment<3>(0) += Eigen::Vector3d(0.01, -0.02, 0.005);
+    rig->sp.xd.segment<3>(3) << 0.05, 0.0, -0.1;
+    rig->compute();
+  }
+  for (int f : {0, 1}) {
+    const auto& J = servo.dm.tip_jacobian_B(f);
+    const Eigen::Vector3d D(2, 3, 4);
+    for (int d : servo.hand.fingers()[static_cast<std::size_t>(f)].dofs) {
+      // what the hand applies at the measured velocity: tau_ff + kd (qd_des - qd)
+      const double applied = servo.cmd.tau_ff[d] + servo.cmd.kd[d] * (servo.cmd.qd_des[d] - servo.frame.qd[d]);
+      EXPECT_NEAR(applied, plain.cmd.tau_ff[d], 1e-12) << "finger " << f << " joint " << d;
+      EXPECT_NEAR(servo.cmd.kd[d], J.col(d).dot(D.cwiseProduct(J.col(d))), 1e-15);
+      EXPECT_GT(servo.cmd.kd[d], 0.0);
+      EXPECT_EQ(servo.cmd.qd_des[d], 0.0);
+      EXPECT_EQ(servo.cmd.kp[d], 0.0);
+      EXPECT_EQ(plain.cmd.kd[d], 0.0);
+    }
+  }
+  for (int d : servo.hand.fingers()[2].dofs) EXPECT_EQ(servo.cmd.kd[d], 0.0);  // not the phase's finger
+}
+
 TEST(CartesianImpedance, EffortIsTheImpedanceForceOfTheSetpointGap) {
   LawRig rig(two_finger_hand(), {"left", "right"}, "{type: cartesian_impedance, stiffness: [100, 200, 300]}");
   rig.tick();

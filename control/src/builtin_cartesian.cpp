@@ -5,6 +5,10 @@
 //   F_i   = K (x_d,i - x_i) + D (xd_d,i - xd_i) + f_i        (N, in B)
 //   tau   = J_i^T F_i + g(q)                                   (kp = kd = 0 on the joints)
 //
+// servo_damping: true hands the damper's -D xd_i = -D J qd to the hand's joint servo (the
+// diagonal of J^T D J as the joints' kd; hand_tip_damping_to_servo): the same torque at
+// the measured velocity, but the hand closes it at its own rate, without the bus's delay.
+//
 // Independent fingers, free motion or impedance-constrained contact (docs/control-laws.md).
 #include <cmath>
 
@@ -16,8 +20,9 @@ namespace {
 class CartesianImpedance final : public ControlLaw {
  public:
   CartesianImpedance(const HandModel& hand, std::vector<int> fingers, const Eigen::Vector3d& k,
-                     const Eigen::Vector3d& d, bool gravity)
-      : fingers_(std::move(fingers)), k_(k), d_(d), gravity_(gravity), continuation_(hand, fingers_) {}
+                     const Eigen::Vector3d& d, bool gravity, bool servo_damping)
+      : fingers_(std::move(fingers)), k_(k), d_(d), gravity_(gravity), servo_damping_(servo_damping),
+        continuation_(hand, fingers_) {}
 
   int motion_size() const override { return 3 * static_cast<int>(fingers_.size()); }
   int force_size() const override { return 3 * static_cast<int>(fingers_.size()); }
@@ -42,10 +47,13 @@ class CartesianImpedance final : public ControlLaw {
     for (std::size_t i = 0; i < fingers_.size(); ++i) {
       const int f = fingers_[i];
       const auto k = 3 * static_cast<Eigen::Index>(i);
+      const Eigen::Vector3d D = sp.kd.segment<3>(k);
+      // with servo damping the hand's servo applies -D xd (below)
+      const Eigen::Vector3d xd = servo_damping_ ? Eigen::Vector3d::Zero() : Eigen::Vector3d(dm.tip_velocity_B(f));
       const Eigen::Vector3d F = sp.kp.segment<3>(k).cwiseProduct(sp.x.segment<3>(k) - dm.tip_position_B(f)) +
-                                sp.kd.segment<3>(k).cwiseProduct(sp.xd.segment<3>(k) - dm.tip_velocity_B(f)) +
-                                sp.f.segment<3>(k);
+                                D.cwiseProduct(sp.xd.segment<3>(k) - xd) + sp.f.segment<3>(k);
       command_tip_force(dm, f, F, gravity_, cmd);
+      if (servo_damping_) hand_tip_damping_to_servo(dm, f, D, cmd);
     }
   }
 
@@ -85,6 +93,7 @@ class CartesianImpedance final : public ControlLaw {
   std::vector<int> fingers_;
   Eigen::Vector3d k_, d_;
   bool gravity_;
+  bool servo_damping_;
   TipContinuation continuation_;
 };
 
@@ -96,15 +105,18 @@ void register_cartesian_laws(Registry& r) {
                const Eigen::Vector3d k = read_xyz(rd, "stiffness", 200.0, true);
                const Eigen::Vector3d d = read_xyz(rd, "damping", 4.0, true);
                const bool g = rd.boolean("gravity_compensation", true);
+               const bool servo = rd.boolean("servo_damping", false);
                if (ctx.fingers.empty()) {
                  rd.error("", std::string(kCartesianImpedance) + " needs the phase's fingers (`fingers:`)");
                  return nullptr;
                }
-               return std::make_unique<CartesianImpedance>(ctx.hand, ctx.fingers, k, d, g);
+               return std::make_unique<CartesianImpedance>(ctx.hand, ctx.fingers, k, d, g, servo);
              },
              "fingertip impedance in B, tau = J^T (K (x_d - x) + D (xd_d - xd) + f) + g(q). setpoint: tip "
              "positions (m), 3 per finger; f: feedforward tip force (N), 3 per finger. params: stiffness (N/m, "
-             "number or [x, y, z], default 200), damping (N s/m, default 4), gravity_compensation (default true)"});
+             "number or [x, y, z], default 200), damping (N s/m, default 4), gravity_compensation (default true), "
+             "servo_damping (default false: the damper -D J qd through the hand's joint servo, kd = diag(J^T D J), "
+             "closed at the hand's rate without the bus's delay; the joints' coupling stays in tau_ff)"});
 }
 
 void register_cartesian(Registry& r) {

@@ -113,6 +113,21 @@ void command_tip_force(const DataManager& dm, int finger, const Eigen::Vector3d&
   }
 }
 
+void hand_tip_damping_to_servo(const DataManager& dm, int finger, const Eigen::Vector3d& D, HandCommand& cmd) {
+  const auto& J = dm.tip_jacobian_B(finger);
+  const auto& dofs = dm.hand().fingers()[static_cast<std::size_t>(finger)].dofs;
+  const Eigen::VectorXd& qd = dm.sensors().qd;
+  for (int d : dofs) {
+    const Eigen::Vector3d DJd = D.cwiseProduct(J.col(d));
+    double coupling = 0.0;
+    for (int e : dofs)
+      if (e != d) coupling += DJd.dot(J.col(e)) * qd[e];
+    cmd.tau_ff[d] -= coupling;
+    cmd.kd[d] = DJd.dot(J.col(d));
+    cmd.qd_des[d] = 0.0;
+  }
+}
+
 double tip_sphere_radius(const HandModel& hand, int finger) {
   const Finger& f = hand.fingers()[static_cast<std::size_t>(finger)];
   for (const Shape& s : hand.links()[static_cast<std::size_t>(f.tip_link)].collisions)

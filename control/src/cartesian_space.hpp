@@ -72,6 +72,13 @@ void measure_tips(const DataManager& dm, const std::vector<int>& fingers, Eigen:
 std::uint64_t finger_mask(const std::vector<int>& fingers);
 // Write tau = J^T f (+ g) into the command of `finger`'s joints, torque mode (realtime).
 void command_tip_force(const DataManager& dm, int finger, const Eigen::Vector3d& f_B, bool gravity, HandCommand& cmd);
+// After command_tip_force with a force that leaves out the damper's -D xd: hand the tip
+// damper -D J qd to the joint servo. The diagonal of B = J^T D J becomes the joints' kd
+// (qd_des 0), closed by the hand at its own rate on its own velocity; the coupling between
+// the finger's joints, -sum_{e != d} B_de qd_e, stays in tau_ff. Exactly the same torque
+// at the measured velocity, but the part the hand applies does not wait for the bus
+// (realtime).
+void hand_tip_damping_to_servo(const DataManager& dm, int finger, const Eigen::Vector3d& D, HandCommand& cmd);
 // The radius of a sphere collision shape of the finger's tip link centred at its tip point
 // (m); 0 when it has none. Where a rounded fingertip touches, offset from the tip point.
 double tip_sphere_radius(const HandModel& hand, int finger);
