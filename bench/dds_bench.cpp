@@ -257,10 +257,10 @@ std::vector<DdsperfSecond> ddsperf_seconds(int domain, int size, int seconds, bo
   return out;
 }
 
-template <typename F>
-std::vector<double> field(const std::vector<DdsperfSecond>& v, F f) {
+// one figure of every second
+std::vector<double> field(const std::vector<DdsperfSecond>& v, double DdsperfSecond::*figure) {
   std::vector<double> r;
-  for (const DdsperfSecond& s : v) r.push_back(f(s));
+  for (const DdsperfSecond& s : v) r.push_back(s.*figure);
   return r;
 }
 
@@ -577,9 +577,8 @@ int main(int argc, char** argv) {
     });
     const std::vector<DdsperfSecond> rel_after = ddsperf_seconds(domain + 3, size, 4, false);
     rel.insert(rel.end(), rel_after.begin(), rel_after.end());
-    auto p50 = [](const DdsperfSecond& s) { return s.p50; };
-    auto p99 = [](const DdsperfSecond& s) { return s.p99; };
-    const double b = median(field(be, p50)), r = median(field(rel, p50)), m = median(ours.arrival);
+    const double b = median(field(be, &DdsperfSecond::p50)), r = median(field(rel, &DdsperfSecond::p50));
+    const double m = median(ours.arrival), be_mean = median(field(be, &DdsperfSecond::mean));
     auto row = [](const char* name, const std::vector<double>& v) {
       std::printf("%-52s %10.1f %10.1f %10.1f\n", name, median(v), percentile(v, 0.99),
                   v.empty() ? 0.0 : *std::max_element(v.begin(), v.end()));
@@ -591,14 +590,12 @@ int main(int argc, char** argv) {
     row("  write -> the pong's listener has the command", ours.there);
     row("  the pong's listener -> our listener has the state", ours.back);
     std::printf("%-52s %10.1f %10.1f %10s   (medians of %zu seconds, interleaved)\n",
-                "ddsperf ping/pong, best-effort (-u)", b, median(field(be, p99)), "-", be.size());
+                "ddsperf ping/pong, best-effort (-u)", b, median(field(be, &DdsperfSecond::p99)), "-", be.size());
     std::printf("%-52s %10.1f %10.1f %10s   (medians of %zu seconds, before/after)\n", "ddsperf ping/pong, reliable", r,
-                median(field(rel, p99)), "-", rel.size());
+                median(field(rel, &DdsperfSecond::p99)), "-", rel.size());
     std::printf("ddsperf prints half the round trip; the round trip is twice it. Check, best-effort: mean 2 x %.1f = %.1f us,\n"
                 "1 s / echoes per second = %.1f us\n",
-                median(field(be, [](const DdsperfSecond& s) { return s.mean; })) / 2,
-                median(field(be, [](const DdsperfSecond& s) { return s.mean; })),
-                median(field(be, [](const DdsperfSecond& s) { return s.per_count; })));
+                be_mean / 2, be_mean, median(field(be, &DdsperfSecond::per_count)));
     std::printf("ratio bridge / ddsperf best-effort (round-trip medians): %.2f   (goal: within 1.5); / reliable: %.2f\n", m / b,
                 m / r);
     std::printf("heap allocations on the writing thread: %llu in %llu bridge writes\n",

@@ -468,48 +468,45 @@ TEST(ObjectImpedance, TwoFingersCompensateTheObjectWeightAndSqueezeAlongTheirLin
   EXPECT_EQ(cc.object_tick, rig.dm.tick_count());
 }
 
+// both tips press `n` toward each other; one tick of the law: the squeeze it commands
+double squeeze_for_press(LawRig& rig, double n) {
+  rig.frame.tip_force.col(0) = Eigen::Vector3d(-n, 0, 0);
+  rig.frame.tip_force.col(1) = Eigen::Vector3d(n, 0, 0);
+  rig.tick();
+  rig.compute();
+  return rig.dm.command_context().desired_force_n[0];
+}
+
 TEST(ObjectImpedance, SqueezeLoopClosesOnALowPassedForceThatRestartsOnEntry) {
-  LawRig rig(two_finger_hand(), {"left", "right"},
-             "{type: object_impedance, contact_radius_m: 0, damping_compensation: false, damping: 0, squeeze_n: 1, "
-             "squeeze_gain: 0.5, squeeze_filter_hz: 10, gravity_compensation: false}");
+  const std::string law =
+      "{type: object_impedance, contact_radius_m: 0, damping_compensation: false, damping: 0, squeeze_n: 1, "
+      "squeeze_gain: 0.5, gravity_compensation: false, squeeze_filter_hz: ";
+  LawRig rig(two_finger_hand(), {"left", "right"}, law + "10}");
   rig.hold_here();
-  auto press = [&](double n) {
-    rig.frame.tip_force.col(0) = Eigen::Vector3d(-n, 0, 0);
-    rig.frame.tip_force.col(1) = Eigen::Vector3d(n, 0, 0);
-    rig.tick();
-    rig.compute();
-    return rig.dm.command_context().desired_force_n[0];
-  };
   // the first tick: the filter starts from the measured 1.2 N, s = 1 + 0.5 (1 - 1.2)
-  EXPECT_NEAR(press(1.2), 0.9, 1e-9);
+  EXPECT_NEAR(squeeze_for_press(rig, 1.2), 0.9, 1e-9);
   // a step to 2 N moves the filtered force by alpha of the step, not all of it (0.5)
   const double alpha = 1.0 - std::exp(-2.0 * M_PI * 10.0 * 1e-3);
   double lp = 1.2 + alpha * (2.0 - 1.2);
-  EXPECT_NEAR(press(2.0), 1.0 + 0.5 * (1.0 - lp), 1e-9);
+  EXPECT_NEAR(squeeze_for_press(rig, 2.0), 1.0 + 0.5 * (1.0 - lp), 1e-9);
+  double s = 0.0;
   for (int i = 0; i < 9; ++i) {
     lp += alpha * (2.0 - lp);
-    press(2.0);
+    s = squeeze_for_press(rig, 2.0);
   }
-  EXPECT_NEAR(rig.dm.command_context().desired_force_n[0], 1.0 + 0.5 * (1.0 - lp), 1e-9);
+  EXPECT_NEAR(s, 1.0 + 0.5 * (1.0 - lp), 1e-9);
   // one time constant (16 ms) after the step about 63 % of it has come through
-  for (int i = 0; i < 6; ++i) press(2.0);
-  EXPECT_NEAR(rig.dm.command_context().desired_force_n[0], 0.9 - 0.63 * 0.4, 0.03);
+  for (int i = 0; i < 6; ++i) s = squeeze_for_press(rig, 2.0);
+  EXPECT_NEAR(s, 0.9 - 0.63 * 0.4, 0.03);
   // a tick without the law (its phase left, then entered again) restarts the filter
   rig.tick();
-  EXPECT_NEAR(press(0.4), 1.0 + 0.5 * (1.0 - 0.4), 1e-9);
+  EXPECT_NEAR(squeeze_for_press(rig, 0.4), 1.0 + 0.5 * (1.0 - 0.4), 1e-9);
 
-  // squeeze_filter_hz: 0 closes on the raw force
-  LawRig raw(two_finger_hand(), {"left", "right"},
-             "{type: object_impedance, contact_radius_m: 0, damping_compensation: false, damping: 0, squeeze_n: 1, "
-             "squeeze_gain: 0.5, squeeze_filter_hz: 0, gravity_compensation: false}");
+  // squeeze_filter_hz: 0 closes on the raw force: the same step comes through at once
+  LawRig raw(two_finger_hand(), {"left", "right"}, law + "0}");
   raw.hold_here();
-  raw.frame.tip_force.col(0) = Eigen::Vector3d(-2.0, 0, 0);
-  raw.frame.tip_force.col(1) = Eigen::Vector3d(2.0, 0, 0);
-  raw.tick();
-  raw.compute();
-  raw.tick();
-  raw.compute();
-  EXPECT_NEAR(raw.dm.command_context().desired_force_n[0], 0.5, 1e-9);
+  EXPECT_NEAR(squeeze_for_press(raw, 1.2), 0.9, 1e-9);
+  EXPECT_NEAR(squeeze_for_press(raw, 2.0), 0.5, 1e-9);
 }
 
 TEST(ObjectImpedance, OrientationErrorBecomesAMomentAboutTheObject) {

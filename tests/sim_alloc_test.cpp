@@ -5,7 +5,6 @@
 #include <gtest/gtest.h>
 
 #include <string>
-#include <vector>
 
 #include "dexphase/sim/simulation.hpp"
 #include "support/alloc_counter.hpp"
@@ -17,18 +16,21 @@ namespace {
 using testing::CountAllocations;
 using testing::load_scene;
 
-class SimAllocation : public ::testing::TestWithParam<const char*> {};
+struct AllocCase {
+  const char* scene;
+  int command_delay_periods;  // > 0: the hand's delay ring is on the tick path too
+  const char* name;
+};
+
+class SimAllocation : public ::testing::TestWithParam<AllocCase> {};
 
 TEST_P(SimAllocation, ClosedLoopTicksDoNotAllocate) {
   if (!testing::AllocCounter::available()) GTEST_SKIP() << "no allocation counter under AddressSanitizer";
-  const std::string param = GetParam();
-  const bool delayed = param.find("+delay") != std::string::npos;  // the hand's command delay ring too
-  auto scene = load_scene(param.substr(0, param.find('+')),
-                          delayed ? std::vector<control::Override>{{"physics.command_delay_periods", "2"}}
-                                  : std::vector<control::Override>{});
+  const AllocCase& c = GetParam();
+  auto scene = load_scene(c.scene, {{"physics.command_delay_periods", std::to_string(c.command_delay_periods)}});
   ASSERT_TRUE(scene.ok()) << scene.diagnostics.str();
   Simulation sim(scene);
-  ASSERT_EQ(sim.hand().command_delay_periods(), delayed ? 2 : 0);
+  ASSERT_EQ(sim.hand().command_delay_periods(), c.command_delay_periods);
   for (int i = 0; i < 1200; ++i) sim.step();
   ASSERT_FALSE(sim.finished());
   std::uint64_t bare = 0, closed = 0;
@@ -53,11 +55,11 @@ TEST_P(SimAllocation, ClosedLoopTicksDoNotAllocate) {
   EXPECT_EQ(closed, 0u);
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenes, SimAllocation, ::testing::Values("grasp_cube.yaml", "obstacles.yaml", "grasp_cube.yaml+delay"),
-                         [](const ::testing::TestParamInfo<const char*>& p) {
-                           const std::string s(p.param);
-                           return s.substr(0, s.find('.')) + (s.find("+delay") != std::string::npos ? "_delayed" : "");
-                         });
+INSTANTIATE_TEST_SUITE_P(Scenes, SimAllocation,
+                         ::testing::Values(AllocCase{"grasp_cube.yaml", 0, "grasp_cube"},
+                                           AllocCase{"obstacles.yaml", 0, "obstacles"},
+                                           AllocCase{"grasp_cube.yaml", 2, "grasp_cube_delayed"}),
+                         [](const ::testing::TestParamInfo<AllocCase>& p) { return std::string(p.param.name); });
 
 }  // namespace
 }  // namespace dexphase::sim

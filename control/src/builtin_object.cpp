@@ -21,8 +21,8 @@
 // impedance's own damping D remains.
 //
 // The squeeze loop closes on the measured tip forces. The contact and the fingers ring at
-// about 60 Hz; behind a bus, where the hand applies each command a period after the state
-// it was computed from, the unfiltered loop feeds that ringing back in phase: at 400 Hz with
+// about 60 Hz; behind a bus, where the hand applies each command up to a period after the
+// state it was computed from, the unfiltered loop feeds that ringing back in phase: at 400 Hz with
 // one period of delay the squeeze oscillates, the tips micro-slip and acquire_lift_replace's
 // grasp is stripped as the lift starts (reproducible in simulation with
 // physics.command_delay_periods: 1). The low-pass keeps the loop's correction of slow force

@@ -4,20 +4,6 @@
 
 namespace dexphase::sim {
 
-namespace {
-
-void copy_command(const control::HandCommand& from, control::HandCommand& to) {
-  to.stamp = from.stamp;
-  to.sequence = from.sequence;
-  to.tau_ff = from.tau_ff;  // same sizes: Eigen copies without allocating
-  to.q_des = from.q_des;
-  to.qd_des = from.qd_des;
-  to.kp = from.kp;
-  to.kd = from.kd;
-}
-
-}  // namespace
-
 SimHand::SimHand(const World& world) : world_(world) {
   const int dof = world.hand().dof();
   cmd_.resize(dof);
@@ -63,14 +49,16 @@ bool SimHand::write(const control::HandCommand& cmd) {
   if (cmd.tau_ff.size() != dof || cmd.q_des.size() != dof || cmd.qd_des.size() != dof || cmd.kp.size() != dof ||
       cmd.kd.size() != dof)
     return false;
+  // every command has the hand's size (checked above, resized at construction): the
+  // assignments copy without allocating
   if (pending_.empty()) {
-    copy_command(cmd, cmd_);
+    cmd_ = cmd;
     return true;
   }
   // the slot of the command written pending_.size() writes ago: apply it, then reuse it
   control::HandCommand& slot = pending_[writes_ % pending_.size()];
-  if (writes_ >= pending_.size()) copy_command(slot, cmd_);
-  copy_command(cmd, slot);
+  if (writes_ >= pending_.size()) cmd_ = slot;
+  slot = cmd;
   ++writes_;
   return true;
 }
