@@ -6,6 +6,8 @@ add_executable(dexphase
   check_command.cpp
   graph_command.cpp)
 target_link_libraries(dexphase PRIVATE dexphase::control CLI11::CLI11)
+# option validators and the path-safe name check the subcommands share
+target_sources(dexphase PRIVATE cli_checks.cpp)
 # `dexphase run` drives the Bullet world
 target_sources(dexphase PRIVATE run_command.cpp run_report.cpp)
 target_link_libraries(dexphase PRIVATE dexphase::sim)

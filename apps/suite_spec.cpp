@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 
+#include "cli_checks.hpp"
 #include "dexphase/control/yaml_reader.hpp"
 
 namespace dexphase::apps {
@@ -17,6 +18,17 @@ namespace {
 namespace fs = std::filesystem;
 using control::Diagnostics;
 using control::YamlReader;
+
+// The most points a sweep expands to (grid or random), and cases a suite expands to.
+constexpr std::uint64_t kMaxSweepPoints = 10000;
+constexpr std::size_t kMaxSuiteCases = 100000;
+
+// `a * b`, or nullopt when it does not fit in 64 bits
+std::optional<std::uint64_t> times(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t p = 0;
+  if (__builtin_mul_overflow(a, b, &p)) return std::nullopt;
+  return p;
+}
 
 // a YAML value as one line of flow YAML, as `--set` takes it
 std::string flow(const YAML::Node& n) {
@@ -245,14 +257,27 @@ std::vector<std::vector<std::string>> read_sweep(YamlReader& r, const std::strin
     if (!grid.IsMap() || grid.size() == 0) {
       s.error("grid", "expected a map PATH: [value, ...]");
     } else {
-      points.push_back({});
+      // the number of points first, without overflow, so that a huge grid is refused
+      // before anything is expanded
+      std::optional<std::uint64_t> count = 1;
       for (auto it = grid.begin(); it != grid.end(); ++it) {
-        const std::string path = it->first.Scalar();
         if (!it->second.IsSequence() || it->second.size() == 0) {
-          d.error(control::loc_of(it->second, file), s.child_path("grid") + "." + path,
+          d.error(control::loc_of(it->second, file), s.child_path("grid") + "." + it->first.Scalar(),
                   "expected a non-empty list of values");
           return {};
         }
+        if (count) count = times(*count, it->second.size());
+      }
+      if (!count || *count > kMaxSweepPoints) {
+        d.error(control::loc_of(grid, file), s.child_path("grid"),
+                (count ? std::to_string(*count) : std::string("more than 18446744073709551615")) +
+                    " points (the product of the lists' lengths), more than the cap of " +
+                    std::to_string(kMaxSweepPoints) + ": split the sweep into several cases");
+        return {};
+      }
+      points.push_back({});
+      for (auto it = grid.begin(); it != grid.end(); ++it) {
+        const std::string path = it->first.Scalar();
         std::vector<std::vector<std::string>> next;
         for (const auto& p : points)
           for (std::size_t i = 0; i < it->second.size(); ++i) {
@@ -266,7 +291,8 @@ std::vector<std::vector<std::string>> read_sweep(YamlReader& r, const std::strin
     YamlReader rr(random, s.child_path("random"), file, d);
     if (rr.valid()) {
       const auto seed = static_cast<std::uint64_t>(rr.integer("seed", 1, control::Range::at_least(0)));
-      const int count = rr.integer("count", 1, control::Range::between(1, 10000));
+      const int count =
+          rr.integer("count", 1, control::Range::between(1, static_cast<double>(kMaxSweepPoints)));
       const YAML::Node ranges = rr.child("ranges");
       std::vector<std::pair<std::string, std::pair<double, double>>> rs;
       if (!ranges.IsMap() || ranges.size() == 0) {
@@ -332,7 +358,15 @@ Suite load_suite(const std::string& file, Diagnostics& d) {
   resolve_merges(root);
   YamlReader top(root, "", file, d);
   if (!top.valid()) return suite;
-  suite.name = top.string("name", suite.name);
+  if (top.has("name")) {
+    suite.name = top.string("name");
+    if (const std::string why = unsafe_name_reason(suite.name); !why.empty())
+      top.error("name", "`" + printable(suite.name) + "` cannot be a folder name (" + why + "): expected " + kSafeNameRule);
+  } else if (const std::string why = unsafe_name_reason(suite.name); !why.empty()) {
+    d.error({file, 1, 1}, "name",
+            "the file's stem `" + printable(suite.name) + "` cannot be a folder name (" + why + "): give `name:`, " +
+                kSafeNameRule);
+  }
   const fs::path dir = fs::absolute(fs::path(file)).parent_path();
 
   const YAML::Node defaults = top.child("defaults");
@@ -365,7 +399,8 @@ Suite load_suite(const std::string& file, Diagnostics& d) {
   for (std::size_t i = 0; i < cases.size(); ++i) {
     const YAML::Node name_node = cases[i].IsMap() ? cases[i]["name"] : YAML::Node();
     const std::string given = name_node.IsDefined() && name_node.IsScalar() ? name_node.Scalar() : "";
-    const std::string path = "cases." + (given.empty() ? std::to_string(i) : given);
+    const bool safe = unsafe_name_reason(given).empty() && given != "results.json";
+    const std::string path = "cases." + (given.empty() || !safe ? std::to_string(i) : given);
     YamlReader r(cases[i], path, file, d);
     if (!r.valid()) continue;
     SuiteCase c;
@@ -390,8 +425,17 @@ Suite load_suite(const std::string& file, Diagnostics& d) {
     const std::vector<std::vector<std::string>> points = read_sweep(r, file, d);
     r.finish();
     if (c.name.empty()) continue;
-    if (c.name.find_first_of("/ \t") != std::string::npos)
-      d.error(control::loc_of(cases[i]["name"], file), item + ".name", "a case name has no `/` or spaces");
+    // the name becomes the case's folder under --out: refused unless safe as it is
+    if (const std::string why = unsafe_name_reason(c.name); !why.empty()) {
+      d.error(control::loc_of(cases[i]["name"], file), item + ".name",
+              "`" + printable(c.name) + "` cannot be a folder name (" + why + "): expected " + kSafeNameRule);
+      continue;
+    }
+    if (c.name == "results.json") {
+      d.error(control::loc_of(cases[i]["name"], file), item + ".name",
+              "`results.json` is the suite's own file in --out; give the case another name");
+      continue;
+    }
 
     std::vector<SuiteCase> expanded;
     if (points.empty()) {
@@ -404,6 +448,12 @@ Suite load_suite(const std::string& file, Diagnostics& d) {
         for (const std::string& s : points[p]) x.sets.push_back(s);
         expanded.push_back(std::move(x));
       }
+    }
+    if (suite.cases.size() + expanded.size() > kMaxSuiteCases) {
+      d.error(control::loc_of(cases[i], file), item,
+              "the suite expands to more than " + std::to_string(kMaxSuiteCases) + " cases here (" +
+                  std::to_string(suite.cases.size() + expanded.size()) + "): split it into several suites");
+      break;
     }
     for (SuiteCase& x : expanded) {
       if (!names.insert(x.name).second)

@@ -2,14 +2,20 @@
 """Tests of `dexphase suite` as a user runs it (docs/suites.md): a tiny suite over
 scenes/grasp_cube.yaml with one case that passes and one that is made to fail; the exit
 code, the failure report (expectation, values, run folder), results.json, JUnit XML;
---shard partitions, --filter globs, sweep expansion, bad suite files.
+--shard partitions, --filter globs, sweep expansion, bad suite files; names that cannot
+become folder names, folders in --out the suite did not make, the cap on grid sweeps,
+option ranges, and SIGINT/SIGTERM stopping a running suite (real child processes).
 
 Usage: suite_cli_test.py DEXPHASE SOURCE_DIR WORK_DIR CASE
 """
 import json
 import os
 import re
+import resource
+import signal
+import subprocess
 import sys
+import threading
 import xml.etree.ElementTree as ET
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "support"))
 import cli_harness  # noqa: E402
@@ -20,6 +26,14 @@ DEXPHASE = SOURCE = WORK = ""
 
 def run(*args):
     return cli_harness.run(DEXPHASE, args, 280)
+
+
+def run_limited(*args, memory=2 << 30):
+    """`run` with the address space capped, so that a runaway expansion fails quickly
+    instead of filling the machine's memory."""
+    def limit():
+        resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
+    return cli_harness.run(DEXPHASE, args, 280, preexec_fn=limit)
 
 
 def write(name, text):
@@ -73,8 +87,10 @@ cases:
 """)
 
 
-def list_cases(*args):
+def list_cases(*args, allow_empty=False):
     p = run("suite", *args, "--list")
+    if allow_empty and p.returncode == 2 and "no case" in p.stderr:
+        return [], p  # an empty shard: --list exits 2 as the run does
     expect(p.returncode == 0, f"--list exits 0, got {p.returncode}", p)
     return [line.split()[0] for line in p.stdout.splitlines() if line.strip()], p
 
@@ -111,13 +127,13 @@ def case_shard_partition():
     every, _ = list_cases(path)
     expect(len(every) == 11, f"1 + 6 + 4 cases, got {every}")
     for n in (1, 2, 3, 4, 11, 13):
-        shards = [list_cases(path, "--shard", f"{i}/{n}")[0] for i in range(1, n + 1)]
+        shards = [list_cases(path, "--shard", f"{i}/{n}", allow_empty=n > 11)[0] for i in range(1, n + 1)]
         flat = [c for s in shards for c in s]
         expect(sorted(flat) == sorted(every) and len(flat) == len(set(flat)),
                f"--shard I/{n} covers every case exactly once: {shards}")
         sizes = [len(s) for s in shards]
         expect(max(sizes) - min(sizes) <= 1, f"shards of {n} are balanced: {sizes}")
-        again = [list_cases(path, "--shard", f"{i}/{n}")[0] for i in range(1, n + 1)]
+        again = [list_cases(path, "--shard", f"{i}/{n}", allow_empty=n > 11)[0] for i in range(1, n + 1)]
         expect(again == shards, "the partition is the same on every call")
     for bad in ("0/2", "3/2", "1/0", "x", "1/2/3"):
         p = run("suite", path, "--shard", bad, "--list")
@@ -136,6 +152,12 @@ def case_filter_glob():
     expect(both == ["grid.1", "grid.3", "grid.5"], f"--filter before --shard: {both}")
     p = run("suite", path, "--filter", "nothing*")
     expect(p.returncode == 2 and "no case" in p.stderr, "a filter that leaves nothing exits 2", p)
+    p = run("suite", path, "--filter", "nothing*", "--list")
+    expect(p.returncode == 2, "--list with a filter that leaves nothing exits 2, as the run does", p)
+    expect("no case of" in p.stderr and "after --filter nothing*" in p.stderr, "--list says why", p)
+    expect(p.stdout == "", "--list prints no case", p)
+    p = run("suite", path, "--filter", "grid.*", "--shard", "7/7", "--list")
+    expect(p.returncode == 2 and "in shard 7/7" in p.stderr, "an empty shard exits 2 with --list too", p)
 
 
 def case_junit_well_formed():
@@ -220,6 +242,263 @@ def case_help_suite():
     expect(p.returncode == 0, "--help exits 0", p)
     for opt in ("--jobs", "--shard", "--filter", "--junit", "--out", "--list"):
         expect(opt in p.stdout, f"--help shows {opt}", p)
+
+
+def quick_suite(name, cases, suite_name="quick"):
+    """Cases of very short grasp runs (50 ms) without expectations: each passes when its run ends."""
+    scene = os.path.join(SOURCE, "scenes", "grasp_cube.yaml")
+    items = "".join(f"  - name: {c}\n" for c in cases)
+    return write(name, f"""
+name: {suite_name}
+defaults: {{scene: {scene}, duration_s: 0.05}}
+cases:
+{items}""")
+
+
+def case_unsafe_names():
+    scene = os.path.join(SOURCE, "scenes", "grasp_cube.yaml")
+    bad = ["..", ".", ".hidden", "a/b", "x;rm", "a b", "<tag>", "-rf", "\u00e9t\u00e9", "\\x01ctl", "results.json"]
+    lines = ["cases:"]
+    for name in bad:
+        lines.append(f'  - name: "{name}"')
+        lines.append(f"    scene: {scene}")
+    lines.append("  - name: fine_Name-1.2+x")
+    lines.append(f"    scene: {scene}")
+    path = write("names.suite.yaml", "\n".join(lines) + "\n")
+    p = run("suite", path, "--list")
+    expect(p.returncode == 2, f"unsafe case names are refused with exit 2, got {p.returncode}", p)
+    for k, name in enumerate(bad):
+        line = 2 + 2 * k
+        expect(re.search(rf"names\.suite\.yaml:{line}:\d+: error: cases\.{k}\.name: ", p.stderr),
+               f"case name {name!r} is refused at names.suite.yaml:{line}", p)
+    expect(re.search(r"names\.suite\.yaml:2:\d+: error: cases\.0\.name: `\.\.` cannot be a folder name "
+                     r"\(it starts with `\.`\): expected 1 to 128 of letters, digits", p.stderr),
+           "the message says what is wrong and what is expected", p)
+    expect(re.search(r"cases\.5\.name: `a b` cannot be a folder name \(it holds ` ` at position 2\)", p.stderr),
+           "the offending character and its position", p)
+    expect(re.search(r"cases\.9\.name: `\\x01ctl` cannot be a folder name \(it holds byte 0x01 at position 1\)",
+                     p.stderr), "a control character is shown escaped, as a byte", p)
+    expect("\x01" not in p.stderr, "no control character is printed", p)
+    expect("results.json` is the suite's own file" in p.stderr, "the suite's own file name is reserved", p)
+    expect("fine_Name" not in p.stderr, "a safe name is accepted", p)
+    # a `..` case must not remove the folder above --out: refused before anything runs
+    outer = os.path.join(WORK, "outer")
+    os.makedirs(outer)
+    keep = os.path.join(outer, "keep.txt")
+    open(keep, "w").write("kept\n")
+    dots = write("dots.suite.yaml", f"cases:\n  - name: '..'\n    scene: {scene}\n    duration_s: 0.05\n")
+    p = run("suite", dots, "--out", os.path.join(outer, "out"))
+    expect(p.returncode == 2 and re.search(r"dots\.suite\.yaml:2:\d+: error: cases\.0\.name: `\.\.`", p.stderr),
+           "a case named `..` is refused at its line", p)
+    expect(os.path.isfile(keep), "the folder above --out is untouched", p)
+    # the suite's name becomes the default --out folder: checked too
+    named = write("named.suite.yaml", f"name: ../up\ncases:\n  - name: a\n    scene: {scene}\n")
+    p = run("suite", named, "--list")
+    expect(p.returncode == 2 and re.search(r"named\.suite\.yaml:1:\d+: error: name: `\.\./up` cannot be a folder name",
+                                           p.stderr), "an unsafe suite name is refused at its line", p)
+
+
+def case_foreign_folder_kept():
+    out = os.path.join(WORK, "out")
+    path = quick_suite("quick.suite.yaml", ["first", "second"])
+    # a folder at a case's path that the suite did not make: kept, and nothing runs
+    foreign = os.path.join(out, "second")
+    os.makedirs(foreign)
+    precious = os.path.join(foreign, "precious.txt")
+    open(precious, "w").write("not the suite's\n")
+    p = run("suite", path, "--out", out, "--jobs", "2")
+    expect(p.returncode == 2, f"a foreign folder at a case's path exits 2, got {p.returncode}", p)
+    expect(f"--out {out}: {foreign} exists and was not made by `dexphase suite` (no .dexphase-suite-case in it); "
+           "it is kept" in p.stderr, "the error names the folder and the missing marker", p)
+    expect("no case was run" in p.stderr, "says that nothing ran", p)
+    expect(open(precious).read() == "not the suite's\n", "the foreign folder's file is kept", p)
+    expect(not os.path.exists(os.path.join(out, "first")), "no case ran", p)
+    expect(not os.path.exists(os.path.join(out, "results.json")), "no results.json", p)
+    # a symbolic link at a case's path is not followed
+    os.remove(precious)
+    os.rmdir(foreign)
+    target = os.path.join(WORK, "elsewhere")
+    os.makedirs(target)
+    open(os.path.join(target, ".dexphase-suite-case"), "w").write("")
+    open(os.path.join(target, "data.txt"), "w").write("data\n")
+    os.symlink(target, foreign)
+    p = run("suite", path, "--out", out)
+    expect(p.returncode == 2 and "is a symbolic link" in p.stderr, "a link at a case's path is refused", p)
+    expect(os.path.isfile(os.path.join(target, "data.txt")), "the link's target is untouched", p)
+    os.remove(foreign)
+    # an empty folder is used; the suite's own folders (with the marker) are remade on a rerun
+    os.makedirs(foreign)
+    p = run("suite", path, "--out", out, "--jobs", "2")
+    expect(p.returncode == 0, f"the suite runs into an empty folder, got {p.returncode}", p)
+    for case in ("first", "second"):
+        expect(os.path.isfile(os.path.join(out, case, ".dexphase-suite-case")), f"{case} has the marker", p)
+        expect(os.path.isfile(os.path.join(out, case, "summary.json")), f"{case} ran", p)
+    stale = os.path.join(out, "first", "stale.txt")
+    open(stale, "w").write("from the earlier run\n")
+    p = run("suite", path, "--out", out, "--jobs", "2")
+    expect(p.returncode == 0, f"a rerun into the same --out passes, got {p.returncode}", p)
+    expect(not os.path.exists(stale), "the suite's own case folder was remade", p)
+    expect(os.path.isfile(os.path.join(out, "first", "summary.json")), "and holds the new run", p)
+
+
+def case_grid_cap():
+    scene = os.path.join(SOURCE, "scenes", "grasp_cube.yaml")
+    def grid_suite(name, keys):
+        grid = "".join(f"        task.phases.Hold.p{k}: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]\n" for k in range(keys))
+        return write(name, f"cases:\n  - name: huge\n    scene: {scene}\n    sweep:\n      grid:\n{grid}")
+    p = run_limited("suite", grid_suite("huge.suite.yaml", 9), "--list")
+    expect(p.returncode == 2, f"a grid of 10^9 points exits 2, got {p.returncode}", p)
+    expect(re.search(r"huge\.suite\.yaml:6:\d+: error: cases\.huge\.sweep\.grid: 1000000000 points \(the product of "
+                     r"the lists' lengths\), more than the cap of 10000", p.stderr),
+           "the error is at the grid's line and states the points and the cap", p)
+    expect("bad_alloc" not in p.stderr, "no std::bad_alloc", p)
+    p = run_limited("suite", grid_suite("overflow.suite.yaml", 25), "--list")
+    expect(p.returncode == 2 and "more than 18446744073709551615 points" in p.stderr,
+           "a grid whose size overflows 64 bits is refused too", p)
+    # at the cap, the grid expands
+    ok = write("cap.suite.yaml", f"cases:\n  - name: cap\n    scene: {scene}\n    sweep:\n      grid:\n"
+               f"        a: {list(range(100))}\n        b: {list(range(100))}\n")
+    p = run_limited("suite", ok, "--list")
+    expect(p.returncode == 0 and len(p.stdout.splitlines()) == 10000, "10000 points are still allowed", p)
+    over = write("over.suite.yaml", open(ok).read().replace(f"b: {list(range(100))}", f"b: {list(range(101))}"))
+    p = run_limited("suite", over, "--list")
+    expect(p.returncode == 2 and "10100 points" in p.stderr, "10100 points are refused", p)
+
+
+def case_jobs_range():
+    path = quick_suite("quick.suite.yaml", ["only"])
+    for value, message in (("0", "--jobs: 0 is not in 1..256"), ("257", "--jobs: 257 is not in 1..256"),
+                           ("-3", "--jobs: -3 is not in 1..256"), ("x", "--jobs: `x` is not a whole number in 1..256"),
+                           ("1e20", "--jobs: `1e20` is not a whole number in 1..256")):
+        p = run("suite", path, "--jobs", value, "--list")
+        expect(p.returncode == 2, f"--jobs {value} exits 2, got {p.returncode}", p)
+        expect(message in p.stderr, f"--jobs {value}: {message!r}", p)
+        expect(not re.search(r"\d{12}", p.stderr), "no endless number in the message", p)
+    p = run("suite", path, "--jobs", "256", "--list")
+    expect(p.returncode == 0, "--jobs 256 is accepted", p)
+
+
+def pids_of(out):
+    """pids of the processes whose command line holds `out` (the unique --out of a suite)."""
+    p = subprocess.run(["pgrep", "-f", out], capture_output=True, text=True)
+    return sorted(int(x) for x in p.stdout.split())
+
+
+def runs_of(out):
+    """pids of the `dexphase run` processes (exec'd) writing into a folder under `out`."""
+    pids = []
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/cmdline", "rb") as f:
+                argv = f.read().decode(errors="replace").split("\0")
+        except OSError:
+            continue
+        if len(argv) > 1 and argv[1] == "run" and any(a.startswith(out + os.sep) for a in argv):
+            pids.append(int(entry))
+    return sorted(pids)
+
+
+def interrupt(signo):
+    """A suite of a quick case and three long ones at --jobs 2, signalled once the quick one
+    finished and two runs are under way: the runs are stopped and waited for, results.json
+    and JUnit hold the finished case and the interrupted ones, the exit code is 130."""
+    scene = os.path.join(SOURCE, "scenes", "grasp_cube.yaml")
+    out = os.path.join(WORK, f"out-{os.getpid()}-{signal.Signals(signo).name}")
+    junit = os.path.join(WORK, "report.xml")
+    path = write("stop.suite.yaml", f"""
+name: stop
+defaults:
+  scene: {scene}
+  timeout_s: 3600
+cases:
+  - name: quick
+    duration_s: 0.05
+  - name: long_a
+    duration_s: 1000
+    set: {{task.phases.Hold.timeout_s: 1000}}
+  - name: long_b
+    duration_s: 1000
+    set: {{task.phases.Hold.timeout_s: 1000}}
+  - name: long_c
+    duration_s: 1000
+    set: {{task.phases.Hold.timeout_s: 1000}}
+""")
+    proc = subprocess.Popen([DEXPHASE, "suite", path, "--jobs", "2", "--out", out, "--junit", junit],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    lines, err = [], []
+    quick_done = threading.Event()
+
+    def read_stdout():
+        for line in proc.stdout:
+            lines.append(line)
+            if re.search(r"\[1/4\] PASS\s+quick", line):
+                quick_done.set()
+    readers = [threading.Thread(target=read_stdout), threading.Thread(target=lambda: err.extend(proc.stderr))]
+    for t in readers:
+        t.start()
+    try:
+        expect(quick_done.wait(240), "the quick case finishes first", "".join(lines))
+        # the two long runs that took the quick one's place and the first slot are running
+        runs = []
+        for _ in range(2400):
+            runs = runs_of(out)
+            if len(runs) >= 2 or proc.poll() is not None:
+                break
+            threading.Event().wait(0.05)
+        expect(len(runs) == 2, f"two `dexphase run` children run ({runs})", "".join(lines))
+        for pid in runs:
+            expect(os.getpgid(pid) == pid, f"run {pid} leads its own process group", "".join(lines))
+        proc.send_signal(signo)
+        code = proc.wait(240)
+        for t in readers:
+            t.join(10)
+        shown = {"out": "".join(lines), "err": "".join(err)}
+        expect(code == 130, f"the suite exits 130 after {signal.Signals(signo).name}, got {code}", shown)
+        left = [p for p in pids_of(out) if p != proc.pid]
+        expect(left == [], f"no `dexphase run` child is left running: {left}", shown)
+        for pid in runs:
+            expect(not os.path.exists(f"/proc/{pid}") or open(f"/proc/{pid}/stat").read().split()[2] == "Z",
+                   f"run {pid} has ended", shown)
+        with open(os.path.join(out, "results.json")) as f:
+            results = json.load(f)
+        status = {c["name"]: c["status"] for c in results["cases"]}
+        expect(status == {"quick": "pass", "long_a": "interrupted", "long_b": "interrupted"},
+               f"results.json: the finished case passed, the running ones were interrupted: {status}", shown)
+        expect(results["interrupted_by"] == signal.Signals(signo).name and results["interrupted"] == 2 and
+               results["not_run"] == 1 and results["passed"] == 1 and results["failed"] == 0 and
+               results["cases_run"] == 3, f"results.json counts: {results}", shown)
+        stopped = next(c for c in results["cases"] if c["name"] == "long_a")
+        expect(not any(k["ok"] for k in stopped["checks"]) and
+               f"interrupted by {signal.Signals(signo).name}" in stopped["checks"][0]["detail"],
+               f"an interrupted case is not passed: {stopped['checks']}", shown)
+        root = ET.parse(junit).getroot()
+        s = root.find("testsuite")
+        expect(s.get("tests") == "3" and s.get("failures") == "0" and s.get("errors") == "2", f"JUnit counts: {s.attrib}")
+        cases = {c.get("name"): c for c in s.findall("testcase")}
+        expect(cases["quick"].find("error") is None and cases["quick"].find("failure") is None, "quick passed in JUnit")
+        error = cases["long_b"].find("error")
+        expect(error is not None and error.get("type") == "interrupted", "an interrupted case is a JUnit error")
+        expect("1 passed, 0 failed, 2 interrupted, 1 not run" in shown["out"], "the closing line counts them", shown)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        for pid in pids_of(out):  # the runs this case started, should it have failed half-way
+            for kill in (os.killpg, os.kill):
+                try:
+                    kill(pid, signal.SIGKILL)
+                except OSError:
+                    pass
+
+
+def case_interrupt_sigint():
+    interrupt(signal.SIGINT)
+
+
+def case_interrupt_sigterm():
+    interrupt(signal.SIGTERM)
 
 
 CASES = {name[len("case_"):]: fn for name, fn in globals().items() if name.startswith("case_")}

@@ -4,7 +4,8 @@
 dexphase_add_test(contact_constraints_test SOURCES contact_constraints_test.cpp LIBS dexphase::control)
 
 foreach(case IN ITEMS failing_case_report shard_partition filter_glob junit_well_formed bad_suite_file
-                      sweep_expansion help_suite)
+                      sweep_expansion help_suite unsafe_names foreign_folder_kept grid_cap jobs_range
+                      interrupt_sigint interrupt_sigterm)
   add_test(NAME suite_cli_test.${case}
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/suite_cli_test.py $<TARGET_FILE:dexphase>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/suite_cli_test ${case})
