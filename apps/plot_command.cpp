@@ -83,7 +83,22 @@ struct PlotArgs {
   int width_px = 1000;
 };
 
+// Why `dir` is not a folder to read a run from, or empty.
+std::string not_a_run_dir(const std::string& dir) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(dir, ec);
+  if (!fs::exists(st)) return dir + ": does not exist (expected a run folder written by `dexphase run --out`)";
+  if (fs::is_regular_file(st))
+    return dir + ": is a file, not a run folder (give the folder that holds signals.csv, summary.json, events.jsonl)";
+  if (!fs::is_directory(st)) return dir + ": is not a folder (expected a run folder written by `dexphase run --out`)";
+  return {};
+}
+
 int plot(const PlotArgs& args) {
+  if (const std::string why = not_a_run_dir(args.dir); !why.empty()) {
+    std::cerr << "dexphase plot: error: " << why << "\n";
+    return kExitBadInput;
+  }
   Run run;
   try {
     run = read_run(args.dir);

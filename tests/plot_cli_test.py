@@ -210,7 +210,16 @@ def killed_run_without_summary():
 def missing_run_dir():
     p = run("plot", out("nope"))
     expect_exit(p, 2)
-    expect(f"dexphase plot: error: {out('nope')}: no such run directory" in p.stderr, "names the folder", p)
+    expect(f"dexphase plot: error: {out('nope')}: does not exist (expected a run folder" in p.stderr,
+           "a missing path is named and said not to exist", p)
+    # a file given where the run folder goes (e.g. the run's signals.csv) says so
+    path = out("signals.csv")
+    with open(path, "w") as f:
+        f.write("t\n0\n")
+    p = run("plot", path)
+    expect_exit(p, 2)
+    expect(f"dexphase plot: error: {path}: is a file, not a run folder" in p.stderr, "a file is named as a file", p)
+    expect("no such" not in p.stderr and "does not exist" not in p.stderr, "a file is not reported as missing", p)
 
 
 def run_dir_without_signals():
