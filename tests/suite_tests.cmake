@@ -12,11 +12,14 @@ foreach(case IN ITEMS failing_case_report shard_partition filter_glob junit_well
   set_tests_properties(suite_cli_test.${case} PROPERTIES TIMEOUT 300)
 endforeach()
 
-# the suites: each case a `dexphase run`, two at a time
+# the suites: each case a `dexphase run`, two at a time, into a folder emptied first (case
+# folders of builds older than the suite's .dexphase-suite-case marker would be refused)
 foreach(suite IN ITEMS obstacles constraints)
+  add_test(NAME suite.${suite}.clean COMMAND ${CMAKE_COMMAND} -E rm -rf ${CMAKE_CURRENT_BINARY_DIR}/suites/${suite})
+  set_tests_properties(suite.${suite}.clean PROPERTIES FIXTURES_SETUP suite_out_${suite})
   add_test(NAME suite.${suite}
            COMMAND $<TARGET_FILE:dexphase> suite ${PROJECT_SOURCE_DIR}/scenes/suites/${suite}.suite.yaml --jobs 2
                    --out ${CMAKE_CURRENT_BINARY_DIR}/suites/${suite}
                    --junit ${CMAKE_CURRENT_BINARY_DIR}/suites/${suite}.junit.xml)
-  set_tests_properties(suite.${suite} PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  set_tests_properties(suite.${suite} PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE FIXTURES_REQUIRED suite_out_${suite})
 endforeach()
