@@ -8,6 +8,7 @@ option ranges, and SIGINT/SIGTERM stopping a running suite (real child processes
 
 Usage: suite_cli_test.py DEXPHASE SOURCE_DIR WORK_DIR CASE
 """
+import functools
 import json
 import os
 import re
@@ -28,9 +29,28 @@ def run(*args):
     return cli_harness.run(DEXPHASE, args, 280)
 
 
+@functools.lru_cache(maxsize=None)
+def sanitized(binary):
+    """True when `binary` is built with a sanitizer (which reserves terabytes of address
+    space, so that it cannot run under an address-space limit)."""
+    marks = (b"__asan_init", b"__tsan_init", b"__msan_init")
+    tail = b""
+    with open(binary, "rb") as f:
+        while chunk := f.read(1 << 22):
+            block = tail + chunk
+            if any(m in block for m in marks):
+                return True
+            tail = block[-16:]
+    return False
+
+
 def run_limited(*args, memory=2 << 30):
     """`run` with the address space capped, so that a runaway expansion fails quickly
-    instead of filling the machine's memory."""
+    instead of filling the machine's memory (not under a sanitizer: said so, and run as is)."""
+    if sanitized(DEXPHASE):
+        print("note: a sanitizer build; run without the address-space limit")
+        return run(*args)
+
     def limit():
         resource.setrlimit(resource.RLIMIT_AS, (memory, memory))
     return cli_harness.run(DEXPHASE, args, 280, preexec_fn=limit)
