@@ -383,6 +383,13 @@ def case_grid_cap():
     over = write("over.suite.yaml", open(ok).read().replace(f"b: {list(range(100))}", f"b: {list(range(101))}"))
     p = run_limited("suite", over, "--list")
     expect(p.returncode == 2 and "10100 points" in p.stderr, "10100 points are refused", p)
+    # the whole suite is capped at 100000 cases: the 11th grid of 10000 points crosses it
+    grid = f"{{a: {list(range(100))}, b: {list(range(100))}}}"
+    many = "cases:\n" + "".join(f"  - {{name: g{k}, scene: {scene}, sweep: {{grid: {grid}}}}}\n" for k in range(11))
+    p = run_limited("suite", write("many.suite.yaml", many), "--list")
+    expect(p.returncode == 2 and re.search(r"many\.suite\.yaml:12:\d+: error: cases\.g10: the suite expands to more "
+                                           r"than 100000 cases here \(110000\)", p.stderr),
+           "a suite of more than 100000 cases is refused at the case that crosses the cap", p)
 
 
 def case_jobs_range():
