@@ -8,9 +8,13 @@
 // panel per true event: each event's confidence against time, the event at 50 ms, the
 // thresholds drawn) and DIR/figure4.png (the middle speed, hard object, first seed).
 //
+// SIGINT and SIGTERM stop the matrix: results.json is written for the runs that finished,
+// with `"outcome": "interrupted"` (else "complete"), and no figures.
+//
 // Exit codes: 0 the matrix ran (whatever it detected); 1 a run failed or an output could
-// not be written; 2 bad input.
+// not be written; 2 bad input; 130 stopped by SIGINT or SIGTERM.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -28,11 +32,13 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
+#include "run_report.hpp"
 #include "dexphase/control/geometry.hpp"
 #include "dexphase/control/geometry_check.hpp"
 #include "dexphase/control/registry.hpp"
 #include "dexphase/control/signal_log.hpp"
 #include "dexphase/control/task_signals.hpp"
+#include "dexphase/hil/operator_stop.hpp"
 #include "dexphase/sim/simulation.hpp"
 
 namespace dexphase::apps {
@@ -92,6 +98,7 @@ struct RunResult {
   double commit_sim_t = std::numeric_limits<double>::quiet_NaN();
   std::vector<Sample> trace;
   double wall_s = 0.0;
+  bool interrupted = false;  // SIGINT or SIGTERM stopped it: not a result
 };
 
 // What a probe run measures at the start of the carry, per object.
@@ -374,12 +381,17 @@ RunResult run_one(const Figure4Args& args, const RunSpec& r, const CarryStart& c
     truth_t = std::floor(t / dt + 1e-9) * dt;
   }
 
-  // run until the tail after the event (or after when it was due) has passed
-  while (s.step()) {
+  // run until the tail after the event (or after when it was due) has passed, or a signal
+  const std::atomic<bool>& stop = hil::operator_stop_flag();
+  while (!stop.load(std::memory_order_relaxed) && s.step()) {
     const double t_end = (std::isnan(truth_t) ? due + 0.08 : truth_t) + kTail;
     if (s.executive().data().t_s() >= t_end) break;
   }
   if (log) log->close();
+  if (stop.load(std::memory_order_relaxed)) {
+    res.interrupted = true;
+    return res;
+  }
 
   if (r.event != kNone) {
     res.true_t = truth_t;
@@ -555,7 +567,8 @@ int figure4(const Figure4Args& args) {
     starts[o] = *c;
   }
 
-  // the matrix
+  // the matrix; SIGINT and SIGTERM end it after the run in progress stops
+  const std::atomic<bool>& stop = hil::install_operator_stop();
   std::vector<std::string> cases = kEvents;
   cases.push_back(kNone);
   std::vector<RunResult> results;
@@ -563,7 +576,7 @@ int figure4(const Figure4Args& args) {
   for (const std::string& ev : cases)
     for (double v : speeds)
       for (const std::string& o : objects)
-        for (int seed = 1; seed <= args.seeds; ++seed) {
+        for (int seed = 1; seed <= args.seeds && !stop.load(); ++seed) {
           RunSpec r{ev, v, o, seed};
           RunResult res;
           try {
@@ -572,6 +585,7 @@ int figure4(const Figure4Args& args) {
             res.spec = r;
             res.error = e.what();
           }
+          if (res.interrupted) break;
           if (!res.ok) {
             std::cerr << "dexphase experiment figure4: error: run " << r.id() << ": " << res.error << "\n";
             failed = true;
@@ -620,8 +634,10 @@ int figure4(const Figure4Args& args) {
     confusion[ev] = row;
   }
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  const bool interrupted = stop.load();
   json doc;
   doc["experiment"] = "figure4";
+  doc["outcome"] = interrupted ? "interrupted" : "complete";
   doc["scene"] = args.scene;
   doc["events"] = kEvents;
   doc["speeds_m_per_s"] = speeds;
@@ -634,13 +650,11 @@ int figure4(const Figure4Args& args) {
   doc["wall_time_s"] = wall;
   doc["runs"] = runs;
   doc["confusion"] = confusion;
-  {
-    std::ofstream f(out / "results.json");
-    f << doc.dump(2) << "\n";
-    if (!f) {
-      std::cerr << "dexphase experiment figure4: error: cannot write " << (out / "results.json") << "\n";
-      return kExitFailure;
-    }
+  if (!write_output("experiment figure4", out.string(), "results.json", doc.dump(2) + "\n")) return kExitFailure;
+  if (interrupted) {
+    std::printf("\ninterrupted (%s) after %zu runs; wrote %s\n", hil::operator_stop_signal_name(), results.size(),
+                (out / "results.json").string().c_str());
+    return kExitInterrupted;
   }
 
   // the figures: per (object, speed), the first seed's run of each true event
@@ -696,7 +710,7 @@ Command add_experiment_command(CLI::App& app) {
   f4->add_option("--scene", args->scene, "The carry scene")->default_val(args->scene);
   f4->add_option("--speeds", args->speeds, "Carry speeds, m/s, comma separated")->default_val(args->speeds);
   f4->add_option("--objects", args->objects, "Objects: hard, soft or hard,soft")->default_val(args->objects);
-  f4->add_option("--seeds", args->seeds, "Noise seeds per case (1..N)")->default_val(args->seeds)->check(CLI::PositiveNumber);
+  f4->add_option("--seeds", args->seeds, "Noise seeds per case (1..N)")->default_val(args->seeds)->check(whole_number_in(1, 1000));
   f4->add_option("--out", args->out, "Output folder")->default_val(args->out);
   f4->add_option("--set", args->sets, "Override a scene value for every run: PATH=VALUE (repeatable)")
       ->type_name("PATH=VALUE")

@@ -2,10 +2,16 @@
 // [--backend sim|dds|can]`: run the scene's task in closed loop against the Bullet world and
 // write DIR/summary.json, DIR/events.jsonl and DIR/signals.csv (docs/outputs.md).
 //
+// The outcome is printed before the files are written; events.jsonl and summary.json are
+// each written whole or not at all (a temporary file and a rename). SIGINT and SIGTERM stop
+// the run between two ticks: its outputs are written with outcome `interrupted`.
+//
 // Exit codes: 0 the task ended in success; 1 it ended in failure or was aborted (its
-// duration ran out, or the safe phase), or the outputs could not be written; 2 bad input.
+// duration ran out, the safe phase, a fault), or the outputs could not be written; 2 bad
+// input; 130 stopped by SIGINT or SIGTERM.
 #include <unistd.h>
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -25,6 +31,7 @@
 #include "dexphase/control/run_outputs.hpp"
 #include "dexphase/control/signal_log.hpp"
 #include "dexphase/control/task_signals.hpp"
+#include "dexphase/hil/operator_stop.hpp"
 #include "dexphase/sim/simulation.hpp"
 
 namespace dexphase::apps {
@@ -129,6 +136,9 @@ class Progress {
   std::chrono::steady_clock::time_point last_{};
 };
 
+// the longest --duration: a day
+constexpr double kMaxDurationS = 86400.0;
+
 struct RunArgs {
   SceneArgs scene;
   std::optional<std::uint64_t> seed;
@@ -171,7 +181,7 @@ int run(const RunArgs& args) {
     s.executive().data().set_geometry(geometry.get(), s.world().X_WB());
   }
 
-  // outputs: the signal log runs while the task does
+  // outputs: the signal log runs while the task does; an earlier run's files go first
   const std::string out = args.out.empty() ? default_out_dir(scene->spec.name) : args.out;
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -179,10 +189,16 @@ int run(const RunArgs& args) {
     std::cerr << "dexphase run: error: cannot create " << out << ": " << ec.message() << "\n";
     return kExitFailure;
   }
+  if (!clear_out_dir("run", out, {"summary.json", "events.jsonl", "signals.csv"})) return kExitFailure;
   SignalLog log;
   control::TaskSignals signals(s.executive(), log);
   GroundTruthColumns truth(s, log);
-  log.open((fs::path(out) / "signals.csv").string());
+  try {
+    log.open((fs::path(out) / "signals.csv").string());
+  } catch (const std::runtime_error& e) {
+    std::cerr << "dexphase run: error: " << e.what() << "\n";
+    return kExitFailure;
+  }
 
   Progress progress(s.duration_s());
   TransitionProbe transition(scene->spec, s);
@@ -196,9 +212,18 @@ int run(const RunArgs& args) {
     if (geometry) min_clearance = std::min(min_clearance, geometry->min_clearance());
     progress.tick(sim);
   });
-  const sim::Outcome outcome = s.run();
+  // SIGINT and SIGTERM only set a flag; the loop looks at it before every tick
+  const std::atomic<bool>& stop = hil::install_operator_stop();
+  while (!stop.load(std::memory_order_relaxed) && s.step()) {
+  }
+  const bool interrupted = !s.finished();
   progress.done();
-  log.close();
+  std::string log_error;
+  try {
+    log.close();
+  } catch (const std::runtime_error& e) {
+    log_error = e.what();
+  }
 
   // events and summary
   const control::Executive& exec = s.executive();
@@ -206,8 +231,12 @@ int run(const RunArgs& args) {
   info.scene = scene->spec.name;
   info.seed = scene->spec.physics.seed;
   info.duration_s = std::round(s.time_s() * 1e9) / 1e9;  // whole ns: 2.002, not 2.0020000000000002
-  if (outcome == sim::Outcome::kAborted && exec.status() == control::Executive::Status::kRunning)
+  if (interrupted) {
+    info.interrupted = true;
+    info.stopped_reason = std::string("operator stop (") + hil::operator_stop_signal_name() + ")";
+  } else if (s.outcome() == sim::Outcome::kAborted && exec.status() == control::Executive::Status::kRunning) {
     info.stopped_reason = "duration_s (" + fixed(s.duration_s(), 3) + " s) reached before the task ended";
+  }
   const double wall = progress.wall_s();
   const double real_time_factor = wall > 0.0 ? s.time_s() / wall : 0.0;
   info.metrics = {{"ticks", static_cast<double>(s.ticks())},
@@ -224,9 +253,8 @@ int run(const RunArgs& args) {
   if (geometry) info.metrics.push_back({"min_clearance_m", min_clearance});
   transition.append_metrics(exec, info.metrics);
   info.notes = {{"backend", "sim"}, {"scene_file", scene->spec.file}};
-  control::write_text_file((fs::path(out) / "events.jsonl").string(), control::events_jsonl(exec));
-  control::write_text_file((fs::path(out) / "summary.json").string(), control::summary_json(exec, info));
 
+  // the outcome first, so that it is on the terminal whatever happens to the files
   print_sequence(exec, std::cout);
   const std::string result = control::run_outcome(exec, info);
   std::cout << "outcome: " << result;
@@ -236,9 +264,20 @@ int run(const RunArgs& args) {
     std::cout << " (" << info.stopped_reason << ")";
   else if (exec.status() == control::Executive::Status::kSafe && exec.safe_reason())
     std::cout << " (safe phase: " << exec.safe_reason() << ")";
-  std::cout << " after " << fixed(s.time_s(), 3) << " s, " << fixed(real_time_factor, 1) << "x real time; wrote "
-            << out << "\n";
+  std::cout << " after " << fixed(s.time_s(), 3) << " s, " << fixed(real_time_factor, 1) << "x real time"
+            << std::endl;
   if (!exec.fault().empty()) std::cerr << "dexphase run: fault: " << exec.fault() << "\n";
+
+  // each file whole or not at all; the summary last, so that it names a complete run
+  if (!log_error.empty()) {
+    std::cerr << "dexphase run: error: " << log_error << "\n";
+    return kExitFailure;
+  }
+  if (!write_output("run", out, "events.jsonl", control::events_jsonl(exec)) ||
+      !write_output("run", out, "summary.json", control::summary_json(exec, info)))
+    return kExitFailure;
+  std::cout << "wrote " << out << "\n";
+  if (interrupted) return kExitInterrupted;
   return result == "success" ? kExitOk : kExitFailure;
 }
 
@@ -250,9 +289,10 @@ Command add_run_command(CLI::App& app) {
       "run", "Run the scene's task in closed loop (the Bullet world) and write summary.json, events.jsonl and "
              "signals.csv; exit 0 on success, 1 on failure or abort, 2 on bad input");
   add_scene_args(*sub, args->scene);
-  sub->add_option("--seed", args->seed, "Physics and sensor-noise seed (default: the scene's physics.seed)");
+  sub->add_option("--seed", args->seed, "Physics and sensor-noise seed (default: the scene's physics.seed)")
+      ->check(whole_number_in(0, std::numeric_limits<std::uint64_t>::max()));
   sub->add_option("--duration", args->duration_s, "Longest simulated time in s (default: the scene's duration_s)")
-      ->check(CLI::PositiveNumber);
+      ->check(number_in(0.0, kMaxDurationS, true, "s"));
   sub->add_option("--out", args->out, "Output folder (default: runs/<scene>-<YYYYmmdd-HHMMSS>)");
   sub->add_option("--backend", args->backend,
                   "Where the hand is: sim (the Bullet world), dds (whatever hand answers on the DDS bus: a "

@@ -67,15 +67,17 @@ void add_hil_options(CLI::App& sub, HilArgs& args) {
   sub.add_option("--rate", args.rate_hz,
                  "HIL: control rate over the bus in Hz (default: the task's control_rate_hz); the plant must run "
                  "the same")
-      ->check(CLI::PositiveNumber);
+      ->check(number_in(0.0, 100000.0, true, "Hz"));
   sub.add_flag("--realtime", args.realtime, "HIL: SCHED_FIFO and mlockall (a warning when not permitted)");
   sub.add_option("--state-timeout", args.state_timeout_s, "HIL watchdog: longest time without a fresh frame (s)")
       ->default_val(0.05)
-      ->check(CLI::PositiveNumber);
+      ->check(number_in(0.0, 60.0, true, "s"));
   sub.add_option("--safe-hold", args.safe_hold_s, "HIL: time commanding the safe phase before the session ends (s)")
-      ->default_val(0.25);
+      ->default_val(0.25)
+      ->check(number_in(0.0, 60.0, false, "s"));
   sub.add_option("--handshake-timeout", args.handshake_timeout_s, "HIL: wait this long for the hand to answer (s)")
-      ->default_val(10.0);
+      ->default_val(10.0)
+      ->check(number_in(0.0, 3600.0, true, "s"));
 }
 
 int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& out_arg, const HilArgs& args,
@@ -141,15 +143,21 @@ int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& o
     std::cerr << "dexphase run: error: cannot create " << out << ": " << ec.message() << "\n";
     return kExitFailure;
   }
+  if (!clear_out_dir("run", out, {"summary.json", "events.jsonl", "signals.csv", "session.jsonl"})) return kExitFailure;
 
   // logs: signals.csv and session.jsonl run while the session does
   control::SignalLog log;
   control::TaskSignals signals(*exec, log);
   TimingColumns timing_cols(log);
-  log.open((fs::path(out) / "signals.csv").string());
   hil::SessionLog session_log;
   session_log.set_task(&exec->task());
-  session_log.open((fs::path(out) / "session.jsonl").string());
+  try {
+    log.open((fs::path(out) / "signals.csv").string());
+    session_log.open((fs::path(out) / "session.jsonl").string());
+  } catch (const std::runtime_error& e) {
+    std::cerr << "dexphase run: error: " << e.what() << "\n";
+    return kExitFailure;
+  }
 
   hil::ControllerOptions co;
   co.duration_s = duration_s > 0 ? duration_s : spec.duration_s;
@@ -171,7 +179,12 @@ int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& o
   const std::atomic<bool>& stop = hil::install_operator_stop();
   std::cout << "run " << spec.name << ": waiting for a hand on " << transport.where() << std::endl;
   const hil::ControllerResult result = session.run(&stop);
-  log.close();
+  std::string log_error;
+  try {
+    log.close();
+  } catch (const std::runtime_error& e) {
+    log_error = e.what();
+  }
 
   if (result.end == hil::SessionEnd::kRefused || result.end == hil::SessionEnd::kNoPeer) {
     session_log.close(result.reason, "\"end\":\"" + std::string(hil::to_string(result.end)) + "\"");
@@ -198,24 +211,28 @@ int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& o
                 {"session_end", hil::to_string(result.end)},
                 {"session_reason", result.reason},
                 {"hand", result.peer.name}};
+  // an operator stop (SIGINT, SIGTERM) went through the safe phase and is an interruption
+  info.interrupted = result.end == hil::SessionEnd::kOperatorStop;
   const std::string outcome = control::run_outcome(*exec, info);
-  try {
-    control::write_text_file((fs::path(out) / "events.jsonl").string(), control::events_jsonl(*exec));
-    control::write_text_file((fs::path(out) / "summary.json").string(), control::summary_json(*exec, info));
-  } catch (const std::runtime_error& e) {
-    std::cerr << "dexphase run: error: " << e.what() << "\n";
-    return kExitFailure;
-  }
-  session_log.close(result.reason, "\"end\":\"" + std::string(hil::to_string(result.end)) + "\",\"outcome\":\"" +
-                                       outcome + "\"");
 
+  // the outcome first, so that it is on the terminal whatever happens to the files
   print_sequence(*exec, std::cout);
   std::cout << "outcome: " << outcome << " (" << hil::to_string(result.end) << ": " << result.reason << ") after "
-            << fixed(result.session_s, 3) << " s against " << result.peer.name << "; wrote " << out << "\n"
+            << fixed(result.session_s, 3) << " s against " << result.peer.name << "\n"
             << result.timing.table();
   const std::string stats = transport.stats();
   if (!stats.empty()) std::cout << stats << "\n";
+  std::cout.flush();
   if (!exec->fault().empty()) std::cerr << "dexphase run: fault: " << exec->fault() << "\n";
+
+  const bool written = log_error.empty() && write_output("run", out, "events.jsonl", control::events_jsonl(*exec)) &&
+                       write_output("run", out, "summary.json", control::summary_json(*exec, info));
+  if (!log_error.empty()) std::cerr << "dexphase run: error: " << log_error << "\n";
+  session_log.close(result.reason, "\"end\":\"" + std::string(hil::to_string(result.end)) + "\",\"outcome\":\"" +
+                                       outcome + "\"");
+  if (!written) return kExitFailure;
+  std::cout << "wrote " << out << "\n";
+  if (info.interrupted) return kExitInterrupted;
   return outcome == "success" ? kExitOk : kExitFailure;
 }
 

@@ -1,11 +1,18 @@
 #include "run_report.hpp"
 
+#include <cerrno>
 #include <chrono>
+#include <cstdlib>
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
+#include <iostream>
+#include <limits>
+#include <stdexcept>
 
 #include "dexphase/control/action_phase.hpp"
+#include "dexphase/control/run_outputs.hpp"
 
 namespace dexphase::apps {
 
@@ -31,6 +38,58 @@ std::string fixed(double v, int digits) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.*f", digits, v);
   return buf;
+}
+
+CLI::Validator number_in(double lo, double hi, bool lo_open, const std::string& unit) {
+  char range[128];
+  std::snprintf(range, sizeof range, "a number %s %g and <= %g%s", lo_open ? ">" : ">=", lo, hi,
+                unit.empty() ? "" : (" (" + unit + ")").c_str());
+  const std::string expected = range;
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        const bool number = !text.empty() && end && *end == '\0';
+        if (number && std::isfinite(v) && (lo_open ? v > lo : v >= lo) && v <= hi) return {};
+        return "expected " + expected + ", got `" + text + "`";
+      },
+      expected, "");
+}
+
+CLI::Validator whole_number_in(unsigned long long lo, unsigned long long hi) {
+  const std::string expected = "a whole number from " + std::to_string(lo) + " to " + std::to_string(hi);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        const bool digits = !text.empty() && text.size() <= 20 && text.find_first_not_of("0123456789") == std::string::npos;
+        if (digits) {
+          errno = 0;
+          const unsigned long long v = std::strtoull(text.c_str(), nullptr, 10);
+          if (errno == 0 && v >= lo && v <= hi) return {};
+        }
+        return "expected " + expected + ", got `" + text + "`";
+      },
+      expected, "");
+}
+
+bool write_output(const std::string& command, const std::string& dir, const std::string& name,
+                  const std::string& text) {
+  try {
+    control::write_text_file((fs::path(dir) / name).string(), text);
+    return true;
+  } catch (const std::runtime_error& e) {
+    std::cerr << "dexphase " << command << ": error: " << e.what() << "\n";
+    return false;
+  }
+}
+
+bool clear_out_dir(const std::string& command, const std::string& dir, const std::vector<std::string>& keep) {
+  try {
+    control::clear_run_folder(dir, keep);
+    return true;
+  } catch (const std::runtime_error& e) {
+    std::cerr << "dexphase " << command << ": error: " << e.what() << "\n";
+    return false;
+  }
 }
 
 // the phase/event sequence, one line per record

@@ -2,8 +2,11 @@
 // (the Bullet world, or a hand over DDS).
 #pragma once
 
+#include <CLI/CLI.hpp>
+
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "dexphase/control/executive.hpp"
 
@@ -18,5 +21,24 @@ std::string fixed(double v, int digits);
 // the phase/event sequence, one line per record (commits, alerts, violations, spent
 // budgets, the safe phase, the end)
 void print_sequence(const control::Executive& exec, std::ostream& out);
+
+// The exit code of a run stopped by SIGINT or SIGTERM (its outputs written, outcome
+// `interrupted`).
+inline constexpr int kExitInterrupted = 130;
+
+// Option checks whose messages state the range briefly (CLI11's own print the limits of
+// a double in full): a finite number in [lo, hi] ((lo, hi] when `lo_open`), `unit` after
+// the numbers, e.g. "expected a number > 0 and <= 86400 (s), got 0".
+CLI::Validator number_in(double lo, double hi, bool lo_open, const std::string& unit);
+// A whole number in [lo, hi] written in decimal digits (no sign, exponent or fraction).
+CLI::Validator whole_number_in(unsigned long long lo, unsigned long long hi);
+
+// Write `text` to DIR/NAME atomically (control::write_text_file). On failure print
+// "dexphase COMMAND: error: DIR/NAME: ..." to stderr and return false.
+bool write_output(const std::string& command, const std::string& dir, const std::string& name,
+                  const std::string& text);
+// Clear a reused output folder of the run files (control::clear_run_folder) this run does
+// not write itself; false after printing the error.
+bool clear_out_dir(const std::string& command, const std::string& dir, const std::vector<std::string>& keep);
 
 }  // namespace dexphase::apps

@@ -10,14 +10,18 @@ import json
 import math
 import os
 import re
+import shutil
+import signal
+import subprocess
 import sys
+import time
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "support"))
 import cli_harness  # noqa: E402
 from cli_harness import Failure, expect, expect_exit  # noqa: E402,F401
 
 DEXPHASE = SOURCE = WORK = ""
 
-SUMMARY_KEYS = ["outcome", "task_outcome", "reason", "fault", "duration_s", "scene", "seed", "transitions",
+SUMMARY_KEYS = ["outcome", "task_outcome", "reason", "fault", "non_finite", "duration_s", "scene", "seed", "transitions",
                 "alerts", "violations", "metrics", "phases", "events", "backend", "scene_file"]
 
 
@@ -55,12 +59,13 @@ def grasp_cube_success():
            "the Close -> Hold commit with its time and confidence", p)
     expect(re.search(r"^\s+2\.001 s  Hold -\(timeout 1\.00\)-> \[success\]$", p.stdout, re.M) is not None,
            "the commit into the outcome", p)
-    expect(re.search(r"^outcome: success after 2\.002 s, [0-9.]+x real time; wrote " + re.escape(folder) + "$",
-                     p.stdout, re.M) is not None, "the outcome line", p)
+    expect(re.search(r"^outcome: success after 2\.002 s, [0-9.]+x real time\nwrote " + re.escape(folder) + "$",
+                     p.stdout, re.M) is not None, "the outcome line, then where the files went", p)
 
     summary, events, rows = read_outputs(folder)
     expect(list(summary.keys()) == SUMMARY_KEYS, f"summary keys in order: {list(summary.keys())}")
     expect(summary["outcome"] == "success" and summary["task_outcome"] == "success", "outcome success")
+    expect(summary["fault"] is None and summary["non_finite"] is None, "no fault")
     expect(summary["scene"] == "grasp_cube" and summary["seed"] == 1, "scene and seed")
     expect(summary["duration_s"] == 2.002, f"duration_s {summary['duration_s']}")
     expect(summary["transitions"] == [
@@ -164,6 +169,219 @@ def clearance_signals_with_geometry():
     expect(abs(summary["metrics"]["min_clearance_m"] - 0.004) < 1e-3, f"metric {summary['metrics']}")
 
 
+# --- faults, signals, the files ------------------------------------------------------
+
+def folder_names(folder):
+    return sorted(os.listdir(folder))
+
+
+def run_time_nan_is_a_fault():
+    # an impulse far beyond anything physical at t = 0.5 s: the world's numbers overflow
+    # while the run goes (load-time checks see only a large finite number). The run ends at
+    # once as a fault naming the first non-finite signals.csv column and its time.
+    folder = out("nan")
+    p = run("run", scene("grasp_cube.yaml"), "--out", folder,
+            "--set", "disturbances=[{name: kick, type: impulse, object: object, t: 0.5, impulse: [1e300, 0, 0]}]")
+    expect_exit(p, 1)
+    expect("outcome: aborted (safe phase: a non-finite value on the tick path (see fault))" in p.stdout,
+           "the outcome names the fault", p)
+    summary, events, rows = read_outputs(folder)
+    nf = summary["non_finite"]
+    expect(summary["outcome"] == "aborted" and summary["task_outcome"] is None, f"not a success: {summary}", p)
+    expect(nf is not None and nf["column"] in rows[0], f"the first non-finite column, as signals.csv names it: {nf}")
+    expect(summary["fault"] == f"non-finite value: {nf['column']} = {rows[-1][rows[0].index(nf['column'])]} "
+           f"at t = {nf['t']:.3f} s", f"the fault text: {summary['fault']}")
+    col = {name: i for i, name in enumerate(rows[0])}
+    last = rows[-1]
+    expect(float(last[col["t"]]) == nf["t"] and nf["t"] >= 0.5, f"the run ended in the tick it happened: {nf}")
+    expect(not math.isfinite(float(last[col[nf["column"]]])), "the last row holds the non-finite value")
+    expect(all(math.isfinite(float(v)) for r in rows[1:-1] for v in r[col["t"]:col["gt_t"]]),
+           "every earlier row of what the controller saw and commanded is finite")
+    expect([e["kind"] for e in events][-1] == "safe_phase" and events[-1]["fault"] == summary["fault"],
+           f"events.jsonl ends with the safe phase and the fault: {events}")
+    expect(summary["metrics"]["ticks"] == len(rows) - 1, "one row per tick up to the fault")
+
+
+def start_long_run(folder):
+    # the grasp held for an hour of simulated time: far longer than any test waits
+    args = [DEXPHASE, "run", scene("grasp_cube.yaml"), "--out", folder, "--duration", "3600",
+            "--set", "task.phases.Hold.timeout_s=3600"]
+    print("$ " + " ".join(args[1:]))
+    return subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def wait_for_rows(path, rows, p, limit_s=120):
+    """Until `path` holds `rows` lines (the signal log writes at least every 0.25 s)."""
+    end = time.time() + limit_s
+    while time.time() < end:
+        if os.path.exists(path):
+            with open(path) as f:
+                if sum(1 for _ in f) > rows:
+                    return
+        expect(p.poll() is None, "the run is still going", p.stderr.read() if p.poll() is not None else "")
+        time.sleep(0.05)
+    p.kill()
+    raise Failure(f"{path}: fewer than {rows} rows after {limit_s} s")
+
+
+def stops_cleanly(sig, name):
+    folder = out("interrupted")
+    os.makedirs(folder)
+    p = start_long_run(folder)
+    wait_for_rows(os.path.join(folder, "signals.csv"), 3000, p)
+    p.send_signal(sig)
+    try:
+        stdout, stderr = p.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        raise Failure(f"the run did not end after {name}")
+    shown = f"--- stdout\n{stdout}--- stderr\n{stderr}"
+    expect(p.returncode == 130, f"exit 130 after {name}, got {p.returncode}", shown)
+    expect(re.search(r"^outcome: interrupted \(operator stop \(" + name + r"\)\) after \d+\.\d{3} s", stdout, re.M)
+           is not None, "the outcome line says so", shown)
+    summary, events, rows = read_outputs(folder)
+    expect(summary["outcome"] == "interrupted" and summary["reason"] == f"operator stop ({name})"
+           and summary["task_outcome"] is None, f"summary: {summary['outcome']}, {summary['reason']}")
+    expect([e["kind"] for e in events] == ["commit"] and events[0]["to"] == "Hold",
+           f"events.jsonl: the commit into Hold, nothing after: {events}")
+    ticks = summary["metrics"]["ticks"]
+    expect(ticks >= 3000 and summary["metrics"]["signal_rows"] == ticks and len(rows) - 1 == ticks,
+           f"every tick in signals.csv: {ticks} ticks, {len(rows) - 1} rows")
+    expect(all(len(r) == len(rows[0]) for r in rows), "every row complete")
+    expect(summary["duration_s"] == round(ticks * 1e-3, 9), f"duration_s {summary['duration_s']} for {ticks} ticks")
+    expect(folder_names(folder) == ["events.jsonl", "signals.csv", "summary.json"], f"{folder_names(folder)}")
+
+
+def sigint_stops_cleanly():
+    stops_cleanly(signal.SIGINT, "SIGINT")
+
+
+def sigterm_stops_cleanly():
+    stops_cleanly(signal.SIGTERM, "SIGTERM")
+
+
+def reused_out_is_cleared():
+    # an earlier run's files (a HIL run's session.jsonl, plot's figures, a killed write's
+    # temporary) go; files that are not the run's stay as they are
+    folder = out("reused")
+    os.makedirs(os.path.join(folder, "mine"))
+    for name in ("session.jsonl", "confidence.png", "transition.png", "summary.json.tmp-Ab12Cd", "run.log",
+                 "notes.txt", "summary.json", "events.jsonl", "signals.csv"):
+        with open(os.path.join(folder, name), "w") as f:
+            f.write("earlier " + name + "\n")
+    p = run("run", scene("grasp_cube.yaml"), "--out", folder, "--duration", "0.05")
+    expect_exit(p, 1)
+    expect(folder_names(folder) == ["events.jsonl", "mine", "notes.txt", "run.log", "signals.csv", "summary.json"],
+           f"left: {folder_names(folder)}", p)
+    for name in ("run.log", "notes.txt"):
+        with open(os.path.join(folder, name)) as f:
+            expect(f.read() == "earlier " + name + "\n", f"{name} untouched")
+    summary, _, rows = read_outputs(folder)
+    expect(summary["duration_s"] == 0.05 and len(rows) == 51, "the new run's files")
+
+
+def failed_write_names_the_file():
+    # summary.json cannot be replaced (a folder holds its name): exit 1 naming it, the
+    # outcome printed all the same, the folder and its content as they were
+    folder = out("unwritable")
+    os.makedirs(os.path.join(folder, "summary.json"))
+    with open(os.path.join(folder, "summary.json", "keep.txt"), "w") as f:
+        f.write("kept\n")
+    p = run("run", scene("grasp_cube.yaml"), "--out", folder, "--duration", "0.05")
+    expect_exit(p, 1)
+    expect(re.search(r"^outcome: aborted \(duration_s \(0\.050 s\) reached before the task ended\) after 0\.050 s",
+                     p.stdout, re.M) is not None, "the outcome is printed before the files are written", p)
+    expect(f"dexphase run: error: {folder}/summary.json: cannot replace: Is a directory" in p.stderr,
+           "the error names the file", p)
+    expect("wrote" not in p.stdout, "does not claim it wrote the folder", p)
+    with open(os.path.join(folder, "summary.json", "keep.txt")) as f:
+        expect(f.read() == "kept\n", "what was there is intact")
+    expect(folder_names(folder) == ["events.jsonl", "signals.csv", "summary.json"], f"no temporary left: "
+           f"{folder_names(folder)}", p)
+
+
+FULL_DISK_SCRIPT = r"""
+set -u
+mount -t tmpfs -o size=512k tmpfs "$DISK" || exit 77
+"$DEXPHASE" run "$SCENE" --out "$DISK/run" --duration 0.02 > "$WORK/first.out" 2>&1
+echo $? > "$WORK/first.rc"
+cp "$DISK/run/summary.json" "$WORK/first_summary.json"
+dd if=/dev/zero of="$DISK/fill" bs=1k 2> /dev/null
+"$DEXPHASE" run "$SCENE" --out "$DISK/run" --duration 0.02 > "$WORK/second.out" 2> "$WORK/second.err"
+echo $? > "$WORK/second.rc"
+cp "$DISK/run/summary.json" "$WORK/second_summary.json"
+ls -a "$DISK/run" > "$WORK/second.ls"
+umount "$DISK"
+"""
+
+
+def full_disk_keeps_the_previous_summary():
+    # a small tmpfs in a mount namespace of its own, filled after a first run: the second
+    # run's writes fail with ENOSPC, it exits 1 naming the file, prints its outcome, and
+    # the first run's summary.json is still whole
+    if shutil.which("unshare") is None:
+        print("SKIPPED full_disk_keeps_the_previous_summary: no unshare(1) on this machine")
+        return
+    disk = out("disk")
+    os.makedirs(disk)
+    env = dict(os.environ, DISK=disk, DEXPHASE=DEXPHASE, SCENE=scene("grasp_cube.yaml"), WORK=WORK)
+    p = subprocess.run(["unshare", "-m", "--propagation", "private", "sh", "-c", FULL_DISK_SCRIPT], env=env,
+                       capture_output=True, text=True, timeout=300)
+    if p.returncode == 77 or (p.returncode != 0 and not os.path.exists(os.path.join(WORK, "first.rc"))):
+        print("SKIPPED full_disk_keeps_the_previous_summary: cannot mount a tmpfs in a mount namespace here "
+              f"(needs CAP_SYS_ADMIN): {p.stderr.strip()}")
+        return
+
+    def text(name):
+        with open(os.path.join(WORK, name)) as f:
+            return f.read()
+    expect(text("first.rc").strip() == "1", "the first run (aborted by its duration) wrote its files",
+           text("first.out"))
+    first = text("first_summary.json")
+    expect(json.loads(first)["duration_s"] == 0.02, "the first summary")
+    second_out, second_err = text("second.out"), text("second.err")
+    shown = f"--- stdout\n{second_out}--- stderr\n{second_err}"
+    expect(text("second.rc").strip() == "1", "exit 1 when the files cannot be written", shown)
+    expect(re.search(r"^outcome: aborted \(duration_s \(0\.020 s\) reached", second_out, re.M) is not None,
+           "the outcome is printed all the same", shown)
+    expect(re.search(r"dexphase run: error: " + re.escape(disk) +
+                     r"/run/(signals\.csv|events\.jsonl|summary\.json): .*No space left on device", second_err)
+           is not None, "the error names the file and the cause", shown)
+    expect(text("second_summary.json") == first, "the previous summary.json is intact", shown)
+    expect(not any(".tmp-" in n for n in text("second.ls").split()), f"no temporary left: {text('second.ls')}")
+
+
+def bad_seed_and_duration():
+    # refused with the range, never wrapped or ignored, and in a line (no 300-digit limits)
+    cases = [
+        (["--seed", "-1"], "--seed: expected a whole number from 0 to 18446744073709551615, got `-1`"),
+        (["--seed", "1e20"], "--seed: expected a whole number from 0 to 18446744073709551615, got `1e20`"),
+        (["--seed", "18446744073709551616"],
+         "--seed: expected a whole number from 0 to 18446744073709551615, got `18446744073709551616`"),
+        (["--seed", "2.5"], "--seed: expected a whole number from 0 to 18446744073709551615, got `2.5`"),
+        (["--duration", "nan"], "--duration: expected a number > 0 and <= 86400 (s), got `nan`"),
+        (["--duration", "0"], "--duration: expected a number > 0 and <= 86400 (s), got `0`"),
+        (["--duration", "-1"], "--duration: expected a number > 0 and <= 86400 (s), got `-1`"),
+        (["--duration", "inf"], "--duration: expected a number > 0 and <= 86400 (s), got `inf`"),
+        (["--duration", "1e6"], "--duration: expected a number > 0 and <= 86400 (s), got `1e6`"),
+        (["--backend", "dds", "--rate", "0"], "--rate: expected a number > 0 and <= 100000 (Hz), got `0`"),
+        (["--backend", "dds", "--safe-hold", "nan"], "--safe-hold: expected a number >= 0 and <= 60 (s), got `nan`"),
+    ]
+    for extra, message in cases:
+        p = run("run", scene("grasp_cube.yaml"), "--out", out("refused"), *extra)
+        expect_exit(p, 2)
+        expect(message in p.stderr, f"the message: {message}", p)
+        expect(all(len(line) < 120 for line in p.stderr.splitlines() if "error" in line),
+               "an error line, not hundreds of digits", p)
+        expect(not os.path.exists(out("refused")), "nothing written", p)
+    # the largest seed is a seed
+    folder = out("seed")
+    p = run("run", scene("grasp_cube.yaml"), "--out", folder, "--duration", "0.01", "--seed", "18446744073709551615")
+    expect_exit(p, 1)
+    summary, _, _ = read_outputs(folder)
+    expect(summary["seed"] == 18446744073709551615, f"seed {summary['seed']}")
+
+
 # --- bad input: exit 2 ---------------------------------------------------------------
 
 def backend_can_no_interface():
@@ -221,7 +439,9 @@ def help_run():
 
 CASES = {f.__name__: f for f in (
     grasp_cube_success, duration_aborts_with_exit_1, failure_exits_1, default_out_folder,
-    clearance_signals_with_geometry, backend_can_no_interface, backend_can_over_budget, bad_scene, unknown_obstacle, help_run)}
+    clearance_signals_with_geometry, backend_can_no_interface, backend_can_over_budget, bad_scene, unknown_obstacle, help_run,
+    run_time_nan_is_a_fault, sigint_stops_cleanly, sigterm_stops_cleanly, reused_out_is_cleared,
+    failed_write_names_the_file, full_disk_keeps_the_previous_summary, bad_seed_and_duration)}
 
 
 def setup(dexphase, source, work, extra):

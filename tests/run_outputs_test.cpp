@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include <thread>
 
 #include "dexphase/control/executive.hpp"
+#include "dexphase/control/registry.hpp"
 #include "dexphase/control/run_outputs.hpp"
 #include "dexphase/control/signal_log.hpp"
 #include "dexphase/control/task_signals.hpp"
@@ -290,6 +292,7 @@ TEST(RunOutputs, SummaryJsonHasTheDocumentedKeysAndValues) {
   "task_outcome": "success",
   "reason": null,
   "fault": null,
+  "non_finite": null,
   "duration_s": 0.401,
   "scene": "scripted",
   "seed": 42,
@@ -400,6 +403,213 @@ TEST(RunOutputs, WriteTextFileNamesAFileItCannotCreate) {
   } catch (const std::runtime_error& e) {
     EXPECT_EQ(std::string(e.what()), "/nonexistent_dir/summary.json: cannot create: No such file or directory");
   }
+}
+
+TEST(RunOutputs, WriteTextFileReplacesWholeAndLeavesNoTemporary) {
+  const std::string dir = work_dir("atomic");
+  const std::string path = dir + "/summary.json";
+  write_text_file(path, "first\n");
+  write_text_file(path, "second, longer\n");
+  EXPECT_EQ(read_file(path), "second, longer\n");
+  EXPECT_EQ(fs::status(path).permissions() & fs::perms::all,
+            fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read | fs::perms::others_read);
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"summary.json"});
+}
+
+TEST(RunOutputs, AFailedWriteNamesTheFileAndLeavesWhatWasThere) {
+  // the target is a folder (with a file in it): the rename fails, the folder stays as it
+  // was and the temporary is gone
+  const std::string dir = work_dir("atomic_fail");
+  fs::create_directories(dir + "/summary.json");
+  { std::ofstream(dir + "/summary.json/keep.txt") << "kept\n"; }
+  try {
+    write_text_file(dir + "/summary.json", "{}\n");
+    FAIL() << "no throw";
+  } catch (const std::runtime_error& e) {
+    EXPECT_EQ(std::string(e.what()), dir + "/summary.json: cannot replace: Is a directory");
+  }
+  EXPECT_EQ(read_file(dir + "/summary.json/keep.txt"), "kept\n");
+  std::vector<std::string> names;
+  for (const auto& e : fs::directory_iterator(dir)) names.push_back(e.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"summary.json"});
+}
+
+TEST(RunOutputs, ClearRunFolderRemovesOnlyTheRunsOwnFiles) {
+  const std::string dir = work_dir("clear");
+  for (const char* f : {"summary.json", "events.jsonl", "signals.csv", "session.jsonl", "confidence.png",
+                        "summary.json.tmp-a1B2c3", "run.log", "notes.txt", "session.jsonl.bak",
+                        "signals.csv.tmp-toolong"})
+    std::ofstream(dir + "/" + f) << "x";
+  fs::create_directories(dir + "/confidence.png.d");
+  fs::create_directories(dir + "/transition.png");  // a folder of that name is not ours
+  const std::vector<std::string> removed = clear_run_folder(dir, {"summary.json", "events.jsonl", "signals.csv"});
+  EXPECT_EQ(removed, (std::vector<std::string>{"confidence.png", "session.jsonl", "summary.json.tmp-a1B2c3"}));
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(dir)) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{"confidence.png.d", "events.jsonl", "notes.txt", "run.log",
+                                            "session.jsonl.bak", "signals.csv", "signals.csv.tmp-toolong",
+                                            "summary.json", "transition.png"}));
+  EXPECT_THROW(clear_run_folder(dir + "/nope", {}), std::runtime_error);
+}
+
+// --- non-finite state and commands ---------------------------------------------------------
+
+bool all_finite(const HandCommand& c) {
+  return c.tau_ff.allFinite() && c.q_des.allFinite() && c.qd_des.allFinite() && c.kp.allFinite() &&
+         c.kd.allFinite();
+}
+
+// The right tip's force reading turns NaN at 0.12 s; the left one would still make the
+// task succeed at about 0.5 s. The executive faults in the tick the NaN arrives, names
+// its signals.csv column and time, and never reports success after.
+TEST(NonFinite, ASensorReadingThatTurnsNanIsAFaultNamedByItsColumn) {
+  ScriptedRun r;
+  r.backend.set_force(1, [](double t) { return t >= 0.12 - 1e-9 ? std::nan("") : 0.0; });
+  while (r.tick < 120) r.step();
+  EXPECT_EQ(r.exec.status(), Executive::Status::kRunning);
+  EXPECT_EQ(r.exec.non_finite_column(), nullptr);
+  r.backend.advance(0.12);
+  r.backend.read(r.frame);
+  std::uint64_t allocations = 0;
+  {
+    CountAllocations count;
+    r.backend.write(r.exec.tick(at(120), r.frame));
+    allocations = count.count();
+  }
+  ++r.tick;
+  if (AllocCounter::available()) {
+    EXPECT_EQ(allocations, 0u) << "the fault tick allocates nothing";
+  }
+  EXPECT_EQ(r.exec.status(), Executive::Status::kSafe);
+  ASSERT_NE(r.exec.non_finite_column(), nullptr);
+  EXPECT_STREQ(r.exec.non_finite_column(), "tip_force.right.z");
+  EXPECT_EQ(r.exec.non_finite_t(), at(120));
+  EXPECT_EQ(r.exec.fault(), "non-finite value: tip_force.right.z = nan at t = 0.120 s");
+  EXPECT_TRUE(all_finite(r.backend.last_command()));
+  // the data manager kept the last finite state
+  EXPECT_TRUE(r.exec.data().sensors().tip_force.allFinite());
+  // later ticks (a HIL session's safe hold) stay in the safe phase with finite commands
+  while (r.tick < 700) r.step();
+  EXPECT_EQ(r.exec.status(), Executive::Status::kSafe);
+  EXPECT_TRUE(all_finite(r.backend.last_command()));
+  EXPECT_EQ(run_outcome(r.exec, RunInfo{}), "aborted");
+  const std::string s = summary_json(r.exec, RunInfo{});
+  EXPECT_NE(s.find(R"("fault": "non-finite value: tip_force.right.z = nan at t = 0.120 s",
+  "non_finite": {
+    "column": "tip_force.right.z",
+    "t": 0.12
+  },)"),
+            std::string::npos)
+      << s;
+  const auto lines = lines_of(events_jsonl(r.exec));
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines.back(), R"x({"kind":"safe_phase","t":0.12,"phase":null,"reason":"a non-finite value on the tick )x"
+                          R"x(path (see fault)","fault":"non-finite value: tip_force.right.z = nan at t = 0.120 s"})x");
+}
+
+TEST(NonFinite, AnInfiniteJointPositionIsNamedByItsColumn) {
+  ScriptedRun r;
+  while (r.tick < 50) r.step();
+  r.backend.advance(0.05);
+  r.backend.read(r.frame);
+  r.frame.q[2] = std::numeric_limits<double>::infinity();
+  r.backend.write(r.exec.tick(at(50), r.frame));
+  EXPECT_EQ(r.exec.status(), Executive::Status::kSafe);
+  EXPECT_STREQ(r.exec.non_finite_column(), "q.right_j1");
+  EXPECT_EQ(r.exec.fault(), "non-finite value: q.right_j1 = inf at t = 0.050 s");
+  EXPECT_TRUE(all_finite(r.backend.last_command()));
+}
+
+// A control law (a test plugin around the built-in joint impedance) that commands a NaN
+// joint target from 0.08 s on.
+class NanTargetLaw final : public ControlLaw {
+ public:
+  NanTargetLaw(std::unique_ptr<ControlLaw> inner, int dof) : inner_(std::move(inner)), dof_(dof) {}
+  int motion_size() const override { return inner_->motion_size(); }
+  int force_size() const override { return inner_->force_size(); }
+  void initial_setpoint(Setpoint& sp) const override { inner_->initial_setpoint(sp); }
+  void measure(const DataManager& dm, Eigen::VectorXd& x, Eigen::VectorXd& xd) const override {
+    inner_->measure(dm, x, xd);
+  }
+  void continue_from(const DataManager& dm, const HandCommand& last, Eigen::VectorXd& x) const override {
+    inner_->continue_from(dm, last, x);
+  }
+  void compute(const DataManager& dm, const Setpoint& sp, HandCommand& cmd) override {
+    inner_->compute(dm, sp, cmd);
+    if (dm.t_s() >= 0.08 - 1e-9) cmd.q_des[dof_] = std::nan("");
+  }
+
+ private:
+  std::unique_ptr<ControlLaw> inner_;
+  int dof_;
+};
+
+TEST(NonFinite, ANanCommandIsAFaultAndTheHandIsRelaxed) {
+  Registry registry = Registry::builtin();
+  const Registry::LawType* impedance = registry.law("joint_impedance");
+  ASSERT_NE(impedance, nullptr);
+  const Registry::Factory<ControlLaw> inner = impedance->make;
+  registry.add_law("nan_target", {[inner](YamlReader& params, const BuildContext& ctx) -> std::unique_ptr<ControlLaw> {
+                                    return std::make_unique<NanTargetLaw>(inner(params, ctx), ctx.dofs.at(1));
+                                  },
+                                  "test: joint impedance, then a NaN target"});
+  TaskBuilder b;
+  b.manager("Top", {chain("main", "Hold", {"Hold"})});
+  PhaseSpec& hold = b.action("Hold", {"left"}, "{type: nan_target, kp: 2.0, kd: 0.05}");
+  hold.timeout_s = 1.0;
+  hold.exits = {exit_to("timeout", to_outcome("success"))};
+  const TaskSpec spec = b.spec();
+  const HandModel& hand = two_finger_hand();
+  ScriptedHand backend(hand);
+  backend.activate(nullptr);
+  Executive exec(spec, hand, backend.layout(), registry);
+  SensorFrame frame;
+  frame.resize(backend.layout());
+  for (int k = 0; k < 1200 && !exec.finished(); ++k) {
+    backend.advance(k * 1e-3);
+    backend.read(frame);
+    backend.write(exec.tick(at(k), frame));
+  }
+  EXPECT_EQ(exec.status(), Executive::Status::kSafe);
+  EXPECT_STREQ(exec.non_finite_column(), "cmd.q_des.left_j2");
+  EXPECT_EQ(exec.non_finite_t(), at(80));
+  EXPECT_EQ(exec.fault(), "non-finite value: cmd.q_des.left_j2 = nan at t = 0.080 s");
+  // no safe phase: the hand is relaxed, and what goes to it is finite
+  EXPECT_TRUE(all_finite(backend.last_command()));
+  EXPECT_EQ(backend.last_command().kp.norm(), 0.0);
+  EXPECT_EQ(backend.last_command().q_des[1], exec.data().sensors().q[1]) << "the target where the joint is";
+}
+
+// A runner's own state (the simulated object) reported non-finite.
+TEST(NonFinite, ARunnerReportsItsOwnColumn) {
+  ScriptedRun r;
+  while (r.tick < 30) r.step();
+  r.exec.fault_non_finite(at(29), "gt_object.object.z", -std::numeric_limits<double>::infinity());
+  EXPECT_EQ(r.exec.status(), Executive::Status::kSafe);
+  EXPECT_STREQ(r.exec.non_finite_column(), "gt_object.object.z");
+  EXPECT_EQ(r.exec.fault(), "non-finite value: gt_object.object.z = -inf at t = 0.029 s");
+  // the first one stays
+  r.exec.fault_non_finite(at(30), "gt_object.object.x", std::nan(""));
+  EXPECT_STREQ(r.exec.non_finite_column(), "gt_object.object.z");
+  EXPECT_EQ(r.exec.non_finite_t(), at(29));
+}
+
+TEST(RunOutputs, AnInterruptedRunSaysSoUnlessTheTaskHadEnded) {
+  ScriptedRun r;
+  r.run(150);
+  RunInfo info;
+  info.interrupted = true;
+  info.stopped_reason = "operator stop (SIGINT)";
+  EXPECT_EQ(run_outcome(r.exec, info), "interrupted");
+  const std::string s = summary_json(r.exec, info);
+  EXPECT_NE(s.find(R"("outcome": "interrupted")"), std::string::npos) << s;
+  EXPECT_NE(s.find(R"x("reason": "operator stop (SIGINT)")x"), std::string::npos) << s;
+  r.run(1000);
+  ASSERT_EQ(r.exec.status(), Executive::Status::kFinished);
+  EXPECT_EQ(run_outcome(r.exec, info), "success");
 }
 
 // --- TaskSignals ------------------------------------------------------------------------

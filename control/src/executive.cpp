@@ -1,8 +1,27 @@
 #include "dexphase/control/executive.hpp"
 
+#include <cmath>
+#include <cstdio>
 #include <exception>
 
 namespace dexphase::control {
+
+namespace {
+
+constexpr const char* kNonFiniteReason = "a non-finite value on the tick path (see fault)";
+
+// the first of the first `n` entries of `v` that is not finite, -1 when all are
+int first_non_finite_of(const Eigen::VectorXd& v, int n, double& value) {
+  const int m = std::min(n, static_cast<int>(v.size()));
+  for (int i = 0; i < m; ++i)
+    if (!std::isfinite(v[i])) {
+      value = v[i];
+      return i;
+    }
+  return -1;
+}
+
+}  // namespace
 
 Executive::Executive(const TaskSpec& spec, const HandModel& hand, const SensorLayout& layout, const Registry& registry,
                      const ExecutiveOptions& options)
@@ -10,32 +29,118 @@ Executive::Executive(const TaskSpec& spec, const HandModel& hand, const SensorLa
       task_(Task::compile(spec, hand, registry, dm_)),
       recorder_(options.recorder_capacity) {
   cmd_.resize(hand.dof());
+  fault_.reserve(512);
+  // the names the signal log gives the frame's and the command's values (task_signals.cpp)
+  const std::vector<std::string> joints = hand.dof_names();
+  for (const char* k : {"q.", "qd.", "tau."})
+    for (const std::string& j : joints) value_columns_.push_back(k + j);
+  for (const Finger& f : hand.fingers())
+    for (const char* a : {".x", ".y", ".z"}) value_columns_.push_back("tip_force." + f.name + a);
+  for (const Finger& f : hand.fingers()) value_columns_.push_back("skin_peak." + f.name);
+  for (const Finger& f : hand.fingers()) value_columns_.push_back("stress_rate." + f.name);
+  command0_ = value_columns_.size();
+  for (const char* k : {"cmd.tau_ff.", "cmd.q_des.", "cmd.qd_des.", "cmd.kp.", "cmd.kd."})
+    for (const std::string& j : joints) value_columns_.push_back(k + j);
+}
+
+int Executive::first_non_finite(const SensorFrame& f, double& value) const {
+  const int dof = dm_.hand().dof();
+  const int fingers = static_cast<int>(dm_.hand().fingers().size());
+  int base = 0;
+  for (const Eigen::VectorXd* v : {&f.q, &f.qd, &f.tau}) {
+    const int i = first_non_finite_of(*v, dof, value);
+    if (i >= 0) return base + i;
+    base += dof;
+  }
+  for (int k = 0; k < std::min(fingers, static_cast<int>(f.tip_force.cols())); ++k)
+    for (int a = 0; a < 3; ++a)
+      if (!std::isfinite(f.tip_force(a, k))) {
+        value = f.tip_force(a, k);
+        return base + 3 * k + a;
+      }
+  base += 3 * fingers;
+  for (int k = 0; k < std::min(fingers, static_cast<int>(f.skin_accel.rows())); ++k)
+    for (Eigen::Index s = 0; s < f.skin_accel.cols(); ++s)
+      if (!std::isfinite(f.skin_accel(k, s))) {
+        value = f.skin_accel(k, s);
+        return base + k;
+      }
+  base += fingers;
+  const int i = first_non_finite_of(f.stress_rate, fingers, value);
+  return i >= 0 ? base + i : -1;
+}
+
+int Executive::first_non_finite_command(double& value) const {
+  const int dof = dm_.hand().dof();
+  int base = static_cast<int>(command0_);
+  for (const Eigen::VectorXd* v : {&cmd_.tau_ff, &cmd_.q_des, &cmd_.qd_des, &cmd_.kp, &cmd_.kd}) {
+    const int i = first_non_finite_of(*v, dof, value);
+    if (i >= 0) return base + i;
+    base += dof;
+  }
+  return -1;
+}
+
+void Executive::fault_non_finite(std::chrono::nanoseconds t, const char* column, double value) {
+  if (non_finite_column_) return;
+  non_finite_column_ = column;
+  non_finite_t_ = t;
+  // formatted into the reserved string: no allocation on this path
+  char text[256];
+  const char* shown = std::isnan(value) ? "nan" : value > 0 ? "inf" : std::isinf(value) ? "-inf" : "finite";
+  std::snprintf(text, sizeof text, "non-finite value: %s = %s at t = %.3f s", column, shown,
+                std::chrono::duration<double>(t).count());
+  if (fault_.empty()) fault_.assign(text);
+  enter_safe_phase(t, kNonFiniteReason);
 }
 
 const HandCommand& Executive::tick(std::chrono::nanoseconds t, const SensorFrame& frame) {
   TickContext ctx{t, dm_, cmd_, &recorder_};
-  try {
-    dm_.update(t, frame);
-    if (status_ == Status::kSafe) {
-      if (task_->safe_phase()) task_->safe_phase()->update(ctx);
-    } else if (!started_) {
-      // the first tick enters the root: confidences start at zero, the entry phases command
-      started_ = true;
-      task_->root().enter(ctx, nullptr);
-      control(ctx, task_->root());
-    } else {
-      if (status_ == Status::kRunning) {
-        evaluate(ctx, task_->root());
-        // outcomes settle bottom up; a settled manager may end its parent's chain in turn
-        for (std::size_t guard = 0; guard <= task_->phases().size() && status_ == Status::kRunning; ++guard)
-          if (!settle(ctx, task_->root())) break;
+  // a non-finite reading never reaches the data manager: the safe phase runs on the last
+  // finite state
+  double value = 0.0;
+  const int bad = first_non_finite(frame, value);
+  if (bad >= 0 && !non_finite_column_) {
+    fault_non_finite(t, value_columns_[static_cast<std::size_t>(bad)].c_str(), value);
+    started_ = true;
+  } else {
+    try {
+      if (bad < 0) dm_.update(t, frame);
+      if (status_ == Status::kSafe) {
+        if (task_->safe_phase()) task_->safe_phase()->update(ctx);
+      } else if (!started_) {
+        // the first tick enters the root: confidences start at zero, the entry phases command
+        started_ = true;
+        task_->root().enter(ctx, nullptr);
+        control(ctx, task_->root());
+      } else {
+        if (status_ == Status::kRunning) {
+          evaluate(ctx, task_->root());
+          // outcomes settle bottom up; a settled manager may end its parent's chain in turn
+          for (std::size_t guard = 0; guard <= task_->phases().size() && status_ == Status::kRunning; ++guard)
+            if (!settle(ctx, task_->root())) break;
+        }
+        control(ctx, task_->root());
       }
-      control(ctx, task_->root());
+    } catch (const std::exception& e) {
+      // a faulty part must not take the loop down: record why and go to the safe phase
+      fault_ = e.what();
+      enter_safe_phase(t, "a task part threw on the tick path (see fault)");
     }
-  } catch (const std::exception& e) {
-    // a faulty part must not take the loop down: record why and go to the safe phase
-    fault_ = e.what();
-    enter_safe_phase(t, "a task part threw on the tick path (see fault)");
+  }
+  // the command: a non-finite entry is a fault; the safe phase's own falls back to relaxed
+  const int bad_cmd = first_non_finite_command(value);
+  if (bad_cmd >= 0 && status_ != Status::kSafe)
+    fault_non_finite(t, value_columns_[static_cast<std::size_t>(bad_cmd)].c_str(), value);
+  if (status_ == Status::kSafe && first_non_finite_command(value) >= 0) {
+    // relaxed, and targets that do not act with zero gains made finite all the same (the
+    // data manager's state is the last finite one)
+    cmd_.relax();
+    const Eigen::VectorXd& q = dm_.sensors().q;
+    for (Eigen::Index j = 0; j < cmd_.q_des.size(); ++j) {
+      if (!std::isfinite(cmd_.q_des[j])) cmd_.q_des[j] = j < q.size() ? q[j] : 0.0;
+      if (!std::isfinite(cmd_.qd_des[j])) cmd_.qd_des[j] = 0.0;
+    }
   }
   cmd_.stamp = t;
   cmd_.sequence = ++sequence_;

@@ -1,9 +1,14 @@
 #include "dexphase/control/run_outputs.hpp"
 
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
-#include <fstream>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -11,6 +16,9 @@ namespace dexphase::control {
 namespace {
 
 using Json = nlohmann::ordered_json;
+
+// mkstemp's template: NAME.tmp-XXXXXX
+constexpr const char* kTemporarySuffix = ".tmp-XXXXXX";
 
 double seconds(std::chrono::nanoseconds t) { return std::chrono::duration<double>(t).count(); }
 
@@ -85,6 +93,7 @@ Json record_json(const Executive& exec, const Record& r) {
 }  // namespace
 
 std::string run_outcome(const Executive& exec, const RunInfo& info) {
+  if (info.interrupted && exec.status() != Executive::Status::kFinished) return "interrupted";
   switch (exec.status()) {
     case Executive::Status::kFinished:
       return exec.outcome() == exec.task().success_outcome() ? "success" : "failure";
@@ -113,6 +122,13 @@ std::string summary_json(const Executive& exec, const RunInfo& info) {
   else if (exec.status() == Executive::Status::kRunning && !info.stopped_reason.empty()) reason = info.stopped_reason;
   s["reason"] = reason;
   s["fault"] = exec.fault().empty() ? Json(nullptr) : Json(exec.fault());
+  Json non_finite = nullptr;
+  if (exec.non_finite_column()) {
+    non_finite = Json::object();
+    non_finite["column"] = exec.non_finite_column();
+    non_finite["t"] = seconds(exec.non_finite_t());
+  }
+  s["non_finite"] = non_finite;
   s["duration_s"] = info.duration_s;
   s["scene"] = info.scene;
   s["seed"] = info.seed;
@@ -177,11 +193,68 @@ std::string summary_json(const Executive& exec, const RunInfo& info) {
 }
 
 void write_text_file(const std::string& path, const std::string& text) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) throw std::runtime_error(path + ": cannot create: " + std::strerror(errno));
-  f << text;
-  f.close();
-  if (!f) throw std::runtime_error(path + ": write failed: " + std::strerror(errno));
+  // a temporary beside the file (the same file system, so the rename is atomic)
+  std::string tmp = path + kTemporarySuffix;
+  const int fd = ::mkstemp(tmp.data());
+  if (fd < 0) throw std::runtime_error(path + ": cannot create: " + std::strerror(errno));
+  auto fail = [&](const char* what) {
+    const int err = errno;
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(path + ": " + what + ": " + std::strerror(err));
+  };
+  std::size_t off = 0;
+  while (off < text.size()) {
+    const ssize_t w = ::write(fd, text.data() + off, text.size() - off);
+    if (w < 0) {
+      if (errno == EINTR) continue;
+      fail("write failed");
+    }
+    off += static_cast<std::size_t>(w);
+  }
+  if (::fchmod(fd, 0644) != 0) fail("chmod failed");
+  if (::fsync(fd) != 0) fail("write failed");
+  if (::close(fd) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(path + ": write failed: " + std::strerror(err));
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error(path + ": cannot replace: " + std::strerror(err));
+  }
+}
+
+const std::vector<std::string>& run_folder_files() {
+  static const std::vector<std::string> files = {"summary.json", "events.jsonl",   "signals.csv",
+                                                 "session.jsonl", "confidence.png", "transition.png"};
+  return files;
+}
+
+std::vector<std::string> clear_run_folder(const std::string& dir, const std::vector<std::string>& keep) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> removed;
+  std::error_code ec;
+  fs::directory_iterator it(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot list: " + ec.message());
+  const std::string suffix = std::string(kTemporarySuffix).substr(0, std::strlen(kTemporarySuffix) - 6);
+  for (const fs::directory_entry& e : it) {
+    const std::string name = e.path().filename().string();
+    const auto& own = run_folder_files();
+    bool ours = std::find(own.begin(), own.end(), name) != own.end() &&
+                std::find(keep.begin(), keep.end(), name) == keep.end();
+    // a temporary a killed run left behind: NAME.tmp-XXXXXX
+    for (const std::string& f : own)
+      if (name.size() == f.size() + suffix.size() + 6 && name.compare(0, f.size() + suffix.size(), f + suffix) == 0)
+        ours = true;
+    if (!ours || !e.is_regular_file(ec)) continue;
+    if (!fs::remove(e.path(), ec) || ec)
+      throw std::runtime_error(e.path().string() + ": cannot remove: " + ec.message());
+    removed.push_back(name);
+  }
+  std::sort(removed.begin(), removed.end());
+  return removed;
 }
 
 }  // namespace dexphase::control

@@ -1,5 +1,6 @@
 #include "dexphase/sim/simulation.hpp"
 
+#include <cmath>
 #include <stdexcept>
 
 #include "dexphase/control/registry.hpp"
@@ -39,6 +40,10 @@ Simulation::Simulation(const control::SceneSpec& spec, const control::HandModel&
   duration_s_ = options.duration_s > 0.0 ? options.duration_s : spec.duration_s;
   std::string why;
   hand_->activate(&why);
+  // the signal log's names of the object state checked after each step (gt_object.*)
+  for (const control::ObjectSpec& o : world_->scene().objects)
+    for (const char* k : {".x", ".y", ".z", ".qw", ".vx", ".vy", ".vz"})
+      object_columns_.push_back("gt_object." + o.name + k);
 }
 
 Simulation::~Simulation() = default;
@@ -48,13 +53,35 @@ std::string Simulation::task_outcome() const { return executive_->outcome_name()
 bool Simulation::step() {
   if (finished()) return false;
   hand_->read(frame_);
-  const control::HandCommand& cmd = executive_->tick(world_->stamp(), frame_);
+  const std::chrono::nanoseconds t = world_->stamp();
+  const control::HandCommand& cmd = executive_->tick(t, frame_);
   hand_->write(cmd);
   world_->step(hand_->command());
   ++ticks_;
+  check_objects(t);
   check_end();
   if (callback_) callback_(*this);
   return true;
+}
+
+void Simulation::check_objects(std::chrono::nanoseconds t) {
+  const std::vector<ObjectState>& objects = world_->ground_truth().objects;
+  for (std::size_t i = 0; i < objects.size() && 7 * i + 6 < object_columns_.size(); ++i) {
+    const ObjectState& o = objects[i];
+    // position, orientation (any entry of the rotation: the quaternion's columns), velocity
+    int bad = -1;
+    double value = 0.0;
+    for (int a = 0; a < 3 && bad < 0; ++a)
+      if (!std::isfinite(o.X_WO.translation()[a])) bad = a, value = o.X_WO.translation()[a];
+    for (int k = 0; k < 9 && bad < 0; ++k)
+      if (!std::isfinite(o.X_WO.linear().data()[k])) bad = 3, value = o.X_WO.linear().data()[k];
+    for (int a = 0; a < 3 && bad < 0; ++a)
+      if (!std::isfinite(o.v_W[a])) bad = 4 + a, value = o.v_W[a];
+    if (bad >= 0) {
+      executive_->fault_non_finite(t, object_columns_[7 * i + static_cast<std::size_t>(bad)].c_str(), value);
+      return;
+    }
+  }
 }
 
 void Simulation::check_end() {

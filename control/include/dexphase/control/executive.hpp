@@ -10,6 +10,11 @@
 //
 // The runner around it (simulation or HIL) reads the backend before `tick` and writes
 // the command after. `tick` allocates nothing, takes no lock and does no I/O.
+//
+// A sensor frame or a command holding a NaN or an infinity is a fault: the executive
+// records the first such value (its signals.csv column and the tick time, `non_finite_*`),
+// goes to the safe phase and keeps the last finite state for it; a safe-phase command
+// that is not finite is replaced by a relaxed hand.
 #pragma once
 
 #include <chrono>
@@ -50,8 +55,18 @@ class Executive {
   // "success", "failure", ..., "aborted" (safe phase) or "running".
   std::string outcome_name() const;
   const char* safe_reason() const { return safe_reason_; }
-  // Set when a part threw on the tick path; the executive then went to the safe phase.
+  // Set when a part threw on the tick path, or a value went non-finite; the executive then
+  // went to the safe phase.
   const std::string& fault() const { return fault_; }
+  // The first non-finite value seen: its signals.csv column (`q.<joint>`, `cmd.kp.<joint>`,
+  // `tip_force.<finger>.x`, or a runner's own, see fault_non_finite), null when none; and
+  // the time of the tick it appeared in.
+  const char* non_finite_column() const { return non_finite_column_; }
+  std::chrono::nanoseconds non_finite_t() const { return non_finite_t_; }
+  // A runner's own state went non-finite (e.g. the simulated object's pose): record it as
+  // the fault and go to the safe phase (realtime; `column` must outlive the executive).
+  // Ignored once a non-finite value was recorded.
+  void fault_non_finite(std::chrono::nanoseconds t, const char* column, double value);
 
   const Task& task() const { return *task_; }
   Task& task() { return *task_; }
@@ -70,6 +85,9 @@ class Executive {
   bool settle(TickContext& ctx, ManagerPhase& m);
   void control(TickContext& ctx, Phase& p);
   void finish(TickContext& ctx, int outcome);
+  // index into value_columns_ of the first non-finite reading or command entry, -1 if none
+  int first_non_finite(const SensorFrame& frame, double& value) const;
+  int first_non_finite_command(double& value) const;
 
   DataManager dm_;
   std::unique_ptr<Task> task_;
@@ -79,8 +97,13 @@ class Executive {
   bool started_ = false;
   int outcome_ = -1;
   const char* safe_reason_ = nullptr;
-  std::string fault_;
+  std::string fault_;  // reserved: the non-finite fault is written without allocating
   std::uint64_t sequence_ = 0;
+  // the signals.csv names of the frame's values, then of the command's, in scan order
+  std::vector<std::string> value_columns_;
+  std::size_t command0_ = 0;  // the command's first entry in value_columns_
+  const char* non_finite_column_ = nullptr;
+  std::chrono::nanoseconds non_finite_t_{0};
 };
 
 }  // namespace dexphase::control

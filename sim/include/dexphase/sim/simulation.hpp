@@ -5,7 +5,9 @@
 //
 // then calls the per-tick callback (if any). t is the simulated time at which the frame
 // was sampled. A run ends when the executive finishes (its task reached an outcome or
-// went to the safe phase) or when the duration passes.
+// went to the safe phase) or when the duration passes. An object whose pose or velocity
+// goes non-finite in a step is a fault (control::Executive::fault_non_finite, named by its
+// gt_object.* column): the executive goes to the safe phase and the run ends aborted.
 #pragma once
 
 #include <chrono>
@@ -75,6 +77,7 @@ class Simulation {
   const control::HandCommand& command() const { return hand_->command(); }
 
  private:
+  void check_objects(std::chrono::nanoseconds t);
   void check_end();
 
   std::unique_ptr<World> world_;
@@ -84,6 +87,7 @@ class Simulation {
   TickCallback callback_;
   double duration_s_ = 0.0;
   std::uint64_t ticks_ = 0;
+  std::vector<std::string> object_columns_;  // 7 per object: .x .y .z .qw .vx .vy .vz
   Outcome outcome_ = Outcome::kRunning;
 };
 
