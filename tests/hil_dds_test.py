@@ -270,9 +270,11 @@ def sigint():
     c.send_signal(signal.SIGINT)
     rc = finish(c)
     rp = finish(p)
-    expect(rc["rc"] == 1, "an operator stop is an abort (exit 1)", rc)
+    expect(rc["rc"] == 130, "an operator stop is an interruption (exit 130)", rc)
+    expect("outcome: interrupted (operator_stop: operator stop (SIGINT))" in rc["out"], "the outcome line", rc)
     s = json.load(open(path("dds", "summary.json")))
-    expect(s["outcome"] == "aborted" and s["reason"] == "operator stop (SIGINT)", "summary: aborted, operator stop", rc)
+    expect(s["outcome"] == "interrupted" and s["reason"] == "operator stop (SIGINT)",
+           "summary: interrupted, operator stop", rc)
     expect(s["session_end"] == "operator_stop", "session_end", rc)
     ev = read_jsonl(path("dds", "events.jsonl"))
     expect([e["phase"] for e in ev if e["kind"] == "safe_phase"] == ["Relax"], "through the safe phase", rc)

@@ -260,6 +260,36 @@ def sigterm_stops_cleanly():
     stops_cleanly(signal.SIGTERM, "SIGTERM")
 
 
+def experiment_stops_cleanly():
+    # `dexphase experiment figure4` stopped by SIGINT once its first run is done: results.json
+    # for the runs that finished, outcome interrupted, no figures, exit 130
+    folder = out("figure4")
+    args = [DEXPHASE, "experiment", "figure4", "--scene", scene("event_detection/carry.yaml"), "--speeds", "0.01",
+            "--objects", "hard", "--seeds", "1", "--out", folder]
+    print("$ " + " ".join(args[1:]))
+    p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    first = p.stdout.readline()
+    expect(first.startswith("object_world_contact_hard_0.01_s1 "), f"the first run's line: {first!r}",
+           p.stderr.read() if not first else "")
+    p.send_signal(signal.SIGINT)
+    try:
+        stdout, stderr = p.communicate(timeout=120)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        raise Failure("the experiment did not end after SIGINT")
+    shown = f"--- stdout\n{first}{stdout}--- stderr\n{stderr}"
+    expect(p.returncode == 130, f"exit 130, got {p.returncode}", shown)
+    expect(re.search(r"^interrupted \(SIGINT\) after \d runs; wrote " + re.escape(folder) + "/results.json$", stdout,
+                     re.M) is not None, "says so", shown)
+    with open(os.path.join(folder, "results.json")) as f:
+        results = json.load(f)
+    expect(results["outcome"] == "interrupted", f"outcome {results['outcome']}", shown)
+    done = [r["event"] for r in results["runs"]]
+    expect(1 <= len(done) < 5 and done[0] == "object_world_contact" and all(r["ok"] for r in results["runs"]),
+           f"the finished runs only: {done}", shown)
+    expect(not [n for n in os.listdir(folder) if n.endswith(".png")], "no figures", shown)
+
+
 def reused_out_is_cleared():
     # an earlier run's files (a HIL run's session.jsonl, plot's figures, a killed write's
     # temporary) go; files that are not the run's stay as they are
@@ -440,7 +470,7 @@ def help_run():
 CASES = {f.__name__: f for f in (
     grasp_cube_success, duration_aborts_with_exit_1, failure_exits_1, default_out_folder,
     clearance_signals_with_geometry, backend_can_no_interface, backend_can_over_budget, bad_scene, unknown_obstacle, help_run,
-    run_time_nan_is_a_fault, sigint_stops_cleanly, sigterm_stops_cleanly, reused_out_is_cleared,
+    run_time_nan_is_a_fault, sigint_stops_cleanly, sigterm_stops_cleanly, experiment_stops_cleanly, reused_out_is_cleared,
     failed_write_names_the_file, full_disk_keeps_the_previous_summary, bad_seed_and_duration)}
 
 
