@@ -31,9 +31,22 @@ using std::chrono::nanoseconds;
 
 nanoseconds at(int tick) { return nanoseconds(static_cast<std::int64_t>(tick) * 1'000'000); }
 
+// this process's folder under the temporary directory, removed when the tests end
+fs::path process_dir() { return fs::temp_directory_path() / ("dexphase_run_outputs_" + std::to_string(::getpid())); }
+
+class RemoveProcessDir : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(process_dir(), ec);
+  }
+};
+[[maybe_unused]] ::testing::Environment* const kRemoveProcessDir =
+    ::testing::AddGlobalTestEnvironment(new RemoveProcessDir);
+
 // a fresh folder per test
 std::string work_dir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("dexphase_run_outputs_" + std::to_string(::getpid())) / name;
+  const fs::path p = process_dir() / name;
   fs::remove_all(p);
   fs::create_directories(p);
   return p.string();

@@ -87,7 +87,7 @@ void Executive::fault_non_finite(std::chrono::nanoseconds t, const char* column,
   non_finite_t_ = t;
   // formatted into the reserved string: no allocation on this path
   char text[256];
-  const char* shown = std::isnan(value) ? "nan" : value > 0 ? "inf" : std::isinf(value) ? "-inf" : "finite";
+  const char* shown = std::isnan(value) ? "nan" : !std::isinf(value) ? "finite" : value > 0 ? "inf" : "-inf";
   std::snprintf(text, sizeof text, "non-finite value: %s = %s at t = %.3f s", column, shown,
                 std::chrono::duration<double>(t).count());
   if (fault_.empty()) fault_.assign(text);
