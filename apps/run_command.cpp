@@ -268,13 +268,11 @@ int run(const RunArgs& args) {
             << std::endl;
   if (!exec.fault().empty()) std::cerr << "dexphase run: fault: " << exec.fault() << "\n";
 
-  // each file whole or not at all; the summary last, so that it names a complete run
-  if (!log_error.empty()) {
-    std::cerr << "dexphase run: error: " << log_error << "\n";
-    return kExitFailure;
-  }
+  // each file whole or not at all, the summary last; a signal log that could not be
+  // written is reported, and the rest is written all the same
+  if (!log_error.empty()) std::cerr << "dexphase run: error: " << log_error << "\n";
   if (!write_output("run", out, "events.jsonl", control::events_jsonl(exec)) ||
-      !write_output("run", out, "summary.json", control::summary_json(exec, info)))
+      !write_output("run", out, "summary.json", control::summary_json(exec, info)) || !log_error.empty())
     return kExitFailure;
   std::cout << "wrote " << out << "\n";
   if (interrupted) return kExitInterrupted;

@@ -225,9 +225,11 @@ int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& o
   std::cout.flush();
   if (!exec->fault().empty()) std::cerr << "dexphase run: fault: " << exec->fault() << "\n";
 
-  const bool written = log_error.empty() && write_output("run", out, "events.jsonl", control::events_jsonl(*exec)) &&
-                       write_output("run", out, "summary.json", control::summary_json(*exec, info));
+  // as a simulation run: each file whole or not at all, the summary last
   if (!log_error.empty()) std::cerr << "dexphase run: error: " << log_error << "\n";
+  const bool written = write_output("run", out, "events.jsonl", control::events_jsonl(*exec)) &&
+                       write_output("run", out, "summary.json", control::summary_json(*exec, info)) &&
+                       log_error.empty();
   session_log.close(result.reason, "\"end\":\"" + std::string(hil::to_string(result.end)) + "\",\"outcome\":\"" +
                                        outcome + "\"");
   if (!written) return kExitFailure;

@@ -244,9 +244,11 @@ def stops_cleanly(sig, name):
            and summary["task_outcome"] is None, f"summary: {summary['outcome']}, {summary['reason']}")
     expect([e["kind"] for e in events] == ["commit"] and events[0]["to"] == "Hold",
            f"events.jsonl: the commit into Hold, nothing after: {events}")
-    ticks = summary["metrics"]["ticks"]
-    expect(ticks >= 3000 and summary["metrics"]["signal_rows"] == ticks and len(rows) - 1 == ticks,
-           f"every tick in signals.csv: {ticks} ticks, {len(rows) - 1} rows")
+    m = summary["metrics"]
+    ticks = m["ticks"]
+    # a row is dropped, never waited for, when the writer falls far behind (a loaded machine)
+    expect(ticks >= 3000 and m["signal_rows"] + m["signal_rows_dropped"] == ticks
+           and len(rows) - 1 == m["signal_rows"], f"every tick's row in signals.csv: {m}, {len(rows) - 1} rows")
     expect(all(len(r) == len(rows[0]) for r in rows), "every row complete")
     expect(summary["duration_s"] == round(ticks * 1e-3, 9), f"duration_s {summary['duration_s']} for {ticks} ticks")
     expect(folder_names(folder) == ["events.jsonl", "signals.csv", "summary.json"], f"{folder_names(folder)}")
