@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 
+#include "dexphase/control/text_file.hpp"
 #include "dexphase/control/yaml_reader.hpp"
 
 namespace dexphase::apps {
@@ -319,16 +320,15 @@ Suite load_suite(const std::string& file, Diagnostics& d) {
   Suite suite;
   suite.file = file;
   suite.name = fs::path(file).stem().string();
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    d.error({file, 0, 0}, "", "cannot read the suite file");
-    return suite;
-  } catch (const YAML::ParserException& e) {
-    d.error({file, e.mark.line + 1, e.mark.column + 1}, "", std::string("YAML syntax: ") + e.msg);
+  std::string text;
+  const std::string why = control::read_text_file(file, text);
+  if (!why.empty()) {
+    d.error({file, 0, 0}, "", "cannot read the suite file: " + why);
     return suite;
   }
+  const std::optional<YAML::Node> doc = control::parse_yaml_document(text, file, d);
+  if (!doc) return suite;
+  YAML::Node root = *doc;
   resolve_merges(root);
   YamlReader top(root, "", file, d);
   if (!top.valid()) return suite;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <random>
@@ -471,7 +472,7 @@ TEST(HandModelErrors, MalformedXml) {
 
 TEST(HandModelErrors, MissingFile) {
   EXPECT_EQ(load_error([] { HandModel::from_urdf_file("/nonexistent/hand.urdf"); }),
-            "/nonexistent/hand.urdf: error: hand: cannot open URDF file");
+            "/nonexistent/hand.urdf: error: hand: cannot read the URDF file: no such file");
 }
 
 TEST(HandModelErrors, UrdfdomReasonsAreKept) {
@@ -587,6 +588,108 @@ TEST(HandModelErrors, NotATree) {
 </robot>)";
   EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(urdf, "loop.urdf"); }),
             "loop.urdf:7:3: error: hand.joint.j3: link 'a' is already the child of joint 'j1'; a hand must be a tree");
+}
+
+// --- values urdfdom drops or misreads, and files that are not URDF ---
+
+TEST(HandModelErrors, NanMassIsReportedAsWritten) {
+  // urdfdom reads a mass it cannot parse as 0 and goes on; the message must show the value
+  const std::string urdf = one_joint_hand(
+      "revolute", R"(<limit lower="-1" upper="1" effort="1" velocity="1"/>)",
+      R"(<inertial><mass value="nan"/><inertia ixx="1e-7" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial>)");
+  EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(urdf, "m.urdf"); }),
+            "m.urdf:3:30: error: hand.link.tip.inertial.mass: expected a mass in kg, a number > 0, got \"nan\"");
+  const std::string huge = one_joint_hand(
+      "revolute", R"(<limit lower="-1" upper="1" effort="1" velocity="1"/>)",
+      R"(<inertial><mass value="1e999"/><inertia ixx="1e-7" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial>)");
+  EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(huge, "m.urdf"); }),
+            "m.urdf:3:30: error: hand.link.tip.inertial.mass: expected a mass in kg, a number > 0, got \"1e999\"");
+}
+
+TEST(HandModelErrors, ValuesUrdfdomDropsAreErrorsAtTheirLink) {
+  // a collision radius urdfdom cannot read: it drops the collision and only logs it
+  const std::string urdf = one_joint_hand(
+      "revolute", R"(<limit lower="-1" upper="1" effort="1" velocity="1"/>)",
+      R"(<inertial><mass value="0.01"/><inertia ixx="1e-7" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial>)"
+      R"(<collision><geometry><sphere radius="nan"/></geometry></collision>)");
+  EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(urdf, "r.urdf"); }),
+            "r.urdf:3:3: error: hand.link.tip: urdfdom could not read this element: radius [nan] is not a valid "
+            "float; Could not parse collision element for Link [tip]");
+  // an inertia urdfdom cannot read: one message, not a second one about a mass of 0
+  const std::string inertia = one_joint_hand(
+      "revolute", R"(<limit lower="-1" upper="1" effort="1" velocity="1"/>)",
+      R"(<inertial><mass value="0.01"/><inertia ixx="nan" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial>)");
+  EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(inertia, "i.urdf"); }),
+            "i.urdf:3:3: error: hand.link.tip: urdfdom could not read this element: Inertial: inertia element ixx "
+            "is not a valid double; Could not parse inertial element for Link [tip]");
+}
+
+TEST(HandModelErrors, NotXmlSaysSo) {
+  EXPECT_EQ(load_error([] { HandModel::from_urdf_string("hand:\n  urdf: x\n", "scene.yaml"); }),
+            "scene.yaml: error: hand: not an XML file: a URDF starts with `<?xml` or `<robot`, this one with "
+            "`hand:`");
+  EXPECT_EQ(load_error([] { HandModel::from_urdf_string(" \n\t", "blank.urdf"); }),
+            "blank.urdf: error: hand: the URDF file is empty; expected XML with a <robot> element");
+}
+
+TEST(HandModelErrors, DirectoryIsNotAUrdf) {
+  EXPECT_EQ(load_error([] { HandModel::from_urdf_file(kHands); }),
+            kHands + ": error: hand: cannot read the URDF file: it is a directory, not a file");
+}
+
+TEST(HandModelErrors, TooLargeOrTooDeepXmlIsRefusedBeforeParsing) {
+  // TinyXML recurses once per level: a file 200000 deep crashed it (the element cap
+  // refuses that one; this one passes it)
+  const std::string deep = "<robot name='d'>" + [] {
+    std::string t;
+    for (int i = 0; i < 10000; ++i) t += "<a>";
+    for (int i = 0; i < 10000; ++i) t += "</a>";
+    return t;
+  }() + "</robot>";
+  EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(deep, "deep.urdf"); }),
+            "deep.urdf:1:206: error: hand: XML elements nested deeper than 64 levels; expected at most 64");
+  std::string many = "<robot name='m'>";
+  for (int i = 0; i < 100001; ++i) many += "<link name='l" + std::to_string(i) + "'/>";
+  many += "</robot>";
+  EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(many, "many.urdf"); }),
+            "many.urdf: error: hand: more than 100000 XML elements; expected at most 100000");
+  const std::string big(std::size_t{17} << 20, ' ');
+  EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(big, "big.urdf"); }),
+            "big.urdf: error: hand: the URDF is 17825792 bytes, more than the limit of 16 MiB (16777216 bytes)");
+}
+
+TEST(HandModelErrors, EqualLimitsAreRefused) {
+  // urdfdom reads a missing lower or upper as 0: a joint that silently could not move
+  EXPECT_EQ(load_error([] {
+              HandModel::from_urdf_string(one_joint_hand("revolute", R"(<limit effort="1" velocity="1"/>)"), "e.urdf");
+            }),
+            "e.urdf:5:75: error: hand.joint.j.limit: lower and upper limits are both 0, so the joint could not move "
+            "(a missing `lower` or `upper` reads as 0); give its range, or make it type=\"fixed\"");
+  EXPECT_NE(load_error([] {
+              HandModel::from_urdf_string(
+                  one_joint_hand("prismatic", R"(<limit lower="0.5" upper="0.5" effort="1" velocity="1"/>)"), "p.urdf");
+            }).find("lower and upper limits are both 0.5"),
+            std::string::npos);
+}
+
+TEST(HandModelErrors, CollisionSizesOutOfRange) {
+  const auto hand = [](const std::string& geometry) {
+    return one_joint_hand(
+        "revolute", R"(<limit lower="-1" upper="1" effort="1" velocity="1"/>)",
+        R"(<inertial><mass value="0.01"/><inertia ixx="1e-7" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial>)"
+        "<collision><geometry>" + geometry + "</geometry></collision>");
+  };
+  EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(hand(R"(<sphere radius="1e30"/>)"), "s.urdf"); }),
+            "s.urdf:3:149: error: hand.link.tip.collision: collision sphere radius 1e+30 m is out of range; "
+            "expected a size in (0, 10] m");
+  EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(hand(R"(<box size="0.1 20 0.1"/>)"), "b.urdf"); }),
+            "b.urdf:3:149: error: hand.link.tip.collision: collision box side 20 m is out of range; expected a size "
+            "in (0, 10] m");
+  EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(hand(R"(<cylinder radius="0.01" length="0"/>)"), "c.urdf"); }),
+            "c.urdf:3:149: error: hand.link.tip.collision: collision cylinder length 0 m is out of range; expected "
+            "a size in (0, 10] m");
+  // 10 m itself is accepted
+  EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(hand(R"(<sphere radius="10"/>)"), "ok.urdf"); }), "");
 }
 
 }  // namespace

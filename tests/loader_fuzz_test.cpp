@@ -2,7 +2,10 @@
 //
 // Every example scene (scenes/examples/*.yaml) is mutated at random, DEXPHASE_FUZZ_VARIANTS
 // times in all (default 20000). Each variant must load without an exception, a crash or a
-// hang (each within 1 s). Two kinds of mutation:
+// hang. The test process runs under a memory limit (RLIMIT_AS), so a load that allocates
+// without end fails the test instead of exhausting the machine; a load that spins is
+// caught by its CPU time, never by the wall clock (the machine may be busy). Two kinds of
+// mutation:
 // - "any": text-level damage (lines deleted, duplicated, swapped or re-indented, scalars
 //   replaced by random tokens, truncation, random bytes, stray brackets): the loader may
 //   accept or reject, it only has to survive;
@@ -11,14 +14,24 @@
 //   to one that does not exist, a negative mass, a rate that is not a multiple of the
 //   control rate, a name given twice, broken syntax, a bad --set): the loader must report
 //   at least one error. Silently accepting one of these is a failure.
+// Besides, pathological files (a lone punctuation character, nesting thousands of levels
+// deep, millions of keys) each load in a child process of their own under a tight memory
+// and CPU limit, and must be refused with the message that says what is wrong.
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -274,7 +287,7 @@ class Fuzzer {
     auto lines = lines_of(text);
     if (lines.empty()) return text;
     const std::size_t i = static_cast<std::size_t>(pick(static_cast<int>(lines.size())));
-    switch (pick(9)) {
+    switch (pick(10)) {
       case 0:
         what += "delete line " + std::to_string(i + 1) + "; ";
         lines.erase(lines.begin() + static_cast<long>(i));
@@ -323,6 +336,11 @@ class Fuzzer {
                  brackets[static_cast<std::size_t>(pick(static_cast<int>(brackets.size())))]);
         what += "stray punctuation; ";
         return t;
+      }
+      case 8: {
+        static const std::string lone = ",[]{}:-?&*!|>'\"%@`";
+        what += "the whole file one punctuation character; ";
+        return std::string(1, lone[static_cast<std::size_t>(pick(static_cast<int>(lone.size())))]);
       }
       default: {
         const std::size_t colon = lines[i].find(':');
@@ -521,34 +539,71 @@ int variants_wanted() {
   return std::max(1, std::atoi(env));
 }
 
-// aborts the process, naming the variant, when one load hangs
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
+constexpr bool kSanitized = true;  // sanitizers reserve terabytes of address space
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
+constexpr bool kSanitized = true;
+#else
+constexpr bool kSanitized = false;
+#endif
+#else
+constexpr bool kSanitized = false;
+#endif
+
+// caps this process's address space (a no-op under a sanitizer, which says so)
+void limit_memory(rlim_t bytes) {
+  if (kSanitized) {
+    std::printf("loader fuzz: built with a sanitizer, no memory limit\n");
+    return;
+  }
+  rlimit lim{};
+  getrlimit(RLIMIT_AS, &lim);
+  if (lim.rlim_cur != RLIM_INFINITY && lim.rlim_cur <= bytes) return;
+  lim.rlim_cur = bytes;
+  if (setrlimit(RLIMIT_AS, &lim) != 0) std::printf("loader fuzz: cannot limit memory: %s\n", std::strerror(errno));
+}
+
+double thread_cpu_s(clockid_t clock) {
+  timespec ts{};
+  clock_gettime(clock, &ts);
+  return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+// aborts the process, naming the variant, when one load has spun for a minute of CPU
+// time (the loading thread's own CPU time: a busy machine does not make it run out)
 class Watchdog {
  public:
-  Watchdog() : thread_([this] { run(); }) {}
+  Watchdog() {
+    pthread_getcpuclockid(pthread_self(), &clock_);
+    thread_ = std::thread([this] { run(); });
+  }
   ~Watchdog() {
     stop_ = true;
     thread_.join();
   }
   void begin(const Variant* v) {
     current_ = v;
-    start_ns_ = Clock::now().time_since_epoch().count();
+    start_cpu_ = thread_cpu_s(clock_);
+    busy_ = true;
   }
-  void end() { start_ns_ = 0; }
+  void end() { busy_ = false; }
 
  private:
   void run() {
     while (!stop_) {
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
-      const long long start = start_ns_;
-      if (start != 0 && Clock::now().time_since_epoch().count() - start > 30'000'000'000LL) {
-        std::fprintf(stderr, "loader hangs on variant (%s: %s):\n%s\n", current_.load()->kind.c_str(),
+      if (busy_ && thread_cpu_s(clock_) - start_cpu_ > 60.0) {
+        std::fprintf(stderr, "loader spins on variant (%s: %s):\n%s\n", current_.load()->kind.c_str(),
                      current_.load()->what.c_str(), current_.load()->text.c_str());
         std::abort();
       }
     }
   }
+  clockid_t clock_{};
   std::atomic<bool> stop_{false};
-  std::atomic<long long> start_ns_{0};
+  std::atomic<bool> busy_{false};
+  std::atomic<double> start_cpu_{0.0};
   std::atomic<const Variant*> current_{nullptr};
   std::thread thread_;
 };
@@ -567,9 +622,10 @@ TEST(LoaderFuzz, SurvivesEveryMutationAndRejectsInvalidOnes) {
   const int wanted = variants_wanted();
   std::printf("loader fuzz: seed 0x%llx, %d variants over %zu scenes\n", static_cast<unsigned long long>(kSeed), wanted,
               scenes.size());
+  limit_memory(rlim_t{4} << 30);
   Fuzzer fuzz(kSeed);
   Watchdog watchdog;
-  int accepted = 0, rejected = 0, must_reject = 0, violations = 0, exceptions = 0, slow = 0;
+  int accepted = 0, rejected = 0, must_reject = 0, violations = 0, exceptions = 0;
   double slowest_s = 0.0, loading_s = 0.0;
   std::map<std::string, std::pair<int, int>> by_kind;  // kind -> (variants, rejected)
   for (int i = 0; i < wanted; ++i) {
@@ -588,12 +644,8 @@ TEST(LoaderFuzz, SurvivesEveryMutationAndRejectsInvalidOnes) {
     }
     const double dt = std::chrono::duration<double>(Clock::now() - t0).count();
     watchdog.end();
-    slowest_s = std::max(slowest_s, dt);
+    slowest_s = std::max(slowest_s, dt);  // reported, never asserted: the machine may be busy
     loading_s += dt;
-    if (dt > 1.0) {
-      ++slow;
-      ADD_FAILURE() << "variant " << i << " (" << v.kind << ": " << v.what << ") took " << dt << " s\n" << v.text;
-    }
     (ok ? accepted : rejected)++;
     auto& k = by_kind[v.kind];
     ++k.first;
@@ -612,7 +664,157 @@ TEST(LoaderFuzz, SurvivesEveryMutationAndRejectsInvalidOnes) {
   for (const auto& [kind, n] : by_kind) std::printf("  %-14s %6d variants, %6d rejected\n", kind.c_str(), n.first, n.second);
   EXPECT_EQ(violations, 0);
   EXPECT_EQ(exceptions, 0);
-  EXPECT_EQ(slow, 0);
+}
+
+// --- pathological files, each in a child process under a memory and CPU limit ---
+
+struct ChildLoad {
+  bool exited = false;   // the child ran to its end
+  std::string outcome;   // how it ended otherwise
+  bool ok = false;       // the scene loaded without errors
+  std::string errors;    // the diagnostics, one per line
+};
+
+// loads `text` in a child process capped at `memory` bytes of address space and 60 s of
+// CPU time: a load that allocates or spins without end kills only the child
+ChildLoad load_in_child(const std::string& text, rlim_t memory = rlim_t{1} << 30) {
+  ChildLoad out;
+  int fds[2];
+  if (pipe(fds) != 0) {
+    out.outcome = std::string("pipe: ") + std::strerror(errno);
+    return out;
+  }
+  std::fflush(nullptr);
+  const pid_t pid = fork();
+  if (pid < 0) {
+    out.outcome = std::string("fork: ") + std::strerror(errno);
+    return out;
+  }
+  if (pid == 0) {
+    close(fds[0]);
+    if (!kSanitized) {
+      rlimit mem{memory, memory};
+      setrlimit(RLIMIT_AS, &mem);
+    }
+    rlimit cpu{60, 61};
+    setrlimit(RLIMIT_CPU, &cpu);
+    std::string report;
+    try {
+      const auto s = load_scene_string(text, "patho.yaml", kExamples);
+      report = std::string(s.ok() ? "1" : "0") + s.diagnostics.str();
+    } catch (const std::exception& e) {
+      report = std::string("0escaped exception: ") + e.what();
+    }
+    std::size_t done = 0;
+    while (done < report.size()) {
+      const ssize_t n = write(fds[1], report.data() + done, report.size() - done);
+      if (n <= 0) break;
+      done += static_cast<std::size_t>(n);
+    }
+    _exit(0);
+  }
+  close(fds[1]);
+  std::string report;
+  char buf[4096];
+  ssize_t n = 0;
+  while ((n = read(fds[0], buf, sizeof buf)) > 0) report.append(buf, static_cast<std::size_t>(n));
+  close(fds[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 0 && !report.empty()) {
+    out.exited = true;
+    out.ok = report[0] == '1';
+    out.errors = report.substr(1);
+  } else if (WIFSIGNALED(status)) {
+    out.outcome = std::string("killed by signal ") + std::to_string(WTERMSIG(status)) + " (" +
+                  strsignal(WTERMSIG(status)) + ")";
+  } else {
+    out.outcome = "exited with status " + std::to_string(WEXITSTATUS(status));
+  }
+  return out;
+}
+
+std::string repeat(const std::string& s, std::size_t n) {
+  std::string out;
+  out.reserve(s.size() * n);
+  for (std::size_t i = 0; i < n; ++i) out += s;
+  return out;
+}
+
+struct Pathological {
+  std::string name;
+  std::string text;
+  std::string expected;  // a part of the error
+};
+
+TEST(LoaderFuzz, LonePunctuationIsRefusedUnderAMemoryLimit) {
+  // yaml-cpp 0.7's LoadAll allocated without end on a lone `,`
+  const std::string chars = ",[]{}:-?&*!|>'\"%@`";
+  std::vector<Pathological> cases;
+  for (const char c : chars) {
+    cases.push_back({std::string("`") + c + "`", std::string(1, c), ""});
+    cases.push_back({std::string("`") + c + "` and a newline", std::string(1, c) + "\n", ""});
+  }
+  cases.push_back({"a comma after the document", "- 1\n,\n", "patho.yaml:2:1: error: YAML syntax error: unexpected `,`"});
+  cases.push_back({"commas", ",,,\n", "patho.yaml:1:1: error: YAML syntax error: unexpected `,,,`"});
+  for (const auto& c : cases) {
+    const ChildLoad r = load_in_child(c.text);
+    ASSERT_TRUE(r.exited) << c.name << ": the load did not end: " << r.outcome;
+    EXPECT_FALSE(r.ok) << c.name << " was accepted";
+    EXPECT_FALSE(r.errors.empty()) << c.name;
+    std::printf("  %-28s %s", c.name.c_str(), r.errors.substr(0, r.errors.find('\n') + 1).c_str());
+    if (!c.expected.empty()) {
+      EXPECT_NE(r.errors.find(c.expected), std::string::npos) << c.name << ":\n" << r.errors;
+    }
+  }
+  EXPECT_EQ(load_in_child(",").errors,
+            "patho.yaml:1:1: error: YAML syntax error: unexpected `,`; a comma separates items only inside [...] or "
+            "{...}\n");
+}
+
+TEST(LoaderFuzz, DeepNestingIsRefusedUnderAMemoryLimit) {
+  const std::vector<Pathological> cases = {
+      {"10000 flow lists", repeat("[", 10000) + repeat("]", 10000), "patho.yaml:1:65: error: nesting deeper than 64"},
+      {"10000 flow maps", repeat("{a: ", 10000) + "1" + repeat("}", 10000), "patho.yaml:1:"},
+      {"1 MB of open brackets", repeat("[", 1 << 20), "nesting deeper than 64 levels"},
+      {"10000 block lists on a line", repeat("- ", 10000) + "x\n", "nesting deeper than 64 levels"},
+      {"a map 200 levels deep", [] {
+         std::string t;
+         for (int i = 0; i < 200; ++i) t += std::string(static_cast<std::size_t>(i), ' ') + "k:\n";
+         return t;
+       }(), "patho.yaml:65:"},
+  };
+  for (const auto& c : cases) {
+    const ChildLoad r = load_in_child(c.text);
+    ASSERT_TRUE(r.exited) << c.name << ": the load did not end: " << r.outcome;
+    EXPECT_FALSE(r.ok) << c.name << " was accepted";
+    EXPECT_NE(r.errors.find(c.expected), std::string::npos) << c.name << ":\n" << r.errors;
+    EXPECT_NE(r.errors.find("nesting deeper than 64 levels (maps and lists inside each other); expected at most 64"),
+              std::string::npos)
+        << c.name << ":\n" << r.errors;
+    EXPECT_EQ(r.errors.find("bad file"), std::string::npos) << c.name;
+  }
+}
+
+TEST(LoaderFuzz, HugeDocumentsAreRefusedUnderAMemoryLimit) {
+  std::string keys;  // 12 MB of small keys: under the size limit, over the element cap
+  for (int i = 0; i < 1000000; ++i) keys += "k" + std::to_string(i) + ": 1\n";
+  std::string flow = "a: [" + repeat("0,", 3000000) + "0]\n";
+  const std::vector<Pathological> cases = {
+      {"a million keys", keys, "error: more than 100000 elements (keys, values and list items); expected at most 100000"},
+      {"a list of three million items", flow, "error: more than 100000 elements"},
+      {"50 MB of keys", repeat(keys, 5), "patho.yaml: error: the document is "},
+      {"a million documents", repeat("---\n", 1000000), "more than 100000 elements"},
+  };
+  for (const auto& c : cases) {
+    // the text itself is copied into the child: leave it room
+    const ChildLoad r = load_in_child(c.text, (rlim_t{1} << 30) + 2 * c.text.size());
+    ASSERT_TRUE(r.exited) << c.name << ": the load did not end: " << r.outcome;
+    EXPECT_FALSE(r.ok) << c.name << " was accepted";
+    EXPECT_NE(r.errors.find(c.expected), std::string::npos) << c.name << ":\n" << r.errors.substr(0, 2000);
+  }
+  EXPECT_NE(load_in_child(repeat(keys, 5)).errors.find("bytes, more than the limit of 16 MiB (16777216 bytes)"),
+            std::string::npos);
 }
 
 }  // namespace

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -353,6 +355,62 @@ TEST(SceneLoader, EmptyAndNonMapDocuments) {
   EXPECT_EQ(errors(load("a: 1\n---\nb: 2\n")), (Strings{"test.yaml:3:1: error: expected one YAML document, got 2"}));
 }
 
+// --- bounded parsing ---
+
+TEST(SceneLoader, DeepNestingSaysWhatIsWrong) {
+  std::string deep = "a: ";
+  for (int i = 0; i < 10000; ++i) deep += "[";
+  for (int i = 0; i < 10000; ++i) deep += "]";
+  EXPECT_EQ(errors(load(deep + "\n")),
+            (Strings{"test.yaml:1:67: error: nesting deeper than 64 levels (maps and lists inside each other); "
+                     "expected at most 64"}));
+  // 64 levels are fine as far as parsing goes (the scene is then wrong for other reasons)
+  std::string ok = "a: ";
+  for (int i = 0; i < 63; ++i) ok += "[";
+  for (int i = 0; i < 63; ++i) ok += "]";
+  for (const auto& e : errors(load(ok + "\n"))) EXPECT_EQ(e.find("nesting"), std::string::npos) << e;
+}
+
+TEST(SceneLoader, ElementCountIsCappedWhileParsing) {
+  // the root map, then a key and a value a line: the 100001st element is line 50000's value
+  std::string keys;
+  for (int i = 0; i < 60000; ++i) keys += "k" + std::to_string(i) + ": 1\n";
+  EXPECT_EQ(errors(load(keys)),
+            (Strings{"test.yaml:50000:9: error: more than 100000 elements (keys, values and list items); expected at "
+                     "most 100000"}));
+}
+
+TEST(SceneLoader, TextAfterTheDocumentIsAnError) {
+  // yaml-cpp's LoadAll looped on these without end, and its Load ignores the `,`
+  EXPECT_EQ(errors(load("- 1\n,\n")),
+            (Strings{"test.yaml:2:1: error: YAML syntax error: unexpected `,`; a comma separates items only inside "
+                     "[...] or {...}"}));
+  EXPECT_EQ(errors(load("\"a\"\n, b\n")),
+            (Strings{"test.yaml:2:1: error: YAML syntax error: unexpected `,`; a comma separates items only inside "
+                     "[...] or {...}"}));
+  EXPECT_EQ(errors(load("a: 1\n,\n")), (Strings{"test.yaml:2:1: error: YAML syntax error: end of map not found"}));
+  EXPECT_EQ(errors(load("a: 1\n---\nb: 2\n---\nc: 3\n")),
+            (Strings{"test.yaml:3:1: error: expected one YAML document, got 3"}));
+}
+
+TEST(SceneLoader, FileSizeIsLimited) {
+  const std::string file = ::testing::TempDir() + "dexphase_scene_loader_big.yaml";
+  {
+    std::ofstream out(file, std::ios::binary);
+    const std::string line = "# " + std::string(1021, 'x') + "\n";  // 1 KiB
+    for (int i = 0; i < 17 * 1024; ++i) out << line;
+  }
+  const LoadedScene s = load_scene_file(file);
+  std::remove(file.c_str());
+  EXPECT_EQ(errors(s), (Strings{file + ": error: cannot read the scene file: it is 17825792 bytes, more than the "
+                                       "limit of 16 MiB (16777216 bytes)"}));
+  EXPECT_EQ(errors(load_scene_file(kExamples)),
+            (Strings{kExamples + ": error: cannot read the scene file: it is a directory, not a file"}));
+  EXPECT_EQ(errors(load(std::string((std::size_t{16} << 20) + 1, '#'))),
+            (Strings{"test.yaml: error: the document is 16777217 bytes, more than the limit of 16 MiB (16777216 "
+                     "bytes)"}));
+}
+
 TEST(SceneLoader, RequiredSections) {
   EXPECT_EQ(errors(load("duration_s: 1\n")),
             (Strings{"test.yaml:1:1: error: missing required key `hand` (the hand: {urdf: FILE, ...})",
@@ -552,9 +610,28 @@ task:
 TEST(SceneLoader, UrdfNotFound) {
   const std::string text = "hand: {urdf: nothere.urdf}\n" + kBase.substr(kBase.find('\n') + 1);
   EXPECT_EQ(errors(load(text, LoadOptions{})),
-            (Strings{"test.yaml:1:14: error: hand.urdf: URDF file not found: " + kExamples + "/nothere.urdf"}));
+            (Strings{"test.yaml:1:14: error: hand.urdf: cannot read the URDF file " + kExamples +
+                     "/nothere.urdf: no such file"}));
   // without loading the hand, only the path is resolved
   EXPECT_TRUE(load(text).ok());
+}
+
+TEST(SceneLoader, UrdfIsADirectory) {
+  const std::string text = "hand: {urdf: ../hands}\n" + kBase.substr(kBase.find('\n') + 1);
+  EXPECT_EQ(errors(load(text, LoadOptions{})),
+            (Strings{"test.yaml:1:14: error: hand.urdf: cannot read the URDF file " + kScenes +
+                     "/hands: it is a directory, not a file"}));
+}
+
+TEST(SceneLoader, UrdfThatIsNotXml) {
+  // a scene given as the hand
+  const std::string text = "hand: {urdf: two_finger_grasp.yaml}\n" + kBase.substr(kBase.find('\n') + 1);
+  const Strings e = errors(load(text, LoadOptions{}));
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0].substr(0, e[0].find(": error:")), kExamples + "/two_finger_grasp.yaml");
+  EXPECT_NE(e[0].find("error: hand: not an XML file: a URDF starts with `<?xml` or `<robot`, this one with `"),
+            std::string::npos)
+      << e[0];
 }
 
 TEST(SceneLoader, UnknownJointAndFinger) {

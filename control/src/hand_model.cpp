@@ -5,7 +5,11 @@
 // - planar, floating and mimic joints are refused;
 // - every link that moves (a moving joint on its path from the root) needs an
 //   <inertial> with a positive mass, because the simulator builds its multibody from it;
-// - collision geometry is box, cylinder or sphere; meshes are refused.
+// - collision geometry is box, cylinder or sphere, each size in (0, 10] m; meshes are
+//   refused;
+// - a joint whose lower and upper limits are equal is refused (it could not move: make it
+//   fixed), and so is a value urdfdom cannot read (urdfdom itself drops it, or reads 0);
+// - the text is at most 16 MiB, 64 elements deep and 100000 elements long.
 #include "dexphase/control/hand_model.hpp"
 
 #include <console_bridge/console.h>
@@ -16,6 +20,8 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
+#include <cctype>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -24,12 +30,16 @@
 #include <sstream>
 
 #include "dexphase/control/diagnostics.hpp"
+#include "dexphase/control/text_file.hpp"
 #include "urdf_text_index.hpp"
 
 namespace dexphase::control {
 namespace {
 
 constexpr const char* kHandPath = "hand";
+constexpr int kMaxDepth = 64;                 // of nested elements; TinyXML recurses once per level
+constexpr std::size_t kMaxElements = 100000;  // start tags in the whole text
+constexpr double kMaxShapeSize_m = 10.0;      // a collision shape's radius, length or side
 
 // --- urdfdom's console output, captured while one parse runs ---
 
@@ -66,8 +76,10 @@ std::string join(const std::vector<std::string>& parts, const char* sep) {
   return out;
 }
 
-// parse with urdfdom; on failure returns null and fills `why` with what urdfdom said
-urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& text, std::string& why) {
+// parse with urdfdom; on failure returns null and fills `why` with what urdfdom said.
+// urdfdom also returns a model after some errors, having dropped or zeroed what it could
+// not read: `errors` gets every error it reported.
+urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& text, std::string& why, std::vector<std::string>& errors) {
   std::lock_guard<std::mutex> lock(console_mutex());
   ConsoleCapture capture;
   urdf::ModelInterfaceSharedPtr model;
@@ -81,6 +93,7 @@ urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& text, std::string& w
     why = join(capture.errors.empty() ? capture.warnings : capture.errors, "; ");
     if (why.empty()) why = "urdfdom gave no reason";
   }
+  errors = capture.errors;
   return model;
 }
 
@@ -106,6 +119,13 @@ class Locator {
   SourceLoc file() const { return {file_, 0, 0}; }
   SourceLoc link(const std::string& name) const { return at(index_.link(name)); }
   SourceLoc joint(const std::string& name) const { return at(index_.joint(name)); }
+  // the `k`th element at `path` inside a link or joint, else the link or joint itself
+  SourceLoc inner(const detail::UrdfElementLoc* e, const std::string& path, std::size_t k = 0) const {
+    if (e == nullptr) return file();
+    const auto found = e->find(path);
+    return k < found.size() ? SourceLoc{file_, found[k]->line, found[k]->col} : at(e);
+  }
+  const detail::UrdfTextIndex& index() const { return index_; }
   // document order of a joint; joints the scan missed go last
   int joint_order(const std::string& name) const {
     const auto* e = index_.joint(name);
@@ -123,6 +143,18 @@ class Locator {
   detail::UrdfTextIndex index_;
   std::string file_;
 };
+
+// the `nth` collision geometry of link `name` in the text, else the link
+SourceLoc collision_loc(const Locator& loc, const std::string& name, std::size_t nth) {
+  const detail::UrdfElementLoc* e = loc.index().link(name);
+  if (e == nullptr) return loc.file();
+  std::size_t k = 0;
+  for (const auto& inner : e->inner) {
+    if (inner.path.rfind("collision/geometry/", 0) != 0 || inner.path.find('/', 19) != std::string::npos) continue;
+    if (k++ == nth) return {loc.file().file, inner.line, inner.col};
+  }
+  return loc.link(name);
+}
 
 bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
@@ -181,27 +213,105 @@ std::uint64_t fnv1a64(const std::string& s) {
 // --- loading ---
 
 HandModel HandModel::from_urdf_file(const std::string& path, const std::vector<FingerHint>& hints) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
+  std::string text;
+  const std::string why = read_text_file(path, text);
+  if (!why.empty()) {
     Diagnostics d;
-    d.error({path, 0, 0}, kHandPath, "cannot open URDF file");
+    d.error({path, 0, 0}, kHandPath, "cannot read the URDF file: " + why);
     throw LoadError(std::move(d));
   }
-  std::ostringstream text;
-  text << in.rdbuf();
-  return from_urdf_string(text.str(), path, hints);
+  return from_urdf_string(text, path, hints);
 }
 
 HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::string& source_name,
                                       const std::vector<FingerHint>& hints) {
   Diagnostics diag;
+  // what urdfdom (TinyXML) must not see: too much, too deep, or not XML at all
+  if (urdf_text.size() > kMaxInputFileBytes) {
+    diag.error({source_name, 0, 0}, kHandPath,
+               "the URDF is " + std::to_string(urdf_text.size()) + " bytes, more than the limit of " +
+                   describe_bytes(kMaxInputFileBytes));
+    throw LoadError(std::move(diag));
+  }
+  std::size_t start = urdf_text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;  // a UTF-8 byte order mark
+  while (start < urdf_text.size() && std::isspace(static_cast<unsigned char>(urdf_text[start]))) ++start;
+  if (start == urdf_text.size()) {
+    diag.error({source_name, 0, 0}, kHandPath, "the URDF file is empty; expected XML with a <robot> element");
+    throw LoadError(std::move(diag));
+  }
+  if (urdf_text[start] != '<') {
+    const std::size_t end = std::min(urdf_text.find('\n', start), start + 20);
+    diag.error({source_name, 0, 0}, kHandPath,
+               "not an XML file: a URDF starts with `<?xml` or `<robot`, this one with `" +
+                   urdf_text.substr(start, end - start) + "`");
+    throw LoadError(std::move(diag));
+  }
+  const Locator loc(urdf_text, source_name);
+  if (loc.index().elements() > kMaxElements) {
+    diag.error(loc.file(), kHandPath,
+               "more than " + std::to_string(kMaxElements) + " XML elements; expected at most " +
+                   std::to_string(kMaxElements));
+    throw LoadError(std::move(diag));
+  }
+  if (loc.index().max_depth() > kMaxDepth) {
+    const auto [line, col] = loc.index().first_at_depth(kMaxDepth + 1);
+    diag.error({source_name, line, col}, kHandPath,
+               "XML elements nested deeper than " + std::to_string(kMaxDepth) + " levels; expected at most " +
+                   std::to_string(kMaxDepth));
+    throw LoadError(std::move(diag));
+  }
   std::string why;
-  const urdf::ModelInterfaceSharedPtr model = parse_urdf(urdf_text, why);
+  std::vector<std::string> urdfdom_errors;
+  const urdf::ModelInterfaceSharedPtr model = parse_urdf(urdf_text, why, urdfdom_errors);
   if (!model) {
     diag.error({source_name, 0, 0}, kHandPath, "cannot parse URDF: " + why);
     throw LoadError(std::move(diag));
   }
-  const Locator loc(urdf_text, source_name);
+
+  // values urdfdom could not read: it reads a bad <mass> as 0 and drops a bad collision
+  // or inertia, saying only which link. Masses are checked here from the text, so that
+  // the message shows the value; the rest is reported as urdfdom says it, at the link.
+  std::set<std::string> unread_links;  // their inertial or collision was not read
+  {
+    std::vector<urdf::LinkSharedPtr> all;
+    model->getLinks(all);
+    for (const auto& l : all) {
+      const detail::UrdfElementLoc* e = loc.index().link(l->name);
+      if (e == nullptr) continue;
+      for (const detail::UrdfInnerElement* m : e->find("inertial/mass")) {
+        std::string raw;
+        m->attribute("value", raw);
+        char* end = nullptr;
+        const double v = std::strtod(raw.c_str(), &end);
+        if (!raw.empty() && end != nullptr && *end == '\0' && std::isfinite(v)) continue;
+        diag.error({source_name, m->line, m->col}, "hand.link." + l->name + ".inertial.mass",
+                   "expected a mass in kg, a number > 0, got \"" + raw + "\"");
+        unread_links.insert(l->name);
+      }
+    }
+    std::vector<std::string> pending;  // urdfdom says what, then which element
+    for (const std::string& e : urdfdom_errors) {
+      pending.push_back(e);
+      for (const char* kind : {"Link [", "joint ["}) {
+        const std::size_t at = e.find(kind);
+        const std::size_t close = at == std::string::npos ? at : e.find(']', at);
+        if (close == std::string::npos) continue;
+        const std::string name = e.substr(at + std::strlen(kind), close - at - std::strlen(kind));
+        const bool is_link = kind[0] == 'L';
+        const std::string what = join(pending, "; ");
+        pending.clear();
+        if (is_link) {
+          const bool mass_told = unread_links.count(name) != 0 && what.find("mass [") != std::string::npos;
+          unread_links.insert(name);
+          if (mass_told) break;
+        }
+        diag.error(is_link ? loc.link(name) : loc.joint(name), (is_link ? "hand.link." : "hand.joint.") + name,
+                   "urdfdom could not read this element: " + what);
+        break;
+      }
+    }
+    if (!pending.empty()) diag.error(loc.file(), kHandPath, "urdfdom could not read the URDF: " + join(pending, "; "));
+  }
 
   HandModel hand;
   hand.name_ = model->getName();
@@ -290,6 +400,11 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
         j.upper = uj.limits->upper;
         if (j.lower > j.upper)
           diag.error(at, path + ".limit", "lower limit " + fmt(j.lower) + " is above upper limit " + fmt(j.upper));
+        else if (j.lower == j.upper)
+          diag.error(loc.inner(loc.index().joint(uj.name), "limit"), path + ".limit",
+                     "lower and upper limits are both " + fmt(j.lower) +
+                         ", so the joint could not move (a missing `lower` or `upper` reads as 0); give its "
+                         "range, or make it type=\"fixed\"");
       }
       if (uj.limits) {
         j.effort_limit = uj.limits->effort;
@@ -322,10 +437,12 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
     }
     if (moving[i] && !ul.inertial)
       diag.error(at, path + ".inertial", "a moving link needs an <inertial> (mass and inertia) for the simulator");
-    else if (moving[i] && !(l.inertial.mass_kg > 0.0))
+    else if (moving[i] && !(l.inertial.mass_kg > 0.0) && unread_links.count(ul.name) == 0)
       diag.error(at, path + ".inertial", "a moving link needs a mass > 0 kg, got " + fmt(l.inertial.mass_kg));
+    std::size_t k = 0;  // the collision's place among the link's collision geometries in the text
     for (const auto& uc : ul.collision_array) {
       if (!uc || !uc->geometry) continue;
+      const std::size_t nth = k++;
       Shape s;
       s.X_LS = to_isometry(uc->origin);
       const urdf::Geometry& g = *uc->geometry;
@@ -352,8 +469,16 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
           continue;
       }
       const int n = s.type == Shape::Type::kBox ? 3 : s.type == Shape::Type::kCylinder ? 2 : 1;
-      if (!(s.size.head(n).minCoeff() > 0.0))
-        diag.error(at, path + ".collision", "collision shape sizes must be > 0 m");
+      for (int d = 0; d < n; ++d) {
+        const double v = s.size[d];
+        if (v > 0.0 && v <= kMaxShapeSize_m) continue;
+        const char* tag = s.type == Shape::Type::kBox ? "box" : s.type == Shape::Type::kCylinder ? "cylinder" : "sphere";
+        const char* what = s.type == Shape::Type::kBox ? "side" : d == 0 ? "radius" : "length";
+        diag.error(collision_loc(loc, ul.name, nth), path + ".collision",
+                   std::string("collision ") + tag + " " + what + " " + fmt(v) +
+                       " m is out of range; expected a size in (0, " + fmt(kMaxShapeSize_m) + "] m");
+        break;
+      }
       l.collisions.push_back(s);
     }
     hand.links_.push_back(l);

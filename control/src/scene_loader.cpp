@@ -11,6 +11,7 @@
 
 #include "dexphase/control/registry.hpp"
 #include "dexphase/control/task_check.hpp"
+#include "dexphase/control/text_file.hpp"
 #include "scene_reading.hpp"
 
 namespace dexphase::control {
@@ -505,25 +506,14 @@ LoadedScene load_from_text(const std::string& text, const std::string& file, con
   out.spec.file = absolute_file;
   out.spec.name = stem_of(file);
 
-  // syntax
-  std::vector<YAML::Node> docs;
-  try {
-    docs = YAML::LoadAll(text);
-  } catch (const YAML::Exception& e) {
-    SourceLoc loc{file, 0, 0};
-    if (!e.mark.is_null()) loc = SourceLoc{file, e.mark.line + 1, e.mark.column + 1};
-    d.error(loc, "", "YAML syntax error: " + e.msg);
-    return out;
-  }
-  if (docs.empty() || !docs[0].IsDefined() || docs[0].IsNull()) {
+  // syntax, within the size, depth and element limits
+  const std::optional<YAML::Node> doc = parse_yaml_document(text, file, d);
+  if (!doc) return out;
+  if (!doc->IsDefined() || doc->IsNull()) {
     d.error(SourceLoc{file, 0, 0}, "", "the scene is empty; expected a map with `hand` and `task`");
     return out;
   }
-  if (docs.size() > 1) {
-    d.error(loc_of(docs[1], file), "", "expected one YAML document, got " + std::to_string(docs.size()));
-    return out;
-  }
-  YAML::Node root = docs[0];
+  YAML::Node root = *doc;
   if (!root.IsMap()) {
     d.error(loc_of(root, file), "", "expected a map with `hand` and `task`, got " + scene::shown(root));
     return out;
@@ -538,12 +528,13 @@ LoadedScene load_from_text(const std::string& text, const std::string& file, con
 
   // the hand
   if (options.load_hand && !out.spec.hand.urdf.empty()) {
-    std::error_code ec;
-    if (!fs::is_regular_file(out.spec.hand.urdf, ec)) {
-      d.error(reader.notes().urdf, "hand.urdf", "URDF file not found: " + out.spec.hand.urdf);
+    std::string urdf_text;
+    const std::string why = read_text_file(out.spec.hand.urdf, urdf_text);
+    if (!why.empty()) {
+      d.error(reader.notes().urdf, "hand.urdf", "cannot read the URDF file " + out.spec.hand.urdf + ": " + why);
     } else {
       try {
-        out.hand = HandModel::from_urdf_file(out.spec.hand.urdf, out.spec.hand.fingers);
+        out.hand = HandModel::from_urdf_string(urdf_text, out.spec.hand.urdf, out.spec.hand.fingers);
       } catch (const LoadError& e) {
         d.append(e.diagnostics());
       } catch (const std::exception& e) {
@@ -583,19 +574,18 @@ LoadedScene load_scene_string(const std::string& yaml, const std::string& source
 }
 
 LoadedScene load_scene_file(const std::string& file, const LoadOptions& options) {
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream text;
-  if (in.is_open()) text << in.rdbuf();
-  if (!in.is_open() || in.bad()) {
+  std::string text;
+  const std::string why = read_text_file(file, text);
+  if (!why.empty()) {
     LoadedScene out;
-    out.diagnostics.error(SourceLoc{file, 0, 0}, "", "cannot read the scene file");
+    out.diagnostics.error(SourceLoc{file, 0, 0}, "", "cannot read the scene file: " + why);
     return out;
   }
   std::error_code ec;
   fs::path abs = fs::absolute(file, ec);
   const std::string absolute = (ec ? fs::path(file) : abs).lexically_normal().string();
   try {
-    return load_from_text(text.str(), file, fs::path(absolute).parent_path().string(), options, absolute);
+    return load_from_text(text, file, fs::path(absolute).parent_path().string(), options, absolute);
   } catch (const std::exception& e) {
     LoadedScene out;
     out.diagnostics.error(SourceLoc{file, 0, 0}, "", std::string("internal error: ") + e.what());

@@ -1,8 +1,13 @@
 #include "dexphase/control/yaml_reader.hpp"
 
+#include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
+
+#include "dexphase/control/text_file.hpp"
 
 namespace dexphase::control {
 
@@ -57,7 +62,118 @@ bool parse_double(const YAML::Node& n, double& out) {
   return std::isfinite(out);
 }
 
+// --- bounded parsing ---
+
+// a limit passed, or text outside any document: parsing stops at once
+struct Refusal {
+  YAML::Mark mark;
+  std::string message;
+};
+
+std::string nesting_message(int max_depth) {
+  return "nesting deeper than " + std::to_string(max_depth) + " levels (maps and lists inside each other); expected at most " +
+         std::to_string(max_depth);
+}
+
+// Counts elements and levels while yaml-cpp parses, building no node, and notes where
+// each document starts: yaml-cpp parses a token that cannot start a node (a lone `,`)
+// as an empty document without consuming it, so a document that starts where the one
+// before it started means the parser is stuck there.
+class Census final : public YAML::EventHandler {
+ public:
+  explicit Census(const ParseLimits& limits) : limits_(limits) {}
+
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    doc_start = mark;
+    first_node = YAML::Mark::null_mark();
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t) override { element(mark); }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override { element(mark); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t, const std::string&) override {
+    element(mark);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    enter(mark);
+  }
+  void OnSequenceEnd() override { --depth_; }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+    enter(mark);
+  }
+  void OnMapEnd() override { --depth_; }
+
+  YAML::Mark doc_start;                             // the current document's first token
+  YAML::Mark first_node = YAML::Mark::null_mark();  // and its first element
+
+ private:
+  void element(const YAML::Mark& mark) {
+    if (first_node.is_null()) first_node = mark;
+    if (++elements_ > limits_.max_elements)
+      throw Refusal{mark, "more than " + std::to_string(limits_.max_elements) +
+                              " elements (keys, values and list items); expected at most " +
+                              std::to_string(limits_.max_elements)};
+  }
+  void enter(const YAML::Mark& mark) {
+    element(mark);
+    if (++depth_ > limits_.max_depth) throw Refusal{mark, nesting_message(limits_.max_depth)};
+  }
+
+  const ParseLimits& limits_;
+  std::size_t elements_ = 0;
+  int depth_ = 0;
+};
+
+// what stands at `mark`, for a message about a token the parser could not use
+std::string stray_message(const std::string& text, const YAML::Mark& mark) {
+  const std::size_t at = mark.pos >= 0 ? static_cast<std::size_t>(mark.pos) : text.size();
+  if (at >= text.size()) return "YAML syntax error: unexpected text";
+  std::size_t end = at + 1;
+  while (end < text.size() && end - at < 12 && text[end] != '\n' && text[end] != ' ') ++end;
+  std::string msg = "YAML syntax error: unexpected `" + text.substr(at, end - at) + "`";
+  if (text[at] == ',') msg += "; a comma separates items only inside [...] or {...}";
+  return msg;
+}
+
 }  // namespace
+
+std::optional<YAML::Node> parse_yaml_document(const std::string& text, const std::string& file, Diagnostics& diags,
+                                              const ParseLimits& limits) {
+  const auto at = [&](const YAML::Mark& m) {
+    return m.is_null() ? SourceLoc{file, 0, 0} : SourceLoc{file, m.line + 1, m.column + 1};
+  };
+  if (text.size() > limits.max_bytes) {
+    diags.error(at(YAML::Mark::null_mark()), "",
+                "the document is " + std::to_string(text.size()) + " bytes, more than the limit of " +
+                    describe_bytes(limits.max_bytes));
+    return std::nullopt;
+  }
+  try {
+    // first a census of the whole stream, then (only when it passes) the tree
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    Census census(limits);
+    int documents = 0;
+    int last_start = -1;
+    YAML::Mark second = YAML::Mark::null_mark();
+    while (parser.HandleNextDocument(census)) {
+      if (census.doc_start.pos == last_start) throw Refusal{census.doc_start, stray_message(text, census.doc_start)};
+      last_start = census.doc_start.pos;
+      if (++documents == 2) second = census.first_node.is_null() ? census.doc_start : census.first_node;
+    }
+    if (documents > 1) {
+      diags.error(at(second), "", "expected one YAML document, got " + std::to_string(documents));
+      return std::nullopt;
+    }
+    return YAML::Load(text);
+  } catch (const Refusal& r) {
+    diags.error(at(r.mark), "", r.message);
+  } catch (const YAML::DeepRecursion& e) {
+    diags.error(at(e.mark), "", nesting_message(std::min(limits.max_depth, e.depth() - 1)));
+  } catch (const YAML::Exception& e) {
+    diags.error(at(e.mark), "", "YAML syntax error: " + e.msg);
+  }
+  return std::nullopt;
+}
 
 YamlReader::YamlReader(const YAML::Node& node, std::string path, std::string file, Diagnostics& diags)
     : node_(node), path_(std::move(path)), file_(std::move(file)), diags_(&diags) {

@@ -10,6 +10,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Core>
+#include <cstddef>
 #include <optional>
 #include <set>
 #include <string>
@@ -86,6 +87,23 @@ class YamlReader {
   bool valid_ = true;
   std::set<std::string> read_;
 };
+
+// What one YAML document may hold. yaml-cpp 0.7 builds a heavy node per element and
+// recurses once per level of nesting; these caps, checked while the text is parsed and
+// before any node is built, keep a broken or hostile file quick and cheap to refuse.
+struct ParseLimits {
+  std::size_t max_bytes = std::size_t{16} << 20;  // 16 MiB
+  int max_depth = 64;                             // maps and lists inside each other
+  std::size_t max_elements = 100000;              // keys, values and list items
+};
+
+// Parses `text` (the contents of `file`) as one YAML document within `limits`. Returns
+// the document, Null when the text holds none; or, after adding an error to `diags`
+// (syntax, a second document, text outside any document, a limit passed), nothing.
+// Use this, never YAML::LoadAll (it loops without end on a lone `,`) or YAML::Load
+// (it ignores what follows the first document).
+std::optional<YAML::Node> parse_yaml_document(const std::string& text, const std::string& file, Diagnostics& diags,
+                                              const ParseLimits& limits = {});
 
 // Edit distance, for "did you mean" suggestions.
 std::size_t edit_distance(const std::string& a, const std::string& b);
