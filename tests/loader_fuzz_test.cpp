@@ -676,7 +676,8 @@ struct ChildLoad {
 };
 
 // loads `text` in a child process capped at `memory` bytes of address space and 60 s of
-// CPU time: a load that allocates or spins without end kills only the child
+// CPU time (CPU time, which a busy machine does not use up): a load that allocates or
+// spins without end kills only the child
 ChildLoad load_in_child(const std::string& text, rlim_t memory = rlim_t{1} << 30) {
   ChildLoad out;
   int fds[2];
@@ -800,11 +801,15 @@ TEST(LoaderFuzz, HugeDocumentsAreRefusedUnderAMemoryLimit) {
   std::string keys;  // 12 MB of small keys: under the size limit, over the element cap
   for (int i = 0; i < 1000000; ++i) keys += "k" + std::to_string(i) + ": 1\n";
   std::string flow = "a: [" + repeat("0,", 3000000) + "0]\n";
+  std::string under;  // 49998 keys and one again: just under the element cap, so every check runs
+  for (int i = 0; i < 49998; ++i) under += "k" + std::to_string(i) + ": 1\n";
   const std::vector<Pathological> cases = {
       {"a million keys", keys, "error: more than 100000 elements (keys, values and list items); expected at most 100000"},
       {"a list of three million items", flow, "error: more than 100000 elements"},
       {"50 MB of keys", repeat(keys, 5), "patho.yaml: error: the document is "},
       {"a million documents", repeat("---\n", 1000000), "more than 100000 elements"},
+      // the check for keys given twice was quadratic: a minute of CPU time on these
+      {"49999 keys", under + "k7: 2\n", "patho.yaml:49999:1: error: k7: duplicate key `k7` (first given at line 8)"},
   };
   for (const auto& c : cases) {
     // the text itself is copied into the child: leave it room

@@ -1,6 +1,7 @@
 #include "scene_reading.hpp"
 
 #include <algorithm>
+#include <map>
 #include <set>
 
 namespace dexphase::control::scene {
@@ -159,19 +160,17 @@ bool duplicate_keys(const YAML::Node& node, const std::string& path, const std::
   if (depth > 256) return true;  // yaml-cpp refuses deeper documents anyway
   if (++seen_elements > kMaxElements) return false;
   if (node.IsMap()) {
-    std::vector<YAML::Node> seen;  // keys so far; maps are small: a linear search
+    std::map<std::string, int> seen;  // key -> the line it was first given at (a map may hold 100000 keys)
     for (auto it = node.begin(); it != node.end(); ++it) {
       if (!it->first.IsScalar()) continue;
       const std::string& key = it->first.Scalar();
       const std::string p = join_path(path, key);
-      auto first = std::find_if(seen.begin(), seen.end(), [&](const YAML::Node& k) { return k.Scalar() == key; });
-      if (first != seen.end()) {
+      const auto [first, fresh] = seen.emplace(key, loc_of(it->first, file).line);
+      if (!fresh) {
         diags.error(loc_of(it->first, file), p,
-                    "duplicate key `" + key + "` (first given at line " +
-                        std::to_string(loc_of(*first, file).line) + ")");
+                    "duplicate key `" + key + "` (first given at line " + std::to_string(first->second) + ")");
         continue;
       }
-      seen.push_back(it->first);
       if (!duplicate_keys(it->second, p, file, diags, depth + 1, seen_elements)) return false;
     }
   } else if (node.IsSequence()) {
