@@ -795,6 +795,18 @@ TEST(SceneOverride, UnknownPathListsNearestPaths) {
                      "not a map or a list; nearest valid paths: physics.rate_hz, physics.seed, physics"}));
 }
 
+TEST(SceneOverride, ValuesAreParsedWithinTheLimits) {
+  // YAML::Load took the list and dropped the `,` after it
+  EXPECT_EQ(errors(load_example({"objects.object.mass=- 1\n,"})),
+            (Strings{"<command line>:--set 1: error: objects.object.mass: cannot parse the value \"- 1\n,\" as YAML: "
+                     "unexpected `,`; a comma separates items only inside [...] or {...}"}));
+  EXPECT_EQ(errors(load_example({"objects.object.mass=" + std::string(100, '[') + std::string(100, ']')})),
+            (Strings{"<command line>:--set 1: error: objects.object.mass: cannot parse the value \"" +
+                     std::string(100, '[') + std::string(100, ']') +
+                     "\" as YAML: nesting deeper than 64 levels (maps and lists inside each other); expected at most "
+                     "64"}));
+}
+
 TEST(SceneOverride, InvalidValuesAreReportedAtTheOverride) {
   const auto s = load_example({"task.events.contact_left.preparatory=1.5", "task.phases.Grasp.exits.success=Nowhere",
                                "objects.object.mass=[1,"});

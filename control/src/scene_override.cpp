@@ -81,14 +81,18 @@ bool apply_one(YAML::Node& root, const Override& o, const std::string& origin, D
     return false;
   };
 
-  // the value, parsed as YAML
-  YAML::Node value;
-  try {
-    value = YAML::Load(o.value);
-  } catch (const YAML::Exception& e) {
-    diags.error(loc, o.path, "cannot parse the value \"" + o.value + "\" as YAML: " + e.msg);
+  // the value, parsed as YAML within the same limits as a file (YAML::Load would ignore
+  // what follows a first document: `1\n,`)
+  Diagnostics parse;
+  const std::optional<YAML::Node> parsed = parse_yaml_document(o.value, origin, parse);
+  if (!parsed) {
+    std::string why = parse.items().empty() ? std::string("unreadable") : parse.items().front().message;
+    const std::string syntax = "YAML syntax error: ";
+    if (why.compare(0, syntax.size(), syntax) == 0) why = why.substr(syntax.size());
+    diags.error(loc, o.path, "cannot parse the value \"" + o.value + "\" as YAML: " + why);
     return false;
   }
+  YAML::Node value = *parsed;
   if (!value.IsDefined() || value.IsNull()) {
     diags.error(loc, o.path, "expected a value after `=`");
     return false;
