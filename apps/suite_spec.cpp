@@ -347,9 +347,9 @@ Suite load_suite(const std::string& file, Diagnostics& d) {
   suite.file = file;
   suite.name = fs::path(file).stem().string();
   std::string text;
-  const std::string why = control::read_text_file(file, text);
-  if (!why.empty()) {
-    d.error({file, 0, 0}, "", "cannot read the suite file: " + why);
+  const std::string unreadable = control::read_text_file(file, text);
+  if (!unreadable.empty()) {
+    d.error({file, 0, 0}, "", "cannot read the suite file: " + unreadable);
     return suite;
   }
   const std::optional<YAML::Node> doc = control::parse_yaml_document(text, file, d);
