@@ -17,6 +17,7 @@ option(DEXPHASE_BUILD_TESTS "Build the test suite" ON)
 option(DEXPHASE_BUILD_BENCH "Build the benchmarks" ON)
 option(DEXPHASE_WERROR "Treat warnings as errors on dexphase's own targets" ON)
 option(DEXPHASE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(DEXPHASE_TSAN "Build with ThreadSanitizer (not with DEXPHASE_SANITIZE)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(DexphaseTargets)

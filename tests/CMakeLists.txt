@@ -1,10 +1,10 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# dexphase_add_test(<name> SOURCES <files...> [LIBS <targets...>] [TIMEOUT <s>])
-# One GoogleTest binary, its cases registered with ctest one by one.
+# dexphase_add_test(<name> SOURCES <files...> [LIBS <targets...>] [TIMEOUT <s>] [LABEL <label>])
+# One GoogleTest binary, its cases registered with ctest one by one (LABEL on each: ctest -L).
 function(dexphase_add_test name)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT;LABEL" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
@@ -14,7 +14,11 @@ function(dexphase_add_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT ${ARG_TIMEOUT})
+  set(_properties TIMEOUT ${ARG_TIMEOUT})
+  if(ARG_LABEL)
+    list(APPEND _properties LABELS ${ARG_LABEL})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${_properties})
 endfunction()
 
 dexphase_add_test(cdf_test SOURCES cdf_test.cpp LIBS dexphase::control)

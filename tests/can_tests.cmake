@@ -1,6 +1,6 @@
 # CAN bridge tests (docs/can-protocol.md).
 # On the host: the codecs, the bus-load budget and the DBC file, on bytes.
-dexphase_add_test(can_codec_test SOURCES can_codec_test.cpp LIBS dexphase::bridge_can)
+dexphase_add_test(can_codec_test SOURCES can_codec_test.cpp LIBS dexphase::bridge_can LABEL bridge)
 
 # Inside user-mode Linux (tests/uml/): the can_uml_boot test boots ONE kernel, loads the
 # CAN modules, creates vcan0 (CAN FD) and vcan1 (classic), runs the integration binaries

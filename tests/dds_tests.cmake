@@ -1,8 +1,10 @@
 # The DDS bridge and the HIL session (docs/hil.md). Included by tests/CMakeLists.txt.
 # Real Cyclone DDS on loopback (the shipped configuration); every test its own domain id.
-dexphase_add_test(dds_codec_test SOURCES dds_codec_test.cpp LIBS dexphase::bridge_dds)
-dexphase_add_test(hil_core_test SOURCES hil_core_test.cpp LIBS dexphase::hil)
-dexphase_add_test(hil_dds_alloc_test SOURCES hil_dds_alloc_test.cpp LIBS dexphase::bridge_dds dexphase::sim TIMEOUT 120)
+# Labels: bridge (the codecs and the wire), hil (sessions); the tsan test preset runs both.
+dexphase_add_test(dds_codec_test SOURCES dds_codec_test.cpp LIBS dexphase::bridge_dds LABEL bridge)
+dexphase_add_test(hil_core_test SOURCES hil_core_test.cpp LIBS dexphase::hil LABEL hil)
+dexphase_add_test(hil_dds_alloc_test SOURCES hil_dds_alloc_test.cpp LIBS dexphase::bridge_dds dexphase::sim TIMEOUT 120
+                  LABEL hil)
 
 # `dexphase plant` and `dexphase run --backend dds` as separate processes: one ctest test
 # per case of hil_dds_test.py, each on its own DDS domain
@@ -13,6 +15,6 @@ foreach(case IN LISTS DEXPHASE_HIL_CASES)
   add_test(NAME hil_dds_test.${case}
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hil_dds_test.py $<TARGET_FILE:dexphase>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hil_dds_test ${case} ${_domain})
-  set_tests_properties(hil_dds_test.${case} PROPERTIES TIMEOUT 180)
+  set_tests_properties(hil_dds_test.${case} PROPERTIES TIMEOUT 180 LABELS hil)
   math(EXPR _domain "${_domain} + 1")
 endforeach()

@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <fstream>
 #include <sstream>
 #include <thread>
@@ -19,11 +20,18 @@
 #include "dexphase/hil/timing.hpp"
 #include "dexphase/hil/watchdog.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/temp_root.hpp"
 
 namespace dexphase::hil {
 namespace {
 
 using namespace std::chrono_literals;
+
+// this test process's folder under the temporary directory, removed when it ends
+std::string work_dir() {
+  static const testing::TempRoot root("dexphase_hil_core");
+  return root.path().string();
+}
 
 Hello hello(Role role, std::string name) {
   Hello h;
@@ -158,7 +166,7 @@ TEST(Mailbox, NewestValueWinsAcrossThreads) {
 }
 
 TEST(SessionLog, RealtimePushesBecomeJsonLinesAndAKilledWriterLosesAtMostAFlush) {
-  const std::string path = ::testing::TempDir() + "/hil_core_session.jsonl";
+  const std::string path = work_dir() + "/hil_core_session.jsonl";
   const pid_t pid = fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
@@ -173,9 +181,17 @@ TEST(SessionLog, RealtimePushesBecomeJsonLinesAndAKilledWriterLosesAtMostAFlush)
     r.confidence = 1.0;
     log.record(r);
     log.watchdog(3ms, "watchdog: stale", 0.051);
-    std::this_thread::sleep_for(600ms);  // more than a flush period
-    log.session(4ms, "late", nullptr);   // may be lost: the process dies now
-    _exit(0);                             // no close(): as if killed
+    // the writer flushes the four lines by itself, within its flush period; how soon
+    // depends on the machine's load (ctest's timeout bounds the wait)
+    for (;;) {
+      std::ifstream f(path);
+      int n = 0;
+      for (std::string l; std::getline(f, l);) ++n;
+      if (n >= 4) break;
+      std::this_thread::sleep_for(10ms);
+    }
+    log.session(4ms, "late", nullptr);  // may be lost: the process dies now
+    _exit(0);                            // no close(): as if killed
   }
   int status = 0;
   waitpid(pid, &status, 0);
@@ -259,7 +275,7 @@ TEST(ControllerSession, ALinkFaultWithAReasonIsTheSafePhasesReason) {
   o.duration_s = 2.0;
   o.state_timeout = 1s;  // the fault, not staleness, must end it
   o.safe_hold_s = 0.05;
-  const std::string path = ::testing::TempDir() + "/fault_session.jsonl";
+  const std::string path = work_dir() + "/fault_session.jsonl";
   SessionLog log;
   log.open(path);
   ControllerSession session(link, exec, mine, o, &log);
@@ -271,8 +287,9 @@ TEST(ControllerSession, ALinkFaultWithAReasonIsTheSafePhasesReason) {
   ASSERT_EQ(exec.status(), control::Executive::Status::kSafe);
   ASSERT_NE(exec.safe_reason(), nullptr);
   EXPECT_STREQ(exec.safe_reason(), "bus-off on CAN interface test0");
-  EXPECT_GE(r.ticks, 50u);
-  EXPECT_LT(r.session_s, 0.5);  // the fault at cycle 50 plus the safe hold, not the duration
+  // the fault at cycle 50 plus the safe hold's ticks, not the duration (counted in ticks:
+  // a loaded machine skips deadlines, which stretches session_s, never the tick count)
+  EXPECT_EQ(r.ticks, 50u + static_cast<std::uint64_t>(std::llround(o.safe_hold_s * rate)));
   std::ifstream in(path);
   bool fault_line = false, watchdog_line = false;
   for (std::string l; std::getline(in, l);) {

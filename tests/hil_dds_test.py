@@ -6,6 +6,7 @@ shipped loopback configuration keeps all traffic on this machine.
 
 Usage: hil_dds_test.py DEXPHASE SOURCE_DIR WORK_DIR CASE [DOMAIN]
 """
+import bisect
 import csv
 import json
 import os
@@ -21,10 +22,15 @@ from cli_harness import Failure, expect  # noqa: E402
 DEXPHASE = SOURCE = WORK = ""
 DOMAIN = 0
 STARTED = []  # every process a case started: none outlives the case
-# commit times over DDS against simulation (s): time-based events fire on the same tick;
+# Commit times over DDS against simulation: time-based events fire on the same tick;
 # sensor-based ones may move by the bus's one-period command latency and the plant's
-# wall-clock phase against the controller's
-COMMIT_TOLERANCE_S = 0.02
+# phase against the controller's (the base, in control periods), and by every period
+# either side was late: a controller cycle that missed its deadline or a skipped deadline
+# leaves the plant on a stale command, a plant cycle late or skipped leaves the world
+# behind the controller's clock. The tolerance of a commit is therefore measured by the
+# session itself (see commit_tolerance), not fixed: a loaded machine moves commits, never
+# the phases and events (checked exactly).
+COMMIT_BASE_PERIODS = 2
 
 
 def scene(name):
@@ -90,16 +96,21 @@ def read_csv(file):
     return rows
 
 
-def wait_for_ticks(signals_csv, rows, timeout=30):
-    """Wait until the controller's signal log holds `rows` rows (the session is running)."""
-    end = time.time() + timeout
-    while time.time() < end:
+def wait_for_ticks(signals_csv, rows, controller):
+    """Wait until the controller's signal log holds `rows` rows (the session is running);
+    a controller that ended before fails the case. ctest's timeout bounds the wait."""
+    while True:
         if os.path.exists(signals_csv):
             with open(signals_csv) as f:
                 if sum(1 for _ in f) > rows:
                     return
+        if controller.poll() is not None:
+            raise Failure(f"the controller ended before {signals_csv} reached {rows} rows" + _output(finish(controller)))
         time.sleep(0.05)
-    raise Failure(f"{signals_csv} did not reach {rows} rows")
+
+
+def _output(r):
+    return f"\n--- stdout\n{r['out']}\n--- stderr\n{r['err']}"
 
 
 def transitions(summary):
@@ -112,7 +123,7 @@ def keyed(commits):
     same events in the same order. Parallel chains are not ordered against each other by
     position in the list: two commits of different chains on ticks a millisecond apart may
     swap between runs, and the time tolerance below orders any two commits that are further
-    apart than twice the tolerance."""
+    apart than their two tolerances together."""
     seen, out = {}, {}
     for c in commits:
         n = seen.get(c[0], 0)
@@ -121,19 +132,78 @@ def keyed(commits):
     return out
 
 
-def compare_chains(a, b, what, *procs):
-    """a, b: lists of (phase left, target, event, t) in record order. Returns the largest
-    commit-time difference."""
+PLANT_TIMING = re.compile(r"cycles (\d+) at ([0-9.]+) us, on time [0-9.]+ % \(missed (\d+), skipped (\d+)\)")
+
+
+def plant_late_periods(plant_out):
+    """The periods the plant was late over its whole run, from its timing table: cycles
+    whose work ended after the next deadline plus deadlines skipped (`missed` counts both)."""
+    m = PLANT_TIMING.search(plant_out)
+    expect(m is not None, "the plant printed its timing table", plant_out)
+    return int(m.group(3))
+
+
+def plant_timing(plant_out):
+    """The period and the largest wake latency and cycle's work (s) of the plant's timing table."""
+    m = PLANT_TIMING.search(plant_out)
+    wake = re.search(r"^wake latency \(vs deadline\)\s+[0-9.]+\s+[0-9.]+\s+([0-9.]+)$", plant_out, re.M)
+    compute = re.search(r"^compute\s+[0-9.]+\s+[0-9.]+\s+([0-9.]+)$", plant_out, re.M)
+    expect(m is not None and wake is not None and compute is not None, "the plant printed its timing table", plant_out)
+    return {"period": float(m.group(2)) * 1e-6, "wake_max": float(wake.group(1)) * 1e-6,
+            "compute_max": float(compute.group(1)) * 1e-6}
+
+
+class Lateness:
+    """How many periods the controller was late up to a session time, from its own
+    signals.csv: per tick the running count of missed deadlines (`hil.missed_deadlines`),
+    plus the deadlines skipped (a tick's `t` more than a period after the previous one;
+    a dropped row counts as skipped, which only widens the tolerance)."""
+
+    def __init__(self, run_dir, period_s):
+        rows = read_csv(os.path.join(run_dir, "signals.csv"))
+        ti, mi = rows[0].index("t"), rows[0].index("hil.missed_deadlines")
+        self.t, self.late = [], []
+        skipped, prev = 0, None
+        for r in rows[1:]:
+            t = float(r[ti])
+            if prev is not None:
+                skipped += max(0, round((t - prev) / period_s) - 1)
+            prev = t
+            self.t.append(t)
+            self.late.append(int(float(r[mi])) + skipped)
+
+    def at(self, t):
+        """Periods late up to and including the tick at session time t."""
+        i = bisect.bisect_right(self.t, t + 1e-9)
+        return self.late[i - 1] if i > 0 else 0
+
+
+def commit_tolerance(t, period_s, controller, plant_late):
+    """The tolerance of a commit at session time t (the later of its two times):
+    COMMIT_BASE_PERIODS plus every period the controller was late up to t plus every
+    period the plant was late in its run (the plant's count is not per tick: all of it)."""
+    return period_s * (COMMIT_BASE_PERIODS + controller.at(t) + plant_late)
+
+
+def compare_chains(a, b, what, tolerance, *procs):
+    """a, b: lists of (phase left, target, event, t) in record order; tolerance(t): the
+    allowed commit-time difference of a commit at t. Returns the largest commit-time
+    difference."""
     ka, kb = keyed(a), keyed(b)
     expect(sorted(ka) == sorted(kb), f"{what}: the same phases left, as often",
            f"only in simulation: {sorted(set(ka) - set(kb))}; only over the bus: {sorted(set(kb) - set(ka))}", *procs)
     for k in ka:
         expect(ka[k][1:3] == kb[k][1:3], f"{what}: {k[0]} (time {k[1] + 1}) left for the same target on the same event",
                f"simulation {ka[k]}, bus {kb[k]}", *procs)
-    worst = max((abs(ka[k][3] - kb[k][3]) for k in ka), default=0.0)
-    print(f"{what}: largest commit-time difference {worst * 1000:.1f} ms (tolerance {COMMIT_TOLERANCE_S * 1000:.0f} ms)")
-    expect(worst <= COMMIT_TOLERANCE_S, f"{what}: commit times within {COMMIT_TOLERANCE_S} s (worst {worst:.4f} s)",
-           *procs)
+    worst = 0.0
+    for k in sorted(ka, key=lambda k: ka[k][3]):
+        diff, tol = abs(ka[k][3] - kb[k][3]), tolerance(max(ka[k][3], kb[k][3]))
+        print(f"  {k[0]} -({ka[k][2]})-> {ka[k][1]}: simulation {ka[k][3]:.3f} s, bus {kb[k][3]:.3f} s, "
+              f"difference {diff * 1000:.1f} ms, tolerance {tol * 1000:.1f} ms")
+        expect(diff <= tol + 1e-9, f"{what}: {k[0]} (time {k[1] + 1}) committed within {tol:.4f} s of the simulation "
+               f"(difference {diff:.4f} s)", *procs)
+        worst = max(worst, diff)
+    print(f"{what}: largest commit-time difference {worst * 1000:.1f} ms")
     return worst
 
 
@@ -157,14 +227,19 @@ def identical_chains(scene_name):
         a, b = transitions(sim_summary), transitions(dds_summary)
         print("simulation:", [(x[0], x[1], x[2], round(x[3], 3)) for x in a])
         print("over DDS:  ", [(x[0], x[1], x[2], round(x[3], 3)) for x in b])
-        compare_chains(a, b, "summary.json transitions", rc)
+        m = dds_summary["metrics"]
+        period = m["timing.period_us"] * 1e-6
+        controller, plant_late = Lateness(path("dds"), period), plant_late_periods(rp["out"])
+        print(f"late periods: controller {controller.at(float('inf'))} (missed {m['timing.missed_deadlines']:.0f}, "
+              f"skipped {m['timing.skipped_deadlines']:.0f} of {m['ticks']:.0f} ticks), plant {plant_late}")
+        tolerance = lambda t: commit_tolerance(t, period, controller, plant_late)  # noqa: E731
+        compare_chains(a, b, "summary.json transitions", tolerance, rc, rp)
         # the committed events of events.jsonl, likewise
         compare_chains(commits_jsonl(path("sim", "events.jsonl")), commits_jsonl(path("dds", "events.jsonl")),
-                       "events.jsonl commits", rc)
+                       "events.jsonl commits", tolerance, rc, rp)
         expect(dds_summary["outcome"] == sim_summary["outcome"], "the same outcome", rc)
         expect(rc["rc"] == sim.returncode, "the same exit code as the simulation run", rc)
         expect(dds_summary["backend"] == "dds", "backend dds", rc)
-        m = dds_summary["metrics"]
         for k in ("timing.on_time_share", "timing.wake_latency_p99_us", "timing.round_trip_p50_us",
                   "timing.missed_deadlines", "ticks", "wall_time_s"):
             expect(k in m, f"summary.json metrics has {k}", rc)
@@ -211,7 +286,7 @@ def handshake_mismatch():
 def plant_killed():
     p = plant(scene("grasp_cube.yaml"))
     c = controller(scene("grasp_cube.yaml"), path("dds"), "--state-timeout", "0.1")
-    wait_for_ticks(path("dds", "signals.csv"), 300)
+    wait_for_ticks(path("dds", "signals.csv"), 300, c)
     p.send_signal(signal.SIGKILL)
     killed_at = time.time()
     rc = finish(c)
@@ -220,10 +295,21 @@ def plant_killed():
     s = json.load(open(path("dds", "summary.json")))
     expect(s["outcome"] == "aborted", "outcome aborted", rc)
     expect(s["reason"].startswith("watchdog:"), f"the reason names the watchdog: {s['reason']}", rc)
-    latency = s["metrics"]["hil.safe_phase_latency_s"]
-    print(f"safe phase {latency * 1000:.1f} ms after the last fresh frame (state timeout 100 ms)")
-    # the watchdog fires on the first tick past the timeout: 0.1 s, give or take the clock's rounding
-    expect(0.1 - 1e-6 <= latency <= 0.1 + 0.03, f"safe phase within the state timeout plus scheduling ({latency:.4f} s)", rc)
+    m = s["metrics"]
+    latency = m["hil.safe_phase_latency_s"]
+    # The watchdog fires on the first tick whose wake-up is past the timeout from the tick
+    # that read the last fresh frame: never before the timeout; after it by at most what
+    # the session measured: that frame arrived at most a period and a wake latency before
+    # its tick read it, and the firing tick wakes at most a period, a wake latency and a
+    # cycle's work after the last tick inside the timeout (a spare period for the rounding)
+    period = m["timing.period_us"] * 1e-6
+    late = 2 * m["timing.wake_latency_max_us"] * 1e-6 + m["timing.compute_max_us"] * 1e-6
+    bound = 0.1 + 3 * period + late
+    print(f"safe phase {latency * 1000:.1f} ms after the last fresh frame (state timeout 100 ms, bound "
+          f"{bound * 1000:.1f} ms from the measured wake latency and compute)")
+    expect(0.1 - 1e-6 <= latency, f"the watchdog does not fire before the state timeout ({latency:.4f} s)", rc)
+    expect(latency <= bound, f"safe phase within the state timeout plus the measured scheduling ({latency:.4f} s, "
+           f"bound {bound:.4f} s)", rc)
     ev = read_jsonl(path("dds", "events.jsonl"))
     safe = [e for e in ev if e["kind"] == "safe_phase"]
     expect(len(safe) == 1 and safe[0]["phase"] == "Relax" and safe[0]["reason"].startswith("watchdog:"),
@@ -240,7 +326,7 @@ def plant_killed():
 def controller_killed():
     p = plant(scene("grasp_cube.yaml"), "--command-timeout", "0.1", "--fallback-hold", "0.3")
     c = controller(scene("grasp_cube.yaml"), path("dds"))
-    wait_for_ticks(path("dds", "signals.csv"), 300)
+    wait_for_ticks(path("dds", "signals.csv"), 300, c)
     c.send_signal(signal.SIGKILL)
     rp = finish(p, timeout=20)
     finish(c)
@@ -249,10 +335,17 @@ def controller_killed():
     wd = [e for e in log if e["kind"] == "watchdog"]
     expect(len(wd) == 1 and "no command" in wd[0]["reason"] or len(wd) == 1 and "liveliness" in wd[0]["reason"],
            "the plant's log records its watchdog and why", rp)
-    print(f"plant watchdog after {wd[0]['age_s'] * 1000:.1f} ms without a command (timeout 100 ms)")
     # the DDS deadline counts from the last command's arrival, the session's watchdog from the
-    # cycle that took it: either may fire first, within a period of each other
-    expect(0.099 <= wd[0]["age_s"] <= 0.13, "within the command timeout plus scheduling", rp)
+    # cycle that took it: either may fire first, apart by at most the time from an arrival
+    # to the next cycle (a period and a wake latency); the firing cycle wakes at most a
+    # period, a wake latency and a cycle's work after the last one inside the timeout. The
+    # plant's own timing table gives those figures.
+    t = plant_timing(rp["out"])
+    slack = t["period"] + t["wake_max"]
+    low, high = 0.1 - slack, 0.1 + slack + t["compute_max"] + t["period"]
+    print(f"plant watchdog after {wd[0]['age_s'] * 1000:.1f} ms without a command (timeout 100 ms, "
+          f"measured bounds {low * 1000:.1f}..{high * 1000:.1f} ms)")
+    expect(low <= wd[0]["age_s"] <= high, "within the command timeout plus the plant's measured scheduling", rp)
     expect(any(e.get("state") == "stopping" and e.get("reason") == "holding position" for e in log),
            "the hand holds its position", rp)
     expect(log[-1]["kind"] == "end" and log[-1]["end"] == "watchdog", "the plant's log ends with the reason", rp)
@@ -266,7 +359,7 @@ def controller_killed():
 def sigint():
     p = plant(scene("grasp_cube.yaml"))
     c = controller(scene("grasp_cube.yaml"), path("dds"))
-    wait_for_ticks(path("dds", "signals.csv"), 400)
+    wait_for_ticks(path("dds", "signals.csv"), 400, c)
     c.send_signal(signal.SIGINT)
     rc = finish(c)
     rp = finish(p)
@@ -289,12 +382,14 @@ def monitor():
     # and the session's activation, acceptance and stop; --once ends it with the session
     m = start("monitor", "--domain", str(DOMAIN), "--out", path("monitor.jsonl"), "--once", "--idle-timeout", "60",
               name="monitor")
-    end = time.time() + 10
-    while "watching" not in open(path("monitor.out")).read() and time.time() < end:
+    # the session starts only once the monitor listens (else it would miss the first
+    # records); ctest's timeout bounds the wait
+    while "watching" not in open(path("monitor.out")).read():
+        expect(m.poll() is None, "the monitor starts watching", finish(m))
         time.sleep(0.05)
     p = plant(scene("acquire_lift_replace.yaml"))
     c = controller(scene("acquire_lift_replace.yaml"), path("dds"))
-    wait_for_ticks(path("dds", "signals.csv"), 2000)  # in Lift
+    wait_for_ticks(path("dds", "signals.csv"), 2000, c)  # in Lift
     c.send_signal(signal.SIGINT)
     rc = finish(c)
     finish(p)

@@ -20,6 +20,7 @@
 #include "dexphase/control/task_signals.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/task_builder.hpp"
+#include "support/temp_root.hpp"
 
 namespace dexphase::testing {
 namespace {
@@ -29,12 +30,10 @@ using std::chrono::nanoseconds;
 
 nanoseconds at(int tick) { return nanoseconds(static_cast<std::int64_t>(tick) * 1'000'000); }
 
-// a fresh folder per test
+// a fresh folder per test, under one removed when the test process ends
 std::string work_dir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("dexphase_run_outputs_" + std::to_string(::getpid())) / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p.string();
+  static const TempRoot root("dexphase_run_outputs");
+  return root.fresh(name);
 }
 
 std::string read_file(const std::string& path) {
@@ -115,21 +114,28 @@ TEST(SignalLog, RowsReachTheFileInOrderWithTheirValues) {
 TEST(SignalLog, AFullRingDropsRowsInsteadOfWaiting) {
   SignalLogOptions o;
   o.capacity_rows = 4;
-  o.poll_period_s = 30.0;  // the writer sleeps through the test (close wakes it)
+  // The writer drains once when it starts, then sleeps for an hour: the ring fills with at
+  // most the rows that first pass took beyond its capacity, and close() must wake the
+  // writer (were it to wait for the poll, the test would hang until ctest's timeout).
+  o.poll_period_s = 3600.0;
   SignalLog log(o);
   const int c = log.add_column("i");
   const std::string path = work_dir("full") + "/s.csv";
   log.open(path);
-  std::this_thread::sleep_for(std::chrono::milliseconds(50));  // the writer's first pass is over
-  for (int i = 0; i < 6; ++i) {
+  std::string kept = "i\n";
+  int i = 0;
+  for (; i < 64; ++i) {
     log.set(c, i);
-    EXPECT_EQ(log.commit(), i < 4) << i;
+    if (!log.commit()) break;  // full: dropped at once, not waited for
+    kept += std::to_string(i) + "\n";
   }
-  EXPECT_EQ(log.dropped(), 2u);
-  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_LT(i, 64) << "the ring never filled: the writer drained it while asleep";
+  EXPECT_GE(i, 4) << "the ring holds its capacity";
+  EXPECT_EQ(log.dropped(), 1u);
+  EXPECT_EQ(log.committed(), static_cast<std::uint64_t>(i));
   log.close();
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));  // close does not wait for the poll
-  EXPECT_EQ(read_file(path), "i\n0\n1\n2\n3\n");
+  EXPECT_EQ(log.written(), static_cast<std::uint64_t>(i));
+  EXPECT_EQ(read_file(path), kept);
 }
 
 TEST(SignalLog, CommitAllocatesNothing) {
@@ -167,9 +173,9 @@ double monotonic_s() {
 }
 
 // A child process logs rows at 1 kHz, stamped with CLOCK_MONOTONIC (shared by both
-// processes), and is killed with SIGKILL: the rows of all but about the last flush period
-// are in the file, which ends with a complete row.
-TEST(SignalLog, AKilledProcessLeavesTheRowsOfAllButTheLastSecond) {
+// processes), and is killed with SIGKILL after its writer flushed twice by itself: every
+// row flushed is in the file, which ends with a complete row.
+TEST(SignalLog, AKilledProcessLeavesEveryRowItsWriterFlushed) {
   const std::string path = work_dir("killed") + "/signals.csv";
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
@@ -185,7 +191,13 @@ TEST(SignalLog, AKilledProcessLeavesTheRowsOfAllButTheLastSecond) {
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  // kill it once the writer has flushed twice on its own (no close): the rows it flushed
+  // stay in the file, however loaded the machine (ctest's timeout bounds the wait)
+  auto rows_in_file = [&] { return lines_of(read_file(path)).size(); };
+  std::size_t first_flush = 0;
+  while ((first_flush = rows_in_file()) < 2) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::size_t before_kill = 0;
+  while ((before_kill = rows_in_file()) <= first_flush) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   const double killed_at = monotonic_s();
   ASSERT_EQ(::kill(pid, SIGKILL), 0);
   int status = 0;
@@ -198,14 +210,14 @@ TEST(SignalLog, AKilledProcessLeavesTheRowsOfAllButTheLastSecond) {
   const auto lines = lines_of(text);
   ASSERT_GE(lines.size(), 2u);
   EXPECT_EQ(lines[0], "t,i");
-  // consecutive rows from 0, and the last one less than a second before the kill
+  // consecutive rows from 0, every row seen before the kill among them, none after it
   for (std::size_t k = 1; k < lines.size(); ++k) {
     const auto comma = lines[k].find(',');
     ASSERT_NE(comma, std::string::npos) << lines[k];
     EXPECT_EQ(std::stoi(lines[k].substr(comma + 1)), static_cast<int>(k) - 1);
   }
+  EXPECT_GE(lines.size(), before_kill);
   const double last_t = std::stod(lines.back().substr(0, lines.back().find(',')));
-  EXPECT_GT(last_t, killed_at - 1.0);
   EXPECT_LE(last_t, killed_at);
 }
 

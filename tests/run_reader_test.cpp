@@ -9,17 +9,17 @@
 #include <fstream>
 
 #include "run_reader.hpp"
+#include "support/temp_root.hpp"
 
 namespace dexphase::apps {
 namespace {
 
 namespace fs = std::filesystem;
 
+// a fresh folder per test, under one removed when the test process ends
 std::string work_dir(const std::string& name) {
-  const fs::path p = fs::temp_directory_path() / ("dexphase_run_reader_" + std::to_string(::getpid())) / name;
-  fs::remove_all(p);
-  fs::create_directories(p);
-  return p.string();
+  static const dexphase::testing::TempRoot root("dexphase_run_reader");
+  return root.fresh(name);
 }
 
 void write(const std::string& path, const std::string& text) {

@@ -8,7 +8,7 @@ foreach(case IN ITEMS failing_case_report shard_partition filter_glob junit_well
   add_test(NAME suite_cli_test.${case}
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/suite_cli_test.py $<TARGET_FILE:dexphase>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/suite_cli_test ${case})
-  set_tests_properties(suite_cli_test.${case} PROPERTIES TIMEOUT 300)
+  set_tests_properties(suite_cli_test.${case} PROPERTIES TIMEOUT 300 LABELS suite)
 endforeach()
 
 # the suites: each case a `dexphase run`, two at a time
@@ -17,5 +17,5 @@ foreach(suite IN ITEMS obstacles constraints)
            COMMAND $<TARGET_FILE:dexphase> suite ${PROJECT_SOURCE_DIR}/scenes/suites/${suite}.suite.yaml --jobs 2
                    --out ${CMAKE_CURRENT_BINARY_DIR}/suites/${suite}
                    --junit ${CMAKE_CURRENT_BINARY_DIR}/suites/${suite}.junit.xml)
-  set_tests_properties(suite.${suite} PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+  set_tests_properties(suite.${suite} PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE LABELS suite)
 endforeach()

@@ -1,13 +1,14 @@
 // Test support: counts heap allocations made by this thread while armed, by
 // interposing malloc and friends (Eigen allocates through malloc, std containers
 // through operator new, which calls malloc). Include in exactly one test source.
-// AddressSanitizer owns malloc: there the counter is unavailable (available() false).
+// AddressSanitizer and ThreadSanitizer own malloc: there the counter is unavailable
+// (available() false).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
 
-#if defined(__SANITIZE_ADDRESS__)
+#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
 #define DEXPHASE_ALLOC_COUNTER 0
 #else
 #define DEXPHASE_ALLOC_COUNTER 1
