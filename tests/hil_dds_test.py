@@ -229,10 +229,10 @@ def identical_chains(scene_name):
         print("over DDS:  ", [(x[0], x[1], x[2], round(x[3], 3)) for x in b])
         m = dds_summary["metrics"]
         period = m["timing.period_us"] * 1e-6
-        controller, plant_late = Lateness(path("dds"), period), plant_late_periods(rp["out"])
-        print(f"late periods: controller {controller.at(float('inf'))} (missed {m['timing.missed_deadlines']:.0f}, "
+        late, plant_late = Lateness(path("dds"), period), plant_late_periods(rp["out"])
+        print(f"late periods: controller {late.at(float('inf'))} (missed {m['timing.missed_deadlines']:.0f}, "
               f"skipped {m['timing.skipped_deadlines']:.0f} of {m['ticks']:.0f} ticks), plant {plant_late}")
-        tolerance = lambda t: commit_tolerance(t, period, controller, plant_late)  # noqa: E731
+        tolerance = lambda t: commit_tolerance(t, period, late, plant_late)  # noqa: E731
         compare_chains(a, b, "summary.json transitions", tolerance, rc, rp)
         # the committed events of events.jsonl, likewise
         compare_chains(commits_jsonl(path("sim", "events.jsonl")), commits_jsonl(path("dds", "events.jsonl")),
@@ -297,19 +297,20 @@ def plant_killed():
     expect(s["reason"].startswith("watchdog:"), f"the reason names the watchdog: {s['reason']}", rc)
     m = s["metrics"]
     latency = m["hil.safe_phase_latency_s"]
-    # The watchdog fires on the first tick whose wake-up is past the timeout from the tick
-    # that read the last fresh frame: never before the timeout; after it by at most what
-    # the session measured: that frame arrived at most a period and a wake latency before
-    # its tick read it, and the firing tick wakes at most a period, a wake latency and a
-    # cycle's work after the last tick inside the timeout (a spare period for the rounding)
+    # The watchdog fires on the first tick whose wake-up is past the timeout from the wake-up
+    # of the tick that read the last fresh frame; the latency counts from that frame's
+    # arrival. So, by what the session measured: not before the timeout less a cycle's work
+    # (the frame may arrive while its tick waits for it), and after it by at most a period
+    # and a wake latency (the frame arrived at most that long before its tick woke) plus a
+    # period, a wake latency and a cycle's work (the firing tick's wake-up after the last
+    # tick inside the timeout), and a spare period for the rounding
     period = m["timing.period_us"] * 1e-6
-    late = 2 * m["timing.wake_latency_max_us"] * 1e-6 + m["timing.compute_max_us"] * 1e-6
-    bound = 0.1 + 3 * period + late
-    print(f"safe phase {latency * 1000:.1f} ms after the last fresh frame (state timeout 100 ms, bound "
-          f"{bound * 1000:.1f} ms from the measured wake latency and compute)")
-    expect(0.1 - 1e-6 <= latency, f"the watchdog does not fire before the state timeout ({latency:.4f} s)", rc)
-    expect(latency <= bound, f"safe phase within the state timeout plus the measured scheduling ({latency:.4f} s, "
-           f"bound {bound:.4f} s)", rc)
+    wake, compute = m["timing.wake_latency_max_us"] * 1e-6, m["timing.compute_max_us"] * 1e-6
+    low, high = 0.1 - compute - 1e-6, 0.1 + 3 * period + 2 * wake + compute
+    print(f"safe phase {latency * 1000:.1f} ms after the last fresh frame (state timeout 100 ms, measured bounds "
+          f"{low * 1000:.1f}..{high * 1000:.1f} ms)")
+    expect(low <= latency <= high, f"safe phase at the state timeout, within the measured scheduling ({latency:.4f} s, "
+           f"bounds {low:.4f}..{high:.4f} s)", rc)
     ev = read_jsonl(path("dds", "events.jsonl"))
     safe = [e for e in ev if e["kind"] == "safe_phase"]
     expect(len(safe) == 1 and safe[0]["phase"] == "Relax" and safe[0]["reason"].startswith("watchdog:"),
@@ -385,7 +386,8 @@ def monitor():
     # the session starts only once the monitor listens (else it would miss the first
     # records); ctest's timeout bounds the wait
     while "watching" not in open(path("monitor.out")).read():
-        expect(m.poll() is None, "the monitor starts watching", finish(m))
+        if m.poll() is not None:
+            raise Failure("the monitor ended before it started watching" + _output(finish(m)))
         time.sleep(0.05)
     p = plant(scene("acquire_lift_replace.yaml"))
     c = controller(scene("acquire_lift_replace.yaml"), path("dds"))
