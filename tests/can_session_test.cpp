@@ -189,7 +189,20 @@ struct SessionRun {
   std::unique_ptr<CanHand> hand;
   std::vector<control::SensorFrame> frames;
   std::vector<std::pair<double, double>> hand_time;  // per tick: session time, the stamp of the newest frame (hand clock)
+  // per tick: session time, and the periods the controller was late up to it (missed
+  // deadlines, and deadlines skipped: a tick more than a period after the previous one)
+  std::vector<std::pair<double, std::uint64_t>> late;
+  double period_s = 0.0;
   int plant_exit = 0;
+  // seconds the controller was late up to session time t (what a loaded guest moved commits by)
+  double late_s(double t) const {
+    std::uint64_t n = 0;
+    for (const auto& [ts, k] : late) {
+      if (ts > t + 1e-9) break;
+      n = k;
+    }
+    return static_cast<double>(n) * period_s;
+  }
 };
 
 // One session: plant process + controller here. `during` runs in a thread while the
@@ -222,11 +235,19 @@ SessionRun run_session(const control::LoadedScene& scene, const std::string& ifa
   if (during) side = std::thread(during);
   hil::ControllerSession session(link, *r.exec, mine, co, nullptr);
   r.hand_time.reserve(static_cast<std::size_t>(co.duration_s * rate) + 16);
-  session.on_tick([&](std::chrono::nanoseconds t, const hil::TimingStats&) {
+  r.late.reserve(static_cast<std::size_t>(co.duration_s * rate) + 16);
+  r.period_s = 1.0 / rate;
+  std::uint64_t skipped = 0;
+  session.on_tick([&](std::chrono::nanoseconds t, const hil::TimingStats& timing) {
     const double ts = std::chrono::duration<double>(t).count();
     g_session_t = ts;
     if (!link.frames().empty() && r.hand_time.size() < r.hand_time.capacity())
       r.hand_time.emplace_back(ts, std::chrono::duration<double>(link.frames().back().stamp).count());
+    if (!r.late.empty()) {
+      const double gap = std::round((ts - r.late.back().first) * rate);
+      if (gap > 1.0) skipped += static_cast<std::uint64_t>(gap) - 1;
+    }
+    if (r.late.size() < r.late.capacity()) r.late.emplace_back(ts, timing.missed() + skipped);
   });
   r.result = session.run(nullptr);
   g_session_t = 1e9;  // releases any waiting injector
@@ -268,13 +289,17 @@ std::string show(const std::vector<Commit>& v) {
 }
 
 // The commits of a session against those of the simulation: the same (phase left, phase
-// entered, event), each within kCommitTolerance of its time; in the same order, except that
+// entered, event), each within commit_tolerance of its time; in the same order, except that
 // commits of parallel chains less than kSwapWindowS apart may swap (their order rests on a
-// tick or two). Returns the largest time difference (s).
+// tick or two). `late_s(t)`: the seconds the controller was late up to session time t, as
+// the session measured it (missed and skipped deadlines): a loaded guest moves commits by
+// that much, never the phases and events. Returns the largest time difference (s).
 constexpr double kSwapWindowS = 0.15;
-double commit_tolerance(double t) { return 0.1 + 0.1 * t; }  // s: 0.1 s + 10% of the time
+// s: 0.1 s + 10% of the time (the guest's bus and its one CPU), plus the measured lateness
+double commit_tolerance(double t, double late_s) { return 0.1 + 0.1 * t + late_s; }
 
-double expect_same_commits(const std::vector<Commit>& want, const std::vector<Commit>& got, const char* where) {
+double expect_same_commits(const std::vector<Commit>& want, const std::vector<Commit>& got, const char* where,
+                           const std::function<double(double)>& late_s) {
   EXPECT_EQ(got.size(), want.size()) << "simulation:\n" << show(want) << where << ":\n" << show(got);
   if (got.size() != want.size()) return 1e9;
   std::vector<int> match(want.size(), -1);
@@ -289,7 +314,8 @@ double expect_same_commits(const std::vector<Commit>& want, const std::vector<Co
     EXPECT_GE(match[i], 0) << "commit " << i << " of the simulation is missing " << where << ":\n" << show(want)
                            << where << ":\n" << show(got);
     if (match[i] < 0) return 1e9;
-    EXPECT_NEAR(got[static_cast<std::size_t>(match[i])].t, want[i].t, commit_tolerance(want[i].t))
+    const double t = got[static_cast<std::size_t>(match[i])].t;
+    EXPECT_NEAR(t, want[i].t, commit_tolerance(want[i].t, late_s(std::max(t, want[i].t))))
         << i << " " << want[i].event << "\nsimulation:\n" << show(want) << where << ":\n" << show(got);
   }
   for (std::size_t i = 0; i < want.size(); ++i)
@@ -357,7 +383,7 @@ TEST(CanSession, IdenticalChainsOverCanFdAndCandumpDecodes) {
   EXPECT_EQ(r.result.end, hil::SessionEnd::kTaskEnded) << r.result.reason;
   EXPECT_EQ(r.exec->outcome_name(), simulation.task_outcome());
   const std::vector<Commit> got = commits(*r.exec);
-  const double worst = expect_same_commits(want, got, "over CAN FD");
+  const double worst = expect_same_commits(want, got, "over CAN FD", [&](double t) { return r.late_s(t); });
   std::printf("%s over CAN FD: %zu commits in the order of the simulation, largest time difference %.3f s\n",
               file.c_str(), got.size(), worst);
   EXPECT_EQ(r.hand->stats().rejects, 0u);
@@ -446,7 +472,8 @@ TEST(CanSession, ClassicAtTheBudgetRateCompletesTheTask) {
   SessionRun r = run_session(scene, classic_iface(), false);
   EXPECT_EQ(r.result.end, hil::SessionEnd::kTaskEnded) << r.result.reason;
   EXPECT_EQ(r.exec->outcome_name(), "success");
-  const double worst = expect_same_commits(commits(simulation.executive()), commits(*r.exec), "over classic CAN");
+  const double worst = expect_same_commits(commits(simulation.executive()), commits(*r.exec), "over classic CAN",
+                                           [&](double t) { return r.late_s(t); });
   std::printf("acquire_lift_replace.yaml over classic CAN at %g Hz: the simulation's commits, largest time "
               "difference %.3f s\n", rate, worst);
   EXPECT_EQ(r.hand->stats().rejects, 0u);
@@ -465,10 +492,17 @@ TEST(CanSession, SilentNodeTripsTheWatchdog) {
       << hil::to_string(r.result.end) << ": " << r.result.reason;
   EXPECT_EQ(r.exec->status(), control::Executive::Status::kSafe);
   EXPECT_TRUE(entered_safe_phase(*r.exec));
+  // the watchdog at the state timeout, late by at most what the session measured (as in
+  // tests/hil_dds_test.py: 3 periods, twice the largest wake latency, the largest cycle's work)
+  const double timeout_s = std::chrono::duration<double>(kStateTimeout).count();
+  const hil::TimingSummary& tm = r.result.timing;
+  const double bound = timeout_s + 3.0 / kTestRateHz + 2e-6 * tm.wake_latency.max + 1e-6 * tm.compute.max;
   EXPECT_GT(r.result.safe_phase_latency_s, 0.0);
-  EXPECT_LT(r.result.safe_phase_latency_s, 0.500 + 0.150);
+  EXPECT_LE(r.result.safe_phase_latency_s, bound);
   EXPECT_GE(r.result.session_s, 0.45);
-  EXPECT_LT(r.result.session_s, 3.0);
+  // ended by the watchdog, long before the duration: counted in ticks, not seconds (a loaded
+  // guest skips deadlines, which stretches the session's time, never its tick count)
+  EXPECT_LT(r.result.ticks, static_cast<std::uint64_t>(3.0 * kTestRateHz));
 }
 
 // The interface goes down mid-task: CanHand faults with the reason, the task goes to its
@@ -716,7 +750,10 @@ TEST(CanCli, IdenticalChainsThroughTheCommandLineOverCanFd) {
   EXPECT_EQ(r.summary.value("outcome", ""), sim_summary.value("outcome", "?"));
   EXPECT_EQ(r.summary.value("backend", ""), "can");
   EXPECT_EQ(r.summary.value("session_end", ""), "task_ended");
-  const double worst = expect_same_commits(want, commits_of(r.summary), "over CAN FD (CLI)");
+  // the whole run's missed and skipped deadlines (summary.json): a bound for every commit
+  const double cli_late_s = r.summary["metrics"].value("timing.missed_deadlines", 0.0) / kCliRateHz;
+  const double worst =
+      expect_same_commits(want, commits_of(r.summary), "over CAN FD (CLI)", [&](double) { return cli_late_s; });
   // events.jsonl: the same committed events (the parallel chains' first contacts may swap)
   const std::vector<std::string> ev_sim = event_commits(dir + "/sim/events.jsonl");
   const std::vector<std::string> ev_can = event_commits(r.dir + "/can/events.jsonl");
