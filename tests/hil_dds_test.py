@@ -64,17 +64,21 @@ def finish(p, timeout=60):
     return {"rc": rc, "out": out, "err": err}
 
 
-# Watchdog timeouts: generous by default (this machine is shared and loaded); the cases
+# Watchdog timeouts: generous by default (this machine is shared and loaded), longer where
+# DEXPHASE_HIL_WATCHDOG_S says so (the tsan preset: the sanitizer's pauses); the cases
 # that test a watchdog set their own. Both sides ask for SCHED_FIFO (a warning where it is
 # not permitted).
+WATCHDOG_S = os.environ.get("DEXPHASE_HIL_WATCHDOG_S", "0.25")
+
+
 def plant(scene_file, *extra, name="plant"):
-    timeout = [] if "--command-timeout" in extra else ["--command-timeout", "0.25"]
+    timeout = [] if "--command-timeout" in extra else ["--command-timeout", WATCHDOG_S]
     return start("plant", scene_file, "--transport", "dds", "--domain", str(DOMAIN), "--once", "--realtime",
                  *timeout, "--log", path(name + ".jsonl"), *extra, name=name)
 
 
 def controller(scene_file, out, *extra, name="run"):
-    timeout = [] if "--state-timeout" in extra else ["--state-timeout", "0.25"]
+    timeout = [] if "--state-timeout" in extra else ["--state-timeout", WATCHDOG_S]
     return start("run", scene_file, "--backend", "dds", "--domain", str(DOMAIN), "--out", out, "--realtime",
                  *timeout, *extra, name=name)
 
@@ -440,12 +444,12 @@ def plant_restarts_world():
     sim = subprocess.run([DEXPHASE, "run", scene_file, "--out", path("sim")], capture_output=True, text=True,
                          timeout=300)
     expect(sim.returncode == 0, "the simulation run succeeds", sim.stdout + sim.stderr)
-    p = start("plant", scene_file, "--transport", "dds", "--domain", str(DOMAIN), "--command-timeout", "0.25",
+    p = start("plant", scene_file, "--transport", "dds", "--domain", str(DOMAIN), "--command-timeout", WATCHDOG_S,
               "--max-duration", "90", "--log", path("plant.jsonl"), name="plant")
     want = transitions(json.load(open(path("sim", "summary.json"))))
     q0 = first_q(path("sim"))
     for k in (1, 2):
-        c = start("run", scene_file, "--backend", "dds", "--domain", str(DOMAIN), "--state-timeout", "0.25",
+        c = start("run", scene_file, "--backend", "dds", "--domain", str(DOMAIN), "--state-timeout", WATCHDOG_S,
                   "--out", path(f"dds{k}"), name=f"run{k}")
         rc = finish(c, timeout=120)
         got = transitions(json.load(open(path(f"dds{k}", "summary.json"))))

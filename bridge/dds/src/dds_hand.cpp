@@ -4,6 +4,7 @@
 
 #include <array>
 #include <random>
+#include <thread>
 
 #include "dexphase/bridge/dds/codec.hpp"
 #include "dexphase/hil/mailbox.hpp"
@@ -52,7 +53,9 @@ struct DdsHand::Impl {
 
   // tick side
   std::atomic<bool> local_active{false};
-  std::uint64_t session_id = 0;
+  // set by offer_hello / activate_without_handshake, read by the tick and by the sender
+  // thread (heartbeats, events): atomic
+  std::atomic<std::uint64_t> session_id{0};
   StateMeta last_meta;
   std::uint64_t last_frame_seq = ~std::uint64_t{0};
   std::chrono::nanoseconds received_at{-1};
@@ -67,6 +70,7 @@ struct DdsHand::Impl {
 namespace {
 
 void on_state(dds_entity_t rd, void* arg) {
+  DEXPHASE_LISTENER_SCOPE();
   auto* s = static_cast<DdsHand::Impl*>(arg);
   for (;;) {
     DdsHand::Impl::Rx& b = s->rx.back();
@@ -82,10 +86,12 @@ void on_state(dds_entity_t rd, void* arg) {
 }
 
 void on_state_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
+  DEXPHASE_LISTENER_SCOPE();
   static_cast<DdsHand::Impl*>(arg)->alive.store(status.alive_count > 0, std::memory_order_release);
 }
 
 void on_hello(dds_entity_t rd, void* arg) {
+  DEXPHASE_LISTENER_SCOPE();
   auto* s = static_cast<DdsHand::Impl*>(arg);
   dexphase_msg_Hello m{};
   void* buf[1] = {&m};
@@ -95,6 +101,7 @@ void on_hello(dds_entity_t rd, void* arg) {
 }
 
 void on_session(dds_entity_t rd, void* arg) {
+  DEXPHASE_LISTENER_SCOPE();
   auto* s = static_cast<DdsHand::Impl*>(arg);
   dexphase_msg_Session m{};
   void* buf[1] = {&m};
@@ -170,13 +177,14 @@ control::SensorLayout DdsHand::layout() const { return impl_->layout; }
 
 void DdsHand::offer_hello(const hil::Hello& mine) {
   Impl& s = *impl_;
-  s.session_id = mine.session_id;
-  if (s.session_id == 0) {
+  std::uint64_t id = mine.session_id;
+  if (id == 0) {
     std::random_device rd;
-    s.session_id = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^ static_cast<std::uint64_t>(getpid());
+    id = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^ static_cast<std::uint64_t>(getpid());
   }
+  s.session_id.store(id);
   hil::Hello h = mine;
-  h.session_id = s.session_id;
+  h.session_id = id;
   dexphase_msg_Hello m{};
   encode_hello(h, m);
   dds_write(s.hello_writer, &m);
@@ -231,6 +239,13 @@ void DdsHand::activate_without_handshake(std::uint64_t session_id) {
 
 void DdsHand::deactivate() {
   Impl& s = *impl_;
+  // the sender thread encodes the published records with the task's names (set_task): let
+  // it send every one before the session ends, so that the task may go away after this
+  // (its store of ev_tail orders those reads before the load here; at most 2 s)
+  for (int i = 0; i < 2000 && s.ev_tail.load(std::memory_order_acquire) < s.ev_head.load(std::memory_order_relaxed); ++i) {
+    s.sender.wake();
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   if (!s.local_active.exchange(false)) return;
   s.send({hil::SessionMessage::Kind::kStop, hil::Role::kController, s.session_id, "the controller ended the session"});
 }

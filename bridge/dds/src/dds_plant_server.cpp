@@ -38,6 +38,7 @@ struct DdsPlantLink::Impl {
 namespace {
 
 void on_command(dds_entity_t rd, void* arg) {
+  DEXPHASE_LISTENER_SCOPE();
   auto* s = static_cast<DdsPlantLink::Impl*>(arg);
   for (;;) {
     void* buf[1] = {&s->rx.back()};
@@ -51,10 +52,12 @@ void on_command(dds_entity_t rd, void* arg) {
 }
 
 void on_command_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
+  DEXPHASE_LISTENER_SCOPE();
   static_cast<DdsPlantLink::Impl*>(arg)->alive.store(status.alive_count > 0, std::memory_order_release);
 }
 
 void on_hello(dds_entity_t rd, void* arg) {
+  DEXPHASE_LISTENER_SCOPE();
   auto* s = static_cast<DdsPlantLink::Impl*>(arg);
   dexphase_msg_Hello m{};
   void* buf[1] = {&m};
@@ -64,6 +67,7 @@ void on_hello(dds_entity_t rd, void* arg) {
 }
 
 void on_session(dds_entity_t rd, void* arg) {
+  DEXPHASE_LISTENER_SCOPE();
   auto* s = static_cast<DdsPlantLink::Impl*>(arg);
   dexphase_msg_Session m{};
   void* buf[1] = {&m};

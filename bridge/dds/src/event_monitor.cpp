@@ -18,6 +18,7 @@ struct DdsEventMonitor::Impl {
 namespace {
 
 void on_event(dds_entity_t rd, void* arg) {
+  DEXPHASE_LISTENER_SCOPE();
   auto* s = static_cast<DdsEventMonitor::Impl*>(arg);
   dexphase_msg_Event m{};
   void* buf[1] = {&m};
@@ -36,6 +37,7 @@ void on_event(dds_entity_t rd, void* arg) {
 }
 
 void on_session(dds_entity_t rd, void* arg) {
+  DEXPHASE_LISTENER_SCOPE();
   auto* s = static_cast<DdsEventMonitor::Impl*>(arg);
   dexphase_msg_Session m{};
   void* buf[1] = {&m};

@@ -68,6 +68,7 @@ Participant::Participant(const DdsOptions& options) : options_(options) {
 void Participant::close() {
   if (participant_ > 0) dds_delete(participant_);
   participant_ = 0;
+  DEXPHASE_LISTENERS_DONE();
 }
 
 dds_qos_t* Participant::stream_qos(bool writer) const {
@@ -129,6 +130,7 @@ dds_entity_t Participant::writer(dds_entity_t topic, dds_qos_t* qos) const {
 }
 
 dds_entity_t Participant::reader(dds_entity_t topic, dds_qos_t* qos, dds_listener_t* listener) const {
+  DEXPHASE_LISTENER_READY();
   const dds_entity_t r = dds_create_reader(participant_, topic, qos, listener);
   dds_delete_qos(qos);
   return check(r, "dds_create_reader");
@@ -146,6 +148,7 @@ int effective_thread_priority_impl(const DdsOptions& options) {
 namespace {
 
 void on_heartbeat(dds_entity_t rd, void* arg) {
+  DEXPHASE_LISTENER_SCOPE();
   auto* hb = static_cast<PeerHeartbeat*>(arg);
   dexphase_msg_Heartbeat h{};
   void* buf[1] = {&h};
@@ -155,12 +158,14 @@ void on_heartbeat(dds_entity_t rd, void* arg) {
 }
 
 void on_heartbeat_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t, void* arg) {
+  DEXPHASE_LISTENER_SCOPE();
   auto* hb = static_cast<PeerHeartbeat*>(arg);
   hb->deadline_misses.fetch_add(1);
   hb->stale.store(true, std::memory_order_release);
 }
 
 void on_heartbeat_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
+  DEXPHASE_LISTENER_SCOPE();
   auto* hb = static_cast<PeerHeartbeat*>(arg);
   if (status.alive_count > 0) hb->seen.store(true, std::memory_order_release);
   hb->alive.store(status.alive_count > 0, std::memory_order_release);

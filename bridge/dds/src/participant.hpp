@@ -19,6 +19,32 @@
 #include "dds/dds.h"
 #include "dexphase/bridge/dds/dds_options.hpp"
 
+// Cyclone DDS is not instrumented for ThreadSanitizer, so the order it guarantees between
+// creating a reader (after its listener's object is built), calling that listener on its
+// own thread, and deleting the participant (which waits for running listeners) is
+// invisible to the sanitizer. Participant::reader marks the creation
+// (DEXPHASE_LISTENER_READY), every listener runs inside DEXPHASE_LISTENER_SCOPE, and
+// Participant::close marks the end (DEXPHASE_LISTENERS_DONE): the edges Cyclone provides,
+// told to ThreadSanitizer; nothing in other builds.
+#if defined(__SANITIZE_THREAD__)
+extern "C" void __tsan_acquire(void* addr);
+extern "C" void __tsan_release(void* addr);
+namespace dexphase::bridge::dds::detail {
+inline char listener_sync;
+struct ListenerScope {
+  ListenerScope() { __tsan_acquire(&listener_sync); }
+  ~ListenerScope() { __tsan_release(&listener_sync); }
+};
+}  // namespace dexphase::bridge::dds::detail
+#define DEXPHASE_LISTENER_READY() __tsan_release(&::dexphase::bridge::dds::detail::listener_sync)
+#define DEXPHASE_LISTENERS_DONE() __tsan_acquire(&::dexphase::bridge::dds::detail::listener_sync)
+#define DEXPHASE_LISTENER_SCOPE() const ::dexphase::bridge::dds::detail::ListenerScope dexphase_listener_scope_
+#else
+#define DEXPHASE_LISTENER_READY() static_cast<void>(0)
+#define DEXPHASE_LISTENERS_DONE() static_cast<void>(0)
+#define DEXPHASE_LISTENER_SCOPE() static_cast<void>(0)
+#endif
+
 namespace dexphase::bridge::dds::detail {
 
 int effective_thread_priority_impl(const DdsOptions& options);
