@@ -5,7 +5,8 @@
 // initial state: an activation after the first rebuilds the world.
 //
 // Exit codes: 0 the plant ended normally (the controller ended the session with --once, an
-// operator stop, --max-duration); 1 its watchdog ended the session (--once), or the bus
+// operator stop, --max-duration); 1 its watchdog or --max-refused refused commands ended the
+// session (--once), or the bus
 // could not be used; 2 bad input (arguments, a scene with errors, a rate the bus or the
 // scene cannot run).
 #include <unistd.h>
@@ -103,6 +104,7 @@ struct PlantArgs {
   double command_timeout_s = 0.05;
   double fallback_hold_s = 0.5;
   double max_duration_s = 0.0;
+  std::uint64_t max_refused = 50;
   std::string log;
 };
 
@@ -135,6 +137,9 @@ int run_plant(const PlantArgs& args) {
   options.fallback_hold_s = args.fallback_hold_s;
   options.max_duration_s = args.max_duration_s;
   options.pause_until_first_command = true;
+  options.command_limits = control::CommandLimits::of(*scene->hand);
+  options.joint_names = scene->hand->dof_names();
+  options.max_refused = args.max_refused;
   // every session from the scene's initial state
   options.on_activate = [&] { plant->restart(); };
 
@@ -199,13 +204,16 @@ int run_plant(const PlantArgs& args) {
   log.close(result.reason, "\"end\":\"" + std::string(hil::to_string(result.end)) + "\",\"sessions\":" +
                                std::to_string(result.sessions) + ",\"refused\":" + std::to_string(result.refused) +
                                ",\"restarts\":" + std::to_string(plant->restarts()) +
-                               ",\"watchdog_latency_s\":" + std::to_string(result.watchdog_latency_s));
+                               ",\"watchdog_latency_s\":" + std::to_string(result.watchdog_latency_s) +
+                               ",\"commands_applied\":" + std::to_string(result.commands.applied()) +
+                               ",\"commands_refused\":{" + result.commands.counts_json() + "}");
   std::cout << "plant ended: " << hil::to_string(result.end) << " (" << result.reason << "), " << result.sessions
             << " session(s), " << result.refused << " refused, world restarted " << plant->restarts() << " time(s)\n"
+            << "commands: " << result.commands.applied() << " applied, " << result.commands.counts_text() << "\n"
             << result.timing.table();
   if (can_link) std::cout << can_link->stats().describe() << "\n";
   std::cout.flush();
-  return result.end == hil::PlantEnd::kWatchdog ? kExitFailure : kExitOk;
+  return result.end == hil::PlantEnd::kWatchdog || result.end == hil::PlantEnd::kRefused ? kExitFailure : kExitOk;
 }
 
 }  // namespace
@@ -238,6 +246,10 @@ Command add_plant_command(CLI::App& app) {
   sub->add_option("--fallback-hold", args->fallback_hold_s, "With --once: time in the fallback before ending (s)")
       ->default_val(0.5);
   sub->add_option("--max-duration", args->max_duration_s, "End after this much wall time in any case (s)");
+  sub->add_option("--max-refused", args->max_refused,
+                  "Consecutive refused commands (wrong session, stale sequence, non-finite or out-of-range "
+                  "values) that put the hand into its fallback and end the session; 0: never")
+      ->default_val(50);
   sub->add_option("--log", args->log, "Session log (JSON lines)");
   return {sub, [args]() { return run_plant(*args); }};
 }

@@ -4,8 +4,10 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 
+#include "dexphase/control/command_guard.hpp"
 #include "dexphase/hil/operator_stop.hpp"
 
 namespace dexphase::hil {
@@ -82,8 +84,10 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
   }
 
   // the loop
-  control::SensorFrame frame;
+  control::SensorFrame frame, good;  // good: the last frame with finite values only
   frame.resize(link_.layout());
+  good.resize(link_.layout());
+  bool non_finite = false;  // a frame with a non-finite value arrived: a hand fault
   struct Sent {
     std::uint64_t seq = 0;
     nanoseconds at{0};
@@ -125,6 +129,24 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
       nanosleep(&pause, nullptr);
       fresh = link_.read(frame);
     }
+    if (fresh && !non_finite) {
+      const char* field = "";
+      int index = -1;
+      double value = 0.0;
+      if (control::frame_finite(frame, &field, &index, &value)) {
+        good = frame;  // same sizes: copies without allocating
+      } else {
+        // never passed on: the executive keeps the last finite frame and goes to its safe phase
+        non_finite = true;
+        const bool per_joint = std::strcmp(field, "q") == 0 || std::strcmp(field, "qd") == 0 || std::strcmp(field, "tau") == 0;
+        const bool joint = per_joint && index >= 0 && index < static_cast<int>(mine_.joint_names.size());
+        std::snprintf(fault_reason_.data(), fault_reason_.size(),
+                      "the hand sent a non-finite value: %s[%d]%s%s%s = %s", field, index, joint ? " (" : "",
+                      joint ? mine_.joint_names[static_cast<std::size_t>(index)].c_str() : "", joint ? ")" : "",
+                      std::isnan(value) ? "nan" : value > 0 ? "inf" : "-inf");
+      }
+    }
+    if (non_finite) frame = good;
     if (fresh) {
       const nanoseconds rx = link_.received_at().count() >= 0 ? link_.received_at() : woke;
       state_wd.feed(woke);
@@ -152,7 +174,10 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
         std::snprintf(fault_reason_.data(), fault_reason_.size(), "%s", text.c_str());
         return true;
       };
-      if (stop && stop->load(std::memory_order_relaxed)) {
+      if (non_finite) {
+        reason = fault_reason_.data();
+        end = SessionEnd::kHandFault;
+      } else if (stop && stop->load(std::memory_order_relaxed)) {
         const int sig = operator_stop_signal();
         reason = sig == SIGINT ? kSigintReason : sig == SIGTERM ? kSigtermReason : kStopReason;
         end = SessionEnd::kOperatorStop;

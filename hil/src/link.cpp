@@ -41,6 +41,7 @@ const char* to_string(PlantEnd e) {
     case PlantEnd::kWatchdog: return "watchdog";
     case PlantEnd::kOperatorStop: return "operator_stop";
     case PlantEnd::kDuration: return "duration";
+    case PlantEnd::kRefused: return "refused_commands";
   }
   return "?";
 }

@@ -1,5 +1,6 @@
 #include "dexphase/hil/plant_session.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <utility>
@@ -14,6 +15,36 @@ double seconds(nanoseconds d) { return static_cast<double>(d.count()) * 1e-9; }
 
 constexpr const char* kNoCommands = "watchdog: no command from the controller within the command timeout";
 constexpr const char* kControllerLost = "watchdog: the controller's liveliness was lost";
+
+// the first refused command of its reason
+void log_refusal(SessionLog* log, nanoseconds t, const control::CommandVerdict& v, std::uint64_t count) {
+  if (!log) return;
+  LogEntry e;
+  e.kind = LogEntry::Kind::kCommandRefused;
+  e.t = t;
+  e.text = control::to_string(v.reason);
+  e.reason = v.field;
+  e.a = v.dof;
+  e.b = v.reason == control::CommandRefusal::kWrongSession || v.reason == control::CommandRefusal::kStaleSequence
+            ? static_cast<double>(v.got)
+            : v.value;
+  e.c = v.reason == control::CommandRefusal::kOutOfRange ? v.limit : std::nan("");
+  e.d = static_cast<double>(count);
+  log->push(e);
+}
+
+void log_refusal_counts(SessionLog* log, nanoseconds t, const control::CommandGuard& g) {
+  if (!log) return;
+  LogEntry e;
+  e.kind = LogEntry::Kind::kCommandsRefused;
+  e.t = t;
+  e.a = static_cast<double>(g.refused(control::CommandRefusal::kWrongSession));
+  e.b = static_cast<double>(g.refused(control::CommandRefusal::kStaleSequence));
+  e.c = static_cast<double>(g.refused(control::CommandRefusal::kSizeMismatch));
+  e.d = static_cast<double>(g.refused(control::CommandRefusal::kNonFinite));
+  e.e = static_cast<double>(g.refused(control::CommandRefusal::kOutOfRange));
+  log->push(e);
+}
 
 }  // namespace
 
@@ -39,6 +70,14 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
   cmd.resize(layout.dof);
   hold.resize(layout.dof);
   bool have_frame = false;
+  control::CommandGuard guard(options_.command_limits.dof() == layout.dof ? options_.command_limits
+                                                                          : control::CommandLimits::unbounded(layout.dof));
+  const std::vector<std::string>& joint_names = options_.joint_names.empty() ? mine_.joint_names : options_.joint_names;
+  std::array<bool, control::kCommandRefusalKinds> refusal_logged{};
+  std::uint64_t refused_logged = 0;  // the total at the last count line
+  nanoseconds next_refusal_count{0};
+  std::string fallback_reason;  // a fallback's reason when it names refused commands (set on that path only)
+  PlantEnd fallback_end = PlantEnd::kWatchdog;
 
   link_.offer_hello(mine_);
   const std::string warning = apply_realtime(options_.rt);
@@ -124,6 +163,7 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
           link_.send({SessionMessage::Kind::kRefuse, Role::kPlant, m->session_id, "the hand refused: " + why});
         } else {
           active = m->session_id;
+          guard.start_session(active);
           state = control::HandState::kActive;
           if (options_.pause_until_first_command) world_running = false;
           fallback = false;
@@ -138,6 +178,7 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
         hand_.deactivate();
         state = control::HandState::kInactive;
         active = 0;
+        guard.start_session(0);
         fallback = false;
         if (log_) log_->session(t, "inactive", "the controller ended the session");
         if (options_.once) {
@@ -148,16 +189,48 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
       }
     }
 
-    // commands, watchdog
+    // commands (checked before the hand gets them), watchdog
     if (state == control::HandState::kActive) {
+      bool applied = false;
+      const char* reason = nullptr;
       if (link_.take_command(cmd)) {
-        hand_.write(cmd);
-        last_cmd_seq = cmd.sequence;
-        cmd_wd.feed(woke);
-        last_cmd_at = woke;
-        world_running = true;
-      } else if (cmd_wd.expired(woke) || !link_.peer_alive()) {
-        const char* reason = cmd_wd.expired(woke) ? kNoCommands : kControllerLost;
+        const PlantLink::CommandOrigin origin = link_.command_origin();
+        const control::CommandVerdict v = guard.admit(cmd, origin.session_id, origin.dof);
+        if (v.ok()) {
+          hand_.write(cmd);
+          last_cmd_seq = cmd.sequence;
+          cmd_wd.feed(woke);
+          last_cmd_at = woke;
+          world_running = true;
+          applied = true;
+        } else {
+          bool& logged = refusal_logged[static_cast<std::size_t>(v.reason)];
+          if (!logged) {
+            logged = true;
+            log_refusal(log_, t, v, guard.refused(v.reason));
+          }
+          if (options_.max_refused > 0 && guard.consecutive() >= options_.max_refused) {
+            // the fault path: the reason is formatted once
+            fallback_reason = std::to_string(guard.consecutive()) + " consecutive commands refused: " +
+                              control::describe(v, joint_names);
+            fallback_end = PlantEnd::kRefused;
+            reason = fallback_reason.c_str();
+          }
+        }
+      }
+      if (!applied && !reason && (cmd_wd.expired(woke) || !link_.peer_alive())) {
+        reason = cmd_wd.expired(woke) ? kNoCommands : kControllerLost;
+        fallback_end = PlantEnd::kWatchdog;
+        fallback_reason.clear();
+        if (guard.consecutive() > 0) {
+          // commands came, but none was valid: name the last refusal
+          fallback_reason = std::string(reason) + " (" + std::to_string(guard.consecutive()) +
+                            " consecutive commands refused: " + control::describe(guard.last_refusal(), joint_names) +
+                            ")";
+          reason = fallback_reason.c_str();
+        }
+      }
+      if (reason) {
         fallback = true;
         fallback_at = woke;
         res.watchdog_latency_s = seconds(woke - last_cmd_at);
@@ -178,11 +251,16 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
                      options_.fallback == Fallback::kHold ? "holding position" : "relaxing the hand");
       }
     }
+    if (guard.refused() != refused_logged && woke >= next_refusal_count) {
+      log_refusal_counts(log_, t, guard);
+      refused_logged = guard.refused();
+      next_refusal_count = woke + std::chrono::seconds(1);
+    }
     if (fallback && options_.fallback == Fallback::kHold) hand_.write(hold);
     if (fallback && options_.once && seconds(woke - fallback_at) >= options_.fallback_hold_s) {
-      res.end = PlantEnd::kWatchdog;
-      res.reason = options_.fallback == Fallback::kHold ? std::string(kNoCommands) + "; held position"
-                                                        : std::string(kNoCommands) + "; relaxed";
+      const std::string why = fallback_reason.empty() ? std::string(kNoCommands) : fallback_reason;
+      res.end = fallback_end;
+      res.reason = why + (options_.fallback == Fallback::kHold ? "; held position" : "; relaxed");
       end_now = true;
     }
 
@@ -201,6 +279,8 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
   // one last frame: inactive
   if (have_frame) link_.publish_state(frame, last_cmd_seq, control::HandState::kInactive);
   res.timing = timing_.summary();
+  if (guard.refused() != refused_logged) log_refusal_counts(log_, t, guard);
+  res.commands = guard;
   if (log_) log_->session(t, "ended", to_string(res.end));
   return res;
 }

@@ -142,6 +142,18 @@ std::string SessionLog::format(const LogEntry& e) const {
       s += "\"timing\"" + times + ",\"cycles\":" + num(e.a) + ",\"missed\":" + num(e.b) +
            ",\"wake_max_us\":" + num(e.c) + ",\"compute_max_us\":" + num(e.d) + ",\"rtt_max_us\":" + num(e.e);
       break;
+    case LogEntry::Kind::kCommandRefused: {
+      // a NaN or an infinity is no JSON number: written as a string
+      const std::string value = std::isfinite(e.b) ? num(e.b) : quoted(std::isnan(e.b) ? "nan" : e.b > 0 ? "inf" : "-inf");
+      s += "\"command_refused\"" + times + ",\"reason\":" + quoted(e.text ? e.text : "") +
+           ",\"field\":" + quoted(e.reason ? e.reason : "") + ",\"dof\":" + num(e.a) + ",\"value\":" + value +
+           ",\"limit\":" + (std::isfinite(e.c) ? num(e.c) : std::string("null")) + ",\"count\":" + num(e.d);
+      break;
+    }
+    case LogEntry::Kind::kCommandsRefused:
+      s += "\"commands_refused\"" + times + ",\"wrong_session\":" + num(e.a) + ",\"stale_sequence\":" + num(e.b) +
+           ",\"size_mismatch\":" + num(e.c) + ",\"non_finite\":" + num(e.d) + ",\"out_of_range\":" + num(e.e);
+      break;
     case LogEntry::Kind::kRecord: {
       const control::Record& r = e.record;
       auto phase = [&](int i) -> std::string {

@@ -4,7 +4,7 @@
 
 namespace dexphase::sim {
 
-SimHand::SimHand(const World& world) : world_(world) {
+SimHand::SimHand(const World& world) : world_(world), limits_(control::CommandLimits::of(world.hand())) {
   const int dof = world.hand().dof();
   cmd_.resize(dof);
   pending_.resize(static_cast<std::size_t>(std::max(0, world.scene().physics.command_delay_periods)));
@@ -45,10 +45,13 @@ bool SimHand::read(control::SensorFrame& out) {
 
 bool SimHand::write(const control::HandCommand& cmd) {
   if (state_ != control::HandState::kActive) return false;
-  const auto dof = cmd_.tau_ff.size();
-  if (cmd.tau_ff.size() != dof || cmd.q_des.size() != dof || cmd.qd_des.size() != dof || cmd.kp.size() != dof ||
-      cmd.kd.size() != dof)
+  const control::CommandVerdict v = control::check_command_values(cmd, limits_);
+  if (!v.ok()) {
+    ++refused_[static_cast<std::size_t>(v.reason)];
+    ++refused_total_;
+    last_refusal_ = v;
     return false;
+  }
   // every command has the hand's size (checked above, resized at construction): the
   // assignments copy without allocating
   if (pending_.empty()) {

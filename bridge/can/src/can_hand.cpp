@@ -1,5 +1,7 @@
 #include "dexphase/bridge/can/can_hand.hpp"
 
+#include "dexphase/control/command_guard.hpp"
+
 #include <linux/can/error.h>
 #include <unistd.h>
 
@@ -502,7 +504,9 @@ void CanPlantLink::handle(const canfd_frame& f, nanoseconds now) {
       controller_heard_ = now;
       const auto n = static_cast<std::size_t>(fid.node);
       const std::uint8_t seq = f.data[0];
-      if (cmd_any_ && seq_diff(seq, static_cast<std::uint8_t>(cmd_seq_)) <= 0) {
+      // the 8-bit sequence in serial-number arithmetic (control::sequence_newer, RFC 1982):
+      // a frame not newer than the last command delivered is late or replayed
+      if (cmd_any_ && !control::sequence_newer(seq, cmd_seq_, 8)) {
         ++stats_.frames_late;
         break;
       }

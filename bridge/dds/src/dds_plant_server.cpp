@@ -31,6 +31,7 @@ struct DdsPlantLink::Impl {
   std::atomic<std::uint64_t> bad{0};
   std::atomic<std::uint64_t> heartbeats{0};
   std::atomic<std::uint8_t> state{0};
+  hil::PlantLink::CommandOrigin origin;  // of the command take_command returned last
   void (*hook)(void*) = nullptr;
   void* hook_arg = nullptr;
 };
@@ -137,15 +138,19 @@ bool DdsPlantLink::take_command(control::HandCommand& out) {
   Impl& s = *impl_;
   if (!s.rx.fetch()) return false;
   const dexphase_msg_HandCommand& m = s.rx.front();
-  const std::uint64_t accepted = s.accepted.load(std::memory_order_relaxed);
-  if (accepted == 0 || m.session_id != accepted) return false;
+  // every sample goes to the plant's check (hil::PlantSession), which refuses and counts
+  // a wrong session, an old sequence, a wrong size, non-finite or out-of-range values
+  s.origin.session_id = m.session_id;
+  s.origin.dof = m.dof;
   std::uint64_t session = 0;
   if (!decode_command(m, out, session)) {
     s.bad.fetch_add(1, std::memory_order_relaxed);
-    return false;
+    out.sequence = m.sequence_number;
   }
   return true;
 }
+
+hil::PlantLink::CommandOrigin DdsPlantLink::command_origin() const { return impl_->origin; }
 
 void DdsPlantLink::publish_state(const control::SensorFrame& frame, std::uint64_t echoed_command_sequence,
                                  control::HandState state) {

@@ -10,6 +10,9 @@
 //                 watchdogs: state older than `state_timeout`, the hand's liveliness lost,
 //                 or the hand no longer active -> Executive::enter_safe_phase(reason)
 //                 operator stop (flag, e.g. SIGINT) -> enter_safe_phase
+//                 a frame with a non-finite value (NaN, infinity) -> a hand fault
+//                 (kHandFault, the reason names the field); the executive never sees it:
+//                 it keeps the last finite frame
 //                 executive.tick(t, frame) -> link.write(command) -> timing -> tick hook
 //   ending      the task ended, the duration ran out, or `safe_hold_s` after entering the
 //               safe phase: link.deactivate() (kStop). Each ending records its reason.

@@ -102,8 +102,18 @@ class PlantLink {
 
   // --- realtime ---
   // The newest command received since the last call into `out` (presized for the hand's
-  // dof); false when none.
+  // dof), whatever its session or contents: the plant checks it before the hand applies it
+  // (plant_session.hpp); false when none.
   virtual bool take_command(control::HandCommand& out) = 0;
+  // What the transport carried with the command the last successful take_command()
+  // returned: its session id (a transport without one per command, CAN, gives the session
+  // it accepted) and its joint count (-1 when the transport sized it itself). The plant
+  // checks both (control::CommandGuard).
+  struct CommandOrigin {
+    std::uint64_t session_id = 0;
+    int dof = -1;
+  };
+  virtual CommandOrigin command_origin() const = 0;
   // Publish a sensor frame, the sequence of the last command applied and the hand's
   // lifecycle state (never blocks).
   virtual void publish_state(const control::SensorFrame& frame, std::uint64_t echoed_command_sequence,

@@ -13,6 +13,13 @@
 // until a new controller activates it. With `once`, the session ends `fallback_hold_s`
 // after the fallback started, or when the controller stops the session.
 //
+// Commands: every command taken from the link is checked (control::CommandGuard: the
+// session, a newer sequence, sizes, finite values, the hand's limits) before the hand gets
+// it. A refused command is never applied (the hand keeps the last valid one), is counted
+// by reason, and the first of each reason and a count line per second go to the session
+// log. `max_refused` consecutive refusals are a fallback as the watchdog's, with a reason
+// naming the refusal; with `once` the session then ends (PlantEnd::kRefused).
+//
 // A simulated plant (pause_until_first_command) does not advance its world until the first
 // command of the first session arrived: the session starts from the scene's initial state,
 // as a simulation run does.
@@ -22,7 +29,9 @@
 #include <chrono>
 #include <functional>
 #include <string>
+#include <vector>
 
+#include "dexphase/control/command_guard.hpp"
 #include "dexphase/control/hand_backend.hpp"
 #include "dexphase/hil/link.hpp"
 #include "dexphase/hil/rt_loop.hpp"
@@ -44,6 +53,11 @@ struct PlantOptions {
   bool once = false;      // end after the first session
   double fallback_hold_s = 0.5;
   bool pause_until_first_command = false;
+  // the limits commands are checked against (CommandLimits::of(hand model)); empty: no
+  // range limits, finiteness, sizes, session and sequence only
+  control::CommandLimits command_limits;
+  std::vector<std::string> joint_names;  // for refusal reasons (the Hello's when empty)
+  std::uint64_t max_refused = 50;        // consecutive refusals that are a fallback; 0: never
   double max_duration_s = 0.0;  // > 0: end after this much wall time in any case
   RtOptions rt;
   // Called on each activation that matched, before the hand is activated (not realtime):
@@ -59,6 +73,7 @@ enum class PlantEnd {
   kWatchdog,        // commands stopped or the controller's liveliness was lost (once)
   kOperatorStop,    // SIGINT / SIGTERM
   kDuration,        // max_duration_s
+  kRefused,         // max_refused consecutive commands refused (once)
 };
 const char* to_string(PlantEnd e);
 
@@ -70,6 +85,7 @@ struct PlantResult {
   std::uint64_t refused = 0;   // controllers refused at the handshake
   std::string last_refusal;
   double watchdog_latency_s = -1.0;  // from the last command to the fallback
+  control::CommandGuard commands;    // the commands' check: applied and refused counts by reason
   TimingSummary timing;
 };
 

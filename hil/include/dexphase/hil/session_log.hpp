@@ -13,6 +13,10 @@
 //   {"kind":"watchdog","t":..,"wall":..,"reason":"...","age_s":..}
 //   {"kind":"commit"|"alert"|...,"t":..,...}     executive records, as in events.jsonl
 //   {"kind":"timing","t":..,"cycles":..,"missed":..,"wake_max_us":..,"compute_max_us":..,"rtt_max_us":..}
+//   {"kind":"command_refused","t":..,"wall":..,"reason":"non_finite","field":"tau_ff","dof":0,
+//    "value":"nan","limit":..,"count":..}   the first refused command of each reason
+//   {"kind":"commands_refused","t":..,"wall":..,"wrong_session":..,"stale_sequence":..,
+//    "size_mismatch":..,"non_finite":..,"out_of_range":..}   totals, at most once a second
 //   {"kind":"<note kind>","t":..,"wall":..,"text":"..."}   from note()
 //   {"kind":"end","t":..,"wall":..,"reason":"...", ...}  written by close(reason)
 #pragma once
@@ -35,14 +39,18 @@ class Task;
 namespace dexphase::hil {
 
 struct LogEntry {
-  enum class Kind : std::uint8_t { kSession, kWatchdog, kRecord, kTiming };
+  enum class Kind : std::uint8_t { kSession, kWatchdog, kRecord, kTiming, kCommandRefused, kCommandsRefused };
   Kind kind = Kind::kSession;
   std::chrono::nanoseconds t{0};     // session time
   std::chrono::nanoseconds wall{0};  // CLOCK_REALTIME
   const char* text = nullptr;        // kSession: the state name; kWatchdog: reason (static storage)
   const char* reason = nullptr;      // kSession: why (static storage), may be null
   control::Record record;            // kRecord
-  double a = 0, b = 0, c = 0, d = 0, e = 0;  // kWatchdog: a = age (s); kTiming: cycles, missed, wake max, compute max, rtt max (us)
+  // kWatchdog: a = age (s); kTiming: cycles, missed, wake max, compute max, rtt max (us);
+  // kCommandRefused: text = reason, reason = field (static storage), a = dof, b = value,
+  // c = limit, d = count of that reason; kCommandsRefused: the counts of wrong_session,
+  // stale_sequence, size_mismatch, non_finite, out_of_range
+  double a = 0, b = 0, c = 0, d = 0, e = 0;
 };
 
 struct SessionLogOptions {

@@ -161,6 +161,8 @@ class CanPlantLink : public hil::PlantLink {
   std::optional<hil::Hello> poll_peer_hello() override;
   std::optional<hil::SessionMessage> poll_message() override;
   bool take_command(control::HandCommand& out) override;
+  // CAN command frames carry no session id: the commands are the accepted session's
+  CommandOrigin command_origin() const override { return {accepted_, -1}; }
   void publish_state(const control::SensorFrame& frame, std::uint64_t echoed_command_sequence,
                      control::HandState state) override;
   bool peer_alive() const override;

@@ -27,6 +27,7 @@ class DdsPlantLink : public hil::PlantLink {
   std::optional<hil::Hello> poll_peer_hello() override;
   std::optional<hil::SessionMessage> poll_message() override;
   bool take_command(control::HandCommand& out) override;
+  CommandOrigin command_origin() const override;
   void publish_state(const control::SensorFrame& frame, std::uint64_t echoed_command_sequence,
                      control::HandState state) override;
   bool peer_alive() const override;
