@@ -42,6 +42,9 @@ dexphase_add_test(control_laws_test
   LIBS dexphase::control)
 dexphase_add_test(sim_sensors_test SOURCES sim_sensors_test.cpp LIBS dexphase::sim)
 dexphase_add_test(sim_hand_test SOURCES sim_hand_test.cpp LIBS dexphase::sim)
+# the plant's command check, the simulated hand's and the plant session's refusals, the
+# controller's fault on a non-finite frame
+dexphase_add_test(command_guard_test SOURCES command_guard_test.cpp LIBS dexphase::sim dexphase::hil)
 dexphase_add_test(sim_determinism_test SOURCES sim_determinism_test.cpp LIBS dexphase::sim)
 # `dexphase run`: one ctest test per case of run_cli_test.py (the three output files, exit codes)
 foreach(case IN ITEMS grasp_cube_success duration_aborts_with_exit_1 failure_exits_1 default_out_folder

@@ -214,7 +214,8 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
             fallback_reason = std::to_string(guard.consecutive()) + " consecutive commands refused: " +
                               control::describe(v, joint_names);
             fallback_end = PlantEnd::kRefused;
-            reason = fallback_reason.c_str();
+            std::snprintf(fallback_text_.data(), fallback_text_.size(), "%s", fallback_reason.c_str());
+            reason = fallback_text_.data();
           }
         }
       }
@@ -227,7 +228,8 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
           fallback_reason = std::string(reason) + " (" + std::to_string(guard.consecutive()) +
                             " consecutive commands refused: " + control::describe(guard.last_refusal(), joint_names) +
                             ")";
-          reason = fallback_reason.c_str();
+          std::snprintf(fallback_text_.data(), fallback_text_.size(), "%s", fallback_reason.c_str());
+          reason = fallback_text_.data();
         }
       }
       if (reason) {

@@ -25,6 +25,7 @@
 // as a simulation run does.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <functional>
@@ -107,6 +108,9 @@ class PlantSession {
   SessionLog* log_;
   std::function<void()> advance_;
   TimingStats timing_;
+  // a fallback's reason when it names refused commands, copied once on that path: the
+  // session log's writer formats it later, so it outlives run()
+  std::array<char, 320> fallback_text_{};
 };
 
 }  // namespace dexphase::hil
