@@ -63,6 +63,9 @@ endif()
 # the DDS bridge and HIL sessions between real processes
 if(TARGET dexphase::bridge_dds)
   include(dds_tests.cmake)
+  # a rogue writer on the command topic: nothing it sends is applied (domains 57, 58)
+  dexphase_add_test(hil_command_attack_test SOURCES hil_command_attack_test.cpp
+                    LIBS dexphase::bridge_dds dexphase::sim TIMEOUT 180)
 endif()
 # the short-time energy features on synthetic signals
 dexphase_add_test(energy_features_test SOURCES energy_features_test.cpp LIBS dexphase::control)

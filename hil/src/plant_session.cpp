@@ -241,7 +241,8 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
           hand_.deactivate();
         } else {
           hold.relax();
-          if (have_frame) hold.q_des = frame.q;
+          // where the hand is, inside its limits (a measured position may lie just past one)
+          if (have_frame) hold.q_des = frame.q.cwiseMax(guard.limits().lower).cwiseMin(guard.limits().upper);
           hold.kp.setConstant(options_.hold_kp);
           hold.kd.setConstant(options_.hold_kd);
         }
