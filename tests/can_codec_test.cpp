@@ -14,6 +14,7 @@
 #include "dexphase/bridge/can/bus_load.hpp"
 #include "dexphase/bridge/can/codec.hpp"
 #include "dexphase/bridge/can/dbc.hpp"
+#include "dexphase/control/command_guard.hpp"
 
 namespace {
 
@@ -92,6 +93,45 @@ TEST(CanCodec, FdCommandBytes) {
   // node 1's identifier
   ASSERT_EQ(encode_command(b, 1, cmd, 0, f, c), 1);
   EXPECT_EQ(f[0].can_id, 0x110u);
+}
+
+// A command frame decoded on the plant goes through the plant's check with the bus's 8-bit
+// sequence: an old (or replayed) sequence is refused across the wrap, and a torque the
+// fixed-point field can carry but the joint cannot is refused. (A fixed-point frame cannot
+// carry a NaN: decoded values are always finite.)
+TEST(CanCodec, DecodedFramesAreRefusedByThePlantsCheck) {
+  const control::HandModel h = hand("two_finger");
+  const BusLayout b = BusLayout::of(h, sensors(h, 4), BusKind::kFd);
+  control::CommandGuard guard(control::CommandLimits::of(h), 8);
+  guard.start_session(5);
+  control::HandCommand cmd = sample_command(h.dof(), 3);
+  cmd.q_des.setZero();
+  cmd.qd_des.setZero();
+  CodecCounters c;
+  auto frame_through = [&](const control::HandCommand& sent, std::uint8_t seq) {
+    control::HandCommand got;
+    got.resize(h.dof());
+    for (int n = 0; n < b.node_count(); ++n) {
+      canfd_frame f[1];
+      EXPECT_EQ(encode_command(b, n, sent, seq, f, c), 1);
+      std::uint8_t s = 0;
+      EXPECT_NE(decode_command(b, f[0], got, s, c), 0u);
+      got.sequence = s;
+    }
+    EXPECT_TRUE(got.tau_ff.allFinite());
+    return guard.admit(got, 5).reason;
+  };
+  for (int seq : {253, 254, 255, 0, 1}) EXPECT_EQ(frame_through(cmd, static_cast<std::uint8_t>(seq)), control::CommandRefusal::kNone) << seq;
+  EXPECT_EQ(frame_through(cmd, 255), control::CommandRefusal::kStaleSequence);  // before the wrap
+  EXPECT_EQ(frame_through(cmd, 1), control::CommandRefusal::kStaleSequence);    // a replay
+  control::HandCommand huge = cmd;
+  huge.tau_ff[0] = 3.2;  // inside the int16 field (+-3.2767 N m), beyond the joint's effort limit
+  ASSERT_GT(3.2, h.dof_joint(0).effort_limit);
+  EXPECT_EQ(frame_through(huge, 2), control::CommandRefusal::kOutOfRange);
+  EXPECT_EQ(frame_through(cmd, 3), control::CommandRefusal::kNone);
+  EXPECT_EQ(guard.applied(), 6u);
+  EXPECT_EQ(guard.refused(control::CommandRefusal::kStaleSequence), 2u);
+  EXPECT_EQ(guard.refused(control::CommandRefusal::kOutOfRange), 1u);
 }
 
 TEST(CanCodec, ClassicStateBytes) {

@@ -21,6 +21,8 @@
 #include "dexphase/bridge/dds/codec.hpp"
 #include "dexphase/bridge/dds/stream_type.hpp"
 #include "dexphase/control/action_phase.hpp"
+#include "dexphase/control/command_guard.hpp"
+#include "dexphase/control/hand_model.hpp"
 #include "dexphase/control/executive.hpp"
 #include "dexphase/control/scene_loader.hpp"
 #include "support/alloc_counter.hpp"
@@ -135,6 +137,45 @@ TEST(DdsCodec, CommandRoundTripIsExact) {
   control::HandCommand wrong;
   wrong.resize(4);
   EXPECT_FALSE(decode_command(m, wrong, session));
+}
+
+// What decode_command delivers is what any writer on the topic sent: the plant's check
+// (control::CommandGuard) refuses every attack a decoded sample can carry.
+TEST(DdsCodec, DecodedAttacksAreRefusedByThePlantsCheck) {
+  const control::HandModel hand =
+      control::HandModel::from_urdf_file(std::string(DEXPHASE_SCENES_DIR) + "/hands/two_finger.urdf");
+  const int dof = hand.dof();
+  control::CommandGuard guard(control::CommandLimits::of(hand));
+  guard.start_session(77);
+  control::HandCommand c;
+  c.resize(dof);
+  auto send = [&](const control::HandCommand& cmd, std::uint64_t session_id, int carried_dof = -1) {
+    dexphase_msg_HandCommand m{};
+    EXPECT_TRUE(encode_command(cmd, session_id, m));
+    if (carried_dof >= 0) m.dof = static_cast<std::uint16_t>(carried_dof);
+    control::HandCommand out;
+    out.resize(dof);
+    std::uint64_t session = 0;
+    decode_command(m, out, session);  // false for the wrong size: the check refuses that sample
+    out.sequence = m.sequence_number;
+    return guard.admit(out, m.session_id, m.dof).reason;
+  };
+  c.sequence = 10;
+  EXPECT_EQ(send(c, 77), control::CommandRefusal::kNone);
+  c.sequence = 11;
+  c.tau_ff[0] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(send(c, 77), control::CommandRefusal::kNonFinite);
+  c.tau_ff[0] = 1e6;
+  EXPECT_EQ(send(c, 77), control::CommandRefusal::kOutOfRange);
+  c.tau_ff[0] = 0.0;
+  c.sequence = 1;
+  EXPECT_EQ(send(c, 77), control::CommandRefusal::kStaleSequence);
+  c.sequence = 12;
+  EXPECT_EQ(send(c, 78), control::CommandRefusal::kWrongSession);
+  EXPECT_EQ(send(c, 77, dof + 1), control::CommandRefusal::kSizeMismatch);
+  EXPECT_EQ(send(c, 77), control::CommandRefusal::kNone);
+  EXPECT_EQ(guard.applied(), 2u);
+  EXPECT_EQ(guard.refused(), 5u);
 }
 
 TEST(DdsCodec, HelloAndSessionRoundTrip) {
