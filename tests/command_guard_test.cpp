@@ -382,6 +382,12 @@ TEST(PlantSession, ConsecutiveRefusalsHoldTheHandAndEndTheSessionNamingTheRefusa
   std::string last;
   for (std::string l; std::getline(in, l);) {
     if (l.find("\"kind\":\"command_refused\"") != std::string::npos) ++first_lines;
+    if (l.find("\"reason\":\"wrong_session\"") != std::string::npos) {
+      EXPECT_NE(l.find("\"value\":" + std::to_string(0x5e55 + 1)), std::string::npos) << l;
+    }
+    if (l.find("\"reason\":\"non_finite\"") != std::string::npos) {
+      EXPECT_NE(l.find("\"value\":\"nan\""), std::string::npos) << l;
+    }
     if (l.find("\"kind\":\"commands_refused\"") != std::string::npos && l.find("\"non_finite\":10") != std::string::npos)
       counts = true;
     if (l.find("\"kind\":\"watchdog\"") != std::string::npos && l.find("consecutive commands refused") != std::string::npos)

@@ -25,9 +25,9 @@ void log_refusal(SessionLog* log, nanoseconds t, const control::CommandVerdict& 
   e.text = control::to_string(v.reason);
   e.reason = v.field;
   e.a = v.dof;
-  e.b = v.reason == control::CommandRefusal::kWrongSession || v.reason == control::CommandRefusal::kStaleSequence
-            ? static_cast<double>(v.got)
-            : v.value;
+  e.b = v.value;
+  e.has_n = v.reason == control::CommandRefusal::kWrongSession || v.reason == control::CommandRefusal::kStaleSequence;
+  e.n = v.got;
   e.c = v.reason == control::CommandRefusal::kOutOfRange ? v.limit : std::nan("");
   e.d = static_cast<double>(count);
   log->push(e);

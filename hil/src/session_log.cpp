@@ -144,7 +144,9 @@ std::string SessionLog::format(const LogEntry& e) const {
       break;
     case LogEntry::Kind::kCommandRefused: {
       // a NaN or an infinity is no JSON number: written as a string
-      const std::string value = std::isfinite(e.b) ? num(e.b) : quoted(std::isnan(e.b) ? "nan" : e.b > 0 ? "inf" : "-inf");
+      const std::string value = e.has_n              ? std::to_string(e.n)
+                                : std::isfinite(e.b) ? num(e.b)
+                                                     : quoted(std::isnan(e.b) ? "nan" : e.b > 0 ? "inf" : "-inf");
       s += "\"command_refused\"" + times + ",\"reason\":" + quoted(e.text ? e.text : "") +
            ",\"field\":" + quoted(e.reason ? e.reason : "") + ",\"dof\":" + num(e.a) + ",\"value\":" + value +
            ",\"limit\":" + (std::isfinite(e.c) ? num(e.c) : std::string("null")) + ",\"count\":" + num(e.d);

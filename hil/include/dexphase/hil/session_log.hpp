@@ -51,6 +51,8 @@ struct LogEntry {
   // c = limit, d = count of that reason; kCommandsRefused: the counts of wrong_session,
   // stale_sequence, size_mismatch, non_finite, out_of_range
   double a = 0, b = 0, c = 0, d = 0, e = 0;
+  std::uint64_t n = 0;  // kCommandRefused: the session or sequence refused (wrong_session, stale_sequence)
+  bool has_n = false;
 };
 
 struct SessionLogOptions {
