@@ -83,7 +83,9 @@ unsigned decode_hello(const canfd_frame& f, HelloMsg& m, CodecCounters& c);
 int encode_command(const BusLayout& layout, int node, const control::HandCommand& cmd, std::uint8_t seq,
                    canfd_frame* out, CodecCounters& c);
 // One received command frame into `cmd` (presized for layout.dof). Sets `seq` and
-// returns the bit of the node's message it filled (bit k), 0 on reject.
+// returns the bit of the node's message it filled (bit k), 0 on reject. The values (finite
+// by construction: fixed point) are checked against the hand's limits by the plant
+// (control::CommandGuard), the 8-bit sequence with control::sequence_newer.
 unsigned decode_command(const BusLayout& layout, const canfd_frame& f, control::HandCommand& cmd, std::uint8_t& seq,
                         CodecCounters& c);
 // The bits of a complete command message of `node`.

@@ -34,7 +34,9 @@ bool encode_state(const control::SensorFrame& f, const StateMeta& meta, dexphase
 // `out` must be presized (SensorFrame::resize) for the layout the sample carries.
 bool decode_state(const dexphase_msg_HandState& m, control::SensorFrame& out, StateMeta& meta);
 bool encode_command(const control::HandCommand& c, std::uint64_t session_id, dexphase_msg_HandCommand& out);
-// `out` must be presized (HandCommand::resize) for the sample's dof.
+// `out` must be presized (HandCommand::resize) for the sample's dof. Decoding checks the
+// layout only: the values, the session and the sequence are whatever the writer sent; the
+// plant checks them before the hand applies anything (control::CommandGuard).
 bool decode_command(const dexphase_msg_HandCommand& m, control::HandCommand& out, std::uint64_t& session_id);
 // Names from `task` (may be null: names stay empty); `safe_reason` (may be null) for a
 // safe-phase record (Executive::safe_reason()).
