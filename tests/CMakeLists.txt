@@ -48,7 +48,7 @@ dexphase_add_test(sim_sensors_test SOURCES sim_sensors_test.cpp LIBS dexphase::s
 dexphase_add_test(sim_hand_test SOURCES sim_hand_test.cpp LIBS dexphase::sim)
 # the plant's command check, the simulated hand's and the plant session's refusals, the
 # controller's fault on a non-finite frame
-dexphase_add_test(command_guard_test SOURCES command_guard_test.cpp LIBS dexphase::sim dexphase::hil)
+dexphase_add_test(command_guard_test SOURCES command_guard_test.cpp LIBS dexphase::sim dexphase::hil LABEL hil)
 dexphase_add_test(sim_determinism_test SOURCES sim_determinism_test.cpp LIBS dexphase::sim)
 # `dexphase run`: one ctest test per case of run_cli_test.py (the three output files, exit codes)
 foreach(case IN ITEMS grasp_cube_success duration_aborts_with_exit_1 failure_exits_1 default_out_folder
@@ -72,7 +72,7 @@ if(TARGET dexphase::bridge_dds)
   include(dds_tests.cmake)
   # a rogue writer on the command topic: nothing it sends is applied (domains 57, 58)
   dexphase_add_test(hil_command_attack_test SOURCES hil_command_attack_test.cpp
-                    LIBS dexphase::bridge_dds dexphase::sim TIMEOUT 180)
+                    LIBS dexphase::bridge_dds dexphase::sim TIMEOUT 180 LABEL bridge)
 endif()
 # the short-time energy features on synthetic signals
 dexphase_add_test(energy_features_test SOURCES energy_features_test.cpp LIBS dexphase::control)

@@ -207,6 +207,29 @@ TEST(CommandGuard, AdmitAllocatesNothing) {
   EXPECT_GT(g.refused(), 0u);
 }
 
+TEST(CommandGuard, SaturatedCommandsAreAcceptedByTheCheck) {
+  // the controller's side of the rule: whatever a law asks, the executive sends a command
+  // the plant accepts
+  const control::LoadedScene scene = grasp_cube();
+  ASSERT_TRUE(scene.ok());
+  const control::HandModel& hand = *scene.hand;
+  const CommandLimits limits = CommandLimits::of(hand);
+  HandCommand c = valid_command(hand, 1);
+  EXPECT_FALSE(control::saturate_command(c, limits));  // a valid command is left as it is
+  const control::Joint& j0 = hand.dof_joint(0);
+  c.tau_ff[0] = 10.0 * j0.effort_limit;
+  c.q_des[0] = j0.upper + 1.0;
+  c.kp[0] = 1e9;
+  c.kd[1] = -1.0;
+  ASSERT_FALSE(control::check_command_values(c, limits).ok());
+  EXPECT_TRUE(control::saturate_command(c, limits));
+  EXPECT_TRUE(control::check_command_values(c, limits).ok());
+  EXPECT_DOUBLE_EQ(c.tau_ff[0], j0.effort_limit);
+  EXPECT_DOUBLE_EQ(c.q_des[0], j0.upper);
+  EXPECT_DOUBLE_EQ(c.kp[0], CommandLimits::kDefaultKpMax);
+  EXPECT_DOUBLE_EQ(c.kd[1], 0.0);
+}
+
 TEST(SimHand, RefusesNonFiniteAndOutOfRangeCommandsAndKeepsTheLastValid) {
   const control::LoadedScene s = grasp_cube();
   sim::World world(s.spec, *s.hand);

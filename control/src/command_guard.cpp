@@ -112,6 +112,31 @@ CommandVerdict check_command_values(const HandCommand& c, const CommandLimits& l
   return {};
 }
 
+bool saturate_command(HandCommand& c, const CommandLimits& l) {
+  const Eigen::Index dof = l.effort.size();
+  if (c.tau_ff.size() != dof || c.q_des.size() != dof || c.qd_des.size() != dof || c.kp.size() != dof ||
+      c.kd.size() != dof)
+    return false;
+  bool clamped = false;
+  const auto clamp = [&clamped](double& v, double lo, double hi) {
+    if (v < lo) {
+      v = lo;
+      clamped = true;
+    } else if (v > hi) {
+      v = hi;
+      clamped = true;
+    }
+  };
+  for (Eigen::Index i = 0; i < dof; ++i) {
+    clamp(c.tau_ff[i], -l.effort[i], l.effort[i]);
+    clamp(c.kp[i], 0.0, l.kp_max);
+    clamp(c.kd[i], 0.0, l.kd_max);
+    if (c.kp[i] > 0.0) clamp(c.q_des[i], l.lower[i], l.upper[i]);
+    if (c.kd[i] > 0.0) clamp(c.qd_des[i], -l.velocity[i], l.velocity[i]);
+  }
+  return clamped;
+}
+
 std::string describe(const CommandVerdict& v, const std::vector<std::string>& joint_names) {
   std::string s = to_string(v.reason);
   switch (v.reason) {

@@ -27,7 +27,8 @@ Executive::Executive(const TaskSpec& spec, const HandModel& hand, const SensorLa
                      const ExecutiveOptions& options)
     : dm_(hand, layout, 1.0 / spec.control_rate_hz, options.gravity_B),
       task_(Task::compile(spec, hand, registry, dm_)),
-      recorder_(options.recorder_capacity) {
+      recorder_(options.recorder_capacity),
+      limits_(CommandLimits::of(hand)) {
   cmd_.resize(hand.dof());
   fault_.reserve(512);
   // the names the signal log gives the frame's and the command's values (task_signals.cpp)
@@ -142,6 +143,8 @@ const HandCommand& Executive::tick(std::chrono::nanoseconds t, const SensorFrame
       if (!std::isfinite(cmd_.qd_des[j])) cmd_.qd_des[j] = 0.0;
     }
   }
+  // within the hand's limits: what a plant would refuse (command_guard) is never sent
+  if (saturate_command(cmd_, limits_)) ++saturated_ticks_;
   cmd_.stamp = t;
   cmd_.sequence = ++sequence_;
   return cmd_;

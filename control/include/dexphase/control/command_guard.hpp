@@ -76,6 +76,12 @@ struct CommandVerdict {
 // Sizes, finiteness and ranges of one command (realtime).
 CommandVerdict check_command_values(const HandCommand& cmd, const CommandLimits& limits);
 
+// Clamps a finite command into `limits` (the controller's side of the same rule: tau_ff
+// within +-effort, gains within [0, cap], q_des within the position limits where kp > 0,
+// qd_des within +-velocity where kd > 0), so that check_command_values accepts it.
+// Returns whether anything was clamped (realtime; non-finite values are left alone).
+bool saturate_command(HandCommand& cmd, const CommandLimits& limits);
+
 // A readable account of a verdict, naming the joint when `joint_names` has it (not
 // realtime): "non_finite (joint left_j1 tau_ff nan)".
 std::string describe(const CommandVerdict& v, const std::vector<std::string>& joint_names = {});

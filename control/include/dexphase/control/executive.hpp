@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "dexphase/control/command_guard.hpp"
 #include "dexphase/control/data_manager.hpp"
 #include "dexphase/control/recorder.hpp"
 #include "dexphase/control/task.hpp"
@@ -75,6 +76,9 @@ class Executive {
   const Recorder& recorder() const { return recorder_; }
   Recorder& recorder() { return recorder_; }
   const HandCommand& command() const { return cmd_; }
+  // Ticks whose command had to be saturated into the hand's limits (CommandLimits::of
+  // the hand): the plant side refuses a command beyond them, so none is sent.
+  std::uint64_t saturated_ticks() const { return saturated_ticks_; }
   // The active action phases, outermost first (not realtime).
   std::vector<const Phase*> active_phases() const;
   // Innermost active phase paths joined by " | " (not realtime), e.g. "Top/Acquire/ExtendL | Top/Acquire/ExtendR".
@@ -93,6 +97,8 @@ class Executive {
   std::unique_ptr<Task> task_;
   Recorder recorder_;
   HandCommand cmd_;
+  CommandLimits limits_;  // the hand's limits: every command is saturated into them
+  std::uint64_t saturated_ticks_ = 0;
   Status status_ = Status::kRunning;
   bool started_ = false;
   int outcome_ = -1;
