@@ -28,6 +28,9 @@ dexphase_add_test(tick_alloc_test SOURCES tick_alloc_test.cpp LIBS dexphase::con
 dexphase_add_test(scene_loader_test SOURCES scene_loader_test.cpp LIBS dexphase::control)
 dexphase_add_test(task_check_test SOURCES task_check_test.cpp LIBS dexphase::control)
 dexphase_add_test(loader_fuzz_test SOURCES loader_fuzz_test.cpp LIBS dexphase::control TIMEOUT 600)
+# every scene number finite and in range; `check` accepts exactly what `run` builds
+dexphase_add_test(scene_values_test SOURCES scene_values_test.cpp LIBS dexphase::control)
+dexphase_add_test(check_run_agree_test SOURCES check_run_agree_test.cpp LIBS dexphase::sim TIMEOUT 600)
 dexphase_add_test(geometry_test SOURCES geometry_test.cpp LIBS dexphase::control)
 dexphase_add_test(geometry_bullet_test SOURCES geometry_bullet_test.cpp LIBS dexphase::sim)
 dexphase_add_test(run_outputs_test SOURCES run_outputs_test.cpp LIBS dexphase::control)

@@ -104,7 +104,7 @@ const Case kCases[] = {
      "{type: min_jerk_tip, duration_s: 1, target: {left: [0, 0, 0]}, offset: [0, 0, 1]}", "task.phases.P.trajectory",
      "give either `target` or `offset`, not both"},
     {"negative_duration", "trajectory", L, kCart, "{type: min_jerk_tip, duration_s: -1, offset: [0, 0, 1]}",
-     "task.phases.P.trajectory.duration_s", "expected a number > 0, got -1"},
+     "task.phases.P.trajectory.duration_s", "expected a number in (0, 86400], got -1"},
     {"object_offset_size", "trajectory", LR, kObject, "{type: object_min_jerk, duration_s: 1, offset: [0, 0]}",
      "task.phases.P.trajectory.offset", "expected a list of 3 numbers, got 2"},
     {"object_trajectory_on_tips", "trajectory", LR, kCart, "{type: object_min_jerk, duration_s: 1, offset: [0, 0, 1]}",

@@ -361,7 +361,7 @@ TEST(SceneLoader, RequiredSections) {
 
 TEST(SceneLoader, WrongType) {
   EXPECT_EQ(errors(load(kBase + "duration_s: abc\n")),
-            (Strings{"test.yaml:12:13: error: duration_s: expected a number > 0, got \"abc\""}));
+            (Strings{"test.yaml:12:13: error: duration_s: expected a number in (0, 86400], got \"abc\""}));
   EXPECT_EQ(errors(load(kBase + "objects: {name: x}\n")),
             (Strings{"test.yaml:12:10: error: objects: expected a list, got a map"}));
 }
@@ -395,17 +395,17 @@ TEST(SceneLoader, NegativeMassAndSize) {
 
 TEST(SceneLoader, NegativeDuration) {
   EXPECT_EQ(errors(load(kBase + "duration_s: -2\n")),
-            (Strings{"test.yaml:12:13: error: duration_s: expected a number > 0, got -2"}));
+            (Strings{"test.yaml:12:13: error: duration_s: expected a number in (0, 86400], got -2"}));
   const std::string timeout = kBase + "      timeout_s: -1\n";
   EXPECT_EQ(errors(load(timeout)),
-            (Strings{"test.yaml:12:18: error: task.phases.A.timeout_s: expected a number > 0, got -1"}));
+            (Strings{"test.yaml:12:18: error: task.phases.A.timeout_s: expected a number in (0, 86400], got -1"}));
 }
 
 TEST(SceneLoader, RateNotPositive) {
   EXPECT_EQ(errors(load(kBase + "physics: {rate_hz: 0}\n")),
-            (Strings{"test.yaml:12:20: error: physics.rate_hz: expected a number > 0, got 0"}));
+            (Strings{"test.yaml:12:20: error: physics.rate_hz: expected a number in (0, 1e+06], got 0"}));
   EXPECT_EQ(errors(load(kBase + "  control_rate_hz: -5\n")),
-            (Strings{"test.yaml:12:20: error: task.control_rate_hz: expected a number > 0, got -5"}));
+            (Strings{"test.yaml:12:20: error: task.control_rate_hz: expected a number in [1, 100000], got -5"}));
 }
 
 TEST(SceneLoader, CommandDelayIsAWholeNumberOfPeriodsUpTo16) {
@@ -464,7 +464,7 @@ TEST(SceneLoader, ShapeErrors) {
             (Strings{"test.yaml:13:29: error: objects.c.shape.type: expected one of box, sphere, cylinder, capsule, "
                      "got \"cone\""}));
   EXPECT_EQ(errors(load(kBase + "objects:\n  - {name: c, shape: {type: cylinder, radius: 0.01}}\n")),
-            (Strings{"test.yaml:13:22: error: objects.c.shape: missing required key `length` (a number > 0)"}));
+            (Strings{"test.yaml:13:22: error: objects.c.shape: missing required key `length` (a number in (0, 100])"}));
   EXPECT_EQ(errors(load(kBase + "objects:\n  - {name: c}\n")),
             (Strings{"test.yaml:13:5: error: objects.c: missing required key `shape` ({type: box, size: [x, y, z]} "
                      "or a sphere, cylinder or capsule)"}));
@@ -591,7 +591,7 @@ TEST(SceneLoader, AllErrorsOfAFileAtOnce) {
                            "table: {size: [1, 1, 0]}\n";                           // 17: size
   const auto s = load(text);
   EXPECT_EQ(errors(s), (Strings{
-                           "test.yaml:12:13: error: duration_s: expected a number > 0, got \"soon\"",
+                           "test.yaml:12:13: error: duration_s: expected a number in (0, 86400], got \"soon\"",
                            "test.yaml:14:52: error: objects.c.mas: unknown key `mas`; did you mean `mass`?",
                            "test.yaml:15:5: error: objects.c: duplicate object name `c` (first declared at line 14)",
                            "test.yaml:17:15: error: table.size: expected 3 numbers > 0, got 0",

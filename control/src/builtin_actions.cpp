@@ -92,12 +92,12 @@ void register_actions(Registry& r) {
                               "stop the setpoint where it is"});
   r.add_startup_action("hold",
                        {[](YamlReader& rd, const BuildContext&) -> std::unique_ptr<SetpointAction> {
-                          return std::make_unique<HoldStartup>(rd.required_number("duration_s", Range::at_least(0.0)));
+                          return std::make_unique<HoldStartup>(rd.required_number("duration_s", time_range()));
                         },
                         "hold the setpoint for duration_s. params: duration_s"});
   r.add_startup_action("gain_ramp",
                        {[](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<SetpointAction> {
-                          const double T = rd.required_number("duration_s", Range::positive_only());
+                          const double T = rd.required_number("duration_s", duration_range());
                           const double from = rd.number("from", 0.1, Range::between(0.0, 1.0));
                           return std::make_unique<GainRamp>(T > 0 ? T : 1.0, from, ctx.law_motion_size);
                         },

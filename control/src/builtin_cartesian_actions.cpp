@@ -185,7 +185,7 @@ class ForceRampStartup final : public SetpointAction {
 std::unique_ptr<SetpointAction> make_approach_velocity(YamlReader& rd, const BuildContext& ctx) {
   const SetpointSpace s = space_of(ctx);
   const double speed = rd.required_number("speed_m_per_s", Range::positive_only());
-  const double blend = rd.number("blend_s", 0.0, Range::at_least(0.0));
+  const double blend = rd.number("blend_s", 0.0, time_range());
   std::optional<Eigen::Vector3d> dir;
   if (rd.has("direction")) {
     const Eigen::Vector3d d = rd.vec3("direction", Eigen::Vector3d::Zero());
@@ -204,7 +204,7 @@ std::unique_ptr<SetpointAction> make_approach_velocity(YamlReader& rd, const Bui
 
 std::unique_ptr<SetpointAction> make_halt_inside(YamlReader& rd, const BuildContext& ctx) {
   const SetpointSpace s = space_of(ctx);
-  const double T = rd.required_number("duration_s", Range::positive_only());
+  const double T = rd.required_number("duration_s", duration_range());
   const double force = rd.required_number("force_n", Range::at_least(0.0));
   const std::optional<double> k = rd.optional_number("stiffness", Range::positive_only());
   const double threshold = rd.number("threshold_n", 0.05, Range::positive_only());
@@ -233,7 +233,7 @@ std::unique_ptr<SetpointAction> make_halt_inside(YamlReader& rd, const BuildCont
 
 std::unique_ptr<SetpointAction> make_force_ramp_startup(YamlReader& rd, const BuildContext& ctx) {
   if (!require_force(rd, ctx, "force_ramp")) return nullptr;
-  const double T = rd.required_number("duration_s", Range::positive_only());
+  const double T = rd.required_number("duration_s", duration_range());
   auto from = read_force_values(rd, "from_n", ctx.law_force_size);
   auto to = read_force_values(rd, "to_n", ctx.law_force_size);
   const bool smooth = rd.choice("profile", {"linear", "smooth"}, "linear") == "smooth";

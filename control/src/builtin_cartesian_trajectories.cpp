@@ -128,7 +128,7 @@ class HoldWithGains final : public Trajectory {
 };
 
 double read_duration(YamlReader& rd) {
-  const double T = rd.required_number("duration_s", Range::positive_only());
+  const double T = rd.required_number("duration_s", duration_range());
   return T > 0.0 ? T : 1.0;
 }
 
@@ -208,7 +208,7 @@ std::unique_ptr<Trajectory> make_constant_velocity(YamlReader& rd, const BuildCo
   const SetpointSpace s = space_of(ctx);
   if (!require_space(rd, s, !object, object, object ? "object_constant_velocity" : "constant_velocity_tip"))
     return nullptr;
-  const double T = rd.number("duration_s", -1.0, Range::positive_only());
+  const double T = rd.number("duration_s", -1.0, duration_range());
   GainSchedule gains;
   gains.read(rd, s.motion);
   Eigen::VectorXd v = Eigen::VectorXd::Zero(s.motion);
@@ -298,7 +298,7 @@ void register_cartesian_trajectories(Registry& r) {
                     "from_n (default: the force at the start), duration_s, profile (linear | smooth), gain_schedule"});
   r.add_trajectory("hold_with_gains",
                    {[](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<Trajectory> {
-                      const double T = rd.number("duration_s", -1.0, Range::positive_only());
+                      const double T = rd.number("duration_s", -1.0, duration_range());
                       GainSchedule gains;
                       gains.read(rd, ctx.law_motion_size);
                       if (gains.empty() && !rd.has("gain_schedule"))

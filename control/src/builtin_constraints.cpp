@@ -26,6 +26,11 @@ class FeatureQuantity final : public ConstraintQuantity {
   int index_;
 };
 
+class TimeInPhaseQuantity final : public ConstraintQuantity {
+ public:
+  double value(const DataManager&, const PhaseView& p) override { return p.time_in_phase_s; }
+};
+
 class ImpedanceForce final : public ConstraintQuantity {
  public:
   double value(const DataManager& dm, const PhaseView& p) override {
@@ -57,6 +62,7 @@ void register_constraints(Registry& r) {
                                [](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<ConstraintQuantity> {
                                  const std::string name = rd.required_string("feature");
                                  if (name.empty()) return nullptr;
+                                 if (name == kTimeInPhaseFeature) return std::make_unique<TimeInPhaseQuantity>();
                                  int index = -1;
                                  if (ctx.feature_names) {
                                    for (std::size_t i = 0; i < ctx.feature_names->size(); ++i)

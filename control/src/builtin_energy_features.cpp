@@ -225,6 +225,9 @@ std::vector<int> read_fingers(YamlReader& r, const HandModel& hand, bool& ok) {
   return out;
 }
 
+// the longest window: its ring holds window_s / period_s entries per finger
+constexpr double kMaxWindowS = 10.0;
+
 struct Common {
   std::vector<int> fingers;
   double window_s = 0.005, cutoff_hz = 20.0;
@@ -234,8 +237,8 @@ struct Common {
 Common read_common(YamlReader& r, const BuildContext& ctx, double default_cutoff_hz) {
   Common c;
   c.fingers = read_fingers(r, ctx.hand, c.ok);
-  c.window_s = r.number("window_s", 0.005, Range::positive_only());
-  c.cutoff_hz = r.number("cutoff_hz", default_cutoff_hz, Range::positive_only());
+  c.window_s = r.number("window_s", 0.005, Range::positive_at_most(kMaxWindowS));
+  c.cutoff_hz = r.number("cutoff_hz", default_cutoff_hz, rate_range());
   if (c.window_s < ctx.control_period_s) {
     r.error("window_s", "the window must hold at least one control period (" + std::to_string(ctx.control_period_s) +
                             " s)");

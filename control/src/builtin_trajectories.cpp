@@ -109,15 +109,12 @@ bool read_joint_map(YamlReader& r, const std::string& key, const BuildContext& c
       ok = false;
       continue;
     }
-    double v = 0.0;
-    try {
-      v = it->second.as<double>();
-    } catch (const YAML::Exception&) {
-      r.diags().error(loc_of(it->second, r.file()), r.child_path(key) + "." + joint, "expected a number");
+    const std::optional<double> v = r.number_at(it->second, r.child_path(key) + "." + joint, "a number");
+    if (!v) {
       ok = false;
       continue;
     }
-    values[slot] = v;
+    values[slot] = *v;
     given[slot] = true;
   }
   return ok;
@@ -127,12 +124,12 @@ bool read_joint_map(YamlReader& r, const std::string& key, const BuildContext& c
 
 void register_trajectories(Registry& r) {
   r.add_trajectory("hold", {[](YamlReader& rd, const BuildContext&) -> std::unique_ptr<Trajectory> {
-                              return std::make_unique<Hold>(rd.number("duration_s", -1.0));
+                              return std::make_unique<Hold>(rd.number("duration_s", -1.0, time_range()));
                             },
                             "keep the setpoint. params: duration_s (optional: done after it)"});
   r.add_trajectory("min_jerk",
                    {[](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<Trajectory> {
-                      const double T = rd.required_number("duration_s", Range::positive_only());
+                      const double T = rd.required_number("duration_s", duration_range());
                       Eigen::VectorXd target;
                       Eigen::Matrix<bool, Eigen::Dynamic, 1> given;
                       if (!read_joint_map(rd, "target", ctx, target, given)) return nullptr;
@@ -144,7 +141,7 @@ void register_trajectories(Registry& r) {
                       Eigen::VectorXd v;
                       Eigen::Matrix<bool, Eigen::Dynamic, 1> given;
                       if (!read_joint_map(rd, "velocity", ctx, v, given)) return nullptr;
-                      return std::make_unique<ConstantVelocity>(v, rd.number("duration_s", -1.0));
+                      return std::make_unique<ConstantVelocity>(v, rd.number("duration_s", -1.0, time_range()));
                     },
                     "constant joint velocity. params: velocity {joint: rate}, duration_s (optional)"});
 }

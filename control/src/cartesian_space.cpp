@@ -196,18 +196,20 @@ bool read_finger_map(YamlReader& r, const std::string& key, const BuildContext& 
       continue;
     }
     const YAML::Node v = it->second;
-    bool good = v.IsSequence() && v.size() == 3;
-    Eigen::Vector3d p = Eigen::Vector3d::Zero();
-    for (std::size_t k = 0; good && k < 3; ++k) {
-      try {
-        p[static_cast<Eigen::Index>(k)] = v[k].as<double>();
-      } catch (const YAML::Exception&) {
-        good = false;
-      }
-    }
-    if (!good) {
+    if (!(v.IsSequence() && v.size() == 3)) {
       const std::string got = v.IsSequence() ? std::to_string(v.size()) + " items" : std::string("not a list");
       r.diags().error(loc_of(v, r.file()), path, "expected a list of 3 numbers [x, y, z] (m), got " + got);
+      ok = false;
+      continue;
+    }
+    Eigen::Vector3d p = Eigen::Vector3d::Zero();
+    bool good = true;
+    for (std::size_t k = 0; good && k < 3; ++k) {
+      const std::optional<double> x = r.number_at(v[k], path + "." + std::to_string(k), "a number (m)");
+      if (x) p[static_cast<Eigen::Index>(k)] = *x;
+      good = x.has_value();
+    }
+    if (!good) {
       ok = false;
       continue;
     }
@@ -238,7 +240,7 @@ void GainSchedule::read(YamlReader& r, int motion_size) {
   for (std::size_t i = 0; i < list.size(); ++i) {
     YamlReader item(list[i], r.child_path("gain_schedule") + "." + std::to_string(i), r.file(), r.diags());
     Point p{};
-    p.t_s = item.required_number("t", Range::at_least(0.0));
+    p.t_s = item.required_number("t", time_range());
     p.kp_scale = item.required_number("scale", Range::at_least(0.0));
     p.kd_scale = item.number("kd_scale", p.kp_scale, Range::at_least(0.0));
     item.finish();

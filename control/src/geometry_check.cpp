@@ -3,6 +3,7 @@
 #include <functional>
 
 #include "dexphase/control/geometry.hpp"
+#include "dexphase/control/yaml_reader.hpp"
 
 namespace dexphase::control {
 namespace {
@@ -38,7 +39,7 @@ void check_geometry_names(const SceneSpec& scene, Diagnostics& d) {
     const std::string name = p.params["obstacle"].as<std::string>();
     for (const std::string& n : names)
       if (n == name) return;
-    d.error(at, p.path + ".obstacle",
+    d.error(loc_of(p.params["obstacle"], at.file), p.path + ".obstacle",
             "unknown obstacle `" + name + "`; " +
                 (known.empty() ? std::string("the scene has no obstacles") : "the scene's obstacles are " + known));
   });

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "dexphase/control/geometry.hpp"
+#include "dexphase/control/geometry_check.hpp"
 #include "dexphase/control/registry.hpp"
 #include "dexphase/control/task_check.hpp"
 #include "scene_reading.hpp"
@@ -26,6 +28,9 @@ namespace {
 const Range kPositive{std::nullopt, std::nullopt, true};
 const Range kNonNegative{0.0, std::nullopt, false};
 const Range kUnit{0.0, 1.0, false};
+// the longest side of a shape (m): the worlds and the geometry work at hand scale
+constexpr double kMaxSizeM = 100.0;
+const Range kSize = Range::positive_at_most(kMaxSizeM);
 
 // where an element was read, for checks made after reading
 struct Where {
@@ -54,7 +59,7 @@ class SceneReader {
     if (r.has("name")) s.name = r.string("name", s.name);
     else r.accept("name");
     if (s.name.empty()) r.error("name", "expected a scene name");
-    s.duration_s = r.number("duration_s", s.duration_s, kPositive);
+    s.duration_s = r.number("duration_s", s.duration_s, duration_range());
     if (require(r, "hand", "the hand: {urdf: FILE, ...}")) read_hand(r.child("hand"), s.hand);
     read_objects(r, s.objects);
     if (r.has("table")) {
@@ -64,6 +69,12 @@ class SceneReader {
       r.accept("table");
     }
     read_obstacles(r, s.obstacles);
+    // the geometry names the table `table`: an obstacle of that name would shadow it
+    for (const ObstacleSpec& o : s.obstacles)
+      if (s.table.present && o.name == Geometry::kTableName)
+        d_.error(o.loc, o.path + ".name",
+                 std::string("the obstacle name `") + Geometry::kTableName +
+                     "` is taken by the scene's table; choose another name");
     read_sensors(r.child("sensors"), s.sensors);
     read_disturbances(r, s);
     read_physics(r.child("physics"), s.physics);
@@ -122,13 +133,15 @@ class SceneReader {
     return t;
   }
 
-  // `n` numbers, each > 0
+  // `n` sizes, each in (0, kMaxSizeM]
   std::vector<double> positive_numbers(YamlReader& r, const std::string& key, std::size_t n) {
     auto v = r.numbers(key, n);
     for (double x : v) {
-      if (x > 0.0) continue;
+      if (x > 0.0 && x <= kMaxSizeM) continue;
       std::ostringstream os;
-      os << "expected " << n << " numbers > 0, got " << x;
+      os << "expected " << n << " numbers > 0";
+      if (x > 0.0) os << " and <= " << kMaxSizeM << " m";
+      os << ", got " << x;
       r.error(key, os.str());
       return {};
     }
@@ -149,11 +162,11 @@ class SceneReader {
       }
     } else if (type == "sphere") {
       s.type = Shape::Type::kSphere;
-      s.size_m = {r.required_number("radius", kPositive), 0.0, 0.0};
+      s.size_m = {r.required_number("radius", kSize), 0.0, 0.0};
     } else if (type == "cylinder" || type == "capsule") {
       s.type = type == "cylinder" ? Shape::Type::kCylinder : Shape::Type::kCapsule;
-      const double radius = r.required_number("radius", kPositive);
-      const double length = r.required_number("length", kPositive);
+      const double radius = r.required_number("radius", kSize);
+      const double length = r.required_number("length", kSize);
       s.size_m = {radius, length, 0.0};
     }
     if (!type.empty()) r.finish();
@@ -181,17 +194,8 @@ class SceneReader {
     });
     for_each_pair(r, "initial_q", [&](const YAML::Node& k, const YAML::Node& v, const std::string& path) {
       double q = 0.0;
-      bool ok = v.IsScalar();
-      if (ok) {
-        try {
-          q = v.as<double>();
-          ok = std::isfinite(q);
-        } catch (const YAML::Exception&) {
-          ok = false;
-        }
-      }
-      if (!ok) {
-        d_.error(loc_of(v, file_), path, "expected a joint position (rad or m), got " + scene::shown(v));
+      if (read_number(v, q) != NumberRead::kOk) {
+        d_.error(loc_of(v, file_), path, number_error(v, "a joint position (rad or m)"));
         return;
       }
       h.initial_q.emplace_back(k.Scalar(), q);
@@ -272,7 +276,7 @@ class SceneReader {
         if (!w.valid()) return;
         WaypointSpec wp;
         const bool has_t = w.has("t");
-        wp.t_s = w.required_number("t", kNonNegative);
+        wp.t_s = w.required_number("t", time_range());
         require(w, "position", "[x, y, z] in m");
         wp.position_m = w.vec3("position", wp.position_m);
         w.finish();
@@ -306,21 +310,21 @@ class SceneReader {
     }
     {
       YamlReader x(r.child("tip_force"), "sensors.tip_force", file_, d_);
-      s.tip_force_bandwidth_hz = x.number("bandwidth_hz", s.tip_force_bandwidth_hz, kPositive);
+      s.tip_force_bandwidth_hz = x.number("bandwidth_hz", s.tip_force_bandwidth_hz, rate_range());
       s.tip_force_noise_n = x.number("noise", s.tip_force_noise_n, kNonNegative);
       x.finish();
     }
     {
       YamlReader x(r.child("skin_accel"), "sensors.skin_accel", file_, d_);
       skin_rate_loc_ = x.has("rate_hz") ? x.loc("rate_hz") : SourceLoc{file_, 0, 0};
-      s.skin_accel_rate_hz = x.number("rate_hz", s.skin_accel_rate_hz, kPositive);
+      s.skin_accel_rate_hz = x.number("rate_hz", s.skin_accel_rate_hz, rate_range());
       s.skin_accel_noise_m_per_s2 = x.number("noise", s.skin_accel_noise_m_per_s2, kNonNegative);
       s.skin_accel_gain = x.number("gain", s.skin_accel_gain, kNonNegative);
       x.finish();
     }
     {
       YamlReader x(r.child("stress_rate"), "sensors.stress_rate", file_, d_);
-      s.stress_rate_bandwidth_hz = x.number("bandwidth_hz", s.stress_rate_bandwidth_hz, kPositive);
+      s.stress_rate_bandwidth_hz = x.number("bandwidth_hz", s.stress_rate_bandwidth_hz, rate_range());
       s.stress_rate_noise_kpa_per_s = x.number("noise", s.stress_rate_noise_kpa_per_s, kNonNegative);
       s.skin_contact_area_m2 = x.number("contact_area", s.skin_contact_area_m2, kPositive);
       x.finish();
@@ -347,7 +351,7 @@ class SceneReader {
         msg += known.empty() ? std::string("; the scene has no objects") : scene::suggestion(ds.object, known);
         x.error("object", msg);
       }
-      ds.t_s = x.required_number("t", kNonNegative);
+      ds.t_s = x.required_number("t", time_range());
       ds.point_m = x.vec3("point", ds.point_m);
       if (type == "impulse") {
         ds.type = DisturbanceSpec::Type::kImpulse;
@@ -355,7 +359,7 @@ class SceneReader {
         ds.impulse_n_s = x.vec3("impulse", ds.impulse_n_s);
       } else if (!type.empty()) {
         ds.type = type == "pull" ? DisturbanceSpec::Type::kPull : DisturbanceSpec::Type::kForceProfile;
-        ds.duration_s = x.required_number("duration", kPositive);
+        ds.duration_s = x.required_number("duration", duration_range());
         require(x, "force", "[x, y, z] in N");
         ds.force_n = x.vec3("force", ds.force_n);
       }
@@ -368,7 +372,7 @@ class SceneReader {
   void read_physics(const YAML::Node& node, PhysicsSpec& p) {
     YamlReader r(node, "physics", file_, d_);
     physics_rate_loc_ = r.has("rate_hz") ? r.loc("rate_hz") : SourceLoc{file_, 0, 0};
-    p.physics_rate_hz = r.number("rate_hz", p.physics_rate_hz, kPositive);
+    p.physics_rate_hz = r.number("rate_hz", p.physics_rate_hz, rate_range());
     p.gravity_m_per_s2 = r.vec3("gravity", p.gravity_m_per_s2);
     p.solver_iterations = r.integer("solver_iterations", p.solver_iterations, {1.0, std::nullopt, false});
     p.command_delay_periods = r.integer("command_delay_periods", p.command_delay_periods, {0.0, 16.0, false});
@@ -563,6 +567,9 @@ LoadedScene load_from_text(const std::string& text, const std::string& file, con
       d.error(out.spec.task.loc, "task", std::string("internal error while checking the task: ") + e.what());
     }
   }
+
+  // obstacle names the task refers to (link_clearance), as every runner needs them
+  if (reader.notes().has_task) check_geometry_names(out.spec, d);
 
   scene::attribute_to_overrides(d, applied);
   return out;

@@ -140,6 +140,16 @@ bool apply_one(YAML::Node& root, const Override& o, const std::string& origin, D
   return true;
 }
 
+}  // namespace
+
+bool from_override(const YAML::Node& node) {
+  if (!node.IsDefined()) return false;
+  const YAML::Mark m = node.Mark();
+  return m.pos == 0 && m.line == 0 && m.column == 0;
+}
+
+namespace {
+
 bool under(const std::string& path, const std::string& prefix) {
   if (path.size() < prefix.size() || path.compare(0, prefix.size(), prefix) != 0) return false;
   return path.size() == prefix.size() || path[prefix.size()] == '.';

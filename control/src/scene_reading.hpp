@@ -75,6 +75,11 @@ TaskSpec read_task(const YAML::Node& node, const std::string& path, const std::s
 
 // --- overrides ---
 
+// Whether `node` is (the top of) a value that a `--set` put into the tree: such values are
+// parsed from the override's own text, so their mark is that text's start (offset 0),
+// where no element of a scene file other than its root can be.
+bool from_override(const YAML::Node& node);
+
 // One `--set` as applied to the tree.
 struct AppliedOverride {
   std::string origin;          // "<command line>:--set N"

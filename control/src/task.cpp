@@ -9,15 +9,17 @@
 
 namespace dexphase::control {
 
-// Builds a Task from a checked spec. Problems that the structural check cannot see
-// (plugin params, names against the hand) are collected as diagnostics too.
+// Builds a Task from a spec that passes check_task: the same check as `dexphase check`
+// (structure, names against the hand, every plugin built once through the registry), so
+// that a task compiles exactly when it checks. The diagnostics the building below can
+// still add guard against a check that fell behind; none of them should ever fire.
 class TaskCompiler {
  public:
   TaskCompiler(const TaskSpec& spec, const HandModel& hand, const Registry& registry, DataManager& dm)
       : spec_(spec), hand_(hand), registry_(registry), dm_(dm), task_(new Task()) {}
 
   std::unique_ptr<Task> run() {
-    check_task(spec_, &hand_, nullptr, diags_);
+    check_task(spec_, &hand_, &registry_, diags_);
     if (diags_.has_errors()) throw LoadError(diags_);
     task_->intern_outcome(kSuccessOutcome);
     build_features();
@@ -248,17 +250,10 @@ class TaskCompiler {
     for (const ConstraintSpec& c : p.constraints) {
       auto q = registry_.make_constraint(c.impl, context_for(p, a), diags_);
       const Registry::ConstraintType* type = registry_.constraint(c.impl.type);
+      // check_task refused any other word
       Constraint::Reaction reaction = Constraint::Reaction::kHold;
-      if (c.impl.params.IsMap() && c.impl.params["reaction"]) {
-        const std::string r = c.impl.params["reaction"].as<std::string>("");
-        if (r == "none") {
-          reaction = Constraint::Reaction::kNone;
-        } else if (r == "back_off") {
-          reaction = Constraint::Reaction::kBackOff;
-        } else if (r != "hold") {
-          diags_.error(c.loc, c.path + ".reaction", "expected one of none, hold, back_off, got \"" + r + "\"");
-        }
-      }
+      if (c.reaction == "none") reaction = Constraint::Reaction::kNone;
+      if (c.reaction == "back_off") reaction = Constraint::Reaction::kBackOff;
       const std::string event = c.event.empty() ? c.name : c.event;
       events.push_back(event);
       if (!q || !type) continue;

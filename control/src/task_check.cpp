@@ -7,6 +7,7 @@
 #include "dexphase/control/task_check.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 #include <map>
 #include <set>
@@ -99,8 +100,11 @@ class TaskChecker {
   }
 
   void check_rate() {
-    if (!(task_.control_rate_hz > 0.0))
-      error(task_.loc, "task.control_rate_hz", "expected a control rate > 0 Hz, got " + num(task_.control_rate_hz));
+    const double hz = task_.control_rate_hz;
+    if (!(hz >= kMinControlRateHz && hz <= kMaxControlRateHz))
+      error(task_.loc, "task.control_rate_hz",
+            "expected a control rate in [" + num(kMinControlRateHz) + ", " + num(kMaxControlRateHz) + "] Hz, got " +
+                num(hz));
   }
 
   // --- features and events ---
@@ -252,9 +256,12 @@ class TaskChecker {
   void check_phase(const PhaseSpec& p) {
     const ChainSpec* chain = chain_of(p);
     check_fingers(p);
-    if (p.timeout_s && !(*p.timeout_s > 0.0))
-      error(p.loc, sub(p.path, "timeout_s"), "expected a timeout > 0 s, got " + num(*p.timeout_s));
+    if (p.timeout_s && !(*p.timeout_s > 0.0 && *p.timeout_s <= kMaxDurationS))
+      error(p.loc, sub(p.path, "timeout_s"),
+            "expected a timeout in (0, " + num(kMaxDurationS) + "] s, got " + num(*p.timeout_s));
     if (p.type == PhaseType::kAction) {
+      if (!p.law.present() && !p.fingers.empty())
+        error(p.loc, sub(p.path, "law"), "an action phase that commands fingers needs a control law (`law:`)");
       for (const auto& [what, spec] : {std::pair<const char*, const PluginSpec*>{"trajectory", &p.trajectory},
                                        {"startup", &p.startup}})
         if (spec->present() && !p.law.present())
@@ -330,6 +337,10 @@ class TaskChecker {
               "the soft limit " + num(*c.soft) + " must come before the hard limit " + num(*c.hard) +
                   (c.upper ? " (violated above: soft <= hard)" : " (violated below: soft >= hard)"));
       if (c.hard && c.event.empty()) error(loc, sub(path, "event"), "a hard limit needs an `event` to fire");
+      if (c.soft && !std::isfinite(*c.soft)) error(loc, sub(path, "soft"), "expected a finite limit, got " + num(*c.soft));
+      if (c.hard && !std::isfinite(*c.hard)) error(loc, sub(path, "hard"), "expected a finite limit, got " + num(*c.hard));
+      if (c.reaction != "none" && c.reaction != "hold" && c.reaction != "back_off")
+        error(loc, sub(path, "reaction"), "expected one of none, hold, back_off, got \"" + c.reaction + "\"");
       // a `feature` constraint names one of the task's features
       if (c.impl.type == "feature" && c.impl.params.IsMap()) {
         const YAML::Node& params = c.impl.params;
@@ -585,8 +596,20 @@ class TaskChecker {
     }
   }
 
+  // a `feature` constraint whose feature check_constraints reported unknown already
+  bool unknown_constraint_feature(const ConstraintSpec& c) const {
+    if (c.impl.type != "feature" || !c.impl.params.IsMap()) return false;
+    const YAML::Node& params = c.impl.params;
+    const YAML::Node f = params["feature"];
+    return f.IsDefined() && f.IsScalar() && f.Scalar() != kTimeInPhaseFeature && !features_.count(f.Scalar());
+  }
+
   void build_plugins() {
-    const double period_s = task_.control_rate_hz > 0.0 ? 1.0 / task_.control_rate_hz : 1e-3;
+    const double hz = task_.control_rate_hz;
+    const double period_s = hz >= kMinControlRateHz && hz <= kMaxControlRateHz ? 1.0 / hz : 1e-3;  // else reported
+    // the data manager's feature order: the task's features as declared
+    std::vector<std::string> feature_names;
+    for (const auto& f : task_.features) feature_names.push_back(f.name);
     for (const auto& f : task_.features) {
       if (!f.impl.present()) continue;
       BuildContext ctx(*hand_);
@@ -625,8 +648,11 @@ class TaskChecker {
           if (a.second.present())
             guarded(a.second, [&] { return registry_->make_alert_action(a.second, ctx, out_); });
       }
+      // as the compiler builds them: feature constraints see the task's features by name
+      ctx.feature_names = &feature_names;
       for (const auto& c : p.constraints)
-        if (c.impl.present()) guarded(c.impl, [&] { return registry_->make_constraint(c.impl, ctx, out_); });
+        if (c.impl.present() && !unknown_constraint_feature(c))
+          guarded(c.impl, [&] { return registry_->make_constraint(c.impl, ctx, out_); });
     }
   }
 

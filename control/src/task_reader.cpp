@@ -2,6 +2,7 @@
 // says about itself is checked here (types, ranges, unknown keys); how elements refer to
 // each other is check_task's job (task_check.cpp), so that tasks built in code get the
 // same checks.
+#include <initializer_list>
 #include <sstream>
 #include <stdexcept>
 
@@ -31,40 +32,53 @@ Cdf read_cdf(const YAML::Node& node, const std::string& path, const std::string&
   const std::string type =
       r.choice("type", {"step", "ramp", "trapezoid", "sigmoid", "piecewise_linear"}, std::string());
   Cdf cdf = Cdf::one();
-  auto build = [&](const std::function<Cdf()>& make) {
+  // a problem of several values together is reported at one of them: the one a `--set`
+  // gave, so that the error points at the command line, else the last
+  auto blame = [&](std::initializer_list<const char*> keys) {
+    std::string key;
+    for (const char* k : keys) {
+      key = k;
+      if (from_override(r.node()[k])) break;
+    }
+    return key;
+  };
+  auto build = [&](const std::string& key, const std::function<Cdf()>& make) {
     if (d.error_count() != errors_before) return;  // bad params: no builder errors on top
     try {
       cdf = make();
     } catch (const std::invalid_argument& e) {
-      d.error(r.loc(), path, e.what());
+      r.error(key, e.what());
     }
   };
   if (type == "step") {
     const double at = r.required_number("at");
     const bool falling = r.boolean("falling", false);
-    build([&] { return Cdf::step(at, !falling); });
+    build("at", [&] { return Cdf::step(at, !falling); });
   } else if (type == "ramp") {
     const double from = r.required_number("from");
     const double to = r.required_number("to");
-    build([&] { return Cdf::ramp(from, to); });
+    if (d.error_count() == errors_before && from == to)
+      r.error(blame({"from", "to"}), "a ramp's `from` and `to` must differ, got " + number_text(from) +
+                                         " for both (a jump is a `step`)");
+    build(blame({"from", "to"}), [&] { return Cdf::ramp(from, to); });
   } else if (type == "trapezoid") {
     require(r, "points", "a list of 4 numbers a <= b <= c <= d");
     const auto p = r.numbers("points", 4);
-    if (p.size() == 4) build([&] { return Cdf::trapezoid(p[0], p[1], p[2], p[3]); });
+    if (p.size() == 4) build("points", [&] { return Cdf::trapezoid(p[0], p[1], p[2], p[3]); });
   } else if (type == "sigmoid") {
     const double center = r.required_number("center");
     const double scale = r.required_number("scale");
-    build([&] { return Cdf::sigmoid(center, scale); });
+    build("scale", [&] { return Cdf::sigmoid(center, scale); });
   } else if (type == "piecewise_linear") {
     require(r, "x", "a list of numbers");
     require(r, "y", "a list of numbers in [0, 1]");
     const auto xs = r.numbers("x");
     const auto ys = r.numbers("y");
     if (xs.size() != ys.size()) {
-      r.error("", "`x` and `y` must have the same length, got " + std::to_string(xs.size()) + " and " +
-                      std::to_string(ys.size()));
+      r.error(blame({"x", "y"}), "`x` and `y` must have the same length, got " + std::to_string(xs.size()) +
+                                     " and " + std::to_string(ys.size()));
     } else if (!xs.empty()) {
-      build([&] { return Cdf::piecewise_linear(xs.data(), ys.data(), static_cast<int>(xs.size())); });
+      build(blame({"x", "y"}), [&] { return Cdf::piecewise_linear(xs.data(), ys.data(), static_cast<int>(xs.size())); });
     }
   }
   if (!type.empty()) r.finish();
@@ -111,14 +125,19 @@ EventSpec read_event(const YAML::Node& node, const std::string& path, const std:
   ev.commitment = c ? *c : (has_c ? std::max(defaults.commitment, ev.preparatory) : defaults.commitment);
   ev.hysteresis = h ? *h : (has_h ? std::min(defaults.hysteresis, ev.preparatory) : defaults.hysteresis);
   // the order of two given thresholds is reported at the value here (check_task reports
-  // it at the event for tasks built in code); the value is then made consistent
+  // it at the event for tasks built in code), at the threshold a `--set` gave when one
+  // did; the value is then made consistent
+  const YAML::Node& cnode = node;
+  auto at = [&](const char* key) {
+    return from_override(cnode["preparatory"]) && !from_override(cnode[key]) ? std::string("preparatory") : key;
+  };
   if (c && ev.commitment < ev.preparatory) {
-    r.error("commitment", "the commitment threshold " + number_text(ev.commitment) +
+    r.error(at("commitment"), "the commitment threshold " + number_text(ev.commitment) +
                               " is below the preparatory threshold " + number_text(ev.preparatory));
     ev.commitment = ev.preparatory;
   }
   if (h && ev.hysteresis > ev.preparatory) {
-    r.error("hysteresis", "the hysteresis must lie in [0, preparatory] = [0, " + number_text(ev.preparatory) +
+    r.error(at("hysteresis"), "the hysteresis must lie in [0, preparatory] = [0, " + number_text(ev.preparatory) +
                               "], got " + number_text(ev.hysteresis));
     ev.hysteresis = ev.preparatory;
   }
@@ -240,6 +259,7 @@ ConstraintSpec read_constraint(const YAML::Node& node, const std::string& path, 
   c.hard = r.optional_number("hard");
   c.upper = !r.boolean("below", false);
   c.event = r.string("event", c.name);
+  c.reaction = r.choice("reaction", {"none", "hold", "back_off"}, c.reaction);
   // the remaining keys are params of the constraint's type (checked by the registry)
   return c;
 }
@@ -270,7 +290,7 @@ PhaseSpec read_phase(const YAML::Node& node, const std::string& path, const std:
   const std::string type = r.choice("type", {"action", "manager"}, "action");
   ph.type = type == "manager" ? PhaseType::kManager : PhaseType::kAction;
   ph.description = r.string("description");
-  ph.timeout_s = r.optional_number("timeout_s", kPositive);
+  ph.timeout_s = r.optional_number("timeout_s", duration_range());
   ph.outcome = r.string("outcome");
   if (r.has("outcome") && ph.outcome.empty()) r.error("outcome", "expected an outcome name");
   if (ph.type == PhaseType::kAction) {
@@ -319,7 +339,8 @@ TaskSpec read_task(const YAML::Node& node, const std::string& path, const std::s
     task.root = "Top";
   }
   task.safe_phase = r.string("safe_phase");
-  task.control_rate_hz = r.number("control_rate_hz", 1000.0, kPositive);
+  task.control_rate_hz =
+      r.number("control_rate_hz", 1000.0, Range::between(kMinControlRateHz, kMaxControlRateHz));
   // items without a name are reported and left out, so that nothing refers to ""
   for_each_item(r, "features", [&](const YAML::Node& item, const std::string& p) {
     FeatureSpec f = read_feature(item, p, file, d);

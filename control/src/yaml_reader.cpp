@@ -23,6 +23,10 @@ namespace {
 
 std::string describe_range(const Range& r) {
   std::ostringstream os;
+  if (r.positive && r.max) {
+    os << "a number in (0, " << *r.max << "]";
+    return os.str();
+  }
   if (r.positive) return "a number > 0";
   if (r.min && r.max) {
     os << "a number in [" << *r.min << ", " << *r.max << "]";
@@ -44,20 +48,29 @@ std::string shown(const YAML::Node& n) {
   return "an undefined value";
 }
 
-bool parse_double(const YAML::Node& n, double& out) {
-  if (!n.IsScalar()) return false;
-  const std::string& s = n.Scalar();
-  if (s.empty()) return false;
-  // yaml-cpp accepts "1e3", ".inf" etc.; reject booleans and words
-  try {
-    out = n.as<double>();
-  } catch (const YAML::Exception&) {
-    return false;
-  }
-  return std::isfinite(out);
-}
+bool parse_double(const YAML::Node& n, double& out) { return read_number(n, out) == NumberRead::kOk; }
 
 }  // namespace
+
+NumberRead read_number(const YAML::Node& n, double& out) {
+  if (!n.IsDefined() || !n.IsScalar() || n.Scalar().empty()) return NumberRead::kNotANumber;
+  // yaml-cpp reads "1e3", ".inf", ".nan"; booleans and words throw
+  double v = 0.0;
+  try {
+    v = n.as<double>();
+  } catch (const YAML::Exception&) {
+    return NumberRead::kNotANumber;
+  }
+  if (!std::isfinite(v)) return NumberRead::kNotFinite;
+  out = v;
+  return NumberRead::kOk;
+}
+
+std::string number_error(const YAML::Node& n, const std::string& what) {
+  double v = 0.0;
+  const bool non_finite = read_number(n, v) == NumberRead::kNotFinite;
+  return "expected " + what + ", got " + shown(n) + (non_finite ? " (every number must be finite)" : "");
+}
 
 YamlReader::YamlReader(const YAML::Node& node, std::string path, std::string file, Diagnostics& diags)
     : node_(node), path_(std::move(path)), file_(std::move(file)), diags_(&diags) {
@@ -118,10 +131,29 @@ std::optional<double> YamlReader::optional_number(const std::string& key, Range 
   if (!n.IsDefined()) return std::nullopt;
   double v = 0.0;
   if (!parse_double(n, v)) {
-    error(key, "expected " + describe_range(range) + ", got " + shown(n));
+    error(key, number_error(n, describe_range(range)));
     return std::nullopt;
   }
   if (!check_range(key, v, range)) return std::nullopt;
+  return v;
+}
+
+std::optional<double> YamlReader::number_at(const YAML::Node& n, const std::string& path, const std::string& what,
+                                            Range range) {
+  double v = 0.0;
+  const bool any = !range.positive && !range.min && !range.max;
+  const std::string expected = any ? what : what + ", " + describe_range(range);
+  if (!parse_double(n, v)) {
+    diags_->error(loc_of(n, file_), path, number_error(n, expected));
+    return std::nullopt;
+  }
+  const bool ok = (!range.positive || v > 0.0) && (!range.min || v >= *range.min) && (!range.max || v <= *range.max);
+  if (!ok) {
+    std::ostringstream os;
+    os << "expected " << expected << ", got " << v;
+    diags_->error(loc_of(n, file_), path, os.str());
+    return std::nullopt;
+  }
   return v;
 }
 
@@ -207,7 +239,7 @@ std::vector<double> YamlReader::numbers(const std::string& key, std::size_t expe
     double v = 0.0;
     if (!parse_double(n[i], v)) {
       diags_->error(loc_of(n[i], file_), child_path(key) + "." + std::to_string(i),
-                    "expected a number, got " + shown(n[i]));
+                    number_error(n[i], "a number"));
       return {};
     }
     out.push_back(v);

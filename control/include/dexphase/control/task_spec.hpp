@@ -70,6 +70,7 @@ struct ConstraintSpec {
   std::optional<double> hard;    // hard limit
   bool upper = true;             // true: violated above the limit; false: below
   std::string event;             // event fired on a hard violation (default: the constraint name)
+  std::string reaction = "hold";  // past the soft limit: none, hold (the trajectory) or back_off
   SourceLoc loc;
   std::string path;
 };

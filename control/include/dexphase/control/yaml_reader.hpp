@@ -32,7 +32,27 @@ struct Range {
   static Range at_most(double hi) { return {std::nullopt, hi, false}; }
   static Range between(double lo, double hi) { return {lo, hi, false}; }
   static Range positive_only() { return {std::nullopt, std::nullopt, true}; }
+  static Range positive_at_most(double hi) { return {std::nullopt, hi, true}; }  // (0, hi]
 };
+
+// Upper bounds shared by every reader of durations and rates, so that no scene makes a
+// run allocate without bound or spin without end (docs/scene-format.md, "Numbers").
+inline constexpr double kMaxDurationS = 86400.0;         // durations, timeouts, times: at most a day
+inline constexpr double kMinControlRateHz = 1.0;
+inline constexpr double kMaxControlRateHz = 100000.0;
+inline constexpr double kMaxRateHz = 1000000.0;          // physics, sensor sampling, bandwidths, cut-offs
+
+// Ranges of durations (> 0) and of times (>= 0), both bounded by kMaxDurationS.
+inline Range duration_range() { return Range::positive_at_most(kMaxDurationS); }
+inline Range time_range() { return Range::between(0.0, kMaxDurationS); }
+inline Range rate_range() { return Range::positive_at_most(kMaxRateHz); }
+
+// How a YAML scalar reads as a number. Every number of a scene must be finite: `.nan`,
+// `.inf` and values that overflow a double are refused wherever they sit.
+enum class NumberRead { kOk, kNotFinite, kNotANumber };
+NumberRead read_number(const YAML::Node& node, double& out);
+// "expected WHAT, got "x"" with, for a non-finite value, the rule that it broke.
+std::string number_error(const YAML::Node& node, const std::string& what);
 
 class YamlReader {
  public:
@@ -64,6 +84,11 @@ class YamlReader {
   std::vector<double> numbers(const std::string& key, std::size_t expected_size = 0);  // 0: any size
   std::vector<std::string> strings(const std::string& key);
   Eigen::Vector3d vec3(const std::string& key, const Eigen::Vector3d& def);
+  // A number held by `node`, which may sit anywhere (a value of a map of joint or finger
+  // names, a list item): an error at the node, under `path`, when it is not a finite
+  // number in `range`. `what` says what is expected ("a joint velocity (rad/s)").
+  std::optional<double> number_at(const YAML::Node& node, const std::string& path, const std::string& what,
+                                  Range range = {});
   // The child node (Null when absent); marks the key as read.
   YAML::Node child(const std::string& key);
 
