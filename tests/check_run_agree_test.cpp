@@ -52,44 +52,53 @@ bool is_number(const std::string& s) {
   }
 }
 
-void collect(const YAML::Node& node, const std::string& path, std::vector<Leaf>& leaves, std::set<std::string>& words) {
+// every scalar as a leaf, every word among them, and the maps that name a plugin `type`
+struct Tree {
+  std::vector<Leaf> leaves;
+  std::set<std::string> words;
+  std::vector<std::string> plugins;
+};
+
+void collect(const YAML::Node& node, const std::string& path, Tree& t) {
   auto join = [&](const std::string& s) { return path.empty() ? s : path + "." + s; };
   if (node.IsMap()) {
-    for (auto it = node.begin(); it != node.end(); ++it) collect(it->second, join(it->first.Scalar()), leaves, words);
+    if (node["type"] && !path.empty()) t.plugins.push_back(path);
+    for (auto it = node.begin(); it != node.end(); ++it) collect(it->second, join(it->first.Scalar()), t);
   } else if (node.IsSequence()) {
-    for (std::size_t i = 0; i < node.size(); ++i) collect(node[i], join(item_segment(node[i], i)), leaves, words);
+    for (std::size_t i = 0; i < node.size(); ++i) collect(node[i], join(item_segment(node[i], i)), t);
   } else if (node.IsScalar()) {
-    leaves.push_back({path, node.Scalar()});
-    if (!is_number(node.Scalar())) words.insert(node.Scalar());
+    t.leaves.push_back({path, node.Scalar()});
+    if (!is_number(node.Scalar())) t.words.insert(node.Scalar());
   }
 }
 
-// the seeded mutator: one to three overrides per variant
+// the seeded mutator: one override per variant, now and then two
 class Mutator {
  public:
   Mutator(const std::string& file, unsigned seed) : rng_(seed) {
-    collect(YAML::LoadFile(file), "", leaves_, words_);
-    pool_.assign(words_.begin(), words_.end());
+    collect(YAML::LoadFile(file), "", tree_);
+    pool_.assign(tree_.words.begin(), tree_.words.end());
   }
 
   std::vector<control::Override> variant() {
     std::vector<control::Override> out;
-    const int n = 1 + static_cast<int>(rng_() % 3);
+    const int n = rng_() % 4 == 0 ? 2 : 1;
     for (int k = 0; k < n; ++k) out.push_back(one());
     return out;
   }
 
  private:
   control::Override one() {
-    const Leaf& leaf = leaves_[rng_() % leaves_.size()];
+    const Leaf& leaf = tree_.leaves[rng_() % tree_.leaves.size()];
     static const char* const kNumbers[] = {".nan", ".inf", "-.inf", "1e300", "-1e300", "1e-300", "-1", "0",
                                            "1e9",  "-0.5", "3",     "1e6",   "0.001",  "2.5e4"};
     static const char* const kWords[] = {"hodl", "nope", "true", "[1, 2]", "{a: 1}", "back_of", "step"};
-    // now and then a key the element does not have yet: a constraint's reaction, an obstacle
-    if (rng_() % 12 == 0) {
-      const std::string parent = leaf.path.substr(0, leaf.path.rfind('.'));
-      const char* key = rng_() % 2 ? "reaction" : "obstacle";
-      return {parent + "." + key, kWords[rng_() % 2]};
+    // now and then a key a plugin does not have yet: a constraint's reaction, the obstacle
+    // of a clearance, right or wrong
+    if (rng_() % 6 == 0 && !tree_.plugins.empty()) {
+      static const char* const kKeys[] = {"reaction", "obstacle"};
+      static const char* const kValues[] = {"hodl", "nope", "none", "back_off", "table", "wall"};
+      return {tree_.plugins[rng_() % tree_.plugins.size()] + "." + kKeys[rng_() % 2], kValues[rng_() % 6]};
     }
     std::string value;
     if (is_number(leaf.value)) {
@@ -103,8 +112,7 @@ class Mutator {
   }
 
   std::mt19937 rng_;
-  std::vector<Leaf> leaves_;
-  std::set<std::string> words_;
+  Tree tree_;
   std::vector<std::string> pool_;
 };
 
@@ -135,7 +143,7 @@ std::string run_start(const control::LoadedScene& scene) {
 }
 
 TEST(CheckRunAgree, EveryVariantThatChecksAlsoStartsToRun) {
-  constexpr int kVariantsPerScene = 40;
+  constexpr int kVariantsPerScene = 150;
   int accepted = 0, refused = 0;
   std::vector<std::string> disagreements;
   unsigned seed = 20261220;
@@ -161,8 +169,8 @@ TEST(CheckRunAgree, EveryVariantThatChecksAlsoStartsToRun) {
   EXPECT_TRUE(disagreements.empty()) << disagreements.size() << " variants passed check but not the run's start:\n"
                                      << all;
   // the mutator must produce both kinds, or the test proves nothing
-  EXPECT_GT(accepted, 20);
-  EXPECT_GT(refused, 100);
+  EXPECT_GT(accepted, 200);
+  EXPECT_GT(refused, 200);
   std::printf("%d variants accepted by check and started, %d refused by check\n", accepted, refused);
 }
 

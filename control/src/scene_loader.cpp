@@ -31,6 +31,10 @@ const Range kUnit{0.0, 1.0, false};
 // the longest side of a shape (m): the worlds and the geometry work at hand scale
 constexpr double kMaxSizeM = 100.0;
 const Range kSize = Range::positive_at_most(kMaxSizeM);
+// the farthest a position may lie from the origin along each axis (m), and the largest
+// gravity component (m/s^2): beyond them the collision trees and the solver break down
+constexpr double kMaxPositionM = 1000.0;
+constexpr double kMaxGravityM_per_s2 = 1000.0;
 
 // where an element was read, for checks made after reading
 struct Where {
@@ -98,10 +102,22 @@ class SceneReader {
  private:
   // --- small parts ---
 
+  // [x, y, z], each component within [-bound, bound]
+  Eigen::Vector3d bounded_vec3(YamlReader& r, const std::string& key, const Eigen::Vector3d& def, double bound,
+                               const char* unit) {
+    const Eigen::Vector3d v = r.vec3(key, def);
+    if (v.cwiseAbs().maxCoeff() <= bound) return v;
+    std::ostringstream os;
+    os << "expected 3 numbers in [" << -bound << ", " << bound << "] (" << unit << "), got [" << v[0] << ", " << v[1]
+       << ", " << v[2] << "]";
+    r.error(key, os.str());
+    return def;
+  }
+
   PoseSpec read_pose(const YAML::Node& node, const std::string& path) {
     PoseSpec p;
     YamlReader r(node, path, file_, d_);
-    p.position_m = r.vec3("position", p.position_m);
+    p.position_m = bounded_vec3(r, "position", p.position_m, kMaxPositionM, "m");
     p.rpy_rad = r.vec3("rpy", p.rpy_rad);
     r.finish();
     return p;
@@ -237,7 +253,7 @@ class SceneReader {
 
   void read_table(const YAML::Node& node, TableSpec& t) {
     YamlReader r(node, "table", file_, d_);
-    t.height_m = r.number("height", t.height_m);
+    t.height_m = r.number("height", t.height_m, Range::between(-kMaxPositionM, kMaxPositionM));
     if (r.has("size")) {
       auto v = positive_numbers(r, "size", 3);
       if (v.size() == 3) t.size_m = {v[0], v[1], v[2]};
@@ -246,7 +262,14 @@ class SceneReader {
     }
     if (r.has("center")) {
       auto v = r.numbers("center", 2);
-      if (v.size() == 2) t.center_xy_m = {v[0], v[1]};
+      if (v.size() == 2 && std::max(std::abs(v[0]), std::abs(v[1])) > kMaxPositionM) {
+        std::ostringstream os;
+        os << "expected 2 numbers in [" << -kMaxPositionM << ", " << kMaxPositionM << "] (m), got [" << v[0] << ", "
+           << v[1] << "]";
+        r.error("center", os.str());
+      } else if (v.size() == 2) {
+        t.center_xy_m = {v[0], v[1]};
+      }
     } else {
       r.accept("center");
     }
@@ -278,7 +301,7 @@ class SceneReader {
         const bool has_t = w.has("t");
         wp.t_s = w.required_number("t", time_range());
         require(w, "position", "[x, y, z] in m");
-        wp.position_m = w.vec3("position", wp.position_m);
+        wp.position_m = bounded_vec3(w, "position", wp.position_m, kMaxPositionM, "m");
         w.finish();
         if (has_t && last_t && !(wp.t_s > *last_t)) {
           std::ostringstream os;
@@ -352,7 +375,7 @@ class SceneReader {
         x.error("object", msg);
       }
       ds.t_s = x.required_number("t", time_range());
-      ds.point_m = x.vec3("point", ds.point_m);
+      ds.point_m = bounded_vec3(x, "point", ds.point_m, kMaxPositionM, "m");
       if (type == "impulse") {
         ds.type = DisturbanceSpec::Type::kImpulse;
         require(x, "impulse", "[x, y, z] in N s");
@@ -373,7 +396,7 @@ class SceneReader {
     YamlReader r(node, "physics", file_, d_);
     physics_rate_loc_ = r.has("rate_hz") ? r.loc("rate_hz") : SourceLoc{file_, 0, 0};
     p.physics_rate_hz = r.number("rate_hz", p.physics_rate_hz, rate_range());
-    p.gravity_m_per_s2 = r.vec3("gravity", p.gravity_m_per_s2);
+    p.gravity_m_per_s2 = bounded_vec3(r, "gravity", p.gravity_m_per_s2, kMaxGravityM_per_s2, "m/s^2");
     p.solver_iterations = r.integer("solver_iterations", p.solver_iterations, {1.0, std::nullopt, false});
     p.command_delay_periods = r.integer("command_delay_periods", p.command_delay_periods, {0.0, 16.0, false});
     const YAML::Node seed = r.child("seed");
