@@ -490,17 +490,17 @@ TEST(SceneLoader, DisturbanceNamesAnObject) {
                          "objects: [{name: cube, shape: {type: sphere, radius: 0.01}}]\n"
                          "disturbances: [{name: d, type: pull, object: cube, t: 1, force: [0, 0, 1]}]\n");
   EXPECT_EQ(errors(pull), (Strings{"test.yaml:13:16: error: disturbances.d: missing required key `duration` (a number "
-                                   "> 0)"}));
+                                   "in (0, 86400])"}));
 }
 
-TEST(SceneLoader, CdfBuilderErrorAtTheCdf) {
+TEST(SceneLoader, CdfBuilderErrorAtTheValue) {
   const auto s = load(kBase +
                       "  features: [{name: f, type: constant, value: 1}]\n"
                       "  events:\n"
                       "    - name: e\n"
                       "      sensor: [{feature: f, cdf: {type: ramp, from: 0.3, to: 0.3}}]\n");
-  EXPECT_EQ(errors(s), (Strings{"test.yaml:15:34: error: task.events.e.sensor.f.cdf: x0 and x1 must differ (use a step "
-                                "for a jump)"}));
+  EXPECT_EQ(errors(s), (Strings{"test.yaml:15:62: error: task.events.e.sensor.f.cdf.to: a ramp's `from` and `to` "
+                                "must differ, got 0.3 for both (a jump is a `step`)"}));
 }
 
 TEST(SceneLoader, ContextTermsHaveNoWeight) {

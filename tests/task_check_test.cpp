@@ -314,7 +314,7 @@ TEST(TaskCheck, FingerOwnershipThroughNestedManagers) {
 
 TEST(TaskCheck, FingersMustBeTheHands) {
   std::string task = kValid;
-  task.replace(task.find("      timeout_s: 1\n"), 0, "      fingers: [thumb]\n");
+  task.replace(task.find("      timeout_s: 1\n"), 0, "      fingers: [thumb]\n      law: {type: relax}\n");
   EXPECT_EQ(errors(load_task(task, true)), (Strings{"test.yaml:8:7: error: task.phases.A.fingers: unknown finger `thumb` "
                                                     "(the hand's fingers are left, right)"}));
   EXPECT_TRUE(load_task(task, false).ok()) << "without a hand, finger names are not checked";

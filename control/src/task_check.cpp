@@ -260,8 +260,6 @@ class TaskChecker {
       error(p.loc, sub(p.path, "timeout_s"),
             "expected a timeout in (0, " + num(kMaxDurationS) + "] s, got " + num(*p.timeout_s));
     if (p.type == PhaseType::kAction) {
-      if (!p.law.present() && !p.fingers.empty())
-        error(p.loc, sub(p.path, "law"), "an action phase that commands fingers needs a control law (`law:`)");
       for (const auto& [what, spec] : {std::pair<const char*, const PluginSpec*>{"trajectory", &p.trajectory},
                                        {"startup", &p.startup}})
         if (spec->present() && !p.law.present())
@@ -630,6 +628,9 @@ class TaskChecker {
         ctx.dofs.insert(ctx.dofs.end(), dofs.begin(), dofs.end());
       }
       bool law_ok = true;
+      // the compiler gives the fingers of a phase to its law
+      if (!p.law.present() && !p.fingers.empty())
+        error(p.loc, sub(p.path, "law"), "an action phase that commands fingers needs a control law (`law:`)");
       if (p.law.present()) {
         auto law = guarded(p.law, [&] { return registry_->make_law(p.law, ctx, out_); });
         law_ok = law != nullptr;
