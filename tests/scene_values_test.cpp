@@ -182,7 +182,8 @@ TEST(SceneValues, DegenerateRampInTheFileNamesItsLine) {
 TEST(SceneValues, MisspelledReactionIsRefused) {
   expect_refused("suites/constraints.yaml",
                  {"task.phases.Move.constraints.probe={name: imp, type: impedance_force, soft: 1.0, reaction: hodl}"},
-                 "task.phases.Move.constraints.imp.reaction: expected one of none, hold, back_off, got \"hodl\"");
+                 "<command line>:--set 1: error: task.phases.Move.constraints.imp.reaction: expected one of none, "
+                 "hold, back_off, got \"hodl\"");
 }
 
 TEST(SceneValues, UnknownObstacleIsRefused) {

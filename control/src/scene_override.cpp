@@ -124,11 +124,13 @@ bool apply_one(YAML::Node& root, const Override& o, const std::string& origin, D
       std::size_t index = 0;
       if (!find_item(cparent, seg, index))
         return unknown_path("unknown path: `" + join_path(canonical, seg) + "` does not exist (list items are addressed by name or index)");
-      canonical = join_path(canonical, item_key(cparent[index], index));
       if (last) {
+        // the item is replaced: its elements go by the new item's name
+        canonical = join_path(canonical, item_key(value, index));
         parent[index] = value;
         break;
       }
+      canonical = join_path(canonical, item_key(cparent[index], index));
       parent.reset(cparent[index]);
     } else {
       return unknown_path("unknown path: `" + (canonical.empty() ? std::string("the document") : canonical) +
