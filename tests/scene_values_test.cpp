@@ -195,7 +195,7 @@ TEST(SceneValues, UnknownObstacleIsRefused) {
 
 TEST(SceneValues, ObstacleNamedTableBesideTheTableIsRefused) {
   expect_refused("obstacles.yaml", {"obstacles.bar.name=table"},
-                 "the obstacle name `table` is taken by the scene's table; choose another name");
+                 "<command line>:--set 1: error: obstacles.table.name: the obstacle name `table` is taken by the scene's table; choose another name");
 }
 
 TEST(SceneValues, PhaseWithFingersAndNoLawIsRefused) {

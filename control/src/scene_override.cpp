@@ -101,6 +101,9 @@ bool apply_one(YAML::Node& root, const Override& o, const std::string& origin, D
   // walk to the parent of the element set; list items by name, then by index
   YAML::Node parent = root;
   std::string canonical;
+  std::string list_path;  // when `parent` is a list item: the list's path, and the item's index
+  std::size_t item_index = 0;
+  bool in_item = false;
   for (std::size_t k = 0; k < segments.size(); ++k) {
     const std::string& seg = segments[k];
     const bool last = k + 1 == segments.size();
@@ -117,8 +120,12 @@ bool apply_one(YAML::Node& root, const Override& o, const std::string& origin, D
       }
       if (last) {
         parent[seg] = value;
+        // a new name renames the item: its elements go by the new name
+        if (in_item && (seg == "name" || seg == "feature"))
+          canonical = join_path(join_path(list_path, item_key(parent, item_index)), seg);
         break;
       }
+      in_item = false;
       parent.reset(child);
     } else if (cparent.IsSequence()) {
       std::size_t index = 0;
@@ -130,6 +137,9 @@ bool apply_one(YAML::Node& root, const Override& o, const std::string& origin, D
         parent[index] = value;
         break;
       }
+      list_path = canonical;
+      item_index = index;
+      in_item = true;
       canonical = join_path(canonical, item_key(cparent[index], index));
       parent.reset(cparent[index]);
     } else {
