@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "dexphase/control/geometry.hpp"
+#include "dexphase/control/geometry_check.hpp"
 #include "dexphase/control/registry.hpp"
 #include "dexphase/control/task_check.hpp"
 #include "dexphase/control/text_file.hpp"
@@ -27,6 +29,13 @@ namespace {
 const Range kPositive{std::nullopt, std::nullopt, true};
 const Range kNonNegative{0.0, std::nullopt, false};
 const Range kUnit{0.0, 1.0, false};
+// the longest side of a shape (m): the worlds and the geometry work at hand scale
+constexpr double kMaxSizeM = 100.0;
+const Range kSize = Range::positive_at_most(kMaxSizeM);
+// the farthest a position may lie from the origin along each axis (m), and the largest
+// gravity component (m/s^2): beyond them the collision trees and the solver break down
+constexpr double kMaxPositionM = 1000.0;
+constexpr double kMaxGravityM_per_s2 = 1000.0;
 
 // where an element was read, for checks made after reading
 struct Where {
@@ -55,7 +64,7 @@ class SceneReader {
     if (r.has("name")) s.name = r.string("name", s.name);
     else r.accept("name");
     if (s.name.empty()) r.error("name", "expected a scene name");
-    s.duration_s = r.number("duration_s", s.duration_s, kPositive);
+    s.duration_s = r.number("duration_s", s.duration_s, duration_range());
     if (require(r, "hand", "the hand: {urdf: FILE, ...}")) read_hand(r.child("hand"), s.hand);
     read_objects(r, s.objects);
     if (r.has("table")) {
@@ -65,6 +74,12 @@ class SceneReader {
       r.accept("table");
     }
     read_obstacles(r, s.obstacles);
+    // the geometry names the table `table`: an obstacle of that name would shadow it
+    for (const ObstacleSpec& o : s.obstacles)
+      if (s.table.present && o.name == Geometry::kTableName)
+        d_.error(o.loc, o.path + ".name",
+                 std::string("the obstacle name `") + Geometry::kTableName +
+                     "` is taken by the scene's table; choose another name");
     read_sensors(r.child("sensors"), s.sensors);
     read_disturbances(r, s);
     read_physics(r.child("physics"), s.physics);
@@ -88,10 +103,22 @@ class SceneReader {
  private:
   // --- small parts ---
 
+  // [x, y, z], each component within [-bound, bound]
+  Eigen::Vector3d bounded_vec3(YamlReader& r, const std::string& key, const Eigen::Vector3d& def, double bound,
+                               const char* unit) {
+    const Eigen::Vector3d v = r.vec3(key, def);
+    if (v.cwiseAbs().maxCoeff() <= bound) return v;
+    std::ostringstream os;
+    os << "expected 3 numbers in [" << -bound << ", " << bound << "] (" << unit << "), got [" << v[0] << ", " << v[1]
+       << ", " << v[2] << "]";
+    r.error(key, os.str());
+    return def;
+  }
+
   PoseSpec read_pose(const YAML::Node& node, const std::string& path) {
     PoseSpec p;
     YamlReader r(node, path, file_, d_);
-    p.position_m = r.vec3("position", p.position_m);
+    p.position_m = bounded_vec3(r, "position", p.position_m, kMaxPositionM, "m");
     p.rpy_rad = r.vec3("rpy", p.rpy_rad);
     r.finish();
     return p;
@@ -123,13 +150,15 @@ class SceneReader {
     return t;
   }
 
-  // `n` numbers, each > 0
+  // `n` sizes, each in (0, kMaxSizeM]
   std::vector<double> positive_numbers(YamlReader& r, const std::string& key, std::size_t n) {
     auto v = r.numbers(key, n);
     for (double x : v) {
-      if (x > 0.0) continue;
+      if (x > 0.0 && x <= kMaxSizeM) continue;
       std::ostringstream os;
-      os << "expected " << n << " numbers > 0, got " << x;
+      os << "expected " << n << " numbers > 0";
+      if (x > 0.0) os << " and <= " << kMaxSizeM << " m";
+      os << ", got " << x;
       r.error(key, os.str());
       return {};
     }
@@ -150,11 +179,11 @@ class SceneReader {
       }
     } else if (type == "sphere") {
       s.type = Shape::Type::kSphere;
-      s.size_m = {r.required_number("radius", kPositive), 0.0, 0.0};
+      s.size_m = {r.required_number("radius", kSize), 0.0, 0.0};
     } else if (type == "cylinder" || type == "capsule") {
       s.type = type == "cylinder" ? Shape::Type::kCylinder : Shape::Type::kCapsule;
-      const double radius = r.required_number("radius", kPositive);
-      const double length = r.required_number("length", kPositive);
+      const double radius = r.required_number("radius", kSize);
+      const double length = r.required_number("length", kSize);
       s.size_m = {radius, length, 0.0};
     }
     if (!type.empty()) r.finish();
@@ -182,17 +211,8 @@ class SceneReader {
     });
     for_each_pair(r, "initial_q", [&](const YAML::Node& k, const YAML::Node& v, const std::string& path) {
       double q = 0.0;
-      bool ok = v.IsScalar();
-      if (ok) {
-        try {
-          q = v.as<double>();
-          ok = std::isfinite(q);
-        } catch (const YAML::Exception&) {
-          ok = false;
-        }
-      }
-      if (!ok) {
-        d_.error(loc_of(v, file_), path, "expected a joint position (rad or m), got " + scene::shown(v));
+      if (read_number(v, q) != NumberRead::kOk) {
+        d_.error(loc_of(v, file_), path, number_error(v, "a joint position (rad or m)"));
         return;
       }
       h.initial_q.emplace_back(k.Scalar(), q);
@@ -234,7 +254,7 @@ class SceneReader {
 
   void read_table(const YAML::Node& node, TableSpec& t) {
     YamlReader r(node, "table", file_, d_);
-    t.height_m = r.number("height", t.height_m);
+    t.height_m = r.number("height", t.height_m, Range::between(-kMaxPositionM, kMaxPositionM));
     if (r.has("size")) {
       auto v = positive_numbers(r, "size", 3);
       if (v.size() == 3) t.size_m = {v[0], v[1], v[2]};
@@ -243,7 +263,14 @@ class SceneReader {
     }
     if (r.has("center")) {
       auto v = r.numbers("center", 2);
-      if (v.size() == 2) t.center_xy_m = {v[0], v[1]};
+      if (v.size() == 2 && std::max(std::abs(v[0]), std::abs(v[1])) > kMaxPositionM) {
+        std::ostringstream os;
+        os << "expected 2 numbers in [" << -kMaxPositionM << ", " << kMaxPositionM << "] (m), got [" << v[0] << ", "
+           << v[1] << "]";
+        r.error("center", os.str());
+      } else if (v.size() == 2) {
+        t.center_xy_m = {v[0], v[1]};
+      }
     } else {
       r.accept("center");
     }
@@ -273,9 +300,9 @@ class SceneReader {
         if (!w.valid()) return;
         WaypointSpec wp;
         const bool has_t = w.has("t");
-        wp.t_s = w.required_number("t", kNonNegative);
+        wp.t_s = w.required_number("t", time_range());
         require(w, "position", "[x, y, z] in m");
-        wp.position_m = w.vec3("position", wp.position_m);
+        wp.position_m = bounded_vec3(w, "position", wp.position_m, kMaxPositionM, "m");
         w.finish();
         if (has_t && last_t && !(wp.t_s > *last_t)) {
           std::ostringstream os;
@@ -307,21 +334,21 @@ class SceneReader {
     }
     {
       YamlReader x(r.child("tip_force"), "sensors.tip_force", file_, d_);
-      s.tip_force_bandwidth_hz = x.number("bandwidth_hz", s.tip_force_bandwidth_hz, kPositive);
+      s.tip_force_bandwidth_hz = x.number("bandwidth_hz", s.tip_force_bandwidth_hz, rate_range());
       s.tip_force_noise_n = x.number("noise", s.tip_force_noise_n, kNonNegative);
       x.finish();
     }
     {
       YamlReader x(r.child("skin_accel"), "sensors.skin_accel", file_, d_);
       skin_rate_loc_ = x.has("rate_hz") ? x.loc("rate_hz") : SourceLoc{file_, 0, 0};
-      s.skin_accel_rate_hz = x.number("rate_hz", s.skin_accel_rate_hz, kPositive);
+      s.skin_accel_rate_hz = x.number("rate_hz", s.skin_accel_rate_hz, rate_range());
       s.skin_accel_noise_m_per_s2 = x.number("noise", s.skin_accel_noise_m_per_s2, kNonNegative);
       s.skin_accel_gain = x.number("gain", s.skin_accel_gain, kNonNegative);
       x.finish();
     }
     {
       YamlReader x(r.child("stress_rate"), "sensors.stress_rate", file_, d_);
-      s.stress_rate_bandwidth_hz = x.number("bandwidth_hz", s.stress_rate_bandwidth_hz, kPositive);
+      s.stress_rate_bandwidth_hz = x.number("bandwidth_hz", s.stress_rate_bandwidth_hz, rate_range());
       s.stress_rate_noise_kpa_per_s = x.number("noise", s.stress_rate_noise_kpa_per_s, kNonNegative);
       s.skin_contact_area_m2 = x.number("contact_area", s.skin_contact_area_m2, kPositive);
       x.finish();
@@ -348,15 +375,15 @@ class SceneReader {
         msg += known.empty() ? std::string("; the scene has no objects") : scene::suggestion(ds.object, known);
         x.error("object", msg);
       }
-      ds.t_s = x.required_number("t", kNonNegative);
-      ds.point_m = x.vec3("point", ds.point_m);
+      ds.t_s = x.required_number("t", time_range());
+      ds.point_m = bounded_vec3(x, "point", ds.point_m, kMaxPositionM, "m");
       if (type == "impulse") {
         ds.type = DisturbanceSpec::Type::kImpulse;
         require(x, "impulse", "[x, y, z] in N s");
         ds.impulse_n_s = x.vec3("impulse", ds.impulse_n_s);
       } else if (!type.empty()) {
         ds.type = type == "pull" ? DisturbanceSpec::Type::kPull : DisturbanceSpec::Type::kForceProfile;
-        ds.duration_s = x.required_number("duration", kPositive);
+        ds.duration_s = x.required_number("duration", duration_range());
         require(x, "force", "[x, y, z] in N");
         ds.force_n = x.vec3("force", ds.force_n);
       }
@@ -369,8 +396,8 @@ class SceneReader {
   void read_physics(const YAML::Node& node, PhysicsSpec& p) {
     YamlReader r(node, "physics", file_, d_);
     physics_rate_loc_ = r.has("rate_hz") ? r.loc("rate_hz") : SourceLoc{file_, 0, 0};
-    p.physics_rate_hz = r.number("rate_hz", p.physics_rate_hz, kPositive);
-    p.gravity_m_per_s2 = r.vec3("gravity", p.gravity_m_per_s2);
+    p.physics_rate_hz = r.number("rate_hz", p.physics_rate_hz, rate_range());
+    p.gravity_m_per_s2 = bounded_vec3(r, "gravity", p.gravity_m_per_s2, kMaxGravityM_per_s2, "m/s^2");
     p.solver_iterations = r.integer("solver_iterations", p.solver_iterations, {1.0, std::nullopt, false});
     p.command_delay_periods = r.integer("command_delay_periods", p.command_delay_periods, {0.0, 16.0, false});
     const YAML::Node seed = r.child("seed");
@@ -554,6 +581,9 @@ LoadedScene load_from_text(const std::string& text, const std::string& file, con
       d.error(out.spec.task.loc, "task", std::string("internal error while checking the task: ") + e.what());
     }
   }
+
+  // obstacle names the task refers to (link_clearance), as every runner needs them
+  if (reader.notes().has_task) check_geometry_names(out.spec, d);
 
   scene::attribute_to_overrides(d, applied);
   return out;

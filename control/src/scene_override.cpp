@@ -105,6 +105,9 @@ bool apply_one(YAML::Node& root, const Override& o, const std::string& origin, D
   // walk to the parent of the element set; list items by name, then by index
   YAML::Node parent = root;
   std::string canonical;
+  std::string list_path;  // when `parent` is a list item: the list's path, and the item's index
+  std::size_t item_index = 0;
+  bool in_item = false;
   for (std::size_t k = 0; k < segments.size(); ++k) {
     const std::string& seg = segments[k];
     const bool last = k + 1 == segments.size();
@@ -121,18 +124,27 @@ bool apply_one(YAML::Node& root, const Override& o, const std::string& origin, D
       }
       if (last) {
         parent[seg] = value;
+        // a new name renames the item: its elements go by the new name
+        if (in_item && (seg == "name" || seg == "feature"))
+          canonical = join_path(join_path(list_path, item_key(parent, item_index)), seg);
         break;
       }
+      in_item = false;
       parent.reset(child);
     } else if (cparent.IsSequence()) {
       std::size_t index = 0;
       if (!find_item(cparent, seg, index))
         return unknown_path("unknown path: `" + join_path(canonical, seg) + "` does not exist (list items are addressed by name or index)");
-      canonical = join_path(canonical, item_key(cparent[index], index));
       if (last) {
+        // the item is replaced: its elements go by the new item's name
+        canonical = join_path(canonical, item_key(value, index));
         parent[index] = value;
         break;
       }
+      list_path = canonical;
+      item_index = index;
+      in_item = true;
+      canonical = join_path(canonical, item_key(cparent[index], index));
       parent.reset(cparent[index]);
     } else {
       return unknown_path("unknown path: `" + (canonical.empty() ? std::string("the document") : canonical) +
@@ -143,6 +155,16 @@ bool apply_one(YAML::Node& root, const Override& o, const std::string& origin, D
   applied.path = canonical;
   return true;
 }
+
+}  // namespace
+
+bool from_override(const YAML::Node& node) {
+  if (!node.IsDefined()) return false;
+  const YAML::Mark m = node.Mark();
+  return m.pos == 0 && m.line == 0 && m.column == 0;
+}
+
+namespace {
 
 bool under(const std::string& path, const std::string& prefix) {
   if (path.size() < prefix.size() || path.compare(0, prefix.size(), prefix) != 0) return false;
