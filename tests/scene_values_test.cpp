@@ -235,5 +235,33 @@ TEST(SceneValues, ConstraintOnTimeInPhaseCompiles) {
   }
 }
 
+
+// --- names become signals.csv columns, --set path segments and file names ---
+
+TEST(SceneNames, ACommaInAnObjectNameIsRefused) {
+  // a comma would split the object's signals.csv columns
+  expect_refused("grasp_cube.yaml", {"objects.object.name=a,b"},
+                 "objects.object.name: `a,b` cannot be a name (character 2 is `,`): expected 1 to 64 letters");
+}
+
+TEST(SceneNames, ADotInAPhaseNameIsRefused) {
+  // a dot could not be addressed by --set task.phases.NAME...
+  expect_refused("grasp_cube.yaml", {"task.phases.Close.name=Clo.se"}, "`Clo.se` cannot be a name (character 4 is `.`)");
+}
+
+TEST(SceneNames, PathLikeAndControlCharacterNamesAreRefused) {
+  expect_refused("grasp_cube.yaml", {"name=.."}, "name: `..` cannot be a name (character 1 is `.`)");
+  expect_refused("grasp_cube.yaml", {"name=a/b"}, "name: `a/b` cannot be a name (character 2 is `/`)");
+  expect_refused("grasp_cube.yaml", {"name=\"a\\tb\""}, "name: `a?b` cannot be a name (character 2 is \\x09)");
+  expect_refused("grasp_cube.yaml", {"name=" + std::string(65, 'x')}, "is 65 characters long, more than 64");
+  expect_refused("grasp_cube.yaml", {"name=-a"}, "character 1 is `-`");
+}
+
+TEST(SceneNames, ShippedNamesAreAccepted) {
+  EXPECT_EQ(name_problem("contact_left"), "");
+  EXPECT_EQ(name_problem("Lift-2"), "");
+  EXPECT_EQ(name_problem(std::string(64, 'a')), "");
+}
+
 }  // namespace
 }  // namespace dexphase::control

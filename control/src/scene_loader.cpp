@@ -61,7 +61,7 @@ class SceneReader {
   void read(const YAML::Node& root, SceneSpec& s) {
     YamlReader r(root, "", file_, d_);
     if (!r.valid()) return;
-    if (r.has("name")) s.name = r.string("name", s.name);
+    if (r.has("name")) s.name = r.required_name("name");
     else r.accept("name");
     if (s.name.empty()) r.error("name", "expected a scene name");
     s.duration_s = r.number("duration_s", s.duration_s, duration_range());
@@ -204,7 +204,7 @@ class SceneReader {
     for_each_item(r, "fingers", [&](const YAML::Node& item, const std::string& path) {
       YamlReader f(item, path, file_, d_);
       if (!f.valid()) return;
-      FingerHint hint{f.required_string("name"), f.required_string("tip_link")};
+      FingerHint hint{f.required_name("name"), f.required_string("tip_link")};
       f.finish();
       if (hint.name.empty() || hint.tip_link.empty()) return;
       if (names.add(hint.name, f.loc(), path, d_)) h.fingers.push_back(hint);
@@ -235,7 +235,7 @@ class SceneReader {
       o.path = path;
       YamlReader x(item, path, file_, d_);
       if (!x.valid()) return;
-      o.name = x.required_string("name");
+      o.name = x.required_name("name");
       if (require(x, "shape", "{type: box, size: [x, y, z]} or a sphere, cylinder or capsule"))
         o.shape = read_shape(x.child("shape"), x.child_path("shape"));
       o.mass_kg = x.number("mass", o.mass_kg, kPositive);
@@ -288,7 +288,7 @@ class SceneReader {
       o.path = path;
       YamlReader x(item, path, file_, d_);
       if (!x.valid()) return;
-      o.name = x.required_string("name");
+      o.name = x.required_name("name");
       if (require(x, "shape", "{type: box, size: [x, y, z]} or a sphere, cylinder or capsule"))
         o.shape = read_shape(x.child("shape"), x.child_path("shape"));
       o.pose = read_pose(x.child("pose"), x.child_path("pose"));
@@ -364,7 +364,7 @@ class SceneReader {
       ds.path = path;
       YamlReader x(item, path, file_, d_);
       if (!x.valid()) return;
-      ds.name = x.required_string("name");
+      ds.name = x.required_name("name");
       require(x, "type", "impulse, pull or force_profile");
       const std::string type = x.choice("type", {"impulse", "pull", "force_profile"}, "");
       ds.object = x.string("object", ds.object);

@@ -113,7 +113,7 @@ EventSpec read_event(const YAML::Node& node, const std::string& path, const std:
   ev.path = path;
   YamlReader r(node, path, file, d);
   if (!r.valid()) return ev;
-  ev.name = r.required_string("name");
+  ev.name = r.required_name("name");
   // an invalid threshold is replaced by one that keeps the others' order, so that one
   // mistake gives one error
   const bool has_p = r.has("preparatory"), has_c = r.has("commitment"), has_h = r.has("hysteresis");
@@ -160,7 +160,7 @@ FeatureSpec read_feature(const YAML::Node& node, const std::string& path, const 
   f.path = path;
   YamlReader r(node, path, file, d);
   if (!r.valid()) return f;
-  f.name = r.required_string("name");
+  f.name = r.required_name("name");
   if (require(r, "type", "a feature type")) f.impl = read_plugin_node(node, path, file, d);
   f.impl.loc = f.loc;
   f.impl.path = path;
@@ -251,7 +251,7 @@ ConstraintSpec read_constraint(const YAML::Node& node, const std::string& path, 
   c.path = path;
   YamlReader r(node, path, file, d);
   if (!r.valid()) return c;
-  c.name = r.required_string("name");
+  c.name = r.required_name("name");
   if (require(r, "type", "a constraint type")) c.impl = read_plugin_node(node, path, file, d);
   c.impl.loc = c.loc;
   c.impl.path = path;
@@ -270,7 +270,7 @@ ChainSpec read_chain(const YAML::Node& node, const std::string& path, const std:
   ch.path = path;
   YamlReader r(node, path, file, d);
   if (!r.valid()) return ch;
-  ch.name = r.required_string("name");
+  ch.name = r.required_name("name");
   ch.entry = r.required_string("entry");
   require(r, "phases", "the names of the chain's phases");
   ch.phases = r.strings("phases");
@@ -286,7 +286,7 @@ PhaseSpec read_phase(const YAML::Node& node, const std::string& path, const std:
   ph.path = path;
   YamlReader r(node, path, file, d);
   if (!r.valid()) return ph;
-  ph.name = r.required_string("name");
+  ph.name = r.required_name("name");
   const std::string type = r.choice("type", {"action", "manager"}, "action");
   ph.type = type == "manager" ? PhaseType::kManager : PhaseType::kAction;
   ph.description = r.string("description");

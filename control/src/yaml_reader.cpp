@@ -4,7 +4,9 @@
 #include <yaml-cpp/eventhandler.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <sstream>
 
 #include "dexphase/control/text_file.hpp"
@@ -326,6 +328,34 @@ std::string YamlReader::required_string(const std::string& key) {
     return {};
   }
   return string(key);
+}
+
+std::string name_problem(const std::string& name) {
+  if (name.empty()) return "it is empty";
+  if (name.size() > kMaxNameLength)
+    return "it is " + std::to_string(name.size()) + " characters long, more than " + std::to_string(kMaxNameLength);
+  for (std::size_t i = 0; i < name.size(); ++i) {
+    const unsigned char c = static_cast<unsigned char>(name[i]);
+    if (std::isalnum(c) || c == '_' || (c == '-' && i > 0)) continue;
+    char shown_char[8];
+    if (c < 0x20 || c >= 0x7f)
+      std::snprintf(shown_char, sizeof shown_char, "\\x%02x", c);
+    else
+      std::snprintf(shown_char, sizeof shown_char, "`%c`", c);
+    return std::string("character ") + std::to_string(i + 1) + " is " + shown_char;
+  }
+  return {};
+}
+
+std::string YamlReader::required_name(const std::string& key) {
+  std::string v = required_string(key);
+  if (v.empty()) return v;
+  if (const std::string why = name_problem(v); !why.empty()) {
+    std::string printable;
+    for (const char ch : v) printable += (static_cast<unsigned char>(ch) < 0x20 || ch == 0x7f) ? '?' : ch;
+    error(key, "`" + printable + "` cannot be a name (" + why + "): expected " + kNameRule);
+  }
+  return v;
 }
 
 std::string YamlReader::choice(const std::string& key, const std::vector<std::string>& choices,

@@ -55,6 +55,14 @@ NumberRead read_number(const YAML::Node& node, double& out);
 // "expected WHAT, got "x"" with, for a non-finite value, the rule that it broke.
 std::string number_error(const YAML::Node& node, const std::string& what);
 
+// Names a scene declares: letters, digits, `_` and `-` (not first), at most 64 characters.
+inline constexpr std::size_t kMaxNameLength = 64;
+inline constexpr const char* kNameRule =
+    "1 to 64 letters, digits, `_` or `-` (not first): the name becomes a signals.csv column, a --set path "
+    "segment and part of file names";
+// Why `name` breaks that rule ("character 3 is `,`"), or empty when it does not.
+std::string name_problem(const std::string& name);
+
 class YamlReader {
  public:
   // `node` must be a map (a diagnostic is added when it is not, and every read then
@@ -80,6 +88,10 @@ class YamlReader {
   bool boolean(const std::string& key, bool def);
   std::string string(const std::string& key, const std::string& def = {});
   std::string required_string(const std::string& key);
+  // A required name of an element the scene declares (object, obstacle, phase, event...):
+  // it becomes a signals.csv column, a `--set` path segment and part of file names, so it
+  // must satisfy kNameRule (an error otherwise).
+  std::string required_name(const std::string& key);
   // One of `choices`; the error lists them.
   std::string choice(const std::string& key, const std::vector<std::string>& choices, const std::string& def);
   std::vector<double> numbers(const std::string& key, std::size_t expected_size = 0);  // 0: any size
