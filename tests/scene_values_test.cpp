@@ -241,7 +241,7 @@ TEST(SceneValues, ConstraintOnTimeInPhaseCompiles) {
 TEST(SceneNames, ACommaInAnObjectNameIsRefused) {
   // a comma would split the object's signals.csv columns
   expect_refused("grasp_cube.yaml", {"objects.object.name=a,b"},
-                 "objects.object.name: `a,b` cannot be a name (character 2 is `,`): expected 1 to 64 letters");
+                 "objects.a,b.name: `a,b` cannot be a name (character 2 is `,`): expected 1 to 64 letters");
 }
 
 TEST(SceneNames, ADotInAPhaseNameIsRefused) {
