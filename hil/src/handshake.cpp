@@ -1,5 +1,6 @@
 #include "dexphase/hil/handshake.hpp"
 
+#include <random>
 #include <sstream>
 
 namespace dexphase::hil {
@@ -17,6 +18,14 @@ Hello make_hello(Role role, std::string name, const control::HandModel& hand, co
   h.control_rate_hz = rate_hz;
   h.layout = layout;
   return h;
+}
+
+std::uint64_t make_nonce() {
+  std::random_device rd;
+  for (;;) {
+    const std::uint64_t n = (static_cast<std::uint64_t>(rd()) << 32) ^ static_cast<std::uint64_t>(rd());
+    if (n != 0) return n;
+  }
 }
 
 namespace {

@@ -32,7 +32,19 @@ struct Hello {
   double control_rate_hz = 0.0;
   control::SensorLayout layout;
   std::uint64_t session_id = 0;  // controller: a fresh id per session; plant: 0
+  // One owner per session (docs/hil.md, "Safety and security"): each side's Hello carries a
+  // fresh random nonce (make_nonce): the plant's is new for every session it can serve (a
+  // restarted plant has a new one), the controller's new for every session. The
+  // controller's Hello names the plant's nonce it answers in `peer_nonce`; a plant
+  // ignores a controller Hello that does not name its current nonce (an earlier
+  // session's, a stored transient-local one), so a session always starts from a fresh
+  // handshake. Transports carry both in full (64 bits).
+  std::uint64_t nonce = 0;
+  std::uint64_t peer_nonce = 0;  // controller: the plant's nonce it answers; plant: 0
 };
+
+// A fresh random 64-bit value, never 0 (std::random_device; not realtime).
+std::uint64_t make_nonce();
 
 // A Hello for `hand` at `rate_hz` (not realtime).
 Hello make_hello(Role role, std::string name, const control::HandModel& hand, const control::SensorLayout& layout,

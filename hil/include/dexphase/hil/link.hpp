@@ -58,7 +58,9 @@ class ControllerLink : public control::HandBackend {
   // --- not realtime ---
   // Publish our Hello (kept for a hand side that appears later).
   virtual void offer_hello(const Hello& mine) = 0;
-  // The hand side's Hello, waiting up to `timeout`; nullopt when none came.
+  // The next hand side's Hello offer not returned before (a Hello with a nonce not seen
+  // yet), waiting up to `timeout`; nullopt when none came. Two hand sides answering give
+  // two offers: the session refuses them both, naming both (controller_session.hpp).
   virtual std::optional<Hello> wait_peer_hello(std::chrono::nanoseconds timeout) = 0;
   // Tell the hand side that the handshake was refused and why.
   virtual void refuse(const std::string& reason) = 0;
@@ -95,7 +97,8 @@ class PlantLink {
 
   // --- cheap when nothing arrived (an atomic check); may allocate only when something
   //     did (session traffic is rare and never part of the steady active cycle) ---
-  // A controller's Hello that arrived since the last call.
+  // A controller's Hello offer (a new session id or nonce) that arrived since the last
+  // call; the session checks that it names this plant's nonce (Hello::peer_nonce).
   virtual std::optional<Hello> poll_peer_hello() = 0;
   // A session message from the controller that arrived since the last call.
   virtual std::optional<SessionMessage> poll_message() = 0;
