@@ -258,7 +258,8 @@ class ScriptedPlantLink : public hil::PlantLink {
  public:
   ScriptedPlantLink(hil::Hello controller, std::vector<HandCommand> commands, std::vector<std::uint64_t> sessions)
       : controller_(std::move(controller)), commands_(std::move(commands)), sessions_(std::move(sessions)) {}
-  void offer_hello(const hil::Hello&) override {}
+  // the plant's Hello: the controller's answers its nonce
+  void offer_hello(const hil::Hello& mine) override { controller_.peer_nonce = mine.nonce; }
   void send(const hil::SessionMessage& m) override {
     if (m.kind == hil::SessionMessage::Kind::kAccept) accepted_ = true;
   }
@@ -444,7 +445,13 @@ class NanFrameLink : public hil::ControllerLink {
     return active_;
   }
   void offer_hello(const hil::Hello&) override {}
-  std::optional<hil::Hello> wait_peer_hello(std::chrono::nanoseconds) override { return peer_; }
+  // one hand side: its Hello once
+  std::optional<hil::Hello> wait_peer_hello(std::chrono::nanoseconds) override {
+    if (hello_given_) return std::nullopt;
+    hello_given_ = true;
+    return peer_;
+  }
+  bool hello_given_ = false;
   void refuse(const std::string&) override {}
   bool peer_alive() const override { return true; }
   std::uint64_t echoed_command_sequence() const override { return 0; }

@@ -1,11 +1,12 @@
-// A rogue writer on the command topic: a plant (DdsPlantServer serving the grasp_cube
-// Bullet world's SimHand) and a controller (DdsHand) in session on their own DDS domain,
-// and a third participant with no part in the session writing the command topic with the
-// IDL's own type, as any Cyclone program could: NaN and infinite values, huge torques, an
-// old sequence number, another session's commands, the wrong joint count. The plant
-// applies none of them (the hand keeps the controller's last command), counts each by
-// reason, and a run of them puts the hand into its fallback with a reason naming the
-// refusal.
+// Commands the hand must never apply: a plant (DdsPlantServer serving the grasp_cube
+// Bullet world's SimHand) and a controller (DdsHand) in session on their own DDS domain.
+// A third participant with no part in the session writes the command topic with the IDL's
+// own type, as any Cyclone program could (NaN and infinite values, huge torques, an old
+// sequence number, a takeover with the session's id, another session's commands, the
+// wrong joint count): the plant drops every one as not from the session's controller
+// (wrong_sender) before any other check. The controller's own bad commands (a faulty
+// controller) are refused by reason, and a run of them puts the hand into its fallback
+// with a reason naming the refusal; another participant's flood never does.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -88,8 +89,12 @@ struct Rig {
     hand = std::make_unique<bridge::dds::DdsHand>(dds, layout);
     hil::Hello mine = hil::make_hello(hil::Role::kController, "controller (attack test)", *scene.hand, layout, rate);
     mine.session_id = session;
+    mine.nonce = hil::make_nonce();
+    // the handshake: the plant's Hello first, then ours answering its nonce
+    const std::optional<hil::Hello> plant_hello = hand->wait_peer_hello(20s);
+    EXPECT_TRUE(plant_hello.has_value());
+    if (plant_hello) mine.peer_nonce = plant_hello->nonce;
     hand->offer_hello(mine);
-    EXPECT_TRUE(hand->wait_peer_hello(20s).has_value());
     std::string why;
     activated = hand->activate(&why);
     EXPECT_TRUE(activated) << why;
@@ -113,9 +118,19 @@ struct Rig {
     max_tau = std::max(max_tau, c.tau_ff.cwiseAbs().maxCoeff());
   }
   // the controller's commands 1..n, each applied before the next (the plant keeps only the newest)
-  bool controller_writes(std::uint64_t n) {
-    for (std::uint64_t s = 1; s <= n; ++s)
+  bool controller_writes(std::uint64_t n) { return controller_writes_from(1, n); }
+  bool controller_writes_from(std::uint64_t first, std::uint64_t last) {
+    for (std::uint64_t s = first; s <= last; ++s)
       if (!hand->write(legit(s)) || !echoed(s)) return false;
+    return true;
+  }
+  // a command through the controller's own link (its participant and session), taken by
+  // the plant before this returns
+  bool own_write(const control::HandCommand& c) {
+    const std::uint64_t before = server->link().commands_received();
+    if (!hand->write(c)) return false;
+    if (!server->link().wait_for_command(before, 5s)) return false;
+    settle();
     return true;
   }
   // the controller's command: small torques, the mid-range setpoints
@@ -197,7 +212,30 @@ struct Rig {
   double max_tau = 0.0;
 };
 
-TEST(DdsCommandAttack, RogueCommandsAreRefusedCountedAndNeverApplied) {
+// the bad commands of one round: NaN torques, an infinite gain, huge torques, an old
+// sequence (the hand would go back to the first command), the wrong joint count
+std::vector<control::HandCommand> bad_round(const Rig& rig, std::uint64_t& seq) {
+  std::vector<control::HandCommand> out;
+  control::HandCommand c = rig.legit(++seq);
+  c.tau_ff.setConstant(kNaN);
+  out.push_back(c);
+  c = rig.legit(++seq);
+  c.kp[0] = kInf;
+  out.push_back(c);
+  c = rig.legit(++seq);
+  c.tau_ff.setConstant(1e6);
+  out.push_back(c);
+  c = rig.legit(1);
+  c.kp.setZero();
+  c.tau_ff.setZero();
+  out.push_back(c);
+  c = rig.legit(++seq);
+  c.resize(rig.layout.dof - 1);
+  out.push_back(c);
+  return out;
+}
+
+TEST(DdsCommandAttack, AnotherParticipantsCommandsNeverReachTheHand) {
   Rig rig(57, 0);
   ASSERT_TRUE(rig.activated);
   // the controller's commands 1..5
@@ -205,26 +243,21 @@ TEST(DdsCommandAttack, RogueCommandsAreRefusedCountedAndNeverApplied) {
 
   RogueWriter rogue(rig.dds.domain, rig.dds.prefix);
   std::uint64_t seq = 100;
+  int rogue_sent = 0;
   for (int round = 0; round < 3; ++round) {
-    control::HandCommand c = rig.legit(++seq);
-    c.tau_ff.setConstant(kNaN);  // NaN torques
-    ASSERT_TRUE(rig.rogue_write(rogue, rig.sample(c, rig.session)));
-    c = rig.legit(++seq);
-    c.kp[0] = kInf;  // an infinite gain
-    ASSERT_TRUE(rig.rogue_write(rogue, rig.sample(c, rig.session)));
-    c = rig.legit(++seq);
-    c.tau_ff.setConstant(1e6);  // huge torques
-    ASSERT_TRUE(rig.rogue_write(rogue, rig.sample(c, rig.session)));
-    c = rig.legit(1);  // an old sequence: the hand would go back to the first command
-    c.kp.setZero();
-    c.tau_ff.setZero();
-    ASSERT_TRUE(rig.rogue_write(rogue, rig.sample(c, rig.session)));
-    c = rig.legit(++seq);  // another session
-    c.q_des.setConstant(-1.49);
-    ASSERT_TRUE(rig.rogue_write(rogue, rig.sample(c, rig.session + 1)));
-    dexphase_msg_HandCommand wrong = rig.sample(rig.legit(++seq), rig.session);
-    wrong.dof = static_cast<std::uint16_t>(rig.layout.dof - 1);  // the wrong joint count
-    ASSERT_TRUE(rig.rogue_write(rogue, wrong));
+    // a third participant: the bad commands, a takeover with the right session id and a
+    // newer sequence (valid values), another session's command
+    for (const control::HandCommand& c : bad_round(rig, seq)) {
+      dexphase_msg_HandCommand m = rig.sample(c, rig.session);
+      if (c.tau_ff.size() != rig.layout.dof) m.dof = static_cast<std::uint16_t>(c.tau_ff.size());
+      ASSERT_TRUE(rig.rogue_write(rogue, m));
+      ++rogue_sent;
+    }
+    control::HandCommand takeover = rig.legit(++seq);
+    takeover.q_des.setConstant(-1.49);
+    ASSERT_TRUE(rig.rogue_write(rogue, rig.sample(takeover, rig.session)));
+    ASSERT_TRUE(rig.rogue_write(rogue, rig.sample(takeover, rig.session + 1)));
+    rogue_sent += 2;
   }
   // the hand still applies the controller's last command; its state stays finite
   EXPECT_EQ(rig.hand->echoed_command_sequence(), 5u);
@@ -239,11 +272,37 @@ TEST(DdsCommandAttack, RogueCommandsAreRefusedCountedAndNeverApplied) {
   EXPECT_LE(rig.max_tau, rig.legit(1).tau_ff.cwiseAbs().maxCoeff());
   EXPECT_TRUE(rig.world->frame().q.allFinite());
   EXPECT_EQ(r.commands.applied(), 5u);
+  // every one of them refused as not the session's controller's, before any other check
+  EXPECT_EQ(r.commands.refused(CommandRefusal::kWrongSender), static_cast<std::uint64_t>(rogue_sent));
+  EXPECT_EQ(r.commands.refused(), static_cast<std::uint64_t>(rogue_sent));
+  std::printf("observed: %llu applied, %s\n", static_cast<unsigned long long>(r.commands.applied()),
+              r.commands.counts_text().c_str());
+}
+
+TEST(DdsCommandAttack, TheControllersOwnBadCommandsAreRefusedByReasonAndNeverApplied) {
+  Rig rig(57, 0);
+  ASSERT_TRUE(rig.activated);
+  ASSERT_TRUE(rig.controller_writes(5));
+  // a faulty controller (its own participant and session): each bad command is checked
+  std::uint64_t seq = 100;
+  for (int round = 0; round < 3; ++round)
+    for (const control::HandCommand& c : bad_round(rig, seq)) ASSERT_TRUE(rig.own_write(c));
+  EXPECT_EQ(rig.hand->echoed_command_sequence(), 5u);
+  EXPECT_EQ(rig.non_finite_frames, 0);
+  rig.hand->deactivate();
+  rig.plant.join();
+  const hil::PlantResult& r = rig.result;
+  EXPECT_EQ(r.end, hil::PlantEnd::kStopped) << r.reason;
+  EXPECT_EQ(rig.applied, (std::vector<std::uint64_t>{1, 2, 3, 4, 5}));
+  EXPECT_EQ(rig.non_finite_applied, 0);
+  EXPECT_LE(rig.max_tau, rig.legit(1).tau_ff.cwiseAbs().maxCoeff());
+  EXPECT_EQ(r.commands.applied(), 5u);
   EXPECT_EQ(r.commands.refused(CommandRefusal::kNonFinite), 6u);
   EXPECT_EQ(r.commands.refused(CommandRefusal::kOutOfRange), 3u);
   EXPECT_EQ(r.commands.refused(CommandRefusal::kStaleSequence), 3u);
-  EXPECT_EQ(r.commands.refused(CommandRefusal::kWrongSession), 3u);
   EXPECT_EQ(r.commands.refused(CommandRefusal::kSizeMismatch), 3u);
+  EXPECT_EQ(r.commands.refused(CommandRefusal::kWrongSession), 0u);
+  EXPECT_EQ(r.commands.refused(CommandRefusal::kWrongSender), 0u);
   std::printf("observed: %llu applied, %s\n", static_cast<unsigned long long>(r.commands.applied()),
               r.commands.counts_text().c_str());
 }
@@ -252,22 +311,31 @@ TEST(DdsCommandAttack, AFloodOfNaNCommandsHoldsTheHandAndEndsTheSessionNamingThe
   Rig rig(58, 8);
   ASSERT_TRUE(rig.activated);
   ASSERT_TRUE(rig.controller_writes(3));
+  // another participant's flood does not end the owner's session (it is not the owner's run)
   RogueWriter rogue(rig.dds.domain, rig.dds.prefix);
   std::uint64_t seq = 1000;
-  for (int k = 0; k < 8; ++k) {
+  for (int k = 0; k < 20; ++k) {
     control::HandCommand c = rig.legit(++seq);
     c.tau_ff[0] = kNaN;
     ASSERT_TRUE(rig.rogue_write(rogue, rig.sample(c, rig.session)));
+  }
+  ASSERT_TRUE(rig.controller_writes_from(4, 4)) << "the session goes on after the rogue flood";
+  // the controller's own run of 8 refused commands is a fallback
+  for (int k = 0; k < 8; ++k) {
+    control::HandCommand c = rig.legit(++seq);
+    c.tau_ff[0] = kNaN;
+    ASSERT_TRUE(rig.own_write(c));
   }
   rig.plant.join();
   const hil::PlantResult& r = rig.result;
   EXPECT_EQ(r.end, hil::PlantEnd::kRefused);
   EXPECT_EQ(r.reason, "8 consecutive commands refused: non_finite (joint " + rig.scene.hand->dof_names()[0] +
                           " tau_ff nan); held position");
-  EXPECT_EQ(r.commands.applied(), 3u);
+  EXPECT_EQ(r.commands.applied(), 4u);
   EXPECT_EQ(r.commands.refused(CommandRefusal::kNonFinite), 8u);
+  EXPECT_EQ(r.commands.refused(CommandRefusal::kWrongSender), 20u);
   // the controller's commands, then the plant's hold (sequence 0)
-  EXPECT_EQ(rig.applied, (std::vector<std::uint64_t>{1, 2, 3, 0}));
+  EXPECT_EQ(rig.applied, (std::vector<std::uint64_t>{1, 2, 3, 4, 0}));
   EXPECT_EQ(rig.non_finite_applied, 0);
   EXPECT_LE(rig.max_tau, rig.legit(1).tau_ff.cwiseAbs().maxCoeff());
   EXPECT_TRUE(rig.world->frame().q.allFinite());

@@ -247,7 +247,12 @@ class ScriptedLink : public ControllerLink {
   }
   bool write(const control::HandCommand&) override { return active_; }
   void offer_hello(const Hello&) override {}
-  std::optional<Hello> wait_peer_hello(std::chrono::nanoseconds) override { return peer_; }
+  // one hand side: its Hello once
+  std::optional<Hello> wait_peer_hello(std::chrono::nanoseconds) override {
+    if (hello_given_) return std::nullopt;
+    hello_given_ = true;
+    return peer_;
+  }
   void refuse(const std::string&) override {}
   bool peer_alive() const override { return true; }
   std::uint64_t echoed_command_sequence() const override { return 0; }
@@ -257,6 +262,7 @@ class ScriptedLink : public ControllerLink {
   int fault_at_;
   int reads_ = 0;
   bool active_ = false;
+  bool hello_given_ = false;
 };
 
 TEST(ControllerSession, ALinkFaultWithAReasonIsTheSafePhasesReason) {

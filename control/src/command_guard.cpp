@@ -41,6 +41,7 @@ const char* to_string(CommandRefusal r) {
     case CommandRefusal::kSizeMismatch: return "size_mismatch";
     case CommandRefusal::kNonFinite: return "non_finite";
     case CommandRefusal::kOutOfRange: return "out_of_range";
+    case CommandRefusal::kWrongSender: return "wrong_sender";
   }
   return "?";
 }
@@ -147,6 +148,7 @@ std::string describe(const CommandVerdict& v, const std::vector<std::string>& jo
       return s + " (sequence " + std::to_string(v.got) + ", last applied " + std::to_string(v.expected) + ")";
     case CommandRefusal::kSizeMismatch:
       return s + " (" + number(v.value) + " joints, the hand has " + number(v.limit) + ")";
+    case CommandRefusal::kWrongSender: return s + " (not from the session's controller)";
     default: break;
   }
   std::string joint = v.dof >= 0 && v.dof < static_cast<int>(joint_names.size())
@@ -211,6 +213,11 @@ CommandVerdict CommandGuard::admit(const HandCommand& cmd, std::uint64_t session
     last_ = v;
   }
   return v;
+}
+
+void CommandGuard::count_wrong_sender(std::uint64_t n) {
+  counts_[static_cast<std::size_t>(CommandRefusal::kWrongSender)] += n;
+  refused_total_ += n;
 }
 
 std::string CommandGuard::counts_json() const {

@@ -50,7 +50,11 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
     if (log_) log_->note(kind, nanoseconds(0), text);
   };
 
-  // handshake
+  // handshake: announce ourselves (peer_nonce 0: no plant answers that), take the hand
+  // side's Hello, listen a while for a second one, then answer the one plant by its nonce
+  if (mine_.session_id == 0) mine_.session_id = make_nonce();
+  if (mine_.nonce == 0) mine_.nonce = make_nonce();
+  mine_.peer_nonce = 0;
   link_.offer_hello(mine_);
   note("hello", "offered: " + mine_.name + ", hand " + mine_.hand_name + " " + mine_.hand_model_hash);
   std::optional<Hello> peer = link_.wait_peer_hello(options_.handshake_timeout);
@@ -62,6 +66,19 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
   }
   res.peer = *peer;
   note("hello", "hand side: " + peer->name + ", hand " + peer->hand_name + " " + peer->hand_model_hash);
+  const nanoseconds listen_until = monotonic_now() + options_.second_plant_window;
+  for (nanoseconds now = monotonic_now(); now < listen_until; now = monotonic_now()) {
+    const std::optional<Hello> other = link_.wait_peer_hello(listen_until - now);
+    if (!other) break;
+    if (other->nonce == peer->nonce) continue;
+    res.end = SessionEnd::kRefused;
+    res.reason = "two hand sides answered: " + std::string(to_string(peer->role)) + " \"" + peer->name + "\" and " +
+                 to_string(other->role) + " \"" + other->name +
+                 "\"; a session has one hand side: refusing both (give each its own DDS domain, topic prefix or bus)";
+    link_.refuse(res.reason);
+    note("refused", res.reason);
+    return res;
+  }
   const std::string mismatch = handshake_mismatch(mine_, *peer);
   if (!mismatch.empty()) {
     link_.refuse(mismatch);
@@ -70,6 +87,8 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
     note("refused", res.reason);
     return res;
   }
+  mine_.peer_nonce = peer->nonce;
+  link_.offer_hello(mine_);
   std::string why;
   if (!link_.activate(&why)) {
     res.end = SessionEnd::kRefused;

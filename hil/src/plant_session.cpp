@@ -43,8 +43,18 @@ void log_refusal_counts(SessionLog* log, nanoseconds t, const control::CommandGu
   e.c = static_cast<double>(g.refused(control::CommandRefusal::kSizeMismatch));
   e.d = static_cast<double>(g.refused(control::CommandRefusal::kNonFinite));
   e.e = static_cast<double>(g.refused(control::CommandRefusal::kOutOfRange));
+  e.n = g.refused(control::CommandRefusal::kWrongSender);
   log->push(e);
 }
+
+std::string hex_id(std::uint64_t v) {
+  char buf[24];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+
+// how long a matched Hello holds the hand for its controller's activation
+constexpr nanoseconds kMatchHold = std::chrono::seconds(3);
 
 }  // namespace
 
@@ -79,6 +89,9 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
   std::string fallback_reason;  // a fallback's reason when it names refused commands (set on that path only)
   PlantEnd fallback_end = PlantEnd::kWatchdog;
 
+  // a fresh nonce: a controller's Hello must name it (a restarted plant never resumes a session)
+  mine_.nonce = make_nonce();
+  mine_.peer_nonce = 0;
   link_.offer_hello(mine_);
   const std::string warning = apply_realtime(options_.rt);
   if (!warning.empty()) {
@@ -92,6 +105,14 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
   std::uint64_t matched = 0;  // session id of the last controller Hello that matched
   std::uint64_t active = 0;   // the active session
   std::string matched_name;
+  nanoseconds matched_at{0}, active_since{0};
+  // sessions refused because the hand was in use (their activations are ignored)
+  std::array<std::uint64_t, 8> turned_away{};
+  std::size_t turned_away_next = 0;
+  std::uint64_t ignored_logged = 0;  // the last session whose stale Hello was noted
+  std::uint64_t others_seen = 0;     // link_.commands_from_others() at the last cycle
+  bool wrong_sender_logged = false;
+  std::uint64_t fallback_session = 0;  // the session a fallback ended (its controller may still stop it)
   std::optional<SessionMessage> pending;  // an activation waiting for its Hello
   std::uint64_t pending_id = 0;
   nanoseconds pending_since{0};
@@ -102,6 +123,19 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
   bool world_running = !options_.pause_until_first_command;
   std::uint64_t skipped_seen = 0;
   nanoseconds t{0};
+
+  // the session is over: a new nonce, so that only a fresh handshake starts the next one
+  auto new_handshake = [&] {
+    mine_.nonce = make_nonce();
+    link_.offer_hello(mine_);
+    matched = 0;
+    matched_name.clear();
+  };
+  auto was_turned_away = [&](std::uint64_t id) {
+    for (std::uint64_t x : turned_away)
+      if (x != 0 && x == id) return true;
+    return false;
+  };
 
   // an activation restarts a simulated plant's world first (PlantOptions::on_activate)
   auto restart_and_activate = [&](std::string* why) {
@@ -130,8 +164,30 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
 
     // session traffic (rare: may allocate when something arrived)
     if (std::optional<Hello> h = link_.poll_peer_hello()) {
+      // the hand's owner: the active session's controller, or the one whose Hello matched
+      // a moment ago and is activating
+      const std::uint64_t owner = active != 0 ? active : (matched != 0 && woke - matched_at < kMatchHold ? matched : 0);
       const std::string mismatch = handshake_mismatch(*h, mine_);
-      if (!mismatch.empty()) {
+      if (h->peer_nonce != mine_.nonce) {
+        // a controller's announcement (peer_nonce 0), or a Hello of another handshake: an
+        // earlier session of this plant, another plant, a stored (transient-local) sample
+        if (h->peer_nonce != 0 && h->session_id != ignored_logged && log_) {
+          ignored_logged = h->session_id;
+          log_->note("ignored", t, "the Hello of " + h->name + " (session " + hex_id(h->session_id) +
+                                       ") answers another handshake (not this plant's current nonce)");
+        }
+      } else if (owner != 0 && h->session_id != owner) {
+        const std::string why = "the hand is in use: it serves " + matched_name + ", session " + hex_id(owner) +
+                                (active != 0 ? ", active since " + std::to_string(seconds(active_since)) + " s"
+                                             : std::string(", activating")) +
+                                "; refused " + h->name + ", session " + hex_id(h->session_id);
+        link_.send({SessionMessage::Kind::kRefuse, Role::kPlant, h->session_id, why});
+        turned_away[turned_away_next++ % turned_away.size()] = h->session_id;
+        ++res.refused;
+        res.last_refusal = why;
+        std::fprintf(stderr, "dexphase plant: %s\n", why.c_str());
+        if (log_) log_->note("refused", t, why);
+      } else if (!mismatch.empty()) {
         link_.send({SessionMessage::Kind::kRefuse, Role::kPlant, h->session_id, mismatch});
         ++res.refused;
         res.last_refusal = mismatch;
@@ -140,6 +196,7 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
       } else {
         matched = h->session_id;
         matched_name = h->name;
+        matched_at = woke;
         if (log_) log_->note("hello", t, "matched " + h->name);
       }
     }
@@ -150,7 +207,10 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
     if (!m && pending && (pending->session_id == matched || woke - pending_since > std::chrono::seconds(1)))
       m = std::exchange(pending, std::nullopt);
     if (m) {
-      if (m->kind == SessionMessage::Kind::kActivate) {
+      if (m->kind == SessionMessage::Kind::kActivate && (was_turned_away(m->session_id) ||
+                                                          (active != 0 && m->session_id == active))) {
+        // a controller told the hand is in use, or a repeated activation: nothing changes
+      } else if (m->kind == SessionMessage::Kind::kActivate) {
         std::string why;
         if (m->session_id != 0 && m->session_id != matched && !pending && pending_id != m->session_id) {
           pending = *m;
@@ -163,6 +223,7 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
           link_.send({SessionMessage::Kind::kRefuse, Role::kPlant, m->session_id, "the hand refused: " + why});
         } else {
           active = m->session_id;
+          active_since = t;
           guard.start_session(active);
           state = control::HandState::kActive;
           if (options_.pause_until_first_command) world_running = false;
@@ -174,18 +235,33 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
           if (log_) log_->session(t, "active", "the controller activated the hand");
           if (log_) log_->note("activated", t, "active for " + matched_name);
         }
-      } else if (m->kind == SessionMessage::Kind::kStop && m->session_id == active && active != 0) {
+      } else if (m->kind == SessionMessage::Kind::kStop && m->session_id != 0 &&
+                 (m->session_id == active || (fallback && m->session_id == fallback_session))) {
         hand_.deactivate();
         state = control::HandState::kInactive;
         active = 0;
         guard.start_session(0);
         fallback = false;
+        new_handshake();
         if (log_) log_->session(t, "inactive", "the controller ended the session");
         if (options_.once) {
           res.end = PlantEnd::kStopped;
           res.reason = "the controller ended the session";
           end_now = true;
         }
+      }
+    }
+
+    // commands another participant sent (the transport kept them from the hand)
+    if (const std::uint64_t others = link_.commands_from_others(); others != others_seen) {
+      guard.count_wrong_sender(others - others_seen);
+      others_seen = others;
+      if (!wrong_sender_logged) {
+        wrong_sender_logged = true;
+        control::CommandVerdict v;
+        v.reason = control::CommandRefusal::kWrongSender;
+        v.field = "sender";
+        log_refusal(log_, t, v, guard.refused(v.reason));
       }
     }
 
@@ -237,6 +313,11 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
         fallback_at = woke;
         res.watchdog_latency_s = seconds(woke - last_cmd_at);
         state = control::HandState::kStopping;
+        // the session is over for its controller; only a new handshake ends the fallback
+        fallback_session = active;
+        active = 0;
+        guard.start_session(0);
+        new_handshake();
         if (options_.fallback == Fallback::kRelax) {
           hand_.deactivate();
         } else {

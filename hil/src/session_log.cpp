@@ -154,7 +154,7 @@ std::string SessionLog::format(const LogEntry& e) const {
     }
     case LogEntry::Kind::kCommandsRefused:
       s += "\"commands_refused\"" + times + ",\"wrong_session\":" + num(e.a) + ",\"stale_sequence\":" + num(e.b) +
-           ",\"size_mismatch\":" + num(e.c) + ",\"non_finite\":" + num(e.d) + ",\"out_of_range\":" + num(e.e);
+           ",\"size_mismatch\":" + num(e.c) + ",\"non_finite\":" + num(e.d) + ",\"out_of_range\":" + num(e.e) + ",\"wrong_sender\":" + std::to_string(e.n);
       break;
     case LogEntry::Kind::kRecord: {
       const control::Record& r = e.record;

@@ -196,6 +196,8 @@ bool encode_hello(const hil::Hello& h, dexphase_msg_Hello& out) {
   bool ok = true;
   out.role = h.role == hil::Role::kController ? 0 : 1;
   out.session_id = h.session_id;
+  out.nonce = h.nonce;
+  out.peer_nonce = h.peer_nonce;
   out.protocol_version = h.protocol_version;
   copy_string(out.name, h.name);
   ok &= copy_string(out.hand_name, h.hand_name);
@@ -215,6 +217,8 @@ hil::Hello decode_hello(const dexphase_msg_Hello& m) {
   hil::Hello h;
   h.role = m.role == 0 ? hil::Role::kController : hil::Role::kPlant;
   h.session_id = m.session_id;
+  h.nonce = m.nonce;
+  h.peer_nonce = m.peer_nonce;
   h.protocol_version = m.protocol_version;
   h.name = to_string(m.name);
   h.hand_name = to_string(m.hand_name);

@@ -4,7 +4,10 @@
 
 #include <array>
 #include <random>
+#include <mutex>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "dexphase/bridge/dds/codec.hpp"
 #include "dexphase/hil/mailbox.hpp"
@@ -50,6 +53,15 @@ struct DdsHand::Impl {
   detail::PeerHeartbeat heartbeat;  // the other side's heartbeats
   std::atomic<std::uint64_t> bad{0};
   std::atomic<std::uint64_t> heartbeats{0};
+  // one hand side per session: the participant of the plant whose Hello we answered
+  // (set by offer_hello, 0 before); state samples of any other writer are dropped
+  std::atomic<std::uint64_t> plant_participant{0};
+  std::atomic<std::uint64_t> foreign_states{0};
+  detail::SenderCache state_sender;  // the state listener's own
+  std::mutex hello_mutex;            // plant Hellos seen: nonce -> participant
+  std::array<std::pair<std::uint64_t, std::uint64_t>, 16> hello_senders{};
+  std::size_t hello_senders_next = 0;
+  std::vector<std::uint64_t> returned_nonces;  // wait_peer_hello's (the caller's thread)
 
   // tick side
   std::atomic<bool> local_active{false};
@@ -78,6 +90,11 @@ void on_state(dds_entity_t rd, void* arg) {
     dds_sample_info_t info;
     if (dds_take(rd, buf, &info, 1, 1) <= 0) break;
     if (!info.valid_data) continue;
+    const std::uint64_t plant = s->plant_participant.load(std::memory_order_acquire);
+    if (plant != 0 && s->state_sender.of(rd, info.publication_handle) != plant) {
+      s->foreign_states.fetch_add(1, std::memory_order_relaxed);  // another hand side's frame
+      continue;
+    }
     b.received = hil::monotonic_now();
     s->rx_session.store(b.msg.session_id, std::memory_order_release);
     s->rx.publish();
@@ -96,8 +113,15 @@ void on_hello(dds_entity_t rd, void* arg) {
   dexphase_msg_Hello m{};
   void* buf[1] = {&m};
   dds_sample_info_t info;
-  while (dds_take(rd, buf, &info, 1, 1) > 0)
-    if (info.valid_data && m.role == 1) s->hellos.push(decode_hello(m));
+  while (dds_take(rd, buf, &info, 1, 1) > 0) {
+    if (!info.valid_data || m.role != 1) continue;
+    const std::uint64_t who = detail::writer_participant(rd, info.publication_handle);
+    {
+      std::lock_guard<std::mutex> lock(s->hello_mutex);
+      s->hello_senders[s->hello_senders_next++ % s->hello_senders.size()] = {m.nonce, who};
+    }
+    s->hellos.push(decode_hello(m));
+  }
 }
 
 void on_session(dds_entity_t rd, void* arg) {
@@ -127,7 +151,7 @@ DdsHand::DdsHand(const DdsOptions& options, const control::SensorLayout& layout)
   s.heartbeat_reader = detail::heartbeat_reader(p, s.heartbeat);
   l = dds_create_listener(&s);
   dds_lset_data_available(l, on_hello);
-  s.hello_reader = p.reader(p.topics().hello, p.hello_qos(), l);
+  s.hello_reader = p.reader(p.topics().hello, p.hello_qos(false), l);
   dds_delete_listener(l);
   l = dds_create_listener(&s);
   dds_lset_data_available(l, on_session);
@@ -183,6 +207,12 @@ void DdsHand::offer_hello(const hil::Hello& mine) {
     id = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^ static_cast<std::uint64_t>(getpid());
   }
   s.session_id.store(id);
+  if (mine.peer_nonce != 0) {
+    // from now on, only the answered plant's state samples count
+    std::lock_guard<std::mutex> lock(s.hello_mutex);
+    for (const auto& [nonce, who] : s.hello_senders)
+      if (nonce == mine.peer_nonce && who != 0) s.plant_participant.store(who, std::memory_order_release);
+  }
   hil::Hello h = mine;
   h.session_id = id;
   dexphase_msg_Hello m{};
@@ -191,7 +221,15 @@ void DdsHand::offer_hello(const hil::Hello& mine) {
 }
 
 std::optional<hil::Hello> DdsHand::wait_peer_hello(std::chrono::nanoseconds timeout) {
-  return impl_->hellos.wait(timeout, [](const hil::Hello& h) { return h.role == hil::Role::kPlant; });
+  Impl& s = *impl_;
+  std::optional<hil::Hello> h = s.hellos.wait(timeout, [&s](const hil::Hello& x) {
+    if (x.role != hil::Role::kPlant) return false;
+    for (std::uint64_t n : s.returned_nonces)
+      if (n == x.nonce) return false;
+    return true;
+  });
+  if (h) s.returned_nonces.push_back(h->nonce);
+  return h;
 }
 
 void DdsHand::refuse(const std::string& reason) {
@@ -303,5 +341,6 @@ bool DdsHand::wait_for_state(std::uint64_t seen, std::chrono::nanoseconds timeou
 
 std::uint64_t DdsHand::deadline_misses() const { return impl_->heartbeat.deadline_misses.load(); }
 std::uint64_t DdsHand::bad_samples() const { return impl_->bad.load(); }
+std::uint64_t DdsHand::foreign_states() const { return impl_->foreign_states.load(); }
 
 }  // namespace dexphase::bridge::dds

@@ -1,5 +1,9 @@
 #include "dexphase/bridge/dds/dds_plant_server.hpp"
 
+#include <array>
+#include <mutex>
+#include <utility>
+
 #include "dexphase/bridge/dds/codec.hpp"
 #include "dexphase/hil/mailbox.hpp"
 #include "dexphase/hil/rt_loop.hpp"
@@ -31,6 +35,14 @@ struct DdsPlantLink::Impl {
   std::atomic<std::uint64_t> bad{0};
   std::atomic<std::uint64_t> heartbeats{0};
   std::atomic<std::uint8_t> state{0};
+  // one owner per session: the participant of the controller whose session was accepted
+  // (0 before); command samples of any other writer are dropped and counted
+  std::atomic<std::uint64_t> owner{0};
+  std::atomic<std::uint64_t> from_others{0};
+  detail::SenderCache command_sender;  // the command listener's own
+  std::mutex hello_mutex;              // controller Hellos seen: session id -> participant
+  std::array<std::pair<std::uint64_t, std::uint64_t>, 16> hello_senders{};
+  std::size_t hello_senders_next = 0;
   hil::PlantLink::CommandOrigin origin;  // of the command take_command returned last
   void (*hook)(void*) = nullptr;
   void* hook_arg = nullptr;
@@ -46,6 +58,13 @@ void on_command(dds_entity_t rd, void* arg) {
     dds_sample_info_t info;
     if (dds_take(rd, buf, &info, 1, 1) <= 0) break;
     if (!info.valid_data) continue;
+    const std::uint64_t owner = s->owner.load(std::memory_order_acquire);
+    if (owner != 0 && s->command_sender.of(rd, info.publication_handle) != owner) {
+      // not the session's controller: never displaces its command (counted: wrong_sender)
+      s->from_others.fetch_add(1, std::memory_order_relaxed);
+      s->command_signal.bump();
+      continue;
+    }
     s->rx.publish();
     s->command_signal.bump();
     if (s->hook) s->hook(s->hook_arg);
@@ -63,8 +82,15 @@ void on_hello(dds_entity_t rd, void* arg) {
   dexphase_msg_Hello m{};
   void* buf[1] = {&m};
   dds_sample_info_t info;
-  while (dds_take(rd, buf, &info, 1, 1) > 0)
-    if (info.valid_data && m.role == 0) s->hellos.push(decode_hello(m));
+  while (dds_take(rd, buf, &info, 1, 1) > 0) {
+    if (!info.valid_data || m.role != 0) continue;
+    const std::uint64_t who = detail::writer_participant(rd, info.publication_handle);
+    {
+      std::lock_guard<std::mutex> lock(s->hello_mutex);
+      s->hello_senders[s->hello_senders_next++ % s->hello_senders.size()] = {m.session_id, who};
+    }
+    s->hellos.push(decode_hello(m));
+  }
 }
 
 void on_session(dds_entity_t rd, void* arg) {
@@ -94,7 +120,7 @@ DdsPlantLink::DdsPlantLink(const DdsOptions& options, const control::SensorLayou
   s.heartbeat_reader = detail::heartbeat_reader(p, s.heartbeat);
   l = dds_create_listener(&s);
   dds_lset_data_available(l, on_hello);
-  s.hello_reader = p.reader(p.topics().hello, p.hello_qos(), l);
+  s.hello_reader = p.reader(p.topics().hello, p.hello_qos(false), l);
   dds_delete_listener(l);
   l = dds_create_listener(&s);
   dds_lset_data_available(l, on_session);
@@ -129,10 +155,21 @@ void DdsPlantLink::offer_hello(const hil::Hello& mine) {
 }
 
 void DdsPlantLink::send(const hil::SessionMessage& m) {
-  if (m.kind == hil::SessionMessage::Kind::kAccept) impl_->accepted.store(m.session_id);
-  dexphase_msg_Session s{};
-  encode_session(m, s);
-  dds_write(impl_->session_writer, &s);
+  Impl& s = *impl_;
+  if (m.kind == hil::SessionMessage::Kind::kAccept) {
+    // the accepted session's controller owns the hand: its participant is the only sender
+    std::uint64_t who = 0;
+    {
+      std::lock_guard<std::mutex> lock(s.hello_mutex);
+      for (const auto& [session, sender] : s.hello_senders)
+        if (session == m.session_id && sender != 0) who = sender;
+    }
+    s.owner.store(who, std::memory_order_release);
+    s.accepted.store(m.session_id);
+  }
+  dexphase_msg_Session out{};
+  encode_session(m, out);
+  dds_write(s.session_writer, &out);
 }
 
 std::optional<hil::Hello> DdsPlantLink::poll_peer_hello() { return impl_->hellos.pop(); }
@@ -155,6 +192,9 @@ bool DdsPlantLink::take_command(control::HandCommand& out) {
 }
 
 hil::PlantLink::CommandOrigin DdsPlantLink::command_origin() const { return impl_->origin; }
+std::uint64_t DdsPlantLink::commands_from_others() const {
+  return impl_->from_others.load(std::memory_order_relaxed);
+}
 
 void DdsPlantLink::publish_state(const control::SensorFrame& frame, std::uint64_t echoed_command_sequence,
                                  control::HandState state) {

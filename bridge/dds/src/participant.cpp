@@ -85,10 +85,22 @@ dds_qos_t* Participant::stream_qos(bool writer) const {
   return q;
 }
 
-dds_qos_t* Participant::hello_qos() const {
+std::uint64_t writer_participant(dds_entity_t reader, dds_instance_handle_t publication) {
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, publication);
+  if (!ep) return 0;
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char b : ep->participant_key.v) {
+    h ^= b;
+    h *= 1099511628211ull;
+  }
+  dds_builtintopic_free_endpoint(ep);
+  return h == 0 ? 1 : h;
+}
+
+dds_qos_t* Participant::hello_qos(bool writer) const {
   dds_qos_t* q = dds_create_qos();
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, writer ? 1 : 16);
   dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
   return q;
 }

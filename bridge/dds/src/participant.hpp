@@ -72,7 +72,9 @@ class Participant {
   // state, command: best-effort, keep-last 1, volatile, automatic liveliness (no deadline:
   // see participant.cpp), XCDR1 written, XCDR1/XCDR2 read
   dds_qos_t* stream_qos(bool writer) const;
-  dds_qos_t* hello_qos() const;     // reliable, transient-local, keep-last 1 per role
+  // reliable, transient-local; writers keep-last 1 per role, readers keep-last 16 (two
+  // sides of one role writing at once are both seen: one owner per session)
+  dds_qos_t* hello_qos(bool writer = true) const;
   dds_qos_t* session_qos() const;   // reliable, transient-local, keep-last 16
   dds_qos_t* events_qos() const;    // reliable, keep-last 256
   // best-effort, keep-last 1, deadline liveliness_lease (no finite lease); readers ignore
@@ -101,6 +103,25 @@ struct PeerHeartbeat {
   bool ok() const {
     return !stale.load(std::memory_order_acquire) &&
            (!seen.load(std::memory_order_acquire) || alive.load(std::memory_order_acquire));
+  }
+};
+
+// Who wrote a sample: a digest of the participant GUID of the matched writer
+// `publication` of `reader` (FNV-1a over its 16 bytes; 0 when unknown). Not realtime:
+// Cyclone allocates the endpoint description; callers cache it per publication handle.
+std::uint64_t writer_participant(dds_entity_t reader, dds_instance_handle_t publication);
+
+// The sender of a sample a listener took, as writer_participant, cached for the last
+// publication handle seen (one listener thread per reader: not shared).
+struct SenderCache {
+  dds_instance_handle_t handle = 0;
+  std::uint64_t participant = 0;
+  std::uint64_t of(dds_entity_t reader, dds_instance_handle_t publication) {
+    if (publication != handle) {
+      handle = publication;
+      participant = writer_participant(reader, publication);
+    }
+    return participant;
   }
 };
 

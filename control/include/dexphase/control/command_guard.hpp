@@ -34,9 +34,11 @@ enum class CommandRefusal : std::uint8_t {
   kSizeMismatch,   // vectors not sized for the hand
   kNonFinite,      // NaN or infinity
   kOutOfRange,     // beyond a joint's limit or a gain cap
+  kWrongSender,    // not from the session's controller (a transport that knows the sender: DDS)
 };
-constexpr int kCommandRefusalKinds = 6;  // including kNone
-// "none", "wrong_session", "stale_sequence", "size_mismatch", "non_finite", "out_of_range"
+constexpr int kCommandRefusalKinds = 7;  // including kNone
+// "none", "wrong_session", "stale_sequence", "size_mismatch", "non_finite", "out_of_range",
+// "wrong_sender"
 const char* to_string(CommandRefusal r);
 
 // True when serial number `a` is newer than `b` on a `bits`-wide field (RFC 1982: newer
@@ -106,6 +108,11 @@ class CommandGuard {
   // is not the hand's. Checked in order: session, size, sequence, values. On ok() the
   // command counts as the last applied.
   CommandVerdict admit(const HandCommand& cmd, std::uint64_t session_id, int carried_dof = -1);
+  // `n` commands the transport refused before they reached admit() because they did not
+  // come from the session's controller (kWrongSender; realtime). They are counted, but they
+  // neither end the consecutive run of the controller's own commands nor extend it: another
+  // participant's traffic cannot end the owner's session.
+  void count_wrong_sender(std::uint64_t n);
 
   std::uint64_t session() const { return session_; }
   std::uint64_t applied() const { return applied_; }

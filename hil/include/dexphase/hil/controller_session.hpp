@@ -1,8 +1,12 @@
 // ControllerSession: runs a task against a remote hand through a ControllerLink, paced by
 // the wall clock.
 //
-//   handshake   offer our Hello, wait for the hand side's, check (handshake_mismatch);
-//               a mismatch is refused (link.refuse) and the session ends: refused
+//   handshake   offer our Hello (a fresh session id and nonce), wait for the hand side's,
+//               listen `second_plant_window` for a second hand side (two answering: both
+//               refused, naming both), check (handshake_mismatch; a mismatch is refused with
+//               link.refuse and the session ends: refused), then offer our Hello again
+//               naming the hand side's nonce (Hello::peer_nonce): only that plant answers
+//               it, and only in this handshake
 //   activate    link.activate(); wait for the first sensor frame
 //   loop        at t = k / rate (session time, absolute deadlines):
 //                 read the newest frame (feeds the state watchdog; round trip from the
@@ -41,6 +45,9 @@ struct ControllerOptions {
   double duration_s = 10.0;                     // longest session time (s)
   std::chrono::nanoseconds state_timeout = std::chrono::milliseconds(50);  // stale state -> safe phase
   std::chrono::nanoseconds handshake_timeout = std::chrono::seconds(10);   // wait for the hand's Hello
+  // after the first hand side's Hello, listen this long for a second one (refused: a
+  // session has one hand side); longer than the slowest transport's Hello period (CAN 2 Hz)
+  std::chrono::nanoseconds second_plant_window = std::chrono::milliseconds(700);
   double safe_hold_s = 0.25;                    // keep commanding the safe phase this long, then end
   // when no fresh frame is there at the deadline, poll for it this long (a fraction of a
   // period) before ticking with the previous one: the hand's clock runs at the same rate

@@ -117,6 +117,11 @@ class PlantLink {
     int dof = -1;
   };
   virtual CommandOrigin command_origin() const = 0;
+  // Commands the transport refused before take_command() because they did not come from
+  // the controller the session belongs to (a transport that knows the sender: DDS pins
+  // the participant whose Hello matched); a running total. They never displace the
+  // controller's own command. The plant counts them as wrong_sender.
+  virtual std::uint64_t commands_from_others() const { return 0; }
   // Publish a sensor frame, the sequence of the last command applied and the hand's
   // lifecycle state (never blocks).
   virtual void publish_state(const control::SensorFrame& frame, std::uint64_t echoed_command_sequence,

@@ -49,9 +49,11 @@ struct LogEntry {
   // kWatchdog: a = age (s); kTiming: cycles, missed, wake max, compute max, rtt max (us);
   // kCommandRefused: text = reason, reason = field (static storage), a = dof, b = value,
   // c = limit, d = count of that reason; kCommandsRefused: the counts of wrong_session,
-  // stale_sequence, size_mismatch, non_finite, out_of_range
+  // stale_sequence, size_mismatch, non_finite, out_of_range in a..e and of wrong_sender in n
   double a = 0, b = 0, c = 0, d = 0, e = 0;
-  std::uint64_t n = 0;  // kCommandRefused: the session or sequence refused (wrong_session, stale_sequence)
+  // kCommandRefused: the session or sequence refused (wrong_session, stale_sequence);
+  // kCommandsRefused: the wrong_sender count
+  std::uint64_t n = 0;
   bool has_n = false;
 };
 

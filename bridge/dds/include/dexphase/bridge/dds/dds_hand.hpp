@@ -62,6 +62,8 @@ class DdsHand : public hil::ControllerLink {
   // Deadlines of the hand side's heartbeats missed (docs/hil.md), samples refused by the codec
   // (wrong layout).
   std::uint64_t deadline_misses() const;
+  // state samples dropped because another participant than the answered plant wrote them
+  std::uint64_t foreign_states() const;
   std::uint64_t bad_samples() const;
 
   struct Impl;
