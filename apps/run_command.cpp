@@ -251,6 +251,9 @@ int run(const RunArgs& args) {
     info.metrics.push_back({"object." + o.name + ".lift_m", moved.z()});
   }
   if (geometry) info.metrics.push_back({"min_clearance_m", min_clearance});
+  // commands the executive saturated into the hand's limits, and those the hand refused
+  info.metrics.push_back({"commands.saturated_ticks", static_cast<double>(exec.saturated_ticks())});
+  info.metrics.push_back({"commands.refused", static_cast<double>(s.hand().refused())});
   transition.append_metrics(exec, info.metrics);
   info.notes = {{"backend", "sim"}, {"scene_file", scene->spec.file}};
 

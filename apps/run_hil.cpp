@@ -205,6 +205,11 @@ int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& o
   for (const auto& m : result.timing.metrics()) info.metrics.push_back(m);
   info.metrics.push_back({"hil.stale_cycles", static_cast<double>(result.stale_cycles)});
   info.metrics.push_back({"hil.safe_phase_latency_s", result.safe_phase_latency_s});
+  // commands: those the executive saturated into the hand's limits, and those the hand side
+  // refused (its own count, where the transport carries it)
+  info.metrics.push_back({"commands.saturated_ticks", static_cast<double>(exec->saturated_ticks())});
+  if (result.hand_commands_refused >= 0)
+    info.metrics.push_back({"hil.hand_commands_refused", static_cast<double>(result.hand_commands_refused)});
   transport.add_metrics(info.metrics);
   info.notes = {{"backend", transport.backend()},
                 {"scene_file", spec.file},

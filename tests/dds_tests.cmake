@@ -18,3 +18,12 @@ foreach(case IN LISTS DEXPHASE_HIL_CASES)
   set_tests_properties(hil_dds_test.${case} PROPERTIES TIMEOUT 180 LABELS hil)
   math(EXPR _domain "${_domain} + 1")
 endforeach()
+# one owner per session (docs/hil.md, "Safety and security"), domains from 80
+set(_domain 80)
+foreach(case IN ITEMS second_controller two_plants late_plant)
+  add_test(NAME hil_dds_test.${case}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hil_dds_test.py $<TARGET_FILE:dexphase>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hil_dds_test ${case} ${_domain})
+  set_tests_properties(hil_dds_test.${case} PROPERTIES TIMEOUT 180 LABELS hil)
+  math(EXPR _domain "${_domain} + 1")
+endforeach()

@@ -288,6 +288,9 @@ TEST(DdsCommandAttack, TheControllersOwnBadCommandsAreRefusedByReasonAndNeverApp
   for (int round = 0; round < 3; ++round)
     for (const control::HandCommand& c : bad_round(rig, seq)) ASSERT_TRUE(rig.own_write(c));
   EXPECT_EQ(rig.hand->echoed_command_sequence(), 5u);
+  // the controller learns the plant's count from its heartbeats (10 Hz)
+  for (int k = 0; k < 100 && rig.hand->hand_commands_refused() != 15; ++k) std::this_thread::sleep_for(50ms);
+  EXPECT_EQ(rig.hand->hand_commands_refused(), 15);
   EXPECT_EQ(rig.non_finite_frames, 0);
   rig.hand->deactivate();
   rig.plant.join();

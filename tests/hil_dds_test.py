@@ -113,6 +113,14 @@ def wait_for_ticks(signals_csv, rows, controller):
         time.sleep(0.05)
 
 
+def wait_for_output(p, text):
+    """Wait until process `p` printed `text` on its stdout; ctest's timeout bounds the wait."""
+    while text not in open(path(p.log_name + ".out")).read():
+        if p.poll() is not None:
+            raise Failure(f"{p.log_name} ended before printing {text!r}" + _output(finish(p)))
+        time.sleep(0.05)
+
+
 def _output(r):
     return f"\n--- stdout\n{r['out']}\n--- stderr\n{r['err']}"
 
@@ -248,6 +256,8 @@ def identical_chains(scene_name):
                   "timing.missed_deadlines", "ticks", "wall_time_s"):
             expect(k in m, f"summary.json metrics has {k}", rc)
         expect(m["timing.round_trips"] > 0.5 * m["ticks"], "round trips measured on most ticks", rc)
+        expect(m["hil.hand_commands_refused"] == 0, "the plant refused none of the controller's commands", rc)
+        expect("commands.saturated_ticks" in m, "summary.json metrics has commands.saturated_ticks", rc)
         read_csv(path("dds", "signals.csv"))
         log = read_jsonl(path("dds", "session.jsonl"))
         expect(log[-1]["kind"] == "end" and log[-1]["end"] == "task_ended", "session.jsonl ends with the task's end", rc)
@@ -468,6 +478,98 @@ def plant_restarts_world():
     expect(log[-1]["kind"] == "end" and log[-1]["restarts"] == 1, "the plant's log counts the restart", rp)
 
 
+def sim_phases(scene_file):
+    sim = subprocess.run([DEXPHASE, "run", scene_file, "--out", path("sim")], capture_output=True, text=True,
+                         timeout=300)
+    expect(sim.returncode == 0, "the simulation run succeeds", sim.stdout + sim.stderr)
+    return [x[:3] for x in transitions(json.load(open(path("sim", "summary.json"))))]
+
+
+def second_controller():
+    # one owner per session: a second `dexphase run` on the domain, started while a session
+    # runs, is refused naming the owner (its name, pid and session id) and exits 2; the
+    # running session is not disturbed (the simulation's phase sequence, success) and the
+    # plant served one session
+    scene_file = scene("grasp_cube.yaml")
+    want = sim_phases(scene_file)
+    p = plant(scene_file)
+    a = controller(scene_file, path("a"), name="run_a")
+    wait_for_ticks(path("a", "signals.csv"), 300, a)
+    b = controller(scene_file, path("b"), name="run_b")
+    rb = finish(b)
+    ra = finish(a, timeout=120)
+    rp = finish(p)
+    expect(rb["rc"] == 2, f"the second controller is refused with exit 2 (got {rb['rc']})", rb)
+    owner = re.search(r"the hand is in use: it serves controller grasp_cube \(pid (\d+)\), session ([0-9a-f]{16}), "
+                      r"active since [0-9.]+ s; refused controller grasp_cube \(pid (\d+)\), session ([0-9a-f]{16})",
+                      rb["err"])
+    expect(owner is not None, "the refusal names the owner and the refused controller", rb)
+    expect(int(owner.group(1)) == a.pid and int(owner.group(3)) == b.pid, "by their pids", rb)
+    expect(owner.group(2) != owner.group(4), "and their sessions", rb)
+    expect(not os.path.exists(path("b", "summary.json")), "the refused controller writes no summary", rb)
+    sa = json.load(open(path("a", "summary.json")))
+    expect(ra["rc"] == 0 and sa["outcome"] == "success", "the owner's session succeeds", ra)
+    expect([x[:3] for x in transitions(sa)] == want, "with the simulation's phase sequence", ra)
+    expect(rp["rc"] == 0 and " 1 session(s), 1 refused" in rp["out"], "the plant served one session, refused one", rp)
+    plog = read_jsonl(path("plant.jsonl"))
+    expect(sum(1 for e in plog if e.get("state") == "active") == 1, "the plant activated once", rp)
+    expect(any(e["kind"] == "refused" and "the hand is in use" in e["text"] and f"(pid {b.pid})" in e["text"]
+               for e in plog), "the plant's log records the refusal", rp)
+
+
+def two_plants():
+    # two hand sides on one domain: the controller refuses at the handshake naming both, exit
+    # 2, and neither plant starts a session
+    scene_file = scene("grasp_cube.yaml")
+    p1 = plant(scene_file, "--max-duration", "15", name="plant1")
+    p2 = plant(scene_file, "--max-duration", "15", name="plant2")
+    for p in (p1, p2):  # both serve before the controller starts (it listens for a second only briefly)
+        wait_for_output(p, "serving hand")
+    c = controller(scene_file, path("dds"), "--handshake-timeout", "10")
+    rc = finish(c)
+    for p in (p1, p2):
+        p.send_signal(signal.SIGINT)
+    r1, r2 = finish(p1), finish(p2)
+    expect(rc["rc"] == 2, f"the controller refuses with exit 2 (got {rc['rc']})", rc)
+    expect("two hand sides answered" in rc["err"], "says why", rc)
+    expect(f'plant "plant grasp_cube (pid {p1.pid})"' in rc["err"] and
+           f'plant "plant grasp_cube (pid {p2.pid})"' in rc["err"], "names both plants", rc)
+    for r, name in ((r1, "plant1"), (r2, "plant2")):
+        expect(" 0 session(s)" in r["out"], f"{name} never starts a session", r)
+        expect(not any(e.get("state") == "active" for e in read_jsonl(path(name + ".jsonl"))),
+               f"{name} never activated", r)
+
+
+def late_plant():
+    # a second plant started during a session gets the controller's stored (transient-local)
+    # Hello and activation: it ignores them (they answer the first plant's nonce) and never
+    # activates; the controller reads only its own plant's frames and completes the task as
+    # in simulation
+    scene_file = scene("grasp_cube.yaml")
+    want = sim_phases(scene_file)
+    p1 = plant(scene_file, name="plant1")
+    c = controller(scene_file, path("dds"))
+    wait_for_ticks(path("dds", "signals.csv"), 300, c)
+    p2 = plant(scene_file, "--max-duration", "6", name="plant2")
+    rc = finish(c, timeout=120)
+    r1 = finish(p1)
+    r2 = finish(p2)
+    s = json.load(open(path("dds", "summary.json")))
+    expect(rc["rc"] == 0 and s["outcome"] == "success", "the session succeeds", rc)
+    expect([x[:3] for x in transitions(s)] == want, "with the simulation's phase sequence", rc)
+    expect(r1["rc"] == 0 and " 1 session(s)" in r1["out"], "the first plant served the session", r1)
+    expect(" 0 session(s)" in r2["out"], "the late plant never starts a session", r2)
+    log2 = read_jsonl(path("plant2.jsonl"))
+    expect(not any(e.get("state") == "active" for e in log2), "the late plant never activated", r2)
+    expect(any(e["kind"] == "ignored" and "answers another handshake" in e["text"] for e in log2),
+           "the late plant's log shows the stored Hello it ignored", r2)
+    # the controller's frames are its own plant's: no jump in the joint positions
+    rows = read_csv(path("dds", "signals.csv"))
+    q = [i for i, name in enumerate(rows[0]) if name.startswith("q.")]
+    jumps = sum(1 for a, b in zip(rows[1:], rows[2:]) for i in q if abs(float(b[i]) - float(a[i])) > 0.1)
+    expect(jumps == 0, f"no jump of more than 0.1 rad between ticks in signals.csv ({jumps})", rc)
+
+
 def plant_can_no_interface():
     # the CAN transport on an interface that does not exist (or a kernel without CAN): the
     # error names the interface, exit 1, no log written
@@ -493,6 +595,9 @@ CASES = {
     "monitor": monitor,
     "plant_restarts_world": plant_restarts_world,
     "plant_can_no_interface": plant_can_no_interface,
+    "second_controller": second_controller,
+    "two_plants": two_plants,
+    "late_plant": late_plant,
 }
 
 

@@ -288,6 +288,7 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
   }
   (void)safe_at;
 
+  res.hand_commands_refused = link_.hand_commands_refused();
   link_.deactivate();
   res.session_s = seconds(t + period);
   res.wall_s = seconds(monotonic_now() - wall0);

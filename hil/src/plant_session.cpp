@@ -53,6 +53,12 @@ std::string hex_id(std::uint64_t v) {
   return buf;
 }
 
+std::string seconds_text(nanoseconds t) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3f s", seconds(t));
+  return buf;
+}
+
 // how long a matched Hello holds the hand for its controller's activation
 constexpr nanoseconds kMatchHold = std::chrono::seconds(3);
 
@@ -85,6 +91,7 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
   const std::vector<std::string>& joint_names = options_.joint_names.empty() ? mine_.joint_names : options_.joint_names;
   std::array<bool, control::kCommandRefusalKinds> refusal_logged{};
   std::uint64_t refused_logged = 0;  // the total at the last count line
+  std::uint64_t refused_reported = 0;  // the total last told to the link
   nanoseconds next_refusal_count{0};
   std::string fallback_reason;  // a fallback's reason when it names refused commands (set on that path only)
   PlantEnd fallback_end = PlantEnd::kWatchdog;
@@ -178,8 +185,7 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
         }
       } else if (owner != 0 && h->session_id != owner) {
         const std::string why = "the hand is in use: it serves " + matched_name + ", session " + hex_id(owner) +
-                                (active != 0 ? ", active since " + std::to_string(seconds(active_since)) + " s"
-                                             : std::string(", activating")) +
+                                (active != 0 ? ", active since " + seconds_text(active_since) : std::string(", activating")) +
                                 "; refused " + h->name + ", session " + hex_id(h->session_id);
         link_.send({SessionMessage::Kind::kRefuse, Role::kPlant, h->session_id, why});
         turned_away[turned_away_next++ % turned_away.size()] = h->session_id;
@@ -334,6 +340,10 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
         std::fprintf(stderr, "dexphase plant: %s; %s\n", reason,
                      options_.fallback == Fallback::kHold ? "holding position" : "relaxing the hand");
       }
+    }
+    if (guard.refused() != refused_reported) {
+      refused_reported = guard.refused();
+      link_.report_refused(refused_reported);
     }
     if (guard.refused() != refused_logged && woke >= next_refusal_count) {
       log_refusal_counts(log_, t, guard);

@@ -342,5 +342,8 @@ bool DdsHand::wait_for_state(std::uint64_t seen, std::chrono::nanoseconds timeou
 std::uint64_t DdsHand::deadline_misses() const { return impl_->heartbeat.deadline_misses.load(); }
 std::uint64_t DdsHand::bad_samples() const { return impl_->bad.load(); }
 std::uint64_t DdsHand::foreign_states() const { return impl_->foreign_states.load(); }
+std::int64_t DdsHand::hand_commands_refused() const {
+  return static_cast<std::int64_t>(impl_->heartbeat.commands_refused.load(std::memory_order_relaxed));
+}
 
 }  // namespace dexphase::bridge::dds

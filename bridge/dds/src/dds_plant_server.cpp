@@ -39,6 +39,7 @@ struct DdsPlantLink::Impl {
   // (0 before); command samples of any other writer are dropped and counted
   std::atomic<std::uint64_t> owner{0};
   std::atomic<std::uint64_t> from_others{0};
+  std::atomic<std::uint64_t> refused{0};  // the session's count (report_refused), in heartbeats
   detail::SenderCache command_sender;  // the command listener's own
   std::mutex hello_mutex;              // controller Hellos seen: session id -> participant
   std::array<std::pair<std::uint64_t, std::uint64_t>, 16> hello_senders{};
@@ -141,6 +142,7 @@ DdsPlantLink::DdsPlantLink(const DdsOptions& options, const control::SensorLayou
         h.count = s.heartbeats.fetch_add(1);
         h.stamp_ns = hil::monotonic_now().count();
         h.state = s.state.load();
+        h.commands_refused = s.refused.load(std::memory_order_relaxed);
         dds_write(s.heartbeat_writer, &h);
       },
       std::chrono::milliseconds(100), p.thread_priority());
@@ -192,6 +194,7 @@ bool DdsPlantLink::take_command(control::HandCommand& out) {
 }
 
 hil::PlantLink::CommandOrigin DdsPlantLink::command_origin() const { return impl_->origin; }
+void DdsPlantLink::report_refused(std::uint64_t total) { impl_->refused.store(total, std::memory_order_relaxed); }
 std::uint64_t DdsPlantLink::commands_from_others() const {
   return impl_->from_others.load(std::memory_order_relaxed);
 }

@@ -166,7 +166,10 @@ void on_heartbeat(dds_entity_t rd, void* arg) {
   void* buf[1] = {&h};
   dds_sample_info_t info;
   while (dds_take(rd, buf, &info, 1, 1) > 0)
-    if (info.valid_data && h.role == hb->peer_role) hb->stale.store(false, std::memory_order_release);
+    if (info.valid_data && h.role == hb->peer_role) {
+      hb->stale.store(false, std::memory_order_release);
+      hb->commands_refused.store(h.commands_refused, std::memory_order_relaxed);
+    }
 }
 
 void on_heartbeat_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t, void* arg) {

@@ -99,6 +99,7 @@ struct PeerHeartbeat {
   std::atomic<bool> seen{false};        // a heartbeat writer was alive once
   std::atomic<bool> alive{false};       // one is matched and alive now
   std::atomic<std::uint64_t> deadline_misses{0};
+  std::atomic<std::uint64_t> commands_refused{0};  // the plant's count, from its heartbeats
   // false once heartbeats stopped (a peer without heartbeats is not judged by them)
   bool ok() const {
     return !stale.load(std::memory_order_acquire) &&

@@ -82,6 +82,7 @@ struct ControllerResult {
   Hello peer;                          // the hand side's Hello (when one came)
   TimingSummary timing;
   std::uint64_t stale_cycles = 0;  // cycles without a fresh frame
+  std::int64_t hand_commands_refused = -1;  // as the hand side reported it at the end (-1: not carried)
 };
 
 class ControllerSession {

@@ -80,6 +80,9 @@ class ControllerLink : public control::HandBackend {
   // may drop). Names resolve through the task given to the transport, if any;
   // `safe_reason` (Executive::safe_reason(), static text or null) goes with a safe-phase
   // record.
+  // The commands the hand side refused so far, as it reports them (DDS: in its
+  // heartbeats); -1 when the transport does not carry it.
+  virtual std::int64_t hand_commands_refused() const { return -1; }
   virtual void publish_record(const control::Record& record, const char* safe_reason) {
     (void)record;
     (void)safe_reason;
@@ -122,6 +125,9 @@ class PlantLink {
   // the participant whose Hello matched); a running total. They never displace the
   // controller's own command. The plant counts them as wrong_sender.
   virtual std::uint64_t commands_from_others() const { return 0; }
+  // The plant's count of refused commands (every reason), for a transport that tells the
+  // controller (DDS: its heartbeats). Called when it changed (realtime: store it only).
+  virtual void report_refused(std::uint64_t total) { (void)total; }
   // Publish a sensor frame, the sequence of the last command applied and the hand's
   // lifecycle state (never blocks).
   virtual void publish_state(const control::SensorFrame& frame, std::uint64_t echoed_command_sequence,

@@ -64,6 +64,7 @@ class DdsHand : public hil::ControllerLink {
   std::uint64_t deadline_misses() const;
   // state samples dropped because another participant than the answered plant wrote them
   std::uint64_t foreign_states() const;
+  std::int64_t hand_commands_refused() const override;
   std::uint64_t bad_samples() const;
 
   struct Impl;

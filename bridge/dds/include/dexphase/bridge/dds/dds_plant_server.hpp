@@ -29,6 +29,7 @@ class DdsPlantLink : public hil::PlantLink {
   bool take_command(control::HandCommand& out) override;
   CommandOrigin command_origin() const override;
   std::uint64_t commands_from_others() const override;
+  void report_refused(std::uint64_t total) override;
   void publish_state(const control::SensorFrame& frame, std::uint64_t echoed_command_sequence,
                      control::HandState state) override;
   bool peer_alive() const override;
