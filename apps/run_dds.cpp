@@ -34,6 +34,7 @@ class DdsTransport : public HilTransport {
   void add_metrics(std::vector<std::pair<std::string, double>>& m) const override {
     m.push_back({"dds.deadline_misses", static_cast<double>(hand_->deadline_misses())});
     m.push_back({"dds.bad_samples", static_cast<double>(hand_->bad_samples())});
+    m.push_back({"dds.foreign_states", static_cast<double>(hand_->foreign_states())});
   }
 
  private:

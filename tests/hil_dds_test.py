@@ -563,6 +563,8 @@ def late_plant():
     expect(not any(e.get("state") == "active" for e in log2), "the late plant never activated", r2)
     expect(any(e["kind"] == "ignored" and "answers another handshake" in e["text"] for e in log2),
            "the late plant's log shows the stored Hello it ignored", r2)
+    expect(s["metrics"]["dds.foreign_states"] > 0, "the controller dropped the late plant's state samples "
+           f"({s['metrics']['dds.foreign_states']:.0f})", rc)
     # the controller's frames are its own plant's: no jump in the joint positions
     rows = read_csv(path("dds", "signals.csv"))
     q = [i for i, name in enumerate(rows[0]) if name.startswith("q.")]
