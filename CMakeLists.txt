@@ -34,6 +34,7 @@ find_package(CLI11 2 REQUIRED)
 
 # the layers, each one library target (see docs/ and tests/layering_test.py), then the CLI
 add_subdirectory(control)
+add_subdirectory(record)
 add_subdirectory(sim)
 foreach(layer bridge hil)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${layer}/CMakeLists.txt)

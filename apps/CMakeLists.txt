@@ -5,20 +5,14 @@ add_executable(dexphase
   scene_args.cpp
   check_command.cpp
   graph_command.cpp)
-target_link_libraries(dexphase PRIVATE dexphase::control CLI11::CLI11)
+target_link_libraries(dexphase PRIVATE dexphase::control dexphase::record CLI11::CLI11)
 # option validators and the path-safe name check the subcommands share
 target_sources(dexphase PRIVATE cli_checks.cpp)
 # `dexphase run` drives the Bullet world
 target_sources(dexphase PRIVATE run_command.cpp run_report.cpp)
 target_link_libraries(dexphase PRIVATE dexphase::sim)
-# the reader of run folders, for the commands that look at runs afterwards (and its test)
-add_library(dexphase_run_reader STATIC run_reader.cpp)
-target_include_directories(dexphase_run_reader PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dexphase_run_reader PRIVATE nlohmann_json::nlohmann_json)
-dexphase_target_options(dexphase_run_reader)
 # `dexphase plot` draws a run's figures with gnuplot
 target_sources(dexphase PRIVATE plot_command.cpp plot_figures.cpp)
-target_link_libraries(dexphase PRIVATE dexphase_run_reader)
 # `dexphase experiment` runs the paper's experiments in this process (the Bullet world)
 target_sources(dexphase PRIVATE experiment_command.cpp)
 target_link_libraries(dexphase PRIVATE nlohmann_json::nlohmann_json)

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "dexphase/control/scene_loader.hpp"
+#include "dexphase/control/spec/scene_loader.hpp"
 
 namespace dexphase::apps {
 

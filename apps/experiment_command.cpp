@@ -33,11 +33,11 @@
 
 #include "command.hpp"
 #include "run_report.hpp"
-#include "dexphase/control/geometry.hpp"
-#include "dexphase/control/geometry_check.hpp"
-#include "dexphase/control/registry.hpp"
-#include "dexphase/control/signal_log.hpp"
-#include "dexphase/control/task_signals.hpp"
+#include "dexphase/control/model/geometry.hpp"
+#include "dexphase/control/model/geometry_check.hpp"
+#include "dexphase/control/core/registry.hpp"
+#include "dexphase/record/signal_log.hpp"
+#include "dexphase/record/task_signals.hpp"
 #include "dexphase/hil/operator_stop.hpp"
 #include "dexphase/sim/simulation.hpp"
 
@@ -283,14 +283,14 @@ RunResult run_one(const Figure4Args& args, const RunSpec& r, const CarryStart& c
   const control::Phase& carry_phase = *task.phases()[static_cast<std::size_t>(carry)];
 
   // the optional signal log of the run
-  std::unique_ptr<control::SignalLog> log;
-  std::unique_ptr<control::TaskSignals> signals;
+  std::unique_ptr<record::SignalLog> log;
+  std::unique_ptr<record::TaskSignals> signals;
   std::vector<int> gt_columns;  // the ground truth the signal log adds (gt_ columns)
   if (args.signals) {
     const fs::path dir = out / "runs" / r.id();
     fs::create_directories(dir);
-    log = std::make_unique<control::SignalLog>();
-    signals = std::make_unique<control::TaskSignals>(s.executive(), *log);
+    log = std::make_unique<record::SignalLog>();
+    signals = std::make_unique<record::TaskSignals>(s.executive(), *log);
     for (const char* name : {"gt_t", "gt_object.x", "gt_object.z", "gt_object.vx", "gt_object.vz", "gt_object.world_force",
                           "gt_slip.max", "gt_link_distance.min", "gt_object_world_contact"})
       gt_columns.push_back(log->add_column(name));

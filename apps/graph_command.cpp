@@ -11,7 +11,7 @@
 #include <iostream>
 
 #include "command.hpp"
-#include "dexphase/control/task_graph.hpp"
+#include "dexphase/record/task_graph.hpp"
 
 extern char** environ;
 
@@ -94,7 +94,7 @@ Command add_graph_command(CLI::App& app) {
     }
     std::optional<control::LoadedScene> scene = load_checked_scene(args->scene, std::cerr);
     if (!scene) return kExitBadInput;
-    const std::string dot_text = control::task_to_dot(scene->spec.task);
+    const std::string dot_text = record::task_to_dot(scene->spec.task);
 
     if (svg) {
       const std::string failure = render_svg(dot_text, args->out);

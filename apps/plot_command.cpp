@@ -17,7 +17,7 @@
 
 #include "command.hpp"
 #include "plot_figures.hpp"
-#include "run_reader.hpp"
+#include "dexphase/record/run_reader.hpp"
 
 extern char** environ;
 

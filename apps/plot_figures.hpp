@@ -7,9 +7,20 @@
 #include <string>
 #include <vector>
 
-#include "run_reader.hpp"
+#include "dexphase/record/run_reader.hpp"
 
 namespace dexphase::apps {
+
+// the run reader's types (dexphase::record), as the plots use them
+using record::EventThresholds;
+using record::PhaseSegment;
+using record::read_run;
+using record::Run;
+using record::RunReadError;
+using record::RunRecord;
+using record::RunSummary;
+using record::Signals;
+using record::Transition;
 
 // A gnuplot script that writes one PNG of width_px x height_px.
 struct Figure {

@@ -26,11 +26,11 @@
 #include "run_can.hpp"
 #include "run_dds.hpp"
 #include "transition_probe.hpp"
-#include "dexphase/control/geometry.hpp"
-#include "dexphase/control/geometry_check.hpp"
-#include "dexphase/control/run_outputs.hpp"
-#include "dexphase/control/signal_log.hpp"
-#include "dexphase/control/task_signals.hpp"
+#include "dexphase/control/model/geometry.hpp"
+#include "dexphase/control/model/geometry_check.hpp"
+#include "dexphase/record/run_outputs.hpp"
+#include "dexphase/record/signal_log.hpp"
+#include "dexphase/record/task_signals.hpp"
 #include "dexphase/hil/operator_stop.hpp"
 #include "dexphase/sim/simulation.hpp"
 
@@ -38,7 +38,7 @@ namespace dexphase::apps {
 namespace {
 
 namespace fs = std::filesystem;
-using control::SignalLog;
+using record::SignalLog;
 
 // Ground truth of the simulated world, in columns prefixed `gt_` (never seen by the
 // controller). Values describe the world at the end of the tick's control period
@@ -191,7 +191,7 @@ int run(const RunArgs& args) {
   }
   if (!clear_out_dir("run", out, {"summary.json", "events.jsonl", "signals.csv"})) return kExitFailure;
   SignalLog log;
-  control::TaskSignals signals(s.executive(), log);
+  record::TaskSignals signals(s.executive(), log);
   GroundTruthColumns truth(s, log);
   try {
     log.open((fs::path(out) / "signals.csv").string());
@@ -227,7 +227,7 @@ int run(const RunArgs& args) {
 
   // events and summary
   const control::Executive& exec = s.executive();
-  control::RunInfo info;
+  record::RunInfo info;
   info.scene = scene->spec.name;
   info.seed = scene->spec.physics.seed;
   info.duration_s = std::round(s.time_s() * 1e9) / 1e9;  // whole ns: 2.002, not 2.0020000000000002
@@ -259,7 +259,7 @@ int run(const RunArgs& args) {
 
   // the outcome first, so that it is on the terminal whatever happens to the files
   print_sequence(exec, std::cout);
-  const std::string result = control::run_outcome(exec, info);
+  const std::string result = record::run_outcome(exec, info);
   std::cout << "outcome: " << result;
   if (exec.status() == control::Executive::Status::kFinished && exec.outcome_name() != result)
     std::cout << " (task outcome " << exec.outcome_name() << ")";
@@ -274,8 +274,8 @@ int run(const RunArgs& args) {
   // each file whole or not at all, the summary last; a signal log that could not be
   // written is reported, and the rest is written all the same
   if (!log_error.empty()) std::cerr << "dexphase run: error: " << log_error << "\n";
-  if (!write_output("run", out, "events.jsonl", control::events_jsonl(exec)) ||
-      !write_output("run", out, "summary.json", control::summary_json(exec, info)) || !log_error.empty())
+  if (!write_output("run", out, "events.jsonl", record::events_jsonl(exec)) ||
+      !write_output("run", out, "summary.json", record::summary_json(exec, info)) || !log_error.empty())
     return kExitFailure;
   std::cout << "wrote " << out << "\n";
   if (interrupted) return kExitInterrupted;

@@ -11,12 +11,12 @@
 #include <memory>
 
 #include "run_report.hpp"
-#include "dexphase/control/executive.hpp"
-#include "dexphase/control/geometry.hpp"
-#include "dexphase/control/geometry_check.hpp"
-#include "dexphase/control/run_outputs.hpp"
-#include "dexphase/control/signal_log.hpp"
-#include "dexphase/control/task_signals.hpp"
+#include "dexphase/control/core/executive.hpp"
+#include "dexphase/control/model/geometry.hpp"
+#include "dexphase/control/model/geometry_check.hpp"
+#include "dexphase/record/run_outputs.hpp"
+#include "dexphase/record/signal_log.hpp"
+#include "dexphase/record/task_signals.hpp"
 #include "dexphase/hil/controller_session.hpp"
 #include "dexphase/hil/operator_stop.hpp"
 
@@ -27,7 +27,7 @@ namespace fs = std::filesystem;
 
 // per-tick timing columns next to the task's signals
 struct TimingColumns {
-  TimingColumns(control::SignalLog& log)
+  TimingColumns(record::SignalLog& log)
       : wake(log.add_column("hil.wake_latency_us")),
         compute(log.add_column("hil.compute_us")),
         rtt(log.add_column("hil.round_trip_us")),
@@ -146,8 +146,8 @@ int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& o
   if (!clear_out_dir("run", out, {"summary.json", "events.jsonl", "signals.csv", "session.jsonl"})) return kExitFailure;
 
   // logs: signals.csv and session.jsonl run while the session does
-  control::SignalLog log;
-  control::TaskSignals signals(*exec, log);
+  record::SignalLog log;
+  record::TaskSignals signals(*exec, log);
   TimingColumns timing_cols(log);
   hil::SessionLog session_log;
   session_log.set_task(&exec->task());
@@ -192,7 +192,7 @@ int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& o
     return result.end == hil::SessionEnd::kRefused ? kExitBadInput : kExitFailure;
   }
 
-  control::RunInfo info;
+  record::RunInfo info;
   info.scene = spec.name;
   info.seed = spec.physics.seed;
   info.duration_s = std::round(result.session_s * 1e9) / 1e9;
@@ -218,7 +218,7 @@ int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& o
                 {"hand", result.peer.name}};
   // an operator stop (SIGINT, SIGTERM) went through the safe phase and is an interruption
   info.interrupted = result.end == hil::SessionEnd::kOperatorStop;
-  const std::string outcome = control::run_outcome(*exec, info);
+  const std::string outcome = record::run_outcome(*exec, info);
 
   // the outcome first, so that it is on the terminal whatever happens to the files
   print_sequence(*exec, std::cout);
@@ -232,8 +232,8 @@ int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& o
 
   // as a simulation run: each file whole or not at all, the summary last
   if (!log_error.empty()) std::cerr << "dexphase run: error: " << log_error << "\n";
-  const bool written = write_output("run", out, "events.jsonl", control::events_jsonl(*exec)) &&
-                       write_output("run", out, "summary.json", control::summary_json(*exec, info)) &&
+  const bool written = write_output("run", out, "events.jsonl", record::events_jsonl(*exec)) &&
+                       write_output("run", out, "summary.json", record::summary_json(*exec, info)) &&
                        log_error.empty();
   session_log.close(result.reason, "\"end\":\"" + std::string(hil::to_string(result.end)) + "\",\"outcome\":\"" +
                                        outcome + "\"");

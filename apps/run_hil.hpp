@@ -15,9 +15,9 @@
 
 #include "command.hpp"
 #include "dds_args.hpp"
-#include "dexphase/control/hand_model.hpp"
-#include "dexphase/control/scene_spec.hpp"
-#include "dexphase/control/task.hpp"
+#include "dexphase/control/model/hand_model.hpp"
+#include "dexphase/control/spec/scene_spec.hpp"
+#include "dexphase/control/core/task.hpp"
 #include "dexphase/hil/link.hpp"
 
 namespace dexphase::apps {

@@ -11,8 +11,8 @@
 #include <limits>
 #include <stdexcept>
 
-#include "dexphase/control/action_phase.hpp"
-#include "dexphase/control/run_outputs.hpp"
+#include "dexphase/control/core/action_phase.hpp"
+#include "dexphase/record/run_outputs.hpp"
 
 namespace dexphase::apps {
 
@@ -74,7 +74,7 @@ CLI::Validator whole_number_in(unsigned long long lo, unsigned long long hi) {
 bool write_output(const std::string& command, const std::string& dir, const std::string& name,
                   const std::string& text) {
   try {
-    control::write_text_file((fs::path(dir) / name).string(), text);
+    record::write_text_file((fs::path(dir) / name).string(), text);
     return true;
   } catch (const std::runtime_error& e) {
     std::cerr << "dexphase " << command << ": error: " << e.what() << "\n";
@@ -84,7 +84,7 @@ bool write_output(const std::string& command, const std::string& dir, const std:
 
 bool clear_out_dir(const std::string& command, const std::string& dir, const std::vector<std::string>& keep) {
   try {
-    control::clear_run_folder(dir, keep);
+    record::clear_run_folder(dir, keep);
     return true;
   } catch (const std::runtime_error& e) {
     std::cerr << "dexphase " << command << ": error: " << e.what() << "\n";

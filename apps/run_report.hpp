@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "dexphase/control/executive.hpp"
+#include "dexphase/control/core/executive.hpp"
 
 namespace dexphase::apps {
 
@@ -33,11 +33,11 @@ CLI::Validator number_in(double lo, double hi, bool lo_open, const std::string& 
 // A whole number in [lo, hi] written in decimal digits (no sign, exponent or fraction).
 CLI::Validator whole_number_in(unsigned long long lo, unsigned long long hi);
 
-// Write `text` to DIR/NAME atomically (control::write_text_file). On failure print
+// Write `text` to DIR/NAME atomically (record::write_text_file). On failure print
 // "dexphase COMMAND: error: DIR/NAME: ..." to stderr and return false.
 bool write_output(const std::string& command, const std::string& dir, const std::string& name,
                   const std::string& text);
-// Clear a reused output folder of the run files (control::clear_run_folder) this run does
+// Clear a reused output folder of the run files (record::clear_run_folder) this run does
 // not write itself; false after printing the error.
 bool clear_out_dir(const std::string& command, const std::string& dir, const std::vector<std::string>& keep);
 

@@ -1,7 +1,7 @@
 #include <stdexcept>
 
 #include "command.hpp"
-#include "dexphase/control/registry.hpp"
+#include "dexphase/control/core/registry.hpp"
 
 namespace dexphase::apps {
 

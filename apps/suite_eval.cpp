@@ -11,7 +11,7 @@
 #include <set>
 #include <sstream>
 
-#include "dexphase/control/yaml_reader.hpp"
+#include "dexphase/control/spec/yaml_reader.hpp"
 
 namespace dexphase::apps {
 namespace {

@@ -10,8 +10,8 @@
 #include <set>
 
 #include "cli_checks.hpp"
-#include "dexphase/control/text_file.hpp"
-#include "dexphase/control/yaml_reader.hpp"
+#include "dexphase/control/spec/text_file.hpp"
+#include "dexphase/control/spec/yaml_reader.hpp"
 
 namespace dexphase::apps {
 namespace {

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "dexphase/control/diagnostics.hpp"
+#include "dexphase/control/spec/diagnostics.hpp"
 
 namespace dexphase::apps {
 

@@ -9,9 +9,9 @@
 #include <utility>
 #include <vector>
 
-#include "dexphase/control/executive.hpp"
-#include "dexphase/control/scene_spec.hpp"
-#include "dexphase/control/transition_metrics.hpp"
+#include "dexphase/control/core/executive.hpp"
+#include "dexphase/control/spec/scene_spec.hpp"
+#include "dexphase/record/transition_metrics.hpp"
 #include "dexphase/sim/simulation.hpp"
 
 namespace dexphase::apps {
@@ -43,15 +43,15 @@ class TransitionProbe {
   // `figure5.*` metrics (NaN ones left out); nothing when the transition never happened
   void append_metrics(const control::Executive& exec, std::vector<std::pair<std::string, double>>& metrics) const {
     if (object_ < 0 || phase_ < 0) return;
-    const control::TransitionTimes times = control::transition_times(exec.recorder().records(), phase_);
-    control::TransitionOptions options;
+    const record::TransitionTimes times = record::transition_times(exec.recorder().records(), phase_);
+    record::TransitionOptions options;
     options.target_force_n = spec_.force_n;
     options.band = spec_.band;
     if (!std::isnan(times.exit_t)) options.end_t = times.exit_t;
-    const control::TransitionMeasures m =
-        control::measure_transition({t_, force_, speed_}, times, options);
+    const record::TransitionMeasures m =
+        record::measure_transition({t_, force_, speed_}, times, options);
     metrics.emplace_back("figure5.target_force_n", spec_.force_n);
-    for (auto& kv : control::transition_metric_list(times, m, "figure5.")) metrics.push_back(std::move(kv));
+    for (auto& kv : record::transition_metric_list(times, m, "figure5.")) metrics.push_back(std::move(kv));
   }
 
  private:

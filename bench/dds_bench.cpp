@@ -55,7 +55,7 @@
 #include "dexphase/bridge/dds/codec.hpp"
 #include "dexphase/bridge/dds/dds_hand.hpp"
 #include "dexphase/bridge/dds/dds_plant_server.hpp"
-#include "dexphase/control/scene_loader.hpp"
+#include "dexphase/control/spec/scene_loader.hpp"
 #include "dexphase/hil/controller_session.hpp"
 #include "dexphase/hil/rt_loop.hpp"
 #include "dexphase/sim/sim_hand.hpp"

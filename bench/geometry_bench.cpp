@@ -21,7 +21,7 @@
 #include <cmath>
 #include <random>
 
-#include "dexphase/control/geometry.hpp"
+#include "dexphase/control/model/geometry.hpp"
 
 namespace dexphase::control {
 namespace {

@@ -21,7 +21,7 @@
 #include <sstream>
 #include <string>
 
-#include "dexphase/control/scene_loader.hpp"
+#include "dexphase/control/spec/scene_loader.hpp"
 #include "dexphase/sim/simulation.hpp"
 
 namespace dexphase::sim {

@@ -8,7 +8,7 @@
 
 #include <cmath>
 
-#include "dexphase/control/executive.hpp"
+#include "dexphase/control/core/executive.hpp"
 #include "support/task_builder.hpp"
 
 namespace dexphase::testing {

@@ -1,15 +1,17 @@
-# dexphase::control: phases, chains, events, features, c.d.f.s, constraints, control
-# laws, kinematics, trajectories, data manager, task loading.
+# dexphase::control: the paper's framework and what a task is made of, in folders by
+# concern (docs/architecture.md):
+#   core/     phases, chains, exits, events, c.d.f.s, constraints, data manager, recorder,
+#             task, executive, the hand backend seam, the plugin interfaces and registry
+#   model/    the hand model (URDF), kinematics, geometry (FCL), grasp, obstacle motion
+#   spec/     diagnostics, YAML reading, task and scene specs, loading, checking, overrides
+#   builtin/  dexphase's own plugin types: laws/ trajectories/ actions/ features/ constraints/
 # Depends on std, Eigen, yaml-cpp, urdfdom (and FCL for geometric constraints) only:
 # never on a simulator or a middleware (tests/layering_test.py checks the includes).
-file(GLOB DEXPHASE_CONTROL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+file(GLOB_RECURSE DEXPHASE_CONTROL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 
 # FCL 0.7 for link/obstacle distances (geometry.cpp); a consumer's dexphaseConfig finds it too
 find_package(fcl 0.7 REQUIRED)
 dexphase_config_dependency("find_dependency(fcl 0.7)")
-# the signal log's writer thread (signal_log.cpp)
-find_package(Threads REQUIRED)
-dexphase_config_dependency("find_dependency(Threads)")
 
 add_library(dexphase_control ${DEXPHASE_CONTROL_SOURCES})
 add_library(dexphase::control ALIAS dexphase_control)
@@ -17,9 +19,11 @@ set_target_properties(dexphase_control PROPERTIES EXPORT_NAME control OUTPUT_NAM
 target_include_directories(dexphase_control PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+# the library's internal headers (builtin/builtins.hpp, model/penetration.hpp, ...)
+target_include_directories(dexphase_control PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(dexphase_control
   PUBLIC Eigen3::Eigen yaml-cpp
-  PRIVATE PkgConfig::URDFDOM fcl $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> Threads::Threads)
+  PRIVATE PkgConfig::URDFDOM fcl)
 target_compile_features(dexphase_control PUBLIC cxx_std_20)
 dexphase_target_options(dexphase_control)
 

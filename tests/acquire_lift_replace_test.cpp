@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-#include "dexphase/control/transition_metrics.hpp"
+#include "dexphase/record/transition_metrics.hpp"
 #include "dexphase/sim/simulation.hpp"
 #include "support/sim_scene.hpp"
 
@@ -41,8 +41,8 @@ struct RunResult {
   double max_lift_m = 0.0;                       // highest object rise over its start
   double final_object_z = 0.0;
   double final_tip_force_n = 0.0;                // largest tip normal force at the end (released: ~0)
-  control::TransitionTimes transition;
-  control::TransitionMeasures measures;
+  record::TransitionTimes transition;
+  record::TransitionMeasures measures;
   std::string describe() const {
     std::string s = task_outcome + " at " + std::to_string(end_t) + " s:";
     for (const std::string& c : commits) s += "\n  " + c;
@@ -91,11 +91,11 @@ RunResult run_task(const std::vector<Override>& overrides = {}, std::uint64_t se
   for (const TipContact& tc : sim.ground_truth().tips) r.final_tip_force_n = std::max(r.final_tip_force_n, tc.normal_force_n);
   const control::Phase* place = task.find_phase("Place");
   if (place != nullptr) {
-    r.transition = control::transition_times(records, place->index());
-    control::TransitionOptions o;
+    r.transition = record::transition_times(records, place->index());
+    record::TransitionOptions o;
     o.target_force_n = 2.0;
     if (!std::isnan(r.transition.exit_t)) o.end_t = r.transition.exit_t;
-    r.measures = control::measure_transition({t, force, speed}, r.transition, o);
+    r.measures = record::measure_transition({t, force, speed}, r.transition, o);
   }
   return r;
 }

@@ -14,7 +14,7 @@
 #include "dexphase/bridge/can/bus_load.hpp"
 #include "dexphase/bridge/can/codec.hpp"
 #include "dexphase/bridge/can/dbc.hpp"
-#include "dexphase/control/command_guard.hpp"
+#include "dexphase/control/core/command_guard.hpp"
 
 namespace {
 

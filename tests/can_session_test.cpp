@@ -29,8 +29,8 @@
 
 #include "dexphase/bridge/can/can_hand.hpp"
 #include "dexphase/bridge/can/dbc.hpp"
-#include "dexphase/control/executive.hpp"
-#include "dexphase/control/scene_loader.hpp"
+#include "dexphase/control/core/executive.hpp"
+#include "dexphase/control/spec/scene_loader.hpp"
 #include "dexphase/hil/controller_session.hpp"
 #include "dexphase/hil/plant_session.hpp"
 #include "dexphase/sim/simulation.hpp"

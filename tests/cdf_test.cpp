@@ -1,5 +1,5 @@
 // Confidence distribution functions: shapes, clamping, and input checks.
-#include "dexphase/control/cdf.hpp"
+#include "dexphase/control/core/cdf.hpp"
 
 #include <gtest/gtest.h>
 

@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "dexphase/control/geometry.hpp"
-#include "dexphase/control/geometry_check.hpp"
-#include "dexphase/control/registry.hpp"
-#include "dexphase/control/scene_loader.hpp"
+#include "dexphase/control/model/geometry.hpp"
+#include "dexphase/control/model/geometry_check.hpp"
+#include "dexphase/control/core/registry.hpp"
+#include "dexphase/control/spec/scene_loader.hpp"
 #include "dexphase/sim/simulation.hpp"
 
 namespace dexphase {

@@ -10,10 +10,10 @@
 #include <string>
 #include <vector>
 
-#include "dexphase/control/command_guard.hpp"
-#include "dexphase/control/executive.hpp"
-#include "dexphase/control/hand_model.hpp"
-#include "dexphase/control/scene_loader.hpp"
+#include "dexphase/control/core/command_guard.hpp"
+#include "dexphase/control/core/executive.hpp"
+#include "dexphase/control/model/hand_model.hpp"
+#include "dexphase/control/spec/scene_loader.hpp"
 #include "dexphase/hil/controller_session.hpp"
 #include "dexphase/hil/plant_session.hpp"
 #include "dexphase/sim/sim_hand.hpp"

@@ -1,12 +1,12 @@
 // The workspace, friction-cone and contact-normal-force constraints
-// (control/src/builtin_contact_constraints.cpp): their values on hand-made sensor frames,
+// (control/src/builtin/constraints/contact_constraints.cpp): their values on hand-made sensor frames,
 // the contact normal taken from the law, soft and hard onsets, bad params, and no
 // allocation when they are evaluated.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "dexphase/control/constraint.hpp"
+#include "dexphase/control/core/constraint.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/law_rig.hpp"
 

@@ -6,8 +6,8 @@
 
 #include <cmath>
 
-#include "dexphase/control/executive.hpp"
-#include "dexphase/control/grasp.hpp"
+#include "dexphase/control/core/executive.hpp"
+#include "dexphase/control/model/grasp.hpp"
 #include "support/law_rig.hpp"
 
 namespace dexphase::testing {

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "dexphase/control/executive.hpp"
+#include "dexphase/control/core/executive.hpp"
 #include "support/law_rig.hpp"
 
 namespace dexphase::testing {

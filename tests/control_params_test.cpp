@@ -3,7 +3,7 @@
 // gains, a part put on a law of the wrong space.
 #include <gtest/gtest.h>
 
-#include "dexphase/control/registry.hpp"
+#include "dexphase/control/core/registry.hpp"
 #include "support/task_builder.hpp"
 
 namespace dexphase::testing {

@@ -20,11 +20,11 @@
 
 #include "dexphase/bridge/dds/codec.hpp"
 #include "dexphase/bridge/dds/stream_type.hpp"
-#include "dexphase/control/action_phase.hpp"
-#include "dexphase/control/command_guard.hpp"
-#include "dexphase/control/hand_model.hpp"
-#include "dexphase/control/executive.hpp"
-#include "dexphase/control/scene_loader.hpp"
+#include "dexphase/control/core/action_phase.hpp"
+#include "dexphase/control/core/command_guard.hpp"
+#include "dexphase/control/model/hand_model.hpp"
+#include "dexphase/control/core/executive.hpp"
+#include "dexphase/control/spec/scene_loader.hpp"
 #include "support/alloc_counter.hpp"
 
 namespace dexphase::bridge::dds {

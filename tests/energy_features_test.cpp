@@ -7,9 +7,9 @@
 #include <cmath>
 #include <functional>
 
-#include "dexphase/control/data_manager.hpp"
-#include "dexphase/control/energy_filter.hpp"
-#include "dexphase/control/registry.hpp"
+#include "dexphase/control/core/data_manager.hpp"
+#include "dexphase/control/builtin/energy_filter.hpp"
+#include "dexphase/control/core/registry.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/task_builder.hpp"
 

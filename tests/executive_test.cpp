@@ -2,7 +2,7 @@
 // right"), one test per rule, driven by a scripted hand: commitment and the tie rule,
 // alerts and their re-arming, reset on shift, same-tick entry, timeouts, retry budgets,
 // parallel sub-chains, managers inside managers, startups, constraints, the safe phase.
-#include "dexphase/control/executive.hpp"
+#include "dexphase/control/core/executive.hpp"
 
 #include <gtest/gtest.h>
 

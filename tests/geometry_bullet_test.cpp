@@ -17,7 +17,7 @@
 #include <random>
 #include <string>
 
-#include "dexphase/control/geometry.hpp"
+#include "dexphase/control/model/geometry.hpp"
 #include "dexphase/sim/world.hpp"
 #include "support/sim_scene.hpp"
 

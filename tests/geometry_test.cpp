@@ -1,16 +1,16 @@
 // control::Geometry (FCL): signed distances and nearest points against closed-form
 // cases, kinematic obstacles, the broadphase's range, allocation after warm-up, and the
 // link_clearance feature and constraint through the data manager and the executive.
-#include "dexphase/control/geometry.hpp"
+#include "dexphase/control/model/geometry.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include "dexphase/control/data_manager.hpp"
-#include "dexphase/control/executive.hpp"
-#include "dexphase/control/obstacle_motion.hpp"
+#include "dexphase/control/core/data_manager.hpp"
+#include "dexphase/control/core/executive.hpp"
+#include "dexphase/control/model/obstacle_motion.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/task_builder.hpp"
 

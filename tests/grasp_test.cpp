@@ -1,6 +1,6 @@
 // Grasp matrix identities for two, three and four point contacts with friction, and the
 // object frame estimated from the contacts (grasp.hpp).
-#include "dexphase/control/grasp.hpp"
+#include "dexphase/control/model/grasp.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // The seam's plain structs: sizing, relaxing a command, state names.
-#include "dexphase/control/hand_backend.hpp"
+#include "dexphase/control/core/hand_backend.hpp"
 
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
 // HandModel: URDF loading, the shipped hands, kinematics against closed forms and finite
 // differences, gravity torques against the potential energy, the hash, and load errors.
-#include "dexphase/control/hand_model.hpp"
+#include "dexphase/control/model/hand_model.hpp"
 
 #include <gtest/gtest.h>
 
@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "dexphase/control/diagnostics.hpp"
+#include "dexphase/control/spec/diagnostics.hpp"
 
 namespace dexphase::control {
 namespace {

@@ -10,8 +10,8 @@
 #include <sstream>
 #include <thread>
 
-#include "dexphase/control/executive.hpp"
-#include "dexphase/control/scene_loader.hpp"
+#include "dexphase/control/core/executive.hpp"
+#include "dexphase/control/spec/scene_loader.hpp"
 #include "dexphase/hil/controller_session.hpp"
 #include "dexphase/hil/handshake.hpp"
 #include "dexphase/hil/mailbox.hpp"

@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """The dependency rule of dexphase's layers, checked on the #include lines.
 
-  control/  never includes Bullet, Cyclone DDS or SocketCAN headers
+  control/  never includes Bullet, Cyclone DDS or SocketCAN headers, nor record/ (the
+            run outputs are built on control, never the other way)
   sim/      never includes DDS or CAN headers
   bridge/   never includes Bullet headers
 
@@ -21,11 +22,12 @@ FOREIGN = {
     "Bullet": re.compile(r"^(btBullet|Bullet|bullet/|LinearMath/)"),
     "DDS": re.compile(r"^(dds/|ddsc/|ddsi/)"),
     "CAN": re.compile(r"^(linux/can|libsocketcan)"),
+    "record": re.compile(r"^dexphase/record/"),
 }
 
 # layer -> the foreign libraries it must not include
 RULES = {
-    "control": ("Bullet", "DDS", "CAN"),
+    "control": ("Bullet", "DDS", "CAN", "record"),
     "sim": ("DDS", "CAN"),
     "bridge": ("Bullet",),
 }
@@ -66,7 +68,8 @@ def self_test():
         "control/src/a.cpp": '#include <btBulletDynamicsCommon.h>\n',
         "control/include/dexphase/control/b.hpp": '#pragma once\n  #  include "dds/dds.h"\n',
         "control/src/c.cpp": '#include <linux/can/raw.h>\n#include <libsocketcan.h>\n',
-        "control/src/ok.cpp": '#include <Eigen/Core>\n#include "dexphase/control/cdf.hpp"\n// #include <bullet/x.h>\n',
+        "control/src/ok.cpp": '#include <Eigen/Core>\n#include "dexphase/control/core/cdf.hpp"\n// #include <bullet/x.h>\n',
+        "control/src/core/f.cpp": '#include "dexphase/record/signal_log.hpp"\n',
         "sim/src/d.cpp": '#include <btBulletDynamicsCommon.h>\n#include <dds/dds.h>\n',
         "bridge/src/e.cpp": '#include <dds/dds.h>\n#include <linux/can.h>\n#include <LinearMath/btVector3.h>\n',
     }
@@ -76,6 +79,7 @@ def self_test():
         ("control/src/a.cpp", 1, "btBulletDynamicsCommon.h", "Bullet"),
         ("control/src/c.cpp", 1, "linux/can/raw.h", "CAN"),
         ("control/src/c.cpp", 2, "libsocketcan.h", "CAN"),
+        ("control/src/core/f.cpp", 1, "dexphase/record/signal_log.hpp", "record"),
         ("sim/src/d.cpp", 2, "dds/dds.h", "DDS"),
     ]
     with tempfile.TemporaryDirectory() as root:

@@ -42,7 +42,7 @@
 #include <thread>
 #include <vector>
 
-#include "dexphase/control/scene_loader.hpp"
+#include "dexphase/control/spec/scene_loader.hpp"
 
 namespace dexphase::control {
 namespace {

@@ -15,11 +15,11 @@
 #include <sstream>
 #include <thread>
 
-#include "dexphase/control/executive.hpp"
-#include "dexphase/control/registry.hpp"
-#include "dexphase/control/run_outputs.hpp"
-#include "dexphase/control/signal_log.hpp"
-#include "dexphase/control/task_signals.hpp"
+#include "dexphase/control/core/executive.hpp"
+#include "dexphase/control/core/registry.hpp"
+#include "dexphase/record/run_outputs.hpp"
+#include "dexphase/record/signal_log.hpp"
+#include "dexphase/record/task_signals.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/task_builder.hpp"
 #include "support/temp_root.hpp"
@@ -29,6 +29,7 @@ namespace {
 
 namespace fs = std::filesystem;
 using std::chrono::nanoseconds;
+using namespace record;  // the run folder's writers
 
 nanoseconds at(int tick) { return nanoseconds(static_cast<std::int64_t>(tick) * 1'000'000); }
 

@@ -1,4 +1,4 @@
-// The run-folder reader (apps/run_reader.hpp) on a small hand-written run: columns by
+// The run-folder reader (record/include/dexphase/record/run_reader.hpp) on a small hand-written run: columns by
 // name, inf/nan, the phase timeline segments, the events' thresholds, the transition of
 // Figure 5 from the records or from the figure5.* metrics, and the errors it names files in.
 #include <gtest/gtest.h>
@@ -8,10 +8,10 @@
 #include <filesystem>
 #include <fstream>
 
-#include "run_reader.hpp"
+#include "dexphase/record/run_reader.hpp"
 #include "support/temp_root.hpp"
 
-namespace dexphase::apps {
+namespace dexphase::record {
 namespace {
 
 namespace fs = std::filesystem;
@@ -59,7 +59,7 @@ std::string tiny_run(const std::string& name, bool with_metrics = false) {
 }
 
 TEST(RunReader, ColumnsByNameWithInfAndNan) {
-  const dexphase::apps::Run run = read_run(tiny_run("columns"));
+  const dexphase::record::Run run = read_run(tiny_run("columns"));
   EXPECT_TRUE(run.has_summary);
   EXPECT_TRUE(run.has_events);
   EXPECT_EQ(run.signals.rows(), 6u);
@@ -85,7 +85,7 @@ TEST(RunReader, ColumnsByNameWithInfAndNan) {
 }
 
 TEST(RunReader, PhaseTimelineSegments) {
-  const dexphase::apps::Run run = read_run(tiny_run("segments"));
+  const dexphase::record::Run run = read_run(tiny_run("segments"));
   EXPECT_EQ(run.phase_columns(), (std::vector<std::string>{"phase", "phase.Hold.left"}));
   EXPECT_EQ(run.phase_segments("phase"),
             (std::vector<PhaseSegment>{{0.0, 0.3, 1}, {0.3, 0.5, 2}, {0.5, 0.5, -1}}));
@@ -97,7 +97,7 @@ TEST(RunReader, PhaseTimelineSegments) {
 }
 
 TEST(RunReader, SummaryNamesThresholdsAndMetrics) {
-  const dexphase::apps::Run run = read_run(tiny_run("summary", true));
+  const dexphase::record::Run run = read_run(tiny_run("summary", true));
   EXPECT_EQ(run.summary.outcome, "success");
   EXPECT_EQ(run.summary.scene, "tiny");
   EXPECT_EQ(run.summary.phases, (std::vector<std::string>{"Top", "Free", "Contact", "L1", "L2"}));
@@ -123,7 +123,7 @@ TEST(RunReader, SummaryNamesThresholdsAndMetrics) {
 }
 
 TEST(RunReader, TransitionFromTheRecords) {
-  const dexphase::apps::Run run = read_run(tiny_run("transition"));
+  const dexphase::record::Run run = read_run(tiny_run("transition"));
   const std::optional<Transition> tr = run.find_transition();
   ASSERT_TRUE(tr);
   EXPECT_EQ(tr->phase, "Contact");
@@ -141,7 +141,7 @@ TEST(RunReader, TransitionFromTheRecords) {
 }
 
 TEST(RunReader, TransitionFromTheMetrics) {
-  const dexphase::apps::Run run = read_run(tiny_run("metrics", true));
+  const dexphase::record::Run run = read_run(tiny_run("metrics", true));
   const std::optional<Transition> tr = run.find_transition();
   ASSERT_TRUE(tr);
   EXPECT_TRUE(tr->from_metrics);
@@ -164,7 +164,7 @@ TEST(RunReader, NoTransitionWithoutAnAlert) {
 TEST(RunReader, AKilledRunsLastPartialLineIsDroppedAndSummaryIsOptional) {
   const std::string dir = work_dir("killed");
   write(dir + "/signals.csv", "t,phase\n0,1\n0.001,1\n0.002,");
-  const dexphase::apps::Run run = read_run(dir);
+  const dexphase::record::Run run = read_run(dir);
   EXPECT_EQ(run.signals.rows(), 2u);
   EXPECT_FALSE(run.has_summary);
   EXPECT_FALSE(run.has_events);
@@ -199,4 +199,4 @@ TEST(RunReader, ErrorsNameTheFileAndLine) {
 }
 
 }  // namespace
-}  // namespace dexphase::apps
+}  // namespace dexphase::record

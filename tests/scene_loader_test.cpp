@@ -1,7 +1,7 @@
 // The scene loader: the example scenes load with every field right; each kind of error
 // gives its exact message at its exact line and column; --set overrides; all errors of
 // a file are reported at once.
-#include "dexphase/control/scene_loader.hpp"
+#include "dexphase/control/spec/scene_loader.hpp"
 
 #include <gtest/gtest.h>
 

@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
-#include "dexphase/control/data_manager.hpp"
-#include "dexphase/control/executive.hpp"
-#include "dexphase/control/registry.hpp"
-#include "dexphase/control/scene_loader.hpp"
+#include "dexphase/control/core/data_manager.hpp"
+#include "dexphase/control/core/executive.hpp"
+#include "dexphase/control/core/registry.hpp"
+#include "dexphase/control/spec/scene_loader.hpp"
 
 namespace dexphase::control {
 namespace {

@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "dexphase/control/hand_model.hpp"
-#include "dexphase/control/scene_spec.hpp"
+#include "dexphase/control/model/hand_model.hpp"
+#include "dexphase/control/spec/scene_spec.hpp"
 #include "dexphase/sim/world.hpp"
 
 namespace dexphase::sim {

@@ -1,14 +1,14 @@
 // check_task: one test per structural rule, on tasks written as YAML (through the
 // loader, which runs check_task) and on tasks built in code.
-#include "dexphase/control/task_check.hpp"
+#include "dexphase/control/spec/task_check.hpp"
 
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
 
-#include "dexphase/control/registry.hpp"
-#include "dexphase/control/scene_loader.hpp"
+#include "dexphase/control/core/registry.hpp"
+#include "dexphase/control/spec/scene_loader.hpp"
 
 namespace dexphase::control {
 namespace {

@@ -1,5 +1,5 @@
 // task_to_dot: the Figure 1 notation, checked on exact DOT text.
-#include "dexphase/control/task_graph.hpp"
+#include "dexphase/record/task_graph.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,6 +7,8 @@
 
 namespace dexphase::control {
 namespace {
+
+using namespace record;  // the task graph writer
 
 TargetSpec phase(const std::string& name) { return {TargetSpec::Kind::kPhase, name, {}}; }
 TargetSpec outcome(const std::string& name) { return {TargetSpec::Kind::kOutcome, name, {}}; }

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "dexphase/control/executive.hpp"
+#include "dexphase/control/core/executive.hpp"
 #include "support/alloc_counter.hpp"
 #include "support/task_builder.hpp"
 

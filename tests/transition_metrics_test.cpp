@@ -6,10 +6,12 @@
 #include <cmath>
 #include <vector>
 
-#include "dexphase/control/transition_metrics.hpp"
+#include "dexphase/record/transition_metrics.hpp"
 
 namespace dexphase::control {
 namespace {
+
+using namespace record;  // the transition metrics
 
 using std::chrono::milliseconds;
 

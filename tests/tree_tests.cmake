@@ -42,7 +42,7 @@ foreach(case IN LISTS DEXPHASE_PLOT_CASES)
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/plot_cli_test ${case})
   set_tests_properties(plot_cli_test.${case} PROPERTIES TIMEOUT 120)
 endforeach()
-dexphase_add_test(run_reader_test SOURCES run_reader_test.cpp LIBS dexphase_run_reader)
+dexphase_add_test(run_reader_test SOURCES run_reader_test.cpp LIBS dexphase::record)
 
 # `cmake --install` into a fresh prefix, then build and run tests/install_consumer against it
 get_property(_multi_config GLOBAL PROPERTY GENERATOR_IS_MULTI_CONFIG)

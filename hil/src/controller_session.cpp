@@ -7,7 +7,7 @@
 #include <cstring>
 #include <ctime>
 
-#include "dexphase/control/command_guard.hpp"
+#include "dexphase/control/core/command_guard.hpp"
 #include "dexphase/hil/operator_stop.hpp"
 
 namespace dexphase::hil {

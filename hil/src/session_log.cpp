@@ -9,7 +9,7 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "dexphase/control/task.hpp"
+#include "dexphase/control/core/task.hpp"
 
 namespace dexphase::hil {
 

@@ -24,8 +24,8 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "dexphase/control/hand_backend.hpp"
-#include "dexphase/control/hand_model.hpp"
+#include "dexphase/control/core/hand_backend.hpp"
+#include "dexphase/control/model/hand_model.hpp"
 
 namespace dexphase::sim::detail {
 

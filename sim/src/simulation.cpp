@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "dexphase/control/registry.hpp"
+#include "dexphase/control/core/registry.hpp"
 
 namespace dexphase::sim {
 

@@ -24,7 +24,7 @@
 #include <string>
 
 #include "bullet_convert.hpp"
-#include "dexphase/control/obstacle_motion.hpp"
+#include "dexphase/control/model/obstacle_motion.hpp"
 #include "dexphase/sim/bullet_globals.hpp"
 #include "joint_servo.hpp"
 

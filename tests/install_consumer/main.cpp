@@ -1,8 +1,8 @@
 // Uses the installed headers and library: a c.d.f. built from YAML values (yaml-cpp
 // comes with dexphase::control) and a one-joint hand from URDF (urdfdom is linked
 // through the exported target).
-#include <dexphase/control/cdf.hpp>
-#include <dexphase/control/hand_model.hpp>
+#include <dexphase/control/core/cdf.hpp>
+#include <dexphase/control/model/hand_model.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <cstdio>

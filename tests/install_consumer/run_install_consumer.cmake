@@ -26,7 +26,7 @@ function(run step)
 endfunction()
 
 run("install" ${CMAKE_COMMAND} --install ${BUILD_DIR} --prefix ${prefix} --config ${CONFIG})
-if(NOT EXISTS ${prefix}/include/dexphase/control/cdf.hpp)
+if(NOT EXISTS ${prefix}/include/dexphase/control/core/cdf.hpp OR NOT EXISTS ${prefix}/include/dexphase/record/run_outputs.hpp)
   message(FATAL_ERROR "install_consumer: headers not installed under ${prefix}/include")
 endif()
 file(GLOB config_file ${prefix}/lib*/cmake/dexphase/dexphaseConfig.cmake)

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "dexphase/control/data_manager.hpp"
-#include "dexphase/control/registry.hpp"
+#include "dexphase/control/core/data_manager.hpp"
+#include "dexphase/control/core/registry.hpp"
 #include "task_builder.hpp"
 
 namespace dexphase::testing {

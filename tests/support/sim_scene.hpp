@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "dexphase/control/scene_loader.hpp"
+#include "dexphase/control/spec/scene_loader.hpp"
 
 namespace dexphase::testing {
 

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "dexphase/control/hand_backend.hpp"
-#include "dexphase/control/hand_model.hpp"
-#include "dexphase/control/task_spec.hpp"
+#include "dexphase/control/core/hand_backend.hpp"
+#include "dexphase/control/model/hand_model.hpp"
+#include "dexphase/control/spec/task_spec.hpp"
 
 namespace dexphase::testing {
 

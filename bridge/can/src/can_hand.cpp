@@ -1,6 +1,6 @@
 #include "dexphase/bridge/can/can_hand.hpp"
 
-#include "dexphase/control/command_guard.hpp"
+#include "dexphase/control/core/command_guard.hpp"
 
 #include <linux/can/error.h>
 #include <unistd.h>

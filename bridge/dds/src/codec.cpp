@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cstring>
 
-#include "dexphase/control/action_phase.hpp"
-#include "dexphase/control/task.hpp"
+#include "dexphase/control/core/action_phase.hpp"
+#include "dexphase/control/core/task.hpp"
 
 namespace dexphase::bridge::dds {
 

@@ -32,7 +32,7 @@
 #include <functional>
 #include <string>
 
-#include "dexphase/control/executive.hpp"
+#include "dexphase/control/core/executive.hpp"
 #include "dexphase/hil/link.hpp"
 #include "dexphase/hil/rt_loop.hpp"
 #include "dexphase/hil/session_log.hpp"

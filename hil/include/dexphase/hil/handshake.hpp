@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "dexphase/control/hand_backend.hpp"
-#include "dexphase/control/hand_model.hpp"
+#include "dexphase/control/core/hand_backend.hpp"
+#include "dexphase/control/model/hand_model.hpp"
 
 namespace dexphase::hil {
 

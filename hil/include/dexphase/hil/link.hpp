@@ -22,8 +22,8 @@
 #include <optional>
 #include <string>
 
-#include "dexphase/control/hand_backend.hpp"
-#include "dexphase/control/recorder.hpp"
+#include "dexphase/control/core/hand_backend.hpp"
+#include "dexphase/control/core/recorder.hpp"
 #include "dexphase/hil/handshake.hpp"
 
 namespace dexphase::hil {

@@ -32,8 +32,8 @@
 #include <string>
 #include <vector>
 
-#include "dexphase/control/command_guard.hpp"
-#include "dexphase/control/hand_backend.hpp"
+#include "dexphase/control/core/command_guard.hpp"
+#include "dexphase/control/core/hand_backend.hpp"
 #include "dexphase/hil/link.hpp"
 #include "dexphase/hil/rt_loop.hpp"
 #include "dexphase/hil/session_log.hpp"

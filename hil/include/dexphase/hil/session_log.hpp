@@ -30,7 +30,7 @@
 #include <thread>
 #include <vector>
 
-#include "dexphase/control/recorder.hpp"
+#include "dexphase/control/core/recorder.hpp"
 
 namespace dexphase::control {
 class Task;

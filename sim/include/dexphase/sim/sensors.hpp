@@ -20,8 +20,8 @@
 #include <random>
 #include <vector>
 
-#include "dexphase/control/hand_backend.hpp"
-#include "dexphase/control/scene_spec.hpp"
+#include "dexphase/control/core/hand_backend.hpp"
+#include "dexphase/control/spec/scene_spec.hpp"
 
 namespace dexphase::sim {
 

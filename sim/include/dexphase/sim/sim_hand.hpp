@@ -24,8 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "dexphase/control/command_guard.hpp"
-#include "dexphase/control/hand_backend.hpp"
+#include "dexphase/control/core/command_guard.hpp"
+#include "dexphase/control/core/hand_backend.hpp"
 #include "dexphase/sim/world.hpp"
 
 namespace dexphase::sim {

@@ -15,8 +15,8 @@
 #include <memory>
 #include <string>
 
-#include "dexphase/control/executive.hpp"
-#include "dexphase/control/scene_loader.hpp"
+#include "dexphase/control/core/executive.hpp"
+#include "dexphase/control/spec/scene_loader.hpp"
 #include "dexphase/sim/sim_hand.hpp"
 #include "dexphase/sim/world.hpp"
 

@@ -19,9 +19,9 @@
 #include <cstdint>
 #include <memory>
 
-#include "dexphase/control/hand_backend.hpp"
-#include "dexphase/control/hand_model.hpp"
-#include "dexphase/control/scene_spec.hpp"
+#include "dexphase/control/core/hand_backend.hpp"
+#include "dexphase/control/model/hand_model.hpp"
+#include "dexphase/control/spec/scene_spec.hpp"
 #include "dexphase/sim/ground_truth.hpp"
 #include "dexphase/sim/sensors.hpp"
 

@@ -9,8 +9,8 @@
 #include <cstdint>
 #include <string>
 
-#include "dexphase/control/hand_backend.hpp"
-#include "dexphase/control/recorder.hpp"
+#include "dexphase/control/core/hand_backend.hpp"
+#include "dexphase/control/core/recorder.hpp"
 #include "dexphase/hil/link.hpp"
 #include "dexphase_hand.h"
 

@@ -1,0 +1,70 @@
+// ActionPhase: controls fingers or the grasped object. It holds a control law, a
+// trajectory of force and motion setpoints with variable gains, explicit constraints, a
+// startup action and alert actions (paper section 3).
+//
+// Setpoint pipeline per tick: the startup action while it runs, then the alert action
+// that last fired, otherwise the trajectory; soft-violated constraints adjust it
+// (reaction); the law turns it into the command of the phase's joints.
+// On entry the setpoint continues the hand's last command (no step).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "dexphase/control/core/constraint.hpp"
+#include "dexphase/control/core/phase.hpp"
+#include "dexphase/control/core/plugins.hpp"
+
+namespace dexphase::control {
+
+class ActionPhase final : public Phase {
+ public:
+  ActionPhase(std::string name, std::string path, int index, std::vector<int> fingers, std::vector<int> dofs);
+
+  const std::vector<int>& fingers() const { return fingers_; }
+  const std::vector<int>& dofs() const { return dofs_; }
+  const Setpoint& setpoint() const { return setpoint_; }
+  const ControlLaw* law() const { return law_.get(); }
+  std::vector<Constraint>& constraints() { return constraints_; }
+  const std::vector<Constraint>& constraints() const { return constraints_; }
+  bool startup_running() const { return startup_running_; }
+  bool alert_override() const { return override_ != nullptr; }
+
+  void update(TickContext& ctx) override;
+  bool trajectory_done() const override { return trajectory_done_; }
+  bool startup_done() const override { return startup_done_; }
+  bool constraint_hard(int i) const override { return constraints_[static_cast<std::size_t>(i)].state().hard; }
+
+  // --- set-up (Task::compile) ---
+  void set_law(std::unique_ptr<ControlLaw> law);
+  void set_trajectory(std::unique_ptr<Trajectory> t) { trajectory_ = std::move(t); }
+  void set_startup(std::unique_ptr<SetpointAction> s) { startup_ = std::move(s); }
+  // Keeps the action; returns it for an Exit to point at.
+  SetpointAction* add_alert_action(std::unique_ptr<SetpointAction> a);
+  void add_constraint(Constraint c) { constraints_.push_back(std::move(c)); }
+
+ protected:
+  void on_enter(TickContext& ctx, const Phase* from) override;
+  void on_exit(TickContext& ctx) override;
+  void pre_evaluate(TickContext& ctx) override;
+  void on_alert(TickContext& ctx, Exit& exit) override;
+
+ private:
+  std::vector<int> fingers_;
+  std::vector<int> dofs_;
+  std::unique_ptr<ControlLaw> law_;
+  std::unique_ptr<Trajectory> trajectory_;
+  std::unique_ptr<SetpointAction> startup_;
+  std::vector<std::unique_ptr<SetpointAction>> alert_actions_;
+  std::vector<Constraint> constraints_;
+
+  Setpoint setpoint_;
+  Eigen::VectorXd measured_x_, measured_xd_;
+  SetpointAction* override_ = nullptr;
+  bool startup_running_ = false;
+  bool startup_done_ = false;
+  bool trajectory_done_ = false;
+  std::chrono::nanoseconds startup_t0_{0}, trajectory_t0_{0}, override_t0_{0};
+};
+
+}  // namespace dexphase::control

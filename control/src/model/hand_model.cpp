@@ -1,0 +1,670 @@
+// HandModel from URDF (urdfdom), its hash and its kinematics.
+//
+// Conventions chosen here (see scenes/hands/README.md):
+// - continuous joints are revolute joints with limits -inf/+inf;
+// - planar, floating and mimic joints are refused;
+// - every link that moves (a moving joint on its path from the root) needs an
+//   <inertial> with a positive mass, because the simulator builds its multibody from it;
+// - collision geometry is box, cylinder or sphere, each size in (0, 10] m; meshes are
+//   refused;
+// - a joint whose lower and upper limits are equal is refused (it could not move: make it
+//   fixed), and so is a value urdfdom cannot read (urdfdom itself drops it, or reads 0);
+// - the text is at most 16 MiB, 64 elements deep and 100000 elements long.
+#include "dexphase/control/model/hand_model.hpp"
+
+#include <console_bridge/console.h>
+#include <urdf_parser/urdf_parser.h>
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <cctype>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <mutex>
+#include <set>
+#include <sstream>
+
+#include "dexphase/control/spec/diagnostics.hpp"
+#include "dexphase/control/spec/text_file.hpp"
+#include "model/urdf_text_index.hpp"
+
+namespace dexphase::control {
+namespace {
+
+constexpr const char* kHandPath = "hand";
+constexpr int kMaxDepth = 64;                 // of nested elements; TinyXML recurses once per level
+constexpr std::size_t kMaxElements = 100000;  // start tags in the whole text
+constexpr double kMaxShapeSize_m = 10.0;      // a collision shape's radius, length or side
+
+// --- urdfdom's console output, captured while one parse runs ---
+
+// console_bridge keeps one process-global handler: loads are serialised so that two
+// threads do not swap each other's handler.
+std::mutex& console_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+class ConsoleCapture : public console_bridge::OutputHandler {
+ public:
+  ConsoleCapture() { console_bridge::useOutputHandler(this); }
+  ~ConsoleCapture() override { console_bridge::restorePreviousOutputHandler(); }
+  ConsoleCapture(const ConsoleCapture&) = delete;
+  ConsoleCapture& operator=(const ConsoleCapture&) = delete;
+
+  void log(const std::string& text, console_bridge::LogLevel level, const char* /*filename*/,
+           int /*line*/) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_ERROR) errors.push_back(text);
+    else if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) warnings.push_back(text);
+  }
+
+  std::vector<std::string> errors;
+  std::vector<std::string> warnings;
+};
+
+std::string join(const std::vector<std::string>& parts, const char* sep) {
+  std::string out;
+  for (const auto& p : parts) {
+    if (!out.empty()) out += sep;
+    out += p;
+  }
+  return out;
+}
+
+// parse with urdfdom; on failure returns null and fills `why` with what urdfdom said.
+// urdfdom also returns a model after some errors, having dropped or zeroed what it could
+// not read: `errors` gets every error it reported.
+urdf::ModelInterfaceSharedPtr parse_urdf(const std::string& text, std::string& why, std::vector<std::string>& errors) {
+  std::lock_guard<std::mutex> lock(console_mutex());
+  ConsoleCapture capture;
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDF(text);
+  } catch (const std::exception& e) {
+    capture.errors.emplace_back(e.what());
+    model.reset();
+  }
+  if (!model) {
+    why = join(capture.errors.empty() ? capture.warnings : capture.errors, "; ");
+    if (why.empty()) why = "urdfdom gave no reason";
+  }
+  errors = capture.errors;
+  return model;
+}
+
+Eigen::Isometry3d to_isometry(const urdf::Pose& pose) {
+  Eigen::Quaterniond r(pose.rotation.w, pose.rotation.x, pose.rotation.y, pose.rotation.z);
+  r.normalize();
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = r.toRotationMatrix();
+  X.translation() = Eigen::Vector3d(pose.position.x, pose.position.y, pose.position.z);
+  return X;
+}
+
+std::string fmt(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
+
+// where an element sits, for diagnostics
+class Locator {
+ public:
+  Locator(const std::string& text, std::string file) : index_(text), file_(std::move(file)) {}
+  SourceLoc file() const { return {file_, 0, 0}; }
+  SourceLoc link(const std::string& name) const { return at(index_.link(name)); }
+  SourceLoc joint(const std::string& name) const { return at(index_.joint(name)); }
+  // the `k`th element at `path` inside a link or joint, else the link or joint itself
+  SourceLoc inner(const detail::UrdfElementLoc* e, const std::string& path, std::size_t k = 0) const {
+    if (e == nullptr) return file();
+    const auto found = e->find(path);
+    return k < found.size() ? SourceLoc{file_, found[k]->line, found[k]->col} : at(e);
+  }
+  const detail::UrdfTextIndex& index() const { return index_; }
+  // document order of a joint; joints the scan missed go last
+  int joint_order(const std::string& name) const {
+    const auto* e = index_.joint(name);
+    return e ? e->order : std::numeric_limits<int>::max();
+  }
+  int link_order(const std::string& name) const {
+    const auto* e = index_.link(name);
+    return e ? e->order : std::numeric_limits<int>::max();
+  }
+
+ private:
+  SourceLoc at(const detail::UrdfElementLoc* e) const {
+    return e ? SourceLoc{file_, e->line, e->col} : SourceLoc{file_, 0, 0};
+  }
+  detail::UrdfTextIndex index_;
+  std::string file_;
+};
+
+// the `nth` collision geometry of link `name` in the text, else the link
+SourceLoc collision_loc(const Locator& loc, const std::string& name, std::size_t nth) {
+  const detail::UrdfElementLoc* e = loc.index().link(name);
+  if (e == nullptr) return loc.file();
+  std::size_t k = 0;
+  for (const auto& inner : e->inner) {
+    if (inner.path.rfind("collision/geometry/", 0) != 0 || inner.path.find('/', 19) != std::string::npos) continue;
+    if (k++ == nth) return {loc.file().file, inner.line, inner.col};
+  }
+  return loc.link(name);
+}
+
+bool ends_with(const std::string& s, const std::string& suffix) {
+  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+}
+
+std::string default_finger_name(const std::string& tip_link) {
+  for (const char* suffix : {"_tip_link", "_tip"}) {
+    const std::string s(suffix);
+    if (ends_with(tip_link, s) && tip_link.size() > s.size()) return tip_link.substr(0, tip_link.size() - s.size());
+  }
+  return tip_link;
+}
+
+// --- canonical text for the hash ---
+
+// numbers rounded so that last-bit differences between math libraries do not show
+std::string canon(double v) {
+  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+  if (std::isnan(v)) return "nan";
+  if (std::abs(v) < 1e-12) v = 0.0;
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.12g", v);
+  return buf;
+}
+
+void canon_vec(std::ostringstream& os, const Eigen::Vector3d& v) {
+  os << ' ' << canon(v.x()) << ' ' << canon(v.y()) << ' ' << canon(v.z());
+}
+
+void canon_pose(std::ostringstream& os, const Eigen::Isometry3d& X) {
+  canon_vec(os, X.translation());
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) os << ' ' << canon(X.linear()(r, c));
+}
+
+const char* type_name(JointType t) {
+  switch (t) {
+    case JointType::kRevolute: return "revolute";
+    case JointType::kPrismatic: return "prismatic";
+    case JointType::kFixed: return "fixed";
+  }
+  return "?";
+}
+
+std::uint64_t fnv1a64(const std::string& s) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const char c : s) {
+    h ^= static_cast<std::uint8_t>(c);
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+
+}  // namespace
+
+// --- loading ---
+
+HandModel HandModel::from_urdf_file(const std::string& path, const std::vector<FingerHint>& hints) {
+  std::string text;
+  const std::string why = read_text_file(path, text);
+  if (!why.empty()) {
+    Diagnostics d;
+    d.error({path, 0, 0}, kHandPath, "cannot read the URDF file: " + why);
+    throw LoadError(std::move(d));
+  }
+  return from_urdf_string(text, path, hints);
+}
+
+HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::string& source_name,
+                                      const std::vector<FingerHint>& hints) {
+  Diagnostics diag;
+  // what urdfdom (TinyXML) must not see: too much, too deep, or not XML at all
+  if (urdf_text.size() > kMaxInputFileBytes) {
+    diag.error({source_name, 0, 0}, kHandPath,
+               "the URDF is " + std::to_string(urdf_text.size()) + " bytes, more than the limit of " +
+                   describe_bytes(kMaxInputFileBytes));
+    throw LoadError(std::move(diag));
+  }
+  std::size_t start = urdf_text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;  // a UTF-8 byte order mark
+  while (start < urdf_text.size() && std::isspace(static_cast<unsigned char>(urdf_text[start]))) ++start;
+  if (start == urdf_text.size()) {
+    diag.error({source_name, 0, 0}, kHandPath, "the URDF file is empty; expected XML with a <robot> element");
+    throw LoadError(std::move(diag));
+  }
+  if (urdf_text[start] != '<') {
+    const std::size_t end = std::min(urdf_text.find('\n', start), start + 20);
+    diag.error({source_name, 0, 0}, kHandPath,
+               "not an XML file: a URDF starts with `<?xml` or `<robot`, this one with `" +
+                   urdf_text.substr(start, end - start) + "`");
+    throw LoadError(std::move(diag));
+  }
+  const Locator loc(urdf_text, source_name);
+  if (loc.index().elements() > kMaxElements) {
+    diag.error(loc.file(), kHandPath,
+               "more than " + std::to_string(kMaxElements) + " XML elements; expected at most " +
+                   std::to_string(kMaxElements));
+    throw LoadError(std::move(diag));
+  }
+  if (loc.index().max_depth() > kMaxDepth) {
+    const auto [line, col] = loc.index().first_at_depth(kMaxDepth + 1);
+    diag.error({source_name, line, col}, kHandPath,
+               "XML elements nested deeper than " + std::to_string(kMaxDepth) + " levels; expected at most " +
+                   std::to_string(kMaxDepth));
+    throw LoadError(std::move(diag));
+  }
+  std::string why;
+  std::vector<std::string> urdfdom_errors;
+  const urdf::ModelInterfaceSharedPtr model = parse_urdf(urdf_text, why, urdfdom_errors);
+  if (!model) {
+    diag.error({source_name, 0, 0}, kHandPath, "cannot parse URDF: " + why);
+    throw LoadError(std::move(diag));
+  }
+
+  // values urdfdom could not read: it reads a bad <mass> as 0 and drops a bad collision
+  // or inertia, saying only which link. Masses are checked here from the text, so that
+  // the message shows the value; the rest is reported as urdfdom says it, at the link.
+  std::set<std::string> unread_links;  // their inertial or collision was not read
+  {
+    std::vector<urdf::LinkSharedPtr> all;
+    model->getLinks(all);
+    for (const auto& l : all) {
+      const detail::UrdfElementLoc* e = loc.index().link(l->name);
+      if (e == nullptr) continue;
+      for (const detail::UrdfInnerElement* m : e->find("inertial/mass")) {
+        std::string raw;
+        m->attribute("value", raw);
+        char* end = nullptr;
+        const double v = std::strtod(raw.c_str(), &end);
+        if (!raw.empty() && end != nullptr && *end == '\0' && std::isfinite(v)) continue;
+        diag.error({source_name, m->line, m->col}, "hand.link." + l->name + ".inertial.mass",
+                   "expected a mass in kg, a number > 0, got \"" + raw + "\"");
+        unread_links.insert(l->name);
+      }
+    }
+    std::vector<std::string> pending;  // urdfdom says what, then which element
+    for (const std::string& e : urdfdom_errors) {
+      pending.push_back(e);
+      for (const char* kind : {"Link [", "joint ["}) {
+        const std::size_t at = e.find(kind);
+        const std::size_t close = at == std::string::npos ? at : e.find(']', at);
+        if (close == std::string::npos) continue;
+        const std::string name = e.substr(at + std::strlen(kind), close - at - std::strlen(kind));
+        const bool is_link = kind[0] == 'L';
+        const std::string what = join(pending, "; ");
+        pending.clear();
+        if (is_link) {
+          const bool mass_told = unread_links.count(name) != 0 && what.find("mass [") != std::string::npos;
+          unread_links.insert(name);
+          if (mass_told) break;
+        }
+        diag.error(is_link ? loc.link(name) : loc.joint(name), (is_link ? "hand.link." : "hand.joint.") + name,
+                   "urdfdom could not read this element: " + what);
+        break;
+      }
+    }
+    if (!pending.empty()) diag.error(loc.file(), kHandPath, "urdfdom could not read the URDF: " + join(pending, "; "));
+  }
+
+  HandModel hand;
+  hand.name_ = model->getName();
+  hand.source_ = source_name;
+
+  // order the tree depth first from the root, children in document order, so that each
+  // joint's parent link precedes its child and a finger's joints are contiguous
+  std::vector<urdf::LinkConstSharedPtr> urdf_links;
+  std::vector<urdf::JointConstSharedPtr> urdf_joints;
+  std::map<std::string, int> link_of_name;
+  std::map<std::string, std::string> parent_joint_of;
+  const auto visit = [&](const auto& self, const urdf::LinkConstSharedPtr& link) -> void {
+    link_of_name[link->name] = static_cast<int>(urdf_links.size());
+    urdf_links.push_back(link);
+    std::vector<urdf::JointSharedPtr> children = link->child_joints;
+    std::sort(children.begin(), children.end(), [&](const auto& a, const auto& b) {
+      const int oa = loc.joint_order(a->name), ob = loc.joint_order(b->name);
+      return oa != ob ? oa < ob : a->name < b->name;
+    });
+    for (const auto& j : children) {
+      const urdf::LinkConstSharedPtr child = model->getLink(j->child_link_name);
+      if (!child) continue;  // urdfdom checks that children exist
+      if (link_of_name.count(child->name) != 0) {
+        diag.error(loc.joint(j->name), "hand.joint." + j->name,
+                   "link '" + child->name + "' is already the child of joint '" + parent_joint_of[child->name] +
+                       "'; a hand must be a tree");
+        continue;
+      }
+      parent_joint_of[child->name] = j->name;
+      urdf_joints.push_back(j);
+      self(self, child);
+    }
+  };
+  visit(visit, model->getRoot());
+
+  // links that the root does not reach (a loop among them)
+  {
+    std::vector<urdf::LinkSharedPtr> all;
+    model->getLinks(all);
+    std::sort(all.begin(), all.end(), [&](const auto& a, const auto& b) {
+      return loc.link_order(a->name) < loc.link_order(b->name);
+    });
+    for (const auto& l : all)
+      if (link_of_name.count(l->name) == 0)
+        diag.error(loc.link(l->name), "hand.link." + l->name,
+                   "link is not connected to the root link '" + model->getRoot()->name + "'; a hand must be a tree");
+  }
+
+  // joints
+  std::vector<bool> moving(urdf_links.size(), false);  // a moving joint on the path from the root
+  for (std::size_t k = 0; k < urdf_joints.size(); ++k) {
+    const urdf::Joint& uj = *urdf_joints[k];
+    const std::string path = "hand.joint." + uj.name;
+    const SourceLoc at = loc.joint(uj.name);
+    Joint j;
+    j.name = uj.name;
+    j.parent_link = link_of_name.at(uj.parent_link_name);
+    j.child_link = link_of_name.at(uj.child_link_name);
+    j.X_PJ = to_isometry(uj.parent_to_joint_origin_transform);
+    switch (uj.type) {
+      case urdf::Joint::REVOLUTE:
+      case urdf::Joint::CONTINUOUS: j.type = JointType::kRevolute; break;
+      case urdf::Joint::PRISMATIC: j.type = JointType::kPrismatic; break;
+      case urdf::Joint::FIXED: j.type = JointType::kFixed; break;
+      case urdf::Joint::FLOATING:
+      case urdf::Joint::PLANAR:
+      case urdf::Joint::UNKNOWN:
+        diag.error(at, path,
+                   std::string("joint type '") + (uj.type == urdf::Joint::FLOATING ? "floating"
+                                                  : uj.type == urdf::Joint::PLANAR ? "planar"
+                                                                                   : "unknown") +
+                       "' is not supported; use revolute, continuous, prismatic or fixed");
+        break;
+    }
+    if (uj.mimic)
+      diag.error(at, path + ".mimic", "mimic joints are not supported; give every joint its own actuator");
+    if (j.type != JointType::kFixed) {
+      const Eigen::Vector3d axis(uj.axis.x, uj.axis.y, uj.axis.z);
+      if (!(axis.norm() > 1e-12)) diag.error(at, path + ".axis", "axis has zero length");
+      else j.axis_J = axis.normalized();
+      if (uj.type == urdf::Joint::CONTINUOUS) {
+        j.lower = -std::numeric_limits<double>::infinity();
+        j.upper = std::numeric_limits<double>::infinity();
+      } else if (uj.limits) {
+        j.lower = uj.limits->lower;
+        j.upper = uj.limits->upper;
+        if (j.lower > j.upper)
+          diag.error(at, path + ".limit", "lower limit " + fmt(j.lower) + " is above upper limit " + fmt(j.upper));
+        else if (j.lower == j.upper)
+          diag.error(loc.inner(loc.index().joint(uj.name), "limit"), path + ".limit",
+                     "lower and upper limits are both " + fmt(j.lower) +
+                         ", so the joint could not move (a missing `lower` or `upper` reads as 0); give its "
+                         "range, or make it type=\"fixed\"");
+      }
+      if (uj.limits) {
+        j.effort_limit = uj.limits->effort;
+        j.velocity_limit = uj.limits->velocity;
+        if (j.effort_limit < 0.0 || j.velocity_limit < 0.0)
+          diag.error(at, path + ".limit", "effort and velocity limits must be >= 0");
+      }
+      if (uj.dynamics) j.damping = uj.dynamics->damping;
+      j.dof = hand.dof_++;
+      hand.dof_joints_.push_back(static_cast<int>(k));
+    }
+    moving[static_cast<std::size_t>(j.child_link)] =
+        moving[static_cast<std::size_t>(j.parent_link)] || j.type != JointType::kFixed;
+    hand.joints_.push_back(j);
+  }
+
+  // links
+  for (std::size_t i = 0; i < urdf_links.size(); ++i) {
+    const urdf::Link& ul = *urdf_links[i];
+    const std::string path = "hand.link." + ul.name;
+    const SourceLoc at = loc.link(ul.name);
+    Link l;
+    l.name = ul.name;
+    l.parent_joint = i == 0 ? -1 : static_cast<int>(i) - 1;
+    if (ul.inertial) {
+      const urdf::Inertial& in = *ul.inertial;
+      l.inertial.mass_kg = in.mass;
+      l.inertial.X_LC = to_isometry(in.origin);
+      l.inertial.inertia_C << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
+    }
+    if (moving[i] && !ul.inertial)
+      diag.error(at, path + ".inertial", "a moving link needs an <inertial> (mass and inertia) for the simulator");
+    else if (moving[i] && !(l.inertial.mass_kg > 0.0) && unread_links.count(ul.name) == 0)
+      diag.error(at, path + ".inertial", "a moving link needs a mass > 0 kg, got " + fmt(l.inertial.mass_kg));
+    std::size_t k = 0;  // the collision's place among the link's collision geometries in the text
+    for (const auto& uc : ul.collision_array) {
+      if (!uc || !uc->geometry) continue;
+      const std::size_t nth = k++;
+      Shape s;
+      s.X_LS = to_isometry(uc->origin);
+      const urdf::Geometry& g = *uc->geometry;
+      switch (g.type) {
+        case urdf::Geometry::BOX: {
+          const auto& b = static_cast<const urdf::Box&>(g);
+          s.type = Shape::Type::kBox;
+          s.size = Eigen::Vector3d(b.dim.x, b.dim.y, b.dim.z);
+          break;
+        }
+        case urdf::Geometry::CYLINDER: {
+          const auto& c = static_cast<const urdf::Cylinder&>(g);
+          s.type = Shape::Type::kCylinder;
+          s.size = Eigen::Vector3d(c.radius, c.length, 0.0);
+          break;
+        }
+        case urdf::Geometry::SPHERE: {
+          s.type = Shape::Type::kSphere;
+          s.size = Eigen::Vector3d(static_cast<const urdf::Sphere&>(g).radius, 0.0, 0.0);
+          break;
+        }
+        case urdf::Geometry::MESH:
+          diag.error(at, path + ".collision", "mesh collision geometry is not supported; use box, cylinder or sphere");
+          continue;
+      }
+      const int n = s.type == Shape::Type::kBox ? 3 : s.type == Shape::Type::kCylinder ? 2 : 1;
+      for (int d = 0; d < n; ++d) {
+        const double v = s.size[d];
+        if (v > 0.0 && v <= kMaxShapeSize_m) continue;
+        const char* tag = s.type == Shape::Type::kBox ? "box" : s.type == Shape::Type::kCylinder ? "cylinder" : "sphere";
+        const char* what = s.type == Shape::Type::kBox ? "side" : d == 0 ? "radius" : "length";
+        diag.error(collision_loc(loc, ul.name, nth), path + ".collision",
+                   std::string("collision ") + tag + " " + what + " " + fmt(v) +
+                       " m is out of range; expected a size in (0, " + fmt(kMaxShapeSize_m) + "] m");
+        break;
+      }
+      l.collisions.push_back(s);
+    }
+    hand.links_.push_back(l);
+  }
+
+  // fingers: root to every leaf link with a moving joint on its path, in link order
+  std::vector<bool> has_child(hand.links_.size(), false);
+  for (const Joint& j : hand.joints_) has_child[static_cast<std::size_t>(j.parent_link)] = true;
+  for (std::size_t i = 1; i < hand.links_.size(); ++i) {
+    if (has_child[i] || !moving[i]) continue;
+    Finger f;
+    f.tip_link = static_cast<int>(i);
+    for (int l = f.tip_link; l > 0;) {
+      const Joint& j = hand.joints_[static_cast<std::size_t>(hand.links_[static_cast<std::size_t>(l)].parent_joint)];
+      f.links.push_back(l);
+      if (j.dof >= 0) f.dofs.push_back(j.dof);
+      l = j.parent_link;
+    }
+    std::reverse(f.links.begin(), f.links.end());
+    std::reverse(f.dofs.begin(), f.dofs.end());
+    // contact point: first sphere, else first shape, else the link origin
+    const auto& shapes = hand.links_[i].collisions;
+    const auto sphere = std::find_if(shapes.begin(), shapes.end(),
+                                     [](const Shape& s) { return s.type == Shape::Type::kSphere; });
+    if (sphere != shapes.end()) f.p_tip_L = sphere->X_LS.translation();
+    else if (!shapes.empty()) f.p_tip_L = shapes.front().X_LS.translation();
+    f.name = default_finger_name(hand.links_[i].name);
+    hand.fingers_.push_back(f);
+  }
+
+  // names from hints
+  std::set<std::string> hint_names;
+  for (const FingerHint& h : hints) {
+    const std::string path = "hand.finger_hints." + h.name;
+    if (!hint_names.insert(h.name).second) {
+      diag.error(loc.file(), path, "finger '" + h.name + "' is named by more than one hint");
+      continue;
+    }
+    const int link = hand.link_index(h.tip_link);
+    const auto f = std::find_if(hand.fingers_.begin(), hand.fingers_.end(),
+                                [&](const Finger& x) { return x.tip_link == link && link >= 0; });
+    if (link < 0) {
+      diag.error(loc.file(), path, "tip link '" + h.tip_link + "' is not a link of hand '" + hand.name_ + "'");
+    } else if (f == hand.fingers_.end()) {
+      std::vector<std::string> tips;
+      for (const Finger& x : hand.fingers_) tips.push_back(hand.links_[static_cast<std::size_t>(x.tip_link)].name);
+      diag.error(loc.link(h.tip_link), path,
+                 "link '" + h.tip_link + "' is not a fingertip; fingertips are: " + join(tips, ", "));
+    } else {
+      f->name = h.name;
+    }
+  }
+  std::set<std::string> finger_names;
+  for (const Finger& f : hand.fingers_)
+    if (!finger_names.insert(f.name).second)
+      diag.error(loc.file(), "hand.fingers." + f.name, "two fingers are named '" + f.name + "'; name them with hints");
+
+  if (hand.dof_ == 0 && !diag.has_errors())
+    diag.error(loc.file(), kHandPath, "the hand has no moving joints");
+  if (diag.has_errors()) throw LoadError(std::move(diag));
+  return hand;
+}
+
+// --- lookups ---
+
+std::vector<std::string> HandModel::dof_names() const {
+  std::vector<std::string> out;
+  out.reserve(dof_joints_.size());
+  for (const int j : dof_joints_) out.push_back(joints_[static_cast<std::size_t>(j)].name);
+  return out;
+}
+
+int HandModel::link_index(const std::string& name) const {
+  for (std::size_t i = 0; i < links_.size(); ++i)
+    if (links_[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+int HandModel::joint_index(const std::string& name) const {
+  for (std::size_t i = 0; i < joints_.size(); ++i)
+    if (joints_[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+int HandModel::finger_index(const std::string& name) const {
+  for (std::size_t i = 0; i < fingers_.size(); ++i)
+    if (fingers_[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+int HandModel::dof_index(const std::string& joint_name) const {
+  const int j = joint_index(joint_name);
+  return j < 0 ? -1 : joints_[static_cast<std::size_t>(j)].dof;
+}
+
+std::string HandModel::hash() const {
+  // canonical text: one line per link, joint and finger, in model order
+  std::ostringstream os;
+  os << "dexphase-hand-model 1\n";
+  for (const Link& l : links_) {
+    os << "link " << l.name << " parent_joint " << l.parent_joint << " mass " << canon(l.inertial.mass_kg) << " com";
+    canon_pose(os, l.inertial.X_LC);
+    os << " inertia";
+    for (int r = 0; r < 3; ++r)
+      for (int c = r; c < 3; ++c) os << ' ' << canon(l.inertial.inertia_C(r, c));
+    os << '\n';
+  }
+  for (const Joint& j : joints_) {
+    os << "joint " << j.name << ' ' << type_name(j.type) << " parent " << j.parent_link << " child " << j.child_link
+       << " origin";
+    canon_pose(os, j.X_PJ);
+    os << " axis";
+    canon_vec(os, j.axis_J);
+    os << " limits " << canon(j.lower) << ' ' << canon(j.upper) << " effort " << canon(j.effort_limit) << " velocity "
+       << canon(j.velocity_limit) << " damping " << canon(j.damping) << " dof " << j.dof << '\n';
+  }
+  for (const Finger& f : fingers_) {
+    os << "finger " << f.name << " tip " << f.tip_link << " dofs";
+    for (const int d : f.dofs) os << ' ' << d;
+    os << " links";
+    for (const int l : f.links) os << ' ' << l;
+    os << " p_tip";
+    canon_vec(os, f.p_tip_L);
+    os << '\n';
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(fnv1a64(os.str())));
+  return buf;
+}
+
+// --- kinematics: fixed-size Eigen types only, no allocation once outputs are sized ---
+
+void HandModel::forward_kinematics(const Eigen::VectorXd& q, std::vector<Eigen::Isometry3d>& X_BL) const {
+  assert(q.size() == dof_);
+  if (X_BL.size() != links_.size()) X_BL.resize(links_.size());
+  X_BL[0].setIdentity();
+  for (const Joint& j : joints_) {
+    Eigen::Isometry3d& X = X_BL[static_cast<std::size_t>(j.child_link)];
+    X = X_BL[static_cast<std::size_t>(j.parent_link)] * j.X_PJ;
+    if (j.type == JointType::kRevolute) X.rotate(Eigen::AngleAxisd(q[j.dof], j.axis_J));
+    else if (j.type == JointType::kPrismatic) X.translate(q[j.dof] * j.axis_J);
+  }
+}
+
+void HandModel::point_jacobian(const std::vector<Eigen::Isometry3d>& X_BL, int link, const Eigen::Vector3d& p_L,
+                               Eigen::Matrix<double, 3, Eigen::Dynamic>& J_B) const {
+  assert(X_BL.size() == links_.size() && link >= 0 && link < static_cast<int>(links_.size()));
+  J_B.resize(3, dof_);
+  J_B.setZero();
+  const Eigen::Vector3d p_B = X_BL[static_cast<std::size_t>(link)] * p_L;
+  // walk from the link to the root; a joint's frame moves with its child link
+  for (int l = link; l > 0;) {
+    const Joint& j = joints_[static_cast<std::size_t>(links_[static_cast<std::size_t>(l)].parent_joint)];
+    if (j.dof >= 0) {
+      const Eigen::Isometry3d& X_BJ = X_BL[static_cast<std::size_t>(j.child_link)];
+      const Eigen::Vector3d a_B = X_BJ.linear() * j.axis_J;
+      if (j.type == JointType::kRevolute) J_B.col(j.dof) = a_B.cross(p_B - X_BJ.translation());
+      else J_B.col(j.dof) = a_B;
+    }
+    l = j.parent_link;
+  }
+}
+
+void HandModel::gravity_torques(const std::vector<Eigen::Isometry3d>& X_BL, const Eigen::Vector3d& g_B,
+                                Eigen::VectorXd& tau) const {
+  assert(X_BL.size() == links_.size());
+  tau.resize(dof_);
+  tau.setZero();
+  // tau_hold = -sum_links J_com^T (m g): the torque that cancels gravity's generalized force
+  for (std::size_t i = 0; i < links_.size(); ++i) {
+    const Inertial& in = links_[i].inertial;
+    if (in.mass_kg == 0.0) continue;
+    const Eigen::Vector3d p_B = X_BL[i] * in.X_LC.translation();
+    const Eigen::Vector3d f_B = in.mass_kg * g_B;
+    for (int l = static_cast<int>(i); l > 0;) {
+      const Joint& j = joints_[static_cast<std::size_t>(links_[static_cast<std::size_t>(l)].parent_joint)];
+      if (j.dof >= 0) {
+        const Eigen::Isometry3d& X_BJ = X_BL[static_cast<std::size_t>(j.child_link)];
+        const Eigen::Vector3d a_B = X_BJ.linear() * j.axis_J;
+        const Eigen::Vector3d col =
+            j.type == JointType::kRevolute ? Eigen::Vector3d(a_B.cross(p_B - X_BJ.translation())) : a_B;
+        tau[j.dof] -= col.dot(f_B);
+      }
+      l = j.parent_link;
+    }
+  }
+}
+
+}  // namespace dexphase::control

@@ -1,0 +1,626 @@
+// Scene files: YAML -> SceneSpec. The order of work: parse, apply `--set` overrides to the
+// tree, look for keys given twice, read every section (types, ranges, unknown keys), load
+// the hand, check names against it, then check the task's structure (check_task). Every
+// problem becomes a diagnostic; nothing here throws for bad input.
+#include "dexphase/control/spec/scene_loader.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "dexphase/control/model/geometry.hpp"
+#include "dexphase/control/model/geometry_check.hpp"
+#include "dexphase/control/core/registry.hpp"
+#include "dexphase/control/spec/task_check.hpp"
+#include "dexphase/control/spec/text_file.hpp"
+#include "spec/scene_reading.hpp"
+
+namespace dexphase::control {
+
+namespace fs = std::filesystem;
+using scene::for_each_item;
+using scene::for_each_pair;
+using scene::NameSet;
+using scene::require;
+
+namespace {
+
+const Range kPositive{std::nullopt, std::nullopt, true};
+const Range kNonNegative{0.0, std::nullopt, false};
+const Range kUnit{0.0, 1.0, false};
+// the longest side of a shape (m): the worlds and the geometry work at hand scale
+constexpr double kMaxSizeM = 100.0;
+const Range kSize = Range::positive_at_most(kMaxSizeM);
+// the farthest a position may lie from the origin along each axis (m), and the largest
+// gravity component (m/s^2): beyond them the collision trees and the solver break down
+constexpr double kMaxPositionM = 1000.0;
+constexpr double kMaxGravityM_per_s2 = 1000.0;
+
+// where an element was read, for checks made after reading
+struct Where {
+  SourceLoc loc;
+  std::string path;
+};
+
+// what reading learnt for the checks that follow it
+struct ReadNotes {
+  SourceLoc urdf;                // the `hand.urdf` value
+  std::vector<Where> initial_q;  // one per entry of `hand.initial_q`, in order
+  bool has_task = false;         // the task section is a map (else its checks would only repeat that)
+};
+
+class SceneReader {
+ public:
+  SceneReader(std::string file, std::string base_dir, Diagnostics& d)
+      : file_(std::move(file)), base_dir_(std::move(base_dir)), d_(d) {}
+
+  const ReadNotes& notes() const { return notes_; }
+
+  // every section of `root` into `s`
+  void read(const YAML::Node& root, SceneSpec& s) {
+    YamlReader r(root, "", file_, d_);
+    if (!r.valid()) return;
+    if (r.has("name")) s.name = r.required_name("name");
+    else r.accept("name");
+    if (s.name.empty()) r.error("name", "expected a scene name");
+    s.duration_s = r.number("duration_s", s.duration_s, duration_range());
+    if (require(r, "hand", "the hand: {urdf: FILE, ...}")) read_hand(r.child("hand"), s.hand);
+    read_objects(r, s.objects);
+    if (r.has("table")) {
+      s.table.present = true;
+      read_table(r.child("table"), s.table);
+    } else {
+      r.accept("table");
+    }
+    read_obstacles(r, s.obstacles);
+    // the geometry names the table `table`: an obstacle of that name would shadow it
+    for (const ObstacleSpec& o : s.obstacles)
+      if (s.table.present && o.name == Geometry::kTableName)
+        d_.error(o.loc, o.path + ".name",
+                 std::string("the obstacle name `") + Geometry::kTableName +
+                     "` is taken by the scene's table; choose another name");
+    read_sensors(r.child("sensors"), s.sensors);
+    read_disturbances(r, s);
+    read_physics(r.child("physics"), s.physics);
+    read_metrics(r.child("metrics"), s);
+    s.task.root = "Top";
+    if (require(r, "task", "phases, events and features")) {
+      const YAML::Node task = r.child("task");
+      s.task = scene::read_task(task, "task", file_, d_);
+      const YAML::Node& ctask = task;
+      if (ctask.IsMap()) {
+        notes_.has_task = true;
+        control_rate_loc_ = ctask["control_rate_hz"].IsDefined() ? loc_of(ctask["control_rate_hz"], file_)
+                                                                   : loc_of(task, file_);
+      }
+    }
+    r.finish();
+    check_rates(s);
+    check_metrics(s);
+  }
+
+ private:
+  // --- small parts ---
+
+  // [x, y, z], each component within [-bound, bound]
+  Eigen::Vector3d bounded_vec3(YamlReader& r, const std::string& key, const Eigen::Vector3d& def, double bound,
+                               const char* unit) {
+    const Eigen::Vector3d v = r.vec3(key, def);
+    if (v.cwiseAbs().maxCoeff() <= bound) return v;
+    std::ostringstream os;
+    os << "expected 3 numbers in [" << -bound << ", " << bound << "] (" << unit << "), got [" << v[0] << ", " << v[1]
+       << ", " << v[2] << "]";
+    r.error(key, os.str());
+    return def;
+  }
+
+  PoseSpec read_pose(const YAML::Node& node, const std::string& path) {
+    PoseSpec p;
+    YamlReader r(node, path, file_, d_);
+    p.position_m = bounded_vec3(r, "position", p.position_m, kMaxPositionM, "m");
+    p.rpy_rad = r.vec3("rpy", p.rpy_rad);
+    r.finish();
+    return p;
+  }
+
+  ContactSpec read_contact(const YAML::Node& node, const std::string& path) {
+    ContactSpec c;
+    YamlReader r(node, path, file_, d_);
+    c.stiffness_n_per_m = r.required_number("stiffness", kPositive);
+    c.damping_n_s_per_m = r.number("damping", 0.0, kNonNegative);
+    r.finish();
+    return c;
+  }
+
+  std::optional<ContactSpec> optional_contact(YamlReader& r) {
+    if (!r.has("contact")) {
+      r.accept("contact");
+      return std::nullopt;
+    }
+    return read_contact(r.child("contact"), r.child_path("contact"));
+  }
+
+  TextureSpec read_texture(const YAML::Node& node, const std::string& path) {
+    TextureSpec t;
+    YamlReader r(node, path, file_, d_);
+    t.wavelength_m = r.number("wavelength", t.wavelength_m, kPositive);
+    t.amplitude_m_per_s2 = r.number("amplitude", t.amplitude_m_per_s2, kNonNegative);
+    r.finish();
+    return t;
+  }
+
+  // `n` sizes, each in (0, kMaxSizeM]
+  std::vector<double> positive_numbers(YamlReader& r, const std::string& key, std::size_t n) {
+    auto v = r.numbers(key, n);
+    for (double x : v) {
+      if (x > 0.0 && x <= kMaxSizeM) continue;
+      std::ostringstream os;
+      os << "expected " << n << " numbers > 0";
+      if (x > 0.0) os << " and <= " << kMaxSizeM << " m";
+      os << ", got " << x;
+      r.error(key, os.str());
+      return {};
+    }
+    return v;
+  }
+
+  ShapeSpec read_shape(const YAML::Node& node, const std::string& path) {
+    ShapeSpec s;
+    YamlReader r(node, path, file_, d_);
+    if (!r.valid()) return s;
+    require(r, "type", "box, sphere, cylinder or capsule");
+    const std::string type = r.choice("type", {"box", "sphere", "cylinder", "capsule"}, "");
+    if (type == "box") {
+      s.type = Shape::Type::kBox;
+      if (require(r, "size", "3 side lengths in m")) {
+        auto v = positive_numbers(r, "size", 3);
+        if (v.size() == 3) s.size_m = {v[0], v[1], v[2]};
+      }
+    } else if (type == "sphere") {
+      s.type = Shape::Type::kSphere;
+      s.size_m = {r.required_number("radius", kSize), 0.0, 0.0};
+    } else if (type == "cylinder" || type == "capsule") {
+      s.type = type == "cylinder" ? Shape::Type::kCylinder : Shape::Type::kCapsule;
+      const double radius = r.required_number("radius", kSize);
+      const double length = r.required_number("length", kSize);
+      s.size_m = {radius, length, 0.0};
+    }
+    if (!type.empty()) r.finish();
+    return s;
+  }
+
+  // --- sections ---
+
+  void read_hand(const YAML::Node& node, HandSpec& h) {
+    YamlReader r(node, "hand", file_, d_);
+    h.loc = r.loc();
+    if (!r.valid()) return;
+    const std::string urdf = r.required_string("urdf");
+    notes_.urdf = r.loc("urdf");
+    if (!urdf.empty()) h.urdf = resolve(urdf);
+    h.base = read_pose(r.child("base"), r.child_path("base"));
+    NameSet names("finger name");
+    for_each_item(r, "fingers", [&](const YAML::Node& item, const std::string& path) {
+      YamlReader f(item, path, file_, d_);
+      if (!f.valid()) return;
+      FingerHint hint{f.required_name("name"), f.required_string("tip_link")};
+      f.finish();
+      if (hint.name.empty() || hint.tip_link.empty()) return;
+      if (names.add(hint.name, f.loc(), path, d_)) h.fingers.push_back(hint);
+    });
+    for_each_pair(r, "initial_q", [&](const YAML::Node& k, const YAML::Node& v, const std::string& path) {
+      double q = 0.0;
+      if (read_number(v, q) != NumberRead::kOk) {
+        d_.error(loc_of(v, file_), path, number_error(v, "a joint position (rad or m)"));
+        return;
+      }
+      h.initial_q.emplace_back(k.Scalar(), q);
+      notes_.initial_q.push_back({loc_of(k, file_), path});
+    });
+    const YAML::Node tip = r.child("fingertip");
+    YamlReader t(tip, "hand.fingertip", file_, d_);
+    h.fingertip_friction = t.number("friction", h.fingertip_friction, kNonNegative);
+    h.fingertip_spinning_friction_m = t.number("spinning_friction", h.fingertip_spinning_friction_m, kNonNegative);
+    h.fingertip_contact = optional_contact(t);
+    t.finish();
+    r.finish();
+  }
+
+  void read_objects(YamlReader& r, std::vector<ObjectSpec>& out) {
+    NameSet names("object name");
+    for_each_item(r, "objects", [&](const YAML::Node& item, const std::string& path) {
+      ObjectSpec o;
+      o.loc = loc_of(item, file_);
+      o.path = path;
+      YamlReader x(item, path, file_, d_);
+      if (!x.valid()) return;
+      o.name = x.required_name("name");
+      if (require(x, "shape", "{type: box, size: [x, y, z]} or a sphere, cylinder or capsule"))
+        o.shape = read_shape(x.child("shape"), x.child_path("shape"));
+      o.mass_kg = x.number("mass", o.mass_kg, kPositive);
+      o.pose = read_pose(x.child("pose"), x.child_path("pose"));
+      o.friction = x.number("friction", o.friction, kNonNegative);
+      o.spinning_friction_m = x.number("spinning_friction", o.spinning_friction_m, kNonNegative);
+      o.rolling_friction_m = x.number("rolling_friction", o.rolling_friction_m, kNonNegative);
+      o.restitution = x.number("restitution", o.restitution, kUnit);
+      o.contact = optional_contact(x);
+      o.texture = read_texture(x.child("texture"), x.child_path("texture"));
+      x.finish();
+      if (o.name.empty()) return;
+      if (names.add(o.name, o.loc, path, d_)) out.push_back(std::move(o));
+    });
+  }
+
+  void read_table(const YAML::Node& node, TableSpec& t) {
+    YamlReader r(node, "table", file_, d_);
+    t.height_m = r.number("height", t.height_m, Range::between(-kMaxPositionM, kMaxPositionM));
+    if (r.has("size")) {
+      auto v = positive_numbers(r, "size", 3);
+      if (v.size() == 3) t.size_m = {v[0], v[1], v[2]};
+    } else {
+      r.accept("size");
+    }
+    if (r.has("center")) {
+      auto v = r.numbers("center", 2);
+      if (v.size() == 2 && std::max(std::abs(v[0]), std::abs(v[1])) > kMaxPositionM) {
+        std::ostringstream os;
+        os << "expected 2 numbers in [" << -kMaxPositionM << ", " << kMaxPositionM << "] (m), got [" << v[0] << ", "
+           << v[1] << "]";
+        r.error("center", os.str());
+      } else if (v.size() == 2) {
+        t.center_xy_m = {v[0], v[1]};
+      }
+    } else {
+      r.accept("center");
+    }
+    t.friction = r.number("friction", t.friction, kNonNegative);
+    t.contact = optional_contact(r);
+    t.texture = read_texture(r.child("texture"), r.child_path("texture"));
+    r.finish();
+  }
+
+  void read_obstacles(YamlReader& r, std::vector<ObstacleSpec>& out) {
+    NameSet names("obstacle name");
+    for_each_item(r, "obstacles", [&](const YAML::Node& item, const std::string& path) {
+      ObstacleSpec o;
+      o.loc = loc_of(item, file_);
+      o.path = path;
+      YamlReader x(item, path, file_, d_);
+      if (!x.valid()) return;
+      o.name = x.required_name("name");
+      if (require(x, "shape", "{type: box, size: [x, y, z]} or a sphere, cylinder or capsule"))
+        o.shape = read_shape(x.child("shape"), x.child_path("shape"));
+      o.pose = read_pose(x.child("pose"), x.child_path("pose"));
+      o.friction = x.number("friction", o.friction, kNonNegative);
+      o.contact = optional_contact(x);
+      std::optional<double> last_t;
+      for_each_item(x, "waypoints", [&](const YAML::Node& wp_node, const std::string& wp_path) {
+        YamlReader w(wp_node, wp_path, file_, d_);
+        if (!w.valid()) return;
+        WaypointSpec wp;
+        const bool has_t = w.has("t");
+        wp.t_s = w.required_number("t", time_range());
+        require(w, "position", "[x, y, z] in m");
+        wp.position_m = bounded_vec3(w, "position", wp.position_m, kMaxPositionM, "m");
+        w.finish();
+        if (has_t && last_t && !(wp.t_s > *last_t)) {
+          std::ostringstream os;
+          os << "waypoint times must increase strictly, got " << wp.t_s << " after " << *last_t;
+          w.error("t", os.str());
+        }
+        if (has_t) last_t = wp.t_s;
+        o.waypoints.push_back(wp);
+      });
+      x.finish();
+      if (o.name.empty()) return;
+      if (names.add(o.name, o.loc, path, d_)) out.push_back(std::move(o));
+    });
+  }
+
+  void read_sensors(const YAML::Node& node, SensorSpec& s) {
+    YamlReader r(node, "sensors", file_, d_);
+    if (!r.valid()) return;
+    {
+      YamlReader x(r.child("encoder"), "sensors.encoder", file_, d_);
+      s.encoder_resolution_rad = x.number("resolution", s.encoder_resolution_rad, kNonNegative);
+      s.encoder_noise_rad = x.number("noise", s.encoder_noise_rad, kNonNegative);
+      x.finish();
+    }
+    {
+      YamlReader x(r.child("joint_torque"), "sensors.joint_torque", file_, d_);
+      s.joint_torque_noise_nm = x.number("noise", s.joint_torque_noise_nm, kNonNegative);
+      x.finish();
+    }
+    {
+      YamlReader x(r.child("tip_force"), "sensors.tip_force", file_, d_);
+      s.tip_force_bandwidth_hz = x.number("bandwidth_hz", s.tip_force_bandwidth_hz, rate_range());
+      s.tip_force_noise_n = x.number("noise", s.tip_force_noise_n, kNonNegative);
+      x.finish();
+    }
+    {
+      YamlReader x(r.child("skin_accel"), "sensors.skin_accel", file_, d_);
+      skin_rate_loc_ = x.has("rate_hz") ? x.loc("rate_hz") : SourceLoc{file_, 0, 0};
+      s.skin_accel_rate_hz = x.number("rate_hz", s.skin_accel_rate_hz, rate_range());
+      s.skin_accel_noise_m_per_s2 = x.number("noise", s.skin_accel_noise_m_per_s2, kNonNegative);
+      s.skin_accel_gain = x.number("gain", s.skin_accel_gain, kNonNegative);
+      x.finish();
+    }
+    {
+      YamlReader x(r.child("stress_rate"), "sensors.stress_rate", file_, d_);
+      s.stress_rate_bandwidth_hz = x.number("bandwidth_hz", s.stress_rate_bandwidth_hz, rate_range());
+      s.stress_rate_noise_kpa_per_s = x.number("noise", s.stress_rate_noise_kpa_per_s, kNonNegative);
+      s.skin_contact_area_m2 = x.number("contact_area", s.skin_contact_area_m2, kPositive);
+      x.finish();
+    }
+    r.finish();
+  }
+
+  void read_disturbances(YamlReader& r, SceneSpec& s) {
+    NameSet names("disturbance name");
+    for_each_item(r, "disturbances", [&](const YAML::Node& item, const std::string& path) {
+      DisturbanceSpec ds;
+      ds.loc = loc_of(item, file_);
+      ds.path = path;
+      YamlReader x(item, path, file_, d_);
+      if (!x.valid()) return;
+      ds.name = x.required_name("name");
+      require(x, "type", "impulse, pull or force_profile");
+      const std::string type = x.choice("type", {"impulse", "pull", "force_profile"}, "");
+      ds.object = x.string("object", ds.object);
+      if (!object_exists(s, ds.object)) {
+        std::vector<std::string> known;
+        for (const auto& o : s.objects) known.push_back(o.name);
+        std::string msg = "unknown object `" + ds.object + "`";
+        msg += known.empty() ? std::string("; the scene has no objects") : scene::suggestion(ds.object, known);
+        x.error("object", msg);
+      }
+      ds.t_s = x.required_number("t", time_range());
+      ds.point_m = bounded_vec3(x, "point", ds.point_m, kMaxPositionM, "m");
+      if (type == "impulse") {
+        ds.type = DisturbanceSpec::Type::kImpulse;
+        require(x, "impulse", "[x, y, z] in N s");
+        ds.impulse_n_s = x.vec3("impulse", ds.impulse_n_s);
+      } else if (!type.empty()) {
+        ds.type = type == "pull" ? DisturbanceSpec::Type::kPull : DisturbanceSpec::Type::kForceProfile;
+        ds.duration_s = x.required_number("duration", duration_range());
+        require(x, "force", "[x, y, z] in N");
+        ds.force_n = x.vec3("force", ds.force_n);
+      }
+      if (!type.empty()) x.finish();
+      if (ds.name.empty()) return;
+      if (names.add(ds.name, ds.loc, path, d_)) s.disturbances.push_back(std::move(ds));
+    });
+  }
+
+  void read_physics(const YAML::Node& node, PhysicsSpec& p) {
+    YamlReader r(node, "physics", file_, d_);
+    physics_rate_loc_ = r.has("rate_hz") ? r.loc("rate_hz") : SourceLoc{file_, 0, 0};
+    p.physics_rate_hz = r.number("rate_hz", p.physics_rate_hz, rate_range());
+    p.gravity_m_per_s2 = bounded_vec3(r, "gravity", p.gravity_m_per_s2, kMaxGravityM_per_s2, "m/s^2");
+    p.solver_iterations = r.integer("solver_iterations", p.solver_iterations, {1.0, std::nullopt, false});
+    p.command_delay_periods = r.integer("command_delay_periods", p.command_delay_periods, {0.0, 16.0, false});
+    const YAML::Node seed = r.child("seed");
+    if (seed.IsDefined()) {
+      bool ok = seed.IsScalar() && !seed.Scalar().empty() && seed.Scalar()[0] != '-';
+      if (ok) {
+        try {
+          p.seed = seed.as<std::uint64_t>();
+        } catch (const YAML::Exception&) {
+          ok = false;
+        }
+      }
+      if (!ok) r.error("seed", "expected a whole number >= 0, got " + scene::shown(seed));
+    }
+    r.finish();
+  }
+
+  void read_metrics(const YAML::Node& node, SceneSpec& s) {
+    if (!node.IsDefined()) return;
+    YamlReader r(node, "metrics", file_, d_);
+    if (!r.valid()) return;
+    if (r.has("transition")) {
+      MetricsSpec::Transition& t = s.metrics.transition;
+      YamlReader x(r.child("transition"), "metrics.transition", file_, d_);
+      if (x.valid()) {
+        t.present = true;
+        t.loc = x.loc();
+        t.phase = x.required_string("phase");
+        t.object = x.string("object", t.object);
+        t.force_n = x.number("force_n", t.force_n, kPositive);
+        t.band = x.number("band", t.band, Range::between(0.0, 1.0));
+        x.finish();
+        if (!object_exists(s, t.object)) {
+          std::vector<std::string> known;
+          for (const auto& o : s.objects) known.push_back(o.name);
+          std::string msg = "unknown object `" + t.object + "`";
+          msg += known.empty() ? std::string("; the scene has no objects") : scene::suggestion(t.object, known);
+          x.error("object", msg);
+        }
+      }
+    }
+    r.finish();
+  }
+
+  // --- checks across sections ---
+
+  // a transition's phase is an action phase of the task
+  void check_metrics(const SceneSpec& s) {
+    const MetricsSpec::Transition& t = s.metrics.transition;
+    if (!t.present || t.phase.empty() || !notes_.has_task) return;
+    const PhaseSpec* p = s.task.find_phase(t.phase);
+    if (p == nullptr) {
+      std::vector<std::string> known;
+      for (const auto& q : s.task.phases) known.push_back(q.name);
+      d_.error(t.loc, "metrics.transition.phase", "unknown phase `" + t.phase + "`" + scene::suggestion(t.phase, known));
+    }
+  }
+
+  static bool object_exists(const SceneSpec& s, const std::string& name) {
+    for (const auto& o : s.objects)
+      if (o.name == name) return true;
+    return false;
+  }
+
+  static bool whole_multiple(double rate, double base) {
+    if (!(base > 0.0) || !(rate > 0.0)) return true;  // reported elsewhere
+    const double k = rate / base;
+    return k >= 1.0 - 1e-9 && std::abs(k - std::round(k)) <= 1e-9 * k;
+  }
+
+  void check_rates(const SceneSpec& s) {
+    const double control = s.task.control_rate_hz;
+    auto check = [&](double rate, const SourceLoc& loc, const std::string& path, const char* what) {
+      if (whole_multiple(rate, control)) return;
+      std::ostringstream os;
+      os << what << " " << rate << " Hz is not a whole multiple of the control rate " << control << " Hz";
+      d_.error(loc.line > 0 ? loc : control_rate_loc_, path, os.str());
+    };
+    check(s.physics.physics_rate_hz, physics_rate_loc_, "physics.rate_hz", "the physics rate");
+    check(s.sensors.skin_accel_rate_hz, skin_rate_loc_, "sensors.skin_accel.rate_hz",
+          "the skin accelerometer rate");
+  }
+
+  std::string resolve(const std::string& rel) const {
+    fs::path p(rel);
+    if (p.is_relative()) p = fs::path(base_dir_.empty() ? "." : base_dir_) / p;
+    std::error_code ec;
+    fs::path abs = fs::absolute(p, ec);
+    return (ec ? p : abs).lexically_normal().string();
+  }
+
+  std::string file_;
+  std::string base_dir_;
+  Diagnostics& d_;
+  ReadNotes notes_;
+  SourceLoc physics_rate_loc_, skin_rate_loc_, control_rate_loc_;  // line 0: not given
+};
+
+// the hand's joints as the scene names them
+void check_initial_q(const HandModel& hand, const std::vector<std::pair<std::string, double>>& q,
+                     const std::vector<Where>& where, Diagnostics& d) {
+  std::vector<std::string> names = hand.dof_names();
+  for (std::size_t i = 0; i < q.size() && i < where.size(); ++i) {
+    const std::string& joint = q[i].first;
+    const int j = hand.joint_index(joint);
+    if (j < 0) {
+      d.error(where[i].loc, where[i].path, "unknown joint `" + joint + "`" + scene::suggestion(joint, names));
+      continue;
+    }
+    const Joint& jt = hand.joints()[static_cast<std::size_t>(j)];
+    if (jt.type == JointType::kFixed) {
+      d.error(where[i].loc, where[i].path, "joint `" + joint + "` is fixed and has no position to set");
+      continue;
+    }
+    if (jt.lower < jt.upper && (q[i].second < jt.lower || q[i].second > jt.upper)) {
+      std::ostringstream os;
+      os << "initial position " << q[i].second << " is outside the joint's limits [" << jt.lower << ", "
+         << jt.upper << "]";
+      d.error(where[i].loc, where[i].path, os.str());
+    }
+  }
+}
+
+std::string stem_of(const std::string& name) {
+  const std::string stem = fs::path(name).stem().string();
+  return stem.empty() ? std::string("scene") : stem;
+}
+
+LoadedScene load_from_text(const std::string& text, const std::string& file, const std::string& base_dir,
+                           const LoadOptions& options, const std::string& absolute_file) {
+  LoadedScene out;
+  Diagnostics& d = out.diagnostics;
+  out.spec.file = absolute_file;
+  out.spec.name = stem_of(file);
+
+  // syntax, within the size, depth and element limits
+  const std::optional<YAML::Node> doc = parse_yaml_document(text, file, d);
+  if (!doc) return out;
+  if (!doc->IsDefined() || doc->IsNull()) {
+    d.error(SourceLoc{file, 0, 0}, "", "the scene is empty; expected a map with `hand` and `task`");
+    return out;
+  }
+  YAML::Node root = *doc;
+  if (!root.IsMap()) {
+    d.error(loc_of(root, file), "", "expected a map with `hand` and `task`, got " + scene::shown(root));
+    return out;
+  }
+
+  // overrides, then everything else reads the overridden tree
+  const std::vector<scene::AppliedOverride> applied = scene::apply_overrides(root, options.overrides, d);
+  scene::check_duplicate_keys(root, file, d);
+
+  SceneReader reader(file, base_dir, d);
+  reader.read(root, out.spec);
+
+  // the hand
+  if (options.load_hand && !out.spec.hand.urdf.empty()) {
+    std::string urdf_text;
+    const std::string why = read_text_file(out.spec.hand.urdf, urdf_text);
+    if (!why.empty()) {
+      d.error(reader.notes().urdf, "hand.urdf", "cannot read the URDF file " + out.spec.hand.urdf + ": " + why);
+    } else {
+      try {
+        out.hand = HandModel::from_urdf_string(urdf_text, out.spec.hand.urdf, out.spec.hand.fingers);
+      } catch (const LoadError& e) {
+        d.append(e.diagnostics());
+      } catch (const std::exception& e) {
+        d.error(reader.notes().urdf, "hand.urdf", std::string("cannot load the hand: ") + e.what());
+      }
+    }
+    if (out.hand) check_initial_q(*out.hand, out.spec.hand.initial_q, reader.notes().initial_q, d);
+  }
+
+  // the task's structure (and, with a hand, its plugins' params)
+  const Registry* registry = nullptr;
+  if (out.hand) registry = options.registry ? options.registry : &Registry::builtin();
+  if (reader.notes().has_task) {
+    try {
+      check_task(out.spec.task, out.hand ? &*out.hand : nullptr, registry, d);
+    } catch (const std::exception& e) {
+      d.error(out.spec.task.loc, "task", std::string("internal error while checking the task: ") + e.what());
+    }
+  }
+
+  // obstacle names the task refers to (link_clearance), as every runner needs them
+  if (reader.notes().has_task) check_geometry_names(out.spec, d);
+
+  scene::attribute_to_overrides(d, applied);
+  return out;
+}
+
+}  // namespace
+
+LoadedScene load_scene_string(const std::string& yaml, const std::string& source_name, const std::string& base_dir,
+                              const LoadOptions& options) {
+  try {
+    return load_from_text(yaml, source_name, base_dir, options, "");
+  } catch (const std::exception& e) {
+    // a last line of defence: bad input must never escape as an exception
+    LoadedScene out;
+    out.diagnostics.error(SourceLoc{source_name, 0, 0}, "", std::string("internal error: ") + e.what());
+    return out;
+  }
+}
+
+LoadedScene load_scene_file(const std::string& file, const LoadOptions& options) {
+  std::string text;
+  const std::string why = read_text_file(file, text);
+  if (!why.empty()) {
+    LoadedScene out;
+    out.diagnostics.error(SourceLoc{file, 0, 0}, "", "cannot read the scene file: " + why);
+    return out;
+  }
+  std::error_code ec;
+  fs::path abs = fs::absolute(file, ec);
+  const std::string absolute = (ec ? fs::path(file) : abs).lexically_normal().string();
+  try {
+    return load_from_text(text, file, fs::path(absolute).parent_path().string(), options, absolute);
+  } catch (const std::exception& e) {
+    LoadedScene out;
+    out.diagnostics.error(SourceLoc{file, 0, 0}, "", std::string("internal error: ") + e.what());
+    return out;
+  }
+}
+
+}  // namespace dexphase::control
