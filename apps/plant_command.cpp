@@ -95,6 +95,7 @@ struct PlantArgs {
   std::string transport = "dds";
   std::string iface = "vcan0";
   bool fd = false;
+  std::string can_key;
   double rate_hz = 0.0;
   bool lockstep = false;
   DdsArgs dds;
@@ -151,8 +152,9 @@ int run_plant(const PlantArgs& args) {
     can.socket.fd = args.fd;
     can.liveliness_timeout = std::max<std::chrono::nanoseconds>(std::chrono::milliseconds(150),
                                                                  2 * options.command_timeout);
+    if (!load_can_key(args.can_key, "dexphase plant", args.iface, can.key, std::cerr)) return kExitBadInput;
     const bridge::can::BusLayout bus = bridge::can::BusLayout::of(
-        *scene->hand, layout, args.fd ? bridge::can::BusKind::kFd : bridge::can::BusKind::kClassic);
+        *scene->hand, layout, args.fd ? bridge::can::BusKind::kFd : bridge::can::BusKind::kClassic, !can.key.empty());
     const std::string refusal = can_budget_refusal(scene->spec, bus, can, rate);
     if (!refusal.empty()) {
       std::cerr << "dexphase plant: error: " << refusal << "\n";
@@ -186,7 +188,10 @@ int run_plant(const PlantArgs& args) {
     hil::PlantSession session(*can_link, *plant, hello, options, log_ptr, advance);
     std::cout << "plant " << scene->spec.name << ": serving hand " << scene->hand->name() << " ("
               << scene->hand->hash() << ") on " << bridge::can::to_string(can_link->bus().kind) << " " << args.iface
-              << ", " << rate << " Hz" << std::endl;
+              << ", " << rate << " Hz, "
+              << (can.key.empty() ? std::string("unauthenticated")
+                                  : std::string("authenticated (") + can_link->stats().authentication + ")")
+              << std::endl;
     result = session.run(&stop);
   } else {
     const bridge::dds::DdsOptions dds = dds_options(args.dds);
@@ -206,9 +211,22 @@ int run_plant(const PlantArgs& args) {
                                ",\"restarts\":" + std::to_string(plant->restarts()) +
                                ",\"watchdog_latency_s\":" + std::to_string(result.watchdog_latency_s) +
                                ",\"commands_applied\":" + std::to_string(result.commands.applied()) +
-                               ",\"commands_refused\":{" + result.commands.counts_json() + "}");
+                               ",\"commands_refused\":{" + result.commands.counts_json() + "}" +
+                               (can_link ? ",\"can\":{\"rejects\":" + std::to_string(can_link->stats().rejects) +
+                                               ",\"error_frames\":" + std::to_string(can_link->stats().error_frames) +
+                                               "," + can_link->stats().auth_json() + "}"
+                                         : std::string()));
   std::cout << "plant ended: " << hil::to_string(result.end) << " (" << result.reason << "), " << result.sessions
-            << " session(s), " << result.refused << " refused, world restarted " << plant->restarts() << " time(s)\n"
+            << " session(s), " << result.refused << " refused, world restarted " << plant->restarts() << " time(s)";
+  if (can_link) {
+    const bridge::can::CanStats& st = can_link->stats();
+    if (st.authentication)
+      std::cout << ", CAN frames refused " << st.auth.refused() << " (bad MAC " << st.auth.bad_mac << ", replay "
+                << st.auth.replay << ", missing MAC " << st.auth.missing << ")";
+    else
+      std::cout << ", CAN unauthenticated";
+  }
+  std::cout << "\n"
             << "commands: " << result.commands.applied() << " applied, " << result.commands.counts_text() << "\n"
             << result.timing.table();
   if (can_link) std::cout << can_link->stats().describe() << "\n";
@@ -228,6 +246,7 @@ Command add_plant_command(CLI::App& app) {
       ->check(CLI::IsMember({"dds", "can"}));
   sub->add_option("--iface", args->iface, "transport can: the SocketCAN interface")->default_val("vcan0");
   sub->add_flag("--fd", args->fd, "transport can: CAN FD frames (64-byte payloads); default classic CAN (8 bytes)");
+  add_can_key_option(*sub, args->can_key, "transport can: ");
   sub->add_option("--rate", args->rate_hz,
                   "Control rate in Hz (default: the task's control_rate_hz); the controller must run the same")
       ->check(CLI::PositiveNumber);

@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <iostream>
 #include <memory>
 #include <stdexcept>
@@ -32,7 +33,12 @@ class CanTransport : public HilTransport {
     // three heartbeats, or twice the state timeout where the machine stalls longer
     o.liveliness_timeout = std::max<std::chrono::nanoseconds>(
         std::chrono::milliseconds(150), std::chrono::nanoseconds(std::llround(2e9 * s.args.state_timeout_s)));
-    const BusLayout bus = BusLayout::of(s.model, s.layout, o.socket.fd ? BusKind::kFd : BusKind::kClassic);
+    if (!load_can_key(s.args.can_key, "dexphase run", o.socket.iface, o.key, std::cerr)) {
+      exit_code = kExitBadInput;
+      return nullptr;
+    }
+    const BusLayout bus =
+        BusLayout::of(s.model, s.layout, o.socket.fd ? BusKind::kFd : BusKind::kClassic, !o.key.empty());
     const std::string refusal = can_budget_refusal(s.spec, bus, o, rate);
     if (!refusal.empty()) {
       std::cerr << "dexphase run: error: " << refusal << "\n";
@@ -84,6 +90,12 @@ class CanTransport : public HilTransport {
     m.push_back({"can.errors_protocol", d(st.errors_protocol)});
     m.push_back({"can.errors_bus_off", d(st.errors_bus_off)});
     m.push_back({"can.errors_other", d(st.errors_other)});
+    m.push_back({"can.authenticated", st.authentication ? 1.0 : 0.0});
+    m.push_back({"can.auth_ok", d(st.auth.ok)});
+    m.push_back({"can.auth_refused", d(st.auth.refused())});
+    m.push_back({"can.auth_bad_mac", d(st.auth.bad_mac)});
+    m.push_back({"can.auth_replay", d(st.auth.replay)});
+    m.push_back({"can.auth_missing", d(st.auth.missing)});
   }
 
   std::string stats() const override {
@@ -125,6 +137,36 @@ std::string can_budget_refusal(const control::SceneSpec& spec, const BusLayout& 
   else
     std::snprintf(buf, sizeof buf, "; no rate this scene's plant can run fits");
   return text + buf;
+}
+
+void add_can_key_option(CLI::App& sub, std::string& file, const std::string& label) {
+  sub.add_option("--can-key", file,
+                 label + "the hand's pre-shared key (hex text, 32 or 64 hex digits) authenticating session, heartbeat "
+                         "and CAN FD command frames; default $DEXPHASE_CAN_KEY; none: unauthenticated "
+                         "(docs/can-protocol.md)");
+}
+
+bool load_can_key(const std::string& option_file, const std::string& prog, const std::string& iface, CanKey& key,
+                  std::ostream& err) {
+  std::string file = option_file;
+  if (file.empty())
+    if (const char* e = std::getenv("DEXPHASE_CAN_KEY")) file = e;
+  if (file.empty()) {
+    key = CanKey{};
+    err << prog << ": warning: the CAN bus " << iface
+        << " is unauthenticated (no --can-key, no DEXPHASE_CAN_KEY): any node on it can start, stop and command a "
+           "session (docs/can-protocol.md, Authentication)\n";
+    return true;
+  }
+  try {
+    const KeyFile k = read_key_file(file);
+    if (!k.warning.empty()) err << prog << ": warning: " << k.warning << "\n";
+    key = k.key;
+    return true;
+  } catch (const std::runtime_error& e) {
+    err << e.what() << (option_file.empty() ? " (from DEXPHASE_CAN_KEY)" : "") << "\n";
+    return false;
+  }
 }
 
 std::string can_interface_problem(const std::string& iface, bool fd) {

@@ -7,6 +7,7 @@
 
 #include <chrono>
 #include <optional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,16 @@ std::vector<double> plant_rates(const control::SceneSpec& spec, double up_to_hz)
 // run that fits, e.g. "... use --rate 400").
 std::string can_budget_refusal(const control::SceneSpec& spec, const bridge::can::BusLayout& bus,
                                const bridge::can::CanOptions& options, double rate_hz);
+
+// `--can-key FILE` (docs/can-protocol.md, "Authentication").
+void add_can_key_option(CLI::App& sub, std::string& file, const std::string& label);
+
+// The key of a CAN side: the file of --can-key, else of DEXPHASE_CAN_KEY, else none (the
+// bus is unauthenticated: a warning naming the interface). A file that cannot be used is an
+// error naming it and what is expected: false (exit 2). `prog` prefixes the messages
+// ("dexphase plant"); a key file readable by group or others gets a warning.
+bool load_can_key(const std::string& option_file, const std::string& prog, const std::string& iface,
+                  bridge::can::CanKey& key, std::ostream& err);
 
 // The interface check of both sides: empty when IFACE exists and carries the frames asked
 // for, else the error naming the interface (and why: no such interface, no CAN in this

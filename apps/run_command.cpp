@@ -299,6 +299,7 @@ Command add_run_command(CLI::App& app) {
       ->default_val("sim")
       ->check(CLI::IsMember({"sim", "dds", "can"}));
   add_hil_options(*sub, args->hil);
+  add_can_key_option(*sub, args->hil.can_key, "backend can: ");
   return {sub, [args]() { return run(*args); }};
 }
 

@@ -28,6 +28,7 @@ struct HilArgs {
   // --backend can
   std::string iface = "vcan0";
   bool fd = false;
+  std::string can_key;  // --can-key FILE (run_can.hpp)
   // every backend
   double rate_hz = 0.0;  // > 0: the control rate over the bus (default: the task's control_rate_hz)
   bool realtime = false;

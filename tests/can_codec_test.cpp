@@ -300,13 +300,36 @@ TEST(CanCodec, HelloSessionHeartbeat) {
   m.rate_mhz = 333000;
   m.session_id = 0xfedcba9876543210ull;
   m.names_digest = names_digest({"a", "b"});
+  m.nonce = 0x1122334455667788ull;
+  m.peer_nonce = 0x99aabbccddeeff01ull;
   canfd_frame f[kHelloFrames];
   encode_hello(id::kPlantHello, m, f);
+  // every frame: the multiplexer, then the tag (the nonce's low 24 bits)
+  for (int k = 0; k < kHelloFrames; ++k) {
+    EXPECT_EQ(f[k].data[0], k);
+    EXPECT_EQ(f[k].data[1], 0x88);
+    EXPECT_EQ(f[k].data[2], 0x77);
+    EXPECT_EQ(f[k].data[3], 0x66);
+  }
+  EXPECT_EQ(f[0].data[4], 1);   // protocol version
+  EXPECT_EQ(f[0].data[5], 12);  // dof
+  EXPECT_EQ(f[0].data[6], 4);   // skin samples
+  EXPECT_EQ(f[0].data[7], 4);   // fingers, bus classic (bit 7 clear)
+  EXPECT_EQ(f[7].data[4], 0x88);  // nonce, low 32 bits first
+  EXPECT_EQ(f[8].data[7], 0x11);
+  EXPECT_EQ(f[9].data[4], 0x01);  // peer nonce
+  EXPECT_EQ(f[10].data[7], 0x99);
   HelloMsg out;
   CodecCounters c;
   unsigned parts = 0;
-  for (int k = kHelloFrames - 1; k >= 0; --k) parts |= decode_hello(f[k], out, c);  // any order
-  EXPECT_EQ(parts, (1u << kHelloFrames) - 1);
+  std::uint32_t tag = 0;
+  for (int k = kHelloFrames - 1; k >= 0; --k) parts |= decode_hello(f[k], out, tag, c);  // any order
+  EXPECT_EQ(parts, kHelloComplete);
+  EXPECT_EQ(kHelloFrames, 11);
+  EXPECT_EQ(tag, 0x667788u);
+  EXPECT_EQ(out.nonce, m.nonce);
+  EXPECT_EQ(out.peer_nonce, m.peer_nonce);
+  EXPECT_EQ(out.fingers, 4);
   EXPECT_EQ(out.hand_hash, m.hand_hash);
   EXPECT_EQ(out.session_id, m.session_id);
   EXPECT_EQ(out.rate_mhz, m.rate_mhz);
@@ -376,7 +399,12 @@ TEST(CanCodec, FuzzedDecodeNeverCrashesAndCountsRejects) {
         case FrameKind::kCommand: ++ours; bit = decode_command(b, f, cmd, seq, c); break;
         case FrameKind::kSession: ++ours; bit = decode_session(f, s, c) ? 1 : 0; break;
         case FrameKind::kHeartbeat: ++ours; bit = decode_heartbeat(f, hb, c) ? 1 : 0; break;
-        case FrameKind::kHello: ++ours; bit = decode_hello(f, hm, c); break;
+        case FrameKind::kHello: {
+          ++ours;
+          std::uint32_t tag = 0;
+          bit = decode_hello(f, hm, tag, c);
+          break;
+        }
         default: break;
       }
       if (bit) ++accepted;
@@ -439,18 +467,148 @@ TEST(CanLayout, RefusesHandsThatDoNotFit) {
   const BusLayout t = BusLayout::of(two, sensors(two, 4), BusKind::kFd);
   EXPECT_EQ(t.state_len(0), 48);  // 20 + 2 x 8 + 8 = 44 -> 48
   EXPECT_EQ(t.command_len(0), 32);
+  EXPECT_EQ(t.command_auth_at(0), -1);
+  // with a key: freshness (4) and MAC (8) after the joints
+  const BusLayout ts = BusLayout::of(two, sensors(two, 4), BusKind::kFd, true);
+  EXPECT_EQ(ts.command_auth_at(0), 28);
+  EXPECT_EQ(ts.command_len(0), 48);  // 28 + 12 = 40 -> 48
+  EXPECT_EQ(ts.state_len(0), 48);    // state frames are not authenticated
+  const BusLayout bs = BusLayout::of(h, sensors(h, 4), BusKind::kFd, true);
+  EXPECT_EQ(bs.command_len(0), 64);  // 40 + 12 = 52 -> 64
+  EXPECT_EQ(BusLayout::of(two, sensors(two, 4), BusKind::kClassic, true).command_len(0), 8);
+}
+
+// The budget with authentication: the longer CAN FD commands and an AUTH companion for
+// every SESSION alive and HEARTBEAT (20 Hz each); classic commands are unchanged.
+TEST(CanBusLoad, AuthenticationBytesAreInTheBudget) {
+  const control::HandModel h = hand("two_finger");
+  const BitTiming t;
+  const BusLayout fd = BusLayout::of(h, sensors(h, 4), BusKind::kFd);
+  const BusLayout fds = BusLayout::of(h, sensors(h, 4), BusKind::kFd, true);
+  const BusLoad plain = bus_load(fd, t, 1000.0), secured = bus_load(fds, t, 1000.0);
+  EXPECT_EQ(secured.frames_per_cycle, plain.frames_per_cycle);
+  // per node: the command grows from 32 to 48 bytes
+  EXPECT_NEAR(secured.cycle_time_s - plain.cycle_time_s, 2 * (fd_frame_time_s(48, t) - fd_frame_time_s(32, t)), 1e-12);
+  // (2 heartbeats + 1 alive) x 20 Hz companions of 135 us; hellos 2 x 11 x 2 Hz either way
+  EXPECT_NEAR(secured.periodic_time_s - plain.periodic_time_s, 3 * 20 * 135e-6, 1e-12);
+  EXPECT_NEAR(plain.periodic_time_s, (3 * 20 + 2 * 11 * 2) * 135e-6, 1e-12);
+  EXPECT_LT(secured.max_rate_hz, plain.max_rate_hz);
+  EXPECT_TRUE(secured.fits());
+  EXPECT_NE(secured.describe(fds, t).find("CAN FD (authenticated)"), std::string::npos) << secured.describe(fds, t);
+  const BusLayout cl = BusLayout::of(h, sensors(h, 4), BusKind::kClassic);
+  const BusLayout cls = BusLayout::of(h, sensors(h, 4), BusKind::kClassic, true);
+  EXPECT_NEAR(bus_load(cls, t, 400.0).cycle_time_s, bus_load(cl, t, 400.0).cycle_time_s, 1e-15);
+  EXPECT_NEAR(bus_load(cls, t, 400.0).load - bus_load(cl, t, 400.0).load, 3 * 20 * 135e-6, 1e-12);
+}
+
+// Two senders' HELLOs interleaved frame by frame on one identifier: each assembles into its
+// own Hello, never one mixing fields of both; a third sender takes over the least recently
+// used assembly.
+TEST(CanHello, InterleavedSendersNeverMix) {
+  auto hello = [](std::uint64_t nonce, std::uint64_t session, std::uint8_t dof) {
+    HelloMsg m;
+    m.protocol_version = 1;
+    m.dof = dof;
+    m.fingers = 2;
+    m.skin_samples = 4;
+    m.bus = BusKind::kFd;
+    m.hand_hash = 0xabcdef0123456789ull + dof;
+    m.rate_mhz = 400000u + dof;
+    m.session_id = session;
+    m.names_digest = 0x1000u + dof;
+    m.nonce = nonce;
+    m.peer_nonce = ~nonce;
+    return m;
+  };
+  const HelloMsg a = hello(0x0123456789abcdefull, 0, 4), b = hello(0xfedcba9876543210ull, 0, 6);
+  canfd_frame fa[kHelloFrames], fb[kHelloFrames];
+  encode_hello(id::kPlantHello, a, fa);
+  encode_hello(id::kPlantHello, b, fb);
+  auto same = [](const HelloMsg& x, const HelloMsg& y) {
+    return x.protocol_version == y.protocol_version && x.dof == y.dof && x.fingers == y.fingers &&
+           x.skin_samples == y.skin_samples && x.bus == y.bus && x.hand_hash == y.hand_hash &&
+           x.rate_mhz == y.rate_mhz && x.session_id == y.session_id && x.names_digest == y.names_digest &&
+           x.nonce == y.nonce && x.peer_nonce == y.peer_nonce;
+  };
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 200; ++trial) {
+    // a random interleaving of the two senders' frames, each sender's own order shuffled too
+    std::vector<const canfd_frame*> order;
+    std::vector<int> ka(kHelloFrames), kb(kHelloFrames);
+    for (int k = 0; k < kHelloFrames; ++k) ka[static_cast<std::size_t>(k)] = kb[static_cast<std::size_t>(k)] = k;
+    std::shuffle(ka.begin(), ka.end(), rng);
+    std::shuffle(kb.begin(), kb.end(), rng);
+    std::size_t ia = 0, ib = 0;
+    while (ia < ka.size() || ib < kb.size()) {
+      const bool take_a = ib == kb.size() || (ia < ka.size() && (rng() & 1));
+      order.push_back(take_a ? &fa[ka[ia++]] : &fb[kb[ib++]]);
+    }
+    HelloAssembler asm_;
+    CodecCounters c;
+    int got_a = 0, got_b = 0;
+    for (const canfd_frame* f : order) {
+      HelloMsg out;
+      if (!asm_.feed(*f, out, c)) continue;
+      if (same(out, a))
+        ++got_a;
+      else if (same(out, b))
+        ++got_b;
+      else
+        ADD_FAILURE() << "a Hello mixing both senders (trial " << trial << ")";
+    }
+    EXPECT_EQ(got_a, 1) << trial;
+    EXPECT_EQ(got_b, 1) << trial;
+    EXPECT_EQ(c.rejects, 0u);
+  }
+  // before the change the frames carried no tag: the old assembly, one bit mask per id,
+  // completed with the fields of whichever sender came last (what this test would catch)
+
+  // a nonce frame whose value does not match its tag is refused
+  canfd_frame bad = fa[7];
+  bad.data[4] ^= 1;
+  HelloMsg m;
+  std::uint32_t tag = 0;
+  CodecCounters c;
+  EXPECT_EQ(decode_hello(bad, m, tag, c), 0u);
+  EXPECT_EQ(c.rejects, 1u);
+  // three senders, round robin: two assemblies at a time never mix (nothing completes
+  // when they thrash, nothing wrong comes out); sent one after the other each completes
+  const HelloMsg d = hello(0x5555555555aaaaaaull, 9, 8);
+  canfd_frame fd3[kHelloFrames];
+  encode_hello(id::kPlantHello, d, fd3);
+  HelloAssembler three;
+  int good = 0;
+  for (int k = 0; k < kHelloFrames; ++k)
+    for (const canfd_frame* f : {&fa[k], &fb[k], &fd3[k]}) {
+      HelloMsg out;
+      if (three.feed(*f, out, c)) {
+        EXPECT_TRUE(same(out, a) || same(out, b) || same(out, d));
+        ++good;
+      }
+    }
+  for (const canfd_frame* fs : {fa, fb, fd3})
+    for (int k = 0; k < kHelloFrames; ++k) {
+      HelloMsg out;
+      if (three.feed(fs[k], out, c)) {
+        EXPECT_TRUE(same(out, a) || same(out, b) || same(out, d));
+        ++good;
+      }
+    }
+  EXPECT_GE(good, 3);
 }
 
 }  // namespace
 
 namespace {
 
-// The shipped DBC files are dbc_text() of the two-finger hand (4 skin samples per tick);
+// The shipped DBC files are dbc_text() of the two-finger hand (4 skin samples per tick) with a key;
 // DEXPHASE_UPDATE_DBC=1 rewrites them.
 TEST(CanDbc, ShippedFilesMatchTheLayout) {
   const control::HandModel h = hand("two_finger");
   for (BusKind kind : {BusKind::kFd, BusKind::kClassic}) {
-    const BusLayout b = BusLayout::of(h, sensors(h, 4), kind);
+    // the authenticated layout (a bus with a key): AUTH companions, CAN FD commands with
+    // freshness and MAC
+    const BusLayout b = BusLayout::of(h, sensors(h, 4), kind, true);
     const std::string path = std::string(DEXPHASE_SOURCE_DIR) + "/bridge/can/dexphase_" +
                              (kind == BusKind::kFd ? "fd" : "classic") + ".dbc";
     const std::string text = dbc_text(b);
@@ -513,6 +671,15 @@ TEST(CanDbc, DecodesWhatTheCodecsWrite) {
     canfd_frame hf[kHelloFrames];
     encode_hello(id::kPlantHello, hm, hf);
     EXPECT_EQ(dbc.decode(hf[0])->signal("dof"), 9);
+    hm.nonce = 0x0102030405060708ull;
+    hm.bus = BusKind::kFd;
+    hm.fingers = 3;
+    encode_hello(id::kPlantHello, hm, hf);
+    EXPECT_EQ(dbc.decode(hf[0])->signal("fingers"), 3);
+    EXPECT_EQ(dbc.decode(hf[0])->signal("bus_fd"), 1);
+    EXPECT_EQ(dbc.decode(hf[0])->signal("tag"), 0x060708);
+    EXPECT_EQ(dbc.decode(hf[7])->signal("nonce_lo"), 0x05060708);
+    EXPECT_EQ(dbc.decode(hf[8])->signal("nonce_hi"), 0x01020304);
     EXPECT_TRUE(std::isnan(dbc.decode(hf[0])->signal("rate")));
     EXPECT_DOUBLE_EQ(dbc.decode(hf[3])->signal("rate"), 250.0);
   }

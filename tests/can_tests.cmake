@@ -1,6 +1,8 @@
 # CAN bridge tests (docs/can-protocol.md).
-# On the host: the codecs, the bus-load budget and the DBC file, on bytes.
-dexphase_add_test(can_codec_test SOURCES can_codec_test.cpp LIBS dexphase::bridge_can LABEL bridge)
+# On the host: the codecs, the bus-load budget, the DBC file and frame authentication, on bytes.
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
+dexphase_add_test(can_codec_test SOURCES can_codec_test.cpp can_auth_test.cpp
+                  LIBS dexphase::bridge_can OpenSSL::Crypto LABEL bridge)
 
 # Inside user-mode Linux (tests/uml/): the can_uml_boot test boots ONE kernel, loads the
 # CAN modules, creates vcan0 (CAN FD) and vcan1 (classic), runs the integration binaries

@@ -11,6 +11,10 @@ target_include_directories(dexphase_bridge_can PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(dexphase_bridge_can PUBLIC dexphase::control dexphase::hil)
+# frame authentication (CMAC-AES through EVP_MAC, docs/can-protocol.md): OpenSSL 3 libcrypto
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
+target_link_libraries(dexphase_bridge_can PRIVATE OpenSSL::Crypto)
+dexphase_config_dependency("find_dependency(OpenSSL 3 COMPONENTS Crypto)")
 target_compile_features(dexphase_bridge_can PUBLIC cxx_std_20)
 dexphase_target_options(dexphase_bridge_can)
 

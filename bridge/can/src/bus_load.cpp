@@ -39,9 +39,10 @@ BusLoad bus_load(const BusLayout& layout, const BitTiming& timing, double rate_h
       b.cycle_time_s += (layout.command_frames(n) + layout.state_frames(n)) * classic_frame_time_s(8, timing);
     }
   }
-  // a heartbeat per node, the controller's session alive frame and both sides' hellos,
-  // classic 8-byte frames
-  b.periodic_time_s = ((layout.node_count() + 1) * kHeartbeatHz + 2 * kHelloFrames * kHelloHz) *
+  // a heartbeat per node, the controller's session alive frame (each with its AUTH
+  // companion when the bus is secured) and both sides' hellos, classic 8-byte frames
+  const int per_heartbeat = layout.secured ? 2 : 1;
+  b.periodic_time_s = ((layout.node_count() + 1) * per_heartbeat * kHeartbeatHz + 2 * kHelloFrames * kHelloHz) *
                       classic_frame_time_s(8, timing);
   b.load = b.cycle_time_s * rate_hz + b.periodic_time_s;
   b.max_rate_hz = b.cycle_time_s > 0.0 ? std::floor((ceiling - b.periodic_time_s) / b.cycle_time_s) : 0.0;
@@ -57,9 +58,10 @@ std::string BusLoad::describe(const BusLayout& layout, const BitTiming& timing) 
     std::snprintf(rates, sizeof rates, "%g Mbit/s", timing.nominal_bps / 1e6);
   char buf[320];
   std::snprintf(buf, sizeof buf,
-                "bus load %.1f%% of %s at %s at %g Hz (%d frames per cycle, %.1f us of bus per cycle) is %s the "
+                "bus load %.1f%% of %s%s at %s at %g Hz (%d frames per cycle, %.1f us of bus per cycle) is %s the "
                 "%.0f%% ceiling; the highest rate that fits is %.0f Hz",
-                100.0 * load, to_string(layout.kind), rates, rate_hz, frames_per_cycle, cycle_time_s * 1e6,
+                100.0 * load, to_string(layout.kind), layout.secured ? " (authenticated)" : "", rates, rate_hz,
+                frames_per_cycle, cycle_time_s * 1e6,
                 fits() ? "within" : "above", 100.0 * ceiling, max_rate_hz);
   return buf;
 }

@@ -23,6 +23,9 @@ constexpr nanoseconds kAlivePeriod = std::chrono::duration_cast<nanoseconds>(std
 constexpr nanoseconds kHelloPeriod = std::chrono::duration_cast<nanoseconds>(std::chrono::duration<double>(1.0 / kHelloHz));
 constexpr nanoseconds kUpCheckPeriod = milliseconds(100);
 constexpr int kMaxFramesPerPump = 1024;
+// a secured frame whose AUTH companion did not follow within this time is refused (missing
+// MAC); the sender writes both in one call
+constexpr nanoseconds kAuthPairTimeout = milliseconds(500);
 
 // signed distance from b to a on the 8-bit sequence circle
 int seq_diff(std::uint8_t a, std::uint8_t b) { return static_cast<std::int8_t>(static_cast<std::uint8_t>(a - b)); }
@@ -52,6 +55,8 @@ HelloMsg hello_msg(const hil::Hello& h, BusKind bus) {
   m.rate_mhz = static_cast<std::uint32_t>(std::llround(h.control_rate_hz * 1000.0));
   m.session_id = h.session_id;
   m.names_digest = names_digest(h.joint_names);
+  m.nonce = h.nonce;
+  m.peer_nonce = h.peer_nonce;
   return m;
 }
 
@@ -76,6 +81,8 @@ hil::Hello hello_from(const HelloMsg& m, hil::Role role, const std::string& ifac
   h.layout.fingers = m.fingers;
   h.layout.skin_samples_per_tick = m.skin_samples;
   h.session_id = m.session_id;
+  h.nonce = m.nonce;
+  h.peer_nonce = m.peer_nonce;
   return h;
 }
 
@@ -87,6 +94,60 @@ NodeState node_state_of(control::HandState s) {
     case control::HandState::kInactive: break;
   }
   return NodeState::kInactive;
+}
+
+// --- AUTH companions ---
+
+// a secured frame waits for its companion; a third one displaces the oldest (refused)
+void pend(PendingAuth& p, const canfd_frame& f, nanoseconds now, AuthCounters& c) {
+  if (p.count == static_cast<int>(p.frame.size())) {
+    c.count(AuthVerdict::kMissing);
+    p.frame[0] = p.frame[1];
+    p.at[0] = p.at[1];
+    p.count = 1;
+  }
+  p.frame[static_cast<std::size_t>(p.count)] = f;
+  p.at[static_cast<std::size_t>(p.count)] = now;
+  ++p.count;
+}
+
+void drop(PendingAuth& p, int i) {
+  for (int k = i; k + 1 < p.count; ++k) {
+    p.frame[static_cast<std::size_t>(k)] = p.frame[static_cast<std::size_t>(k + 1)];
+    p.at[static_cast<std::size_t>(k)] = p.at[static_cast<std::size_t>(k + 1)];
+  }
+  --p.count;
+}
+
+// The pending frame `auth` authenticates (newest first) into `out`: true when it is genuine
+// and fresh. A companion that authenticates none is a bad MAC and takes the newest pending
+// frame with it (the frame it was sent for, as the sender writes both together).
+bool match(PendingAuth& p, const canfd_frame& auth, Authenticator& a, AuthCounters& c, canfd_frame& out) {
+  const std::uint64_t now_us = freshness_clock_us();
+  for (int i = p.count - 1; i >= 0; --i) {
+    const canfd_frame& f = p.frame[static_cast<std::size_t>(i)];
+    if (!a.companion_mac_ok(f, auth, now_us)) continue;
+    const AuthVerdict v = a.accept_companion(f, auth, now_us);
+    c.count(v);
+    out = f;
+    drop(p, i);
+    return v == AuthVerdict::kOk;
+  }
+  c.count(AuthVerdict::kBadMac);
+  if (p.count > 0) drop(p, p.count - 1);
+  return false;
+}
+
+void expire(PendingAuth& p, nanoseconds now, AuthCounters& c) {
+  while (p.count > 0 && now - p.at[0] > kAuthPairTimeout) {
+    c.count(AuthVerdict::kMissing);
+    drop(p, 0);
+  }
+}
+
+std::unique_ptr<Authenticator> make_auth(const CanOptions& o) {
+  if (o.key.empty()) return nullptr;
+  return std::make_unique<Authenticator>(o.key, o.freshness_window);
 }
 
 void count_error(const canfd_frame& f, CanStats& s) {
@@ -115,6 +176,23 @@ std::string CanStats::describe() const {
                 static_cast<unsigned long long>(rejects), static_cast<unsigned long long>(saturated),
                 static_cast<unsigned long long>(cycles), static_cast<unsigned long long>(cycles_lost),
                 static_cast<unsigned long long>(cycles_incomplete), static_cast<unsigned long long>(frames_late));
+  std::string out = buf;
+  if (!authentication) return out + "; authentication off (no key)";
+  std::snprintf(buf, sizeof buf, "; authentication %s: %llu frames ok, refused %llu (bad MAC %llu, replay %llu, missing MAC %llu)",
+                authentication, static_cast<unsigned long long>(auth.ok), static_cast<unsigned long long>(auth.refused()),
+                static_cast<unsigned long long>(auth.bad_mac), static_cast<unsigned long long>(auth.replay),
+                static_cast<unsigned long long>(auth.missing));
+  return out + buf;
+}
+
+std::string CanStats::auth_json() const {
+  char buf[240];
+  std::snprintf(buf, sizeof buf,
+                "\"auth\":\"%s\",\"auth_ok\":%llu,\"auth_refused\":%llu,\"auth_bad_mac\":%llu,\"auth_replay\":%llu,"
+                "\"auth_missing\":%llu",
+                authentication ? authentication : "off", static_cast<unsigned long long>(auth.ok),
+                static_cast<unsigned long long>(auth.refused()), static_cast<unsigned long long>(auth.bad_mac),
+                static_cast<unsigned long long>(auth.replay), static_cast<unsigned long long>(auth.missing));
   return buf;
 }
 
@@ -130,11 +208,14 @@ CanHand::CanHand(const control::HandModel& hand, const control::SensorLayout& se
                  const CanOptions& options)
     : hand_(hand),
       sensors_(sensors),
-      bus_(BusLayout::of(hand, sensors, options.socket.fd ? BusKind::kFd : BusKind::kClassic)),
+      bus_(BusLayout::of(hand, sensors, options.socket.fd ? BusKind::kFd : BusKind::kClassic, !options.key.empty())),
       options_(options),
       load_(check_budget(bus_, options, rate_hz)),
       socket_(options.socket),
-      rate_hz_(rate_hz) {
+      rate_hz_(rate_hz),
+      auth_(make_auth(options)) {
+  if (auth_) stats_.authentication = auth_->algorithm();
+  pending_heartbeat_.assign(static_cast<std::size_t>(bus_.node_count()), PendingAuth{});
   staging_.resize(sensors);
   ready_.resize(sensors);
   const auto n = static_cast<std::size_t>(bus_.node_count());
@@ -173,9 +254,21 @@ void CanHand::send_session(SessionMsg::Kind kind, std::uint8_t reason) {
   m.reason = reason;
   m.seq = session_seq_++;
   m.session_id = mine_ ? static_cast<std::uint32_t>(mine_->session_id) : 0u;
-  canfd_frame f;
-  encode_session(id::kSession, m, f);
-  send(f);
+  canfd_frame f[2];
+  encode_session(id::kSession, m, f[0]);
+  if (!auth_) {
+    send(f[0]);
+    return;
+  }
+  // the frame and its AUTH companion in one write: nothing of ours comes between them
+  auth_->protect_companion(f[0], id::kSessionAuth, f[1], freshness_clock_us());
+  const int sent = socket_.write_many(f, 2);
+  stats_.frames_tx += static_cast<std::uint64_t>(std::max(sent, 0));
+  if (sent < 2) {
+    stats_.tx_failed += static_cast<std::uint64_t>(2 - std::max(sent, 0));
+    const int err = socket_.last_errno();
+    if (err == ENETDOWN || err == ENXIO || err == ENODEV) set_fault("CAN interface went down:", err);
+  }
 }
 
 void CanHand::periodic(nanoseconds now) {
@@ -255,29 +348,69 @@ void CanHand::handle(const canfd_frame& f, nanoseconds now) {
     case FrameKind::kState: on_state(f, now); break;
     case FrameKind::kHeartbeat: {
       HeartbeatMsg hb;
-      if (decode_heartbeat(f, hb, codec_) && fid.node < bus_.node_count()) {
-        node_heard_[static_cast<std::size_t>(fid.node)] = now;
-        node_state_[static_cast<std::size_t>(fid.node)] = hb.state;
-      }
+      if (!decode_heartbeat(f, hb, codec_) || fid.node >= bus_.node_count()) break;
+      if (auth_)
+        pend(pending_heartbeat_[static_cast<std::size_t>(fid.node)], f, now, stats_.auth);
+      else
+        on_heartbeat(f, fid.node, now);
       break;
     }
     case FrameKind::kHello:
       if ((f.can_id & CAN_SFF_MASK) == id::kPlantHello) {
-        const bool had = peer_hello_parts_ == (1u << kHelloFrames) - 1;
-        peer_hello_parts_ |= decode_hello(f, peer_hello_, codec_);
-        if (!had && peer_hello_parts_ == (1u << kHelloFrames) - 1) next_hello_ = nanoseconds(0);
+        HelloMsg m;
+        // a complete Hello with a nonce not offered before is a new offer; answered at once
+        if (plant_hellos_.feed(f, m, codec_) && !seen_offer(m.nonce)) {
+          if (offers_n_ < static_cast<int>(offers_.size())) offers_[static_cast<std::size_t>(offers_n_++)] = m;
+          next_hello_ = nanoseconds(0);
+        }
       }
       break;
     case FrameKind::kSession:
       if ((f.can_id & CAN_SFF_MASK) == id::kPlantSession) {
         SessionMsg m;
-        if (decode_session(f, m, codec_) &&
-            (m.kind == SessionMsg::Kind::kAccept || m.kind == SessionMsg::Kind::kRefuse))
-          reply_ = m;
+        if (!decode_session(f, m, codec_)) break;
+        if (auth_)
+          pend(pending_reply_, f, now, stats_.auth);
+        else
+          on_plant_session(f);
       }
       break;
+    case FrameKind::kAuth: {
+      if (!auth_) break;  // an unauthenticated link ignores companions
+      const std::uint32_t cid = f.can_id & CAN_SFF_MASK;
+      canfd_frame parent;
+      if (cid == id::kPlantSessionAuth) {
+        if (match(pending_reply_, f, *auth_, stats_.auth, parent)) on_plant_session(parent);
+      } else if (fid.node >= 0 && fid.node < bus_.node_count()) {
+        if (match(pending_heartbeat_[static_cast<std::size_t>(fid.node)], f, *auth_, stats_.auth, parent))
+          on_heartbeat(parent, fid.node, now);
+      }
+      break;
+    }
     default: break;  // other traffic on the bus (or another controller's frames)
   }
+}
+
+void CanHand::on_heartbeat(const canfd_frame& f, int node, nanoseconds now) {
+  HeartbeatMsg hb;
+  if (!decode_heartbeat(f, hb, codec_)) return;
+  node_heard_[static_cast<std::size_t>(node)] = now;
+  node_state_[static_cast<std::size_t>(node)] = hb.state;
+}
+
+void CanHand::on_plant_session(const canfd_frame& f) {
+  SessionMsg m;
+  if (decode_session(f, m, codec_) && (m.kind == SessionMsg::Kind::kAccept || m.kind == SessionMsg::Kind::kRefuse))
+    reply_ = m;
+}
+
+bool CanHand::seen_offer(std::uint64_t nonce) const {
+  for (int i = 0; i < offers_n_; ++i)
+    if (offers_[static_cast<std::size_t>(i)].nonce == nonce) return true;
+  const int n = std::min(returned_n_, static_cast<int>(returned_.size()));
+  for (int i = 0; i < n; ++i)
+    if (returned_[static_cast<std::size_t>(i)] == nonce) return true;
+  return false;
 }
 
 void CanHand::pump(nanoseconds now) {
@@ -294,6 +427,10 @@ void CanHand::pump(nanoseconds now) {
     }
     for (int i = 0; i < n; ++i) handle(rx_[static_cast<std::size_t>(i)], now);
     if (n < CanSocket::kBatch) break;
+  }
+  if (auth_) {
+    expire(pending_reply_, now, stats_.auth);
+    for (PendingAuth& p : pending_heartbeat_) expire(p, now, stats_.auth);
   }
   stats_.rejects = codec_.rejects;
   stats_.saturated = codec_.saturated;
@@ -332,7 +469,12 @@ bool CanHand::write(const control::HandCommand& cmd) {
   if (cmd.tau_ff.size() != bus_.dof) return false;
   const auto seq = static_cast<std::uint8_t>(cmd.sequence);
   int count = 0;
-  for (int n = 0; n < bus_.node_count(); ++n) count += encode_command(bus_, n, cmd, seq, tx_.data() + count, codec_);
+  const std::uint64_t now_us = auth_ ? freshness_clock_us() : 0;
+  for (int n = 0; n < bus_.node_count(); ++n) {
+    const int k = encode_command(bus_, n, cmd, seq, tx_.data() + count, codec_);
+    if (auth_ && bus_.kind == BusKind::kFd) auth_->protect_inline(tx_[static_cast<std::size_t>(count)], bus_.command_auth_at(n), now_us);
+    count += k;
+  }
   const int sent = socket_.write_many(tx_.data(), count);
   stats_.frames_tx += static_cast<std::uint64_t>(sent);
   if (sent < count) {
@@ -364,7 +506,16 @@ std::optional<hil::Hello> CanHand::wait_peer_hello(nanoseconds timeout) {
     const nanoseconds now = hil::monotonic_now();
     pump(now);
     periodic(now);
-    if (peer_hello_parts_ == (1u << kHelloFrames) - 1) return hello_from(peer_hello_, hil::Role::kPlant, socket_.iface(), mine_);
+    if (offers_n_ > 0) {
+      // the oldest offer not returned yet; its nonce is not returned again
+      const HelloMsg m = offers_[0];
+      for (int i = 1; i < offers_n_; ++i) offers_[static_cast<std::size_t>(i - 1)] = offers_[static_cast<std::size_t>(i)];
+      --offers_n_;
+      returned_[static_cast<std::size_t>(returned_n_ % static_cast<int>(returned_.size()))] = m.nonce;
+      ++returned_n_;
+      peer_hello_ = m;
+      return hello_from(m, hil::Role::kPlant, socket_.iface(), mine_);
+    }
     if (now >= end || fault_buf_[0] != '\0') return std::nullopt;
     socket_.wait_readable(milliseconds(10));
   }
@@ -394,9 +545,9 @@ bool CanHand::activate(std::string* why) {
     if (!accepted && reply_ && reply_->session_id == sid) {
       if (reply_->kind == SessionMsg::Kind::kRefuse) {
         std::string text = "the hand side on CAN " + socket_.iface() + " refused the session";
-        if (peer_hello_parts_ == (1u << kHelloFrames) - 1) {
+        if (peer_hello_) {
           const std::string mismatch =
-              hil::handshake_mismatch(*mine_, hello_from(peer_hello_, hil::Role::kPlant, socket_.iface(), mine_));
+              hil::handshake_mismatch(*mine_, hello_from(*peer_hello_, hil::Role::kPlant, socket_.iface(), mine_));
           if (!mismatch.empty()) text += ": " + mismatch;
         }
         return fail(text);
@@ -434,9 +585,11 @@ CanPlantLink::CanPlantLink(const control::HandModel& hand, const control::Sensor
                            const CanOptions& options)
     : hand_(hand),
       sensors_(sensors),
-      bus_(BusLayout::of(hand, sensors, options.socket.fd ? BusKind::kFd : BusKind::kClassic)),
+      bus_(BusLayout::of(hand, sensors, options.socket.fd ? BusKind::kFd : BusKind::kClassic, !options.key.empty())),
       options_(options),
-      socket_(options.socket) {
+      socket_(options.socket),
+      auth_(make_auth(options)) {
+  if (auth_) stats_.authentication = auth_->algorithm();
   staging_.resize(hand.dof());
   ready_.resize(hand.dof());
   const auto n = static_cast<std::size_t>(bus_.node_count());
@@ -456,6 +609,109 @@ void CanPlantLink::send_frame(const canfd_frame& f) {
     ++stats_.tx_failed;
 }
 
+void CanPlantLink::send_secured(const canfd_frame& f) {
+  if (!auth_) {
+    send_frame(f);
+    return;
+  }
+  canfd_frame both[2] = {f, {}};
+  auth_->protect_companion(f, id::companion(f.can_id & CAN_SFF_MASK), both[1], freshness_clock_us());
+  const int sent = std::max(socket_.write_many(both, 2), 0);
+  stats_.frames_tx += static_cast<std::uint64_t>(sent);
+  stats_.tx_failed += static_cast<std::uint64_t>(2 - sent);
+}
+
+void CanPlantLink::on_session(const canfd_frame& f, nanoseconds now) {
+  SessionMsg m;
+  if (!decode_session(f, m, codec_)) return;
+  controller_heard_ = now;
+  if (m.kind == SessionMsg::Kind::kActivate && accepted_ != 0 && m.session_id == static_cast<std::uint32_t>(accepted_)) {
+    // a repeat of an activation already accepted: answer it here
+    SessionMsg a;
+    a.kind = SessionMsg::Kind::kAccept;
+    a.session_id = m.session_id;
+    canfd_frame out;
+    encode_session(id::kPlantSession, a, out);
+    send_secured(out);
+  } else if (m.kind == SessionMsg::Kind::kStop) {
+    if (m.session_id != stopped_) message_ = m;
+    stopped_ = m.session_id;
+    accepted_ = 0;
+    // the next activation needs the next controller's Hello
+    if (static_cast<std::uint32_t>(peer_hello_.session_id) == m.session_id) peer_hello_complete_ = false;
+  } else if (m.kind == SessionMsg::Kind::kActivate) {
+    // only once the Hello of that session is complete (the controller repeats it)
+    if (peer_hello_complete_ && m.session_id == static_cast<std::uint32_t>(peer_hello_.session_id) && !peer_hello_new_)
+      message_ = m;
+  } else if (m.kind != SessionMsg::Kind::kAlive) {
+    message_ = m;
+  }
+}
+
+void CanPlantLink::on_command(const canfd_frame& f, nanoseconds now) {
+  const FrameId fid = classify(f);
+  if (fid.node >= bus_.node_count() || f.len < 1) {
+    ++codec_.rejects;
+    return;
+  }
+  if (auth_ && bus_.kind == BusKind::kFd) {
+    // authenticated before anything else looks at it: a forged or replayed frame changes nothing
+    const int at = bus_.command_auth_at(fid.node);
+    const int plain = fd_len_for(at);
+    AuthVerdict v;
+    if (f.len == bus_.command_len(fid.node))
+      v = auth_->check_inline(f, at, freshness_clock_us());
+    else if (f.len == plain)
+      v = AuthVerdict::kMissing;  // the unauthenticated layout
+    else {
+      ++codec_.rejects;
+      return;
+    }
+    stats_.auth.count(v);
+    if (v != AuthVerdict::kOk) return;
+  }
+  controller_heard_ = now;
+  const auto n = static_cast<std::size_t>(fid.node);
+  const std::uint8_t seq = f.data[0];
+  // the 8-bit sequence in serial-number arithmetic (control::sequence_newer, RFC 1982):
+  // a frame not newer than the last command delivered is late or replayed
+  if (cmd_any_ && !control::sequence_newer(seq, cmd_seq_, 8)) {
+    ++stats_.frames_late;
+    return;
+  }
+  if (node_parts_[n] != 0 && seq != node_seq_[n]) {
+    ++stats_.cycles_incomplete;
+    node_parts_[n] = 0;
+  }
+  std::uint8_t s = 0;
+  const unsigned bit = decode_command(bus_, f, staging_, s, codec_);
+  if (!bit) return;
+  node_seq_[n] = seq;
+  node_parts_[n] |= bit;
+  if (node_parts_[n] != command_parts(bus_, fid.node)) return;
+  node_parts_[n] = 0;
+  node_done_seq_[n] = seq;
+  bool all = true;
+  for (int d : node_done_seq_) all = all && d == seq;
+  if (!all) return;
+  std::uint64_t seq64 = seq;
+  if (cmd_any_) {
+    const auto d = static_cast<std::uint64_t>(static_cast<std::uint8_t>(seq - static_cast<std::uint8_t>(cmd_seq_)));
+    stats_.cycles_lost += d - 1;
+    seq64 = cmd_seq_ + d;
+  }
+  cmd_seq_ = seq64;
+  cmd_any_ = true;
+  ready_.tau_ff = staging_.tau_ff;
+  ready_.q_des = staging_.q_des;
+  ready_.qd_des = staging_.qd_des;
+  ready_.kp = staging_.kp;
+  ready_.kd = staging_.kd;
+  ready_.sequence = seq64;
+  fresh_ = true;
+  ++stats_.cycles;
+}
+
 void CanPlantLink::handle(const canfd_frame& f, nanoseconds now) {
   ++stats_.frames_rx;
   const FrameId fid = classify(f);
@@ -463,86 +719,32 @@ void CanPlantLink::handle(const canfd_frame& f, nanoseconds now) {
     case FrameKind::kError: count_error(f, stats_); break;
     case FrameKind::kHello:
       if ((f.can_id & CAN_SFF_MASK) == id::kControllerHello) {
-        peer_hello_parts_ |= decode_hello(f, peer_hello_, codec_);
-        if (peer_hello_parts_ == (1u << kHelloFrames) - 1 && peer_hello_.session_id != peer_hello_reported_)
-          peer_hello_new_ = true;
+        HelloMsg m;
+        if (controller_hellos_.feed(f, m, codec_)) {
+          peer_hello_ = m;
+          peer_hello_complete_ = true;
+          const std::array<std::uint64_t, 3> key = {m.session_id, m.nonce, m.peer_nonce};
+          if (key != peer_hello_reported_) peer_hello_new_ = true;
+        }
       }
       break;
     case FrameKind::kSession: {
       SessionMsg m;
       if ((f.can_id & CAN_SFF_MASK) != id::kSession || !decode_session(f, m, codec_)) break;
-      controller_heard_ = now;
-      if (m.kind == SessionMsg::Kind::kActivate && accepted_ != 0 && m.session_id == static_cast<std::uint32_t>(accepted_)) {
-        // a repeat of an activation already accepted: answer it here
-        SessionMsg a;
-        a.kind = SessionMsg::Kind::kAccept;
-        a.session_id = m.session_id;
-        canfd_frame out;
-        encode_session(id::kPlantSession, a, out);
-        send_frame(out);
-      } else if (m.kind == SessionMsg::Kind::kStop) {
-        if (m.session_id != stopped_) message_ = m;
-        stopped_ = m.session_id;
-        accepted_ = 0;
-        // the next controller's Hello assembles from its own frames only
-        if (static_cast<std::uint32_t>(peer_hello_.session_id) == m.session_id) peer_hello_parts_ = 0;
-      } else if (m.kind == SessionMsg::Kind::kActivate) {
-        // only once the Hello of that session is complete (the controller repeats it)
-        if (peer_hello_parts_ == (1u << kHelloFrames) - 1 &&
-            m.session_id == static_cast<std::uint32_t>(peer_hello_.session_id) && !peer_hello_new_)
-          message_ = m;
-      } else if (m.kind != SessionMsg::Kind::kAlive) {
-        message_ = m;
-      }
+      if (auth_)
+        pend(pending_session_, f, now, stats_.auth);
+      else
+        on_session(f, now);
       break;
     }
-    case FrameKind::kCommand: {
-      if (fid.node >= bus_.node_count() || f.len < 1) {
-        ++codec_.rejects;
-        break;
-      }
-      controller_heard_ = now;
-      const auto n = static_cast<std::size_t>(fid.node);
-      const std::uint8_t seq = f.data[0];
-      // the 8-bit sequence in serial-number arithmetic (control::sequence_newer, RFC 1982):
-      // a frame not newer than the last command delivered is late or replayed
-      if (cmd_any_ && !control::sequence_newer(seq, cmd_seq_, 8)) {
-        ++stats_.frames_late;
-        break;
-      }
-      if (node_parts_[n] != 0 && seq != node_seq_[n]) {
-        ++stats_.cycles_incomplete;
-        node_parts_[n] = 0;
-      }
-      std::uint8_t s = 0;
-      const unsigned bit = decode_command(bus_, f, staging_, s, codec_);
-      if (!bit) break;
-      node_seq_[n] = seq;
-      node_parts_[n] |= bit;
-      if (node_parts_[n] != command_parts(bus_, fid.node)) break;
-      node_parts_[n] = 0;
-      node_done_seq_[n] = seq;
-      bool all = true;
-      for (int d : node_done_seq_) all = all && d == seq;
-      if (!all) break;
-      std::uint64_t seq64 = seq;
-      if (cmd_any_) {
-        const auto d = static_cast<std::uint64_t>(static_cast<std::uint8_t>(seq - static_cast<std::uint8_t>(cmd_seq_)));
-        stats_.cycles_lost += d - 1;
-        seq64 = cmd_seq_ + d;
-      }
-      cmd_seq_ = seq64;
-      cmd_any_ = true;
-      ready_.tau_ff = staging_.tau_ff;
-      ready_.q_des = staging_.q_des;
-      ready_.qd_des = staging_.qd_des;
-      ready_.kp = staging_.kp;
-      ready_.kd = staging_.kd;
-      ready_.sequence = seq64;
-      fresh_ = true;
-      ++stats_.cycles;
+    case FrameKind::kAuth: {
+      canfd_frame parent;
+      if (auth_ && (f.can_id & CAN_SFF_MASK) == id::kSessionAuth &&
+          match(pending_session_, f, *auth_, stats_.auth, parent))
+        on_session(parent, now);
       break;
     }
+    case FrameKind::kCommand: on_command(f, now); break;
     default: break;
   }
 }
@@ -556,6 +758,7 @@ void CanPlantLink::pump(nanoseconds now) {
     for (int i = 0; i < n; ++i) handle(rx_[static_cast<std::size_t>(i)], now);
     if (n < CanSocket::kBatch) break;
   }
+  if (auth_) expire(pending_session_, now, stats_.auth);
   stats_.rejects = codec_.rejects;
   // heartbeats and the hello
   if (now >= next_heartbeat_) {
@@ -568,7 +771,7 @@ void CanPlantLink::pump(nanoseconds now) {
       hb.hand_hash = bus_.hand_hash;
       canfd_frame out;
       encode_heartbeat(n, hb, out);
-      send_frame(out);
+      send_secured(out);
     }
     ++hb_seq_;
     next_heartbeat_ = now + kAlivePeriod;
@@ -609,7 +812,7 @@ void CanPlantLink::send(const hil::SessionMessage& m) {
   canfd_frame out;
   for (int i = 0; i < 2; ++i) {
     encode_session(id::kPlantSession, s, out);
-    send_frame(out);
+    send_secured(out);
   }
 }
 
@@ -626,7 +829,7 @@ std::optional<hil::Hello> CanPlantLink::poll_peer_hello() {
   pump_once();
   if (!peer_hello_new_) return std::nullopt;
   peer_hello_new_ = false;
-  peer_hello_reported_ = peer_hello_.session_id;
+  peer_hello_reported_ = {peer_hello_.session_id, peer_hello_.nonce, peer_hello_.peer_nonce};
   return hello_from(peer_hello_, hil::Role::kController, socket_.iface(), mine_);
 }
 

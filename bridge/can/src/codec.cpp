@@ -130,6 +130,11 @@ FrameId classify(const canfd_frame& f) {
   } else if (id >= id::kHeartbeatBase && id < id::kHeartbeatBase + kMaxNodes) {
     r.kind = FrameKind::kHeartbeat;
     r.node = static_cast<int>(id - id::kHeartbeatBase);
+  } else if (id >= id::kHeartbeatAuthBase && id < id::kHeartbeatAuthBase + kMaxNodes) {
+    r.kind = FrameKind::kAuth;
+    r.node = static_cast<int>(id - id::kHeartbeatAuthBase);
+  } else if (id == id::kSessionAuth || id == id::kPlantSessionAuth) {
+    r.kind = FrameKind::kAuth;
   }
   return r;
 }
@@ -165,46 +170,102 @@ std::uint32_t names_digest(const std::vector<std::string>& joint_names) {
 }
 
 void encode_hello(std::uint32_t can_id, const HelloMsg& m, canfd_frame out[kHelloFrames]) {
+  const std::uint32_t tag = hello_tag(m.nonce);
   for (int k = 0; k < kHelloFrames; ++k) {
     clear(out[k], can_id, 8, false);
     out[k].data[0] = static_cast<std::uint8_t>(k);
+    out[k].data[1] = static_cast<std::uint8_t>(tag);
+    out[k].data[2] = static_cast<std::uint8_t>(tag >> 8);
+    out[k].data[3] = static_cast<std::uint8_t>(tag >> 16);
   }
-  out[0].data[1] = m.protocol_version;
-  out[0].data[2] = m.dof;
-  out[0].data[3] = m.fingers;
-  out[0].data[4] = m.skin_samples;
-  out[0].data[5] = m.bus == BusKind::kFd ? 1 : 0;
+  out[0].data[4] = m.protocol_version;
+  out[0].data[5] = m.dof;
+  out[0].data[6] = m.skin_samples;
+  out[0].data[7] = static_cast<std::uint8_t>((m.fingers & 0x7f) | (m.bus == BusKind::kFd ? 0x80 : 0));
   store<std::uint32_t>(out[1].data + 4, static_cast<std::uint32_t>(m.hand_hash));
   store<std::uint32_t>(out[2].data + 4, static_cast<std::uint32_t>(m.hand_hash >> 32));
   store<std::uint32_t>(out[3].data + 4, m.rate_mhz);
   store<std::uint32_t>(out[4].data + 4, static_cast<std::uint32_t>(m.session_id));
   store<std::uint32_t>(out[5].data + 4, static_cast<std::uint32_t>(m.session_id >> 32));
   store<std::uint32_t>(out[6].data + 4, m.names_digest);
+  store<std::uint32_t>(out[7].data + 4, static_cast<std::uint32_t>(m.nonce));
+  store<std::uint32_t>(out[8].data + 4, static_cast<std::uint32_t>(m.nonce >> 32));
+  store<std::uint32_t>(out[9].data + 4, static_cast<std::uint32_t>(m.peer_nonce));
+  store<std::uint32_t>(out[10].data + 4, static_cast<std::uint32_t>(m.peer_nonce >> 32));
 }
 
-unsigned decode_hello(const canfd_frame& f, HelloMsg& m, CodecCounters& c) {
+unsigned decode_hello(const canfd_frame& f, HelloMsg& m, std::uint32_t& tag, CodecCounters& c) {
   const std::uint32_t id = f.can_id & CAN_SFF_MASK;
   if (!data_frame(f) || (id != id::kControllerHello && id != id::kPlantHello) || f.len != 8 || is_fd(f) ||
       f.data[0] >= kHelloFrames)
     return reject(c);
+  tag = static_cast<std::uint32_t>(f.data[1]) | static_cast<std::uint32_t>(f.data[2]) << 8 |
+        static_cast<std::uint32_t>(f.data[3]) << 16;
   const std::uint32_t v = load<std::uint32_t>(f.data + 4);
   switch (f.data[0]) {
     case 0:
-      if (f.data[5] > 1) return reject(c);
-      m.protocol_version = f.data[1];
-      m.dof = f.data[2];
-      m.fingers = f.data[3];
-      m.skin_samples = f.data[4];
-      m.bus = f.data[5] ? BusKind::kFd : BusKind::kClassic;
+      m.protocol_version = f.data[4];
+      m.dof = f.data[5];
+      m.skin_samples = f.data[6];
+      m.fingers = f.data[7] & 0x7f;
+      m.bus = (f.data[7] & 0x80) ? BusKind::kFd : BusKind::kClassic;
       break;
     case 1: m.hand_hash = (m.hand_hash & 0xffffffff00000000ull) | v; break;
     case 2: m.hand_hash = (m.hand_hash & 0xffffffffull) | (static_cast<std::uint64_t>(v) << 32); break;
     case 3: m.rate_mhz = v; break;
     case 4: m.session_id = (m.session_id & 0xffffffff00000000ull) | v; break;
     case 5: m.session_id = (m.session_id & 0xffffffffull) | (static_cast<std::uint64_t>(v) << 32); break;
-    default: m.names_digest = v; break;
+    case 6: m.names_digest = v; break;
+    case 7:
+      // the tag is the nonce's low 24 bits: a frame that says otherwise is not one sender's
+      if ((v & 0xffffffu) != tag) return reject(c);
+      m.nonce = (m.nonce & 0xffffffff00000000ull) | v;
+      break;
+    case 8: m.nonce = (m.nonce & 0xffffffffull) | (static_cast<std::uint64_t>(v) << 32); break;
+    case 9: m.peer_nonce = (m.peer_nonce & 0xffffffff00000000ull) | v; break;
+    default: m.peer_nonce = (m.peer_nonce & 0xffffffffull) | (static_cast<std::uint64_t>(v) << 32); break;
   }
   return 1u << f.data[0];
+}
+
+void HelloAssembler::clear() {
+  for (Slot& s : slots_) s = Slot{};
+}
+
+bool HelloAssembler::feed(const canfd_frame& f, HelloMsg& out, CodecCounters& c) {
+  // the tag first, without touching any assembly
+  HelloMsg scratch;
+  std::uint32_t tag = 0;
+  const unsigned bit = decode_hello(f, scratch, tag, c);
+  if (bit == 0) return false;
+  Slot* slot = nullptr;
+  for (Slot& s : slots_)
+    if (s.busy && s.tag == tag) slot = &s;
+  if (!slot) {
+    for (Slot& s : slots_)
+      if (!s.busy) {
+        slot = &s;
+        break;
+      }
+  }
+  if (!slot) {
+    slot = &slots_[0];
+    for (Slot& s : slots_)
+      if (s.used < slot->used) slot = &s;
+  }
+  if (!slot->busy || slot->tag != tag) {
+    *slot = Slot{};
+    slot->busy = true;
+    slot->tag = tag;
+  }
+  slot->used = ++clock_;
+  CodecCounters quiet;
+  decode_hello(f, slot->msg, tag, quiet);
+  slot->parts |= bit;
+  if (slot->parts != kHelloComplete) return false;
+  out = slot->msg;
+  slot->parts = 0;
+  return true;
 }
 
 void encode_heartbeat(int node, const HeartbeatMsg& m, canfd_frame& out) {

@@ -71,22 +71,37 @@ std::string dbc_text(const BusLayout& layout) {
     w.signal("seq", 2, 8, false, 1, "", receiver);
     w.signal("session_id", 4, 32, false, 1, "", receiver);
   }
+  // with a key: each SESSION frame's AUTH companion (freshness low 32 bits, MAC 32 bits)
+  if (layout.secured) {
+    for (const auto& [id, name, sender, receiver] :
+         {std::tuple{id::kSessionAuth, "SESSION_CONTROLLER_AUTH", std::string("CONTROLLER"), all_hands},
+          std::tuple{id::kPlantSessionAuth, "SESSION_HAND_AUTH", nodes[1], std::string("CONTROLLER")}}) {
+      w.message(id, name, 8, sender, false);
+      w.signal("freshness", 0, 32, false, 1, "", receiver);
+      w.signal("mac", 4, 32, false, 1, "", receiver);
+    }
+  }
   for (const auto& [id, name, sender, receiver] :
        {std::tuple{id::kControllerHello, "HELLO_CONTROLLER", std::string("CONTROLLER"), all_hands},
         std::tuple{id::kPlantHello, "HELLO_HAND", nodes[1], std::string("CONTROLLER")}}) {
     w.message(id, name, 8, sender, false);
     w.signal("mux", 0, 8, false, 1, "", receiver, "M");
-    w.signal("protocol_version", 1, 8, false, 1, "", receiver, "m0");
-    w.signal("dof", 2, 8, false, 1, "", receiver, "m0");
-    w.signal("fingers", 3, 8, false, 1, "", receiver, "m0");
-    w.signal("skin_samples", 4, 8, false, 1, "", receiver, "m0");
-    w.signal("bus_fd", 5, 8, false, 1, "", receiver, "m0");
+    w.signal("tag", 1, 24, false, 1, "", receiver);
+    w.signal("protocol_version", 4, 8, false, 1, "", receiver, "m0");
+    w.signal("dof", 5, 8, false, 1, "", receiver, "m0");
+    w.signal("skin_samples", 6, 8, false, 1, "", receiver, "m0");
+    w.signal("fingers", 7, 7, false, 1, "", receiver, "m0");
+    w.signal("bus_fd", 7, 1, false, 1, "", receiver, "m0", 7);
     w.signal("hand_hash_lo", 4, 32, false, 1, "", receiver, "m1");
     w.signal("hand_hash_hi", 4, 32, false, 1, "", receiver, "m2");
     w.signal("rate", 4, 32, false, 0.001, "Hz", receiver, "m3");
     w.signal("session_id_lo", 4, 32, false, 1, "", receiver, "m4");
     w.signal("session_id_hi", 4, 32, false, 1, "", receiver, "m5");
     w.signal("names_digest", 4, 32, false, 1, "", receiver, "m6");
+    w.signal("nonce_lo", 4, 32, false, 1, "", receiver, "m7");
+    w.signal("nonce_hi", 4, 32, false, 1, "", receiver, "m8");
+    w.signal("peer_nonce_lo", 4, 32, false, 1, "", receiver, "m9");
+    w.signal("peer_nonce_hi", 4, 32, false, 1, "", receiver, "m10");
   }
 
   for (int n = 0; n < layout.node_count(); ++n) {
@@ -106,6 +121,12 @@ std::string dbc_text(const BusLayout& layout) {
         w.signal("qd_des" + s, o + 6, 16, true, scale::kQd, "rad/s", hand);
         w.signal("kp" + s, o + 8, 16, false, scale::kKp, "N m/rad", hand);
         w.signal("kd" + s, o + 10, 16, false, scale::kKd, "N m s/rad", hand);
+      }
+      if (layout.secured) {
+        const int a = layout.command_auth_at(n);
+        w.signal("freshness", a, 32, false, 1, "", hand);
+        w.signal("mac_lo", a + 4, 32, false, 1, "", hand);
+        w.signal("mac_hi", a + 8, 32, false, 1, "", hand);
       }
     } else {
       for (int j = 0; j < joints; ++j) {
@@ -171,6 +192,11 @@ std::string dbc_text(const BusLayout& layout) {
     w.signal("joints", 2, 8, false, 1, "", "CONTROLLER");
     w.signal("fault_code", 3, 8, false, 1, "", "CONTROLLER");
     w.signal("hand_hash", 4, 32, false, 1, "", "CONTROLLER");
+    if (layout.secured) {
+      w.message(id::heartbeat_auth(n), "HEARTBEAT_AUTH_" + node.name, 8, hand, false);
+      w.signal("freshness", 0, 32, false, 1, "", "CONTROLLER");
+      w.signal("mac", 4, 32, false, 1, "", "CONTROLLER");
+    }
   }
   return w.finish(nodes);
 }

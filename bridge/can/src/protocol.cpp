@@ -36,9 +36,11 @@ std::uint32_t hash32(const std::string& hex_hash) {
   }
 }
 
-BusLayout BusLayout::of(const control::HandModel& hand, const control::SensorLayout& sensors, BusKind kind) {
+BusLayout BusLayout::of(const control::HandModel& hand, const control::SensorLayout& sensors, BusKind kind,
+                        bool secured) {
   BusLayout b;
   b.kind = kind;
+  b.secured = secured;
   b.dof = hand.dof();
   b.skin_samples = sensors.skin_samples_per_tick;
   b.hand_hash = hash32(hand.hash());
@@ -86,7 +88,13 @@ int BusLayout::state_frames(int node) const {
 
 int BusLayout::command_len(int node) const {
   const int joints = static_cast<int>(nodes[static_cast<std::size_t>(node)].dofs.size());
-  return kind == BusKind::kFd ? fd_len_for(FdOffsets::command_bytes(joints)) : 8;
+  if (kind != BusKind::kFd) return 8;
+  return fd_len_for(FdOffsets::command_bytes(joints) + (secured ? FdOffsets::kAuthBytes : 0));
+}
+
+int BusLayout::command_auth_at(int node) const {
+  if (kind != BusKind::kFd || !secured) return -1;
+  return FdOffsets::command_bytes(static_cast<int>(nodes[static_cast<std::size_t>(node)].dofs.size()));
 }
 
 int BusLayout::state_len(int node) const {

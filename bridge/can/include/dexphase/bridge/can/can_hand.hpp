@@ -21,11 +21,13 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "dexphase/bridge/can/auth.hpp"
 #include "dexphase/bridge/can/bus_load.hpp"
 #include "dexphase/bridge/can/codec.hpp"
 #include "dexphase/bridge/can/socket.hpp"
@@ -43,8 +45,21 @@ struct CanStats {
   std::uint64_t cycles_incomplete = 0;       // a node's cycle abandoned before all its frames arrived
   std::uint64_t error_frames = 0;            // every error frame received
   std::uint64_t errors_controller = 0, errors_protocol = 0, errors_bus_off = 0, errors_other = 0;
-  // "error frames 3 (controller 2, protocol 1, bus-off 0, other 0), rejects 0, cycles lost 0, ..."
+  // with a key: secured frames authenticated and refused, by reason (auth.hpp)
+  const char* authentication = nullptr;  // "CMAC-AES-128", "CMAC-AES-256"; null: the bus is unauthenticated
+  AuthCounters auth;
+  // "error frames 3 (controller 2, protocol 1, bus-off 0, other 0), rejects 0, cycles lost 0, ...;
+  //  authentication CMAC-AES-128: 812 frames ok, refused 2 (bad MAC 1, replay 0, missing MAC 1)"
   std::string describe() const;
+  // the authentication counters as JSON members: "\"auth\":\"CMAC-AES-128\",\"auth_ok\":812,..."
+  std::string auth_json() const;
+};
+
+// Secured 8-byte frames of one identifier waiting for their AUTH companion.
+struct PendingAuth {
+  std::array<canfd_frame, 2> frame{};
+  std::array<std::chrono::nanoseconds, 2> at{};
+  int count = 0;
 };
 
 // A layout refused by the bus-load budget.
@@ -63,6 +78,11 @@ struct CanOptions {
   double ceiling = 0.7;  // bus-load ceiling
   std::chrono::nanoseconds liveliness_timeout = std::chrono::milliseconds(150);  // 3 heartbeats
   std::chrono::nanoseconds activate_timeout = std::chrono::seconds(3);
+  // The hand's pre-shared key (auth.hpp; empty: the bus is unauthenticated). Both sides
+  // need the same key: SESSION and HEARTBEAT frames get AUTH companions, CAN FD commands
+  // freshness and MAC, and a secured frame that fails is refused and counted.
+  CanKey key;
+  std::chrono::nanoseconds freshness_window = std::chrono::seconds(5);  // |freshness - receiver clock|
 };
 
 // The bus-load check of a session (throws BudgetError with BusLoad::describe()).
@@ -106,7 +126,9 @@ class CanHand : public hil::ControllerLink {
   void send(const canfd_frame& f);
   void periodic(std::chrono::nanoseconds now);
   void send_session(SessionMsg::Kind kind, std::uint8_t reason);
-  hil::Hello peer_from(const HelloMsg& m) const;
+  void on_heartbeat(const canfd_frame& f, int node, std::chrono::nanoseconds now);
+  void on_plant_session(const canfd_frame& f);
+  bool seen_offer(std::uint64_t nonce) const;
 
   control::HandModel hand_;
   control::SensorLayout sensors_;
@@ -118,9 +140,17 @@ class CanHand : public hil::ControllerLink {
 
   std::optional<hil::Hello> mine_;
   std::array<canfd_frame, kHelloFrames> hello_frames_{};
-  HelloMsg peer_hello_;
-  unsigned peer_hello_parts_ = 0;
+  HelloAssembler plant_hellos_;
+  // hand-side Hello offers: complete ones not returned yet (queue), the nonces returned
+  std::array<HelloMsg, 4> offers_{};
+  int offers_n_ = 0;
+  std::array<std::uint64_t, 16> returned_{};
+  int returned_n_ = 0;
+  std::optional<HelloMsg> peer_hello_;  // the offer wait_peer_hello returned last
   std::optional<SessionMsg> reply_;  // the last kAccept / kRefuse from the hand side
+  std::unique_ptr<Authenticator> auth_;
+  PendingAuth pending_reply_;
+  std::vector<PendingAuth> pending_heartbeat_;
 
   bool active_ = false;
   std::array<char, 256> fault_buf_{};
@@ -175,7 +205,11 @@ class CanPlantLink : public hil::PlantLink {
   void pump(std::chrono::nanoseconds now);
   void pump_once();
   void handle(const canfd_frame& f, std::chrono::nanoseconds now);
+  void on_session(const canfd_frame& f, std::chrono::nanoseconds now);
+  void on_command(const canfd_frame& f, std::chrono::nanoseconds now);
   void send_frame(const canfd_frame& f);
+  // a SESSION or HEARTBEAT frame, followed by its AUTH companion on a secured bus
+  void send_secured(const canfd_frame& f);
 
   control::HandModel hand_;
   control::SensorLayout sensors_;
@@ -185,10 +219,14 @@ class CanPlantLink : public hil::PlantLink {
 
   std::optional<hil::Hello> mine_;
   std::array<canfd_frame, kHelloFrames> hello_frames_{};
-  HelloMsg peer_hello_;
-  unsigned peer_hello_parts_ = 0;
-  std::uint64_t peer_hello_reported_ = 0;  // the session id of the last Hello handed out
+  HelloAssembler controller_hellos_;
+  HelloMsg peer_hello_;  // the controller's Hello completed last
+  bool peer_hello_complete_ = false;
+  // session id, nonce and peer nonce of the last Hello handed out
+  std::array<std::uint64_t, 3> peer_hello_reported_{};
   bool peer_hello_new_ = false;
+  std::unique_ptr<Authenticator> auth_;
+  PendingAuth pending_session_;
   std::optional<SessionMsg> message_;  // the newest session message not handed out
   std::uint64_t accepted_ = 0;         // session id (low 32 bits) accepted last, to answer repeats
   std::uint64_t stopped_ = 0;

@@ -24,7 +24,7 @@ struct CodecCounters {
 };
 
 // What a received frame is, from its identifier alone.
-enum class FrameKind { kOther, kSession, kHello, kCommand, kState, kHeartbeat, kError };
+enum class FrameKind { kOther, kSession, kHello, kCommand, kState, kHeartbeat, kAuth, kError };
 struct FrameId {
   FrameKind kind = FrameKind::kOther;
   int node = -1;
@@ -54,10 +54,13 @@ struct HeartbeatMsg {
 };
 enum class FaultCode : std::uint8_t { kNone = 0, kCommandTimeout = 1, kBackend = 2 };
 
-// HELLO (0x081 controller, 0x082 hand side): 7 classic frames, byte 0 the multiplexer m;
-// m 0: 1 protocol version, 2 dof, 3 fingers, 4 skin samples per tick, 5 bus (0 classic, 1 FD)
-// m 1, 2: 4..7 hand model hash, low / high 32 bits;  m 3: 4..7 control rate (mHz)
-// m 4, 5: 4..7 session id, low / high 32 bits;      m 6: 4..7 joint-names digest (FNV-1a 32)
+// HELLO (0x081 controller, 0x082 hand side): 11 classic frames; every frame: byte 0 the
+// multiplexer m, 1..3 the tag (the low 24 bits of the sender's nonce), 4..7 the value:
+// m 0: 4 protocol version, 5 dof, 6 skin samples per tick, 7 fingers (bits 0-6) | bus FD (bit 7)
+// m 1, 2: hand model hash, low / high 32 bits;  m 3: control rate (mHz)
+// m 4, 5: session id, low / high 32 bits;      m 6: joint-names digest (FNV-1a 32)
+// m 7, 8: the sender's nonce, low / high;      m 9, 10: peer nonce (the nonce it answers), low / high
+// Frames of two senders on one id never mix: a receiver assembles per tag (HelloAssembler).
 struct HelloMsg {
   std::uint8_t protocol_version = 0;
   std::uint8_t dof = 0, fingers = 0, skin_samples = 0;
@@ -66,8 +69,10 @@ struct HelloMsg {
   std::uint32_t rate_mhz = 0;
   std::uint64_t session_id = 0;
   std::uint32_t names_digest = 0;
+  std::uint64_t nonce = 0, peer_nonce = 0;
 };
 std::uint32_t names_digest(const std::vector<std::string>& joint_names);
+inline std::uint32_t hello_tag(std::uint64_t nonce) { return static_cast<std::uint32_t>(nonce & 0xffffffu); }
 
 // --- session, heartbeat, hello (classic 8-byte frames on either bus) ---
 void encode_session(std::uint32_t can_id, const SessionMsg& m, canfd_frame& out);
@@ -75,8 +80,32 @@ bool decode_session(const canfd_frame& f, SessionMsg& m, CodecCounters& c);
 void encode_heartbeat(int node, const HeartbeatMsg& m, canfd_frame& out);
 bool decode_heartbeat(const canfd_frame& f, HeartbeatMsg& m, CodecCounters& c);
 void encode_hello(std::uint32_t can_id, const HelloMsg& m, canfd_frame out[kHelloFrames]);
-// One HELLO frame into `m`; returns its bit (1 << multiplexer), 0 on reject.
-unsigned decode_hello(const canfd_frame& f, HelloMsg& m, CodecCounters& c);
+// One HELLO frame into `m`; returns its bit (1 << multiplexer), 0 on reject (a nonce frame
+// whose value does not match its own tag is one). `tag` is set to the frame's tag.
+unsigned decode_hello(const canfd_frame& f, HelloMsg& m, std::uint32_t& tag, CodecCounters& c);
+inline constexpr unsigned kHelloComplete = (1u << kHelloFrames) - 1u;
+
+// Assembles the HELLO frames of one identifier, per sender: frames go to the assembly of
+// their tag (two at a time; a third sender takes the least recently used one), so
+// interleaved HELLOs of two senders each complete and never mix. No allocation.
+class HelloAssembler {
+ public:
+  // One HELLO frame; true when it completed a Hello, returned in `out` (the assembly then
+  // starts over, the sender repeats its HELLO).
+  bool feed(const canfd_frame& f, HelloMsg& out, CodecCounters& c);
+  void clear();
+
+ private:
+  struct Slot {
+    bool busy = false;
+    std::uint32_t tag = 0;
+    unsigned parts = 0;
+    std::uint64_t used = 0;
+    HelloMsg msg;
+  };
+  std::array<Slot, 2> slots_{};
+  std::uint64_t clock_ = 0;
+};
 
 // --- commands (controller -> node) ---
 // Fills out[0 .. layout.command_frames(node)); returns the count.

@@ -4,12 +4,14 @@
 //
 // Identifiers (node n = the finger's index in the HandModel, 0..15):
 //   0x080               SESSION    controller -> hand   activate / stop / refuse / alive, session id
-//   0x081               HELLO      controller -> hand   the controller's Hello, 7 multiplexed frames
-//   0x082               HELLO      hand -> controller   the hand side's Hello, 7 multiplexed frames
+//   0x081               HELLO      controller -> hand   the controller's Hello, 11 multiplexed frames
+//   0x082               HELLO      hand -> controller   the hand side's Hello, 11 multiplexed frames
 //   0x083               SESSION    hand -> controller   accept / refuse
+//   0x084, 0x085        AUTH       with a key: freshness and MAC of the SESSION frame before (0x080, 0x083)
 //   0x100 + 16 n + k    COMMAND    controller -> node   CAN FD: k = 0, all joints; classic: k = joint
 //   0x200 + 16 n + k    STATE      node -> controller   CAN FD: k = 0; classic: k = joint, 8 tip force, 9 tactile
 //   0x700 + n           HEARTBEAT  node -> controller   node state, hand hash, joints
+//   0x710 + n           AUTH       node -> controller   with a key: freshness and MAC of HEARTBEAT n (auth.hpp)
 // Lower identifiers win arbitration: session, then commands, then state, then heartbeats.
 #pragma once
 
@@ -39,14 +41,25 @@ inline constexpr std::uint32_t kSession = 0x080;
 inline constexpr std::uint32_t kControllerHello = 0x081;
 inline constexpr std::uint32_t kPlantHello = 0x082;
 inline constexpr std::uint32_t kPlantSession = 0x083;
+inline constexpr std::uint32_t kSessionAuth = 0x084;       // companion of kSession
+inline constexpr std::uint32_t kPlantSessionAuth = 0x085;  // companion of kPlantSession
 inline constexpr std::uint32_t kCommandBase = 0x100;
 inline constexpr std::uint32_t kStateBase = 0x200;
 inline constexpr std::uint32_t kHeartbeatBase = 0x700;
+inline constexpr std::uint32_t kHeartbeatAuthBase = 0x710;  // companion of kHeartbeatBase + n
 inline constexpr int kTipFrame = 8;      // classic STATE k for the fingertip force
 inline constexpr int kTactileFrame = 9;  // classic STATE k for the skin and stress-rate channels
 constexpr std::uint32_t command(int node, int k = 0) { return kCommandBase + 16u * static_cast<std::uint32_t>(node) + static_cast<std::uint32_t>(k); }
 constexpr std::uint32_t state(int node, int k = 0) { return kStateBase + 16u * static_cast<std::uint32_t>(node) + static_cast<std::uint32_t>(k); }
 constexpr std::uint32_t heartbeat(int node) { return kHeartbeatBase + static_cast<std::uint32_t>(node); }
+constexpr std::uint32_t heartbeat_auth(int node) { return kHeartbeatAuthBase + static_cast<std::uint32_t>(node); }
+// the AUTH companion id of a secured 8-byte frame (0 for a frame that has none)
+constexpr std::uint32_t companion(std::uint32_t can_id) {
+  return can_id == kSession ? kSessionAuth
+         : can_id == kPlantSession ? kPlantSessionAuth
+         : can_id >= kHeartbeatBase && can_id < kHeartbeatBase + 16 ? kHeartbeatAuthBase + (can_id - kHeartbeatBase)
+                                                                      : 0u;
+}
 }  // namespace id
 
 // Fixed-point scales (physical value = raw * scale), one place for codec, DBC and docs.
@@ -82,13 +95,15 @@ struct NodeLayout {
 // Byte offsets of the CAN FD frames of one node (they depend on the node's joints).
 struct FdOffsets {
   // COMMAND: 0 seq, 1 flags, 2 joints, 3 reserved, then per joint at 4 + 12 i:
-  //   +0 tau_ff i16, +2 q_des i32, +6 qd_des i16, +8 kp u16, +10 kd u16
+  //   +0 tau_ff i16, +2 q_des i32, +6 qd_des i16, +8 kp u16, +10 kd u16;
+  //   with a key then, at command_bytes(j): freshness u32 (low 32 bits), MAC 8 bytes (auth.hpp)
   static constexpr int kCmdJoint0 = 4, kCmdJointSize = 12;
   // STATE: 0 seq, 1 node state, 2 joints | samples << 4, 3 flags, 4 stamp u32 us,
   //   8 fx, 10 fy, 12 fz i16, 14 stress rate i16, 16 skin rms u16, 18 skin peak i16,
   //   then per joint at 20 + 8 i: +0 q i32, +4 qd i16, +6 tau i16; then the skin samples i16
   static constexpr int kStateJoint0 = 20, kStateJointSize = 8;
   static int command_bytes(int joints) { return kCmdJoint0 + kCmdJointSize * joints; }
+  static constexpr int kAuthBytes = 12;  // freshness 4 + MAC 8 (auth.hpp: kFdAuthBytes)
   static int state_samples_at(int joints) { return kStateJoint0 + kStateJointSize * joints; }
   static int state_bytes(int joints, int samples) { return state_samples_at(joints) + 2 * samples; }
 };
@@ -100,12 +115,16 @@ struct BusLayout {
   int dof = 0;
   int skin_samples = 1;  // per control tick (SensorLayout::skin_samples_per_tick)
   std::uint32_t hand_hash = 0;  // low 32 bits of HandModel::hash()
+  // with a key (auth.hpp): CAN FD commands carry freshness and MAC; SESSION and HEARTBEAT
+  // frames are each followed by an AUTH companion
+  bool secured = false;
   std::vector<NodeLayout> nodes;
 
   // One node per finger. Throws std::invalid_argument when the hand does not fit the
   // protocol (more than 16 fingers, a finger with more joints than a frame carries, a
   // joint on no finger).
-  static BusLayout of(const control::HandModel& hand, const control::SensorLayout& sensors, BusKind kind);
+  static BusLayout of(const control::HandModel& hand, const control::SensorLayout& sensors, BusKind kind,
+                      bool secured = false);
 
   int node_count() const { return static_cast<int>(nodes.size()); }
   // frames per control cycle, each way
@@ -113,6 +132,8 @@ struct BusLayout {
   int state_frames(int node) const;
   // payload bytes of the frames (the CAN FD length is rounded up to a valid DLC)
   int command_len(int node) const;
+  // CAN FD with a key: where a node's command carries its freshness and MAC (-1: none)
+  int command_auth_at(int node) const;
   int state_len(int node) const;
 };
 
@@ -124,7 +145,7 @@ int fd_len_for(int bytes);
 
 // Periodic frames outside the control cycle (their rate counts in the bus load).
 inline constexpr double kHeartbeatHz = 20.0;  // every node's HEARTBEAT and the controller's SESSION alive
-inline constexpr double kHelloHz = 2.0;       // each side's HELLO (7 frames), repeated while the session lasts
-inline constexpr int kHelloFrames = 7;
+inline constexpr double kHelloHz = 2.0;       // each side's HELLO (11 frames), repeated while the session lasts
+inline constexpr int kHelloFrames = 11;
 
 }  // namespace dexphase::bridge::can
