@@ -10,6 +10,7 @@
 #include <linux/can.h>
 #include <linux/can/error.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,6 +22,8 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <map>
+#include <random>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -81,10 +84,36 @@ control::LoadedScene load(const std::string& file, double rate_hz = kTestRateHz)
   return s;
 }
 
+// The hand's key of the authenticated sessions (both sides), and its file for the CLI cases.
+constexpr const char* kTestKeyHex = "8f1c2a9d4b7e60135a2c9e8d7f4b1a06";
+CanKey test_key() { return parse_key_text(kTestKeyHex, "test key"); }
+std::string test_key_file() {
+  const std::string path = "/tmp/dexphase_can_test.key";
+  std::ofstream(path) << "# dexphase CAN key of the tests\n" << kTestKeyHex << "\n";
+  ::chmod(path.c_str(), 0600);
+  return path;
+}
+
 struct PlantTweaks {
   std::uint64_t silence_node_after = 0;  // > 0: node 1 falls silent after this many steps
   double max_duration_s = 30.0;
+  bool key = false;  // both sides authenticate with test_key()
 };
+
+// What the plant process saw, written by it at its end (the forked plant's counters)
+const char* kPlantResultFile = "/tmp/can_plant_result.txt";
+struct PlantCounts {
+  std::map<std::string, std::uint64_t> v;
+  std::uint64_t operator[](const std::string& k) const { return v.count(k) ? v.at(k) : ~0ull; }
+};
+PlantCounts read_plant_counts() {
+  PlantCounts c;
+  std::ifstream in(kPlantResultFile);
+  std::string k;
+  std::uint64_t x = 0;
+  while (in >> k >> x) c.v[k] = x;
+  return c;
+}
 
 // The plant process: the Bullet world served over CAN. Exits 0 when its session ended.
 pid_t start_plant(const control::LoadedScene& scene, const std::string& iface, bool fd, PlantTweaks tweaks = {}) {
@@ -98,6 +127,7 @@ pid_t start_plant(const control::LoadedScene& scene, const std::string& iface, b
     o.socket.iface = iface;
     o.socket.fd = fd;
     o.liveliness_timeout = 2 * kStateTimeout;
+    if (tweaks.key) o.key = test_key();
     CanPlantLink link(*scene.hand, world.layout(), o);
     const double rate = scene.spec.task.control_rate_hz;
     hil::Hello mine = hil::make_hello(hil::Role::kPlant, "plant (test)", *scene.hand, world.layout(), rate);
@@ -128,6 +158,12 @@ pid_t start_plant(const control::LoadedScene& scene, const std::string& iface, b
     const hil::PlantResult pr = session.run(nullptr);
     std::fprintf(stderr, "plant: %s (%s), %llu cycles; %s\n%s\n", hil::to_string(pr.end), pr.reason.c_str(),
                  static_cast<unsigned long long>(pr.cycles), link.stats().describe().c_str(), pr.timing.table().c_str());
+    const CanStats& st = link.stats();
+    std::ofstream(kPlantResultFile) << "auth_ok " << st.auth.ok << "\nbad_mac " << st.auth.bad_mac << "\nreplay "
+                                    << st.auth.replay << "\nmissing " << st.auth.missing << "\nframes_late "
+                                    << st.frames_late << "\nrejects " << st.rejects << "\napplied "
+                                    << pr.commands.applied() << "\ncommands_refused " << pr.commands.refused()
+                                    << "\nsessions " << pr.sessions << "\n";
   } catch (const std::exception& e) {
     std::fprintf(stderr, "plant: %s\n", e.what());
     code = 3;
@@ -177,6 +213,8 @@ class RecordingLink : public hil::ControllerLink {
 
 // The controller's session time (s), published by the tick hook; -1 before the loop.
 std::atomic<double> g_session_t{-1.0};
+// The session id of the running session (what a forged frame names)
+std::atomic<std::uint64_t> g_session_id{0};
 
 // Wait until the session has run `t_s` seconds (at most 30 s of wall time).
 void wait_session_time(double t_s) {
@@ -220,11 +258,14 @@ SessionRun run_session(const control::LoadedScene& scene, const std::string& ifa
   o.socket.iface = iface;
   o.socket.fd = fd;
   o.liveliness_timeout = 2 * kStateTimeout;
+  if (tweaks.key) o.key = test_key();
   r.hand = std::make_unique<CanHand>(*scene.hand, layout, rate, o);
   RecordingLink link(*r.hand);
   r.exec = std::make_unique<control::Executive>(scene.spec.task, *scene.hand, layout);
   hil::Hello mine = hil::make_hello(hil::Role::kController, "controller (test)", *scene.hand, layout, rate);
   mine.session_id = (static_cast<std::uint64_t>(::getpid()) << 32) ^ static_cast<std::uint64_t>(hil::monotonic_now().count());
+  g_session_id = mine.session_id;
+  ::unlink(kPlantResultFile);
   hil::ControllerOptions co;
   co.duration_s = scene.spec.duration_s;
   co.state_timeout = kStateTimeout;
@@ -375,7 +416,9 @@ TEST(CanSession, IdenticalChainsOverCanFdAndCandumpDecodes) {
     ::_exit(127);
   }
   std::this_thread::sleep_for(200ms);
-  SessionRun r = run_session(scene, fd_iface(), true);
+  PlantTweaks authenticated;
+  authenticated.key = true;
+  SessionRun r = run_session(scene, fd_iface(), true, authenticated);
   std::this_thread::sleep_for(100ms);
   ::kill(dump, SIGINT);
   ::waitpid(dump, nullptr, 0);
@@ -388,6 +431,16 @@ TEST(CanSession, IdenticalChainsOverCanFdAndCandumpDecodes) {
               file.c_str(), got.size(), worst);
   EXPECT_EQ(r.hand->stats().rejects, 0u);
   EXPECT_EQ(r.plant_exit, 0);
+  // authenticated both ways, nothing refused: the heartbeats here, session frames and commands there
+  EXPECT_STREQ(r.hand->stats().authentication, "CMAC-AES-128");
+  EXPECT_EQ(r.hand->stats().auth.refused(), 0u) << r.hand->stats().describe();
+  EXPECT_GT(r.hand->stats().auth.ok, 2 * 20u);
+  const PlantCounts pc = read_plant_counts();
+  EXPECT_EQ(pc["bad_mac"], 0u);
+  EXPECT_EQ(pc["replay"], 0u);
+  EXPECT_EQ(pc["missing"], 0u);
+  EXPECT_GT(pc["auth_ok"], r.result.ticks / 2 * 2) << "every command frame of both nodes, and the session frames";
+  EXPECT_EQ(pc["commands_refused"], 0u);
 
   // the candump log through the DBC file
   const Dbc dbc = Dbc::parse(dbc_text(r.hand->bus()), "generated");
@@ -573,6 +626,143 @@ TEST(CanSession, InjectedErrorFramesAreCountedAndBusOffIsAFault) {
 }
 
 // ------------------------------------------------------------------------------------
+// Authentication (both sides with the hand's key): forged, replayed and random frames are
+// refused, counted by reason, and change nothing the hand does.
+
+SocketOptions raw_fd_socket(const std::string& iface) {
+  SocketOptions so;
+  so.iface = iface;
+  so.fd = true;
+  so.error_frames = false;
+  return so;
+}
+
+// A session whose task and outcome must be those of a clean run; the plant's counters.
+PlantCounts expect_clean_session(const SessionRun& r) {
+  EXPECT_EQ(r.result.end, hil::SessionEnd::kTaskEnded) << hil::to_string(r.result.end) << ": " << r.result.reason;
+  EXPECT_EQ(r.exec->outcome_name(), "success");
+  EXPECT_FALSE(entered_safe_phase(*r.exec));
+  EXPECT_EQ(r.plant_exit, 0);
+  const PlantCounts pc = read_plant_counts();
+  EXPECT_EQ(pc["sessions"], 1u);
+  EXPECT_EQ(pc["commands_refused"], 0u) << "the hand applied every command it took";
+  EXPECT_GT(pc["applied"], 100u);
+  EXPECT_EQ(r.hand->stats().auth.refused(), 0u) << r.hand->stats().describe();
+  std::printf("plant: auth ok %llu, bad MAC %llu, replay %llu, missing %llu, commands applied %llu\n",
+              static_cast<unsigned long long>(pc["auth_ok"]), static_cast<unsigned long long>(pc["bad_mac"]),
+              static_cast<unsigned long long>(pc["replay"]), static_cast<unsigned long long>(pc["missing"]),
+              static_cast<unsigned long long>(pc["applied"]));
+  return pc;
+}
+
+// A forged SESSION stop naming the running session, 0.5 s into the task: once without an
+// AUTH companion, once with a companion carrying a made-up MAC. Without authentication the
+// plant would stop the session (the task's safe phase); with it both are refused and
+// counted, and the task completes as without them.
+TEST(CanAuthSession, ForgedStopChangesNothing) {
+  REQUIRE_UML();
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml");
+  const std::string iface = fd_iface();
+  PlantTweaks t;
+  t.key = true;
+  SessionRun r = run_session(scene, iface, true, t, [&] {
+    CanSocket s(raw_fd_socket(iface));
+    wait_session_time(0.5);
+    SessionMsg stop;
+    stop.kind = SessionMsg::Kind::kStop;
+    stop.session_id = static_cast<std::uint32_t>(g_session_id.load());
+    canfd_frame f[2];
+    encode_session(id::kSession, stop, f[0]);
+    EXPECT_TRUE(s.write(f[0]));  // no MAC at all
+    std::this_thread::sleep_for(100ms);
+    f[1] = canfd_frame{};
+    f[1].can_id = id::kSessionAuth;
+    f[1].len = 8;
+    const std::uint64_t fv = freshness_clock_us();
+    for (int i = 0; i < 4; ++i) f[1].data[i] = static_cast<std::uint8_t>(fv >> (8 * i));
+    for (int i = 4; i < 8; ++i) f[1].data[i] = static_cast<std::uint8_t>(0x5a + i);  // a guessed MAC
+    EXPECT_EQ(s.write_many(f, 2), 2);
+  });
+  const PlantCounts pc = expect_clean_session(r);
+  EXPECT_EQ(pc["missing"], 1u) << "the stop without a companion";
+  EXPECT_EQ(pc["bad_mac"], 1u) << "the stop with a guessed MAC";
+  EXPECT_EQ(pc["replay"], 0u);
+}
+
+// A genuine CAN FD command captured 0.4 s into the task and sent again three times at 0.8 s:
+// each is refused as a replay before the plant looks at its sequence (no late frame), the
+// hand's commands are the controller's alone.
+TEST(CanAuthSession, ReplayedCommandIsRefused) {
+  REQUIRE_UML();
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml");
+  const std::string iface = fd_iface();
+  PlantTweaks t;
+  t.key = true;
+  bool captured = false;
+  SessionRun r = run_session(scene, iface, true, t, [&] {
+    CanSocket s(raw_fd_socket(iface));
+    wait_session_time(0.4);
+    canfd_frame rx[CanSocket::kBatch], copy{};
+    for (int i = 0; i < 500 && !captured && g_session_t.load() < 1e8; ++i) {
+      s.wait_readable(10ms);
+      const int n = s.read_many(rx, CanSocket::kBatch);
+      for (int k = 0; k < n && !captured; ++k)
+        if ((rx[k].can_id & CAN_SFF_MASK) == id::command(0) && g_session_t.load() >= 0.4) {
+          copy = rx[k];
+          captured = true;
+        }
+    }
+    wait_session_time(0.8);
+    for (int i = 0; i < 3 && captured; ++i) {
+      EXPECT_TRUE(s.write(copy));
+      std::this_thread::sleep_for(20ms);
+    }
+  });
+  ASSERT_TRUE(captured) << "no command frame seen on the bus";
+  const PlantCounts pc = expect_clean_session(r);
+  EXPECT_EQ(pc["replay"], 3u);
+  EXPECT_EQ(pc["bad_mac"], 0u);
+  EXPECT_EQ(pc["missing"], 0u);
+  EXPECT_EQ(pc["frames_late"], 0u) << "a replay never reaches the sequence check";
+}
+
+// 200 CAN FD frames of the command layout's length with random payloads on both nodes'
+// command identifiers, over about 200 ms: every one is refused as a bad MAC, the task
+// completes as without them.
+TEST(CanAuthSession, RandomCommandFloodChangesNothing) {
+  REQUIRE_UML();
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml");
+  const std::string iface = fd_iface();
+  PlantTweaks t;
+  t.key = true;
+  constexpr int kFlood = 200;
+  int sent = 0;
+  SessionRun r = run_session(scene, iface, true, t, [&] {
+    CanSocket s(raw_fd_socket(iface));
+    wait_session_time(0.5);
+    std::mt19937_64 rng(2024);
+    const int len = BusLayout::of(*scene.hand, control::SensorLayout{}, BusKind::kFd, true).command_len(0);
+    for (int burst = 0; burst < kFlood / 10; ++burst) {
+      for (int i = 0; i < 10; ++i) {
+        canfd_frame f{};
+        f.can_id = id::command((burst * 10 + i) % 2);
+        f.len = static_cast<std::uint8_t>(len);
+        f.flags = CANFD_FDF | CANFD_BRS;
+        for (int b = 0; b < len; ++b) f.data[b] = static_cast<std::uint8_t>(rng());
+        while (!s.write(f)) std::this_thread::sleep_for(1ms);  // a full queue: try again
+        ++sent;
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+  });
+  EXPECT_EQ(sent, kFlood);
+  const PlantCounts pc = expect_clean_session(r);
+  EXPECT_EQ(pc["bad_mac"], static_cast<std::uint64_t>(kFlood));
+  EXPECT_EQ(pc["replay"], 0u);
+  EXPECT_EQ(pc["missing"], 0u);
+}
+
+// ------------------------------------------------------------------------------------
 // The command line inside user-mode Linux: `dexphase plant --transport can` and `dexphase
 // run --backend can` as two processes, as a user starts them.
 
@@ -681,11 +871,13 @@ struct CliSession {
 
 // A plant process and a controller process over `iface`; `during` runs while they do.
 CliSession cli_session(const std::string& scene, const std::string& dir, const std::string& iface, bool fd,
-                       double rate, std::function<void(const std::string& dir)> during = {}) {
+                       double rate, std::function<void(const std::string& dir)> during = {},
+                       const std::vector<std::string>& both = {}) {
   CliSession r;
   r.dir = dir;
   std::vector<std::string> bus = {"--iface", iface, "--rate", fixed_rate(rate)};
   if (fd) bus.push_back("--fd");
+  bus.insert(bus.end(), both.begin(), both.end());
   std::vector<std::string> plant = {"plant", scene, "--transport", "can", "--once", "--lockstep",
                                     "--command-timeout", kCliStateTimeout, "--fallback-hold", "0.2", "--max-duration", "60",
                                     "--log", dir + "/plant.jsonl"};
@@ -737,7 +929,9 @@ TEST(CanCli, IdenticalChainsThroughTheCommandLineOverCanFd) {
   const std::vector<Commit> want = commits_of(sim_summary);
   CliSession r;
   for (int attempt = 1; attempt <= 2; ++attempt) {
-    r = cli_session(scene, attempt == 1 ? dir : make_dir("identical_retry"), fd_iface(), true, kCliRateHz);
+    // with the hand's key on both sides: the authenticated bus
+    r = cli_session(scene, attempt == 1 ? dir : make_dir("identical_retry"), fd_iface(), true, kCliRateHz, {},
+                    {"--can-key", test_key_file()});
     RecordProperty("attempts", attempt);
     const std::vector<Commit> got = commits_of(r.summary);
     if (got.size() == want.size() || attempt == 2) break;
@@ -779,10 +973,26 @@ TEST(CanCli, IdenticalChainsThroughTheCommandLineOverCanFd) {
     sim::World w(loaded.spec, *loaded.hand);
     sensors = w.layout();
   }
-  const double want_load = bus_load(BusLayout::of(*loaded.hand, sensors, BusKind::kFd), BitTiming{}, kCliRateHz).load;
+  const double want_load =
+      bus_load(BusLayout::of(*loaded.hand, sensors, BusKind::kFd, true), BitTiming{}, kCliRateHz).load;
   EXPECT_NEAR(m.value("can.bus_load", 0.0), want_load, 1e-9);
   char load_text[64];
-  std::snprintf(load_text, sizeof load_text, "bus load %.1f%% of CAN FD", 100.0 * want_load);
+  std::snprintf(load_text, sizeof load_text, "bus load %.1f%% of CAN FD (authenticated)", 100.0 * want_load);
+  // authenticated, nothing refused, both sides
+  EXPECT_EQ(m.value("can.authenticated", -1.0), 1.0);
+  EXPECT_EQ(m.value("can.auth_refused", -1.0), 0.0);
+  EXPECT_GT(m.value("can.auth_ok", 0.0), 0.0);
+  EXPECT_NE(r.plant_log.find("authenticated (CMAC-AES-128)"), std::string::npos) << r.plant_log;
+  EXPECT_NE(r.plant_log.find("CAN frames refused 0 (bad MAC 0, replay 0, missing MAC 0)"), std::string::npos)
+      << r.plant_log;
+  EXPECT_EQ(r.plant_log.find("unauthenticated"), std::string::npos) << r.plant_log;
+  const std::vector<nlohmann::json> plant_log = read_jsonl(r.dir + "/plant.jsonl");
+  ASSERT_FALSE(plant_log.empty());
+  const nlohmann::json& plant_end = plant_log.back();
+  ASSERT_TRUE(plant_end.contains("can")) << plant_end.dump();
+  EXPECT_EQ(plant_end["can"].value("auth", ""), "CMAC-AES-128");
+  EXPECT_EQ(plant_end["can"].value("auth_refused", -1), 0);
+  EXPECT_GT(plant_end["can"].value("auth_ok", 0), 1000);
   EXPECT_GT(m.value("can.frames_rx", 0.0), m.value("ticks", 0.0));
   EXPECT_GT(m.value("timing.round_trips", 0.0), 0.5 * m.value("ticks", 0.0));
   EXPECT_GT(csv_rows(r.dir + "/can/signals.csv"), 100u);

@@ -28,7 +28,8 @@ foreach(case IN ITEMS IdenticalChainsOverCanFdAndCandumpDecodes ClassicAtTheBudg
                       SilentNodeTripsTheWatchdog InterfaceDownGoesToTheSafePhase
                       InjectedErrorFramesAreCountedAndBusOffIsAFault CanCli.IdenticalChainsThroughTheCommandLineOverCanFd
                       CanCli.InterfaceDownIsTheSafePhaseReason CanCli.BusOffIsTheSafePhaseReason
-                      CanCli.EverySessionStartsFromTheInitialState)
+                      CanCli.EverySessionStartsFromTheInitialState CanAuthSession.ForgedStopChangesNothing
+                      CanAuthSession.ReplayedCommandIsRefused CanAuthSession.RandomCommandFloodChangesNothing)
   if(NOT case MATCHES "\\.")
     set(case CanSession.${case})
   endif()

@@ -44,6 +44,11 @@ CanSocket::CanSocket(const SocketOptions& options) : options_(options) {
       if (::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &mask, sizeof mask) < 0)
         fail("CAN_RAW_ERR_FILTER", options.iface);
     }
+    // room for a burst (a flood of forged frames, a stall of the reader): 1 MiB where
+    // permitted (SO_RCVBUFFORCE needs CAP_NET_ADMIN), else as much as rmem_max allows
+    const int rcvbuf = 1 << 20;
+    if (::setsockopt(fd_, SOL_SOCKET, SO_RCVBUFFORCE, &rcvbuf, sizeof rcvbuf) < 0)
+      (void)::setsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &rcvbuf, sizeof rcvbuf);
     const unsigned index = ::if_nametoindex(options.iface.c_str());
     if (index == 0) fail("no such interface", options.iface);
     sockaddr_can addr{};
