@@ -13,7 +13,9 @@
 #include <cstring>
 #include <functional>
 #include <string>
+#include <utility>
 
+#include "dexphase/bridge/can/auth.hpp"
 #include "dexphase/bridge/can/bus_load.hpp"
 #include "dexphase/bridge/can/codec.hpp"
 
@@ -82,26 +84,30 @@ double ns_per(const std::function<void()>& body, int iterations = 200000) {
 void print_bus_table() {
   const BitTiming t;
   std::printf("Bus load (worst-case stuffing, interframe space; 1 Mbit/s nominal, CAN FD data 5 Mbit/s, "
-              "ceiling 70%%; heartbeats and hellos included; a 4 kHz skin: 12, 8, 4 samples a tick; frames, us/cycle "
-              "and max rate at 1 kHz)\n");
-  std::printf("%-14s %-12s %7s %12s %9s %9s %9s %12s\n", "hand", "bus", "frames", "us/cycle", "333 Hz", "500 Hz",
-              "1 kHz", "max rate");
+              "ceiling 70%%; heartbeats and hellos included; a 4 kHz skin: 12, 10, 8, 4 samples a tick; frames, "
+              "us/cycle and max rate at 1 kHz; + auth: with the hand's key)\n");
+  std::printf("%-14s %-18s %7s %12s %9s %9s %9s %9s %12s\n", "hand", "bus", "frames", "us/cycle", "333 Hz", "400 Hz",
+              "500 Hz", "1 kHz", "max rate");
   for (const char* name : {"two_finger", "three_finger", "four_finger"}) {
     const control::HandModel h = hand(name);
-    for (BusKind k : {BusKind::kClassic, BusKind::kFd}) {
-      // each rate with its own skin samples per tick (CAN FD state frames carry them)
-      const BusLayout b = BusLayout::of(h, sensors(h), k);
-      const BusLoad l333 = bus_load(BusLayout::of(h, sensors(h, 333.0), k), t, 333.0),
-                    l500 = bus_load(BusLayout::of(h, sensors(h, 500.0), k), t, 500.0), l1k = bus_load(b, t, 1000.0);
+    for (const auto& [k, secured] : {std::pair{BusKind::kClassic, false}, std::pair{BusKind::kFd, false},
+                                     std::pair{BusKind::kClassic, true}, std::pair{BusKind::kFd, true}}) {
+      // each rate with its own skin samples per tick (CAN FD state frames carry them); with
+      // a key the AUTH companions and the CAN FD commands' freshness and MAC
+      const BusLayout b = BusLayout::of(h, sensors(h), k, secured);
+      const BusLoad l333 = bus_load(BusLayout::of(h, sensors(h, 333.0), k, secured), t, 333.0),
+                    l400 = bus_load(BusLayout::of(h, sensors(h, 400.0), k, secured), t, 400.0),
+                    l500 = bus_load(BusLayout::of(h, sensors(h, 500.0), k, secured), t, 500.0), l1k = bus_load(b, t, 1000.0);
       auto cell = [](const BusLoad& l) {
-        static char buf[4][16];
+        static char buf[5][16];
         static int i = 0;
-        char* s = buf[i++ % 4];
+        char* s = buf[i++ % 5];
         std::snprintf(s, 16, "%.1f%%%s", 100.0 * l.load, l.fits() ? "" : "!");
         return s;
       };
-      std::printf("%-14s %-12s %7d %12.1f %9s %9s %9s %9.0f Hz\n", name, to_string(k), l1k.frames_per_cycle,
-                  l1k.cycle_time_s * 1e6, cell(l333), cell(l500), cell(l1k), l1k.max_rate_hz);
+      const std::string bus = std::string(to_string(k)) + (secured ? " + auth" : "");
+      std::printf("%-14s %-18s %7d %12.1f %9s %9s %9s %9s %9.0f Hz\n", name, bus.c_str(), l1k.frames_per_cycle,
+                  l1k.cycle_time_s * 1e6, cell(l333), cell(l400), cell(l500), cell(l1k), l1k.max_rate_hz);
     }
   }
   std::printf("(! above the ceiling: refused at session start)\n\n");
@@ -146,11 +152,27 @@ void print_codec_table() {
       {"encode command, classic (node)", ns_per([&] { benchmark::DoNotOptimize(encode_command(f.classic, 0, f.cmd, ++seq, b, f.c)); benchmark::ClobberMemory(); }), classic_cmd},
       {"decode command, classic (node)", ns_per([&] { for (int i = 0; i < classic_cmd; ++i) benchmark::DoNotOptimize(decode_command(f.classic, classic_cmd_frames[i], f.cmd_out, s, f.c)); benchmark::ClobberMemory(); }), classic_cmd},
   };
+  // authentication: the CMAC of a CAN FD command (protect) and its check (MAC and freshness)
+  Authenticator tx(parse_key_text("000102030405060708090a0b0c0d0e0f", "bench")),
+      rx(parse_key_text("000102030405060708090a0b0c0d0e0f", "bench"));
+  const BusLayout fds = BusLayout::of(f.model, f.sl, BusKind::kFd, true);
+  canfd_frame sec{};
+  encode_command(fds, 0, f.cmd, 1, &sec, f.c);
+  const int at = fds.command_auth_at(0);
+  std::uint64_t clock_us = freshness_clock_us();
+  const double protect_ns = ns_per([&] { tx.protect_inline(sec, at, ++clock_us); benchmark::ClobberMemory(); }, 50000);
+  const double check_ns = ns_per([&] {
+    tx.protect_inline(sec, at, ++clock_us);
+    benchmark::DoNotOptimize(rx.check_inline(sec, at, clock_us));
+    benchmark::ClobberMemory();
+  }, 50000) - protect_ns;
   std::printf("Codec cost per frame, two-finger hand (goal < 100 ns), against memcpy of one frame (%.1f ns) in this run\n",
               copy);
   std::printf("%-32s %10s %8s %12s\n", "", "ns/frame", "frames", "x memcpy");
   for (const Row& r : rows)
     std::printf("%-32s %10.1f %8d %12.1f\n", r.name, r.ns / r.frames, r.frames, r.ns / r.frames / copy);
+  std::printf("%-32s %10.1f %8d %12.1f\n", "protect command, CAN FD (CMAC)", protect_ns, 1, protect_ns / copy);
+  std::printf("%-32s %10.1f %8d %12.1f\n", "check command, CAN FD (CMAC)", check_ns, 1, check_ns / copy);
   std::printf("\n");
 }
 

@@ -424,6 +424,41 @@ def backend_can_no_interface():
     expect_exit(p, 1)
     expect("dexphase run: error: CAN dexphase_nope0: " in p.stderr, "the error names the interface", p)
     expect(not os.path.exists(out("can")), "writes nothing", p)
+    expect("warning: the CAN bus dexphase_nope0 is unauthenticated (no --can-key, no DEXPHASE_CAN_KEY)" in p.stderr,
+           "without a key: the warning", p)
+    # the hand's key (docs/can-protocol.md, Authentication): checked before the interface
+    bad = out("bad.key")
+    with open(bad, "w") as f:
+        f.write("# not a key\n0011zz\n")
+    p = run("run", scene("grasp_cube.yaml"), "--backend", "can", "--iface", "dexphase_nope0", "--fd",
+            "--can-key", bad, "--out", out("can"))
+    expect_exit(p, 2)
+    expect(f"{bad}:2:5: error: can-key: 'z' is not a hex digit; expected one key of 32 or 64 hex digits" in p.stderr,
+           "the key file's error names the file, line and column and what is expected", p)
+    expect(not os.path.exists(out("can")), "writes nothing", p)
+    good = out("good.key")
+    with open(good, "w") as f:
+        f.write("000102030405060708090a0b0c0d0e0f\n")
+    os.chmod(good, 0o644)
+    os.environ["DEXPHASE_CAN_KEY"] = good
+    try:
+        p = run("run", scene("grasp_cube.yaml"), "--backend", "can", "--iface", "dexphase_nope0", "--fd",
+                "--out", out("can"))
+    finally:
+        del os.environ["DEXPHASE_CAN_KEY"]
+    expect_exit(p, 1)  # the key is good: on to the interface
+    expect("unauthenticated" not in p.stderr, "DEXPHASE_CAN_KEY names the key", p)
+    expect(f"warning: the CAN key file {good} is accessible by group or others (mode 0644)" in p.stderr,
+           "a key file others can read: the warning", p)
+    os.environ["DEXPHASE_CAN_KEY"] = out("no_such.key")
+    try:
+        p = run("run", scene("grasp_cube.yaml"), "--backend", "can", "--iface", "dexphase_nope0", "--fd",
+                "--out", out("can"))
+    finally:
+        del os.environ["DEXPHASE_CAN_KEY"]
+    expect_exit(p, 2)
+    expect("no_such.key: error: can-key: cannot read the file (No such file or directory)" in p.stderr and
+           "(from DEXPHASE_CAN_KEY)" in p.stderr, "a missing key file named, with where it came from", p)
 
 
 def backend_can_over_budget():
@@ -431,8 +466,8 @@ def backend_can_over_budget():
     # before any socket opens, with the load, the ceiling and the rates that fit (exit 2)
     p = run("run", scene("grasp_cube.yaml"), "--backend", "can", "--iface", "dexphase_nope0", "--out", out("can"))
     expect_exit(p, 2)
-    expect("dexphase run: error: bus load 163.2% of classic CAN at 1 Mbit/s at 1000 Hz" in p.stderr, "the load", p)
-    expect("above the 70% ceiling; the highest rate that fits is 424 Hz" in p.stderr, "the ceiling and the fit", p)
+    expect("dexphase run: error: bus load 163.4% of classic CAN at 1 Mbit/s at 1000 Hz" in p.stderr, "the load", p)
+    expect("above the 70% ceiling; the highest rate that fits is 423 Hz" in p.stderr, "the ceiling and the fit", p)
     expect("use --rate 400" in p.stderr, "the highest rate the scene's plant can run", p)
     expect(not os.path.exists(out("can")), "writes nothing", p)
     # a rate the scene's physics cannot run
