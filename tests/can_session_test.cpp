@@ -625,10 +625,6 @@ TEST(CanSession, InjectedErrorFramesAreCountedAndBusOffIsAFault) {
   EXPECT_GT(r.result.session_s, 0.95);
 }
 
-// ------------------------------------------------------------------------------------
-// Authentication (both sides with the hand's key): forged, replayed and random frames are
-// refused, counted by reason, and change nothing the hand does.
-
 SocketOptions raw_fd_socket(const std::string& iface) {
   SocketOptions so;
   so.iface = iface;
@@ -636,6 +632,118 @@ SocketOptions raw_fd_socket(const std::string& iface) {
   so.error_frames = false;
   return so;
 }
+
+// ------------------------------------------------------------------------------------
+// Hello offers on the bus: every new nonce is one offer, delivered once.
+
+// Two hand sides' HELLOs on 0x082, interleaved frame by frame: CanHand::wait_peer_hello
+// returns each of them once, whole (each with its own nonce and fields), then no more while
+// they only repeat; a hand side with a new nonce is a new offer.
+TEST(CanSession, WaitPeerHelloReturnsEachNewOfferOnce) {
+  REQUIRE_UML();
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml");
+  control::SensorLayout layout;
+  {
+    sim::World w(scene.spec, *scene.hand);
+    layout = w.layout();
+  }
+  CanOptions o;
+  o.socket.iface = fd_iface();
+  o.socket.fd = true;
+  CanHand hand(*scene.hand, layout, kTestRateHz, o);
+  CanSocket s(raw_fd_socket(fd_iface()));
+  auto msg = [](std::uint64_t nonce, std::uint8_t dof) {
+    HelloMsg m;
+    m.protocol_version = 1;
+    m.dof = dof;
+    m.fingers = 2;
+    m.rate_mhz = 100000;
+    m.nonce = nonce;
+    return m;
+  };
+  canfd_frame a[kHelloFrames], b[kHelloFrames], c[kHelloFrames];
+  encode_hello(id::kPlantHello, msg(0x1111222233334444ull, 4), a);
+  encode_hello(id::kPlantHello, msg(0x5555666677778888ull, 6), b);
+  encode_hello(id::kPlantHello, msg(0x9999aaaabbbbccccull, 4), c);
+  auto send_interleaved = [&] {
+    for (int k = 0; k < kHelloFrames; ++k) {
+      s.write(a[k]);
+      s.write(b[k]);
+    }
+  };
+  send_interleaved();
+  std::optional<hil::Hello> first = hand.wait_peer_hello(2s), second = hand.wait_peer_hello(2s);
+  ASSERT_TRUE(first && second);
+  EXPECT_NE(first->nonce, second->nonce);
+  for (const hil::Hello& h : {*first, *second}) {
+    EXPECT_TRUE(h.nonce == 0x1111222233334444ull || h.nonce == 0x5555666677778888ull) << std::hex << h.nonce;
+    EXPECT_EQ(h.layout.dof, h.nonce == 0x1111222233334444ull ? 4 : 6) << "the fields of one sender";
+  }
+  send_interleaved();  // the same two again: no new offer
+  EXPECT_FALSE(hand.wait_peer_hello(300ms));
+  for (const canfd_frame& f : c) s.write(f);  // a restarted hand side: a new nonce
+  std::optional<hil::Hello> third = hand.wait_peer_hello(2s);
+  ASSERT_TRUE(third);
+  EXPECT_EQ(third->nonce, 0x9999aaaabbbbccccull);
+}
+
+// CanPlantLink::poll_peer_hello: a controller Hello once per new session id, nonce or peer
+// nonce; repeats are not handed out again; both nonces arrive in full.
+TEST(CanSession, PollPeerHelloDeliversEachNewControllerHello) {
+  REQUIRE_UML();
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml");
+  control::SensorLayout layout;
+  {
+    sim::World w(scene.spec, *scene.hand);
+    layout = w.layout();
+  }
+  CanOptions o;
+  o.socket.iface = fd_iface();
+  o.socket.fd = true;
+  CanPlantLink link(*scene.hand, layout, o);
+  CanSocket s(raw_fd_socket(fd_iface()));
+  HelloMsg m;
+  m.protocol_version = 1;
+  m.dof = 4;
+  m.session_id = 0x0102030405060708ull;
+  m.nonce = 0xa1a2a3a4a5a6a7a8ull;
+  m.peer_nonce = 0xb1b2b3b4b5b6b7b8ull;
+  auto send = [&](const HelloMsg& h) {
+    canfd_frame f[kHelloFrames];
+    encode_hello(id::kControllerHello, h, f);
+    for (const canfd_frame& x : f) s.write(x);
+  };
+  auto poll = [&](std::chrono::milliseconds within) {
+    std::optional<hil::Hello> got;
+    for (int i = 0; i < within.count() / 5 && !got; ++i) {
+      got = link.poll_peer_hello();
+      std::this_thread::sleep_for(5ms);
+    }
+    return got;
+  };
+  send(m);
+  std::optional<hil::Hello> h = poll(2000ms);
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->session_id, m.session_id);
+  EXPECT_EQ(h->nonce, m.nonce);
+  EXPECT_EQ(h->peer_nonce, m.peer_nonce);
+  send(m);  // a repeat
+  EXPECT_FALSE(poll(300ms));
+  m.peer_nonce = 0xc1c2c3c4c5c6c7c8ull;  // the same controller now answers another nonce
+  send(m);
+  h = poll(2000ms);
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->peer_nonce, 0xc1c2c3c4c5c6c7c8ull);
+  m.nonce = 0xd1d2d3d4d5d6d7d8ull;  // a new controller
+  send(m);
+  h = poll(2000ms);
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->nonce, 0xd1d2d3d4d5d6d7d8ull);
+}
+
+// ------------------------------------------------------------------------------------
+// Authentication (both sides with the hand's key): forged, replayed and random frames are
+// refused, counted by reason, and change nothing the hand does.
 
 // A session whose task and outcome must be those of a clean run; the plant's counters.
 PlantCounts expect_clean_session(const SessionRun& r) {

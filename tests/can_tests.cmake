@@ -29,7 +29,8 @@ foreach(case IN ITEMS IdenticalChainsOverCanFdAndCandumpDecodes ClassicAtTheBudg
                       InjectedErrorFramesAreCountedAndBusOffIsAFault CanCli.IdenticalChainsThroughTheCommandLineOverCanFd
                       CanCli.InterfaceDownIsTheSafePhaseReason CanCli.BusOffIsTheSafePhaseReason
                       CanCli.EverySessionStartsFromTheInitialState CanAuthSession.ForgedStopChangesNothing
-                      CanAuthSession.ReplayedCommandIsRefused CanAuthSession.RandomCommandFloodChangesNothing)
+                      CanAuthSession.ReplayedCommandIsRefused CanAuthSession.RandomCommandFloodChangesNothing
+                      WaitPeerHelloReturnsEachNewOfferOnce PollPeerHelloDeliversEachNewControllerHello)
   if(NOT case MATCHES "\\.")
     set(case CanSession.${case})
   endif()
