@@ -678,6 +678,8 @@ TEST(CanSession, WaitPeerHelloReturnsEachNewOfferOnce) {
   for (const hil::Hello& h : {*first, *second}) {
     EXPECT_TRUE(h.nonce == 0x1111222233334444ull || h.nonce == 0x5555666677778888ull) << std::hex << h.nonce;
     EXPECT_EQ(h.layout.dof, h.nonce == 0x1111222233334444ull ? 4 : 6) << "the fields of one sender";
+    EXPECT_NE(h.name.find("(nonce " + std::string(h.nonce == 0x1111222233334444ull ? "1111222233334444" : "5555666677778888") + ")"),
+              std::string::npos) << h.name;
   }
   send_interleaved();  // the same two again: no new offer
   EXPECT_FALSE(hand.wait_peer_hello(300ms));

@@ -66,6 +66,8 @@ hil::Hello hello_from(const HelloMsg& m, hil::Role role, const std::string& ifac
   hil::Hello h;
   h.role = role;
   h.name = std::string(role == hil::Role::kPlant ? "hand side" : "controller") + " on CAN " + iface;
+  // two hand sides on one bus are told apart by their nonces
+  if (m.nonce != 0) h.name += " (nonce " + hex16(m.nonce) + ")";
   h.protocol_version = m.protocol_version;
   h.hand_model_hash = hex16(m.hand_hash);
   h.hand_name = mine && parse_hash(mine->hand_model_hash) == m.hand_hash ? mine->hand_name : std::string("unknown hand");
