@@ -490,7 +490,8 @@ TEST(CanSession, IdenticalChainsOverCanFdAndCandumpDecodes) {
 
 // Classic CAN at 1 Mbit/s cannot carry the hand at the task's 1 kHz: refused with the
 // numbers; at the rate the budget picks (400 Hz) acquire_lift_replace.yaml completes with
-// the commits of its simulation at that rate.
+// the commits of its simulation at that rate, authenticated (the budget with the AUTH
+// companions still fits at 400 Hz: 67.0%).
 TEST(CanSession, ClassicAtTheBudgetRateCompletesTheTask) {
   REQUIRE_UML();
   const control::LoadedScene full = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml", 0.0);
@@ -510,7 +511,7 @@ TEST(CanSession, ClassicAtTheBudgetRateCompletesTheTask) {
     EXPECT_NE(std::string(e.what()).find("highest rate that fits"), std::string::npos) << e.what();
   }
   // the highest control rate that fits among those the plant's 4 kHz physics can run
-  const BusLayout bus = BusLayout::of(*full.hand, layout, BusKind::kClassic);
+  const BusLayout bus = BusLayout::of(*full.hand, layout, BusKind::kClassic, true);
   std::vector<double> rates;
   for (int div = 1; div <= 40; ++div)
     if (full.spec.physics.physics_rate_hz / div <= full.spec.task.control_rate_hz)
@@ -522,9 +523,19 @@ TEST(CanSession, ClassicAtTheBudgetRateCompletesTheTask) {
   sim::Simulation simulation(scene);
   simulation.run();
   ASSERT_EQ(simulation.task_outcome(), "success");
-  SessionRun r = run_session(scene, classic_iface(), false);
+  // with the hand's key: session frames and heartbeats authenticated by AUTH companions
+  // (classic commands carry no MAC: docs/can-protocol.md, Authentication)
+  PlantTweaks authenticated;
+  authenticated.key = true;
+  SessionRun r = run_session(scene, classic_iface(), false, authenticated);
   EXPECT_EQ(r.result.end, hil::SessionEnd::kTaskEnded) << r.result.reason;
   EXPECT_EQ(r.exec->outcome_name(), "success");
+  EXPECT_EQ(r.hand->stats().auth.refused(), 0u) << r.hand->stats().describe();
+  EXPECT_GT(r.hand->stats().auth.ok, 20u) << "the nodes' heartbeats";
+  const PlantCounts pc = read_plant_counts();
+  EXPECT_EQ(pc["bad_mac"] + pc["replay"] + pc["missing"], 0u);
+  EXPECT_GT(pc["auth_ok"], 5u) << "the controller's activation and alive frames";
+  EXPECT_LT(pc["auth_ok"], r.result.ticks) << "classic commands are not authenticated";
   const double worst = expect_same_commits(commits(simulation.executive()), commits(*r.exec), "over classic CAN",
                                            [&](double t) { return r.late_s(t); });
   std::printf("acquire_lift_replace.yaml over classic CAN at %g Hz: the simulation's commits, largest time "
