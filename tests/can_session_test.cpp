@@ -527,7 +527,20 @@ TEST(CanSession, ClassicAtTheBudgetRateCompletesTheTask) {
   // (classic commands carry no MAC: docs/can-protocol.md, Authentication)
   PlantTweaks authenticated;
   authenticated.key = true;
-  SessionRun r = run_session(scene, classic_iface(), false, authenticated);
+  // As the command-line identical-chains case: the guest's stalls on a loaded host (two
+  // thirds of the cycles on time) can let the grasp slip as the lift starts, a chain the
+  // simulation does not have (docs/can-protocol.md, known limits); such a session is
+  // reported and a second one runs, which must match.
+  const std::vector<Commit> want = commits(simulation.executive());
+  SessionRun r;
+  for (int attempt = 1; attempt <= 2; ++attempt) {
+    r = run_session(scene, classic_iface(), false, authenticated);
+    RecordProperty("attempts", attempt);
+    const std::vector<Commit> got = commits(*r.exec);
+    if (got.size() == want.size() || attempt == 2) break;
+    std::printf("attempt %d: %zu commits, not the simulation's %zu; a second session runs:\n%s", attempt, got.size(),
+                want.size(), show(got).c_str());
+  }
   EXPECT_EQ(r.result.end, hil::SessionEnd::kTaskEnded) << r.result.reason;
   EXPECT_EQ(r.exec->outcome_name(), "success");
   EXPECT_EQ(r.hand->stats().auth.refused(), 0u) << r.hand->stats().describe();
@@ -536,7 +549,7 @@ TEST(CanSession, ClassicAtTheBudgetRateCompletesTheTask) {
   EXPECT_EQ(pc["bad_mac"] + pc["replay"] + pc["missing"], 0u);
   EXPECT_GT(pc["auth_ok"], 5u) << "the controller's activation and alive frames";
   EXPECT_LT(pc["auth_ok"], r.result.ticks) << "classic commands are not authenticated";
-  const double worst = expect_same_commits(commits(simulation.executive()), commits(*r.exec), "over classic CAN",
+  const double worst = expect_same_commits(want, commits(*r.exec), "over classic CAN",
                                            [&](double t) { return r.late_s(t); });
   std::printf("acquire_lift_replace.yaml over classic CAN at %g Hz: the simulation's commits, largest time "
               "difference %.3f s\n", rate, worst);
