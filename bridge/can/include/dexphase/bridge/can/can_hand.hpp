@@ -10,6 +10,12 @@
 // control rate, each carrying an 8-bit sequence (state frames also echo the last
 // command sequence applied).
 //
+// With a key (CanOptions::key, auth.hpp): SESSION and HEARTBEAT frames are each followed by
+// an AUTH companion and CAN FD commands carry freshness and MAC; a secured frame counts
+// only once authenticated (a forged, replayed or unauthenticated one changes nothing and is
+// counted in CanStats::auth). HELLO frames carry both nonces; wait_peer_hello returns each
+// hand-side nonce once, poll_peer_hello each new controller Hello (session id, nonces).
+//
 // Bus faults on the controller side: an error frame is counted (by class); bus-off, or the
 // interface going down (ENETDOWN on read or write, or IFF_UP cleared), puts the hand in
 // kFault with the reason in fault_reason(); the session then goes to the task's safe
