@@ -36,7 +36,9 @@
 #include "dexphase/control/scene_loader.hpp"
 #include "dexphase/hil/controller_session.hpp"
 #include "dexphase/hil/plant_session.hpp"
+#include "dexphase/sim/sim_hand.hpp"
 #include "dexphase/sim/simulation.hpp"
+#include "support/alloc_counter.hpp"
 
 namespace {
 
@@ -894,6 +896,110 @@ TEST(CanAuthSession, RandomCommandFloodChangesNothing) {
   EXPECT_EQ(pc["bad_mac"], static_cast<std::uint64_t>(kFlood));
   EXPECT_EQ(pc["replay"], 0u);
   EXPECT_EQ(pc["missing"], 0u);
+}
+
+// Both real-time loops over the authenticated CAN FD bus allocate nothing (as
+// hil_dds_alloc_test over DDS): the plant in a thread of this process (CanPlantLink and
+// hil::PlantSession), the controller here (CanHand and hil::ControllerSession). The
+// per-thread counter is armed on the controller from tick 50 to tick 250 (clock wait, read:
+// the socket drained, heartbeats and their AUTH frames verified; the executive's tick;
+// write: both nodes' commands encoded and MACed; timing), and on the plant for its cycles
+// in that window, without the Bullet world's own step (session polls, the commands
+// authenticated and taken, the state and the heartbeats with their AUTH frames sent).
+struct TickWindow {
+  std::uint64_t cycles = 0, counted = 0, allocations = 0;
+  bool open = false;
+  void cycle(std::uint64_t from, std::uint64_t to) {
+    ++cycles;
+    if (cycles == from) {
+      open = true;
+      dexphase::testing::AllocCounter::count = 0;
+      dexphase::testing::AllocCounter::armed = true;
+    } else if (cycles == to) {
+      close(from);
+    }
+  }
+  void close(std::uint64_t from) {
+    if (!open) return;
+    dexphase::testing::AllocCounter::armed = false;
+    allocations = dexphase::testing::AllocCounter::count;
+    counted = cycles - from;
+    open = false;
+  }
+};
+
+TEST(CanAuthSession, AuthenticatedLoopsAllocateNothing) {
+  REQUIRE_UML();
+  if (!dexphase::testing::AllocCounter::available()) GTEST_SKIP() << "allocation counter unavailable (sanitizer build)";
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml", kIdenticalRateHz);
+  const double rate = scene.spec.task.control_rate_hz;
+  CanOptions o;
+  o.socket.iface = fd_iface();
+  o.socket.fd = true;
+  o.liveliness_timeout = 2 * kStateTimeout;
+  o.key = test_key();
+  constexpr std::uint64_t kFrom = 50, kTo = 250;
+
+  sim::World world(scene.spec, *scene.hand);
+  sim::SimHand sim_hand(world);
+  CanPlantLink plant_link(*scene.hand, world.layout(), o);
+  hil::PlantOptions po;
+  po.rate_hz = rate;
+  po.once = true;
+  po.pause_until_first_command = true;
+  po.max_duration_s = 30;
+  po.command_timeout = kStateTimeout;
+  TickWindow plant_window;
+  std::atomic<bool> controller_closed{false};
+  std::uint64_t stepped = 0;
+  hil::PlantSession plant_session(plant_link, sim_hand,
+                                  hil::make_hello(hil::Role::kPlant, "plant", *scene.hand, world.layout(), rate), po,
+                                  nullptr, [&] {
+                                    if (controller_closed.load(std::memory_order_acquire)) plant_window.close(kFrom);
+                                    plant_window.cycle(kFrom, ~0ull);
+                                    // the world's step is not the transport's loop (Bullet allocates at contact onset)
+                                    const bool armed = dexphase::testing::AllocCounter::armed;
+                                    dexphase::testing::AllocCounter::armed = false;
+                                    const std::uint64_t seq = sim_hand.command().sequence;
+                                    if (sim_hand.state() != control::HandState::kActive || seq != stepped) {
+                                      stepped = seq;
+                                      world.step(sim_hand.command());
+                                    }
+                                    dexphase::testing::AllocCounter::armed = armed;
+                                  });
+  std::thread plant([&] { plant_session.run(nullptr); });
+
+  const control::SensorLayout layout = world.layout();
+  CanHand hand(*scene.hand, layout, rate, o);
+  control::Executive exec(scene.spec.task, *scene.hand, layout);
+  hil::ControllerOptions co;
+  co.duration_s = scene.spec.duration_s;
+  co.state_timeout = kStateTimeout;
+  hil::Hello mine = hil::make_hello(hil::Role::kController, "controller", *scene.hand, layout, rate);
+  mine.session_id = (static_cast<std::uint64_t>(::getpid()) << 32) ^ 0x5a5a5a5aull;
+  hil::ControllerSession session(hand, exec, mine, co, nullptr);
+  TickWindow window;
+  session.on_tick([&](std::chrono::nanoseconds, const hil::TimingStats&) {
+    window.cycle(kFrom, kTo);
+    if (window.counted > 0) controller_closed.store(true, std::memory_order_release);
+  });
+  const hil::ControllerResult r = session.run(nullptr);
+  plant.join();
+  EXPECT_EQ(r.end, hil::SessionEnd::kTaskEnded) << r.reason;
+  EXPECT_EQ(exec.outcome_name(), "success");
+  std::printf("controller: %llu ticks, window %llu, %llu allocations; plant: window %llu cycles, %llu allocations\n"
+              "controller %s\nplant %s\n",
+              static_cast<unsigned long long>(r.ticks), static_cast<unsigned long long>(window.counted),
+              static_cast<unsigned long long>(window.allocations), static_cast<unsigned long long>(plant_window.counted),
+              static_cast<unsigned long long>(plant_window.allocations), hand.stats().describe().c_str(),
+              plant_link.stats().describe().c_str());
+  ASSERT_EQ(window.counted, kTo - kFrom);
+  EXPECT_EQ(window.allocations, 0u) << "allocations in the controller's ticks";
+  ASSERT_GE(plant_window.counted, 50u) << "the plant's window holds cycles";
+  EXPECT_EQ(plant_window.allocations, 0u) << "allocations in the plant's cycles";
+  EXPECT_GT(hand.stats().auth.ok, 0u);
+  EXPECT_GT(plant_link.stats().auth.ok, window.counted) << "the commands were authenticated";
+  EXPECT_EQ(hand.stats().auth.refused() + plant_link.stats().auth.refused(), 0u);
 }
 
 // ------------------------------------------------------------------------------------

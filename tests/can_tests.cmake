@@ -30,7 +30,8 @@ foreach(case IN ITEMS IdenticalChainsOverCanFdAndCandumpDecodes ClassicAtTheBudg
                       CanCli.InterfaceDownIsTheSafePhaseReason CanCli.BusOffIsTheSafePhaseReason
                       CanCli.EverySessionStartsFromTheInitialState CanAuthSession.ForgedStopChangesNothing
                       CanAuthSession.ReplayedCommandIsRefused CanAuthSession.RandomCommandFloodChangesNothing
-                      WaitPeerHelloReturnsEachNewOfferOnce PollPeerHelloDeliversEachNewControllerHello)
+                      WaitPeerHelloReturnsEachNewOfferOnce PollPeerHelloDeliversEachNewControllerHello
+                      CanAuthSession.AuthenticatedLoopsAllocateNothing)
   if(NOT case MATCHES "\\.")
     set(case CanSession.${case})
   endif()
