@@ -101,6 +101,11 @@ std::string event_line(const bridge::dds::EventSample& e) {
 }
 
 int run_monitor(const MonitorArgs& args) {
+  const std::string problem = dds_security_problem(args.dds);
+  if (!problem.empty()) {
+    std::cerr << problem << "\n";
+    return kExitBadInput;
+  }
   std::ofstream out;
   if (!args.out.empty()) {
     out.open(args.out, std::ios::out | std::ios::trunc);

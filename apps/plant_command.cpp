@@ -109,6 +109,14 @@ struct PlantArgs {
 };
 
 int run_plant(const PlantArgs& args) {
+  if (args.transport == "dds") {
+    // DDS Security's files first: nothing starts with an identity that cannot load
+    const std::string problem = dds_security_problem(args.dds);
+    if (!problem.empty()) {
+      std::cerr << problem << "\n";
+      return kExitBadInput;
+    }
+  }
   std::optional<control::LoadedScene> scene = load_checked_scene(args.scene, std::cerr);
   if (!scene) return kExitBadInput;
   if (!scene->hand) {

@@ -16,6 +16,12 @@ class DdsTransport : public HilTransport {
   std::string backend() const override { return "dds"; }
 
   hil::ControllerLink* open(const HilSession& s, int& exit_code) override {
+    const std::string problem = dds_security_problem(s.args.dds);
+    if (!problem.empty()) {
+      std::cerr << problem << "\n";
+      exit_code = kExitBadInput;
+      return nullptr;
+    }
     const bridge::dds::DdsOptions dds = dds_options(s.args.dds);
     domain_ = s.args.dds.domain;
     try {

@@ -12,6 +12,7 @@
 
 #include "dexphase/bridge/dds/stream_type.hpp"
 #include "dexphase_hand.h"
+#include "security.hpp"
 
 namespace dexphase::bridge::dds::detail {
 
@@ -36,11 +37,23 @@ Participant::Participant(const DdsOptions& options) : options_(options) {
   // inherit the scheduling of the thread that starts it. With a priority, that thread is a
   // helper running SCHED_FIFO one step below the real-time loop.
   priority_ = effective_thread_priority(options);
+  // DDS Security: the identity's files as participant QoS properties, checked before any
+  // entity exists (the domain's configuration, shipped or the user's, may have none)
+  dds_qos_t* qos = nullptr;
+  if (!options.security_dir.empty()) {
+    qos = dds_create_qos();
+    try {
+      set_security(qos, options);
+    } catch (...) {
+      dds_delete_qos(qos);
+      throw;
+    }
+  }
   dds_entity_t domain_rc = 0;
   auto start = [&] {
     if (!config.empty()) domain_rc = dds_create_domain(static_cast<dds_domainid_t>(options.domain), config.c_str());
     if (domain_rc >= 0 || domain_rc == DDS_RETCODE_PRECONDITION_NOT_MET)
-      participant_ = dds_create_participant(static_cast<dds_domainid_t>(options.domain), nullptr, nullptr);
+      participant_ = dds_create_participant(static_cast<dds_domainid_t>(options.domain), qos, nullptr);
   };
   if (priority_ > 0) {
     std::thread helper([&] {
@@ -53,6 +66,7 @@ Participant::Participant(const DdsOptions& options) : options_(options) {
   } else {
     start();
   }
+  if (qos) dds_delete_qos(qos);
   if (domain_rc < 0 && domain_rc != DDS_RETCODE_PRECONDITION_NOT_MET) check(domain_rc, "dds_create_domain");
   check(participant_, "dds_create_participant");
   const std::string p = options.prefix + "/";

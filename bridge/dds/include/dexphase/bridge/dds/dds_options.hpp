@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <string>
+#include <vector>
 
 namespace dexphase::bridge::dds {
 
@@ -15,6 +16,11 @@ struct DdsOptions {
   // environment variable when set, otherwise the shipped loopback configuration
   // (loopback_config(): no traffic leaves the machine).
   std::string config;
+  // DDS Security (docs/hil.md, "Deployment with DDS Security"): the directory of this
+  // participant's identity, holding the files of security_files(); set on the participant
+  // through QoS properties, so it works with any configuration. Empty: off (a Cyclone
+  // configuration with a <Security> section still applies).
+  std::string security_dir;
   // (The state and command streams carry no deadline QoS: Cyclone 0.10 wakes its
   // timed-event thread for every sample of a stream with a deadline, docs/hil.md. The
   // sessions' watchdogs, state / command timeout, judge staleness from arrival times.)
@@ -30,6 +36,20 @@ struct DdsOptions {
   // created (they inherit the creator's scheduling).
   int thread_priority = -1;
 };
+
+// One file of a security directory: its fixed name, the Cyclone QoS property it is given
+// to, and what it must hold.
+struct SecurityFile {
+  const char* name;
+  const char* property;
+  const char* what;
+};
+// identity_ca.pem, permissions_ca.pem, governance.p7s, permissions.p7s, cert.pem, key.pem
+const std::vector<SecurityFile>& security_files();
+// Empty when options.security_dir is empty or every file in it is there, readable and of
+// the expected form; otherwise "PATH: error: SOURCE: what is wrong; expected what"
+// (`source` names where the directory came from, e.g. "--security").
+std::string security_problem(const DdsOptions& options, const std::string& source = "security_dir");
 
 // The priority `options.thread_priority` resolves to on the calling thread (0: none).
 int effective_thread_priority(const DdsOptions& options);
