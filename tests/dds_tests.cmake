@@ -18,3 +18,22 @@ foreach(case IN LISTS DEXPHASE_HIL_CASES)
   set_tests_properties(hil_dds_test.${case} PROPERTIES TIMEOUT 180 LABELS hil)
   math(EXPR _domain "${_domain} + 1")
 endforeach()
+
+# DDS Security between real processes (docs/hil.md, "Deployment with DDS Security"): the
+# identities come from scripts/make-lab-identities.sh at run time; an intruder program of
+# its own (plain Cyclone, not the bridge) writes the command topic with and without
+# credentials. Domains 70-74.
+add_executable(dds_attacker support/dds_attacker.cpp)
+target_link_libraries(dds_attacker PRIVATE dexphase::bridge_dds)
+dexphase_target_options(dds_attacker)
+set(DEXPHASE_HIL_SECURITY_CASES identical_chains attack_unauthenticated attack_unpermitted attack_without_security
+                                bad_security_files)
+set(_domain 70)
+foreach(case IN LISTS DEXPHASE_HIL_SECURITY_CASES)
+  add_test(NAME hil_dds_security_test.${case}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hil_dds_security_test.py $<TARGET_FILE:dexphase>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hil_dds_security_test ${case} ${_domain}
+                   $<TARGET_FILE:dds_attacker>)
+  set_tests_properties(hil_dds_security_test.${case} PROPERTIES TIMEOUT 240 LABELS hil)
+  math(EXPR _domain "${_domain} + 1")
+endforeach()

@@ -69,6 +69,9 @@ Participant::Participant(const DdsOptions& options) : options_(options) {
   if (qos) dds_delete_qos(qos);
   if (domain_rc < 0 && domain_rc != DDS_RETCODE_PRECONDITION_NOT_MET) check(domain_rc, "dds_create_domain");
   check(participant_, "dds_create_participant");
+  // with security from either place (the QoS or the configuration's <Security>) Cyclone's
+  // threads must end before OpenSSL's exit handler runs
+  delete_dds_at_exit();
   const std::string p = options.prefix + "/";
   // the streams: pooled serdata, written from the tick thread without allocating
   topics_.state = create_stream_topic(participant_, StreamKind::kState, (p + "hand_state").c_str());

@@ -5,9 +5,11 @@
 #include "security.hpp"
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <sstream>
 #include <stdexcept>
 
@@ -47,8 +49,8 @@ std::string security_problem(const DdsOptions& options, const std::string& sourc
   const fs::path dir(options.security_dir);
   std::error_code ec;
   if (!fs::is_directory(dir, ec))
-    return options.security_dir + ": error: " + source + ": not a directory" + (ec ? " (" + ec.message() + ")" : "") +
-           "; expected the directory of this participant's identity (identity_ca.pem, permissions_ca.pem, "
+    return options.security_dir + ": error: " + source + ": " +
+           (fs::exists(dir, ec) ? "not a directory" : "no such directory") + "; expected the directory of this participant's identity (identity_ca.pem, permissions_ca.pem, "
            "governance.p7s, permissions.p7s, cert.pem, key.pem; scripts/make-lab-identities.sh makes one)";
   for (const SecurityFile& f : security_files()) {
     const std::string path = (dir / f.name).string();
@@ -89,6 +91,18 @@ void set_security(dds_qos_t* qos, const DdsOptions& options) {
   const std::filesystem::path dir = std::filesystem::absolute(options.security_dir);
   for (const SecurityFile& f : security_files())
     dds_qset_prop(qos, f.property, ("file:" + (dir / f.name).string()).c_str());
+}
+
+void delete_dds_at_exit() {
+  // Cyclone's threads outlive main() while a domain exists (one created by
+  // dds_create_domain stays for the process), and with security they decrypt every
+  // message they receive with OpenSSL; OpenSSL frees its global state in an atexit handler
+  // of its own. A receive thread still at work then crashes the exiting process (measured:
+  // SIGSEGV in EVP_CIPHER_fetch, in 2 of 3 sessions). Registered after the plugins loaded
+  // OpenSSL, this handler runs before OpenSSL's: it deletes every DDS entity, which stops
+  // Cyclone's threads.
+  static std::once_flag once;
+  std::call_once(once, [] { std::atexit([] { dds_delete(DDS_CYCLONEDDS_HANDLE); }); });
 }
 
 }  // namespace detail

@@ -11,4 +11,9 @@ namespace dexphase::bridge::dds::detail {
 // a file is missing or unreadable.
 void set_security(dds_qos_t* qos, const DdsOptions& options);
 
+// Once per process, after the first participant exists (its security plugins, if any,
+// loaded): every DDS entity is deleted at exit, before OpenSSL frees its state
+// (security.cpp says why).
+void delete_dds_at_exit();
+
 }  // namespace dexphase::bridge::dds::detail
