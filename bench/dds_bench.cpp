@@ -32,7 +32,14 @@
 //    page faults, the machine's CPU use in each phase (/proc/stat, with steal), and the
 //    ratio of each loop's on-time share to the bare loop's.
 //
+//    With DDS Security (docs/hil.md): the same round trip with the governance's protection
+//    ENCRYPT and SIGN (identities made at run time by scripts/make-lab-identities.sh in a
+//    temporary directory, or the plant/ and controller/ of --security-ids DIR, which must
+//    allow domain D+4), each rig on its own domain, blocks alternating with the plain one;
+//    the ratio of the medians to the plain round trip and the writing thread's allocations.
+//
 // Usage: dds_bench [--samples N] [--session-s S] [--no-session] [--no-round-trip] [--baseline-first] [--domain D]
+//                  [--security-ids DIR|none]
 // Not part of ctest (shared, noisy machines).
 #include <pthread.h>
 #include <sched.h>
@@ -47,7 +54,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <functional>
+#include <memory>
 #include <string>
 #include <thread>
 #include <vector>
@@ -94,10 +103,11 @@ void answer(void* arg) {
   }
 }
 
-[[noreturn]] void pong(int domain) {
+[[noreturn]] void pong(int domain, const std::string& security_dir) {
   bridge::dds::DdsOptions o;
   o.domain = domain;
   o.config = kLoopback;
+  o.security_dir = security_dir;
   bridge::dds::DdsPlantLink link(o, grasp_layout());
   link.accept_session(1);
   Pong p;
@@ -143,65 +153,128 @@ struct RoundTrips {
   std::uint64_t writes = 0, allocations = 0;
 };
 
-// `rounds` blocks of samples / rounds round trips, `between()` before each block and
-// after the last (the baseline, interleaved so that both see the same machine)
-RoundTrips bridge_round_trips(int domain, int samples, int rounds, const std::function<void()>& between) {
-  const pid_t child = spawn({"dds_bench", "--pong", std::to_string(domain)});
-  bridge::dds::DdsOptions o;
-  o.domain = domain;
-  o.config = kLoopback;
-  RoundTrips rt;
-  {
-    bridge::dds::DdsHand hand(o, grasp_layout());
-    hand.activate_without_handshake(1);
-    control::HandCommand cmd;
-    cmd.resize(4);
-    control::SensorFrame frame;
-    frame.resize(grasp_layout());
-    // until the pong answers (discovery)
+// A DdsHand here and a pong process on `domain`, both with the identities under
+// `security_root` (its controller/ and plant/ directories; empty: no security).
+class RoundTripRig {
+ public:
+  RoundTripRig(int domain, const std::string& security_root) {
+    std::vector<std::string> args = {"dds_bench", "--pong", std::to_string(domain)};
+    if (!security_root.empty()) args.push_back(security_root + "/plant");
+    child_ = spawn(args);
+    bridge::dds::DdsOptions o;
+    o.domain = domain;
+    o.config = kLoopback;
+    if (!security_root.empty()) o.security_dir = security_root + "/controller";
+    hand_ = std::make_unique<bridge::dds::DdsHand>(o, grasp_layout());
+    hand_->activate_without_handshake(1);
+    cmd_.resize(4);
+    frame_.resize(grasp_layout());
+    // until the pong answers (discovery; with security, authentication and key exchange too)
     for (int i = 0; i < 500; ++i) {
-      cmd.sequence = 1;
-      const std::uint64_t seen = hand.states_received();
-      hand.write(cmd);
-      if (hand.wait_for_state(seen, std::chrono::milliseconds(20))) break;
+      cmd_.sequence = 1;
+      const std::uint64_t seen = hand_->states_received();
+      hand_->write(cmd_);
+      if (hand_->wait_for_state(seen, std::chrono::milliseconds(20))) break;
     }
-    hand.read(frame);
-    rt.arrival.reserve(static_cast<std::size_t>(samples));
-    rt.read.reserve(static_cast<std::size_t>(samples));
-    const int block = std::max(1, samples / rounds);
-    std::uint64_t seq = 1;
-    for (int i = 0; i < samples + 200; ++i) {
-      // 200 warm-up, then blocks with the baseline between them
-      if (i >= 200 && (i - 200) % block == 0) between();
-      cmd.sequence = ++seq;
-      const std::uint64_t seen = hand.states_received();
+    hand_->read(frame_);
+    RoundTrips warm_up;
+    block(200, warm_up);
+  }
+  ~RoundTripRig() {
+    hand_.reset();
+    kill(child_, SIGKILL);
+    waitpid(child_, nullptr, 0);
+  }
+  // n round trips, one after the other, added to `rt`
+  void block(int n, RoundTrips& rt) {
+    for (int i = 0; i < n; ++i) {
+      cmd_.sequence = ++seq_;
+      const std::uint64_t seen = hand_->states_received();
       const nanoseconds t0 = hil::monotonic_now();
       {
         testing::CountAllocations count;
-        hand.write(cmd);
+        hand_->write(cmd_);
         rt.allocations += count.count();
         ++rt.writes;
       }
       const nanoseconds tw = hil::monotonic_now();
       bool got = false;
       for (int tries = 0; tries < 100 && !got; ++tries) {
-        hand.wait_for_state(seen, std::chrono::milliseconds(100));
-        got = hand.read(frame) && hand.echoed_command_sequence() == cmd.sequence;
+        hand_->wait_for_state(seen, std::chrono::milliseconds(100));
+        got = hand_->read(frame_) && hand_->echoed_command_sequence() == cmd_.sequence;
       }
       const nanoseconds t2 = hil::monotonic_now();
-      if (got && i >= 200) {  // 200 warm-up
-        rt.arrival.push_back(static_cast<double>((hand.received_at() - t0).count()) * 1e-3);
-        rt.read.push_back(static_cast<double>((t2 - t0).count()) * 1e-3);
-        rt.call.push_back(static_cast<double>((tw - t0).count()) * 1e-3);
-        rt.there.push_back(static_cast<double>((frame.stamp - t0).count()) * 1e-3);
-        rt.back.push_back(static_cast<double>((hand.received_at() - frame.stamp).count()) * 1e-3);
-      }
+      if (!got) continue;
+      rt.arrival.push_back(static_cast<double>((hand_->received_at() - t0).count()) * 1e-3);
+      rt.read.push_back(static_cast<double>((t2 - t0).count()) * 1e-3);
+      rt.call.push_back(static_cast<double>((tw - t0).count()) * 1e-3);
+      rt.there.push_back(static_cast<double>((frame_.stamp - t0).count()) * 1e-3);
+      rt.back.push_back(static_cast<double>((hand_->received_at() - frame_.stamp).count()) * 1e-3);
+    }
+  }
+
+ private:
+  pid_t child_ = 0;
+  std::unique_ptr<bridge::dds::DdsHand> hand_;
+  control::HandCommand cmd_;
+  control::SensorFrame frame_;
+  std::uint64_t seq_ = 1;
+};
+
+// One set of identities: what the governance protects with, where the files are.
+struct SecurityVariant {
+  std::string name;  // e.g. "ENCRYPT"
+  std::string root;  // its plant/ and controller/ directories
+  RoundTrips rt;
+};
+
+// `rounds` blocks of samples / rounds round trips without security, each followed by a
+// block as large with each security variant (every rig on a domain of its own, all alive
+// at once: the blocks alternate on the same machine), `between()` before each round and
+// after the last (the ddsperf baseline, interleaved so that all see the same machine)
+RoundTrips bridge_round_trips(int domain, int samples, int rounds, const std::function<void()>& between,
+                              std::vector<SecurityVariant>& secure) {
+  RoundTrips rt;
+  {
+    RoundTripRig plain(domain, "");
+    std::vector<std::unique_ptr<RoundTripRig>> rigs;
+    for (std::size_t k = 0; k < secure.size(); ++k)
+      rigs.push_back(std::make_unique<RoundTripRig>(domain + 4 + static_cast<int>(k), secure[k].root));
+    const int block = std::max(1, samples / rounds);
+    rt.arrival.reserve(static_cast<std::size_t>(samples));
+    rt.read.reserve(static_cast<std::size_t>(samples));
+    for (int r = 0; r < rounds; ++r) {
+      between();
+      plain.block(block, rt);
+      for (std::size_t k = 0; k < rigs.size(); ++k) rigs[k]->block(block, secure[k].rt);
     }
   }
   between();
-  kill(child, SIGKILL);
-  waitpid(child, nullptr, 0);
   return rt;
+}
+
+// Identities for the secure rigs: made with scripts/make-lab-identities.sh (ENCRYPT and
+// SIGN) under a temporary directory for domains domain+4.., or the one set under `given`
+// (its plant/ and controller/ must allow domain+4).
+std::vector<SecurityVariant> security_variants(int domain, const std::string& given, std::string& made) {
+  if (given == "none") return {};
+  if (!given.empty()) return {SecurityVariant{"given (" + given + ")", given, {}}};
+  char tmpl[] = "/tmp/dds_bench_ids.XXXXXX";
+  if (!mkdtemp(tmpl)) return {};
+  made = tmpl;
+  std::vector<SecurityVariant> v;
+  const char* kinds[] = {"ENCRYPT", "SIGN"};
+  for (int k = 0; k < 2; ++k) {
+    const std::string root = made + "/" + kinds[k];
+    const std::string cmd = std::string("bash " DEXPHASE_SCENES_DIR "/../scripts/make-lab-identities.sh ") + root +
+                            " --domain " + std::to_string(domain + 4 + k) + " --protection " + kinds[k] + " >/dev/null";
+    if (std::system(cmd.c_str()) != 0) {
+      std::printf("warning: %s failed: no round trip with security\n", cmd.c_str());
+      return {};
+    }
+    v.push_back(SecurityVariant{kinds[k], root, {}});
+  }
+  return v;
 }
 
 // ddsperf's figures, one per second of its ping (the first second skipped).
@@ -549,7 +622,8 @@ int main(int argc, char** argv) {
   double session_s = 60.0;
   bool run_session = true, run_rtt = true, baseline_first = false;
   int domain = 150;
-  if (argc == 3 && std::string(argv[1]) == "--pong") pong(std::atoi(argv[2]));
+  std::string security_ids;  // empty: made at run time; "none": no round trip with security
+  if ((argc == 3 || argc == 4) && std::string(argv[1]) == "--pong") pong(std::atoi(argv[2]), argc == 4 ? argv[3] : "");
   if (argc == 5 && std::string(argv[1]) == "--plant") return plant_main(std::atoi(argv[2]), std::atof(argv[3]), std::atoi(argv[4]));
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -559,8 +633,9 @@ int main(int argc, char** argv) {
     else if (a == "--no-round-trip") run_rtt = false;
     else if (a == "--baseline-first") baseline_first = true;
     else if (a == "--domain" && i + 1 < argc) domain = std::atoi(argv[++i]);
+    else if (a == "--security-ids" && i + 1 < argc) security_ids = argv[++i];
     else {
-      std::fprintf(stderr, "usage: dds_bench [--samples N] [--session-s S] [--no-session] [--no-round-trip] [--baseline-first] [--domain D]\n");
+      std::fprintf(stderr, "usage: dds_bench [--samples N] [--session-s S] [--no-session] [--no-round-trip] [--baseline-first] [--domain D] [--security-ids DIR|none]\n");
       return 2;
     }
   }
@@ -570,11 +645,14 @@ int main(int argc, char** argv) {
                 sizeof(dexphase_msg_HandState), sizeof(dexphase_msg_HandCommand), size);
     std::fflush(stdout);
     // ddsperf best-effort interleaved with the bridge's blocks; reliable before and after
+    std::string made;
+    std::vector<SecurityVariant> secure = security_variants(domain, security_ids, made);
     std::vector<DdsperfSecond> be, rel = ddsperf_seconds(domain + 3, size, 4, false);
     const RoundTrips ours = bridge_round_trips(domain, samples, 5, [&] {
       const std::vector<DdsperfSecond> v = ddsperf_seconds(domain + 1, size, 3, true);
       be.insert(be.end(), v.begin(), v.end());
-    });
+    }, secure);
+    if (!made.empty()) std::filesystem::remove_all(made);
     const std::vector<DdsperfSecond> rel_after = ddsperf_seconds(domain + 3, size, 4, false);
     rel.insert(rel.end(), rel_after.begin(), rel_after.end());
     const double b = median(field(be, &DdsperfSecond::p50)), r = median(field(rel, &DdsperfSecond::p50));
@@ -600,6 +678,22 @@ int main(int argc, char** argv) {
                 m / r);
     std::printf("heap allocations on the writing thread: %llu in %llu bridge writes\n",
                 static_cast<unsigned long long>(ours.allocations), static_cast<unsigned long long>(ours.writes));
+    if (!secure.empty()) {
+      // the same round trip with DDS Security, in blocks alternating with the plain one
+      std::printf("\nwith DDS Security (governance protection kind; blocks alternating with the rows above)\n");
+      std::printf("%-52s %10s %10s %10s\n", "round trip (us)", "p50", "p99", "max");
+      for (const SecurityVariant& v : secure) {
+        row(("security " + v.name + ": write -> pong -> state arrives").c_str(), v.rt.arrival);
+        row("  of which: the write call (encode, encrypt/sign, dds_write)", v.rt.call);
+        row("  write -> the pong's listener has the command", v.rt.there);
+        row("  the pong's listener -> our listener has the state", v.rt.back);
+      }
+      for (const SecurityVariant& v : secure)
+        std::printf("ratio security %s / none (round-trip medians): %.2f; heap allocations on the writing thread: %llu "
+                    "in %llu writes\n",
+                    v.name.c_str(), median(v.rt.arrival) / m, static_cast<unsigned long long>(v.rt.allocations),
+                    static_cast<unsigned long long>(v.rt.writes));
+    }
   }
   if (!run_session) return 0;
   return session(domain + 2, session_s, baseline_first);
