@@ -32,8 +32,8 @@
 //    page faults, the machine's CPU use in each phase (/proc/stat, with steal), and the
 //    ratio of each loop's on-time share to the bare loop's.
 //
-//    With DDS Security (docs/hil.md): the same round trip with the governance's protection
-//    ENCRYPT and SIGN (identities made at run time by scripts/make-lab-identities.sh in a
+//    With DDS Security (docs/hil.md): the same round trip with the streams' protection
+//    ENCRYPT, SIGN and NONE (authentication and access control only; identities made at run time by scripts/make-lab-identities.sh in a
 //    temporary directory, or the plant/ and controller/ of --security-ids DIR, which must
 //    allow domain D+4), each rig on its own domain, blocks alternating with the plain one;
 //    the ratio of the medians to the plain round trip and the writing thread's allocations.
@@ -253,9 +253,9 @@ RoundTrips bridge_round_trips(int domain, int samples, int rounds, const std::fu
   return rt;
 }
 
-// Identities for the secure rigs: made with scripts/make-lab-identities.sh (ENCRYPT and
-// SIGN) under a temporary directory for domains domain+4.., or the one set under `given`
-// (its plant/ and controller/ must allow domain+4).
+// Identities for the secure rigs: made with scripts/make-lab-identities.sh (the streams
+// ENCRYPT, SIGN and NONE; the rest ENCRYPT) under a temporary directory for domains
+// domain+4..6, or the one set under `given` (its plant/ and controller/ must allow domain+4).
 std::vector<SecurityVariant> security_variants(int domain, const std::string& given, std::string& made) {
   if (given == "none") return {};
   if (!given.empty()) return {SecurityVariant{"given (" + given + ")", given, {}}};
@@ -263,16 +263,16 @@ std::vector<SecurityVariant> security_variants(int domain, const std::string& gi
   if (!mkdtemp(tmpl)) return {};
   made = tmpl;
   std::vector<SecurityVariant> v;
-  const char* kinds[] = {"ENCRYPT", "SIGN"};
-  for (int k = 0; k < 2; ++k) {
+  const char* kinds[] = {"ENCRYPT", "SIGN", "NONE"};
+  for (int k = 0; k < 3; ++k) {
     const std::string root = made + "/" + kinds[k];
     const std::string cmd = std::string("bash " DEXPHASE_SCENES_DIR "/../scripts/make-lab-identities.sh ") + root +
-                            " --domain " + std::to_string(domain + 4 + k) + " --protection " + kinds[k] + " >/dev/null";
+                            " --domain " + std::to_string(domain + 4 + k) + " --streams " + kinds[k] + " >/dev/null";
     if (std::system(cmd.c_str()) != 0) {
       std::printf("warning: %s failed: no round trip with security\n", cmd.c_str());
       return {};
     }
-    v.push_back(SecurityVariant{kinds[k], root, {}});
+    v.push_back(SecurityVariant{std::string("streams ") + kinds[k], root, {}});
   }
   return v;
 }
@@ -680,11 +680,11 @@ int main(int argc, char** argv) {
                 static_cast<unsigned long long>(ours.allocations), static_cast<unsigned long long>(ours.writes));
     if (!secure.empty()) {
       // the same round trip with DDS Security, in blocks alternating with the plain one
-      std::printf("\nwith DDS Security (governance protection kind; blocks alternating with the rows above)\n");
+      std::printf("\nwith DDS Security (the streams' protection kind; blocks alternating with the rows above)\n");
       std::printf("%-52s %10s %10s %10s\n", "round trip (us)", "p50", "p99", "max");
       for (const SecurityVariant& v : secure) {
         row(("security " + v.name + ": write -> pong -> state arrives").c_str(), v.rt.arrival);
-        row("  of which: the write call (encode, encrypt/sign, dds_write)", v.rt.call);
+        row("  of which: the write call (encode, protect, dds_write)", v.rt.call);
         row("  write -> the pong's listener has the command", v.rt.there);
         row("  the pong's listener -> our listener has the state", v.rt.back);
       }

@@ -4,7 +4,7 @@
 # roles (plant, controller, monitor), the governance document and one permissions document
 # per role, signed (S/MIME) by the permissions CA. bash and openssl only.
 #
-#   scripts/make-lab-identities.sh OUTDIR [--prefix P] [--domain N|MIN-MAX] [--protection KIND]
+#   scripts/make-lab-identities.sh OUTDIR [--prefix P] [--domain N|MIN-MAX] [--protection KIND] [--streams KIND]
 #
 # OUTDIR/plant, OUTDIR/controller, OUTDIR/monitor: one directory per identity, each with
 # everything that participant needs (`--security OUTDIR/<role>`):
@@ -22,12 +22,20 @@
 #
 # --prefix P          the topic prefix the sessions use (dexphase's --prefix; default dexphase/hand)
 # --domain N|MIN-MAX  the DDS domain id(s) the documents allow (default 0)
-# --protection KIND   ENCRYPT (default), SIGN or NONE: how discovery, liveliness and every
-#                     topic's submessages and data are protected
+# --protection KIND   ENCRYPT (default), SIGN or NONE: how discovery, liveliness and the
+#                     submessages of hello, session, events and heartbeat are protected
+# --streams KIND      SIGN (default), ENCRYPT or NONE: the submessages of hand_state and
+#                     hand_command. Protected streams cost Cyclone 0.10's crypto plugin 12
+#                     heap allocations per write on the writing (tick) thread; NONE keeps
+#                     the tick allocation-free, authentication and access control still
+#                     holding (docs/hil.md, "Deployment with DDS Security").
+# Payloads are not protected separately (data_protection_kind NONE): the submessage
+# protection covers them; nor whole RTPS messages (rtps_protection_kind NONE): every
+# submessage of user traffic already is.
 set -euo pipefail
 
 usage() {
-  echo "usage: $0 OUTDIR [--prefix P] [--domain N|MIN-MAX] [--protection ENCRYPT|SIGN|NONE]" >&2
+  echo "usage: $0 OUTDIR [--prefix P] [--domain N|MIN-MAX] [--protection ENCRYPT|SIGN|NONE] [--streams ENCRYPT|SIGN|NONE]" >&2
   exit 2
 }
 
@@ -37,15 +45,19 @@ shift
 prefix=dexphase/hand
 domain=0
 protection=ENCRYPT
+streams=SIGN
 while [ $# -gt 0 ]; do
   case $1 in
     --prefix) [ $# -ge 2 ] || usage; prefix=$2; shift 2 ;;
     --domain) [ $# -ge 2 ] || usage; domain=$2; shift 2 ;;
     --protection) [ $# -ge 2 ] || usage; protection=$2; shift 2 ;;
+    --streams) [ $# -ge 2 ] || usage; streams=$2; shift 2 ;;
     *) usage ;;
   esac
 done
-case $protection in ENCRYPT | SIGN | NONE) ;; *) echo "$0: error: --protection: $protection; expected ENCRYPT, SIGN or NONE" >&2; exit 2 ;; esac
+for kind in "--protection $protection" "--streams $streams"; do
+  case ${kind#* } in ENCRYPT | SIGN | NONE) ;; *) echo "$0: error: $kind; expected ENCRYPT, SIGN or NONE" >&2; exit 2 ;; esac
+done
 if [[ $domain =~ ^[0-9]+$ ]]; then
   domains="<id>$domain</id>"
 elif [[ $domain =~ ^([0-9]+)-([0-9]+)$ ]]; then
@@ -85,6 +97,22 @@ topics() {  # <topics> of the topic names $@ under the prefix
   printf '</topics>'
 }
 
+# the streams' rules first (the first rule that matches a topic applies)
+stream_rules=""
+for t in hand_state hand_command; do
+  stream_rules+="        <topic_rule>
+          <topic_expression>$prefix/$t</topic_expression>
+          <enable_discovery_protection>true</enable_discovery_protection>
+          <enable_liveliness_protection>true</enable_liveliness_protection>
+          <enable_read_access_control>true</enable_read_access_control>
+          <enable_write_access_control>true</enable_write_access_control>
+          <metadata_protection_kind>$streams</metadata_protection_kind>
+          <data_protection_kind>NONE</data_protection_kind>
+        </topic_rule>
+"
+done
+stream_rules=${stream_rules%$'\n'}
+
 # governance: no unauthenticated participant, join access control, every topic's access
 # controlled and protected
 cat >"$ca/governance.xml" <<EOF
@@ -100,6 +128,7 @@ cat >"$ca/governance.xml" <<EOF
       <liveliness_protection_kind>$protection</liveliness_protection_kind>
       <rtps_protection_kind>NONE</rtps_protection_kind>
       <topic_access_rules>
+$stream_rules
         <topic_rule>
           <topic_expression>*</topic_expression>
           <enable_discovery_protection>true</enable_discovery_protection>
@@ -107,7 +136,7 @@ cat >"$ca/governance.xml" <<EOF
           <enable_read_access_control>true</enable_read_access_control>
           <enable_write_access_control>true</enable_write_access_control>
           <metadata_protection_kind>$protection</metadata_protection_kind>
-          <data_protection_kind>$protection</data_protection_kind>
+          <data_protection_kind>NONE</data_protection_kind>
         </topic_rule>
       </topic_access_rules>
     </domain_rule>
@@ -160,4 +189,4 @@ EOF
   sign "$ca/$role.permissions.xml" "$dir/permissions.p7s"
   cp "$ca/identity_ca.pem" "$ca/permissions_ca.pem" "$tmp/governance.p7s" "$dir/"
 done
-echo "identities for prefix $prefix, domain $domain, protection $protection in $out: plant controller monitor (CA keys in $ca)"
+echo "identities for prefix $prefix, domain $domain, protection $protection, streams $streams in $out: plant controller monitor (CA keys in $ca)"
