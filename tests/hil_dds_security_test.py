@@ -14,6 +14,7 @@ import json
 import math
 import os
 import re
+import shutil
 import subprocess
 import sys
 import threading
@@ -151,10 +152,38 @@ def secure(ids, role):
     return ["--security", os.path.join(ids, role)]
 
 
+def security_config(ids, role):
+    """The shipped loopback configuration with a <Security> section for the identity
+    ids/role: the configuration's way to the same files."""
+    d = os.path.join(ids, role)
+    base = open(os.path.join(hil.SOURCE, "bridge", "dds", "cyclonedds-loopback.xml")).read()
+    lib = '<Library path="dds_security_{0}" initFunction="init_{1}" finalizeFunction="finalize_{1}"/>'
+    section = f"""<Security>
+      <Authentication>{lib.format("auth", "authentication")}
+        <IdentityCA>file:{d}/identity_ca.pem</IdentityCA>
+        <IdentityCertificate>file:{d}/cert.pem</IdentityCertificate>
+        <PrivateKey>file:{d}/key.pem</PrivateKey>
+      </Authentication>
+      <AccessControl>{lib.format("ac", "access_control")}
+        <PermissionsCA>file:{d}/permissions_ca.pem</PermissionsCA>
+        <Governance>file:{d}/governance.p7s</Governance>
+        <Permissions>file:{d}/permissions.p7s</Permissions>
+      </AccessControl>
+      <Cryptographic>{lib.format("crypto", "crypto")}</Cryptographic>
+    </Security>
+  </Domain>"""
+    expect(base.count("</Domain>") == 1, "the loopback configuration has one <Domain>")
+    file = path(role + ".xml")
+    open(file, "w").write(base.replace("</Domain>", section))
+    return file
+
+
 def identical_chains():
-    # the simulation's phases, events and outcome with security on; nothing refused
+    # the simulation's phases, events and outcome with security on (the plant's from a
+    # configuration's <Security> section, the controller's from --security); nothing refused
     ids = identities("ids")
-    rc, rp, m = session("grasp_cube.yaml", secure(ids, "plant"), secure(ids, "controller"))
+    rc, rp, m = session("grasp_cube.yaml", ["--dds-config", security_config(ids, "plant")],
+                        secure(ids, "controller"))
     untouched(rc, rp, m)
     expect(m["timing.round_trips"] > 0.5 * m["ticks"], "round trips measured on most ticks", rc)
     print(f"round trip with security: p50 {m['timing.round_trip_p50_us']:.0f} us")
@@ -304,6 +333,31 @@ def bad_security_files():
                "one line, before any DDS entity (no Cyclone message)", p)
         expect(not os.path.exists(path("out")) and not os.path.exists(path("plant.jsonl")),
                "no output folder, no plant log", p)
+    rejected_by_cyclone()
+
+
+def rejected_by_cyclone():
+    """Files of the right form that only Cyclone can judge: the participant is not created
+    (exit 1, Cyclone's reason on stderr), no session starts."""
+    ids, rogue = identities("ids2"), identities("rogue")
+    tampered = path("tampered")
+    shutil.copytree(os.path.join(ids, "plant"), tampered)
+    signed = open(os.path.join(tampered, "permissions.p7s")).read()
+    expect("dexphase/hand/hand_state" in signed, "the signed permissions hold the topic in clear")
+    open(os.path.join(tampered, "permissions.p7s"), "w").write(signed.replace("<publish><topics>",
+                                                                             "<publish><topics><topic>*</topic>", 1))
+    foreign = path("foreign")
+    shutil.copytree(os.path.join(ids, "controller"), foreign)
+    for f in ("cert.pem", "key.pem"):
+        shutil.copy(os.path.join(rogue, "controller", f), os.path.join(foreign, f))
+    for d, why in ((tampered, "permissions edited after signing"), (foreign, "a certificate of another identity CA")):
+        p = subprocess.run([hil.DEXPHASE, "plant", hil.scene("grasp_cube.yaml"), "--domain", str(hil.DOMAIN),
+                            "--security", d, "--max-duration", "5"], capture_output=True, text=True, timeout=60)
+        print(f"$ dexphase plant ... --security {d}  ({why}) -> exit {p.returncode}")
+        print("  " + p.stderr.strip().replace("\n", "\n  "))
+        expect(p.returncode == 1 and "dexphase plant: error: DDS: dds_create_participant" in p.stderr,
+               f"{why}: the participant is refused, exit 1", p)
+        expect("serving hand" not in p.stdout, f"{why}: no plant served", p)
 
 
 CASES = {
