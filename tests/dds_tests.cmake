@@ -26,6 +26,15 @@ endforeach()
 add_executable(dds_attacker support/dds_attacker.cpp)
 target_link_libraries(dds_attacker PRIVATE dexphase::bridge_dds)
 dexphase_target_options(dds_attacker)
+# the writing thread's allocations with security, against a hand side in another process
+# (domain 74: the file-checking case below creates no DDS entity)
+add_executable(dds_pong support/dds_pong.cpp)
+target_link_libraries(dds_pong PRIVATE dexphase::bridge_dds)
+dexphase_target_options(dds_pong)
+dexphase_add_test(hil_dds_security_alloc_test SOURCES hil_dds_security_alloc_test.cpp LIBS dexphase::bridge_dds
+                  TIMEOUT 180 LABEL hil)
+target_compile_definitions(hil_dds_security_alloc_test PRIVATE DEXPHASE_DDS_PONG="$<TARGET_FILE:dds_pong>")
+add_dependencies(hil_dds_security_alloc_test dds_pong)
 set(DEXPHASE_HIL_SECURITY_CASES identical_chains attack_unauthenticated attack_unpermitted attack_without_security
                                 bad_security_files)
 set(_domain 70)
