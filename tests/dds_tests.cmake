@@ -27,7 +27,7 @@ add_executable(dds_attacker support/dds_attacker.cpp)
 target_link_libraries(dds_attacker PRIVATE dexphase::bridge_dds)
 dexphase_target_options(dds_attacker)
 # the writing thread's allocations with security, against a hand side in another process
-# (domain 74: the file-checking case below creates no DDS entity)
+# (domain 74: the file-checking case below creates no DDS participant)
 add_executable(dds_pong support/dds_pong.cpp)
 target_link_libraries(dds_pong PRIVATE dexphase::bridge_dds)
 dexphase_target_options(dds_pong)
