@@ -313,7 +313,7 @@ def bad_security_files():
           os.path.join(ids, "controller")], {},
          os.path.join(ids, "controller", "cert.pem") + ": error: --security: cannot read"),
         (["monitor", "--domain", str(hil.DOMAIN), "--security", os.path.join(ids, "monitor")], {},
-         os.path.join(ids, "monitor", "governance.p7s") + ": error: --security: no \"pkcs7-signature\" in it; "
+         os.path.join(ids, "monitor", "governance.p7s") + ": error: --security: no \"pkcs7\" in it; "
          "expected the domain's governance document, S/MIME signed by the permissions CA"),
         (["run", scene_file, "--backend", "dds", "--domain", str(hil.DOMAIN), "--out", path("out")],
          {"DEXPHASE_DDS_SECURITY": path("nowhere")},

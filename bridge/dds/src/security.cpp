@@ -38,7 +38,9 @@ namespace {
 const char* marker(const std::string& name) {
   if (name == "key.pem") return "PRIVATE KEY-----";
   if (name.size() > 4 && name.compare(name.size() - 4, 4, ".pem") == 0) return "-----BEGIN CERTIFICATE-----";
-  return "pkcs7-signature";  // S/MIME: multipart/signed with an application/(x-)pkcs7-signature part
+  // S/MIME, clear-signed (multipart/signed, an application/(x-)pkcs7-signature part: what
+  // `openssl smime -sign` writes) or opaque (application/(x-)pkcs7-mime)
+  return "pkcs7";
 }
 
 }  // namespace
