@@ -16,6 +16,12 @@ class DdsTransport : public HilTransport {
   std::string backend() const override { return "dds"; }
 
   hil::ControllerLink* open(const HilSession& s, int& exit_code) override {
+    const std::string problem = dds_security_problem(s.args.dds);
+    if (!problem.empty()) {
+      std::cerr << problem << "\n";
+      exit_code = kExitBadInput;
+      return nullptr;
+    }
     const bridge::dds::DdsOptions dds = dds_options(s.args.dds);
     domain_ = s.args.dds.domain;
     try {
@@ -34,6 +40,7 @@ class DdsTransport : public HilTransport {
   void add_metrics(std::vector<std::pair<std::string, double>>& m) const override {
     m.push_back({"dds.deadline_misses", static_cast<double>(hand_->deadline_misses())});
     m.push_back({"dds.bad_samples", static_cast<double>(hand_->bad_samples())});
+    m.push_back({"dds.foreign_states", static_cast<double>(hand_->foreign_states())});
   }
 
  private:

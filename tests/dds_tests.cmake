@@ -18,3 +18,40 @@ foreach(case IN LISTS DEXPHASE_HIL_CASES)
   set_tests_properties(hil_dds_test.${case} PROPERTIES TIMEOUT 180 LABELS hil)
   math(EXPR _domain "${_domain} + 1")
 endforeach()
+# one owner per session (docs/hil.md, "Safety and security"), domains from 80
+set(_domain 80)
+foreach(case IN ITEMS second_controller two_plants late_plant)
+  add_test(NAME hil_dds_test.${case}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hil_dds_test.py $<TARGET_FILE:dexphase>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hil_dds_test ${case} ${_domain})
+  set_tests_properties(hil_dds_test.${case} PROPERTIES TIMEOUT 180 LABELS hil)
+  math(EXPR _domain "${_domain} + 1")
+endforeach()
+
+# DDS Security between real processes (docs/hil.md, "Deployment with DDS Security"): the
+# identities come from scripts/make-lab-identities.sh at run time; an intruder program of
+# its own (plain Cyclone, not the bridge) writes the command topic with and without
+# credentials. Domains 70-74.
+add_executable(dds_attacker support/dds_attacker.cpp)
+target_link_libraries(dds_attacker PRIVATE dexphase::bridge_dds)
+dexphase_target_options(dds_attacker)
+# the writing thread's allocations with security, against a hand side in another process
+# (domain 74: the file-checking case below creates no DDS participant)
+add_executable(dds_pong support/dds_pong.cpp)
+target_link_libraries(dds_pong PRIVATE dexphase::bridge_dds)
+dexphase_target_options(dds_pong)
+dexphase_add_test(hil_dds_security_alloc_test SOURCES hil_dds_security_alloc_test.cpp LIBS dexphase::bridge_dds
+                  TIMEOUT 180 LABEL hil)
+target_compile_definitions(hil_dds_security_alloc_test PRIVATE DEXPHASE_DDS_PONG="$<TARGET_FILE:dds_pong>")
+add_dependencies(hil_dds_security_alloc_test dds_pong)
+set(DEXPHASE_HIL_SECURITY_CASES identical_chains attack_unauthenticated attack_unpermitted attack_without_security
+                                bad_security_files)
+set(_domain 70)
+foreach(case IN LISTS DEXPHASE_HIL_SECURITY_CASES)
+  add_test(NAME hil_dds_security_test.${case}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hil_dds_security_test.py $<TARGET_FILE:dexphase>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hil_dds_security_test ${case} ${_domain}
+                   $<TARGET_FILE:dds_attacker>)
+  set_tests_properties(hil_dds_security_test.${case} PROPERTIES TIMEOUT 240 LABELS hil)
+  math(EXPR _domain "${_domain} + 1")
+endforeach()

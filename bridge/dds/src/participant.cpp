@@ -12,6 +12,7 @@
 
 #include "dexphase/bridge/dds/stream_type.hpp"
 #include "dexphase_hand.h"
+#include "security.hpp"
 
 namespace dexphase::bridge::dds::detail {
 
@@ -36,11 +37,23 @@ Participant::Participant(const DdsOptions& options) : options_(options) {
   // inherit the scheduling of the thread that starts it. With a priority, that thread is a
   // helper running SCHED_FIFO one step below the real-time loop.
   priority_ = effective_thread_priority(options);
+  // DDS Security: the identity's files as participant QoS properties, checked before any
+  // entity exists (the domain's configuration, shipped or the user's, may have none)
+  dds_qos_t* qos = nullptr;
+  if (!options.security_dir.empty()) {
+    qos = dds_create_qos();
+    try {
+      set_security(qos, options);
+    } catch (...) {
+      dds_delete_qos(qos);
+      throw;
+    }
+  }
   dds_entity_t domain_rc = 0;
   auto start = [&] {
     if (!config.empty()) domain_rc = dds_create_domain(static_cast<dds_domainid_t>(options.domain), config.c_str());
     if (domain_rc >= 0 || domain_rc == DDS_RETCODE_PRECONDITION_NOT_MET)
-      participant_ = dds_create_participant(static_cast<dds_domainid_t>(options.domain), nullptr, nullptr);
+      participant_ = dds_create_participant(static_cast<dds_domainid_t>(options.domain), qos, nullptr);
   };
   if (priority_ > 0) {
     std::thread helper([&] {
@@ -53,8 +66,12 @@ Participant::Participant(const DdsOptions& options) : options_(options) {
   } else {
     start();
   }
+  if (qos) dds_delete_qos(qos);
   if (domain_rc < 0 && domain_rc != DDS_RETCODE_PRECONDITION_NOT_MET) check(domain_rc, "dds_create_domain");
   check(participant_, "dds_create_participant");
+  // with security from either place (the QoS or the configuration's <Security>) Cyclone's
+  // threads must end before OpenSSL's exit handler runs
+  delete_dds_at_exit();
   const std::string p = options.prefix + "/";
   // the streams: pooled serdata, written from the tick thread without allocating
   topics_.state = create_stream_topic(participant_, StreamKind::kState, (p + "hand_state").c_str());
@@ -85,10 +102,22 @@ dds_qos_t* Participant::stream_qos(bool writer) const {
   return q;
 }
 
-dds_qos_t* Participant::hello_qos() const {
+std::uint64_t writer_participant(dds_entity_t reader, dds_instance_handle_t publication) {
+  dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(reader, publication);
+  if (!ep) return 0;
+  std::uint64_t h = 1469598103934665603ull;
+  for (unsigned char b : ep->participant_key.v) {
+    h ^= b;
+    h *= 1099511628211ull;
+  }
+  dds_builtintopic_free_endpoint(ep);
+  return h == 0 ? 1 : h;
+}
+
+dds_qos_t* Participant::hello_qos(bool writer) const {
   dds_qos_t* q = dds_create_qos();
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, writer ? 1 : 16);
   dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
   return q;
 }
@@ -154,7 +183,10 @@ void on_heartbeat(dds_entity_t rd, void* arg) {
   void* buf[1] = {&h};
   dds_sample_info_t info;
   while (dds_take(rd, buf, &info, 1, 1) > 0)
-    if (info.valid_data && h.role == hb->peer_role) hb->stale.store(false, std::memory_order_release);
+    if (info.valid_data && h.role == hb->peer_role) {
+      hb->stale.store(false, std::memory_order_release);
+      hb->commands_refused.store(h.commands_refused, std::memory_order_relaxed);
+    }
 }
 
 void on_heartbeat_deadline(dds_entity_t, const dds_requested_deadline_missed_status_t, void* arg) {
