@@ -715,6 +715,51 @@ TEST(CanSession, WaitPeerHelloReturnsEachNewOfferOnce) {
   EXPECT_EQ(third->nonce, 0x9999aaaabbbbccccull);
 }
 
+// Two hand sides on one bus (two plant processes on vcan0, each its own nonce): their
+// HELLOs on 0x082 reach the controller as two offers and the session refuses both, naming
+// both (hil::ControllerSession), each by its nonce; the controller never activates.
+TEST(CanSession, TwoHandSidesOnOneBusAreBothRefused) {
+  REQUIRE_UML();
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml");
+  control::SensorLayout layout;
+  {
+    sim::World w(scene.spec, *scene.hand);
+    layout = w.layout();
+  }
+  PlantTweaks t;
+  t.key = true;
+  t.max_duration_s = 20;
+  const pid_t p1 = start_plant(scene, fd_iface(), true, t), p2 = start_plant(scene, fd_iface(), true, t);
+  CanOptions o;
+  o.socket.iface = fd_iface();
+  o.socket.fd = true;
+  o.liveliness_timeout = 2 * kStateTimeout;
+  o.key = test_key();
+  CanHand hand(*scene.hand, layout, kTestRateHz, o);
+  control::Executive exec(scene.spec.task, *scene.hand, layout);
+  hil::ControllerOptions co;
+  co.duration_s = scene.spec.duration_s;
+  co.state_timeout = kStateTimeout;
+  co.handshake_timeout = 10s;
+  co.second_plant_window = 1500ms;  // both plants' HELLOs repeat at 2 Hz
+  hil::Hello mine = hil::make_hello(hil::Role::kController, "controller (test)", *scene.hand, layout, kTestRateHz);
+  hil::ControllerSession session(hand, exec, mine, co, nullptr);
+  const hil::ControllerResult r = session.run(nullptr);
+  ::kill(p1, SIGKILL);
+  ::kill(p2, SIGKILL);
+  ::waitpid(p1, nullptr, 0);
+  ::waitpid(p2, nullptr, 0);
+  std::printf("two hand sides: %s: %s\n", hil::to_string(r.end), r.reason.c_str());
+  EXPECT_EQ(r.end, hil::SessionEnd::kRefused) << r.reason;
+  EXPECT_NE(r.reason.find("two hand sides answered"), std::string::npos) << r.reason;
+  // each named by its nonce (two different ones)
+  const std::size_t a = r.reason.find("(nonce "), b = r.reason.find("(nonce ", a + 1);
+  ASSERT_NE(a, std::string::npos) << r.reason;
+  ASSERT_NE(b, std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.substr(a, 24), r.reason.substr(b, 24)) << r.reason;
+  EXPECT_EQ(r.ticks, 0u);
+}
+
 // CanPlantLink::poll_peer_hello: a controller Hello once per new session id, nonce or peer
 // nonce; repeats are not handed out again; both nonces arrive in full.
 TEST(CanSession, PollPeerHelloDeliversEachNewControllerHello) {

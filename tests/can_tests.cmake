@@ -31,7 +31,7 @@ foreach(case IN ITEMS IdenticalChainsOverCanFdAndCandumpDecodes ClassicAtTheBudg
                       CanCli.EverySessionStartsFromTheInitialState CanAuthSession.ForgedStopChangesNothing
                       CanAuthSession.ReplayedCommandIsRefused CanAuthSession.RandomCommandFloodChangesNothing
                       WaitPeerHelloReturnsEachNewOfferOnce PollPeerHelloDeliversEachNewControllerHello
-                      CanAuthSession.AuthenticatedLoopsAllocateNothing)
+                      CanAuthSession.AuthenticatedLoopsAllocateNothing TwoHandSidesOnOneBusAreBothRefused)
   if(NOT case MATCHES "\\.")
     set(case CanSession.${case})
   endif()
