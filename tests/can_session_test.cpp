@@ -165,6 +165,7 @@ pid_t start_plant(const control::LoadedScene& scene, const std::string& iface, b
                                     << st.auth.replay << "\nmissing " << st.auth.missing << "\nframes_late "
                                     << st.frames_late << "\nrejects " << st.rejects << "\napplied "
                                     << pr.commands.applied() << "\ncommands_refused " << pr.commands.refused()
+                                    << "\nwrong_sender " << pr.commands.refused(control::CommandRefusal::kWrongSender)
                                     << "\nsessions " << pr.sessions << "\n";
   } catch (const std::exception& e) {
     std::fprintf(stderr, "plant: %s\n", e.what());
@@ -826,7 +827,9 @@ PlantCounts expect_clean_session(const SessionRun& r) {
   EXPECT_EQ(r.plant_exit, 0);
   const PlantCounts pc = read_plant_counts();
   EXPECT_EQ(pc["sessions"], 1u);
-  EXPECT_EQ(pc["commands_refused"], 0u) << "the hand applied every command it took";
+  // the hand applied every command it took: the only refusals are the frames the link kept
+  // from it (wrong_sender, counted by the tests)
+  EXPECT_EQ(pc["commands_refused"], pc["wrong_sender"]) << "the hand applied every command it took";
   EXPECT_GT(pc["applied"], 100u);
   EXPECT_EQ(r.hand->stats().auth.refused(), 0u) << r.hand->stats().describe();
   std::printf("plant: auth ok %llu, bad MAC %llu, replay %llu, missing %llu, commands applied %llu\n",
@@ -865,6 +868,7 @@ TEST(CanAuthSession, ForgedStopChangesNothing) {
     EXPECT_EQ(s.write_many(f, 2), 2);
   });
   const PlantCounts pc = expect_clean_session(r);
+  EXPECT_EQ(pc["wrong_sender"], 0u) << "no command frame was forged";
   EXPECT_EQ(pc["missing"], 1u) << "the stop without a companion";
   EXPECT_EQ(pc["bad_mac"], 1u) << "the stop with a guessed MAC";
   EXPECT_EQ(pc["replay"], 0u);
@@ -902,6 +906,7 @@ TEST(CanAuthSession, ReplayedCommandIsRefused) {
   ASSERT_TRUE(captured) << "no command frame seen on the bus";
   const PlantCounts pc = expect_clean_session(r);
   EXPECT_EQ(pc["replay"], 3u);
+  EXPECT_EQ(pc["wrong_sender"], 3u) << "the plant's own count: commands kept from the hand";
   EXPECT_EQ(pc["bad_mac"], 0u);
   EXPECT_EQ(pc["missing"], 0u);
   EXPECT_EQ(pc["frames_late"], 0u) << "a replay never reaches the sequence check";
@@ -939,6 +944,7 @@ TEST(CanAuthSession, RandomCommandFloodChangesNothing) {
   EXPECT_EQ(sent, kFlood);
   const PlantCounts pc = expect_clean_session(r);
   EXPECT_EQ(pc["bad_mac"], static_cast<std::uint64_t>(kFlood));
+  EXPECT_EQ(pc["wrong_sender"], static_cast<std::uint64_t>(kFlood)) << "the plant's own count";
   EXPECT_EQ(pc["replay"], 0u);
   EXPECT_EQ(pc["missing"], 0u);
 }

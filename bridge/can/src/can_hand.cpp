@@ -670,7 +670,10 @@ void CanPlantLink::on_command(const canfd_frame& f, nanoseconds now) {
       return;
     }
     stats_.auth.count(v);
-    if (v != AuthVerdict::kOk) return;
+    if (v != AuthVerdict::kOk) {
+      ++commands_refused_;
+      return;
+    }
   }
   controller_heard_ = now;
   const auto n = static_cast<std::size_t>(fid.node);

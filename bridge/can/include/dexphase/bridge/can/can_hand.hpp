@@ -199,6 +199,10 @@ class CanPlantLink : public hil::PlantLink {
   bool take_command(control::HandCommand& out) override;
   // CAN command frames carry no session id: the commands are the accepted session's
   CommandOrigin command_origin() const override { return {accepted_, -1}; }
+  // With a key on CAN FD: the command frames refused by authentication (bad MAC, replay,
+  // missing MAC): not the session's controller's commands (the plant counts them as
+  // wrong_sender). 0 on classic CAN (no MAC there) and without a key.
+  std::uint64_t commands_from_others() const override { return commands_refused_; }
   void publish_state(const control::SensorFrame& frame, std::uint64_t echoed_command_sequence,
                      control::HandState state) override;
   bool peer_alive() const override;
@@ -233,6 +237,7 @@ class CanPlantLink : public hil::PlantLink {
   bool peer_hello_new_ = false;
   std::unique_ptr<Authenticator> auth_;
   PendingAuth pending_session_;
+  std::uint64_t commands_refused_ = 0;  // command frames refused by authentication
   std::optional<SessionMsg> message_;  // the newest session message not handed out
   std::uint64_t accepted_ = 0;         // session id (low 32 bits) accepted last, to answer repeats
   std::uint64_t stopped_ = 0;
