@@ -234,8 +234,11 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
           state = control::HandState::kActive;
           if (options_.pause_until_first_command) world_running = false;
           fallback = false;
-          cmd_wd.arm(woke);
-          last_cmd_at = woke;
+          // from now: a simulated plant's world rebuild (on_activate) may have taken longer
+          // than the command timeout
+          const nanoseconds activated_at = monotonic_now();
+          cmd_wd.arm(activated_at);
+          last_cmd_at = activated_at;
           ++res.sessions;
           link_.send({SessionMessage::Kind::kAccept, Role::kPlant, active, ""});
           if (log_) log_->session(t, "active", "the controller activated the hand");
