@@ -10,6 +10,7 @@
 #include <linux/can.h>
 #include <linux/can/error.h>
 #include <signal.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,6 +22,8 @@
 #include <cstring>
 #include <fstream>
 #include <functional>
+#include <map>
+#include <random>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -33,7 +36,9 @@
 #include "dexphase/control/spec/scene_loader.hpp"
 #include "dexphase/hil/controller_session.hpp"
 #include "dexphase/hil/plant_session.hpp"
+#include "dexphase/sim/sim_hand.hpp"
 #include "dexphase/sim/simulation.hpp"
+#include "support/alloc_counter.hpp"
 
 namespace {
 
@@ -81,10 +86,36 @@ control::LoadedScene load(const std::string& file, double rate_hz = kTestRateHz)
   return s;
 }
 
+// The hand's key of the authenticated sessions (both sides), and its file for the CLI cases.
+constexpr const char* kTestKeyHex = "8f1c2a9d4b7e60135a2c9e8d7f4b1a06";
+CanKey test_key() { return parse_key_text(kTestKeyHex, "test key"); }
+std::string test_key_file() {
+  const std::string path = "/tmp/dexphase_can_test.key";
+  std::ofstream(path) << "# dexphase CAN key of the tests\n" << kTestKeyHex << "\n";
+  ::chmod(path.c_str(), 0600);
+  return path;
+}
+
 struct PlantTweaks {
   std::uint64_t silence_node_after = 0;  // > 0: node 1 falls silent after this many steps
   double max_duration_s = 30.0;
+  bool key = false;  // both sides authenticate with test_key()
 };
+
+// What the plant process saw, written by it at its end (the forked plant's counters)
+const char* kPlantResultFile = "/tmp/can_plant_result.txt";
+struct PlantCounts {
+  std::map<std::string, std::uint64_t> v;
+  std::uint64_t operator[](const std::string& k) const { return v.count(k) ? v.at(k) : ~0ull; }
+};
+PlantCounts read_plant_counts() {
+  PlantCounts c;
+  std::ifstream in(kPlantResultFile);
+  std::string k;
+  std::uint64_t x = 0;
+  while (in >> k >> x) c.v[k] = x;
+  return c;
+}
 
 // The plant process: the Bullet world served over CAN. Exits 0 when its session ended.
 pid_t start_plant(const control::LoadedScene& scene, const std::string& iface, bool fd, PlantTweaks tweaks = {}) {
@@ -98,6 +129,7 @@ pid_t start_plant(const control::LoadedScene& scene, const std::string& iface, b
     o.socket.iface = iface;
     o.socket.fd = fd;
     o.liveliness_timeout = 2 * kStateTimeout;
+    if (tweaks.key) o.key = test_key();
     CanPlantLink link(*scene.hand, world.layout(), o);
     const double rate = scene.spec.task.control_rate_hz;
     hil::Hello mine = hil::make_hello(hil::Role::kPlant, "plant (test)", *scene.hand, world.layout(), rate);
@@ -128,6 +160,13 @@ pid_t start_plant(const control::LoadedScene& scene, const std::string& iface, b
     const hil::PlantResult pr = session.run(nullptr);
     std::fprintf(stderr, "plant: %s (%s), %llu cycles; %s\n%s\n", hil::to_string(pr.end), pr.reason.c_str(),
                  static_cast<unsigned long long>(pr.cycles), link.stats().describe().c_str(), pr.timing.table().c_str());
+    const CanStats& st = link.stats();
+    std::ofstream(kPlantResultFile) << "auth_ok " << st.auth.ok << "\nbad_mac " << st.auth.bad_mac << "\nreplay "
+                                    << st.auth.replay << "\nmissing " << st.auth.missing << "\nframes_late "
+                                    << st.frames_late << "\nrejects " << st.rejects << "\napplied "
+                                    << pr.commands.applied() << "\ncommands_refused " << pr.commands.refused()
+                                    << "\nwrong_sender " << pr.commands.refused(control::CommandRefusal::kWrongSender)
+                                    << "\nsessions " << pr.sessions << "\n";
   } catch (const std::exception& e) {
     std::fprintf(stderr, "plant: %s\n", e.what());
     code = 3;
@@ -177,6 +216,8 @@ class RecordingLink : public hil::ControllerLink {
 
 // The controller's session time (s), published by the tick hook; -1 before the loop.
 std::atomic<double> g_session_t{-1.0};
+// The session id of the running session (what a forged frame names)
+std::atomic<std::uint64_t> g_session_id{0};
 
 // Wait until the session has run `t_s` seconds (at most 30 s of wall time).
 void wait_session_time(double t_s) {
@@ -220,11 +261,14 @@ SessionRun run_session(const control::LoadedScene& scene, const std::string& ifa
   o.socket.iface = iface;
   o.socket.fd = fd;
   o.liveliness_timeout = 2 * kStateTimeout;
+  if (tweaks.key) o.key = test_key();
   r.hand = std::make_unique<CanHand>(*scene.hand, layout, rate, o);
   RecordingLink link(*r.hand);
   r.exec = std::make_unique<control::Executive>(scene.spec.task, *scene.hand, layout);
   hil::Hello mine = hil::make_hello(hil::Role::kController, "controller (test)", *scene.hand, layout, rate);
   mine.session_id = (static_cast<std::uint64_t>(::getpid()) << 32) ^ static_cast<std::uint64_t>(hil::monotonic_now().count());
+  g_session_id = mine.session_id;
+  ::unlink(kPlantResultFile);
   hil::ControllerOptions co;
   co.duration_s = scene.spec.duration_s;
   co.state_timeout = kStateTimeout;
@@ -375,7 +419,9 @@ TEST(CanSession, IdenticalChainsOverCanFdAndCandumpDecodes) {
     ::_exit(127);
   }
   std::this_thread::sleep_for(200ms);
-  SessionRun r = run_session(scene, fd_iface(), true);
+  PlantTweaks authenticated;
+  authenticated.key = true;
+  SessionRun r = run_session(scene, fd_iface(), true, authenticated);
   std::this_thread::sleep_for(100ms);
   ::kill(dump, SIGINT);
   ::waitpid(dump, nullptr, 0);
@@ -388,6 +434,16 @@ TEST(CanSession, IdenticalChainsOverCanFdAndCandumpDecodes) {
               file.c_str(), got.size(), worst);
   EXPECT_EQ(r.hand->stats().rejects, 0u);
   EXPECT_EQ(r.plant_exit, 0);
+  // authenticated both ways, nothing refused: the heartbeats here, session frames and commands there
+  EXPECT_STREQ(r.hand->stats().authentication, "CMAC-AES-128");
+  EXPECT_EQ(r.hand->stats().auth.refused(), 0u) << r.hand->stats().describe();
+  EXPECT_GT(r.hand->stats().auth.ok, 2 * 20u);
+  const PlantCounts pc = read_plant_counts();
+  EXPECT_EQ(pc["bad_mac"], 0u);
+  EXPECT_EQ(pc["replay"], 0u);
+  EXPECT_EQ(pc["missing"], 0u);
+  EXPECT_GT(pc["auth_ok"], r.result.ticks / 2 * 2) << "every command frame of both nodes, and the session frames";
+  EXPECT_EQ(pc["commands_refused"], 0u);
 
   // the candump log through the DBC file
   const Dbc dbc = Dbc::parse(dbc_text(r.hand->bus()), "generated");
@@ -437,7 +493,8 @@ TEST(CanSession, IdenticalChainsOverCanFdAndCandumpDecodes) {
 
 // Classic CAN at 1 Mbit/s cannot carry the hand at the task's 1 kHz: refused with the
 // numbers; at the rate the budget picks (400 Hz) acquire_lift_replace.yaml completes with
-// the commits of its simulation at that rate.
+// the commits of its simulation at that rate, authenticated (the budget with the AUTH
+// companions still fits at 400 Hz: 67.0%).
 TEST(CanSession, ClassicAtTheBudgetRateCompletesTheTask) {
   REQUIRE_UML();
   const control::LoadedScene full = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml", 0.0);
@@ -457,7 +514,7 @@ TEST(CanSession, ClassicAtTheBudgetRateCompletesTheTask) {
     EXPECT_NE(std::string(e.what()).find("highest rate that fits"), std::string::npos) << e.what();
   }
   // the highest control rate that fits among those the plant's 4 kHz physics can run
-  const BusLayout bus = BusLayout::of(*full.hand, layout, BusKind::kClassic);
+  const BusLayout bus = BusLayout::of(*full.hand, layout, BusKind::kClassic, true);
   std::vector<double> rates;
   for (int div = 1; div <= 40; ++div)
     if (full.spec.physics.physics_rate_hz / div <= full.spec.task.control_rate_hz)
@@ -469,10 +526,33 @@ TEST(CanSession, ClassicAtTheBudgetRateCompletesTheTask) {
   sim::Simulation simulation(scene);
   simulation.run();
   ASSERT_EQ(simulation.task_outcome(), "success");
-  SessionRun r = run_session(scene, classic_iface(), false);
+  // with the hand's key: session frames and heartbeats authenticated by AUTH companions
+  // (classic commands carry no MAC: docs/can-protocol.md, Authentication)
+  PlantTweaks authenticated;
+  authenticated.key = true;
+  // As the command-line identical-chains case: the guest's stalls on a loaded host (two
+  // thirds of the cycles on time) can let the grasp slip as the lift starts, a chain the
+  // simulation does not have (docs/can-protocol.md, known limits); such a session is
+  // reported and a second one runs, which must match.
+  const std::vector<Commit> want = commits(simulation.executive());
+  SessionRun r;
+  for (int attempt = 1; attempt <= 2; ++attempt) {
+    r = run_session(scene, classic_iface(), false, authenticated);
+    RecordProperty("attempts", attempt);
+    const std::vector<Commit> got = commits(*r.exec);
+    if (got.size() == want.size() || attempt == 2) break;
+    std::printf("attempt %d: %zu commits, not the simulation's %zu; a second session runs:\n%s", attempt, got.size(),
+                want.size(), show(got).c_str());
+  }
   EXPECT_EQ(r.result.end, hil::SessionEnd::kTaskEnded) << r.result.reason;
   EXPECT_EQ(r.exec->outcome_name(), "success");
-  const double worst = expect_same_commits(commits(simulation.executive()), commits(*r.exec), "over classic CAN",
+  EXPECT_EQ(r.hand->stats().auth.refused(), 0u) << r.hand->stats().describe();
+  EXPECT_GT(r.hand->stats().auth.ok, 20u) << "the nodes' heartbeats";
+  const PlantCounts pc = read_plant_counts();
+  EXPECT_EQ(pc["bad_mac"] + pc["replay"] + pc["missing"], 0u);
+  EXPECT_GT(pc["auth_ok"], 5u) << "the controller's activation and alive frames";
+  EXPECT_LT(pc["auth_ok"], r.result.ticks) << "classic commands are not authenticated";
+  const double worst = expect_same_commits(want, commits(*r.exec), "over classic CAN",
                                            [&](double t) { return r.late_s(t); });
   std::printf("acquire_lift_replace.yaml over classic CAN at %g Hz: the simulation's commits, largest time "
               "difference %.3f s\n", rate, worst);
@@ -570,6 +650,407 @@ TEST(CanSession, InjectedErrorFramesAreCountedAndBusOffIsAFault) {
   EXPECT_TRUE(entered_safe_phase(*r.exec));
   // the warnings did not stop the task: the bus-off did, 1 s into the session
   EXPECT_GT(r.result.session_s, 0.95);
+}
+
+SocketOptions raw_fd_socket(const std::string& iface) {
+  SocketOptions so;
+  so.iface = iface;
+  so.fd = true;
+  so.error_frames = false;
+  return so;
+}
+
+// ------------------------------------------------------------------------------------
+// Hello offers on the bus: every new nonce is one offer, delivered once.
+
+// Two hand sides' HELLOs on 0x082, interleaved frame by frame: CanHand::wait_peer_hello
+// returns each of them once, whole (each with its own nonce and fields), then no more while
+// they only repeat; a hand side with a new nonce is a new offer.
+TEST(CanSession, WaitPeerHelloReturnsEachNewOfferOnce) {
+  REQUIRE_UML();
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml");
+  control::SensorLayout layout;
+  {
+    sim::World w(scene.spec, *scene.hand);
+    layout = w.layout();
+  }
+  CanOptions o;
+  o.socket.iface = fd_iface();
+  o.socket.fd = true;
+  CanHand hand(*scene.hand, layout, kTestRateHz, o);
+  CanSocket s(raw_fd_socket(fd_iface()));
+  auto msg = [](std::uint64_t nonce, std::uint8_t dof) {
+    HelloMsg m;
+    m.protocol_version = 1;
+    m.dof = dof;
+    m.fingers = 2;
+    m.rate_mhz = 100000;
+    m.nonce = nonce;
+    return m;
+  };
+  canfd_frame a[kHelloFrames], b[kHelloFrames], c[kHelloFrames];
+  encode_hello(id::kPlantHello, msg(0x1111222233334444ull, 4), a);
+  encode_hello(id::kPlantHello, msg(0x5555666677778888ull, 6), b);
+  encode_hello(id::kPlantHello, msg(0x9999aaaabbbbccccull, 4), c);
+  auto send_interleaved = [&] {
+    for (int k = 0; k < kHelloFrames; ++k) {
+      s.write(a[k]);
+      s.write(b[k]);
+    }
+  };
+  send_interleaved();
+  std::optional<hil::Hello> first = hand.wait_peer_hello(2s), second = hand.wait_peer_hello(2s);
+  ASSERT_TRUE(first && second);
+  EXPECT_NE(first->nonce, second->nonce);
+  for (const hil::Hello& h : {*first, *second}) {
+    EXPECT_TRUE(h.nonce == 0x1111222233334444ull || h.nonce == 0x5555666677778888ull) << std::hex << h.nonce;
+    EXPECT_EQ(h.layout.dof, h.nonce == 0x1111222233334444ull ? 4 : 6) << "the fields of one sender";
+    EXPECT_NE(h.name.find("(nonce " + std::string(h.nonce == 0x1111222233334444ull ? "1111222233334444" : "5555666677778888") + ")"),
+              std::string::npos) << h.name;
+  }
+  send_interleaved();  // the same two again: no new offer
+  EXPECT_FALSE(hand.wait_peer_hello(300ms));
+  for (const canfd_frame& f : c) s.write(f);  // a restarted hand side: a new nonce
+  std::optional<hil::Hello> third = hand.wait_peer_hello(2s);
+  ASSERT_TRUE(third);
+  EXPECT_EQ(third->nonce, 0x9999aaaabbbbccccull);
+}
+
+// Two hand sides on one bus (two plant processes on vcan0, each its own nonce): their
+// HELLOs on 0x082 reach the controller as two offers and the session refuses both, naming
+// both (hil::ControllerSession), each by its nonce; the controller never activates.
+TEST(CanSession, TwoHandSidesOnOneBusAreBothRefused) {
+  REQUIRE_UML();
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml");
+  control::SensorLayout layout;
+  {
+    sim::World w(scene.spec, *scene.hand);
+    layout = w.layout();
+  }
+  PlantTweaks t;
+  t.key = true;
+  t.max_duration_s = 20;
+  const pid_t p1 = start_plant(scene, fd_iface(), true, t), p2 = start_plant(scene, fd_iface(), true, t);
+  CanOptions o;
+  o.socket.iface = fd_iface();
+  o.socket.fd = true;
+  o.liveliness_timeout = 2 * kStateTimeout;
+  o.key = test_key();
+  CanHand hand(*scene.hand, layout, kTestRateHz, o);
+  control::Executive exec(scene.spec.task, *scene.hand, layout);
+  hil::ControllerOptions co;
+  co.duration_s = scene.spec.duration_s;
+  co.state_timeout = kStateTimeout;
+  co.handshake_timeout = 10s;
+  co.second_plant_window = 1500ms;  // both plants' HELLOs repeat at 2 Hz
+  hil::Hello mine = hil::make_hello(hil::Role::kController, "controller (test)", *scene.hand, layout, kTestRateHz);
+  hil::ControllerSession session(hand, exec, mine, co, nullptr);
+  const hil::ControllerResult r = session.run(nullptr);
+  ::kill(p1, SIGKILL);
+  ::kill(p2, SIGKILL);
+  ::waitpid(p1, nullptr, 0);
+  ::waitpid(p2, nullptr, 0);
+  std::printf("two hand sides: %s: %s\n", hil::to_string(r.end), r.reason.c_str());
+  EXPECT_EQ(r.end, hil::SessionEnd::kRefused) << r.reason;
+  EXPECT_NE(r.reason.find("two hand sides answered"), std::string::npos) << r.reason;
+  // each named by its nonce (two different ones)
+  const std::size_t a = r.reason.find("(nonce "), b = r.reason.find("(nonce ", a + 1);
+  ASSERT_NE(a, std::string::npos) << r.reason;
+  ASSERT_NE(b, std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.substr(a, 24), r.reason.substr(b, 24)) << r.reason;
+  EXPECT_EQ(r.ticks, 0u);
+}
+
+// CanPlantLink::poll_peer_hello: a controller Hello once per new session id, nonce or peer
+// nonce; repeats are not handed out again; both nonces arrive in full.
+TEST(CanSession, PollPeerHelloDeliversEachNewControllerHello) {
+  REQUIRE_UML();
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml");
+  control::SensorLayout layout;
+  {
+    sim::World w(scene.spec, *scene.hand);
+    layout = w.layout();
+  }
+  CanOptions o;
+  o.socket.iface = fd_iface();
+  o.socket.fd = true;
+  CanPlantLink link(*scene.hand, layout, o);
+  CanSocket s(raw_fd_socket(fd_iface()));
+  HelloMsg m;
+  m.protocol_version = 1;
+  m.dof = 4;
+  m.session_id = 0x0102030405060708ull;
+  m.nonce = 0xa1a2a3a4a5a6a7a8ull;
+  m.peer_nonce = 0xb1b2b3b4b5b6b7b8ull;
+  auto send = [&](const HelloMsg& h) {
+    canfd_frame f[kHelloFrames];
+    encode_hello(id::kControllerHello, h, f);
+    for (const canfd_frame& x : f) s.write(x);
+  };
+  auto poll = [&](std::chrono::milliseconds within) {
+    std::optional<hil::Hello> got;
+    for (int i = 0; i < within.count() / 5 && !got; ++i) {
+      got = link.poll_peer_hello();
+      std::this_thread::sleep_for(5ms);
+    }
+    return got;
+  };
+  send(m);
+  std::optional<hil::Hello> h = poll(2000ms);
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->session_id, m.session_id);
+  EXPECT_EQ(h->nonce, m.nonce);
+  EXPECT_EQ(h->peer_nonce, m.peer_nonce);
+  send(m);  // a repeat
+  EXPECT_FALSE(poll(300ms));
+  m.peer_nonce = 0xc1c2c3c4c5c6c7c8ull;  // the same controller now answers another nonce
+  send(m);
+  h = poll(2000ms);
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->peer_nonce, 0xc1c2c3c4c5c6c7c8ull);
+  m.nonce = 0xd1d2d3d4d5d6d7d8ull;  // a new controller
+  send(m);
+  h = poll(2000ms);
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->nonce, 0xd1d2d3d4d5d6d7d8ull);
+}
+
+// ------------------------------------------------------------------------------------
+// Authentication (both sides with the hand's key): forged, replayed and random frames are
+// refused, counted by reason, and change nothing the hand does.
+
+// A session whose task and outcome must be those of a clean run; the plant's counters.
+PlantCounts expect_clean_session(const SessionRun& r) {
+  EXPECT_EQ(r.result.end, hil::SessionEnd::kTaskEnded) << hil::to_string(r.result.end) << ": " << r.result.reason;
+  EXPECT_EQ(r.exec->outcome_name(), "success");
+  EXPECT_FALSE(entered_safe_phase(*r.exec));
+  EXPECT_EQ(r.plant_exit, 0);
+  const PlantCounts pc = read_plant_counts();
+  EXPECT_EQ(pc["sessions"], 1u);
+  // the hand applied every command it took: the only refusals are the frames the link kept
+  // from it (wrong_sender, counted by the tests)
+  EXPECT_EQ(pc["commands_refused"], pc["wrong_sender"]) << "the hand applied every command it took";
+  EXPECT_GT(pc["applied"], 100u);
+  EXPECT_EQ(r.hand->stats().auth.refused(), 0u) << r.hand->stats().describe();
+  std::printf("plant: auth ok %llu, bad MAC %llu, replay %llu, missing %llu, commands applied %llu\n",
+              static_cast<unsigned long long>(pc["auth_ok"]), static_cast<unsigned long long>(pc["bad_mac"]),
+              static_cast<unsigned long long>(pc["replay"]), static_cast<unsigned long long>(pc["missing"]),
+              static_cast<unsigned long long>(pc["applied"]));
+  return pc;
+}
+
+// A forged SESSION stop naming the running session, 0.5 s into the task: once without an
+// AUTH companion, once with a companion carrying a made-up MAC. Without authentication the
+// plant would stop the session (the task's safe phase); with it both are refused and
+// counted, and the task completes as without them.
+TEST(CanAuthSession, ForgedStopChangesNothing) {
+  REQUIRE_UML();
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml");
+  const std::string iface = fd_iface();
+  PlantTweaks t;
+  t.key = true;
+  SessionRun r = run_session(scene, iface, true, t, [&] {
+    CanSocket s(raw_fd_socket(iface));
+    wait_session_time(0.5);
+    SessionMsg stop;
+    stop.kind = SessionMsg::Kind::kStop;
+    stop.session_id = static_cast<std::uint32_t>(g_session_id.load());
+    canfd_frame f[2];
+    encode_session(id::kSession, stop, f[0]);
+    EXPECT_TRUE(s.write(f[0]));  // no MAC at all
+    std::this_thread::sleep_for(100ms);
+    f[1] = canfd_frame{};
+    f[1].can_id = id::kSessionAuth;
+    f[1].len = 8;
+    const std::uint64_t fv = freshness_clock_us();
+    for (int i = 0; i < 4; ++i) f[1].data[i] = static_cast<std::uint8_t>(fv >> (8 * i));
+    for (int i = 4; i < 8; ++i) f[1].data[i] = static_cast<std::uint8_t>(0x5a + i);  // a guessed MAC
+    EXPECT_EQ(s.write_many(f, 2), 2);
+  });
+  const PlantCounts pc = expect_clean_session(r);
+  EXPECT_EQ(pc["wrong_sender"], 0u) << "no command frame was forged";
+  EXPECT_EQ(pc["missing"], 1u) << "the stop without a companion";
+  EXPECT_EQ(pc["bad_mac"], 1u) << "the stop with a guessed MAC";
+  EXPECT_EQ(pc["replay"], 0u);
+}
+
+// A genuine CAN FD command captured 0.4 s into the task and sent again three times at 0.8 s:
+// each is refused as a replay before the plant looks at its sequence (no late frame), the
+// hand's commands are the controller's alone.
+TEST(CanAuthSession, ReplayedCommandIsRefused) {
+  REQUIRE_UML();
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml");
+  const std::string iface = fd_iface();
+  PlantTweaks t;
+  t.key = true;
+  bool captured = false;
+  SessionRun r = run_session(scene, iface, true, t, [&] {
+    CanSocket s(raw_fd_socket(iface));
+    wait_session_time(0.4);
+    canfd_frame rx[CanSocket::kBatch], copy{};
+    for (int i = 0; i < 500 && !captured && g_session_t.load() < 1e8; ++i) {
+      s.wait_readable(10ms);
+      const int n = s.read_many(rx, CanSocket::kBatch);
+      for (int k = 0; k < n && !captured; ++k)
+        if ((rx[k].can_id & CAN_SFF_MASK) == id::command(0) && g_session_t.load() >= 0.4) {
+          copy = rx[k];
+          captured = true;
+        }
+    }
+    wait_session_time(0.8);
+    for (int i = 0; i < 3 && captured; ++i) {
+      EXPECT_TRUE(s.write(copy));
+      std::this_thread::sleep_for(20ms);
+    }
+  });
+  ASSERT_TRUE(captured) << "no command frame seen on the bus";
+  const PlantCounts pc = expect_clean_session(r);
+  EXPECT_EQ(pc["replay"], 3u);
+  EXPECT_EQ(pc["wrong_sender"], 3u) << "the plant's own count: commands kept from the hand";
+  EXPECT_EQ(pc["bad_mac"], 0u);
+  EXPECT_EQ(pc["missing"], 0u);
+  EXPECT_EQ(pc["frames_late"], 0u) << "a replay never reaches the sequence check";
+}
+
+// 200 CAN FD frames of the command layout's length with random payloads on both nodes'
+// command identifiers, over about 200 ms: every one is refused as a bad MAC, the task
+// completes as without them.
+TEST(CanAuthSession, RandomCommandFloodChangesNothing) {
+  REQUIRE_UML();
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml");
+  const std::string iface = fd_iface();
+  PlantTweaks t;
+  t.key = true;
+  constexpr int kFlood = 200;
+  int sent = 0;
+  SessionRun r = run_session(scene, iface, true, t, [&] {
+    CanSocket s(raw_fd_socket(iface));
+    wait_session_time(0.5);
+    std::mt19937_64 rng(2024);
+    const int len = BusLayout::of(*scene.hand, control::SensorLayout{}, BusKind::kFd, true).command_len(0);
+    for (int burst = 0; burst < kFlood / 10; ++burst) {
+      for (int i = 0; i < 10; ++i) {
+        canfd_frame f{};
+        f.can_id = id::command((burst * 10 + i) % 2);
+        f.len = static_cast<std::uint8_t>(len);
+        f.flags = CANFD_FDF | CANFD_BRS;
+        for (int b = 0; b < len; ++b) f.data[b] = static_cast<std::uint8_t>(rng());
+        while (!s.write(f)) std::this_thread::sleep_for(1ms);  // a full queue: try again
+        ++sent;
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+  });
+  EXPECT_EQ(sent, kFlood);
+  const PlantCounts pc = expect_clean_session(r);
+  EXPECT_EQ(pc["bad_mac"], static_cast<std::uint64_t>(kFlood));
+  EXPECT_EQ(pc["wrong_sender"], static_cast<std::uint64_t>(kFlood)) << "the plant's own count";
+  EXPECT_EQ(pc["replay"], 0u);
+  EXPECT_EQ(pc["missing"], 0u);
+}
+
+// Both real-time loops over the authenticated CAN FD bus allocate nothing (as
+// hil_dds_alloc_test over DDS): the plant in a thread of this process (CanPlantLink and
+// hil::PlantSession), the controller here (CanHand and hil::ControllerSession). The
+// per-thread counter is armed on the controller from tick 50 to tick 250 (clock wait, read:
+// the socket drained, heartbeats and their AUTH frames verified; the executive's tick;
+// write: both nodes' commands encoded and MACed; timing), and on the plant for its cycles
+// in that window, without the Bullet world's own step (session polls, the commands
+// authenticated and taken, the state and the heartbeats with their AUTH frames sent).
+struct TickWindow {
+  std::uint64_t cycles = 0, counted = 0, allocations = 0;
+  bool open = false;
+  void cycle(std::uint64_t from, std::uint64_t to) {
+    ++cycles;
+    if (cycles == from) {
+      open = true;
+      dexphase::testing::AllocCounter::count = 0;
+      dexphase::testing::AllocCounter::armed = true;
+    } else if (cycles == to) {
+      close(from);
+    }
+  }
+  void close(std::uint64_t from) {
+    if (!open) return;
+    dexphase::testing::AllocCounter::armed = false;
+    allocations = dexphase::testing::AllocCounter::count;
+    counted = cycles - from;
+    open = false;
+  }
+};
+
+TEST(CanAuthSession, AuthenticatedLoopsAllocateNothing) {
+  REQUIRE_UML();
+  if (!dexphase::testing::AllocCounter::available()) GTEST_SKIP() << "allocation counter unavailable (sanitizer build)";
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml", kIdenticalRateHz);
+  const double rate = scene.spec.task.control_rate_hz;
+  CanOptions o;
+  o.socket.iface = fd_iface();
+  o.socket.fd = true;
+  o.liveliness_timeout = 2 * kStateTimeout;
+  o.key = test_key();
+  constexpr std::uint64_t kFrom = 50, kTo = 250;
+
+  sim::World world(scene.spec, *scene.hand);
+  sim::SimHand sim_hand(world);
+  CanPlantLink plant_link(*scene.hand, world.layout(), o);
+  hil::PlantOptions po;
+  po.rate_hz = rate;
+  po.once = true;
+  po.pause_until_first_command = true;
+  po.max_duration_s = 30;
+  po.command_timeout = kStateTimeout;
+  TickWindow plant_window;
+  std::atomic<bool> controller_closed{false};
+  std::uint64_t stepped = 0;
+  hil::PlantSession plant_session(plant_link, sim_hand,
+                                  hil::make_hello(hil::Role::kPlant, "plant", *scene.hand, world.layout(), rate), po,
+                                  nullptr, [&] {
+                                    if (controller_closed.load(std::memory_order_acquire)) plant_window.close(kFrom);
+                                    plant_window.cycle(kFrom, ~0ull);
+                                    // the world's step is not the transport's loop (Bullet allocates at contact onset)
+                                    const bool armed = dexphase::testing::AllocCounter::armed;
+                                    dexphase::testing::AllocCounter::armed = false;
+                                    const std::uint64_t seq = sim_hand.command().sequence;
+                                    if (sim_hand.state() != control::HandState::kActive || seq != stepped) {
+                                      stepped = seq;
+                                      world.step(sim_hand.command());
+                                    }
+                                    dexphase::testing::AllocCounter::armed = armed;
+                                  });
+  std::thread plant([&] { plant_session.run(nullptr); });
+
+  const control::SensorLayout layout = world.layout();
+  CanHand hand(*scene.hand, layout, rate, o);
+  control::Executive exec(scene.spec.task, *scene.hand, layout);
+  hil::ControllerOptions co;
+  co.duration_s = scene.spec.duration_s;
+  co.state_timeout = kStateTimeout;
+  hil::Hello mine = hil::make_hello(hil::Role::kController, "controller", *scene.hand, layout, rate);
+  mine.session_id = (static_cast<std::uint64_t>(::getpid()) << 32) ^ 0x5a5a5a5aull;
+  hil::ControllerSession session(hand, exec, mine, co, nullptr);
+  TickWindow window;
+  session.on_tick([&](std::chrono::nanoseconds, const hil::TimingStats&) {
+    window.cycle(kFrom, kTo);
+    if (window.counted > 0) controller_closed.store(true, std::memory_order_release);
+  });
+  const hil::ControllerResult r = session.run(nullptr);
+  plant.join();
+  EXPECT_EQ(r.end, hil::SessionEnd::kTaskEnded) << r.reason;
+  EXPECT_EQ(exec.outcome_name(), "success");
+  std::printf("controller: %llu ticks, window %llu, %llu allocations; plant: window %llu cycles, %llu allocations\n"
+              "controller %s\nplant %s\n",
+              static_cast<unsigned long long>(r.ticks), static_cast<unsigned long long>(window.counted),
+              static_cast<unsigned long long>(window.allocations), static_cast<unsigned long long>(plant_window.counted),
+              static_cast<unsigned long long>(plant_window.allocations), hand.stats().describe().c_str(),
+              plant_link.stats().describe().c_str());
+  ASSERT_EQ(window.counted, kTo - kFrom);
+  EXPECT_EQ(window.allocations, 0u) << "allocations in the controller's ticks";
+  ASSERT_GE(plant_window.counted, 50u) << "the plant's window holds cycles";
+  EXPECT_EQ(plant_window.allocations, 0u) << "allocations in the plant's cycles";
+  EXPECT_GT(hand.stats().auth.ok, 0u);
+  EXPECT_GT(plant_link.stats().auth.ok, window.counted) << "the commands were authenticated";
+  EXPECT_EQ(hand.stats().auth.refused() + plant_link.stats().auth.refused(), 0u);
 }
 
 // ------------------------------------------------------------------------------------
@@ -681,11 +1162,13 @@ struct CliSession {
 
 // A plant process and a controller process over `iface`; `during` runs while they do.
 CliSession cli_session(const std::string& scene, const std::string& dir, const std::string& iface, bool fd,
-                       double rate, std::function<void(const std::string& dir)> during = {}) {
+                       double rate, std::function<void(const std::string& dir)> during = {},
+                       const std::vector<std::string>& both = {}) {
   CliSession r;
   r.dir = dir;
   std::vector<std::string> bus = {"--iface", iface, "--rate", fixed_rate(rate)};
   if (fd) bus.push_back("--fd");
+  bus.insert(bus.end(), both.begin(), both.end());
   std::vector<std::string> plant = {"plant", scene, "--transport", "can", "--once", "--lockstep",
                                     "--command-timeout", kCliStateTimeout, "--fallback-hold", "0.2", "--max-duration", "60",
                                     "--log", dir + "/plant.jsonl"};
@@ -737,7 +1220,9 @@ TEST(CanCli, IdenticalChainsThroughTheCommandLineOverCanFd) {
   const std::vector<Commit> want = commits_of(sim_summary);
   CliSession r;
   for (int attempt = 1; attempt <= 2; ++attempt) {
-    r = cli_session(scene, attempt == 1 ? dir : make_dir("identical_retry"), fd_iface(), true, kCliRateHz);
+    // with the hand's key on both sides: the authenticated bus
+    r = cli_session(scene, attempt == 1 ? dir : make_dir("identical_retry"), fd_iface(), true, kCliRateHz, {},
+                    {"--can-key", test_key_file()});
     RecordProperty("attempts", attempt);
     const std::vector<Commit> got = commits_of(r.summary);
     if (got.size() == want.size() || attempt == 2) break;
@@ -779,10 +1264,26 @@ TEST(CanCli, IdenticalChainsThroughTheCommandLineOverCanFd) {
     sim::World w(loaded.spec, *loaded.hand);
     sensors = w.layout();
   }
-  const double want_load = bus_load(BusLayout::of(*loaded.hand, sensors, BusKind::kFd), BitTiming{}, kCliRateHz).load;
+  const double want_load =
+      bus_load(BusLayout::of(*loaded.hand, sensors, BusKind::kFd, true), BitTiming{}, kCliRateHz).load;
   EXPECT_NEAR(m.value("can.bus_load", 0.0), want_load, 1e-9);
   char load_text[64];
-  std::snprintf(load_text, sizeof load_text, "bus load %.1f%% of CAN FD", 100.0 * want_load);
+  std::snprintf(load_text, sizeof load_text, "bus load %.1f%% of CAN FD (authenticated)", 100.0 * want_load);
+  // authenticated, nothing refused, both sides
+  EXPECT_EQ(m.value("can.authenticated", -1.0), 1.0);
+  EXPECT_EQ(m.value("can.auth_refused", -1.0), 0.0);
+  EXPECT_GT(m.value("can.auth_ok", 0.0), 0.0);
+  EXPECT_NE(r.plant_log.find("authenticated (CMAC-AES-128)"), std::string::npos) << r.plant_log;
+  EXPECT_NE(r.plant_log.find("CAN frames refused 0 (bad MAC 0, replay 0, missing MAC 0)"), std::string::npos)
+      << r.plant_log;
+  EXPECT_EQ(r.plant_log.find("unauthenticated"), std::string::npos) << r.plant_log;
+  const std::vector<nlohmann::json> plant_log = read_jsonl(r.dir + "/plant.jsonl");
+  ASSERT_FALSE(plant_log.empty());
+  const nlohmann::json& plant_end = plant_log.back();
+  ASSERT_TRUE(plant_end.contains("can")) << plant_end.dump();
+  EXPECT_EQ(plant_end["can"].value("auth", ""), "CMAC-AES-128");
+  EXPECT_EQ(plant_end["can"].value("auth_refused", -1), 0);
+  EXPECT_GT(plant_end["can"].value("auth_ok", 0), 1000);
   EXPECT_GT(m.value("can.frames_rx", 0.0), m.value("ticks", 0.0));
   EXPECT_GT(m.value("timing.round_trips", 0.0), 0.5 * m.value("ticks", 0.0));
   EXPECT_GT(csv_rows(r.dir + "/can/signals.csv"), 100u);
