@@ -524,5 +524,30 @@ TEST(TaskCheck, CodeBuiltTaskIsChecked) {
                      "uses it)"}));
 }
 
+TEST(Registry, ANameRegisteredTwiceIsAnErrorNotAReplacement) {
+  Registry r = Registry::builtin();
+  const std::string law = r.law_types().front();
+  const Registry::LawType* found = r.law(law);
+  ASSERT_NE(found, nullptr);
+  const Registry::LawType original = *found;
+  try {
+    r.add_law(law, original);
+    ADD_FAILURE() << "registering `" << law << "` twice was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "control law type `" + law + "` is registered twice");
+  }
+  found = r.law(law);
+  ASSERT_NE(found, nullptr);
+  EXPECT_EQ(found->doc, original.doc) << "the built-in type stays";
+  const std::string feature = r.feature_types().front();
+  const Registry::FeatureType* feature_type = r.feature(feature);
+  ASSERT_NE(feature_type, nullptr);
+  EXPECT_THROW(r.add_feature(feature, *feature_type), std::invalid_argument);
+  // another name is a new type
+  r.add_law(law + "_mine", original);
+  ASSERT_NE(r.law(law + "_mine"), nullptr);
+  EXPECT_EQ(r.law_types().size(), Registry::builtin().law_types().size() + 1);
+}
+
 }  // namespace
 }  // namespace dexphase::control

@@ -16,16 +16,7 @@ std::vector<int> dofs_of(const HandModel& hand, const std::vector<int>& fingers)
 const Registry& Registry::builtin() {
   static const Registry registry = [] {
     Registry r;
-    builtin::register_features(r);
-    builtin::register_laws(r);
-    builtin::register_trajectories(r);
-    builtin::register_actions(r);
-    builtin::register_constraints(r);
-    builtin::register_cartesian(r);
-    builtin::register_geometry(r);
-    builtin::register_energy_features(r);
-    builtin::register_grasp_features(r);
-    builtin::register_contact_constraints(r);
+    builtin::register_all(r);
     return r;
   }();
   return registry;

@@ -13,6 +13,7 @@
 #include "builtin/builtins.hpp"
 #include "dexphase/control/core/data_manager.hpp"
 #include "dexphase/control/model/grasp.hpp"
+#include "builtin/builtins.hpp"  // the registration functions of the files that use it
 
 namespace dexphase::control::builtin {
 
@@ -130,17 +131,5 @@ class GainSchedule {
   std::vector<Point> points_;
   Eigen::VectorXd kp0_, kd0_;
 };
-
-}  // namespace dexphase::control::builtin
-
-namespace dexphase::control::builtin {
-
-// Registration, one function per file (all called from register_cartesian).
-void register_cartesian_laws(Registry& r);        // builtin_cartesian.cpp
-void register_force_laws(Registry& r);            // builtin_force.cpp
-void register_object_laws(Registry& r);           // builtin_object.cpp
-void register_cartesian_trajectories(Registry& r);  // builtin_cartesian_trajectories.cpp
-void register_cartesian_actions(Registry& r);     // builtin_cartesian_actions.cpp
-void register_contact_features(Registry& r);      // builtin_contact_features.cpp
 
 }  // namespace dexphase::control::builtin

@@ -119,13 +119,4 @@ void register_cartesian_laws(Registry& r) {
              "closed at the hand's rate without the bus's delay; the joints' coupling stays in tau_ff)"});
 }
 
-void register_cartesian(Registry& r) {
-  register_cartesian_laws(r);
-  register_force_laws(r);
-  register_object_laws(r);
-  register_cartesian_trajectories(r);
-  register_cartesian_actions(r);
-  register_contact_features(r);
-}
-
 }  // namespace dexphase::control::builtin

@@ -9,6 +9,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -69,12 +70,15 @@ class Registry {
   // dexphase's own types.
   static const Registry& builtin();
 
-  void add_feature(const std::string& type, FeatureType t) { features_[type] = std::move(t); }
-  void add_law(const std::string& type, LawType t) { laws_[type] = std::move(t); }
-  void add_trajectory(const std::string& type, TrajectoryType t) { trajectories_[type] = std::move(t); }
-  void add_alert_action(const std::string& type, ActionType t) { alerts_[type] = std::move(t); }
-  void add_startup_action(const std::string& type, ActionType t) { startups_[type] = std::move(t); }
-  void add_constraint(const std::string& type, ConstraintType t) { constraints_[type] = std::move(t); }
+  // Add a type. A name already registered for the same kind throws std::invalid_argument
+  // ("control law type `joint_pd` is registered twice"): a user's type never silently
+  // replaces a built-in one (pick another name).
+  void add_feature(const std::string& type, FeatureType t) { add(features_, "feature", type, std::move(t)); }
+  void add_law(const std::string& type, LawType t) { add(laws_, "control law", type, std::move(t)); }
+  void add_trajectory(const std::string& type, TrajectoryType t) { add(trajectories_, "trajectory", type, std::move(t)); }
+  void add_alert_action(const std::string& type, ActionType t) { add(alerts_, "alert action", type, std::move(t)); }
+  void add_startup_action(const std::string& type, ActionType t) { add(startups_, "startup action", type, std::move(t)); }
+  void add_constraint(const std::string& type, ConstraintType t) { add(constraints_, "constraint", type, std::move(t)); }
 
   const FeatureType* feature(const std::string& type) const { return find(features_, type); }
   const LawType* law(const std::string& type) const { return find(laws_, type); }
@@ -100,6 +104,11 @@ class Registry {
   std::unique_ptr<ConstraintQuantity> make_constraint(const PluginSpec& spec, const BuildContext& ctx, Diagnostics& d) const;
 
  private:
+  template <class M>
+  static void add(M& m, const char* kind, const std::string& k, typename M::mapped_type t) {
+    if (!m.emplace(k, std::move(t)).second)
+      throw std::invalid_argument(std::string(kind) + " type `" + k + "` is registered twice");
+  }
   template <class M>
   static const typename M::mapped_type* find(const M& m, const std::string& k) {
     auto it = m.find(k);
