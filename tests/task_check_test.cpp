@@ -549,5 +549,16 @@ TEST(Registry, ANameRegisteredTwiceIsAnErrorNotAReplacement) {
   EXPECT_EQ(r.law_types().size(), Registry::builtin().law_types().size() + 1);
 }
 
+TEST(DidYouMean, OneRuleForEverySuggestion) {
+  const Strings known = {"joint_pd", "hold", "min_jerk"};
+  EXPECT_EQ(did_you_mean("joint_pdd", known), "; did you mean `joint_pd`?");
+  EXPECT_EQ(did_you_mean("hodl", known), "; did you mean `hold`?");  // 2 edits: at most 2
+  EXPECT_EQ(did_you_mean("xyz", known), "");                          // nothing near
+  EXPECT_EQ(did_you_mean("ho", {"hi"}), "; did you mean `hi`?");
+  EXPECT_EQ(did_you_mean("h", {"x"}), "");                             // as many edits as letters
+  EXPECT_EQ(did_you_mean("min_jrek_profile", known), "");              // 10 edits: too far
+  EXPECT_EQ(did_you_mean("a", {}), "");
+}
+
 }  // namespace
 }  // namespace dexphase::control

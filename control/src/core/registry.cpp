@@ -41,9 +41,7 @@ std::unique_ptr<T> make_part(const char* what, const Entry* entry, const std::ve
   }
   if (!entry) {
     std::string msg = std::string("unknown ") + what + " type `" + spec.type + "`";
-    auto near = nearest(spec.type, known, 1);
-    if (!near.empty() && edit_distance(spec.type, near[0]) <= 3) msg += "; did you mean `" + near[0] + "`?";
-    msg += " (known: " + join(known) + ")";
+    msg += did_you_mean(spec.type, known) + " (known: " + join(known) + ")";
     d.error(spec.loc, spec.path + ".type", msg);
     return nullptr;
   }

@@ -372,7 +372,7 @@ class SceneReader {
         std::vector<std::string> known;
         for (const auto& o : s.objects) known.push_back(o.name);
         std::string msg = "unknown object `" + ds.object + "`";
-        msg += known.empty() ? std::string("; the scene has no objects") : scene::suggestion(ds.object, known);
+        msg += known.empty() ? std::string("; the scene has no objects") : did_you_mean(ds.object, known);
         x.error("object", msg);
       }
       ds.t_s = x.required_number("t", time_range());
@@ -434,7 +434,7 @@ class SceneReader {
           std::vector<std::string> known;
           for (const auto& o : s.objects) known.push_back(o.name);
           std::string msg = "unknown object `" + t.object + "`";
-          msg += known.empty() ? std::string("; the scene has no objects") : scene::suggestion(t.object, known);
+          msg += known.empty() ? std::string("; the scene has no objects") : did_you_mean(t.object, known);
           x.error("object", msg);
         }
       }
@@ -452,7 +452,7 @@ class SceneReader {
     if (p == nullptr) {
       std::vector<std::string> known;
       for (const auto& q : s.task.phases) known.push_back(q.name);
-      d_.error(t.loc, "metrics.transition.phase", "unknown phase `" + t.phase + "`" + scene::suggestion(t.phase, known));
+      d_.error(t.loc, "metrics.transition.phase", "unknown phase `" + t.phase + "`" + did_you_mean(t.phase, known));
     }
   }
 
@@ -504,7 +504,7 @@ void check_initial_q(const HandModel& hand, const std::vector<std::pair<std::str
     const std::string& joint = q[i].first;
     const int j = hand.joint_index(joint);
     if (j < 0) {
-      d.error(where[i].loc, where[i].path, "unknown joint `" + joint + "`" + scene::suggestion(joint, names));
+      d.error(where[i].loc, where[i].path, "unknown joint `" + joint + "`" + did_you_mean(joint, names));
       continue;
     }
     const Joint& jt = hand.joints()[static_cast<std::size_t>(j)];

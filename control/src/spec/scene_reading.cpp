@@ -29,13 +29,6 @@ std::string join_path(const std::string& parent, const std::string& segment) {
   return parent.empty() ? segment : parent + "." + segment;
 }
 
-std::string suggestion(const std::string& word, const std::vector<std::string>& candidates) {
-  auto near = nearest(word, candidates, 1);
-  if (near.empty()) return {};
-  const std::size_t d = edit_distance(word, near[0]);
-  if (d >= word.size() || d > std::max<std::size_t>(1, word.size() / 3)) return {};
-  return "; did you mean `" + near[0] + "`?";
-}
 
 namespace {
 

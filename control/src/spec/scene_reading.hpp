@@ -27,10 +27,6 @@ std::string item_key(const YAML::Node& item, std::size_t index);
 // "a.b" + "c" -> "a.b.c"; "" + "c" -> "c".
 std::string join_path(const std::string& parent, const std::string& segment);
 
-// "; did you mean `x`?" when the nearest of `candidates` is close enough to be a typo of
-// `word`, else "".
-std::string suggestion(const std::string& word, const std::vector<std::string>& candidates);
-
 // Every element path of a tree (maps by key, lists by item_key), parents first.
 std::vector<std::string> collect_paths(const YAML::Node& root);
 

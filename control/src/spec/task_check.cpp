@@ -32,14 +32,6 @@ std::string num(double v) {
   return os.str();
 }
 
-// "; did you mean `x`?" when a candidate is close enough to be a typo
-std::string suggestion(const std::string& word, const std::vector<std::string>& candidates) {
-  auto near = nearest(word, candidates, 1);
-  if (near.empty()) return {};
-  const std::size_t d = edit_distance(word, near[0]);
-  if (d >= word.size() || d > std::max<std::size_t>(1, word.size() / 3)) return {};
-  return "; did you mean `" + near[0] + "`?";
-}
 
 std::string sub(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
 
@@ -149,7 +141,7 @@ class TaskChecker {
       std::vector<std::string> known;
       for (const auto& f : task_.features) known.push_back(f.name);
       known.push_back(kTimeInPhaseFeature);
-      error(loc, path, "unknown feature `" + t.feature + "`" + suggestion(t.feature, known));
+      error(loc, path, "unknown feature `" + t.feature + "`" + did_you_mean(t.feature, known));
     }
   }
 
@@ -159,7 +151,7 @@ class TaskChecker {
     auto it = phases_.find(task_.root);
     if (it == phases_.end()) {
       error(task_.loc, "task.root",
-            "the root phase `" + task_.root + "` does not exist" + suggestion(task_.root, phase_names_));
+            "the root phase `" + task_.root + "` does not exist" + did_you_mean(task_.root, phase_names_));
       return;
     }
     root_ = it->second;
@@ -193,7 +185,7 @@ class TaskChecker {
           }
           auto it = phases_.find(name);
           if (it == phases_.end()) {
-            error(c.loc, sub(cpath, "phases"), "unknown phase `" + name + "`" + suggestion(name, phase_names_));
+            error(c.loc, sub(cpath, "phases"), "unknown phase `" + name + "`" + did_you_mean(name, phase_names_));
             continue;
           }
           if (it->second == root_) {
@@ -211,7 +203,7 @@ class TaskChecker {
         else if (!in_chain.count(c.entry))
           error(c.loc, sub(cpath, "entry"),
                 "the entry `" + c.entry + "` is not one of the phases of chain `" + c.name + "`" +
-                    suggestion(c.entry, c.phases));
+                    did_you_mean(c.entry, c.phases));
       }
     }
     // the safe phase stands outside the chains: watchdogs and operator stops enter it
@@ -305,7 +297,7 @@ class TaskChecker {
         std::vector<std::string> exits(exit_events.begin(), exit_events.end());
         error(loc, path,
               "alert on `" + event + "`, which is not an exit event of phase `" + p.name + "`" +
-                  suggestion(event, exits));
+                  did_you_mean(event, exits));
       }
       monitored_.insert(event);
     }
@@ -319,7 +311,7 @@ class TaskChecker {
       std::vector<std::string> names;
       for (const auto& hf : hand_->fingers()) names.push_back(hf.name);
       error(p.loc, sub(p.path, "fingers"),
-            "unknown finger `" + f + "`" + suggestion(f, names) + " (the hand's fingers are " + join(names) + ")");
+            "unknown finger `" + f + "`" + did_you_mean(f, names) + " (the hand's fingers are " + join(names) + ")");
     }
   }
 
@@ -350,7 +342,7 @@ class TaskChecker {
           } else {
             std::vector<std::string> known;
             for (const auto& ft : task_.features) known.push_back(ft.name);
-            error(loc_of(f, loc.file), sub(path, "feature"), "unknown feature `" + name + "`" + suggestion(name, known));
+            error(loc_of(f, loc.file), sub(path, "feature"), "unknown feature `" + name + "`" + did_you_mean(name, known));
           }
         }
       }
@@ -412,7 +404,7 @@ class TaskChecker {
     if (p.timeout_s) known.push_back(kTimeoutEvent);
     if (p.trajectory.present()) known.push_back(kTrajectoryDoneEvent);
     if (p.startup.present()) known.push_back(kStartupDoneEvent);
-    std::string msg = "unknown exit event `" + ev + "`" + suggestion(ev, known);
+    std::string msg = "unknown exit event `" + ev + "`" + did_you_mean(ev, known);
     if (p.type == PhaseType::kManager) msg += " (a manager exits on declared events and on its chains' outcomes)";
     error(loc, path, msg);
   }
@@ -437,7 +429,7 @@ class TaskChecker {
     auto it = phases_.find(t.name);
     if (it == phases_.end()) {
       const std::vector<std::string>& near = chain ? chain->phases : phase_names_;
-      error(loc, path, "unknown phase `" + t.name + "`" + suggestion(t.name, near));
+      error(loc, path, "unknown phase `" + t.name + "`" + did_you_mean(t.name, near));
       return;
     }
     if (chain && !in_chain(*chain, t.name))
@@ -566,7 +558,7 @@ class TaskChecker {
     auto it = phases_.find(task_.safe_phase);
     if (it == phases_.end()) {
       error(task_.loc, "task.safe_phase",
-            "the safe phase `" + task_.safe_phase + "` does not exist" + suggestion(task_.safe_phase, phase_names_));
+            "the safe phase `" + task_.safe_phase + "` does not exist" + did_you_mean(task_.safe_phase, phase_names_));
       return;
     }
     if (it->second->type != PhaseType::kAction)

@@ -435,11 +435,7 @@ void YamlReader::finish() {
   for (auto it = node_.begin(); it != node_.end(); ++it) {
     const std::string key = it->first.IsScalar() ? it->first.Scalar() : std::string("?");
     if (read_.count(key)) continue;
-    std::string msg = "unknown key `" + key + "`";
-    auto near = nearest(key, known, 1);
-    if (!near.empty() && edit_distance(key, near[0]) <= std::max<std::size_t>(2, key.size() / 3))
-      msg += "; did you mean `" + near[0] + "`?";
-    diags_->error(loc_of(it->first, file_), child_path(key), msg);
+    diags_->error(loc_of(it->first, file_), child_path(key), "unknown key `" + key + "`" + did_you_mean(key, known));
   }
 }
 
@@ -455,6 +451,14 @@ std::size_t edit_distance(const std::string& a, const std::string& b) {
     std::swap(prev, cur);
   }
   return prev[b.size()];
+}
+
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates) {
+  const std::vector<std::string> near = nearest(word, candidates, 1);
+  if (near.empty()) return {};
+  const std::size_t d = edit_distance(word, near[0]);
+  if (d >= word.size() || d > std::max<std::size_t>(2, word.size() / 3)) return {};
+  return "; did you mean `" + near[0] + "`?";
 }
 
 std::vector<std::string> nearest(const std::string& word, const std::vector<std::string>& candidates, std::size_t n) {

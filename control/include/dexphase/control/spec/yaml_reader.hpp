@@ -146,5 +146,9 @@ std::optional<YAML::Node> parse_yaml_document(const std::string& text, const std
 std::size_t edit_distance(const std::string& a, const std::string& b);
 // Up to `n` of `candidates` nearest to `word`, nearest first.
 std::vector<std::string> nearest(const std::string& word, const std::vector<std::string>& candidates, std::size_t n = 3);
+// "; did you mean `x`?" when the nearest candidate is close enough to be a typo of `word`
+// (fewer edits than its length, and at most 2 or a third of its length); empty otherwise.
+// Every "did you mean" of the loader, the checker and the registry comes from here.
+std::string did_you_mean(const std::string& word, const std::vector<std::string>& candidates);
 
 }  // namespace dexphase::control
