@@ -19,7 +19,7 @@
 #include "command.hpp"
 #include "dds_args.hpp"
 #include "run_can.hpp"
-#include "dexphase/bridge/can/can_hand.hpp"
+#include "dexphase/bridge/can/can_plant_link.hpp"
 #include "dexphase/bridge/dds/dds_plant_server.hpp"
 #include "dexphase/hil/operator_stop.hpp"
 #include "dexphase/hil/rt_loop.hpp"

@@ -31,6 +31,7 @@
 #include <nlohmann/json.hpp>
 
 #include "dexphase/bridge/can/can_hand.hpp"
+#include "dexphase/bridge/can/can_plant_link.hpp"
 #include "dexphase/bridge/can/dbc.hpp"
 #include "dexphase/control/core/executive.hpp"
 #include "dexphase/control/spec/scene_loader.hpp"
