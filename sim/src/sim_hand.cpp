@@ -32,14 +32,7 @@ bool SimHand::read(control::SensorFrame& out) {
   const control::SensorFrame& f = world_.frame();
   if (f.sequence == last_read_) return false;
   last_read_ = f.sequence;
-  out.stamp = f.stamp;
-  out.sequence = f.sequence;
-  out.q = f.q;
-  out.qd = f.qd;
-  out.tau = f.tau;
-  out.tip_force = f.tip_force;
-  out.skin_accel = f.skin_accel;
-  out.stress_rate = f.stress_rate;
+  out = f;  // presized by the caller for the layout: no allocation
   return true;
 }
 

@@ -73,15 +73,7 @@ void DataManager::set_geometry(Geometry* geometry, const Eigen::Isometry3d& X_WB
 }
 
 void DataManager::update(std::chrono::nanoseconds t, const SensorFrame& frame) {
-  // copy into preallocated storage (same sizes: no allocation)
-  frame_.stamp = frame.stamp;
-  frame_.sequence = frame.sequence;
-  frame_.q = frame.q;
-  frame_.qd = frame.qd;
-  frame_.tau = frame.tau;
-  frame_.tip_force = frame.tip_force;
-  frame_.skin_accel = frame.skin_accel;
-  frame_.stress_rate = frame.stress_rate;
+  frame_ = frame;  // into preallocated storage (same layout: no allocation)
   t_s_ = std::chrono::duration<double>(t).count();
   ++ticks_;
 
