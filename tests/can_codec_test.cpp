@@ -354,13 +354,13 @@ TEST(CanCodec, HelloSessionHeartbeat) {
   HeartbeatMsg hb;
   hb.state = NodeState::kFault;
   hb.joints = 3;
-  hb.hand_hash = 0x89abcdef;
+  hb.commands_refused = 0x89abcdef;
   encode_heartbeat(5, hb, sf);
   EXPECT_EQ(sf.can_id, 0x705u);
   HeartbeatMsg ho;
   ASSERT_TRUE(decode_heartbeat(sf, ho, c));
   EXPECT_EQ(ho.state, NodeState::kFault);
-  EXPECT_EQ(ho.hand_hash, 0x89abcdefu);
+  EXPECT_EQ(ho.commands_refused, 0x89abcdefu);
   EXPECT_EQ(c.rejects, 0u);
 }
 

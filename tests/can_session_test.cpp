@@ -208,6 +208,7 @@ class RecordingLink : public hil::ControllerLink {
   bool peer_alive() const override { return hand_.peer_alive(); }
   std::uint64_t echoed_command_sequence() const override { return hand_.echoed_command_sequence(); }
   std::chrono::nanoseconds received_at() const override { return hand_.received_at(); }
+  std::int64_t hand_commands_refused() const override { return hand_.hand_commands_refused(); }
   const std::vector<control::SensorFrame>& frames() const { return frames_; }
 
  private:
@@ -948,6 +949,9 @@ TEST(CanAuthSession, RandomCommandFloodChangesNothing) {
   EXPECT_EQ(pc["wrong_sender"], static_cast<std::uint64_t>(kFlood)) << "the plant's own count";
   EXPECT_EQ(pc["replay"], 0u);
   EXPECT_EQ(pc["missing"], 0u);
+  // and the controller learned it from the hand side's heartbeats (summary.json's
+  // hil.hand_commands_refused)
+  EXPECT_EQ(r.result.hand_commands_refused, kFlood);
 }
 
 // Both real-time loops over the authenticated CAN FD bus allocate nothing (as

@@ -214,7 +214,10 @@ void CanHand::on_heartbeat(const canfd_frame& f, int node, nanoseconds now) {
   if (!decode_heartbeat(f, hb, codec_)) return;
   node_heard_[static_cast<std::size_t>(node)] = now;
   node_state_[static_cast<std::size_t>(node)] = hb.state;
+  hand_refused_ = std::max<std::int64_t>(hand_refused_, hb.commands_refused);
 }
+
+std::int64_t CanHand::hand_commands_refused() const { return hand_refused_; }
 
 void CanHand::on_plant_session(const canfd_frame& f) {
   SessionMsg m;

@@ -210,7 +210,7 @@ void CanPlantLink::pump(nanoseconds now) {
       hb.state = last_state_;
       hb.seq = hb_seq_;
       hb.joints = static_cast<std::uint8_t>(bus_.nodes[static_cast<std::size_t>(n)].dofs.size());
-      hb.hand_hash = bus_.hand_hash;
+      hb.commands_refused = refused_;
       canfd_frame out;
       encode_heartbeat(n, hb, out);
       send_secured(out);

@@ -274,7 +274,7 @@ void encode_heartbeat(int node, const HeartbeatMsg& m, canfd_frame& out) {
   out.data[1] = m.seq;
   out.data[2] = m.joints;
   out.data[3] = m.fault_code;
-  store<std::uint32_t>(out.data + 4, m.hand_hash);
+  store<std::uint32_t>(out.data + 4, m.commands_refused);
 }
 
 bool decode_heartbeat(const canfd_frame& f, HeartbeatMsg& m, CodecCounters& c) {
@@ -284,7 +284,7 @@ bool decode_heartbeat(const canfd_frame& f, HeartbeatMsg& m, CodecCounters& c) {
   m.seq = f.data[1];
   m.joints = f.data[2];
   m.fault_code = f.data[3];
-  m.hand_hash = load<std::uint32_t>(f.data + 4);
+  m.commands_refused = load<std::uint32_t>(f.data + 4);
   return true;
 }
 

@@ -191,7 +191,7 @@ std::string dbc_text(const BusLayout& layout) {
     w.signal("seq", 1, 8, false, 1, "", "CONTROLLER");
     w.signal("joints", 2, 8, false, 1, "", "CONTROLLER");
     w.signal("fault_code", 3, 8, false, 1, "", "CONTROLLER");
-    w.signal("hand_hash", 4, 32, false, 1, "", "CONTROLLER");
+    w.signal("commands_refused", 4, 32, false, 1, "", "CONTROLLER");
     if (layout.secured) {
       w.message(id::heartbeat_auth(n), "HEARTBEAT_AUTH_" + node.name, 8, hand, false);
       w.signal("freshness", 0, 32, false, 1, "", "CONTROLLER");

@@ -55,6 +55,8 @@ class CanHand : public hil::ControllerLink {
   std::optional<hil::Hello> wait_peer_hello(std::chrono::nanoseconds timeout) override;
   void refuse(const std::string& reason) override;
   bool peer_alive() const override;
+  // the hand side's count of refused commands, from its heartbeats (-1 before one came)
+  std::int64_t hand_commands_refused() const override;
   std::uint64_t echoed_command_sequence() const override { return echo_; }
   std::chrono::nanoseconds received_at() const override { return received_at_; }
 
@@ -109,6 +111,7 @@ class CanHand : public hil::ControllerLink {
   std::vector<int> node_done_seq_;  // the seq of the node's last complete cycle, -1 none
   std::vector<std::uint8_t> node_echo_;
   std::vector<NodeState> node_state_;
+  std::int64_t hand_refused_ = -1;
   std::vector<std::chrono::nanoseconds> node_heard_;  // last heartbeat
   std::uint64_t delivered_seq_ = 0;
   bool delivered_any_ = false;

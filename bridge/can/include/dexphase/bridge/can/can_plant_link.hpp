@@ -4,6 +4,7 @@
 // both ways. The controller side is can_hand.hpp; docs/can-protocol.md has the bus.
 #pragma once
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdint>
@@ -33,6 +34,10 @@ class CanPlantLink : public hil::PlantLink {
   // missing MAC): not the session's controller's commands (the plant counts them as
   // wrong_sender). 0 on classic CAN (no MAC there) and without a key.
   std::uint64_t commands_from_others() const override { return commands_refused_; }
+  // the plant's count of refused commands, sent in every HEARTBEAT (saturating at 2^32 - 1)
+  void report_refused(std::uint64_t total) override {
+    refused_ = static_cast<std::uint32_t>(std::min<std::uint64_t>(total, 0xffffffffu));
+  }
   void publish_state(const control::SensorFrame& frame, std::uint64_t echoed_command_sequence,
                      control::HandState state) override;
   bool peer_alive() const override;
@@ -68,6 +73,7 @@ class CanPlantLink : public hil::PlantLink {
   std::unique_ptr<Authenticator> auth_;
   PendingAuth pending_session_;
   std::uint64_t commands_refused_ = 0;  // command frames refused by authentication
+  std::uint32_t refused_ = 0;           // report_refused(): in the heartbeats
   std::optional<SessionMsg> message_;  // the newest session message not handed out
   std::uint64_t accepted_ = 0;         // session id (low 32 bits) accepted last, to answer repeats
   std::uint64_t stopped_ = 0;

@@ -44,13 +44,14 @@ struct SessionMsg {
 enum class RefuseCode : std::uint8_t { kNone = 0, kHandshake = 1, kNotReady = 2, kBackend = 3 };
 
 // HEARTBEAT (0x700 + node), 8 bytes: 0 node state, 1 seq, 2 joints, 3 fault code,
-// 4..7 hand model hash (low 32 bits)
+// 4..7 the commands the hand side refused so far (every reason; saturates at 2^32 - 1;
+// the hand model's hash travels in HELLO and is checked at the handshake)
 struct HeartbeatMsg {
   NodeState state = NodeState::kInactive;
   std::uint8_t seq = 0;
   std::uint8_t joints = 0;
   std::uint8_t fault_code = 0;  // FaultCode
-  std::uint32_t hand_hash = 0;
+  std::uint32_t commands_refused = 0;
 };
 enum class FaultCode : std::uint8_t { kNone = 0, kCommandTimeout = 1, kBackend = 2 };
 
