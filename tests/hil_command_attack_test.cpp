@@ -179,8 +179,10 @@ struct Rig {
     dexphase_msg_HandCommand m{};
     m.sequence_number = c.sequence;
     m.session_id = session_id;
-    m.dof = static_cast<std::uint16_t>(layout.dof);
-    for (int i = 0; i < layout.dof; ++i) {
+    // the command's own joint count (a wrong-sized one says so on the wire)
+    const int dof = static_cast<int>(c.tau_ff.size());
+    m.dof = static_cast<std::uint16_t>(dof);
+    for (int i = 0; i < dof; ++i) {
       m.tau_ff[i] = c.tau_ff[i];
       m.q_des[i] = c.q_des[i];
       m.qd_des[i] = c.qd_des[i];
@@ -248,9 +250,7 @@ TEST(DdsCommandAttack, AnotherParticipantsCommandsNeverReachTheHand) {
     // a third participant: the bad commands, a takeover with the right session id and a
     // newer sequence (valid values), another session's command
     for (const control::HandCommand& c : bad_round(rig, seq)) {
-      dexphase_msg_HandCommand m = rig.sample(c, rig.session);
-      if (c.tau_ff.size() != rig.layout.dof) m.dof = static_cast<std::uint16_t>(c.tau_ff.size());
-      ASSERT_TRUE(rig.rogue_write(rogue, m));
+      ASSERT_TRUE(rig.rogue_write(rogue, rig.sample(c, rig.session)));
       ++rogue_sent;
     }
     control::HandCommand takeover = rig.legit(++seq);
