@@ -33,7 +33,8 @@ constexpr const char* kScene = "acquire_lift_replace.yaml";
 struct RunResult {
   Outcome outcome = Outcome::kRunning;
   std::string task_outcome;
-  double end_t = 0.0;
+  double end_t = 0.0;       // simulated time at the end (s)
+  double duration_s = 0.0;  // the scene's simulated duration (s)
   std::vector<std::string> entered;              // every phase entered by a commit, in order
   std::vector<std::string> commits;              // "From -(event)-> To" in order
   std::map<std::string, int> commits_of_event;   // event -> commits
@@ -73,6 +74,7 @@ RunResult run_task(const std::vector<Override>& overrides = {}, std::uint64_t se
   r.outcome = sim.run();
   r.task_outcome = sim.task_outcome();
   r.end_t = sim.time_s();
+  r.duration_s = sim.duration_s();
   const control::Task& task = sim.executive().task();
   auto name = [&](int i) { return i >= 0 ? task.phases()[static_cast<std::size_t>(i)]->name() : std::string("-"); };
   const std::vector<Record>& records = sim.executive().recorder().records();
@@ -145,7 +147,8 @@ TEST(AcquireLiftReplace, ObjectOutOfReachEndsInTheRecoveryChainThenFailsCleanly)
   EXPECT_EQ(std::count(r.entered.begin(), r.entered.end(), "ExtendL"), 3);
   EXPECT_EQ(only(r.entered, kTop), (std::vector<std::string>{"Relax"}));
   EXPECT_EQ(r.commits_of_event.count("contact_left"), 0u);
-  EXPECT_LT(r.end_t, 8.0);  // ended by the task, not by the duration
+  // ended by the task, before the scene's duration ran out (both simulated time)
+  EXPECT_LT(r.end_t, r.duration_s);
 }
 
 TEST(AcquireLiftReplace, StrippedDuringLiftLoopsBackToAcquireThenSucceeds) {

@@ -167,8 +167,10 @@ TEST(SimSensors, SkinTransientAndStressRatePulseAtContactOnset) {
   EXPECT_LT(before, 0.5);
   // a pulse of several m/s^2 at onset (FIELD-NOTES: ~16 m/s^2 with this soft skin), a few ms wide
   EXPECT_GT(peak, 5.0);
-  EXPECT_GT(width_ms, 1.0);
-  EXPECT_LT(width_ms, 15.0);
+  // (widths in skin samples: simulated time, m samples per 1 ms control tick)
+  const auto per_tick = static_cast<std::size_t>(m);
+  EXPECT_GT(wide, 1 * per_tick);
+  EXPECT_LT(wide, 15 * per_tick);
   // the squeeze settles: the skin goes quiet again
   EXPECT_LT(late, 0.2 * peak);
   // the normal stress rises: a positive stress-rate pulse
