@@ -18,6 +18,7 @@
 #include "dds_args.hpp"
 #include "run_report.hpp"
 #include "dexphase/bridge/dds/event_monitor.hpp"
+#include "dexphase/hil/handshake.hpp"
 #include "dexphase/hil/operator_stop.hpp"
 
 namespace dexphase::apps {
@@ -33,11 +34,6 @@ struct MonitorArgs {
   double idle_timeout_s = 0.0;
 };
 
-std::string hex(std::uint64_t v) {
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
 
 Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
 Json name(const std::string& s) { return s.empty() ? Json(nullptr) : Json(s); }
@@ -78,7 +74,7 @@ Json event_json(const bridge::dds::EventSample& e) {
       j["outcome"] = name(e.to);
       break;
   }
-  j["session_id"] = hex(e.session_id);
+  j["session_id"] = hil::hex_id(e.session_id);
   return j;
 }
 
@@ -148,12 +144,12 @@ int run_monitor(const MonitorArgs& args) {
     } else {
       const hil::SessionMessage& m = item->session;
       const char* from = m.from == hil::Role::kController ? "controller" : "plant";
-      std::cout << "session " << hex(m.session_id) << ": " << hil::to_string(m.kind) << " from " << from
+      std::cout << "session " << hil::hex_id(m.session_id) << ": " << hil::to_string(m.kind) << " from " << from
                 << (m.reason.empty() ? "" : " (" + m.reason + ")") << "\n";
       j["kind"] = "session";
       j["message"] = hil::to_string(m.kind);
       j["from"] = from;
-      j["session_id"] = hex(m.session_id);
+      j["session_id"] = hil::hex_id(m.session_id);
       j["reason"] = name(m.reason);
       // the session starts with the controller's activate, or the plant's answer to it, which
       // may arrive first (DDS orders each writer's samples, not samples of different writers)
@@ -170,7 +166,7 @@ int run_monitor(const MonitorArgs& args) {
     if (args.once && item->kind == Item::Kind::kSession && watched != 0 && item->session.session_id == watched &&
         (item->session.kind == hil::SessionMessage::Kind::kStop ||
          item->session.kind == hil::SessionMessage::Kind::kRefuse)) {
-      std::cout << "monitor: session " << hex(watched) << " ended" << std::endl;
+      std::cout << "monitor: session " << hil::hex_id(watched) << " ended" << std::endl;
       break;
     }
   }

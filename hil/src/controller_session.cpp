@@ -66,11 +66,8 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
   }
   res.peer = *peer;
   note("hello", "hand side: " + peer->name + ", hand " + peer->hand_name + " " + peer->hand_model_hash);
-  const nanoseconds listen_until = monotonic_now() + options_.second_plant_window;
-  for (nanoseconds now = monotonic_now(); now < listen_until; now = monotonic_now()) {
-    const std::optional<Hello> other = link_.wait_peer_hello(listen_until - now);
-    if (!other) break;
-    if (other->nonce == peer->nonce) continue;
+  // the link returns each offer once: any Hello in the window is a second hand side
+  if (const std::optional<Hello> other = link_.wait_peer_hello(options_.second_plant_window)) {
     res.end = SessionEnd::kRefused;
     res.reason = "two hand sides answered: " + std::string(to_string(peer->role)) + " \"" + peer->name + "\" and " +
                  to_string(other->role) + " \"" + other->name +

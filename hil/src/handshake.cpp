@@ -1,5 +1,6 @@
 #include "dexphase/hil/handshake.hpp"
 
+#include <cstdio>
 #include <random>
 #include <sstream>
 
@@ -26,6 +27,12 @@ std::uint64_t make_nonce() {
     const std::uint64_t n = (static_cast<std::uint64_t>(rd()) << 32) ^ static_cast<std::uint64_t>(rd());
     if (n != 0) return n;
   }
+}
+
+std::string hex_id(std::uint64_t v) {
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
 }
 
 namespace {

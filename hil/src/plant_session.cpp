@@ -47,12 +47,6 @@ void log_refusal_counts(SessionLog* log, nanoseconds t, const control::CommandGu
   log->push(e);
 }
 
-std::string hex_id(std::uint64_t v) {
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
-
 std::string seconds_text(nanoseconds t) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.3f s", seconds(t));
@@ -118,7 +112,6 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
   std::size_t turned_away_next = 0;
   std::uint64_t ignored_logged = 0;  // the last session whose stale Hello was noted
   std::uint64_t others_seen = 0;     // link_.commands_from_others() at the last cycle
-  bool wrong_sender_logged = false;
   std::uint64_t fallback_session = 0;  // the session a fallback ended (its controller may still stop it)
   std::optional<SessionMessage> pending;  // an activation waiting for its Hello
   std::uint64_t pending_id = 0;
@@ -265,8 +258,8 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
     if (const std::uint64_t others = link_.commands_from_others(); others != others_seen) {
       guard.count_wrong_sender(others - others_seen);
       others_seen = others;
-      if (!wrong_sender_logged) {
-        wrong_sender_logged = true;
+      if (bool& logged = refusal_logged[static_cast<std::size_t>(control::CommandRefusal::kWrongSender)]; !logged) {
+        logged = true;
         control::CommandVerdict v;
         v.reason = control::CommandRefusal::kWrongSender;
         v.field = "sender";

@@ -38,11 +38,6 @@ inline std::uint64_t parse_hash(const std::string& hex) {
   }
 }
 
-inline std::string hex16(std::uint64_t v) {
-  char buf[24];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
-  return buf;
-}
 
 inline HelloMsg hello_msg(const hil::Hello& h, BusKind bus) {
   HelloMsg m;
@@ -67,9 +62,9 @@ inline hil::Hello hello_from(const HelloMsg& m, hil::Role role, const std::strin
   h.role = role;
   h.name = std::string(role == hil::Role::kPlant ? "hand side" : "controller") + " on CAN " + iface;
   // two hand sides on one bus are told apart by their nonces
-  if (m.nonce != 0) h.name += " (nonce " + hex16(m.nonce) + ")";
+  if (m.nonce != 0) h.name += " (nonce " + hil::hex_id(m.nonce) + ")";
   h.protocol_version = m.protocol_version;
-  h.hand_model_hash = hex16(m.hand_hash);
+  h.hand_model_hash = hil::hex_id(m.hand_hash);
   h.hand_name = mine && parse_hash(mine->hand_model_hash) == m.hand_hash ? mine->hand_name : std::string("unknown hand");
   if (mine && names_digest(mine->joint_names) == m.names_digest) {
     h.joint_names = mine->joint_names;

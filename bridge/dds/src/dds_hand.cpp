@@ -58,9 +58,7 @@ struct DdsHand::Impl {
   std::atomic<std::uint64_t> plant_participant{0};
   std::atomic<std::uint64_t> foreign_states{0};
   detail::SenderCache state_sender;  // the state listener's own
-  std::mutex hello_mutex;            // plant Hellos seen: nonce -> participant
-  std::array<std::pair<std::uint64_t, std::uint64_t>, 16> hello_senders{};
-  std::size_t hello_senders_next = 0;
+  detail::HelloSenders hello_senders;  // plant Hellos seen: nonce -> participant
   std::vector<std::uint64_t> returned_nonces;  // wait_peer_hello's (the caller's thread)
 
   // tick side
@@ -115,11 +113,7 @@ void on_hello(dds_entity_t rd, void* arg) {
   dds_sample_info_t info;
   while (dds_take(rd, buf, &info, 1, 1) > 0) {
     if (!info.valid_data || m.role != 1) continue;
-    const std::uint64_t who = detail::writer_participant(rd, info.publication_handle);
-    {
-      std::lock_guard<std::mutex> lock(s->hello_mutex);
-      s->hello_senders[s->hello_senders_next++ % s->hello_senders.size()] = {m.nonce, who};
-    }
+    s->hello_senders.record(m.nonce, detail::writer_participant(rd, info.publication_handle));
     s->hellos.push(decode_hello(m));
   }
 }
@@ -207,12 +201,10 @@ void DdsHand::offer_hello(const hil::Hello& mine) {
     id = (static_cast<std::uint64_t>(rd()) << 32) ^ rd() ^ static_cast<std::uint64_t>(getpid());
   }
   s.session_id.store(id);
-  if (mine.peer_nonce != 0) {
-    // from now on, only the answered plant's state samples count
-    std::lock_guard<std::mutex> lock(s.hello_mutex);
-    for (const auto& [nonce, who] : s.hello_senders)
-      if (nonce == mine.peer_nonce && who != 0) s.plant_participant.store(who, std::memory_order_release);
-  }
+  // from now on, only the answered plant's state samples count
+  if (mine.peer_nonce != 0)
+    if (const std::uint64_t who = s.hello_senders.find(mine.peer_nonce); who != 0)
+      s.plant_participant.store(who, std::memory_order_release);
   hil::Hello h = mine;
   h.session_id = id;
   dexphase_msg_Hello m{};

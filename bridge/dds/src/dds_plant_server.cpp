@@ -41,9 +41,7 @@ struct DdsPlantLink::Impl {
   std::atomic<std::uint64_t> from_others{0};
   std::atomic<std::uint64_t> refused{0};  // the session's count (report_refused), in heartbeats
   detail::SenderCache command_sender;  // the command listener's own
-  std::mutex hello_mutex;              // controller Hellos seen: session id -> participant
-  std::array<std::pair<std::uint64_t, std::uint64_t>, 16> hello_senders{};
-  std::size_t hello_senders_next = 0;
+  detail::HelloSenders hello_senders;  // controller Hellos seen: session id -> participant
   hil::PlantLink::CommandOrigin origin;  // of the command take_command returned last
   void (*hook)(void*) = nullptr;
   void* hook_arg = nullptr;
@@ -85,11 +83,7 @@ void on_hello(dds_entity_t rd, void* arg) {
   dds_sample_info_t info;
   while (dds_take(rd, buf, &info, 1, 1) > 0) {
     if (!info.valid_data || m.role != 0) continue;
-    const std::uint64_t who = detail::writer_participant(rd, info.publication_handle);
-    {
-      std::lock_guard<std::mutex> lock(s->hello_mutex);
-      s->hello_senders[s->hello_senders_next++ % s->hello_senders.size()] = {m.session_id, who};
-    }
+    s->hello_senders.record(m.session_id, detail::writer_participant(rd, info.publication_handle));
     s->hellos.push(decode_hello(m));
   }
 }
@@ -160,13 +154,7 @@ void DdsPlantLink::send(const hil::SessionMessage& m) {
   Impl& s = *impl_;
   if (m.kind == hil::SessionMessage::Kind::kAccept) {
     // the accepted session's controller owns the hand: its participant is the only sender
-    std::uint64_t who = 0;
-    {
-      std::lock_guard<std::mutex> lock(s.hello_mutex);
-      for (const auto& [session, sender] : s.hello_senders)
-        if (session == m.session_id && sender != 0) who = sender;
-    }
-    s.owner.store(who, std::memory_order_release);
+    s.owner.store(s.hello_senders.find(m.session_id), std::memory_order_release);
     s.accepted.store(m.session_id);
   }
   dexphase_msg_Session out{};

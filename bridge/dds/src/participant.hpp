@@ -6,6 +6,7 @@
 
 #include <semaphore.h>
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -15,6 +16,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 
 #include "dds/dds.h"
 #include "dexphase/bridge/dds/dds_options.hpp"
@@ -124,6 +126,31 @@ struct SenderCache {
     }
     return participant;
   }
+};
+
+// Who wrote the last Hellos: key (a plant Hello's nonce, a controller Hello's session id)
+// -> the writer's participant (writer_participant), for the last 16 Hellos. A Hello
+// listener records; the session side looks up the peer it answers or accepts, which
+// then becomes the only sender whose samples count (one owner per session). Not realtime.
+class HelloSenders {
+ public:
+  void record(std::uint64_t key, std::uint64_t participant) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    seen_[next_++ % seen_.size()] = {key, participant};
+  }
+  // 0 when no Hello with `key` was recorded (or its writer was unknown)
+  std::uint64_t find(std::uint64_t key) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::uint64_t who = 0;
+    for (const auto& [k, participant] : seen_)
+      if (k == key && participant != 0) who = participant;
+    return who;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::array<std::pair<std::uint64_t, std::uint64_t>, 16> seen_{};
+  std::size_t next_ = 0;
 };
 
 // A heartbeat reader on `p` whose listener keeps `hb` (not realtime; `hb` must outlive

@@ -46,6 +46,9 @@ struct Hello {
 // A fresh random 64-bit value, never 0 (std::random_device; not realtime).
 std::uint64_t make_nonce();
 
+// A session id, nonce or hash as 16 lowercase hex digits, as every message prints them.
+std::string hex_id(std::uint64_t v);
+
 // A Hello for `hand` at `rate_hz` (not realtime).
 Hello make_hello(Role role, std::string name, const control::HandModel& hand, const control::SensorLayout& layout,
                  double rate_hz);
