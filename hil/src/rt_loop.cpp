@@ -9,6 +9,22 @@
 
 namespace dexphase::hil {
 
+namespace {
+
+#if defined(__SANITIZE_THREAD__)
+constexpr bool kThreadSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(thread_sanitizer)
+constexpr bool kThreadSanitizer = true;
+#else
+constexpr bool kThreadSanitizer = false;
+#endif
+#else
+constexpr bool kThreadSanitizer = false;
+#endif
+
+}  // namespace
+
 std::chrono::nanoseconds monotonic_now() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -17,6 +33,13 @@ std::chrono::nanoseconds monotonic_now() {
 
 std::string apply_realtime(const RtOptions& options) {
   if (!options.realtime) return {};
+  if (kThreadSanitizer)
+    // measured: two sessions under the sanitizer on two cores livelocked within seconds,
+    // their DDS threads spinning in user space at SCHED_FIFO while the processes' other
+    // threads waited on futexes; the runtime's own thread is not real-time
+    return "a ThreadSanitizer build: SCHED_FIFO and mlockall not applied (the sanitizer's runtime spins on "
+           "locks its own normal-priority thread may hold, which real-time threads would starve); deadlines "
+           "may be missed";
   std::string warning;
   if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0)
     warning += std::string("mlockall not permitted (") + std::strerror(errno) +

@@ -22,6 +22,8 @@ struct RtOptions {
 // says what was not permitted and why, e.g.
 //   "SCHED_FIFO priority 80 not permitted (Operation not permitted): running with the
 //    normal scheduler; deadlines may be missed (run as root or grant CAP_SYS_NICE / rtprio)"
+// A ThreadSanitizer build never applies either (the warning says so): the sanitizer's
+// runtime spins on locks that its own normal-priority thread may hold.
 std::string apply_realtime(const RtOptions& options);
 
 // Periodic wake-ups at start + k * period.
