@@ -120,9 +120,10 @@ struct SenderCache {
   dds_instance_handle_t handle = 0;
   std::uint64_t participant = 0;
   std::uint64_t of(dds_entity_t reader, dds_instance_handle_t publication) {
-    if (publication != handle) {
-      handle = publication;
+    if (publication != handle || participant == 0) {
+      // a failed lookup (0) is not kept: the next sample of that writer asks again
       participant = writer_participant(reader, publication);
+      handle = publication;
     }
     return participant;
   }
