@@ -30,6 +30,8 @@ dexphase_add_test(hand_backend_test SOURCES hand_backend_test.cpp LIBS dexphase:
 include(tree_tests.cmake)
 dexphase_add_test(tick_alloc_test SOURCES tick_alloc_test.cpp LIBS dexphase::control)
 dexphase_add_test(scene_loader_test SOURCES scene_loader_test.cpp LIBS dexphase::control)
+# the scene format's keys declared once (spec/fields.hpp): reading, --set paths, round trips
+dexphase_add_test(spec_fields_test SOURCES spec_fields_test.cpp LIBS dexphase::control)
 dexphase_add_test(task_check_test SOURCES task_check_test.cpp LIBS dexphase::control)
 dexphase_add_test(loader_fuzz_test SOURCES loader_fuzz_test.cpp LIBS dexphase::control TIMEOUT 600)
 # every scene number finite and in range; `check` accepts exactly what `run` builds

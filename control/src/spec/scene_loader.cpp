@@ -32,10 +32,6 @@ const Range kUnit{0.0, 1.0, false};
 // the longest side of a shape (m): the worlds and the geometry work at hand scale
 constexpr double kMaxSizeM = 100.0;
 const Range kSize = Range::positive_at_most(kMaxSizeM);
-// the farthest a position may lie from the origin along each axis (m), and the largest
-// gravity component (m/s^2): beyond them the collision trees and the solver break down
-constexpr double kMaxPositionM = 1000.0;
-constexpr double kMaxGravityM_per_s2 = 1000.0;
 
 // where an element was read, for checks made after reading
 struct Where {
@@ -57,36 +53,44 @@ class SceneReader {
 
   const ReadNotes& notes() const { return notes_; }
 
-  // every section of `root` into `s`
+  // every section of `root` into `s`, in the order SceneSpec::visit declares them
   void read(const YAML::Node& root, SceneSpec& s) {
     YamlReader r(root, "", file_, d_);
     if (!r.valid()) return;
-    if (r.has("name")) s.name = r.required_name("name");
-    else r.accept("name");
-    if (s.name.empty()) r.error("name", "expected a scene name");
-    s.duration_s = r.number("duration_s", s.duration_s, duration_range());
-    if (require(r, "hand", "the hand: {urdf: FILE, ...}")) read_hand(r.child("hand"), s.hand);
-    read_objects(r, s.objects);
-    if (r.has("table")) {
-      s.table.present = true;
-      read_table(r.child("table"), s.table);
-    } else {
-      r.accept("table");
-    }
-    read_obstacles(r, s.obstacles);
-    // the geometry names the table `table`: an obstacle of that name would shadow it
-    for (const ObstacleSpec& o : s.obstacles)
-      if (s.table.present && o.name == Geometry::kTableName)
-        d_.error(o.loc, o.path + ".name",
-                 std::string("the obstacle name `") + Geometry::kTableName +
-                     "` is taken by the scene's table; choose another name");
-    read_sensors(r.child("sensors"), s.sensors);
-    read_disturbances(r, s);
-    read_physics(r.child("physics"), s.physics);
-    read_metrics(r.child("metrics"), s);
-    s.task.root = "Top";
-    if (require(r, "task", "phases, events and features")) {
-      const YAML::Node task = r.child("task");
+    FieldReader fields(r);
+    fields.on_section("name", [&](YamlReader& x) {
+      if (x.has("name")) s.name = x.required_name("name");
+      else x.accept("name");
+      if (s.name.empty()) x.error("name", "expected a scene name");
+    });
+    fields.on_section("hand", [&](YamlReader& x) {
+      if (require(x, "hand", "the hand: {urdf: FILE, ...}")) read_hand(x.child("hand"), s.hand);
+    });
+    fields.on_section("objects", [&](YamlReader& x) { read_objects(x, s.objects); });
+    fields.on_section("table", [&](YamlReader& x) {
+      if (x.has("table")) {
+        s.table.present = true;
+        read_table(x.child("table"), s.table);
+      } else {
+        x.accept("table");
+      }
+    });
+    fields.on_section("obstacles", [&](YamlReader& x) {
+      read_obstacles(x, s.obstacles);
+      // the geometry names the table `table`: an obstacle of that name would shadow it
+      for (const ObstacleSpec& o : s.obstacles)
+        if (s.table.present && o.name == Geometry::kTableName)
+          d_.error(o.loc, o.path + ".name",
+                   std::string("the obstacle name `") + Geometry::kTableName +
+                       "` is taken by the scene's table; choose another name");
+    });
+    fields.on_section("sensors", [&](YamlReader& x) { read_sensors(x.child("sensors"), s.sensors); });
+    fields.on_section("disturbances", [&](YamlReader& x) { read_disturbances(x, s); });
+    fields.on_section("physics", [&](YamlReader& x) { read_physics(x.child("physics"), s.physics); });
+    fields.on_section("metrics", [&](YamlReader& x) { read_metrics(x.child("metrics"), s); });
+    fields.on_section("task", [&](YamlReader& x) {
+      if (!require(x, "task", "phases, events and features")) return;
+      const YAML::Node task = x.child("task");
       s.task = scene::read_task(task, "task", file_, d_);
       const YAML::Node& ctask = task;
       if (ctask.IsMap()) {
@@ -94,7 +98,8 @@ class SceneReader {
         control_rate_loc_ = ctask["control_rate_hz"].IsDefined() ? loc_of(ctask["control_rate_hz"], file_)
                                                                    : loc_of(task, file_);
       }
-    }
+    });
+    s.visit(fields);
     r.finish();
     check_rates(s);
     check_metrics(s);
@@ -118,8 +123,8 @@ class SceneReader {
   PoseSpec read_pose(const YAML::Node& node, const std::string& path) {
     PoseSpec p;
     YamlReader r(node, path, file_, d_);
-    p.position_m = bounded_vec3(r, "position", p.position_m, kMaxPositionM, "m");
-    p.rpy_rad = r.vec3("rpy", p.rpy_rad);
+    FieldReader fields(r);
+    p.visit(fields);
     r.finish();
     return p;
   }
@@ -144,8 +149,8 @@ class SceneReader {
   TextureSpec read_texture(const YAML::Node& node, const std::string& path) {
     TextureSpec t;
     YamlReader r(node, path, file_, d_);
-    t.wavelength_m = r.number("wavelength", t.wavelength_m, kPositive);
-    t.amplitude_m_per_s2 = r.number("amplitude", t.amplitude_m_per_s2, kNonNegative);
+    FieldReader fields(r);
+    t.visit(fields);
     r.finish();
     return t;
   }
@@ -196,34 +201,37 @@ class SceneReader {
     YamlReader r(node, "hand", file_, d_);
     h.loc = r.loc();
     if (!r.valid()) return;
-    const std::string urdf = r.required_string("urdf");
-    notes_.urdf = r.loc("urdf");
-    if (!urdf.empty()) h.urdf = resolve(urdf);
-    h.base = read_pose(r.child("base"), r.child_path("base"));
-    NameSet names("finger name");
-    for_each_item(r, "fingers", [&](const YAML::Node& item, const std::string& path) {
-      YamlReader f(item, path, file_, d_);
-      if (!f.valid()) return;
-      FingerHint hint{f.required_name("name"), f.required_string("tip_link")};
-      f.finish();
-      if (hint.name.empty() || hint.tip_link.empty()) return;
-      if (names.add(hint.name, f.loc(), path, d_)) h.fingers.push_back(hint);
+    FieldReader fields(r);
+    fields.on_section("urdf", [&](YamlReader& x) {
+      const std::string urdf = x.required_string("urdf");
+      notes_.urdf = x.loc("urdf");
+      if (!urdf.empty()) h.urdf = resolve(urdf);
     });
-    for_each_pair(r, "initial_q", [&](const YAML::Node& k, const YAML::Node& v, const std::string& path) {
-      double q = 0.0;
-      if (read_number(v, q) != NumberRead::kOk) {
-        d_.error(loc_of(v, file_), path, number_error(v, "a joint position (rad or m)"));
-        return;
-      }
-      h.initial_q.emplace_back(k.Scalar(), q);
-      notes_.initial_q.push_back({loc_of(k, file_), path});
+    fields.on_section("base", [&](YamlReader& x) { h.base = read_pose(x.child("base"), x.child_path("base")); });
+    fields.on_section("fingers", [&](YamlReader& x) {
+      NameSet names("finger name");
+      for_each_item(x, "fingers", [&](const YAML::Node& item, const std::string& path) {
+        YamlReader f(item, path, file_, d_);
+        if (!f.valid()) return;
+        FingerHint hint{f.required_name("name"), f.required_string("tip_link")};
+        f.finish();
+        if (hint.name.empty() || hint.tip_link.empty()) return;
+        if (names.add(hint.name, f.loc(), path, d_)) h.fingers.push_back(hint);
+      });
     });
-    const YAML::Node tip = r.child("fingertip");
-    YamlReader t(tip, "hand.fingertip", file_, d_);
-    h.fingertip_friction = t.number("friction", h.fingertip_friction, kNonNegative);
-    h.fingertip_spinning_friction_m = t.number("spinning_friction", h.fingertip_spinning_friction_m, kNonNegative);
-    h.fingertip_contact = optional_contact(t);
-    t.finish();
+    fields.on_section("initial_q", [&](YamlReader& x) {
+      for_each_pair(x, "initial_q", [&](const YAML::Node& k, const YAML::Node& v, const std::string& path) {
+        double q = 0.0;
+        if (read_number(v, q) != NumberRead::kOk) {
+          d_.error(loc_of(v, file_), path, number_error(v, "a joint position (rad or m)"));
+          return;
+        }
+        h.initial_q.emplace_back(k.Scalar(), q);
+        notes_.initial_q.push_back({loc_of(k, file_), path});
+      });
+    });
+    fields.on_section("fingertip.contact", [&](YamlReader& x) { h.fingertip_contact = optional_contact(x); });
+    h.visit(fields);
     r.finish();
   }
 
@@ -321,38 +329,11 @@ class SceneReader {
   void read_sensors(const YAML::Node& node, SensorSpec& s) {
     YamlReader r(node, "sensors", file_, d_);
     if (!r.valid()) return;
-    {
-      YamlReader x(r.child("encoder"), "sensors.encoder", file_, d_);
-      s.encoder_resolution_rad = x.number("resolution", s.encoder_resolution_rad, kNonNegative);
-      s.encoder_noise_rad = x.number("noise", s.encoder_noise_rad, kNonNegative);
-      x.finish();
-    }
-    {
-      YamlReader x(r.child("joint_torque"), "sensors.joint_torque", file_, d_);
-      s.joint_torque_noise_nm = x.number("noise", s.joint_torque_noise_nm, kNonNegative);
-      x.finish();
-    }
-    {
-      YamlReader x(r.child("tip_force"), "sensors.tip_force", file_, d_);
-      s.tip_force_bandwidth_hz = x.number("bandwidth_hz", s.tip_force_bandwidth_hz, rate_range());
-      s.tip_force_noise_n = x.number("noise", s.tip_force_noise_n, kNonNegative);
-      x.finish();
-    }
-    {
-      YamlReader x(r.child("skin_accel"), "sensors.skin_accel", file_, d_);
-      skin_rate_loc_ = x.has("rate_hz") ? x.loc("rate_hz") : SourceLoc{file_, 0, 0};
-      s.skin_accel_rate_hz = x.number("rate_hz", s.skin_accel_rate_hz, rate_range());
-      s.skin_accel_noise_m_per_s2 = x.number("noise", s.skin_accel_noise_m_per_s2, kNonNegative);
-      s.skin_accel_gain = x.number("gain", s.skin_accel_gain, kNonNegative);
-      x.finish();
-    }
-    {
-      YamlReader x(r.child("stress_rate"), "sensors.stress_rate", file_, d_);
-      s.stress_rate_bandwidth_hz = x.number("bandwidth_hz", s.stress_rate_bandwidth_hz, rate_range());
-      s.stress_rate_noise_kpa_per_s = x.number("noise", s.stress_rate_noise_kpa_per_s, kNonNegative);
-      s.skin_contact_area_m2 = x.number("contact_area", s.skin_contact_area_m2, kPositive);
-      x.finish();
-    }
+    // the skin rate's location, for the check against the control rate
+    const YAML::Node skin = r.node()["skin_accel"];
+    skin_rate_loc_ = skin.IsDefined() && skin.IsMap() && skin["rate_hz"].IsDefined() ? loc_of(skin["rate_hz"], file_) : SourceLoc{file_, 0, 0};
+    FieldReader fields(r);
+    s.visit(fields);
     r.finish();
   }
 
@@ -396,22 +377,8 @@ class SceneReader {
   void read_physics(const YAML::Node& node, PhysicsSpec& p) {
     YamlReader r(node, "physics", file_, d_);
     physics_rate_loc_ = r.has("rate_hz") ? r.loc("rate_hz") : SourceLoc{file_, 0, 0};
-    p.physics_rate_hz = r.number("rate_hz", p.physics_rate_hz, rate_range());
-    p.gravity_m_per_s2 = bounded_vec3(r, "gravity", p.gravity_m_per_s2, kMaxGravityM_per_s2, "m/s^2");
-    p.solver_iterations = r.integer("solver_iterations", p.solver_iterations, {1.0, std::nullopt, false});
-    p.command_delay_periods = r.integer("command_delay_periods", p.command_delay_periods, {0.0, 16.0, false});
-    const YAML::Node seed = r.child("seed");
-    if (seed.IsDefined()) {
-      bool ok = seed.IsScalar() && !seed.Scalar().empty() && seed.Scalar()[0] != '-';
-      if (ok) {
-        try {
-          p.seed = seed.as<std::uint64_t>();
-        } catch (const YAML::Exception&) {
-          ok = false;
-        }
-      }
-      if (!ok) r.error("seed", "expected a whole number >= 0, got " + scene::shown(seed));
-    }
+    FieldReader fields(r);
+    p.visit(fields);
     r.finish();
   }
 

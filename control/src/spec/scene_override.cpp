@@ -58,6 +58,36 @@ std::string list_paths(const std::vector<std::string>& paths) {
   return out.empty() ? "(none)" : out;
 }
 
+bool under(const std::string& path, const std::string& prefix) {
+  if (path.size() < prefix.size() || path.compare(0, prefix.size(), prefix) != 0) return false;
+  return path.size() == prefix.size() || path[prefix.size()] == '.';
+}
+
+// the element paths SceneSpec::visit declares
+const FieldPaths& declared() {
+  static const FieldPaths paths = [] {
+    FieldPaths p;
+    SceneSpec s;
+    s.visit(p);
+    return p;
+  }();
+  return paths;
+}
+
+enum class Declared { kField, kOpen, kUnknown };
+
+// kField: a declared field; kOpen: a section or what lies in one, or a map of declared
+// fields (the reader checks what it holds); kUnknown: no key of the scene format
+Declared declared_as(const std::string& path) {
+  const FieldPaths& d = declared();
+  if (std::find(d.fields.begin(), d.fields.end(), path) != d.fields.end()) return Declared::kField;
+  for (const auto& s : d.sections)
+    if (under(path, s)) return Declared::kOpen;
+  for (const auto& f : d.fields)
+    if (under(f, path)) return Declared::kOpen;
+  return Declared::kUnknown;
+}
+
 // the item of `list` addressed by `segment`: its name (or feature), else its index
 bool find_item(const YAML::Node& list, const std::string& segment, std::size_t& index) {
   for (std::size_t i = 0; i < list.size(); ++i) {
@@ -102,6 +132,19 @@ bool apply_one(YAML::Node& root, const Override& o, const std::string& origin, D
   for (const auto& s : segments)
     if (s.empty()) return unknown_path("malformed path (an empty element between dots)");
 
+  // a key the file leaves out may be added when the scene format declares it
+  // (SceneSpec::visit), or when it lies in a section the declaration leaves to the reader
+  const Declared kind = declared_as(o.path);
+  auto undeclared = [&] {
+    std::vector<std::string> known = declared().fields;
+    known.insert(known.end(), declared().sections.begin(), declared().sections.end());
+    const std::string hint = did_you_mean(o.path, known);
+    diags.error(loc, o.path,
+                "unknown path: `" + o.path + "` is not an element of the scene format" +
+                    (hint.empty() ? "; nearest valid paths: " + list_paths(nearest(o.path, known, 3)) : hint));
+    return false;
+  };
+
   // walk to the parent of the element set; list items by name, then by index
   YAML::Node parent = root;
   std::string canonical;
@@ -115,9 +158,17 @@ bool apply_one(YAML::Node& root, const Override& o, const std::string& origin, D
     if (cparent.IsMap()) {
       const YAML::Node child = cparent[seg];
       canonical = join_path(canonical, seg);
+      if (!child.IsDefined() && kind == Declared::kUnknown) return undeclared();
+      if (!child.IsDefined() && !last && kind == Declared::kField) {
+        // a declared field in a map the file leaves out: the map is made
+        parent[seg] = YAML::Node(YAML::NodeType::Map);
+        parent.reset(parent[seg]);
+        in_item = false;
+        continue;
+      }
       if (!child.IsDefined()) {
         if (!last) return unknown_path("unknown path: `" + canonical + "` does not exist");
-        applied.added_key = true;
+        applied.added_key = kind != Declared::kField;
         applied.nearest_paths = nearest(o.path, all_paths, 3);
         parent[seg] = value;
         break;
@@ -163,15 +214,6 @@ bool from_override(const YAML::Node& node) {
   const YAML::Mark m = node.Mark();
   return m.pos == 0 && m.line == 0 && m.column == 0;
 }
-
-namespace {
-
-bool under(const std::string& path, const std::string& prefix) {
-  if (path.size() < prefix.size() || path.compare(0, prefix.size(), prefix) != 0) return false;
-  return path.size() == prefix.size() || path[prefix.size()] == '.';
-}
-
-}  // namespace
 
 std::vector<AppliedOverride> apply_overrides(YAML::Node& root, const std::vector<Override>& overrides,
                                              Diagnostics& diags) {

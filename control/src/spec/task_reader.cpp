@@ -329,32 +329,35 @@ PhaseSpec read_phase(const YAML::Node& node, const std::string& path, const std:
 
 TaskSpec read_task(const YAML::Node& node, const std::string& path, const std::string& file, Diagnostics& d) {
   TaskSpec task;
-  task.root = "Top";
   task.loc = loc_of(node, file);
   YamlReader r(node, path, file, d);
   if (!r.valid()) return task;
-  task.root = r.string("root", "Top");
+  // items without a name are reported and left out, so that nothing refers to ""
+  FieldReader fields(r);
+  fields.on_section("features", [&](YamlReader& x) {
+    for_each_item(x, "features", [&](const YAML::Node& item, const std::string& p) {
+      FeatureSpec f = read_feature(item, p, file, d);
+      if (!f.name.empty()) task.features.push_back(std::move(f));
+    });
+  });
+  fields.on_section("events", [&](YamlReader& x) {
+    for_each_item(x, "events", [&](const YAML::Node& item, const std::string& p) {
+      EventSpec e = read_event(item, p, file, d);
+      if (!e.name.empty()) task.events.push_back(std::move(e));
+    });
+  });
+  fields.on_section("phases", [&](YamlReader& x) {
+    require(x, "phases", "the task's phases");
+    for_each_item(x, "phases", [&](const YAML::Node& item, const std::string& p) {
+      PhaseSpec ph = read_phase(item, p, file, d);
+      if (!ph.name.empty()) task.phases.push_back(std::move(ph));
+    });
+  });
+  task.visit(fields);
   if (task.root.empty()) {
     r.error("root", "expected the name of the root phase");
-    task.root = "Top";
+    task.root = TaskSpec{}.root;
   }
-  task.safe_phase = r.string("safe_phase");
-  task.control_rate_hz =
-      r.number("control_rate_hz", 1000.0, Range::between(kMinControlRateHz, kMaxControlRateHz));
-  // items without a name are reported and left out, so that nothing refers to ""
-  for_each_item(r, "features", [&](const YAML::Node& item, const std::string& p) {
-    FeatureSpec f = read_feature(item, p, file, d);
-    if (!f.name.empty()) task.features.push_back(std::move(f));
-  });
-  for_each_item(r, "events", [&](const YAML::Node& item, const std::string& p) {
-    EventSpec e = read_event(item, p, file, d);
-    if (!e.name.empty()) task.events.push_back(std::move(e));
-  });
-  require(r, "phases", "the task's phases");
-  for_each_item(r, "phases", [&](const YAML::Node& item, const std::string& p) {
-    PhaseSpec ph = read_phase(item, p, file, d);
-    if (!ph.name.empty()) task.phases.push_back(std::move(ph));
-  });
   r.finish();
   return task;
 }

@@ -1,6 +1,10 @@
 // The description of a scene file: the hand, objects, table, obstacles, sensor models,
 // scripted disturbances, physics settings, and the task. Plain data; the loader
 // (scene_loader.hpp) fills it and checks it. Units are SI and named in the fields.
+//
+// The structs a scene file spells as maps declare their keys once, in `visit`
+// (spec/fields.hpp): the loader reads them through it, `--set` paths are checked against
+// it, and the member initialisers are the defaults of the file format.
 #pragma once
 
 #include <Eigen/Core>
@@ -11,14 +15,26 @@
 
 #include "dexphase/control/spec/diagnostics.hpp"
 #include "dexphase/control/model/hand_model.hpp"
+#include "dexphase/control/spec/fields.hpp"
 #include "dexphase/control/spec/task_spec.hpp"
 
 namespace dexphase::control {
+
+// the farthest a position may lie from the origin along each axis (m), and the largest
+// gravity component (m/s^2): beyond them the collision trees and the solver break down
+inline constexpr double kMaxPositionM = 1000.0;
+inline constexpr double kMaxGravityM_per_s2 = 1000.0;
 
 struct PoseSpec {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d rpy_rad = Eigen::Vector3d::Zero();  // roll, pitch, yaw (URDF convention)
   Eigen::Isometry3d isometry() const;
+
+  template <class A>
+  void visit(A& a) {
+    a("position", position_m, "m", Range::between(-kMaxPositionM, kMaxPositionM));
+    a("rpy", rpy_rad, "rad");
+  }
 };
 
 // Contact compliance: absent means rigid contact.
@@ -31,6 +47,12 @@ struct ContactSpec {
 struct TextureSpec {
   double wavelength_m = 0.5e-3;
   double amplitude_m_per_s2 = 5.0;  // vibration amplitude per (m/s) of slip speed
+
+  template <class A>
+  void visit(A& a) {
+    a("wavelength", wavelength_m, "m", Range::positive_only());
+    a("amplitude", amplitude_m_per_s2, "m/s^2 per m/s of slip", Range::at_least(0.0));
+  }
 };
 
 struct ShapeSpec {
@@ -90,6 +112,19 @@ struct HandSpec {
   double fingertip_spinning_friction_m = 0.003;
   std::optional<ContactSpec> fingertip_contact;  // soft fingertip skin when set
   SourceLoc loc;
+
+  template <class A>
+  void visit(A& a) {
+    a.section("urdf");  // required, and resolved against the scene file
+    a.nested("base", base);
+    a.section("fingers");
+    a.section("initial_q");
+    a.group("fingertip", [&](auto& g) {
+      g("friction", fingertip_friction, "", Range::at_least(0.0));
+      g("spinning_friction", fingertip_spinning_friction_m, "m", Range::at_least(0.0));
+      g.section("contact");
+    });
+  }
 };
 
 struct SensorSpec {
@@ -108,6 +143,29 @@ struct SensorSpec {
   double stress_rate_bandwidth_hz = 200.0;
   double stress_rate_noise_kpa_per_s = 0.0;
   double skin_contact_area_m2 = 5e-5;
+
+  template <class A>
+  void visit(A& a) {
+    a.group("encoder", [&](auto& g) {
+      g("resolution", encoder_resolution_rad, "rad", Range::at_least(0.0));
+      g("noise", encoder_noise_rad, "rad", Range::at_least(0.0));
+    });
+    a.group("joint_torque", [&](auto& g) { g("noise", joint_torque_noise_nm, "N m", Range::at_least(0.0)); });
+    a.group("tip_force", [&](auto& g) {
+      g("bandwidth_hz", tip_force_bandwidth_hz, "Hz", rate_range());
+      g("noise", tip_force_noise_n, "N", Range::at_least(0.0));
+    });
+    a.group("skin_accel", [&](auto& g) {
+      g("rate_hz", skin_accel_rate_hz, "Hz, a whole multiple of task.control_rate_hz", rate_range());
+      g("noise", skin_accel_noise_m_per_s2, "m/s^2", Range::at_least(0.0));
+      g("gain", skin_accel_gain, "m/s^2 per m/s^2", Range::at_least(0.0));
+    });
+    a.group("stress_rate", [&](auto& g) {
+      g("bandwidth_hz", stress_rate_bandwidth_hz, "Hz", rate_range());
+      g("noise", stress_rate_noise_kpa_per_s, "kPa/s", Range::at_least(0.0));
+      g("contact_area", skin_contact_area_m2, "m^2", Range::positive_only());
+    });
+  }
 };
 
 struct DisturbanceSpec {
@@ -132,6 +190,15 @@ struct PhysicsSpec {
   // the simulated hand applies each command this many control periods after it was
   // written (0: on the next step), to try a task against a bus's delay before hardware
   int command_delay_periods = 0;
+
+  template <class A>
+  void visit(A& a) {
+    a("rate_hz", physics_rate_hz, "Hz, a whole multiple of task.control_rate_hz", rate_range());
+    a("gravity", gravity_m_per_s2, "m/s^2", Range::between(-kMaxGravityM_per_s2, kMaxGravityM_per_s2));
+    a("solver_iterations", solver_iterations, "", Range::at_least(1.0));
+    a("command_delay_periods", command_delay_periods, "control periods", Range::between(0.0, 16.0));
+    a("seed", seed, "");
+  }
 };
 
 // What a run measures beyond its default metrics (docs/scene-format.md, `metrics`).
@@ -161,6 +228,22 @@ struct SceneSpec {
   double duration_s = 10.0;  // longest run before `aborted`
   MetricsSpec metrics;
   TaskSpec task;
+
+  // the keys of a scene file, in the order the loader reads them
+  template <class A>
+  void visit(A& a) {
+    a.section("name");  // a declared name, checked against kNameRule
+    a("duration_s", duration_s, "s", duration_range());
+    a.nested("hand", hand);
+    a.section("objects");
+    a.section("table");
+    a.section("obstacles");
+    a.nested("sensors", sensors);
+    a.section("disturbances");
+    a.nested("physics", physics);
+    a.section("metrics");
+    a.nested("task", task);
+  }
 };
 
 }  // namespace dexphase::control

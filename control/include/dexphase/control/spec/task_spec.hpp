@@ -14,6 +14,7 @@
 
 #include "dexphase/control/core/cdf.hpp"
 #include "dexphase/control/spec/diagnostics.hpp"
+#include "dexphase/control/spec/fields.hpp"
 
 namespace dexphase::control {
 
@@ -126,13 +127,24 @@ struct PhaseSpec {
 };
 
 struct TaskSpec {
-  std::string root;  // the top manager phase (default: "Top")
-  std::string safe_phase;  // phase entered by watchdogs and operator stops (optional)
+  std::string root = "Top";  // the top manager phase
+  std::string safe_phase;    // phase entered by watchdogs and operator stops (optional)
   double control_rate_hz = 1000.0;
   std::vector<FeatureSpec> features;
   std::vector<EventSpec> events;
   std::vector<PhaseSpec> phases;
   SourceLoc loc;
+
+  // the keys of a task map (spec/fields.hpp)
+  template <class A>
+  void visit(A& a) {
+    a("root", root, "phase name");
+    a("safe_phase", safe_phase, "phase name");
+    a("control_rate_hz", control_rate_hz, "Hz", Range::between(kMinControlRateHz, kMaxControlRateHz));
+    a.section("features");
+    a.section("events");
+    a.section("phases");
+  }
 
   const PhaseSpec* find_phase(const std::string& name) const;
   const EventSpec* find_event(const std::string& name) const;
