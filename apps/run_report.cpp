@@ -99,7 +99,7 @@ void print_sequence(const control::Executive& exec, std::ostream& out) {
     return i >= 0 && i < static_cast<int>(task.phases().size()) ? task.phases()[static_cast<std::size_t>(i)]->name()
                                                                  : std::string("-");
   };
-  auto event = [&](int i) { return i >= 0 ? task.event_name(i) : std::string("-"); };
+  auto event = [&](control::EventIndex i) { return i.is_valid() ? task.event_name(i) : std::string("-"); };
   const control::ManagerPhase& root = task.root();
   std::string entry;
   for (const control::Chain* c : root.chains())

@@ -25,6 +25,7 @@ dexphase_add_test(cdf_test SOURCES cdf_test.cpp LIBS dexphase::control)
 dexphase_add_test(task_graph_test SOURCES task_graph_test.cpp LIBS dexphase::record)
 dexphase_add_test(hand_model_test SOURCES hand_model_test.cpp LIBS dexphase::control)
 dexphase_add_test(executive_test SOURCES executive_test.cpp LIBS dexphase::control)
+dexphase_add_test(index_test SOURCES index_test.cpp LIBS dexphase::control)
 dexphase_add_test(hand_backend_test SOURCES hand_backend_test.cpp LIBS dexphase::control)
 
 include(tree_tests.cmake)

@@ -309,6 +309,123 @@ TEST(Executive, ParallelChainsEndingInDifferentOutcomes) {
   EXPECT_FALSE(h.exec.task().find_phase("HoldL")->active());  // halted with its manager
 }
 
+TEST(Executive, CommittedConfidenceIsKeptAfterThePhaseExited) {
+  // the exits' confidences reset when the phase leaves; the commitment stays with it
+  TaskBuilder b = two_event_task({"A", "B", "Done"});
+  b.action("A", {"left"}).exits = {exit_to("a", to_phase("B"))};
+  b.action("B", {"left"}).exits = {exit_to("b", to_phase("Done"))};
+  b.action("Done", {"left"}).outcome = "success";
+  Harness h(b.spec());
+  h.backend.set_force(0, ramp_from(0.0105, 10.0));  // a reaches 0.9 at t = 0.1005
+  h.run_to(150);
+  const Phase& a = *h.exec.task().find_phase("A");
+  ASSERT_FALSE(a.active());
+  for (const Exit& e : a.exits()) EXPECT_EQ(e.confidence, 0.0);
+  EXPECT_EQ(a.committed().event, h.exec.task().event_index("a"));
+  EXPECT_NEAR(a.committed().confidence, 0.905, 1e-9);
+  EXPECT_EQ(a.committed().confidence, h.of_kind(RecordKind::kCommit)[0].confidence);
+  EXPECT_EQ(a.committed().t, at(101));
+  EXPECT_EQ(a.committed().count, 1u);
+  // B has not committed: nothing kept
+  const Phase& bp = *h.exec.task().find_phase("B");
+  EXPECT_FALSE(bp.committed().event.is_valid());
+  EXPECT_EQ(bp.committed().count, 0u);
+}
+
+TEST(Executive, ManagerKeepsTheOutcomeItCommittedWith) {
+  // an unmapped outcome leaves the manager by its outcome's event, with confidence 1
+  TaskBuilder b = acquire_task();
+  Harness h(b.spec());
+  h.backend.set_force(0, [](double t) { return t >= 0.100 ? 1.0 : 0.0; });
+  h.run_to(5000);
+  ASSERT_EQ(h.exec.outcome_name(), "no_contact");
+  const Phase& acquire = *h.exec.task().find_phase("Acquire");
+  EXPECT_FALSE(acquire.active());
+  EXPECT_EQ(acquire.committed().event, h.exec.task().event_index("no_contact"));
+  EXPECT_EQ(acquire.committed().confidence, 1.0);
+  EXPECT_EQ(acquire.committed().t, at(500));
+}
+
+// The manager's outcome rule, asserted in one place: a parallel manager ends with success
+// only when every sub-chain has succeeded, and at once with the first other outcome.
+TEST(ManagerPhase, ParallelChainsMustAllSucceedAndOneFailureFailsTheManager) {
+  const HandModel& hand = two_finger_hand();
+  ScriptedHand backend(hand);
+  DataManager dm(hand, backend.layout(), kDt, Eigen::Vector3d(0.0, 0.0, -9.81));
+  HandCommand cmd;
+  cmd.resize(hand.dof());
+  TickContext ctx{nanoseconds(0), dm, cmd, nullptr};
+
+  const OutcomeIndex success(0), failure(1);
+  ManagerPhase m("M", "M", PhaseIndex(0), success);
+  m.set_outcome_events({EventIndex(7), EventIndex(8)});
+  Exit on_success;  // M maps success, not failure
+  on_success.source = Exit::Source::kOutcome;
+  on_success.outcome = success;
+  on_success.to.outcome = success;
+  m.add_exit(on_success);
+
+  // left: RunL -> DoneL (success); right: RunR -> DoneR (success) or FailR (failure)
+  Phase run_l("RunL", "M/RunL", PhaseType::kAction, PhaseIndex(1));
+  Phase done_l("DoneL", "M/DoneL", PhaseType::kAction, PhaseIndex(2));
+  Phase run_r("RunR", "M/RunR", PhaseType::kAction, PhaseIndex(3));
+  Phase done_r("DoneR", "M/DoneR", PhaseType::kAction, PhaseIndex(4));
+  Phase fail_r("FailR", "M/FailR", PhaseType::kAction, PhaseIndex(5));
+  done_l.set_outcome(success);
+  done_r.set_outcome(success);
+  fail_r.set_outcome(failure);
+  auto arc = [](EventIndex event, Phase& to) {
+    Exit e;
+    e.event_name = event;
+    e.to.phase = &to;
+    return e;
+  };
+  run_l.add_exit(arc(EventIndex(0), done_l));
+  run_r.add_exit(arc(EventIndex(1), done_r));
+  run_r.add_exit(arc(EventIndex(2), fail_r));
+  Chain left("left", &m, 0), right("right", &m, 1);
+  for (Phase* p : {&run_l, &done_l}) left.add_phase(p);
+  for (Phase* p : {&run_r, &done_r, &fail_r}) right.add_phase(p);
+  left.set_entry(&run_l);
+  right.set_entry(&run_r);
+  m.add_chain(&left);
+  m.add_chain(&right);
+
+  // both succeed: no result until the second one has
+  m.enter(ctx, nullptr);
+  EXPECT_FALSE(m.result().is_valid());
+  EXPECT_EQ(m.outcome_exit(), nullptr);
+  left.commit(ctx, run_l.exits()[0], 1.0);
+  EXPECT_EQ(left.outcome(), success);
+  EXPECT_FALSE(m.result().is_valid());  // one chain's success is not the manager's
+  EXPECT_EQ(m.outcome_exit(), nullptr);
+  right.commit(ctx, run_r.exits()[0], 1.0);
+  EXPECT_EQ(m.result(), success);
+  EXPECT_EQ(m.outcome_exit(), &m.exits()[0]);  // the exit that maps it
+  m.exit(ctx);
+
+  // one fails while the other still runs: the manager fails at once
+  m.enter(ctx, nullptr);
+  EXPECT_FALSE(m.result().is_valid());
+  right.commit(ctx, run_r.exits()[1], 1.0);
+  EXPECT_TRUE(run_l.active());
+  EXPECT_EQ(m.result(), failure);
+  const Exit* out = m.outcome_exit();
+  ASSERT_NE(out, nullptr);
+  // failure is not mapped: it ends M's own chain with failure, by failure's event
+  EXPECT_EQ(out->source, Exit::Source::kOutcome);
+  EXPECT_EQ(out->outcome, failure);
+  EXPECT_EQ(out->to.phase, nullptr);
+  EXPECT_EQ(out->to.outcome, failure);
+  EXPECT_EQ(out->event_name, EventIndex(8));
+  // the other chain's later success does not undo it
+  left.commit(ctx, run_l.exits()[0], 1.0);
+  EXPECT_EQ(m.result(), failure);
+  m.exit(ctx);
+  EXPECT_FALSE(run_l.active());
+  EXPECT_FALSE(fail_r.active());
+}
+
 TEST(Executive, ManagerInsideManagerMapsOutcomesToItsExits) {
   // Acquire maps no_contact to a recovery phase of Top's chain
   TaskBuilder b = acquire_task();

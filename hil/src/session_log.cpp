@@ -164,8 +164,8 @@ std::string SessionLog::format(const LogEntry& e) const {
           return quoted(task_->phases()[static_cast<std::size_t>(i)]->name());
         return std::to_string(i);
       };
-      auto event = [&](int i) -> std::string {
-        if (i < 0) return "null";
+      auto event = [&](control::EventIndex i) -> std::string {
+        if (!i.is_valid()) return "null";
         if (task_ && i < static_cast<int>(task_->event_names().size())) return quoted(task_->event_name(i));
         return std::to_string(i);
       };

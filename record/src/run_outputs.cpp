@@ -31,8 +31,8 @@ Json phase_name(const Task& task, int i) {
   return task.phases()[static_cast<std::size_t>(i)]->name();
 }
 
-Json event_name(const Task& task, int i) {
-  if (i < 0 || i >= static_cast<int>(task.event_names().size())) return nullptr;
+Json event_name(const Task& task, EventIndex i) {
+  if (!i.is_valid() || i >= static_cast<int>(task.event_names().size())) return nullptr;
   return task.event_name(i);
 }
 

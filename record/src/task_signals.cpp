@@ -28,6 +28,8 @@ TaskSignals::TaskSignals(const Executive& exec, SignalLog& log) : exec_(exec), l
   conf0_ = static_cast<int>(log.columns());
   for (const std::string& e : task.event_names()) log.add_column("conf." + e);
   conf_.assign(task.event_names().size(), 0.0);
+  commits_seen_.reserve(task.phases().size());
+  for (const auto& p : task.phases()) commits_seen_.push_back(p->committed().count);
 
   const std::vector<std::string> joints = hand.dof_names();
   q0_ = static_cast<int>(log.columns());
@@ -86,22 +88,25 @@ void TaskSignals::sample(std::chrono::nanoseconds t) {
   }
 
   // per event: the largest confidence among the active phases monitoring it, and the
-  // confidence of a commit made in this tick (its phase has left and reset its exits)
+  // confidence a phase committed with since the last sample (it has left and reset its
+  // exits, and keeps the commitment)
   std::fill(conf_.begin(), conf_.end(), 0.0);
-  for (const auto& p : task.phases()) {
-    if (!p->active()) continue;
-    for (const Exit& e : p->exits()) {
-      if (e.event_name < 0) continue;
+  for (std::size_t i = 0; i < task.phases().size(); ++i) {
+    const Phase& p = *task.phases()[i];
+    const Phase::Commitment& k = p.committed();
+    if (k.count != commits_seen_[i]) {
+      commits_seen_[i] = k.count;
+      if (k.event.is_valid()) {
+        double& c = conf_[static_cast<std::size_t>(k.event)];
+        c = std::max(c, k.confidence);
+      }
+    }
+    if (!p.active()) continue;
+    for (const Exit& e : p.exits()) {
+      if (!e.event_name.is_valid()) continue;
       double& c = conf_[static_cast<std::size_t>(e.event_name)];
       c = std::max(c, e.confidence);
     }
-  }
-  const auto& records = exec_.recorder().records();
-  for (; next_record_ < records.size(); ++next_record_) {
-    const Record& r = records[next_record_];
-    if (r.kind != RecordKind::kCommit || r.event < 0) continue;
-    double& c = conf_[static_cast<std::size_t>(r.event)];
-    c = std::max(c, r.confidence);
   }
   for (std::size_t i = 0; i < conf_.size(); ++i) log_.set(conf0_ + static_cast<int>(i), conf_[i]);
 

@@ -7,7 +7,7 @@ namespace dexphase::control {
 
 void ControlLaw::continue_from(const DataManager&, const HandCommand&, Eigen::VectorXd&) const {}
 
-ActionPhase::ActionPhase(std::string name, std::string path, int index, std::vector<int> fingers,
+ActionPhase::ActionPhase(std::string name, std::string path, PhaseIndex index, std::vector<int> fingers,
                          std::vector<int> dofs)
     : Phase(std::move(name), std::move(path), PhaseType::kAction, index), fingers_(std::move(fingers)),
       dofs_(std::move(dofs)) {
@@ -77,7 +77,7 @@ void ActionPhase::pre_evaluate(TickContext& ctx) {
       r.value = s.value;
       r.hard = hard != 0;
       r.limit = hard ? *c.hard_limit() : *c.soft_limit();
-      r.event = hard ? c.event() : -1;
+      r.event = hard ? c.event() : EventIndex();
       ctx.recorder->push(r);
     }
   }

@@ -10,7 +10,7 @@ Chain::Chain(std::string name, ManagerPhase* manager, int index)
 void Chain::start(TickContext& ctx) {
   for (Phase* p : phases_)
     for (Exit& e : p->exits()) e.uses = 0;
-  outcome_ = -1;
+  outcome_ = OutcomeIndex();
   active_ = nullptr;
   Target entry;
   entry.phase = entry_;
@@ -34,7 +34,7 @@ void Chain::commit(TickContext& ctx, Exit& exit, double confidence) {
         r.t = ctx.t;
         r.event = exit.event_name;
         r.confidence = confidence;
-        r.phase = from ? from->index() : -1;
+        r.phase = from ? from->index() : PhaseIndex();
         ctx.recorder->push(r);
       }
     } else {
@@ -47,12 +47,12 @@ void Chain::commit(TickContext& ctx, Exit& exit, double confidence) {
     r.t = ctx.t;
     r.event = exit.event_name;
     r.confidence = confidence;
-    r.phase = from ? from->index() : -1;
-    r.phase_to = target.phase ? target.phase->index() : -1;
-    r.outcome = target.phase ? -1 : target.outcome;
+    r.phase = from ? from->index() : PhaseIndex();
+    r.phase_to = target.phase ? target.phase->index() : PhaseIndex();
+    r.outcome = target.phase ? OutcomeIndex() : target.outcome;
     ctx.recorder->push(r);
   }
-  if (from) from->exit(ctx);
+  if (from) from->exit(ctx, exit, confidence);
   active_ = nullptr;
   go(ctx, target, from);
 }

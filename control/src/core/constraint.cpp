@@ -3,7 +3,7 @@
 namespace dexphase::control {
 
 Constraint::Constraint(std::string name, bool natural, std::unique_ptr<ConstraintQuantity> quantity,
-                       std::optional<double> soft, std::optional<double> hard, bool upper, int event,
+                       std::optional<double> soft, std::optional<double> hard, bool upper, EventIndex event,
                        Reaction reaction)
     : name_(std::move(name)), natural_(natural), quantity_(std::move(quantity)), soft_(soft), hard_(hard),
       upper_(upper), event_(event), reaction_(reaction) {}

@@ -169,27 +169,16 @@ bool Executive::settle(TickContext& ctx, ManagerPhase& m) {
     Phase* a = c->active();
     if (auto* sub = dynamic_cast<ManagerPhase*>(a)) changed |= settle(ctx, *sub);
   }
-  const int result = m.result();
-  if (result < 0) return changed;
+  // the manager's outcome rule decides; the root's outcome ends the task
+  const OutcomeIndex result = m.result();
+  if (!result.is_valid()) return changed;
   if (&m == &task_->root()) {
     finish(ctx, result);
     return true;
   }
   Chain* parent = m.chain();
   if (!parent || parent->active() != &m) return changed;
-  for (Exit& e : m.exits()) {
-    if (e.source == Exit::Source::kOutcome && e.outcome == result) {
-      parent->commit(ctx, e, 1.0);
-      return true;
-    }
-  }
-  // an outcome the manager does not map ends its own chain with the same outcome
-  Exit pass;
-  pass.source = Exit::Source::kOutcome;
-  pass.event_name = task_->outcome_event(result);
-  pass.outcome = result;
-  pass.to.outcome = result;
-  parent->commit(ctx, pass, 1.0);
+  parent->commit(ctx, *m.outcome_exit(), ManagerPhase::kOutcomeConfidence);
   return true;
 }
 
@@ -202,7 +191,7 @@ void Executive::control(TickContext& ctx, Phase& p) {
   p.update(ctx);
 }
 
-void Executive::finish(TickContext& ctx, int outcome) {
+void Executive::finish(TickContext& ctx, OutcomeIndex outcome) {
   status_ = Status::kFinished;
   outcome_ = outcome;
   Record r;
@@ -219,11 +208,11 @@ void Executive::enter_safe_phase(std::chrono::nanoseconds t, const char* reason)
   Record r;
   r.kind = RecordKind::kSafePhase;
   r.t = t;
-  r.phase = task_->safe_phase() ? task_->safe_phase()->index() : -1;
+  r.phase = task_->safe_phase() ? task_->safe_phase()->index() : PhaseIndex();
   recorder_.push(r);
   safe_reason_ = reason;
   status_ = Status::kSafe;
-  outcome_ = -1;
+  outcome_ = OutcomeIndex();
   try {
     if (task_->root().active()) task_->root().exit(ctx);
     if (ActionPhase* safe = task_->safe_phase()) {

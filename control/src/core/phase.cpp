@@ -15,7 +15,7 @@ double Exit::preparatory() const {
 double Exit::commitment() const { return event ? event->commitment() : 0.5; }
 double Exit::hysteresis() const { return event ? event->hysteresis() : 0.0; }
 
-Phase::Phase(std::string name, std::string path, PhaseType type, int index)
+Phase::Phase(std::string name, std::string path, PhaseType type, PhaseIndex index)
     : name_(std::move(name)), path_(std::move(path)), type_(type), index_(index) {}
 
 void Phase::enter(TickContext& ctx, const Phase* from) {
@@ -33,6 +33,14 @@ void Phase::exit(TickContext& ctx) {
   on_exit(ctx);
   for (Exit& e : exits_) e.confidence = 0.0;
   active_ = false;
+}
+
+void Phase::exit(TickContext& ctx, const Exit& committed, double confidence) {
+  committed_.event = committed.event_name;
+  committed_.confidence = confidence;
+  committed_.t = ctx.t;
+  ++committed_.count;
+  exit(ctx);
 }
 
 int Phase::evaluate(TickContext& ctx) {

@@ -32,6 +32,8 @@ class TaskCompiler {
     if (diags_.has_errors()) throw LoadError(diags_);
     for (std::size_t o = 0; o < task_->outcome_names_.size(); ++o)
       task_->outcome_events_.push_back(task_->intern_event(task_->outcome_names_[o]));
+    for (auto& p : task_->phases_)
+      if (auto* m = dynamic_cast<ManagerPhase*>(p.get())) m->set_outcome_events(task_->outcome_events_);
     return std::move(task_);
   }
 
@@ -110,9 +112,9 @@ class TaskCompiler {
   void build_phases() {
     for (std::size_t i = 0; i < spec_.phases.size(); ++i) {
       const PhaseSpec& p = spec_.phases[i];
-      const int index = static_cast<int>(i);
+      const PhaseIndex index(static_cast<int>(i));
       if (p.type == PhaseType::kManager) {
-        task_->phases_.push_back(std::make_unique<ManagerPhase>(p.name, path_of(p.name), index, 0));
+        task_->phases_.push_back(std::make_unique<ManagerPhase>(p.name, path_of(p.name), index, task_->success_outcome()));
       } else {
         std::vector<int> fingers = fingers_of(p);
         std::vector<int> dofs = dofs_of(hand_, fingers);
@@ -303,40 +305,42 @@ const Event* Task::find_event(const std::string& name) const {
   return nullptr;
 }
 
-const std::string& Task::event_name(int i) const {
+const std::string& Task::event_name(EventIndex i) const {
   static const std::string none = "-";
-  return (i >= 0 && i < static_cast<int>(event_names_.size())) ? event_names_[static_cast<std::size_t>(i)] : none;
+  return (i.is_valid() && i < static_cast<int>(event_names_.size())) ? event_names_[static_cast<std::size_t>(i)]
+                                                                      : none;
 }
 
-const std::string& Task::outcome_name(int i) const {
+const std::string& Task::outcome_name(OutcomeIndex i) const {
   static const std::string none = "-";
-  return (i >= 0 && i < static_cast<int>(outcome_names_.size())) ? outcome_names_[static_cast<std::size_t>(i)] : none;
+  return (i.is_valid() && i < static_cast<int>(outcome_names_.size())) ? outcome_names_[static_cast<std::size_t>(i)]
+                                                                        : none;
 }
 
-int Task::outcome_index(const std::string& name) const {
+OutcomeIndex Task::outcome_index(const std::string& name) const {
   for (std::size_t i = 0; i < outcome_names_.size(); ++i)
-    if (outcome_names_[i] == name) return static_cast<int>(i);
-  return -1;
+    if (outcome_names_[i] == name) return OutcomeIndex(static_cast<int>(i));
+  return OutcomeIndex();
 }
 
-int Task::event_index(const std::string& name) const {
+EventIndex Task::event_index(const std::string& name) const {
   for (std::size_t i = 0; i < event_names_.size(); ++i)
-    if (event_names_[i] == name) return static_cast<int>(i);
-  return -1;
+    if (event_names_[i] == name) return EventIndex(static_cast<int>(i));
+  return EventIndex();
 }
 
-int Task::intern_event(const std::string& name) {
-  const int i = event_index(name);
-  if (i >= 0) return i;
+EventIndex Task::intern_event(const std::string& name) {
+  const EventIndex i = event_index(name);
+  if (i.is_valid()) return i;
   event_names_.push_back(name);
-  return static_cast<int>(event_names_.size()) - 1;
+  return EventIndex(static_cast<int>(event_names_.size()) - 1);
 }
 
-int Task::intern_outcome(const std::string& name) {
-  const int i = outcome_index(name);
-  if (i >= 0) return i;
+OutcomeIndex Task::intern_outcome(const std::string& name) {
+  const OutcomeIndex i = outcome_index(name);
+  if (i.is_valid()) return i;
   outcome_names_.push_back(name);
-  return static_cast<int>(outcome_names_.size()) - 1;
+  return OutcomeIndex(static_cast<int>(outcome_names_.size()) - 1);
 }
 
 }  // namespace dexphase::control

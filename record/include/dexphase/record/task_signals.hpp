@@ -22,6 +22,7 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <vector>
 
 #include "dexphase/control/core/executive.hpp"
@@ -60,7 +61,7 @@ class TaskSignals {
   std::vector<int> clearance_links_;
   int clearance0_ = -1, clearance_min_ = -1;
   std::vector<double> conf_;
-  std::size_t next_record_ = 0;  // recorder records already seen
+  std::vector<std::uint64_t> commits_seen_;  // per phase: Phase::Commitment::count at the last sample
 };
 
 }  // namespace dexphase::record

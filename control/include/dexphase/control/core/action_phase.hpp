@@ -19,7 +19,8 @@ namespace dexphase::control {
 
 class ActionPhase final : public Phase {
  public:
-  ActionPhase(std::string name, std::string path, int index, std::vector<int> fingers, std::vector<int> dofs);
+  ActionPhase(std::string name, std::string path, PhaseIndex index, std::vector<int> fingers,
+              std::vector<int> dofs);
 
   const std::vector<int>& fingers() const { return fingers_; }
   const std::vector<int>& dofs() const { return dofs_; }

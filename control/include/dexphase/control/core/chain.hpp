@@ -25,9 +25,9 @@ class Chain {
   const std::vector<int>& fingers() const { return fingers_; }
 
   Phase* active() const { return active_; }
-  // The outcome the chain reached (-1: still running). A terminal phase sets it on
+  // The outcome the chain reached (invalid: still running). A terminal phase sets it on
   // entry and stays active; an exit into an outcome leaves no phase active.
-  int outcome() const { return outcome_; }
+  OutcomeIndex outcome() const { return outcome_; }
 
   // --- realtime ---
   // Reset retry budgets and enter the entry phase.
@@ -53,7 +53,7 @@ class Chain {
   std::vector<Phase*> phases_;
   std::vector<int> fingers_;
   Phase* active_ = nullptr;
-  int outcome_ = -1;
+  OutcomeIndex outcome_;
 };
 
 }  // namespace dexphase::control

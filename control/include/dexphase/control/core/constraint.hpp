@@ -11,6 +11,7 @@
 #include <optional>
 #include <string>
 
+#include "dexphase/control/core/index.hpp"
 #include "dexphase/control/core/plugins.hpp"
 
 namespace dexphase::control {
@@ -32,14 +33,15 @@ class Constraint {
   };
 
   Constraint(std::string name, bool natural, std::unique_ptr<ConstraintQuantity> quantity,
-             std::optional<double> soft, std::optional<double> hard, bool upper, int event, Reaction reaction);
+             std::optional<double> soft, std::optional<double> hard, bool upper, EventIndex event,
+             Reaction reaction);
 
   const std::string& name() const { return name_; }
   bool natural() const { return natural_; }
   std::optional<double> soft_limit() const { return soft_; }
   std::optional<double> hard_limit() const { return hard_; }
   bool upper() const { return upper_; }
-  int event() const { return event_; }  // Task event-name index fired on a hard violation
+  EventIndex event() const { return event_; }  // the event fired on a hard violation
   Reaction reaction() const { return reaction_; }
   const State& state() const { return state_; }
 
@@ -55,7 +57,7 @@ class Constraint {
   std::unique_ptr<ConstraintQuantity> quantity_;
   std::optional<double> soft_, hard_;
   bool upper_;
-  int event_;
+  EventIndex event_;
   Reaction reaction_;
   State state_;
 };

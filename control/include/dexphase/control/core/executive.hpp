@@ -5,7 +5,9 @@
 //   2. from the root down, each active phase evaluates its events: alerts at the
 //      preparatory threshold; at the commitment threshold the phase commits, exits and
 //      its successor enters within this tick (it writes this tick's command)
-//   3. managers whose sub-chains have ended settle their outcomes, bottom up
+//   3. managers whose sub-chains have ended settle their outcomes, bottom up: each
+//      manager's outcome rule (ManagerPhase::result, outcome_exit) decides, the
+//      executive commits the exit it names in the manager's chain
 //   4. each active action phase runs its control law into the command
 //
 // The runner around it (simulation or HIL) reads the backend before `tick` and writes
@@ -51,8 +53,8 @@ class Executive {
 
   Status status() const { return status_; }
   bool finished() const { return status_ != Status::kRunning; }
-  // The root's outcome (Task::outcome_name index), -1 while running or in the safe phase.
-  int outcome() const { return outcome_; }
+  // The root's outcome, invalid while running or in the safe phase.
+  OutcomeIndex outcome() const { return outcome_; }
   // "success", "failure", ..., "aborted" (safe phase) or "running".
   std::string outcome_name() const;
   const char* safe_reason() const { return safe_reason_; }
@@ -88,7 +90,7 @@ class Executive {
   void evaluate(TickContext& ctx, Phase& p);
   bool settle(TickContext& ctx, ManagerPhase& m);
   void control(TickContext& ctx, Phase& p);
-  void finish(TickContext& ctx, int outcome);
+  void finish(TickContext& ctx, OutcomeIndex outcome);
   // index into value_columns_ of the first non-finite reading or command entry, -1 if none
   int first_non_finite(const SensorFrame& frame, double& value) const;
   int first_non_finite_command(double& value) const;
@@ -101,7 +103,7 @@ class Executive {
   std::uint64_t saturated_ticks_ = 0;
   Status status_ = Status::kRunning;
   bool started_ = false;
-  int outcome_ = -1;
+  OutcomeIndex outcome_;
   const char* safe_reason_ = nullptr;
   std::string fault_;  // reserved: the non-finite fault is written without allocating
   std::uint64_t sequence_ = 0;

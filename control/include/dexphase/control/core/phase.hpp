@@ -7,11 +7,13 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "dexphase/control/core/hand_backend.hpp"
+#include "dexphase/control/core/index.hpp"
 #include "dexphase/control/core/plugins.hpp"
 #include "dexphase/control/spec/task_spec.hpp"
 
@@ -34,7 +36,7 @@ struct TickContext {
 // Where an exit leads.
 struct Target {
   Phase* phase = nullptr;  // a phase of the same chain, or
-  int outcome = -1;        // a terminal outcome of the chain (Task::outcome_name index)
+  OutcomeIndex outcome;    // a terminal outcome of the chain
 };
 
 // An event -> next-phase arc and the state of its event within this phase.
@@ -48,10 +50,10 @@ struct Exit {
     kOutcome,         // managers: their sub-chains ended with this outcome
   };
   Source source = Source::kEvent;
-  int event_name = -1;            // Task::event_name index
+  EventIndex event_name;
   const Event* event = nullptr;   // kEvent
   int constraint = -1;            // kConstraint: index among the phase's constraints
-  int outcome = -1;               // kOutcome: the outcome this exit maps
+  OutcomeIndex outcome;           // kOutcome: the outcome this exit maps
   Target to;
   int retries = -1;               // budget per activation of the chain; -1: none
   Target exhausted;
@@ -69,7 +71,17 @@ struct Exit {
 
 class Phase {
  public:
-  Phase(std::string name, std::string path, PhaseType type, int index);
+  // The last commitment out of the phase: the event committed, its confidence at that
+  // moment (Exit::confidence resets when the phase exits) and the tick; `count` counts
+  // the phase's commitments over the run, so a reader sees each one once.
+  struct Commitment {
+    EventIndex event;
+    double confidence = 0.0;
+    std::chrono::nanoseconds t{0};
+    std::uint64_t count = 0;
+  };
+
+  Phase(std::string name, std::string path, PhaseType type, PhaseIndex index);
   virtual ~Phase() = default;
   Phase(const Phase&) = delete;
   Phase& operator=(const Phase&) = delete;
@@ -78,15 +90,18 @@ class Phase {
   // "Top/Acquire/ExtendL": the managers above it and its name.
   const std::string& path() const { return path_; }
   PhaseType type() const { return type_; }
-  int index() const { return index_; }
+  PhaseIndex index() const { return index_; }
   Chain* chain() const { return chain_; }
-  int outcome() const { return outcome_; }
-  bool terminal() const { return outcome_ >= 0; }
+  // a terminal phase's outcome (invalid for the others)
+  OutcomeIndex outcome() const { return outcome_; }
+  bool terminal() const { return outcome_.is_valid(); }
   std::optional<double> timeout_s() const { return timeout_s_; }
   std::vector<Exit>& exits() { return exits_; }
   const std::vector<Exit>& exits() const { return exits_; }
   bool active() const { return active_; }
   std::chrono::nanoseconds entered_at() const { return entered_at_; }
+  // Kept after the phase exited, for the records (signals' `conf.<event>` of the tick).
+  const Commitment& committed() const { return committed_; }
   double time_in_phase_s(std::chrono::nanoseconds t) const {
     return std::chrono::duration<double>(t - entered_at_).count();
   }
@@ -96,6 +111,8 @@ class Phase {
   // that exited to make way (null at a chain's start).
   void enter(TickContext& ctx, const Phase* from);
   void exit(TickContext& ctx);
+  // Leave by `committed`, its event committed with `confidence`: keep the commitment, exit.
+  void exit(TickContext& ctx, const Exit& committed, double confidence);
   // Update every exit's confidence, run alerts, and return the index of the exit to
   // commit (highest confidence over its commitment threshold; ties go to declaration
   // order), or -1.
@@ -110,7 +127,7 @@ class Phase {
 
   // --- set-up (Task::compile) ---
   void set_chain(Chain* c) { chain_ = c; }
-  void set_outcome(int o) { outcome_ = o; }
+  void set_outcome(OutcomeIndex o) { outcome_ = o; }
   void set_timeout(std::optional<double> t) { timeout_s_ = t; }
   void add_exit(Exit e) { exits_.push_back(e); }
 
@@ -125,13 +142,14 @@ class Phase {
   std::string name_;
   std::string path_;
   PhaseType type_;
-  int index_;
+  PhaseIndex index_;
   Chain* chain_ = nullptr;
-  int outcome_ = -1;
+  OutcomeIndex outcome_;
   std::optional<double> timeout_s_;
   std::vector<Exit> exits_;
   bool active_ = false;
   std::chrono::nanoseconds entered_at_{0};
+  Commitment committed_;
 };
 
 }  // namespace dexphase::control

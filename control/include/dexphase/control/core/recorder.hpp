@@ -10,6 +10,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "dexphase/control/core/index.hpp"
+
 namespace dexphase::control {
 
 enum class RecordKind {
@@ -26,11 +28,11 @@ const char* to_string(RecordKind k);
 struct Record {
   RecordKind kind = RecordKind::kCommit;
   std::chrono::nanoseconds t{0};
-  int event = -1;       // Task::event_name index
+  EventIndex event;
   double confidence = 0.0;
-  int phase = -1;       // the phase concerned (alerts, startups, violations: that phase; commits: the phase left)
-  int phase_to = -1;    // commits: the phase entered, or -1 when the chain ended in an outcome
-  int outcome = -1;     // Task::outcome_name index for commits into an outcome and kTaskEnd
+  PhaseIndex phase;     // the phase concerned (alerts, startups, violations: that phase; commits: the phase left)
+  PhaseIndex phase_to;  // commits: the phase entered, or invalid when the chain ended in an outcome
+  OutcomeIndex outcome; // commits into an outcome and kTaskEnd
   int constraint = -1;  // violations: constraint index within `phase`
   double value = 0.0;   // violations: the measured quantity
   double limit = 0.0;   // violations: the limit passed

@@ -38,25 +38,26 @@ class Task {
   // Names behind the indices in Records.
   const std::vector<std::string>& event_names() const { return event_names_; }
   const std::vector<std::string>& outcome_names() const { return outcome_names_; }
-  const std::string& event_name(int i) const;
-  const std::string& outcome_name(int i) const;
-  int success_outcome() const { return 0; }
-  int outcome_index(const std::string& name) const;  // -1 when absent
-  int event_index(const std::string& name) const;    // -1 when absent
+  // "-" for an invalid index
+  const std::string& event_name(EventIndex i) const;
+  const std::string& outcome_name(OutcomeIndex i) const;
+  OutcomeIndex success_outcome() const { return OutcomeIndex(0); }
+  OutcomeIndex outcome_index(const std::string& name) const;  // invalid when absent
+  EventIndex event_index(const std::string& name) const;      // invalid when absent
   // The event that carries outcome `o` out of a manager (named like the outcome).
-  int outcome_event(int o) const { return outcome_events_[static_cast<std::size_t>(o)]; }
+  EventIndex outcome_event(OutcomeIndex o) const { return outcome_events_[static_cast<std::size_t>(static_cast<int>(o))]; }
 
  private:
   Task() = default;
-  int intern_event(const std::string& name);
-  int intern_outcome(const std::string& name);
+  EventIndex intern_event(const std::string& name);
+  OutcomeIndex intern_outcome(const std::string& name);
 
   std::vector<std::unique_ptr<Phase>> phases_;
   std::vector<std::unique_ptr<Chain>> chains_;
   std::vector<std::unique_ptr<Event>> events_;
   std::vector<std::string> event_names_;
   std::vector<std::string> outcome_names_;
-  std::vector<int> outcome_events_;
+  std::vector<EventIndex> outcome_events_;
   ManagerPhase* root_ = nullptr;
   ActionPhase* safe_ = nullptr;
 
