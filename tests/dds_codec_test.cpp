@@ -230,10 +230,10 @@ TEST(DdsCodec, EventRoundTripCarriesNamesConstraintAndReason) {
   control::SensorLayout l = layout(scene.hand->dof(), static_cast<int>(scene.hand->fingers().size()), 4);
   control::Executive exec(scene.spec.task, *scene.hand, l, control::Registry::builtin(), control::ExecutiveOptions{});
   const control::Task& task = exec.task();
-  int move = -1, retreat = -1;
+  control::PhaseIndex move, retreat;
   for (std::size_t i = 0; i < task.phases().size(); ++i) {
-    if (task.phases()[i]->name() == "Move") move = static_cast<int>(i);
-    if (task.phases()[i]->name() == "Retreat") retreat = static_cast<int>(i);
+    if (task.phases()[i]->name() == "Move") move = control::PhaseIndex(static_cast<int>(i));
+    if (task.phases()[i]->name() == "Retreat") retreat = control::PhaseIndex(static_cast<int>(i));
   }
   ASSERT_GE(move, 0);
   ASSERT_GE(retreat, 0);
@@ -267,13 +267,13 @@ TEST(DdsCodec, EventRoundTripCarriesNamesConstraintAndReason) {
   c.kind = control::RecordKind::kCommit;
   c.phase = move;
   c.phase_to = retreat;
-  c.event = 0;
+  c.event = control::EventIndex(0);
   c.confidence = 0.9;
   encode_event(c, &task, 77, m);
   e = decode_event(m);
   EXPECT_EQ(e.phase, "Move");
   EXPECT_EQ(e.to, "Retreat");
-  EXPECT_EQ(e.event, task.event_name(0));
+  EXPECT_EQ(e.event, task.event_name(control::EventIndex(0)));
   EXPECT_DOUBLE_EQ(e.confidence, 0.9);
   EXPECT_EQ(e.constraint, "");
 

@@ -177,7 +177,7 @@ TEST(SessionLog, RealtimePushesBecomeJsonLinesAndAKilledWriterLosesAtMostAFlush)
     control::Record r;
     r.kind = control::RecordKind::kCommit;
     r.t = 2ms;
-    r.event = 1;
+    r.event = control::EventIndex(1);
     r.confidence = 1.0;
     log.record(r);
     log.watchdog(3ms, "watchdog: stale", 0.051);

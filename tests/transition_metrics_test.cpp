@@ -19,9 +19,9 @@ Record at(RecordKind kind, int ms, int phase, int event = -1, int to = -1) {
   Record r;
   r.kind = kind;
   r.t = milliseconds(ms);
-  r.phase = phase;
-  r.event = event;
-  r.phase_to = to;
+  r.phase = control::PhaseIndex(phase);
+  r.event = control::EventIndex(event);
+  r.phase_to = control::PhaseIndex(to);
   return r;
 }
 
