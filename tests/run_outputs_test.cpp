@@ -694,6 +694,41 @@ TEST(TaskSignals, ValuesOfATickAndNoAllocation) {
   EXPECT_EQ(lines[150].substr(0, 16), "0.149,1,0.5,0,0,");
 }
 
+TEST(TaskSignals, ACommitsConfidenceComesFromItsPhaseNotFromTheRecorder) {
+  // a recorder that keeps nothing: the commit tick's row still has the commit's confidence
+  TaskSpec spec = ScriptedRun::make_spec();
+  ScriptedHand backend(two_finger_hand());
+  backend.activate(nullptr);
+  backend.set_force(0, [](double t) { return t >= 0.2 ? 2.0 : 0.0; });
+  ExecutiveOptions options;
+  options.recorder_capacity = 0;
+  Executive exec(spec, two_finger_hand(), backend.layout(), Registry::builtin(), options);
+  SignalLog log;
+  TaskSignals signals(exec, log);
+  SensorFrame frame;
+  frame.resize(backend.layout());
+  for (int k = 0; k <= 200; ++k) {
+    backend.advance(k * 1e-3);
+    backend.read(frame);
+    backend.write(exec.tick(at(k), frame));
+    signals.sample(at(k));
+    if (k == 199) {
+      EXPECT_DOUBLE_EQ(log.get(log.column("conf.contact")), 0.0);
+    }
+  }
+  ASSERT_TRUE(exec.recorder().records().empty());
+  ASSERT_GT(exec.recorder().dropped(), 0u);
+  // tick 200: Reach committed contact at 1 and left; Grasp does not monitor contact
+  EXPECT_EQ(log.get(log.column("phase")), exec.task().find_phase("Grasp")->index());
+  EXPECT_DOUBLE_EQ(log.get(log.column("conf.contact")), 1.0);
+  // the next tick: the commitment was read once
+  backend.advance(0.201);
+  backend.read(frame);
+  exec.tick(at(201), frame);
+  signals.sample(at(201));
+  EXPECT_DOUBLE_EQ(log.get(log.column("conf.contact")), 0.0);
+}
+
 TEST(TaskSignals, ParallelChainsGetAPhaseColumnEach) {
   TaskBuilder b;
   b.manager("Top", {chain("main", "Both", {"Both"})});
