@@ -31,6 +31,7 @@ include(tree_tests.cmake)
 dexphase_add_test(tick_alloc_test SOURCES tick_alloc_test.cpp LIBS dexphase::control)
 dexphase_add_test(scene_loader_test SOURCES scene_loader_test.cpp LIBS dexphase::control)
 dexphase_add_test(task_check_test SOURCES task_check_test.cpp LIBS dexphase::control)
+dexphase_add_test(manifest_test SOURCES manifest_test.cpp LIBS dexphase::control)
 dexphase_add_test(loader_fuzz_test SOURCES loader_fuzz_test.cpp LIBS dexphase::control TIMEOUT 600)
 # every scene number finite and in range; `check` accepts exactly what `run` builds
 dexphase_add_test(scene_values_test SOURCES scene_values_test.cpp LIBS dexphase::control)

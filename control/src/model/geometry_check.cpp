@@ -2,39 +2,49 @@
 
 #include <functional>
 
+#include "dexphase/control/core/registry.hpp"
 #include "dexphase/control/model/geometry.hpp"
 #include "dexphase/control/spec/yaml_reader.hpp"
 
 namespace dexphase::control {
 namespace {
 
-constexpr const char* kClearanceType = "link_clearance";
+template <class Type>
+bool reads_geometry(const Type* t) {
+  return t && t->manifest && t->manifest->reads_geometry;
+}
 
-// every plugin of the task that reads the geometry, with where its element was written
-// (the feature's or constraint's own location, which the loader also sets for --set)
-void for_each_geometry_part(const TaskSpec& task, const std::function<void(const PluginSpec&, const SourceLoc&)>& f) {
+// every plugin of the task that reads the geometry (its type's manifest says so), with
+// where its element was written (the feature's or constraint's own location, which the
+// loader also sets for --set)
+void for_each_geometry_part(const TaskSpec& task, const Registry& registry,
+                            const std::function<void(const PluginSpec&, const SourceLoc&)>& f) {
   for (const FeatureSpec& x : task.features)
-    if (x.impl.type == kClearanceType) f(x.impl, x.loc);
+    if (reads_geometry(registry.feature(x.impl.type))) f(x.impl, x.loc);
   for (const PhaseSpec& p : task.phases)
     for (const ConstraintSpec& c : p.constraints)
-      if (c.impl.type == kClearanceType) f(c.impl, c.loc);
+      if (reads_geometry(registry.constraint(c.impl.type))) f(c.impl, c.loc);
 }
 
 }  // namespace
 
-bool task_uses_geometry(const TaskSpec& task) {
+bool task_uses_geometry(const TaskSpec& task) { return task_uses_geometry(task, Registry::builtin()); }
+
+bool task_uses_geometry(const TaskSpec& task, const Registry& registry) {
   bool used = false;
-  for_each_geometry_part(task, [&](const PluginSpec&, const SourceLoc&) { used = true; });
+  for_each_geometry_part(task, registry, [&](const PluginSpec&, const SourceLoc&) { used = true; });
   return used;
 }
 
-void check_geometry_names(const SceneSpec& scene, Diagnostics& d) {
+void check_geometry_names(const SceneSpec& scene, Diagnostics& d) { check_geometry_names(scene, Registry::builtin(), d); }
+
+void check_geometry_names(const SceneSpec& scene, const Registry& registry, Diagnostics& d) {
   std::vector<std::string> names;
   for (const ObstacleSpec& o : scene.obstacles) names.push_back(o.name);
   if (scene.table.present) names.push_back(Geometry::kTableName);
   std::string known;
   for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
-  for_each_geometry_part(scene.task, [&](const PluginSpec& p, const SourceLoc& at) {
+  for_each_geometry_part(scene.task, registry, [&](const PluginSpec& p, const SourceLoc& at) {
     if (!p.params.IsMap() || !p.params["obstacle"].IsScalar()) return;
     const std::string name = p.params["obstacle"].as<std::string>();
     for (const std::string& n : names)

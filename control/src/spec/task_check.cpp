@@ -329,8 +329,10 @@ class TaskChecker {
       if (c.hard && c.event.empty()) error(loc, sub(path, "event"), "a hard limit needs an `event` to fire");
       if (c.soft && !std::isfinite(*c.soft)) error(loc, sub(path, "soft"), "expected a finite limit, got " + num(*c.soft));
       if (c.hard && !std::isfinite(*c.hard)) error(loc, sub(path, "hard"), "expected a finite limit, got " + num(*c.hard));
-      if (c.reaction != "none" && c.reaction != "hold" && c.reaction != "back_off")
-        error(loc, sub(path, "reaction"), "expected one of none, hold, back_off, got \"" + c.reaction + "\"");
+      // the reactions are declared once, with the keys every constraint takes
+      const ParamDecl& reaction = *Registry::constraint_common().param("reaction");
+      if (std::find(reaction.choices.begin(), reaction.choices.end(), c.reaction) == reaction.choices.end())
+        error(loc, sub(path, "reaction"), "expected " + reaction.expected() + ", got \"" + c.reaction + "\"");
       // a `feature` constraint names one of the task's features
       if (c.impl.type == "feature" && c.impl.params.IsMap()) {
         const YAML::Node& params = c.impl.params;

@@ -251,7 +251,11 @@ void register_cartesian_actions(Registry& r) {
                      {make_approach_velocity,
                       "go on along the setpoint's direction of motion at a constant speed, position continuous. "
                       "fingertip or object setpoints. params: speed_m_per_s (m/s), blend_s (s, default 0), "
-                      "direction ([x, y, z] in B, used when the setpoint is not moving)"});
+                      "direction ([x, y, z] in B, used when the setpoint is not moving)",
+                      Manifest{{param::required_number("speed_m_per_s", "m/s", Range::positive_only(), "the speed"),
+                                param::number("blend_s", "s", time_range(), "0", "blend from the current velocity"),
+                                param::value("direction", "[x, y, z]", "", "none",
+                                             "in B, used when the setpoint is not moving; not zero")}}});
   r.add_startup_action("halt_inside",
                        {make_halt_inside,
                         "halt the setpoint inside the object: move it to the contact point advanced by force_n / "
@@ -259,11 +263,25 @@ void register_cartesian_actions(Registry& r) {
                         "object setpoints. params: duration_s (s), force_n (N), stiffness (N/m, default: the law's "
                         "along the direction), direction (auto | motion | [x, y, z]; default auto: the contact "
                         "normal when the tip force exceeds threshold_n, else the motion), threshold_n (N, default "
-                        "0.05)"});
+                        "0.05)",
+                        Manifest{{param::required_number("duration_s", "s", duration_range(), "the halt's duration"),
+                                  param::required_number("force_n", "N", Range::at_least(0.0), "the force to press with"),
+                                  param::number("stiffness", "N/m", Range::positive_only(), "the law's",
+                                                "along the direction"),
+                                  param::value("direction", "auto, motion or [x, y, z]", "", "auto",
+                                               "auto: the contact normal past threshold_n, else the motion"),
+                                  param::number("threshold_n", "N", Range::positive_only(), "0.05",
+                                                "the tip force from which `auto` uses the contact normal")}}});
   r.add_startup_action("force_ramp",
                        {make_force_ramp_startup,
                         "ramp the force setpoint, motion held. params: duration_s (s), to_n (N; one number or one "
-                        "per force entry), from_n (default: the force on entry), profile (linear | smooth)"});
+                        "per force entry), from_n (default: the force on entry), profile (linear | smooth)",
+                        Manifest{{param::required_number("duration_s", "s", duration_range(), "the ramp's duration"),
+                                  param::required_value("to_n", "number or one per force entry", "N", "N",
+                                                        "the final force"),
+                                  param::value("from_n", "number or one per force entry", "N", "the force on entry",
+                                               "the initial force"),
+                                  param::choice("profile", {"linear", "smooth"}, "linear", "the ramp's shape")}}});
 }
 
 }  // namespace dexphase::control::builtin

@@ -85,23 +85,27 @@ void register_actions(Registry& r) {
                         const double f = rd.number("factor", 0.2, Range::between(0.0, 1.0));
                         return std::make_unique<SlowDown>(f, ctx.law_motion_size);
                       },
-                      "continue at `factor` x the current setpoint velocity. params: factor (0..1, default 0.2)"});
+                      "continue at `factor` x the current setpoint velocity. params: factor (0..1, default 0.2)",
+                      Manifest{{param::number("factor", "", Range::between(0.0, 1.0), "0.2", "x the setpoint velocity")}}});
   r.add_alert_action("stop", {[](YamlReader&, const BuildContext&) -> std::unique_ptr<SetpointAction> {
                                 return std::make_unique<Stop>();
                               },
-                              "stop the setpoint where it is"});
+                              "stop the setpoint where it is", Manifest{}});
   r.add_startup_action("hold",
                        {[](YamlReader& rd, const BuildContext&) -> std::unique_ptr<SetpointAction> {
                           return std::make_unique<HoldStartup>(rd.required_number("duration_s", time_range()));
                         },
-                        "hold the setpoint for duration_s. params: duration_s"});
+                        "hold the setpoint for duration_s. params: duration_s",
+                        Manifest{{param::required_number("duration_s", "s", time_range(), "how long")}}});
   r.add_startup_action("gain_ramp",
                        {[](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<SetpointAction> {
                           const double T = rd.required_number("duration_s", duration_range());
                           const double from = rd.number("from", 0.1, Range::between(0.0, 1.0));
                           return std::make_unique<GainRamp>(T > 0 ? T : 1.0, from, ctx.law_motion_size);
                         },
-                        "hold the setpoint and ramp gains from `from` x nominal. params: duration_s, from"});
+                        "hold the setpoint and ramp gains from `from` x nominal. params: duration_s, from",
+                        Manifest{{param::required_number("duration_s", "s", duration_range(), "the ramp's duration"),
+                                  param::number("from", "", Range::between(0.0, 1.0), "0.1", "the first gains, x nominal")}}});
 }
 
 }  // namespace dexphase::control::builtin

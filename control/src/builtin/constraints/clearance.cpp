@@ -96,6 +96,15 @@ constexpr const char* kClearanceDoc =
     "(the table is `table`); < 0 when penetrating, +inf beyond the geometry's range. params: link | finger, "
     "obstacle (optional)";
 
+Manifest clearance_manifest() {
+  Manifest m{{param::value("link", "a link", "", "none", "a link of the hand (or `finger`)"),
+              param::value("finger", "finger", "", "none", "every link of a finger (or `link`)"),
+              param::value("obstacle", "an obstacle", "", "any", "an obstacle of the scene, or `table`")},
+             true};
+  m.reads_geometry = true;
+  return m;
+}
+
 }  // namespace
 
 void register_geometry(Registry& r) {
@@ -105,7 +114,7 @@ void register_geometry(Registry& r) {
                                      if (!c) return nullptr;
                                      return std::make_unique<ClearanceFeature>(std::move(c));
                                    },
-                                   kClearanceDoc});
+                                   kClearanceDoc, clearance_manifest()});
   r.add_constraint("link_clearance",
                    {false,
                     [](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<ConstraintQuantity> {
@@ -113,7 +122,7 @@ void register_geometry(Registry& r) {
                       if (!c) return nullptr;
                       return std::make_unique<ClearanceQuantity>(std::move(c));
                     },
-                    std::string(kClearanceDoc) + "; e.g. soft: 0.010, hard: 0.002, below: true"});
+                    std::string(kClearanceDoc) + "; e.g. soft: 0.010, hard: 0.002, below: true", clearance_manifest()});
 }
 
 }  // namespace dexphase::control::builtin

@@ -50,7 +50,7 @@ Registry::ConstraintType joint_constraint(bool torque, std::string doc) {
             if (d < 0) return nullptr;
             return std::make_unique<JointQuantity>(d, torque);
           },
-          std::move(doc)};
+          std::move(doc), Manifest{{param::joint()}}};
 }
 
 }  // namespace
@@ -74,18 +74,21 @@ void register_constraints(Registry& r) {
                                  }
                                  return std::make_unique<FeatureQuantity>(index);
                                },
-                               "any feature's value against limits. params: feature"});
+                               "any feature's value against limits. params: feature",
+                               Manifest{{param::required_value("feature", "a feature", "", "",
+                                                               "one of the task's features, or time_in_phase")}}});
   r.add_constraint("impedance_force", {false,
                                        [](YamlReader&, const BuildContext&) -> std::unique_ptr<ConstraintQuantity> {
                                          return std::make_unique<ImpedanceForce>();
                                        },
-                                       "the force (or torque) the control law exerts against its setpoint error"});
+                                       "the force (or torque) the control law exerts against its setpoint error",
+                                       Manifest{}});
   r.add_constraint("setpoint_acceleration",
                    {false,
                     [](YamlReader&, const BuildContext&) -> std::unique_ptr<ConstraintQuantity> {
                       return std::make_unique<SetpointAcceleration>();
                     },
-                    "|commanded setpoint acceleration|"});
+                    "|commanded setpoint acceleration|", Manifest{}});
 }
 
 }  // namespace dexphase::control::builtin

@@ -134,7 +134,11 @@ void register_contact_constraints(Registry& r) {
                     "tangential over normal force of a fingertip's contact (|f_t| / f_n), against the friction "
                     "coefficient: e.g. soft: 0.6, hard: 0.8 for mu = 0.8; 0 without contact. params: finger, "
                     "normal (`law`: the law's push direction, default; or [x, y, z] in B), min_force_n (N, "
-                    "default 0.05)"});
+                    "default 0.05)",
+                    Manifest{{param::finger(), param::value("normal", "law or [x, y, z]", "", "law", "the contact normal: the law's push direction, or fixed in B"),
+                              param::number("min_force_n", "N", Range::positive_only(), "0.05",
+                                            "below it there is no contact (the ratio is 0)")},
+                             true}});
   r.add_constraint("contact_normal_force",
                    {true,
                     [](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<ConstraintQuantity> {
@@ -143,14 +147,13 @@ void register_contact_constraints(Registry& r) {
                       return std::make_unique<NormalForce>(std::move(n));
                     },
                     "the normal force a fingertip pushes with (N); a range is two constraints, the lower bound "
-                    "with below: true. params: finger, normal (`law`, default, or [x, y, z] in B)"});
+                    "with below: true. params: finger, normal (`law`, default, or [x, y, z] in B)",
+                    Manifest{{param::finger(), param::value("normal", "law or [x, y, z]", "", "law", "the contact normal: the law's push direction, or fixed in B")}, true}});
   r.add_constraint("workspace",
                    {false,
                     [](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<ConstraintQuantity> {
                       const int finger = read_finger(rd, "finger", ctx.hand);
                       const std::vector<double> lo = rd.numbers("min", 3), hi = rd.numbers("max", 3);
-                      if (!rd.has("min")) rd.error("min", "required: the box's lower corner [x, y, z] in B (m)");
-                      if (!rd.has("max")) rd.error("max", "required: the box's upper corner [x, y, z] in B (m)");
                       if (finger < 0 || lo.size() != 3 || hi.size() != 3) return nullptr;
                       for (int a = 0; a < 3; ++a)
                         if (lo[static_cast<std::size_t>(a)] > hi[static_cast<std::size_t>(a)]) {
@@ -161,7 +164,13 @@ void register_contact_constraints(Registry& r) {
                                                          Eigen::Vector3d(hi[0], hi[1], hi[2]));
                     },
                     "how far a fingertip is outside a box in B (m; negative inside: minus the distance to the "
-                    "nearest face); e.g. soft: 0, hard: 0.005. params: finger, min [x, y, z], max [x, y, z]"});
+                    "nearest face); e.g. soft: 0, hard: 0.005. params: finger, min [x, y, z], max [x, y, z]",
+                    Manifest{{param::finger(),
+                              param::required_value("min", "[x, y, z]", "m", "[x, y, z] in B, m",
+                                                    "the box's lower corner in B"),
+                              param::required_value("max", "[x, y, z]", "m", "[x, y, z] in B, m",
+                                                    "the box's upper corner in B, >= min")},
+                             true}});
 }
 
 }  // namespace dexphase::control::builtin

@@ -74,14 +74,18 @@ class InContact final : public Feature {
 };
 
 template <class Make>
-Registry::FeatureType on_finger(FeatureKind kind, std::string doc, Make make) {
+Registry::FeatureType on_finger(FeatureKind kind, std::string doc, Make make, std::vector<ParamDecl> params = {}) {
+  Manifest m;
+  m.per_finger = true;
+  m.params.push_back(param::finger());
+  for (ParamDecl& p : params) m.params.push_back(std::move(p));
   return {kind,
           [make](YamlReader& r, const BuildContext& ctx) -> std::unique_ptr<Feature> {
             const int f = read_finger(r, "finger", ctx.hand);
             if (f < 0) return nullptr;
             return make(r, f);
           },
-          std::move(doc)};
+          std::move(doc), std::move(m)};
 }
 
 }  // namespace
@@ -92,13 +96,13 @@ void register_contact_features(Registry& r) {
                  [](YamlReader&, const BuildContext&) -> std::unique_ptr<Feature> {
                    return std::make_unique<CommandedObject>(false);
                  },
-                 "|commanded object velocity| from the object law (m/s)"});
+                 "|commanded object velocity| from the object law (m/s)", Manifest{}});
   r.add_feature("commanded_object_acceleration",
                 {FeatureKind::kContext,
                  [](YamlReader&, const BuildContext&) -> std::unique_ptr<Feature> {
                    return std::make_unique<CommandedObject>(true);
                  },
-                 "|commanded object acceleration| from the object law (m/s^2)"});
+                 "|commanded object acceleration| from the object law (m/s^2)", Manifest{}});
   r.add_feature("force_error",
                 on_finger(FeatureKind::kSensor,
                           "|desired - measured normal force| of a fingertip (N). params: finger",
@@ -112,7 +116,9 @@ void register_contact_features(Registry& r) {
                           "1 while |tip force| >= threshold_n, else 0. params: finger, threshold_n (N, default 0.1)",
                           [](YamlReader& rd, int f) {
                             return std::make_unique<InContact>(f, rd.number("threshold_n", 0.1, Range::positive_only()));
-                          }));
+                          },
+                          {param::number("threshold_n", "N", Range::positive_only(), "0.1",
+                                         "the tip force from which the finger is in contact")}));
 }
 
 }  // namespace dexphase::control::builtin

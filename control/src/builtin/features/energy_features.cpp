@@ -249,6 +249,17 @@ Common read_common(YamlReader& r, const BuildContext& ctx, double default_cutoff
 
 }  // namespace
 
+static Manifest energy_manifest(const std::string& cutoff_hz, bool axes) {
+  Manifest m{{param::value("finger", "finger", "", "", "one finger of the hand (or `fingers`)"),
+                   param::value("fingers", "list of fingers", "", "all", "fingers of the hand (or `finger`)")},
+             true};
+  if (axes) m.params.push_back(param::value("axes", "string", "", "xyz", "tip-frame axes among x, y, z, each once"));
+  m.params.push_back(param::number("window_s", "s", Range::positive_at_most(kMaxWindowS), "0.005", "the energy's window"));
+  m.params.push_back(param::number("cutoff_hz", "Hz", rate_range(), cutoff_hz,
+                                   "the high-pass cut-off, below the sampling rate's Nyquist frequency"));
+  return m;
+}
+
 void register_energy_features(Registry& r) {
   r.add_feature(
       "force_energy",
@@ -278,7 +289,8 @@ void register_energy_features(Registry& r) {
          return std::make_unique<ForceEnergy>(c.fingers, ax, c.window_s, c.cutoff_hz, ctx.control_period_s);
        },
        "short-time energy of the high-passed fingertip force, max over fingers (N^2). params: finger or fingers "
-       "(default all), axes (tip frame, default xyz), window_s (s, default 0.005), cutoff_hz (Hz, default 20)"});
+       "(default all), axes (tip frame, default xyz), window_s (s, default 0.005), cutoff_hz (Hz, default 20)",
+       energy_manifest("20", true)});
   r.add_feature("velocity_deficit",
                 {FeatureKind::kSensor,
                  [](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<Feature> {
@@ -289,7 +301,12 @@ void register_energy_features(Registry& r) {
                    return std::make_unique<VelocityDeficit>(std::move(fingers), min_speed);
                  },
                  "part of the commanded fingertip velocity not achieved, 1 - v.v_c/|v_c|^2, max over fingers (0 on "
-                 "track, 1 stalled). params: finger or fingers (default all), min_speed (m/s, default 0.002)"});
+                 "track, 1 stalled). params: finger or fingers (default all), min_speed (m/s, default 0.002)",
+                 Manifest{{param::value("finger", "finger", "", "", "one finger of the hand (or `fingers`)"),
+                   param::value("fingers", "list of fingers", "", "all", "fingers of the hand (or `finger`)"),
+                           param::number("min_speed", "m/s", Range::positive_only(), "0.002",
+                                         "commanded speeds below it count as not moving")},
+                          true}});
   r.add_feature(
       "skin_accel_energy",
       {FeatureKind::kSensor,
@@ -300,7 +317,8 @@ void register_energy_features(Registry& r) {
        },
        "short-time energy of the high-passed skin acceleration, max over fingers ((m/s^2)^2). params: finger or "
        "fingers (default all), window_s (s, default 0.005), cutoff_hz (Hz, default 30; below the skin rate's "
-       "Nyquist frequency)"});
+       "Nyquist frequency)",
+       energy_manifest("30", false)});
 }
 
 }  // namespace builtin

@@ -112,15 +112,20 @@ class DesiredForce final : public Feature {
   int finger_;
 };
 
+// a feature of one finger: `finger`, then the type's own `params`
 template <class F>
-Registry::FeatureType finger_feature(FeatureKind kind, std::string doc, F make) {
+Registry::FeatureType finger_feature(FeatureKind kind, std::string doc, F make, std::vector<ParamDecl> params = {}) {
+  Manifest m;
+  m.per_finger = true;
+  m.params.push_back(param::finger());
+  for (ParamDecl& p : params) m.params.push_back(std::move(p));
   return {kind,
           [make](YamlReader& r, const BuildContext& ctx) -> std::unique_ptr<Feature> {
             const int f = read_finger(r, "finger", ctx.hand);
             if (f < 0) return nullptr;
             return make(r, f);
           },
-          std::move(doc)};
+          std::move(doc), std::move(m)};
 }
 
 Registry::FeatureType joint_feature(JointSignal::Which which, std::string doc) {
@@ -130,7 +135,7 @@ Registry::FeatureType joint_feature(JointSignal::Which which, std::string doc) {
             if (d < 0) return nullptr;
             return std::make_unique<JointSignal>(d, which);
           },
-          std::move(doc)};
+          std::move(doc), Manifest{{param::joint()}}};
 }
 
 }  // namespace
@@ -145,7 +150,8 @@ void register_features(Registry& r) {
                                [](YamlReader& rd, int f) {
                                  const std::string a = rd.choice("axis", {"x", "y", "z"}, "z");
                                  return std::make_unique<ForceComponent>(f, a == "x" ? 0 : (a == "y" ? 1 : 2));
-                               }));
+                               },
+                               {param::choice("axis", {"x", "y", "z"}, "z", "the axis of the tip frame")}));
   r.add_feature("joint_position", joint_feature(JointSignal::Which::kPosition, "joint position (rad or m). params: joint"));
   r.add_feature("joint_velocity", joint_feature(JointSignal::Which::kVelocity, "joint velocity. params: joint"));
   r.add_feature("joint_torque", joint_feature(JointSignal::Which::kTorque, "measured joint torque. params: joint"));
@@ -154,7 +160,8 @@ void register_features(Registry& r) {
                                "skin normal stress rate (kPa/s). params: finger, absolute (default true)",
                                [](YamlReader& rd, int f) {
                                  return std::make_unique<StressRate>(f, rd.boolean("absolute", true));
-                               }));
+                               },
+                               {param::flag("absolute", true, "the rate's magnitude")}));
   r.add_feature("skin_accel_peak",
                 finger_feature(FeatureKind::kSensor, "largest |skin acceleration| this tick (m/s^2). params: finger",
                                [](YamlReader&, int f) { return std::make_unique<SkinAccelPeak>(f); }));
@@ -174,7 +181,8 @@ void register_features(Registry& r) {
                              [](YamlReader& rd, const BuildContext&) -> std::unique_ptr<Feature> {
                                return std::make_unique<Constant>(rd.required_number("value"));
                              },
-                             "a fixed value. params: value"});
+                             "a fixed value. params: value",
+                             Manifest{{param::required_number("value", "", Range::any(), "the value")}}});
 }
 
 }  // namespace dexphase::control::builtin

@@ -76,7 +76,10 @@ void register_grasp_features(Registry& r) {
          return std::make_unique<GraspPosition>(std::move(fingers), a == "x" ? 0 : (a == "y" ? 1 : 2));
        },
        "centroid of the fingertips along one axis of the hand's base frame B (m). params: fingers "
-       "(default all), axis (x|y|z, default z)"});
+       "(default all), axis (x|y|z, default z)",
+       Manifest{{param::value("fingers", "list of fingers", "", "all", "the fingertips"),
+                 param::choice("axis", {"x", "y", "z"}, "z", "the axis of B")},
+                true}});
   r.add_feature(
       "grasp_load",
       {FeatureKind::kSensor,
@@ -92,7 +95,10 @@ void register_grasp_features(Registry& r) {
        },
        "force the fingers carry: the sum of the force the object exerts on each tip, along "
        "`direction` in B (N; default [0, 0, -1]: the weight of a held object). params: fingers "
-       "(default all), direction"});
+       "(default all), direction",
+       Manifest{{param::value("fingers", "list of fingers", "", "all", "the fingertips"),
+                 param::value("direction", "[x, y, z]", "", "[0, 0, -1]", "the direction in B, not zero")},
+                true}});
 }
 
 }  // namespace dexphase::control::builtin

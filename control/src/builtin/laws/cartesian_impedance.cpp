@@ -116,7 +116,12 @@ void register_cartesian_laws(Registry& r) {
              "positions (m), 3 per finger; f: feedforward tip force (N), 3 per finger. params: stiffness (N/m, "
              "number or [x, y, z], default 200), damping (N s/m, default 4), gravity_compensation (default true), "
              "servo_damping (default false: the damper -D J qd through the hand's joint servo, kd = diag(J^T D J), "
-             "closed at the hand's rate without the bus's delay; the joints' coupling stays in tau_ff)"});
+             "closed at the hand's rate without the bus's delay; the joints' coupling stays in tau_ff)",
+             Manifest{{param::value("stiffness", "number or [x, y, z]", "N/m", "200", "K, each >= 0"),
+                       param::value("damping", "number or [x, y, z]", "N s/m", "4", "D, each >= 0"),
+                       param::flag("gravity_compensation", true, "add the model's gravity torques"),
+                       param::flag("servo_damping", false,
+                                   "close the damper through the hand's joint servo, kd = diag(J^T D J)")}}});
 }
 
 }  // namespace dexphase::control::builtin

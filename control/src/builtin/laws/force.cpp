@@ -276,7 +276,20 @@ void register_force_laws(Registry& r) {
              "finger, or centroid), force_n (N, default 1), kf (default 0.5), ki (1/s, default 10), "
              "integral_limit_n (N, default 1), max_force_n (N, default 10), stiffness (N/m, tangential, default "
              "200), damping (N s/m, default 4), normal_damping (N s/m, default 2), auto_threshold_n (N, default "
-             "0.05), gravity_compensation (default true)"});
+             "0.05), gravity_compensation (default true)",
+             Manifest{{param::value("normal", "auto, [x, y, z] or {finger: [x, y, z]}", "", "auto",
+                                    "the direction the tip pushes, in B (auto: the measured contact force's)"),
+                       param::value("toward", "a finger or centroid", "", "none", "push toward it (not with `normal`)"),
+                       param::number("force_n", "N", Range::at_least(0.0), "1", "the desired normal force"),
+                       param::number("kf", "", Range::at_least(0.0), "0.5", "proportional force gain"),
+                       param::number("ki", "1/s", Range::at_least(0.0), "10", "integral force gain"),
+                       param::number("integral_limit_n", "N", Range::at_least(0.0), "1", "bound of the integral term"),
+                       param::number("max_force_n", "N", Range::positive_only(), "10", "saturation of the normal force"),
+                       param::value("stiffness", "number or [x, y, z]", "N/m", "200", "tangential K"),
+                       param::value("damping", "number or [x, y, z]", "N s/m", "4", "tangential D"),
+                       param::number("normal_damping", "N s/m", Range::at_least(0.0), "2", "D_n along the normal"),
+                       param::number("auto_threshold_n", "N", Range::positive_only(), "0.05", "the force from which `auto` has a direction"),
+                       param::flag("gravity_compensation", true, "add the model's gravity torques")}}});
 }
 
 }  // namespace dexphase::control::builtin

@@ -127,11 +127,15 @@ void register_laws(Registry& r) {
                return std::make_unique<JointImpedance>(ctx.dofs, kp, kd, g);
              },
              "per-joint impedance of the phase's fingers. params: kp (N m/rad), kd (N m s/rad), "
-             "gravity_compensation (default true)"});
+             "gravity_compensation (default true)",
+             Manifest{{param::value("kp", "number or one per joint", "N m/rad", "2", "stiffness, >= 0"),
+                       param::value("kd", "number or one per joint", "N m s/rad", "0.05", "damping, >= 0"),
+                       param::flag("gravity_compensation", true, "add the model's gravity torques")}}});
   r.add_law("relax", {[](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<ControlLaw> {
                         return std::make_unique<Relax>(ctx.dofs, rd.boolean("gravity_compensation", true));
                       },
-                      "zero stiffness and damping. params: gravity_compensation (default true)"});
+                      "zero stiffness and damping. params: gravity_compensation (default true)",
+                      Manifest{{param::flag("gravity_compensation", true, "add the model's gravity torques")}}});
 }
 
 }  // namespace builtin

@@ -280,7 +280,20 @@ void register_object_laws(Registry& r) {
              "contact_radius_m (m, default: the radius of the tip link's sphere at the tip point, else 0), "
              "damping_compensation (cancel the model's joint damping at the measured joint velocities, default "
              "true), squeeze_filter_hz (Hz, default 10: first-order low-pass of the measured squeeze force the "
-             "squeeze loop closes on; 0: none)"});
+             "squeeze loop closes on; 0: none)",
+             Manifest{{param::value("stiffness", "number or [x, y, z]", "N/m", "300", "K of the object's position"),
+                       param::value("damping", "number or [x, y, z]", "N s/m", "6", "D of the object's position"),
+                       param::flag("orientation", true, "control the object's orientation too"),
+                       param::value("rot_stiffness", "number or [x, y, z]", "N m/rad", "0.3", "K_r"),
+                       param::value("rot_damping", "number or [x, y, z]", "N m s/rad", "0.005", "D_r"),
+                       param::number("mass", "kg", Range::at_least(0.0), "0", "the object's mass, for m (xdd_d - g)"),
+                       param::number("squeeze_n", "N", Range::at_least(0.0), "1", "internal force per contact"),
+                       param::number("squeeze_gain", "", Range::at_least(0.0), "0.5", "gain of the squeeze loop"),
+                       param::number("max_tip_force_n", "N", Range::positive_only(), "10", "bound of each tip force"),
+                       param::flag("gravity_compensation", true, "add the model's gravity torques"),
+                       param::number("contact_radius_m", "m", Range::at_least(0.0), "the tip sphere's radius, else 0", "radius of the contact"),
+                       param::flag("damping_compensation", true, "cancel the model's joint damping"),
+                       param::number("squeeze_filter_hz", "Hz", Range::at_least(0.0), "10", "low-pass of the measured squeeze force (0: none)")}}});
 }
 
 }  // namespace dexphase::control::builtin

@@ -279,23 +279,46 @@ void register_cartesian_trajectories(Registry& r) {
   r.add_trajectory("min_jerk_tip",
                    {make_min_jerk_tip,
                     "minimum-jerk fingertip motion in B. params: duration_s (s), target {finger: [x, y, z]} (m, "
-                    "absolute) or offset {finger: [dx, dy, dz]} or [dx, dy, dz] (m, from the start), gain_schedule"});
+                    "absolute) or offset {finger: [dx, dy, dz]} or [dx, dy, dz] (m, from the start), gain_schedule",
+                    Manifest{{param::required_number("duration_s", "s", duration_range(), "the motion's duration"),
+                              param::value("target", "{finger: [x, y, z]}", "m", "none", "absolute targets (or `offset`)"),
+                              param::value("offset", "{finger: [dx, dy, dz]} or [dx, dy, dz]", "m", "none",
+                                           "from the start (or `target`)"),
+                              param::value("gain_schedule", "list of {t, scale}", "", "none", "gain scale over time (s, x nominal)")}}});
   r.add_trajectory("object_min_jerk",
                    {make_object_min_jerk,
                     "minimum-jerk object motion in B (orientation held). params: duration_s (s), target [x, y, z] "
-                    "or offset [dx, dy, dz] (m), gain_schedule"});
+                    "or offset [dx, dy, dz] (m), gain_schedule",
+                    Manifest{{param::required_number("duration_s", "s", duration_range(), "the motion's duration"),
+                              param::value("target", "[x, y, z]", "m", "none", "absolute target (or `offset`)"),
+                              param::value("offset", "[dx, dy, dz]", "m", "none", "from the start (or `target`)"),
+                              param::value("gain_schedule", "list of {t, scale}", "", "none", "gain scale over time (s, x nominal)")}}});
   r.add_trajectory("constant_velocity_tip",
                    {[](YamlReader& rd, const BuildContext& ctx) { return make_constant_velocity(rd, ctx, false); },
                     "constant fingertip velocity. params: velocity ([vx, vy, vz] for every finger or {finger: [vx, "
-                    "vy, vz]}, m/s), duration_s (optional), gain_schedule"});
+                    "vy, vz]}, m/s), duration_s (optional), gain_schedule",
+                    Manifest{{param::required_value("velocity", "[vx, vy, vz] or {finger: [vx, vy, vz]}", "m/s",
+                                                    "m/s, [vx, vy, vz] or {finger: [vx, vy, vz]}", "the tips' velocity"),
+                              param::number("duration_s", "s", duration_range(), "none", "done after it (none: never)"),
+                              param::value("gain_schedule", "list of {t, scale}", "", "none", "gain scale over time (s, x nominal)")}}});
   r.add_trajectory("object_constant_velocity",
                    {[](YamlReader& rd, const BuildContext& ctx) { return make_constant_velocity(rd, ctx, true); },
                     "constant object velocity. params: velocity [vx, vy, vz] (m/s), duration_s (optional), "
-                    "gain_schedule"});
+                    "gain_schedule",
+                    Manifest{{param::required_value("velocity", "[vx, vy, vz]", "m/s", "m/s, [vx, vy, vz]",
+                                                    "the object's velocity"),
+                              param::number("duration_s", "s", duration_range(), "none", "done after it (none: never)"),
+                              param::value("gain_schedule", "list of {t, scale}", "", "none", "gain scale over time (s, x nominal)")}}});
   r.add_trajectory("force_ramp",
                    {make_force_ramp,
                     "ramp the force setpoint, motion held. params: to_n (N; one number or one per force entry), "
-                    "from_n (default: the force at the start), duration_s, profile (linear | smooth), gain_schedule"});
+                    "from_n (default: the force at the start), duration_s, profile (linear | smooth), gain_schedule",
+                    Manifest{{param::required_value("to_n", "number or one per force entry", "N", "N", "the final force"),
+                              param::value("from_n", "number or one per force entry", "N", "the force at the start",
+                                           "the initial force"),
+                              param::required_number("duration_s", "s", duration_range(), "the motion's duration"),
+                              param::choice("profile", {"linear", "smooth"}, "linear", "the ramp's shape"),
+                              param::value("gain_schedule", "list of {t, scale}", "", "none", "gain scale over time (s, x nominal)")}}});
   r.add_trajectory("hold_with_gains",
                    {[](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<Trajectory> {
                       const double T = rd.number("duration_s", -1.0, duration_range());
@@ -306,7 +329,10 @@ void register_cartesian_trajectories(Registry& r) {
                       return std::make_unique<HoldWithGains>(T, std::move(gains));
                     },
                     "hold the setpoint (any law) while gains follow gain_schedule. params: gain_schedule, "
-                    "duration_s (optional)"});
+                    "duration_s (optional)",
+                    Manifest{{param::required_value("gain_schedule", "list of {t, scale}", "", "a list of {t, scale}",
+                                                    "gain scale over time (s, x nominal)"),
+                              param::number("duration_s", "s", duration_range(), "none", "done after it (none: never)")}}});
 }
 
 }  // namespace dexphase::control::builtin

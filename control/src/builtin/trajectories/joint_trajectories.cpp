@@ -126,7 +126,8 @@ void register_trajectories(Registry& r) {
   r.add_trajectory("hold", {[](YamlReader& rd, const BuildContext&) -> std::unique_ptr<Trajectory> {
                               return std::make_unique<Hold>(rd.number("duration_s", -1.0, time_range()));
                             },
-                            "keep the setpoint. params: duration_s (optional: done after it)"});
+                            "keep the setpoint. params: duration_s (optional: done after it)",
+                            Manifest{{param::number("duration_s", "s", time_range(), "none", "done after it (none: never)")}}});
   r.add_trajectory("min_jerk",
                    {[](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<Trajectory> {
                       const double T = rd.required_number("duration_s", duration_range());
@@ -135,7 +136,10 @@ void register_trajectories(Registry& r) {
                       if (!read_joint_map(rd, "target", ctx, target, given)) return nullptr;
                       return std::make_unique<MinJerk>(T > 0 ? T : 1.0, target, given);
                     },
-                    "minimum-jerk motion to joint targets. params: duration_s, target {joint: value}"});
+                    "minimum-jerk motion to joint targets. params: duration_s, target {joint: value}",
+                    Manifest{{param::required_number("duration_s", "s", duration_range(), "the motion's duration"),
+                              param::required_value("target", "map: joint -> value", "rad or m",
+                                                    "a map of joint name to value", "the joints' targets")}}});
   r.add_trajectory("constant_velocity",
                    {[](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<Trajectory> {
                       Eigen::VectorXd v;
@@ -143,7 +147,10 @@ void register_trajectories(Registry& r) {
                       if (!read_joint_map(rd, "velocity", ctx, v, given)) return nullptr;
                       return std::make_unique<ConstantVelocity>(v, rd.number("duration_s", -1.0, time_range()));
                     },
-                    "constant joint velocity. params: velocity {joint: rate}, duration_s (optional)"});
+                    "constant joint velocity. params: velocity {joint: rate}, duration_s (optional)",
+                    Manifest{{param::required_value("velocity", "map: joint -> rate", "rad/s or m/s",
+                                                    "a map of joint name to value", "the joints' rates"),
+                              param::number("duration_s", "s", time_range(), "none", "done after it (none: never)")}}});
 }
 
 }  // namespace dexphase::control::builtin

@@ -2,13 +2,20 @@
 // trajectories, alert and startup actions, and constraint types. `Registry::builtin()`
 // holds dexphase's own; a user copies it and adds types of their own.
 //
-// A factory reads its params with a YamlReader (so errors carry file:line:col and the
-// element path) and returns nullptr after adding diagnostics when the params are bad.
+// Each type declares its parameters once, in its Manifest (the style of BehaviorTree.CPP's
+// providedPorts): name, type, unit, range or allowed values, default or required, a line
+// of doc, and the type's capabilities. Building a part checks its keys against the
+// manifest first (an undeclared key, with the nearest declared one suggested; a missing
+// required one), then the factory reads its params with a YamlReader (so errors carry
+// file:line:col and the element path) and returns nullptr after adding diagnostics when
+// the params are bad. `dexphase check --list-types` and the parameter tables of
+// docs/scene-format.md are printed from the same manifests.
 #pragma once
 
 #include <functional>
 #include <map>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -36,6 +43,47 @@ struct BuildContext {
   const std::vector<std::string>* feature_names = nullptr;
 };
 
+// One parameter of a plugin type, as its manifest declares it.
+struct ParamDecl {
+  std::string name;
+  std::string type;                  // number, integer, bool, string, choice, finger, fingers, joint, ...
+  std::string unit;                  // "N", "m/s"; empty when none
+  Range range;                       // for a number
+  std::vector<std::string> choices;  // for a choice
+  std::string def;                   // the default as a scene would write it, or what it defaults to
+  bool required = false;
+  std::string doc;                   // one line
+  std::string expects;               // what a value must be, when the type and range do not say it
+
+  // What a value must be: "a number > 0", "one of x, y, z", "a finger of the hand".
+  std::string expected() const;
+};
+
+// What a plugin type declares about itself: its parameters and what it needs.
+struct Manifest {
+  std::vector<ParamDecl> params;
+  bool per_finger = false;      // reads one finger (or a list of fingers) of the hand
+  bool reads_geometry = false;  // reads the scene's Geometry (obstacles, the table)
+
+  const ParamDecl* param(const std::string& name) const;
+  std::vector<std::string> names() const;
+};
+
+// Shorthands for declaring parameters.
+namespace param {
+ParamDecl number(std::string name, std::string unit, Range range, std::string def, std::string doc);
+ParamDecl required_number(std::string name, std::string unit, Range range, std::string doc);
+ParamDecl flag(std::string name, bool def, std::string doc);
+ParamDecl choice(std::string name, std::vector<std::string> choices, std::string def, std::string doc);
+ParamDecl finger(std::string doc = "the finger it reads");
+ParamDecl joint(std::string doc = "the joint it reads");
+// Any other value: `type` as printed ("[x, y, z]", "map: joint -> value"), its default
+// (empty: none) or, for a required one, what the missing-key error says it expects.
+ParamDecl value(std::string name, std::string type, std::string unit, std::string def, std::string doc);
+ParamDecl required_value(std::string name, std::string type, std::string unit, std::string expects,
+                         std::string doc);
+}  // namespace param
+
 // q indices of the joints of `fingers`, palm to tip, finger by finger.
 std::vector<int> dofs_of(const HandModel& hand, const std::vector<int>& fingers);
 
@@ -44,28 +92,41 @@ class Registry {
   template <class T>
   using Factory = std::function<std::unique_ptr<T>(YamlReader& params, const BuildContext& ctx)>;
 
+  // `manifest`: the type's parameters. A type without one (a user's type written before
+  // manifests) has its unknown keys found by its factory's reader instead.
   struct FeatureType {
     FeatureKind kind;
     Factory<Feature> make;
     std::string doc;
+    std::optional<Manifest> manifest;
   };
   struct LawType {
     Factory<ControlLaw> make;
     std::string doc;
+    std::optional<Manifest> manifest;
   };
   struct TrajectoryType {
     Factory<Trajectory> make;
     std::string doc;
+    std::optional<Manifest> manifest;
   };
   struct ActionType {
     Factory<SetpointAction> make;
     std::string doc;
+    std::optional<Manifest> manifest;
   };
   struct ConstraintType {
     bool natural;  // natural (contact, friction, surfaces) or user-specified
     Factory<ConstraintQuantity> make;
     std::string doc;
+    std::optional<Manifest> manifest;
   };
+
+  // The keys every part of a kind takes beside its type's own parameters (and `type`):
+  // a feature's `name`; a constraint's name, limits, event and `reaction`. Declared once
+  // here: the registry accepts them, the task checker checks their values.
+  static const Manifest& feature_common();
+  static const Manifest& constraint_common();
 
   // dexphase's own types.
   static const Registry& builtin();
@@ -102,6 +163,11 @@ class Registry {
   std::unique_ptr<SetpointAction> make_alert_action(const PluginSpec& spec, const BuildContext& ctx, Diagnostics& d) const;
   std::unique_ptr<SetpointAction> make_startup_action(const PluginSpec& spec, const BuildContext& ctx, Diagnostics& d) const;
   std::unique_ptr<ConstraintQuantity> make_constraint(const PluginSpec& spec, const BuildContext& ctx, Diagnostics& d) const;
+
+  // Every type by kind with its parameters, from the manifests: plain text (`dexphase
+  // check --list-types`) or the markdown tables of docs/scene-format.md.
+  enum class ListFormat { kText, kMarkdown };
+  std::string describe_types(ListFormat format) const;
 
  private:
   template <class M>
