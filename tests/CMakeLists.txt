@@ -34,6 +34,7 @@ dexphase_add_test(scene_loader_test SOURCES scene_loader_test.cpp LIBS dexphase:
 # the scene format's keys declared once (spec/fields.hpp): reading, --set paths, round trips
 dexphase_add_test(spec_fields_test SOURCES spec_fields_test.cpp LIBS dexphase::control)
 dexphase_add_test(task_check_test SOURCES task_check_test.cpp LIBS dexphase::control)
+dexphase_add_test(manifest_test SOURCES manifest_test.cpp LIBS dexphase::control)
 dexphase_add_test(loader_fuzz_test SOURCES loader_fuzz_test.cpp LIBS dexphase::control TIMEOUT 600)
 # every scene number finite and in range; `check` accepts exactly what `run` builds
 dexphase_add_test(scene_values_test SOURCES scene_values_test.cpp LIBS dexphase::control)
