@@ -1,11 +1,11 @@
-#include "plot_figures.hpp"
+#include "lab/plot_figures.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
 
-#include "run_report.hpp"
+#include "lab/run_report.hpp"
 
 namespace dexphase::apps {
 namespace {

@@ -1,4 +1,4 @@
-#include "run_dds.hpp"
+#include "backends/run_dds.hpp"
 
 #include <chrono>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "run_report.hpp"
+#include "lab/run_report.hpp"
 
 #include <cerrno>
 #include <chrono>

@@ -27,8 +27,8 @@
 
 #include "cli_checks.hpp"
 #include "command.hpp"
-#include "suite_eval.hpp"
-#include "suite_spec.hpp"
+#include "lab/suite_eval.hpp"
+#include "lab/suite_spec.hpp"
 
 extern char** environ;
 

@@ -1,4 +1,4 @@
-#include "run_hil.hpp"
+#include "backends/run_hil.hpp"
 
 #include <unistd.h>
 
@@ -10,10 +10,10 @@
 #include <iostream>
 #include <memory>
 
-#include "run_report.hpp"
+#include "lab/run_report.hpp"
 #include "dexphase/control/core/executive.hpp"
-#include "dexphase/control/model/geometry.hpp"
 #include "dexphase/control/model/geometry_check.hpp"
+#include "dexphase/control/setup/make_executive.hpp"
 #include "dexphase/record/run_outputs.hpp"
 #include "dexphase/record/signal_log.hpp"
 #include "dexphase/record/task_signals.hpp"
@@ -105,27 +105,17 @@ int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& o
   const control::SceneSpec& spec = scene->spec;
   const control::HandModel& model = *scene->hand;
   const double rate = spec.task.control_rate_hz;
-  control::SensorLayout layout;
-  layout.dof = model.dof();
-  layout.fingers = static_cast<int>(model.fingers().size());
-  layout.skin_samples_per_tick = std::max(1, static_cast<int>(std::lround(spec.sensors.skin_accel_rate_hz / rate)));
+  const control::SensorLayout layout = control::sensor_layout(spec, model);
 
   // the executive, as the simulation builds it
-  const Eigen::Isometry3d X_WB = spec.hand.base.isometry();
-  control::ExecutiveOptions eo;
-  eo.gravity_B = X_WB.linear().transpose() * spec.physics.gravity_m_per_s2;
-  std::unique_ptr<control::Executive> exec;
+  control::SceneExecutive built;
   try {
-    exec = std::make_unique<control::Executive>(spec.task, model, layout, control::Registry::builtin(), eo);
+    built = control::make_executive(spec, model, layout);
   } catch (const control::LoadError& e) {
     for (const control::Diagnostic& d : e.diagnostics().items()) std::cerr << d.str() << "\n";
     return kExitBadInput;
   }
-  std::unique_ptr<control::Geometry> geometry;
-  if (control::task_uses_geometry(spec.task)) {
-    geometry = std::make_unique<control::Geometry>(model, spec);
-    exec->data().set_geometry(geometry.get(), X_WB);
-  }
+  const std::unique_ptr<control::Executive>& exec = built.executive;
 
   // real-time set-up before the transport starts any thread, so that they inherit it
   if (args.realtime) {

@@ -1,4 +1,4 @@
-#include "suite_eval.hpp"
+#include "lab/suite_eval.hpp"
 
 #include <cmath>
 #include <cstdio>

@@ -1,4 +1,4 @@
-#include "dds_args.hpp"
+#include "backends/dds_args.hpp"
 
 #include <cstdlib>
 

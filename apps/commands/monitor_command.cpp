@@ -15,8 +15,8 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
-#include "dds_args.hpp"
-#include "run_report.hpp"
+#include "backends/dds_args.hpp"
+#include "lab/run_report.hpp"
 #include "dexphase/bridge/dds/event_monitor.hpp"
 #include "dexphase/hil/handshake.hpp"
 #include "dexphase/hil/operator_stop.hpp"

@@ -1,4 +1,4 @@
-#include "suite_spec.hpp"
+#include "lab/suite_spec.hpp"
 
 #include <fnmatch.h>
 #include <yaml-cpp/yaml.h>

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "suite_spec.hpp"
+#include "lab/suite_spec.hpp"
 
 namespace dexphase::apps {
 

@@ -17,8 +17,8 @@
 #include <memory>
 
 #include "command.hpp"
-#include "dds_args.hpp"
-#include "run_can.hpp"
+#include "backends/dds_args.hpp"
+#include "backends/run_can.hpp"
 #include "dexphase/bridge/can/can_plant_link.hpp"
 #include "dexphase/bridge/dds/dds_plant_server.hpp"
 #include "dexphase/hil/operator_stop.hpp"

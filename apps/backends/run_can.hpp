@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "run_hil.hpp"
+#include "backends/run_hil.hpp"
 #include "dexphase/bridge/can/can_hand.hpp"
 
 namespace dexphase::apps {

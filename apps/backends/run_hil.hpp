@@ -14,7 +14,7 @@
 #include <vector>
 
 #include "command.hpp"
-#include "dds_args.hpp"
+#include "backends/dds_args.hpp"
 #include "dexphase/control/model/hand_model.hpp"
 #include "dexphase/control/spec/scene_spec.hpp"
 #include "dexphase/control/core/task.hpp"

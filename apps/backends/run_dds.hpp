@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "run_hil.hpp"
+#include "backends/run_hil.hpp"
 
 namespace dexphase::apps {
 

@@ -1,4 +1,4 @@
-#include "run_can.hpp"
+#include "backends/run_can.hpp"
 
 #include <algorithm>
 #include <cerrno>

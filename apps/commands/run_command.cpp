@@ -22,10 +22,10 @@
 #include <optional>
 
 #include "command.hpp"
-#include "run_report.hpp"
-#include "run_can.hpp"
-#include "run_dds.hpp"
-#include "transition_probe.hpp"
+#include "lab/run_report.hpp"
+#include "backends/run_can.hpp"
+#include "backends/run_dds.hpp"
+#include "lab/transition_probe.hpp"
 #include "dexphase/control/model/geometry.hpp"
 #include "dexphase/control/model/geometry_check.hpp"
 #include "dexphase/record/run_outputs.hpp"
@@ -161,7 +161,7 @@ int run(const RunArgs& args) {
   }
   if (args.seed) scene->spec.physics.seed = *args.seed;
 
-  // the closed loop, and the geometry when the task reads it
+  // the closed loop (with the geometry when the task reads it)
   sim::SimulationOptions options;
   options.duration_s = args.duration_s;
   std::unique_ptr<sim::Simulation> simulation;
@@ -175,11 +175,7 @@ int run(const RunArgs& args) {
     return kExitBadInput;
   }
   sim::Simulation& s = *simulation;
-  std::unique_ptr<control::Geometry> geometry;
-  if (control::task_uses_geometry(scene->spec.task)) {
-    geometry = std::make_unique<control::Geometry>(s.world().hand(), s.world().scene());
-    s.executive().data().set_geometry(geometry.get(), s.world().X_WB());
-  }
+  const control::Geometry* geometry = s.geometry();
 
   // outputs: the signal log runs while the task does; an earlier run's files go first
   const std::string out = args.out.empty() ? default_out_dir(scene->spec.name) : args.out;

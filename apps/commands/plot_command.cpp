@@ -16,7 +16,7 @@
 #include <memory>
 
 #include "command.hpp"
-#include "plot_figures.hpp"
+#include "lab/plot_figures.hpp"
 #include "dexphase/record/run_reader.hpp"
 
 extern char** environ;

@@ -32,9 +32,7 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
-#include "run_report.hpp"
-#include "dexphase/control/model/geometry.hpp"
-#include "dexphase/control/model/geometry_check.hpp"
+#include "lab/run_report.hpp"
 #include "dexphase/control/core/registry.hpp"
 #include "dexphase/record/signal_log.hpp"
 #include "dexphase/record/task_signals.hpp"
@@ -166,11 +164,6 @@ std::optional<CarryStart> probe(const Figure4Args& args, const std::string& obje
   auto scene = load(args.scene, base_overrides(args, r), error);
   if (!scene) return std::nullopt;
   sim::Simulation s(*scene);
-  std::unique_ptr<control::Geometry> geometry;
-  if (control::task_uses_geometry(scene->spec.task)) {
-    geometry = std::make_unique<control::Geometry>(s.world().hand(), s.world().scene());
-    s.executive().data().set_geometry(geometry.get(), s.world().X_WB());
-  }
   const int carry = phase_index(s.executive().task(), kCarryPhase);
   if (carry < 0) {
     error = args.scene + ": the task has no phase `" + kCarryPhase + "`";
@@ -262,11 +255,6 @@ RunResult run_one(const Figure4Args& args, const RunSpec& r, const CarryStart& c
   }
 
   sim::Simulation s(*scene);
-  std::unique_ptr<control::Geometry> geometry;
-  if (control::task_uses_geometry(scene->spec.task)) {
-    geometry = std::make_unique<control::Geometry>(s.world().hand(), s.world().scene());
-    s.executive().data().set_geometry(geometry.get(), s.world().X_WB());
-  }
   const control::Task& task = s.executive().task();
   const int carry = phase_index(task, kCarryPhase);
   std::vector<int> event_index;
