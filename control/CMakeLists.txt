@@ -5,6 +5,7 @@
 #   model/    the hand model (URDF), kinematics, geometry (FCL), grasp, obstacle motion
 #   spec/     diagnostics, YAML reading, task and scene specs, loading, checking, overrides
 #   builtin/  dexphase's own plugin types: laws/ trajectories/ actions/ features/ constraints/
+#   setup/    building an executive from a loaded scene (layout, gravity, geometry, period)
 # Depends on std, Eigen, yaml-cpp, urdfdom (and FCL for geometric constraints) only:
 # never on a simulator or a middleware (tests/layering_test.py checks the includes).
 file(GLOB_RECURSE DEXPHASE_CONTROL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)

@@ -4,6 +4,7 @@
 #include <stdexcept>
 
 #include "dexphase/control/core/registry.hpp"
+#include "dexphase/control/setup/make_executive.hpp"
 
 namespace dexphase::sim {
 
@@ -32,10 +33,10 @@ Simulation::Simulation(const control::LoadedScene& scene, const SimulationOption
 
 Simulation::Simulation(const control::SceneSpec& spec, const control::HandModel& hand, const SimulationOptions& options)
     : world_(std::make_unique<World>(spec, hand)), hand_(std::make_unique<SimHand>(*world_)) {
-  control::ExecutiveOptions eo;
-  eo.gravity_B = world_->X_WB().linear().transpose() * spec.physics.gravity_m_per_s2;
   const control::Registry& registry = options.registry ? *options.registry : control::Registry::builtin();
-  executive_ = std::make_unique<control::Executive>(world_->scene().task, world_->hand(), hand_->layout(), registry, eo);
+  control::SceneExecutive built = control::make_executive(world_->scene(), world_->hand(), hand_->layout(), registry);
+  geometry_ = std::move(built.geometry);
+  executive_ = std::move(built.executive);
   frame_.resize(hand_->layout());
   duration_s_ = options.duration_s > 0.0 ? options.duration_s : spec.duration_s;
   std::string why;

@@ -25,7 +25,7 @@ int first_non_finite_of(const Eigen::VectorXd& v, int n, double& value) {
 
 Executive::Executive(const TaskSpec& spec, const HandModel& hand, const SensorLayout& layout, const Registry& registry,
                      const ExecutiveOptions& options)
-    : dm_(hand, layout, 1.0 / spec.control_rate_hz, options.gravity_B),
+    : dm_(hand, layout, spec.control_period_s(), options.gravity_B),
       task_(Task::compile(spec, hand, registry, dm_)),
       recorder_(options.recorder_capacity),
       limits_(CommandLimits::of(hand)) {

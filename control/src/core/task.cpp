@@ -39,7 +39,7 @@ class TaskCompiler {
   void build_features() {
     for (const FeatureSpec& f : spec_.features) {
       BuildContext ctx{hand_};
-      ctx.control_period_s = 1.0 / spec_.control_rate_hz;
+      ctx.control_period_s = spec_.control_period_s();
       const Registry::FeatureType* type = registry_.feature(f.impl.type);
       auto made = registry_.make_feature(f.impl, ctx, diags_);
       if (!made) continue;
@@ -228,7 +228,7 @@ class TaskCompiler {
     ctx.phase = &p;
     ctx.fingers = a.fingers();
     ctx.dofs = a.dofs();
-    ctx.control_period_s = 1.0 / spec_.control_rate_hz;
+    ctx.control_period_s = spec_.control_period_s();
     ctx.feature_names = &dm_.feature_names();
     if (a.law()) {
       ctx.law_motion_size = a.law()->motion_size();

@@ -1,5 +1,6 @@
 // Simulation: a loaded scene run in closed loop. Owns the World, the SimHand and the
-// control::Executive, and runs one control tick at a time:
+// control::Executive (control::make_executive: with the workspace geometry attached when
+// the task reads it), and runs one control tick at a time:
 //
 //   hand.read(frame) -> executive.tick(t, frame) -> hand.write(command) -> world.step(command)
 //
@@ -71,6 +72,8 @@ class Simulation {
   const SimHand& hand() const { return *hand_; }
   control::Executive& executive() { return *executive_; }
   const control::Executive& executive() const { return *executive_; }
+  // the workspace geometry the executive reads, null when the task reads none
+  const control::Geometry* geometry() const { return geometry_.get(); }
   const GroundTruth& ground_truth() const { return world_->ground_truth(); }
   // the frame the executive saw in the last tick, and the command it wrote
   const control::SensorFrame& frame() const { return frame_; }
@@ -82,6 +85,7 @@ class Simulation {
 
   std::unique_ptr<World> world_;
   std::unique_ptr<SimHand> hand_;
+  std::unique_ptr<control::Geometry> geometry_;  // when the task reads it; outlives the executive
   std::unique_ptr<control::Executive> executive_;
   control::SensorFrame frame_;
   TickCallback callback_;

@@ -137,6 +137,8 @@ struct TaskSpec {
   const PhaseSpec* find_phase(const std::string& name) const;
   const EventSpec* find_event(const std::string& name) const;
   const FeatureSpec* find_feature(const std::string& name) const;
+  // One control tick (s): the period every part of the task is stepped with.
+  double control_period_s() const { return 1.0 / control_rate_hz; }
 };
 
 // Event names the framework provides without a declaration.
