@@ -12,9 +12,13 @@ add_library(dexphase_lab STATIC
   lab/plot_figures.cpp
   lab/suite_spec.cpp
   lab/suite_eval.cpp
+  lab/experiment_design.cpp
+  lab/experiment_run.cpp
+  lab/experiment_stats.cpp
+  lab/experiment_plot.cpp
   cli_checks.cpp)
 target_include_directories(dexphase_lab PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(dexphase_lab PUBLIC dexphase::control dexphase::record dexphase::sim
+target_link_libraries(dexphase_lab PUBLIC dexphase::control dexphase::record dexphase::sim dexphase::hil
                                           nlohmann_json::nlohmann_json CLI11::CLI11)
 dexphase_target_options(dexphase_lab)
 
@@ -24,8 +28,8 @@ add_executable(dexphase
   commands/check_command.cpp
   commands/graph_command.cpp)
 target_link_libraries(dexphase PRIVATE dexphase_lab dexphase::control dexphase::record CLI11::CLI11)
-# `dexphase run` drives the Bullet world
-target_sources(dexphase PRIVATE commands/run_command.cpp)
+# `dexphase run` drives the Bullet world, or a hand on a bus (the backend table)
+target_sources(dexphase PRIVATE commands/run_command.cpp backends/backends.cpp backends/run_sim.cpp)
 target_link_libraries(dexphase PRIVATE dexphase::sim)
 # `dexphase plot` draws a run's figures with gnuplot
 target_sources(dexphase PRIVATE commands/plot_command.cpp)
@@ -35,8 +39,8 @@ target_link_libraries(dexphase PRIVATE nlohmann_json::nlohmann_json)
 # `dexphase suite` runs suites of cases as child processes and judges their outputs
 target_sources(dexphase PRIVATE commands/suite_command.cpp)
 # `dexphase plant` and `dexphase run --backend dds|can`: HIL sessions over Cyclone DDS and SocketCAN
-target_sources(dexphase PRIVATE commands/plant_command.cpp backends/dds_args.cpp backends/run_hil.cpp
-                                backends/run_dds.cpp backends/run_can.cpp)
+target_sources(dexphase PRIVATE commands/plant_command.cpp backends/run_plant.cpp backends/plant_buses.cpp
+                                backends/dds_args.cpp backends/run_hil.cpp backends/run_dds.cpp backends/run_can.cpp)
 target_link_libraries(dexphase PRIVATE dexphase::bridge_dds dexphase::bridge_can)
 # `dexphase monitor`: a controller's events as they happen, from the bus
 target_sources(dexphase PRIVATE commands/monitor_command.cpp)

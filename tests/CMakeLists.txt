@@ -25,6 +25,10 @@ dexphase_add_test(cdf_test SOURCES cdf_test.cpp LIBS dexphase::control)
 dexphase_add_test(task_graph_test SOURCES task_graph_test.cpp LIBS dexphase::record)
 dexphase_add_test(hand_model_test SOURCES hand_model_test.cpp LIBS dexphase::control)
 dexphase_add_test(executive_test SOURCES executive_test.cpp LIBS dexphase::control)
+# control::make_executive: period, gravity in B, layout and geometry as the scene says
+dexphase_add_test(make_executive_test SOURCES make_executive_test.cpp LIBS dexphase::control)
+# apps/lab without the command line: the experiment's statistics, ground truth and design
+dexphase_add_test(lab_test SOURCES lab_test.cpp LIBS dexphase_lab)
 dexphase_add_test(hand_backend_test SOURCES hand_backend_test.cpp LIBS dexphase::control)
 
 include(tree_tests.cmake)

@@ -16,11 +16,7 @@
 #include <iostream>
 #include <memory>
 
-#include "command.hpp"
-#include "backends/dds_args.hpp"
-#include "backends/run_can.hpp"
-#include "dexphase/bridge/can/can_plant_link.hpp"
-#include "dexphase/bridge/dds/dds_plant_server.hpp"
+#include "backends/backends.hpp"
 #include "dexphase/hil/operator_stop.hpp"
 #include "dexphase/hil/rt_loop.hpp"
 #include "dexphase/hil/session_log.hpp"
@@ -90,34 +86,17 @@ class ScenePlant : public control::HandBackend {
   int restarts_ = 0;
 };
 
-struct PlantArgs {
-  SceneArgs scene;
-  std::string transport = "dds";
-  std::string iface = "vcan0";
-  bool fd = false;
-  std::string can_key;
-  double rate_hz = 0.0;
-  bool lockstep = false;
-  DdsArgs dds;
-  bool realtime = false;
-  bool once = false;
-  std::string fallback = "hold";
-  double command_timeout_s = 0.05;
-  double fallback_hold_s = 0.5;
-  double max_duration_s = 0.0;
-  std::uint64_t max_refused = 50;
-  std::string log;
-};
+}  // namespace
 
 int run_plant(const PlantArgs& args) {
-  if (args.transport == "dds") {
-    // DDS Security's files first: nothing starts with an identity that cannot load
-    const std::string problem = dds_security_problem(args.dds);
-    if (!problem.empty()) {
-      std::cerr << problem << "\n";
-      return kExitBadInput;
-    }
+  const Backend* backend = find_plant_backend(args.transport);
+  if (!backend) {
+    std::cerr << "dexphase plant: error: " << unknown_backend("--transport", args.transport, plant_backend_names())
+              << "\n";
+    return kExitBadInput;
   }
+  const std::unique_ptr<PlantBus> bus = backend->plant();
+  if (const int code = bus->check_args(args); code != kExitOk) return code;
   std::optional<control::LoadedScene> scene = load_checked_scene(args.scene, std::cerr);
   if (!scene) return kExitBadInput;
   if (!scene->hand) {
@@ -152,28 +131,9 @@ int run_plant(const PlantArgs& args) {
   // every session from the scene's initial state
   options.on_activate = [&] { plant->restart(); };
 
-  // the CAN bus first: its budget and interface are checked before anything starts
-  bridge::can::CanOptions can;
-  std::unique_ptr<bridge::can::CanPlantLink> can_link;
-  if (args.transport == "can") {
-    can.socket.iface = args.iface;
-    can.socket.fd = args.fd;
-    can.liveliness_timeout = std::max<std::chrono::nanoseconds>(std::chrono::milliseconds(150),
-                                                                 2 * options.command_timeout);
-    if (!load_can_key(args.can_key, "dexphase plant", args.iface, can.key, std::cerr)) return kExitBadInput;
-    const bridge::can::BusLayout bus = bridge::can::BusLayout::of(
-        *scene->hand, layout, args.fd ? bridge::can::BusKind::kFd : bridge::can::BusKind::kClassic, !can.key.empty());
-    const std::string refusal = can_budget_refusal(scene->spec, bus, can, rate);
-    if (!refusal.empty()) {
-      std::cerr << "dexphase plant: error: " << refusal << "\n";
-      return kExitBadInput;
-    }
-    const std::string problem = can_interface_problem(args.iface, args.fd);
-    if (!problem.empty()) {
-      std::cerr << "dexphase plant: error: " << problem << "\n";
-      return kExitFailure;
-    }
-  }
+  // the bus first: its budget and interface are checked before anything starts
+  if (const int code = bus->prepare(args, scene->spec, *scene->hand, layout, options, rate); code != kExitOk)
+    return code;
   // real-time set-up before any bus thread starts, so that they inherit it
   if (args.realtime) {
     const std::string warning = hil::apply_realtime(hil::RtOptions{true, 80});
@@ -186,99 +146,26 @@ int run_plant(const PlantArgs& args) {
   const std::atomic<bool>& stop = hil::install_operator_stop();
   auto advance = [&] { plant->advance(); };
   hil::PlantResult result;
-  if (args.transport == "can") {
-    try {
-      can_link = std::make_unique<bridge::can::CanPlantLink>(*scene->hand, layout, can);
-    } catch (const std::exception& e) {
-      std::cerr << "dexphase plant: error: " << e.what() << "\n";
-      return kExitFailure;
-    }
-    hil::PlantSession session(*can_link, *plant, hello, options, log_ptr, advance);
-    std::cout << "plant " << scene->spec.name << ": serving hand " << scene->hand->name() << " ("
-              << scene->hand->hash() << ") on " << bridge::can::to_string(can_link->bus().kind) << " " << args.iface
-              << ", " << rate << " Hz, "
-              << (can.key.empty() ? std::string("unauthenticated")
-                                  : std::string("authenticated (") + can_link->stats().authentication + ")")
-              << std::endl;
-    result = session.run(&stop);
-  } else {
-    const bridge::dds::DdsOptions dds = dds_options(args.dds);
-    std::unique_ptr<bridge::dds::DdsPlantServer> server;
-    try {
-      server = std::make_unique<bridge::dds::DdsPlantServer>(*plant, hello, options, dds, log_ptr, advance);
-    } catch (const std::runtime_error& e) {
-      std::cerr << "dexphase plant: error: DDS: " << e.what() << "\n";
-      return kExitFailure;
-    }
-    std::cout << "plant " << scene->spec.name << ": serving hand " << scene->hand->name() << " ("
-              << scene->hand->hash() << ") on DDS domain " << args.dds.domain << ", " << rate << " Hz" << std::endl;
-    result = server->run(&stop);
-  }
+  if (const int code = bus->serve(args, PlantServe{scene->spec, *scene->hand, layout, *plant, hello, options, log_ptr,
+                                                   advance, stop},
+                                  result);
+      code != kExitOk)
+    return code;
   log.close(result.reason, "\"end\":\"" + std::string(hil::to_string(result.end)) + "\",\"sessions\":" +
                                std::to_string(result.sessions) + ",\"refused\":" + std::to_string(result.refused) +
                                ",\"restarts\":" + std::to_string(plant->restarts()) +
                                ",\"watchdog_latency_s\":" + std::to_string(result.watchdog_latency_s) +
                                ",\"commands_applied\":" + std::to_string(result.commands.applied()) +
-                               ",\"commands_refused\":{" + result.commands.counts_json() + "}" +
-                               (can_link ? ",\"can\":{\"rejects\":" + std::to_string(can_link->stats().rejects) +
-                                               ",\"error_frames\":" + std::to_string(can_link->stats().error_frames) +
-                                               "," + can_link->stats().auth_json() + "}"
-                                         : std::string()));
+                               ",\"commands_refused\":{" + result.commands.counts_json() + "}" + bus->log_fields());
   std::cout << "plant ended: " << hil::to_string(result.end) << " (" << result.reason << "), " << result.sessions
             << " session(s), " << result.refused << " refused, world restarted " << plant->restarts() << " time(s)";
-  if (can_link) {
-    const bridge::can::CanStats& st = can_link->stats();
-    if (st.authentication)
-      std::cout << ", CAN frames refused " << st.auth.refused() << " (bad MAC " << st.auth.bad_mac << ", replay "
-                << st.auth.replay << ", missing MAC " << st.auth.missing << ")";
-    else
-      std::cout << ", CAN unauthenticated";
-  }
+  std::cout << bus->end_note();
   std::cout << "\n"
             << "commands: " << result.commands.applied() << " applied, " << result.commands.counts_text() << "\n"
             << result.timing.table();
-  if (can_link) std::cout << can_link->stats().describe() << "\n";
+  std::cout << bus->stats();
   std::cout.flush();
   return result.end == hil::PlantEnd::kWatchdog || result.end == hil::PlantEnd::kRefused ? kExitFailure : kExitOk;
-}
-
-}  // namespace
-
-Command add_plant_command(CLI::App& app) {
-  auto args = std::make_shared<PlantArgs>();
-  CLI::App* sub = app.add_subcommand(
-      "plant", "Run the scene's Bullet world as a real-time plant serving the hand over a bus (docs/hil.md)");
-  add_scene_args(*sub, args->scene);
-  sub->add_option("--transport", args->transport, "Bus: dds (docs/hil.md) or can (SocketCAN, docs/can-protocol.md)")
-      ->default_val("dds")
-      ->check(CLI::IsMember({"dds", "can"}));
-  sub->add_option("--iface", args->iface, "transport can: the SocketCAN interface")->default_val("vcan0");
-  sub->add_flag("--fd", args->fd, "transport can: CAN FD frames (64-byte payloads); default classic CAN (8 bytes)");
-  add_can_key_option(*sub, args->can_key, "transport can: ");
-  sub->add_option("--rate", args->rate_hz,
-                  "Control rate in Hz (default: the task's control_rate_hz); the controller must run the same")
-      ->check(CLI::PositiveNumber);
-  sub->add_flag("--lockstep", args->lockstep,
-                "Step the world once per controller tick, by the commands' sequence numbers (the controller's "
-                "ticks pace the world; for machines that stall, e.g. a virtual one)");
-  add_dds_options(*sub, args->dds, "transport dds: ");
-  sub->add_flag("--realtime", args->realtime, "SCHED_FIFO and mlockall (a warning when not permitted)");
-  sub->add_flag("--once", args->once, "End after the first session");
-  sub->add_option("--fallback", args->fallback, "What the hand does when commands stop: hold or relax")
-      ->default_val("hold")
-      ->check(CLI::IsMember({"hold", "relax"}));
-  sub->add_option("--command-timeout", args->command_timeout_s, "Watchdog: longest time without a command (s)")
-      ->default_val(0.05)
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--fallback-hold", args->fallback_hold_s, "With --once: time in the fallback before ending (s)")
-      ->default_val(0.5);
-  sub->add_option("--max-duration", args->max_duration_s, "End after this much wall time in any case (s)");
-  sub->add_option("--max-refused", args->max_refused,
-                  "Consecutive refused commands (wrong session, stale sequence, non-finite or out-of-range "
-                  "values) that put the hand into its fallback and end the session; 0: never")
-      ->default_val(50);
-  sub->add_option("--log", args->log, "Session log (JSON lines)");
-  return {sub, [args]() { return run_plant(*args); }};
 }
 
 }  // namespace dexphase::apps

@@ -1,5 +1,5 @@
 // `dexphase run SCENE [--set PATH=VALUE]... [--seed N] [--duration S] [--out DIR]
-// [--backend sim|dds|can]`: run the scene's task in closed loop against the Bullet world and
+// [--backend sim]`: run the scene's task in closed loop against the Bullet world and
 // write DIR/summary.json, DIR/events.jsonl and DIR/signals.csv (docs/outputs.md).
 //
 // The outcome is printed before the files are written; events.jsonl and summary.json are
@@ -23,8 +23,7 @@
 
 #include "command.hpp"
 #include "lab/run_report.hpp"
-#include "backends/run_can.hpp"
-#include "backends/run_dds.hpp"
+#include "backends/backends.hpp"
 #include "lab/transition_probe.hpp"
 #include "dexphase/control/model/geometry.hpp"
 #include "dexphase/control/model/geometry_check.hpp"
@@ -136,21 +135,9 @@ class Progress {
   std::chrono::steady_clock::time_point last_{};
 };
 
-// the longest --duration: a day
-constexpr double kMaxDurationS = 86400.0;
+}  // namespace
 
-struct RunArgs {
-  SceneArgs scene;
-  std::optional<std::uint64_t> seed;
-  double duration_s = 0.0;
-  std::string out;
-  std::string backend = "sim";
-  HilArgs hil;  // --backend dds, can
-};
-
-int run(const RunArgs& args) {
-  if (args.backend == "dds") return run_dds(args.scene, args.duration_s, args.out, args.hil);
-  if (args.backend == "can") return run_can(args.scene, args.duration_s, args.out, args.hil);
+int run_sim(const RunRequest& args) {
   std::optional<control::LoadedScene> scene = load_checked_scene(args.scene, std::cerr);
   if (!scene) return kExitBadInput;
   control::Diagnostics geometry_diags;
@@ -278,28 +265,5 @@ int run(const RunArgs& args) {
   return result == "success" ? kExitOk : kExitFailure;
 }
 
-}  // namespace
-
-Command add_run_command(CLI::App& app) {
-  auto args = std::make_shared<RunArgs>();
-  CLI::App* sub = app.add_subcommand(
-      "run", "Run the scene's task in closed loop (the Bullet world) and write summary.json, events.jsonl and "
-             "signals.csv; exit 0 on success, 1 on failure or abort, 2 on bad input");
-  add_scene_args(*sub, args->scene);
-  sub->add_option("--seed", args->seed, "Physics and sensor-noise seed (default: the scene's physics.seed)")
-      ->check(whole_number_in(0, std::numeric_limits<std::uint64_t>::max()));
-  sub->add_option("--duration", args->duration_s, "Longest simulated time in s (default: the scene's duration_s)")
-      ->check(number_in(0.0, kMaxDurationS, true, "s"));
-  sub->add_option("--out", args->out, "Output folder (default: runs/<scene>-<YYYYmmdd-HHMMSS>)");
-  sub->add_option("--backend", args->backend,
-                  "Where the hand is: sim (the Bullet world), dds (whatever hand answers on the DDS bus: a "
-                  "`dexphase plant` process or a hand's driver; docs/hil.md) or can (the same over SocketCAN, "
-                  "--iface, --fd, --rate; docs/can-protocol.md)")
-      ->default_val("sim")
-      ->check(CLI::IsMember({"sim", "dds", "can"}));
-  add_hil_options(*sub, args->hil);
-  add_can_key_option(*sub, args->hil.can_key, "backend can: ");
-  return {sub, [args]() { return run(*args); }};
-}
 
 }  // namespace dexphase::apps

@@ -1,0 +1,99 @@
+#include "lab/experiment.hpp"
+
+#include <cstdio>
+#include <sstream>
+
+#include "dexphase/control/core/registry.hpp"
+
+namespace dexphase::apps::experiment {
+
+const std::vector<std::string> kEvents = {"object_world_contact", "link_collision", "mechanical_disturbance",
+                                          "object_slip"};
+
+std::string RunSpec::id() const {
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%s_%s_%g_s%d", event.c_str(), object.c_str(), speed, seed);
+  return buf;
+}
+
+namespace {
+
+std::string vec(const Eigen::Vector3d& v) { return "[" + num(v.x()) + ", " + num(v.y()) + ", " + num(v.z()) + "]"; }
+
+// Soft object: a contact spring in series with the fingertip skin, the table and the step.
+const char* kSoftContact = "{stiffness: 1500, damping: 1}";
+
+}  // namespace
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  std::string item;
+  while (std::getline(ss, item, sep))
+    if (!item.empty()) out.push_back(item);
+  return out;
+}
+
+std::string num(double v) {
+  char buf[48];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+std::vector<control::Override> base_overrides(const Figure4Args& args, const RunSpec& r) {
+  std::vector<control::Override> o;
+  for (const std::string& s : args.sets) o.push_back(control::parse_override(s));
+  o.push_back({"task.phases.Carry.trajectory.velocity", "[" + num(r.speed) + ", 0, 0]"});
+  if (r.object == "soft") o.push_back({"objects.object.contact", kSoftContact});
+  o.push_back({"physics.seed", std::to_string(r.seed)});
+  return o;
+}
+
+std::optional<control::LoadedScene> load(const std::string& file, std::vector<control::Override> overrides,
+                                         std::string& error) {
+  control::LoadOptions options;
+  options.overrides = std::move(overrides);
+  options.registry = &control::Registry::builtin();
+  control::LoadedScene scene = control::load_scene_file(file, options);
+  if (!scene.ok()) {
+    error = scene.diagnostics.str();
+    return std::nullopt;
+  }
+  return scene;
+}
+
+std::vector<control::Override> event_overrides(const RunSpec& r, const CarryStart& c, const control::SceneSpec& spec) {
+  std::vector<control::Override> o;
+  const double due = c.t + kEventAfterCarry;
+  const double gap = r.speed * kEventAfterCarry;  // travel from the carry start to the event
+  auto obstacle = [&](const std::string& name) -> const control::ObstacleSpec* {
+    for (const auto& ob : spec.obstacles)
+      if (ob.name == name) return &ob;
+    return nullptr;
+  };
+  if (r.event == "object_world_contact") {
+    // from the table up to 8 mm above the cube's bottom: below the fingertips
+    const control::ObstacleSpec* wall = obstacle("wall");
+    const double w = wall ? wall->shape.size_m.x() : 0.01;
+    const double h = c.object_bottom_z + 0.008;
+    const Eigen::Vector3d p(c.object_W.x() + c.object_half_x + gap + 0.5 * w, c.object_W.y(), 0.5 * h);
+    o.push_back({"obstacles.wall.pose.position", vec(p)});
+    o.push_back({"obstacles.wall.shape.size", "[" + num(w) + ", 0.06, " + num(h) + "]"});
+  } else if (r.event == "link_collision") {
+    // ahead of the right finger's middle joint (its outermost point, the links' radius out)
+    const control::ObstacleSpec* post = obstacle("post");
+    const double w = post ? post->shape.size_m.x() : 0.01;
+    const double h = post ? post->shape.size_m.z() : 0.03;
+    // the joint moves at about half the object's speed along x
+    const Eigen::Vector3d p(c.knuckle_W.x() + c.link_radius + 0.5 * gap + 0.5 * w, c.knuckle_W.y(),
+                            c.knuckle_W.z() - 0.005 + 0.5 * h);
+    o.push_back({"obstacles.post.pose.position", vec(p)});
+  } else if (r.event == "mechanical_disturbance") {
+    o.push_back({"disturbances.strike.t", num(due)});
+  } else if (r.event == "object_slip") {
+    o.push_back({"disturbances.pull.t", num(due)});
+  }
+  return o;
+}
+
+}  // namespace dexphase::apps::experiment
