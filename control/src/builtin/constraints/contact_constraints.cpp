@@ -154,6 +154,9 @@ void register_contact_constraints(Registry& r) {
                     [](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<ConstraintQuantity> {
                       const int finger = read_finger(rd, "finger", ctx.hand);
                       const std::vector<double> lo = rd.numbers("min", 3), hi = rd.numbers("max", 3);
+                      // required; checked here so that the error sits at the key's path
+                      if (!rd.has("min")) rd.error("min", "required: the box's lower corner [x, y, z] in B (m)");
+                      if (!rd.has("max")) rd.error("max", "required: the box's upper corner [x, y, z] in B (m)");
                       if (finger < 0 || lo.size() != 3 || hi.size() != 3) return nullptr;
                       for (int a = 0; a < 3; ++a)
                         if (lo[static_cast<std::size_t>(a)] > hi[static_cast<std::size_t>(a)]) {
@@ -166,10 +169,8 @@ void register_contact_constraints(Registry& r) {
                     "how far a fingertip is outside a box in B (m; negative inside: minus the distance to the "
                     "nearest face); e.g. soft: 0, hard: 0.005. params: finger, min [x, y, z], max [x, y, z]",
                     Manifest{{param::finger(),
-                              param::required_value("min", "[x, y, z]", "m", "[x, y, z] in B, m",
-                                                    "the box's lower corner in B"),
-                              param::required_value("max", "[x, y, z]", "m", "[x, y, z] in B, m",
-                                                    "the box's upper corner in B, >= min")},
+                              param::value("min", "[x, y, z]", "m", "required", "the box's lower corner in B"),
+                              param::value("max", "[x, y, z]", "m", "required", "the box's upper corner in B, >= min")},
                              true}});
 }
 
