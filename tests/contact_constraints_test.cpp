@@ -73,7 +73,7 @@ TEST(ContactNormalForce, ReadsThePushAlongTheNormal) {
   EXPECT_DOUBLE_EQ(value(rig, *q), -0.5);
   // a range is two constraints: too little force is a `below` violation
   Constraint low("grip_low", true, make(rig, "{type: contact_normal_force, finger: left, normal: [1, 0, 0]}"), 0.5,
-                 0.2, false, 0, Constraint::Reaction::kNone);
+                 0.2, false, EventIndex(0), Constraint::Reaction::kNone);
   PhaseView view;
   press(rig, {-1.0, 0.0, 0.0});
   EXPECT_FALSE(low.evaluate(rig.dm, view).soft);
@@ -104,7 +104,8 @@ TEST(Workspace, SignedDistanceOutsideTheBox) {
   ASSERT_TRUE(outside);
   EXPECT_NEAR(value(rig, *outside), 0.005, 1e-12);
 
-  Constraint c("stay", false, std::move(outside), 0.0, 0.006, true, 0, Constraint::Reaction::kHold);
+  Constraint c("stay", false, std::move(outside), 0.0, 0.006, true, EventIndex(0),
+               Constraint::Reaction::kHold);
   PhaseView view;
   const Constraint::State& s = c.evaluate(rig.dm, view);
   EXPECT_TRUE(s.soft_onset);
