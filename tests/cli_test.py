@@ -94,7 +94,8 @@ def help_main():
 def help_check():
     p = run("check", "--help")
     expect_exit(p, 0)
-    expect("Usage: dexphase check [OPTIONS] SCENE" in p.stdout, "check's usage", p)
+    expect("Usage: dexphase check [OPTIONS] [SCENE]" in p.stdout, "check's usage (SCENE, or --list-types)", p)
+    expect("--list-types" in p.stdout, "documents --list-types", p)
     expect("--set PATH=VALUE" in p.stdout, "documents --set", p)
 
 

@@ -568,7 +568,7 @@ TEST(NonFinite, ANanCommandIsAFaultAndTheHandIsRelaxed) {
   registry.add_law("nan_target", {[inner](YamlReader& params, const BuildContext& ctx) -> std::unique_ptr<ControlLaw> {
                                     return std::make_unique<NanTargetLaw>(inner(params, ctx), ctx.dofs.at(1));
                                   },
-                                  "test: joint impedance, then a NaN target"});
+                                  "test: joint impedance, then a NaN target", impedance->manifest});
   TaskBuilder b;
   b.manager("Top", {chain("main", "Hold", {"Hold"})});
   PhaseSpec& hold = b.action("Hold", {"left"}, "{type: nan_target, kp: 2.0, kd: 0.05}");

@@ -29,7 +29,7 @@ Command add_check_command(CLI::App& app) {
   sub->add_option("--format", *format, "Format of --list-types: text or markdown (docs/scene-format.md's tables)")
       ->check(CLI::IsMember({"text", "markdown"}));
 
-  auto run = [args, list_types, format]() {
+  auto run = [sub, args, list_types, format]() {
     if (*list_types) {
       std::cout << control::Registry::builtin().describe_types(*format == "markdown"
                                                                    ? control::Registry::ListFormat::kMarkdown
@@ -37,7 +37,7 @@ Command add_check_command(CLI::App& app) {
       return kExitOk;
     }
     if (args->file.empty()) {
-      std::cerr << "dexphase: error: check: a SCENE file is required (or --list-types)\n";
+      std::cerr << "dexphase: error: check: SCENE is required (or --list-types)\n" << sub->help(sub->get_parent()->get_name());
       return kExitBadInput;
     }
     std::optional<control::LoadedScene> scene = load_checked_scene(*args, std::cerr);

@@ -30,25 +30,6 @@ std::string join(const std::vector<std::string>& v) {
   return out;
 }
 
-// as YamlReader's required_number says it, so that a manifest's "missing" reads the same
-std::string describe_range(const Range& r) {
-  std::ostringstream os;
-  if (r.positive && r.max) {
-    os << "a number in (0, " << *r.max << "]";
-  } else if (r.positive) {
-    os << "a number > 0";
-  } else if (r.min && r.max) {
-    os << "a number in [" << *r.min << ", " << *r.max << "]";
-  } else if (r.min) {
-    os << "a number >= " << *r.min;
-  } else if (r.max) {
-    os << "a number <= " << *r.max;
-  } else {
-    os << "a number";
-  }
-  return os.str();
-}
-
 }  // namespace
 
 std::string ParamDecl::expected() const {

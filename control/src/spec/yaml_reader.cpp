@@ -26,8 +26,6 @@ SourceLoc loc_of(const YAML::Node& node, const std::string& file) {
   return loc;
 }
 
-namespace {
-
 std::string describe_range(const Range& r) {
   std::ostringstream os;
   if (r.positive && r.max) {
@@ -46,6 +44,8 @@ std::string describe_range(const Range& r) {
   }
   return os.str();
 }
+
+namespace {
 
 std::string shown(const YAML::Node& n) {
   if (n.IsScalar()) return "\"" + n.Scalar() + "\"";

@@ -36,6 +36,9 @@ struct Range {
   static Range positive_at_most(double hi) { return {std::nullopt, hi, true}; }  // (0, hi]
 };
 
+// What a number in `r` is, as the diagnostics say it: "a number in [0, 1]", "a number > 0".
+std::string describe_range(const Range& r);
+
 // Upper bounds shared by every reader of durations and rates, so that no scene makes a
 // run allocate without bound or spin without end (docs/scene-format.md, "Numbers").
 inline constexpr double kMaxDurationS = 86400.0;         // durations, timeouts, times: at most a day
