@@ -30,7 +30,7 @@ struct DdsHand::Impl {
 
   control::SensorLayout layout;
   detail::Participant part;
-  dds_entity_t state_reader = 0, hello_reader = 0, session_reader = 0, heartbeat_reader = 0;
+  dds_entity_t state_reader = 0, heartbeat_reader = 0;
   dds_entity_t command_writer = 0, hello_writer = 0, session_writer = 0, event_writer = 0, heartbeat_writer = 0;
 
   hil::Mailbox<Rx> rx;
@@ -45,8 +45,7 @@ struct DdsHand::Impl {
   const control::Task* task = nullptr;
 
   detail::Sender sender;
-  detail::Inbox<hil::Hello> hellos;
-  detail::Inbox<hil::SessionMessage> messages;
+  detail::PeerHandshake handshake;  // the other side's Hellos and session messages
   detail::Signal state_signal;
   std::atomic<std::uint64_t> rx_session{0};
   std::atomic<bool> alive{false};
@@ -58,7 +57,6 @@ struct DdsHand::Impl {
   std::atomic<std::uint64_t> plant_participant{0};
   std::atomic<std::uint64_t> foreign_states{0};
   detail::SenderCache state_sender;  // the state listener's own
-  detail::HelloSenders hello_senders;  // plant Hellos seen: nonce -> participant
   std::vector<std::uint64_t> returned_nonces;  // wait_peer_hello's (the caller's thread)
 
   // tick side
@@ -105,28 +103,7 @@ void on_state_liveliness(dds_entity_t, const dds_liveliness_changed_status_t sta
   static_cast<DdsHand::Impl*>(arg)->alive.store(status.alive_count > 0, std::memory_order_release);
 }
 
-void on_hello(dds_entity_t rd, void* arg) {
-  DEXPHASE_LISTENER_SCOPE();
-  auto* s = static_cast<DdsHand::Impl*>(arg);
-  dexphase_msg_Hello m{};
-  void* buf[1] = {&m};
-  dds_sample_info_t info;
-  while (dds_take(rd, buf, &info, 1, 1) > 0) {
-    if (!info.valid_data || m.role != 1) continue;
-    s->hello_senders.record(m.nonce, detail::writer_participant(rd, info.publication_handle));
-    s->hellos.push(decode_hello(m));
-  }
-}
 
-void on_session(dds_entity_t rd, void* arg) {
-  DEXPHASE_LISTENER_SCOPE();
-  auto* s = static_cast<DdsHand::Impl*>(arg);
-  dexphase_msg_Session m{};
-  void* buf[1] = {&m};
-  dds_sample_info_t info;
-  while (dds_take(rd, buf, &info, 1, 1) > 0)
-    if (info.valid_data && m.from == 1) s->messages.push(decode_session(m));
-}
 
 }  // namespace
 
@@ -143,14 +120,8 @@ DdsHand::DdsHand(const DdsOptions& options, const control::SensorLayout& layout)
   dds_delete_listener(l);
   s.heartbeat.peer_role = 1;
   s.heartbeat_reader = detail::heartbeat_reader(p, s.heartbeat);
-  l = dds_create_listener(&s);
-  dds_lset_data_available(l, on_hello);
-  s.hello_reader = p.reader(p.topics().hello, p.hello_qos(false), l);
-  dds_delete_listener(l);
-  l = dds_create_listener(&s);
-  dds_lset_data_available(l, on_session);
-  s.session_reader = p.reader(p.topics().session, p.session_qos(), l);
-  dds_delete_listener(l);
+  s.handshake.peer_role = 1;
+  detail::handshake_readers(p, s.handshake);
 
   s.command_writer = p.writer(p.topics().command, p.stream_qos(true));
   s.hello_writer = p.writer(p.topics().hello, p.hello_qos());
@@ -203,7 +174,7 @@ void DdsHand::offer_hello(const hil::Hello& mine) {
   s.session_id.store(id);
   // from now on, only the answered plant's state samples count
   if (mine.peer_nonce != 0)
-    if (const std::uint64_t who = s.hello_senders.find(mine.peer_nonce); who != 0)
+    if (const std::uint64_t who = s.handshake.hello_senders.find(mine.peer_nonce); who != 0)
       s.plant_participant.store(who, std::memory_order_release);
   hil::Hello h = mine;
   h.session_id = id;
@@ -214,7 +185,7 @@ void DdsHand::offer_hello(const hil::Hello& mine) {
 
 std::optional<hil::Hello> DdsHand::wait_peer_hello(std::chrono::nanoseconds timeout) {
   Impl& s = *impl_;
-  std::optional<hil::Hello> h = s.hellos.wait(timeout, [&s](const hil::Hello& x) {
+  std::optional<hil::Hello> h = s.handshake.hellos.wait(timeout, [&s](const hil::Hello& x) {
     if (x.role != hil::Role::kPlant) return false;
     for (std::uint64_t n : s.returned_nonces)
       if (n == x.nonce) return false;
@@ -233,7 +204,7 @@ bool DdsHand::activate(std::string* why) {
   const std::uint64_t id = s.session_id;
   const auto timeout = s.part.options().activation_timeout;
   s.send({hil::SessionMessage::Kind::kActivate, hil::Role::kController, id, ""});
-  const std::optional<hil::SessionMessage> m = s.messages.wait(timeout, [id](const hil::SessionMessage& x) {
+  const std::optional<hil::SessionMessage> m = s.handshake.messages.wait(timeout, [id](const hil::SessionMessage& x) {
     return x.session_id == id &&
            (x.kind == hil::SessionMessage::Kind::kAccept || x.kind == hil::SessionMessage::Kind::kRefuse);
   });

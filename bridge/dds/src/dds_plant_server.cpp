@@ -20,14 +20,13 @@ struct DdsPlantLink::Impl {
 
   control::SensorLayout layout;
   detail::Participant part;
-  dds_entity_t command_reader = 0, hello_reader = 0, session_reader = 0, heartbeat_reader = 0;
+  dds_entity_t command_reader = 0, heartbeat_reader = 0;
   dds_entity_t state_writer = 0, hello_writer = 0, session_writer = 0, heartbeat_writer = 0;
 
   hil::Mailbox<dexphase_msg_HandCommand> rx;
   dexphase_msg_HandState tx{};  // the tick's state sample
   detail::Sender sender;
-  detail::Inbox<hil::Hello> hellos;
-  detail::Inbox<hil::SessionMessage> messages;
+  detail::PeerHandshake handshake;  // the other side's Hellos and session messages
   detail::Signal command_signal;
   std::atomic<bool> alive{false};
   detail::PeerHeartbeat heartbeat;  // the other side's heartbeats
@@ -41,7 +40,6 @@ struct DdsPlantLink::Impl {
   std::atomic<std::uint64_t> from_others{0};
   std::atomic<std::uint64_t> refused{0};  // the session's count (report_refused), in heartbeats
   detail::SenderCache command_sender;  // the command listener's own
-  detail::HelloSenders hello_senders;  // controller Hellos seen: session id -> participant
   hil::PlantLink::CommandOrigin origin;  // of the command take_command returned last
   void (*hook)(void*) = nullptr;
   void* hook_arg = nullptr;
@@ -75,28 +73,7 @@ void on_command_liveliness(dds_entity_t, const dds_liveliness_changed_status_t s
   static_cast<DdsPlantLink::Impl*>(arg)->alive.store(status.alive_count > 0, std::memory_order_release);
 }
 
-void on_hello(dds_entity_t rd, void* arg) {
-  DEXPHASE_LISTENER_SCOPE();
-  auto* s = static_cast<DdsPlantLink::Impl*>(arg);
-  dexphase_msg_Hello m{};
-  void* buf[1] = {&m};
-  dds_sample_info_t info;
-  while (dds_take(rd, buf, &info, 1, 1) > 0) {
-    if (!info.valid_data || m.role != 0) continue;
-    s->hello_senders.record(m.session_id, detail::writer_participant(rd, info.publication_handle));
-    s->hellos.push(decode_hello(m));
-  }
-}
 
-void on_session(dds_entity_t rd, void* arg) {
-  DEXPHASE_LISTENER_SCOPE();
-  auto* s = static_cast<DdsPlantLink::Impl*>(arg);
-  dexphase_msg_Session m{};
-  void* buf[1] = {&m};
-  dds_sample_info_t info;
-  while (dds_take(rd, buf, &info, 1, 1) > 0)
-    if (info.valid_data && m.from == 0) s->messages.push(decode_session(m));
-}
 
 }  // namespace
 
@@ -113,14 +90,8 @@ DdsPlantLink::DdsPlantLink(const DdsOptions& options, const control::SensorLayou
   dds_delete_listener(l);
   s.heartbeat.peer_role = 0;
   s.heartbeat_reader = detail::heartbeat_reader(p, s.heartbeat);
-  l = dds_create_listener(&s);
-  dds_lset_data_available(l, on_hello);
-  s.hello_reader = p.reader(p.topics().hello, p.hello_qos(false), l);
-  dds_delete_listener(l);
-  l = dds_create_listener(&s);
-  dds_lset_data_available(l, on_session);
-  s.session_reader = p.reader(p.topics().session, p.session_qos(), l);
-  dds_delete_listener(l);
+  s.handshake.peer_role = 0;
+  detail::handshake_readers(p, s.handshake);
 
   s.state_writer = p.writer(p.topics().state, p.stream_qos(true));
   s.hello_writer = p.writer(p.topics().hello, p.hello_qos());
@@ -154,7 +125,7 @@ void DdsPlantLink::send(const hil::SessionMessage& m) {
   Impl& s = *impl_;
   if (m.kind == hil::SessionMessage::Kind::kAccept) {
     // the accepted session's controller owns the hand: its participant is the only sender
-    s.owner.store(s.hello_senders.find(m.session_id), std::memory_order_release);
+    s.owner.store(s.handshake.hello_senders.find(m.session_id), std::memory_order_release);
     s.accepted.store(m.session_id);
   }
   dexphase_msg_Session out{};
@@ -162,8 +133,8 @@ void DdsPlantLink::send(const hil::SessionMessage& m) {
   dds_write(s.session_writer, &out);
 }
 
-std::optional<hil::Hello> DdsPlantLink::poll_peer_hello() { return impl_->hellos.pop(); }
-std::optional<hil::SessionMessage> DdsPlantLink::poll_message() { return impl_->messages.pop(); }
+std::optional<hil::Hello> DdsPlantLink::poll_peer_hello() { return impl_->handshake.hellos.pop(); }
+std::optional<hil::SessionMessage> DdsPlantLink::poll_message() { return impl_->handshake.messages.pop(); }
 
 bool DdsPlantLink::take_command(control::HandCommand& out) {
   Impl& s = *impl_;

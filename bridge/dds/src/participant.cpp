@@ -10,6 +10,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
+#include "dexphase/bridge/dds/codec.hpp"
 #include "dexphase/bridge/dds/stream_type.hpp"
 #include "dexphase_hand.h"
 #include "security.hpp"
@@ -203,7 +204,42 @@ void on_heartbeat_liveliness(dds_entity_t, const dds_liveliness_changed_status_t
   hb->alive.store(status.alive_count > 0, std::memory_order_release);
 }
 
+void on_hello(dds_entity_t rd, void* arg) {
+  DEXPHASE_LISTENER_SCOPE();
+  auto* hs = static_cast<PeerHandshake*>(arg);
+  dexphase_msg_Hello m{};
+  void* buf[1] = {&m};
+  dds_sample_info_t info;
+  while (dds_take(rd, buf, &info, 1, 1) > 0) {
+    if (!info.valid_data || m.role != hs->peer_role) continue;
+    hs->hello_senders.record(hs->peer_role == 1 ? m.nonce : m.session_id,
+                             writer_participant(rd, info.publication_handle));
+    hs->hellos.push(decode_hello(m));
+  }
+}
+
+void on_session(dds_entity_t rd, void* arg) {
+  DEXPHASE_LISTENER_SCOPE();
+  auto* hs = static_cast<PeerHandshake*>(arg);
+  dexphase_msg_Session m{};
+  void* buf[1] = {&m};
+  dds_sample_info_t info;
+  while (dds_take(rd, buf, &info, 1, 1) > 0)
+    if (info.valid_data && m.from == hs->peer_role) hs->messages.push(decode_session(m));
+}
+
 }  // namespace
+
+void handshake_readers(const Participant& p, PeerHandshake& hs) {
+  dds_listener_t* l = dds_create_listener(&hs);
+  dds_lset_data_available(l, on_hello);
+  hs.hello_reader = p.reader(p.topics().hello, p.hello_qos(false), l);
+  dds_delete_listener(l);
+  l = dds_create_listener(&hs);
+  dds_lset_data_available(l, on_session);
+  hs.session_reader = p.reader(p.topics().session, p.session_qos(), l);
+  dds_delete_listener(l);
+}
 
 dds_entity_t heartbeat_reader(const Participant& p, PeerHeartbeat& hb) {
   dds_listener_t* l = dds_create_listener(&hb);

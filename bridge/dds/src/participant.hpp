@@ -20,6 +20,7 @@
 
 #include "dds/dds.h"
 #include "dexphase/bridge/dds/dds_options.hpp"
+#include "dexphase/hil/link.hpp"
 
 // Cyclone DDS is not instrumented for ThreadSanitizer, so the order it guarantees between
 // creating a reader (after its listener's object is built), calling that listener on its
@@ -242,5 +243,22 @@ class Signal {
   std::atomic<std::uint32_t> word_{0};  // the futex: bumped with count_
   std::atomic<std::uint32_t> waiters_{0};
 };
+
+// What a side hears of the other side's handshake: its Hellos (each with the participant
+// that wrote it, in `hello_senders`) and its session messages, kept by the listeners of
+// the two readers handshake_readers makes. `peer_role` is whose traffic counts (0 the
+// controller, 1 the plant); a plant Hello is keyed by its nonce, a controller Hello by
+// its session id (what the answer or the accept names).
+struct PeerHandshake {
+  std::uint8_t peer_role = 0;
+  Inbox<hil::Hello> hellos;
+  Inbox<hil::SessionMessage> messages;
+  HelloSenders hello_senders;
+  dds_entity_t hello_reader = 0, session_reader = 0;
+};
+
+// Opens `hs`'s Hello and session readers on `p` (not realtime; `hs` must outlive the
+// participant's listeners).
+void handshake_readers(const Participant& p, PeerHandshake& hs);
 
 }  // namespace dexphase::bridge::dds::detail
