@@ -1,35 +1,39 @@
 // Internal: registration of dexphase's own plugin types, and helpers their factories share.
 #pragma once
 
+#include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "dexphase/control/core/registry.hpp"
 
 namespace dexphase::control::builtin {
 
-// Every built-in type, from the one list (register.cpp). A file of plugin types has one
-// registration function, declared here and called from that list.
+// Every built-in type, from the one list (register.cpp, which also declares each file's
+// registration function).
 void register_all(Registry& r);
-
-void register_features(Registry& r);              // features/features.cpp
-void register_contact_features(Registry& r);      // features/contact_features.cpp
-void register_energy_features(Registry& r);       // features/energy_features.cpp: force_energy, skin_accel_energy
-void register_grasp_features(Registry& r);        // features/grasp_features.cpp: grasp_position, grasp_load
-void register_laws(Registry& r);                  // laws/joint_laws.cpp
-void register_cartesian_laws(Registry& r);        // laws/cartesian_impedance.cpp
-void register_force_laws(Registry& r);            // laws/force.cpp
-void register_object_laws(Registry& r);           // laws/object_impedance.cpp
-void register_trajectories(Registry& r);          // trajectories/joint_trajectories.cpp
-void register_cartesian_trajectories(Registry& r);  // trajectories/cartesian_trajectories.cpp
-void register_actions(Registry& r);               // actions/joint_actions.cpp: alert and startup actions
-void register_cartesian_actions(Registry& r);     // actions/cartesian_actions.cpp
-void register_constraints(Registry& r);           // constraints/constraints.cpp
-void register_contact_constraints(Registry& r);   // constraints/contact_constraints.cpp: workspace, friction_cone, contact_normal_force
-void register_geometry(Registry& r);              // constraints/clearance.cpp: link_clearance feature and constraint
 
 // Read `key` as a finger name of the hand; an error lists the hand's fingers. -1 on error.
 int read_finger(YamlReader& r, const std::string& key, const HandModel& hand);
 // Read `key` as a moving joint name of the hand; returns its q index, -1 on error.
 int read_dof(YamlReader& r, const std::string& key, const HandModel& hand);
+
+// A feature of one finger: the manifest's `finger` (read first, checked against the
+// hand), then the type's own `params`; `make(reader, finger)` builds it.
+template <class Make>
+Registry::FeatureType finger_feature(FeatureKind kind, std::string doc, Make make, std::vector<ParamDecl> params = {}) {
+  Manifest m;
+  m.per_finger = true;
+  m.params.push_back(param::finger());
+  for (ParamDecl& p : params) m.params.push_back(std::move(p));
+  return {kind,
+          [make](YamlReader& r, const BuildContext& ctx) -> std::unique_ptr<Feature> {
+            const int f = read_finger(r, "finger", ctx.hand);
+            if (f < 0) return nullptr;
+            return make(r, f);
+          },
+          std::move(doc), std::move(m)};
+}
 
 }  // namespace dexphase::control::builtin

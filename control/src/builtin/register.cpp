@@ -1,26 +1,36 @@
-// The one list of dexphase's built-in plugin types: a new file of types adds its
-// registration function here (and its declaration in builtins.hpp). Registering a type
-// name twice throws (Registry::add_*).
+// The one list of dexphase's built-in plugin types: each entry is a file of types and its
+// registration function, defined in that file. A new file of types adds one line here.
+// Registering a type name twice throws (Registry::add_*).
 #include "builtin/builtins.hpp"
+
+// The order is the order of `dexphase check --list-types` within a kind.
+#define DEXPHASE_BUILTIN_FILES(X)                                                              \
+  X(register_features)              /* features/features.cpp */                                \
+  X(register_laws)                  /* laws/joint_laws.cpp */                                  \
+  X(register_trajectories)          /* trajectories/joint_trajectories.cpp */                  \
+  X(register_actions)               /* actions/joint_actions.cpp: alert and startup actions */ \
+  X(register_constraints)           /* constraints/constraints.cpp */                          \
+  X(register_cartesian_laws)        /* laws/cartesian_impedance.cpp */                         \
+  X(register_force_laws)            /* laws/force.cpp */                                       \
+  X(register_object_laws)           /* laws/object_impedance.cpp */                            \
+  X(register_cartesian_trajectories) /* trajectories/cartesian_trajectories.cpp */             \
+  X(register_cartesian_actions)     /* actions/cartesian_actions.cpp */                        \
+  X(register_contact_features)      /* features/contact_features.cpp */                        \
+  X(register_geometry)              /* constraints/clearance.cpp: link_clearance */            \
+  X(register_energy_features)       /* features/energy_features.cpp */                         \
+  X(register_grasp_features)        /* features/grasp_features.cpp */                          \
+  X(register_contact_constraints)   /* constraints/contact_constraints.cpp */
 
 namespace dexphase::control::builtin {
 
+#define DEXPHASE_DECLARE(fn) void fn(Registry& r);
+DEXPHASE_BUILTIN_FILES(DEXPHASE_DECLARE)
+#undef DEXPHASE_DECLARE
+
 void register_all(Registry& r) {
-  register_features(r);
-  register_laws(r);
-  register_trajectories(r);
-  register_actions(r);
-  register_constraints(r);
-  register_cartesian_laws(r);
-  register_force_laws(r);
-  register_object_laws(r);
-  register_cartesian_trajectories(r);
-  register_cartesian_actions(r);
-  register_contact_features(r);
-  register_geometry(r);
-  register_energy_features(r);
-  register_grasp_features(r);
-  register_contact_constraints(r);
+#define DEXPHASE_CALL(fn) fn(r);
+  DEXPHASE_BUILTIN_FILES(DEXPHASE_CALL)
+#undef DEXPHASE_CALL
 }
 
 }  // namespace dexphase::control::builtin

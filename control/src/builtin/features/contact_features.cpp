@@ -73,20 +73,6 @@ class InContact final : public Feature {
   double threshold_n_;
 };
 
-template <class Make>
-Registry::FeatureType on_finger(FeatureKind kind, std::string doc, Make make, std::vector<ParamDecl> params = {}) {
-  Manifest m;
-  m.per_finger = true;
-  m.params.push_back(param::finger());
-  for (ParamDecl& p : params) m.params.push_back(std::move(p));
-  return {kind,
-          [make](YamlReader& r, const BuildContext& ctx) -> std::unique_ptr<Feature> {
-            const int f = read_finger(r, "finger", ctx.hand);
-            if (f < 0) return nullptr;
-            return make(r, f);
-          },
-          std::move(doc), std::move(m)};
-}
 
 }  // namespace
 
@@ -104,15 +90,15 @@ void register_contact_features(Registry& r) {
                  },
                  "|commanded object acceleration| from the object law (m/s^2)", Manifest{}});
   r.add_feature("force_error",
-                on_finger(FeatureKind::kSensor,
+                finger_feature(FeatureKind::kSensor,
                           "|desired - measured normal force| of a fingertip (N). params: finger",
                           [](YamlReader&, int f) { return std::make_unique<ForceError>(f); }));
   r.add_feature("position_error",
-                on_finger(FeatureKind::kSensor,
+                finger_feature(FeatureKind::kSensor,
                           "|x_d - x| of a fingertip's Cartesian or object-law setpoint (m). params: finger",
                           [](YamlReader&, int f) { return std::make_unique<PositionError>(f); }));
   r.add_feature("in_contact",
-                on_finger(FeatureKind::kSensor,
+                finger_feature(FeatureKind::kSensor,
                           "1 while |tip force| >= threshold_n, else 0. params: finger, threshold_n (N, default 0.1)",
                           [](YamlReader& rd, int f) {
                             return std::make_unique<InContact>(f, rd.number("threshold_n", 0.1, Range::positive_only()));

@@ -112,21 +112,6 @@ class DesiredForce final : public Feature {
   int finger_;
 };
 
-// a feature of one finger: `finger`, then the type's own `params`
-template <class F>
-Registry::FeatureType finger_feature(FeatureKind kind, std::string doc, F make, std::vector<ParamDecl> params = {}) {
-  Manifest m;
-  m.per_finger = true;
-  m.params.push_back(param::finger());
-  for (ParamDecl& p : params) m.params.push_back(std::move(p));
-  return {kind,
-          [make](YamlReader& r, const BuildContext& ctx) -> std::unique_ptr<Feature> {
-            const int f = read_finger(r, "finger", ctx.hand);
-            if (f < 0) return nullptr;
-            return make(r, f);
-          },
-          std::move(doc), std::move(m)};
-}
 
 Registry::FeatureType joint_feature(JointSignal::Which which, std::string doc) {
   return {FeatureKind::kSensor,

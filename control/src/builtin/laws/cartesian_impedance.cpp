@@ -61,15 +61,11 @@ class CartesianImpedance final : public ControlLaw {
     for (std::size_t i = 0; i < fingers_.size(); ++i) {
       const int f = fingers_[i];
       const auto k = 3 * static_cast<Eigen::Index>(i);
-      cc.tip_setpoint_B.col(f) = sp.x.segment<3>(k);
-      cc.tip_velocity_B.col(f) = sp.xd.segment<3>(k);
-      cc.tip_acceleration_B.col(f) = sp.xdd.segment<3>(k);
       // the desired force: what the tip would push with if held where it is
       const Eigen::Vector3d F = static_force(dm, sp, i);
       const double n = F.norm();
-      cc.desired_force_n[f] = n;
-      cc.force_normal_B.col(f) = n > 0.0 ? Eigen::Vector3d(F / n) : Eigen::Vector3d::Zero();
-      cc.tip_tick[static_cast<std::size_t>(f)] = dm.tick_count();
+      cc.set_tip(f, sp.x.segment<3>(k), sp.xd.segment<3>(k), sp.xdd.segment<3>(k), n,
+                 n > 0.0 ? Eigen::Vector3d(F / n) : Eigen::Vector3d::Zero(), dm.tick_count());
     }
   }
 

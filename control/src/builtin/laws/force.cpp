@@ -95,12 +95,8 @@ class NormalForce final : public ControlLaw {
     for (std::size_t i = 0; i < fingers_.size(); ++i) {
       const int f = fingers_[i];
       const auto k = 3 * static_cast<Eigen::Index>(i);
-      cc.tip_setpoint_B.col(f) = sp.x.segment<3>(k);
-      cc.tip_velocity_B.col(f) = sp.xd.segment<3>(k);
-      cc.tip_acceleration_B.col(f) = sp.xdd.segment<3>(k);
-      cc.desired_force_n[f] = sp.f[static_cast<Eigen::Index>(i)];
-      cc.force_normal_B.col(f) = n_.col(static_cast<Eigen::Index>(i));
-      cc.tip_tick[static_cast<std::size_t>(f)] = dm.tick_count();
+      cc.set_tip(f, sp.x.segment<3>(k), sp.xd.segment<3>(k), sp.xdd.segment<3>(k), sp.f[static_cast<Eigen::Index>(i)],
+                 n_.col(static_cast<Eigen::Index>(i)), dm.tick_count());
     }
   }
 

@@ -175,12 +175,8 @@ class ObjectImpedance final : public ControlLaw {
     const Eigen::Vector3d shift = sp.x.head<3>() - est_.position_B();
     for (int i = 0; i < n_; ++i) {
       const int f = fingers_[static_cast<std::size_t>(i)];
-      cc.tip_setpoint_B.col(f) = P_.col(i) + shift;
-      cc.tip_velocity_B.col(f) = sp.xd.head<3>();
-      cc.tip_acceleration_B.col(f) = sp.xdd.head<3>();
-      cc.desired_force_n[f] = normals_.col(i).dot(f_.col(i));
-      cc.force_normal_B.col(f) = normals_.col(i);
-      cc.tip_tick[static_cast<std::size_t>(f)] = now;
+      cc.set_tip(f, P_.col(i) + shift, sp.xd.head<3>(), sp.xdd.head<3>(), normals_.col(i).dot(f_.col(i)),
+                 normals_.col(i), now);
     }
   }
 

@@ -42,6 +42,18 @@ struct CommandContext {
   // True when an entry stamped `tick` was written at `now` or the tick before.
   static bool fresh(std::uint64_t tick, std::uint64_t now) { return tick != kNever && tick + 1 >= now; }
 
+  // Finger f's commanded tip motion, the force it pushes with along unit `normal` (zero:
+  // none), stamped `tick` (realtime).
+  template <class X, class V, class A, class N>
+  void set_tip(int f, const X& x, const V& xd, const A& xdd, double force_n, const N& normal, std::uint64_t tick) {
+    tip_setpoint_B.col(f) = x;
+    tip_velocity_B.col(f) = xd;
+    tip_acceleration_B.col(f) = xdd;
+    desired_force_n[f] = force_n;
+    force_normal_B.col(f) = normal;
+    tip_tick[static_cast<std::size_t>(f)] = tick;
+  }
+
   void resize(int fingers);
 };
 
