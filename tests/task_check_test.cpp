@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "dexphase/control/core/builtin_event.hpp"
 #include "dexphase/control/core/registry.hpp"
 #include "dexphase/control/spec/scene_loader.hpp"
 
@@ -179,6 +180,20 @@ TEST(TaskCheck, BuiltInEventsNeedTheirSource) {
                      "phase has no `trajectory`",
                      "test.yaml:9:47: error: task.phases.A.exits.startup_done: exit on `startup_done`, but the phase "
                      "has no `startup`"}));
+}
+
+TEST(TaskCheck, EveryBuiltInEventNameIsReserved) {
+  ASSERT_EQ(builtin_events().size(), 3u);  // timeout, trajectory_done, startup_done
+  for (const BuiltinEvent& b : builtin_events()) {
+    const std::string task = "  events:\n    - {name: " + std::string(b.name) +
+                             ", context: [{feature: time_in_phase, cdf: {type: step, at: 1}}]}\n" + kValid;
+    const Strings e = errors(load_task(task));
+    ASSERT_EQ(e.size(), 1u) << b.name;
+    EXPECT_EQ(e[0], "test.yaml:4:7: error: task.events." + std::string(b.name) + ": `" + b.name +
+                        "` is a built-in event; choose another name");
+    EXPECT_EQ(find_builtin_event(b.name), &b);
+  }
+  EXPECT_EQ(find_builtin_event("timeout_s"), nullptr);
 }
 
 TEST(TaskCheck, HardConstraintsFireEvents) {

@@ -53,9 +53,7 @@ int Phase::evaluate(TickContext& ctx) {
     double c = 0.0;
     switch (e.source) {
       case Exit::Source::kEvent: c = e.event->confidence(ctx.dm, tip); break;
-      case Exit::Source::kTimeout: c = (timeout_s_ && tip >= *timeout_s_) ? 1.0 : 0.0; break;
-      case Exit::Source::kTrajectoryDone: c = trajectory_done() ? 1.0 : 0.0; break;
-      case Exit::Source::kStartupDone: c = startup_done() ? 1.0 : 0.0; break;
+      case Exit::Source::kBuiltin: c = e.builtin->fired(*this, tip) ? 1.0 : 0.0; break;
       case Exit::Source::kConstraint: c = constraint_hard(e.constraint) ? 1.0 : 0.0; break;
       case Exit::Source::kOutcome: c = 0.0; break;  // managers: settled by the executive
     }

@@ -4,6 +4,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "dexphase/control/core/builtin_event.hpp"
 #include "dexphase/control/core/data_manager.hpp"
 #include "dexphase/control/spec/task_check.hpp"
 
@@ -70,9 +71,7 @@ class TaskCompiler {
       }
       task_->intern_event(e.name);
     }
-    task_->intern_event(kTimeoutEvent);
-    task_->intern_event(kTrajectoryDoneEvent);
-    task_->intern_event(kStartupDoneEvent);
+    for (const BuiltinEvent& b : builtin_events()) task_->intern_event(b.name);
   }
 
   // phase name -> the manager holding it, for paths
@@ -203,12 +202,9 @@ class TaskCompiler {
         } else if (constraint >= 0) {
           e.source = Exit::Source::kConstraint;
           e.constraint = constraint;
-        } else if (es.event == kTimeoutEvent) {
-          e.source = Exit::Source::kTimeout;
-        } else if (es.event == kTrajectoryDoneEvent) {
-          e.source = Exit::Source::kTrajectoryDone;
-        } else if (es.event == kStartupDoneEvent) {
-          e.source = Exit::Source::kStartupDone;
+        } else if (const BuiltinEvent* b = find_builtin_event(es.event)) {
+          e.source = Exit::Source::kBuiltin;
+          e.builtin = b;
         } else if (ph.type() == PhaseType::kManager) {
           e.source = Exit::Source::kOutcome;
           e.outcome = task_->intern_outcome(es.event);

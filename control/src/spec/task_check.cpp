@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "dexphase/control/core/builtin_event.hpp"
 #include "dexphase/control/core/registry.hpp"
 #include "dexphase/control/spec/yaml_reader.hpp"
 
@@ -72,7 +73,7 @@ class TaskChecker {
         error(f.loc, f.path, "duplicate feature name `" + f.name + "`" + first_at(features_[f.name]->loc));
     }
     for (const auto& e : task_.events) {
-      if (e.name == kTimeoutEvent || e.name == kTrajectoryDoneEvent || e.name == kStartupDoneEvent) {
+      if (find_builtin_event(e.name)) {
         error(e.loc, e.path, "`" + e.name + "` is a built-in event; choose another name");
         continue;
       }
@@ -362,16 +363,8 @@ class TaskChecker {
                         const SourceLoc& loc, const std::string& path) {
     const std::string& ev = e.event;
     if (events_.count(ev) || hard_events.count(ev)) return;
-    if (ev == kTimeoutEvent) {
-      if (!p.timeout_s) error(loc, path, "exit on `timeout`, but the phase has no `timeout_s`");
-      return;
-    }
-    if (ev == kTrajectoryDoneEvent) {
-      if (!p.trajectory.present()) error(loc, path, "exit on `trajectory_done`, but the phase has no `trajectory`");
-      return;
-    }
-    if (ev == kStartupDoneEvent) {
-      if (!p.startup.present()) error(loc, path, "exit on `startup_done`, but the phase has no `startup`");
+    if (const BuiltinEvent* b = find_builtin_event(ev)) {
+      if (!b->offered(p)) error(loc, path, "exit on `" + ev + "`, but the phase has no " + b->needs);
       return;
     }
     for (const auto& c : p.constraints) {
@@ -403,9 +396,8 @@ class TaskChecker {
     for (const auto& x : task_.events) known.push_back(x.name);
     known.insert(known.end(), hard_events.begin(), hard_events.end());
     known.insert(known.end(), outcomes.begin(), outcomes.end());
-    if (p.timeout_s) known.push_back(kTimeoutEvent);
-    if (p.trajectory.present()) known.push_back(kTrajectoryDoneEvent);
-    if (p.startup.present()) known.push_back(kStartupDoneEvent);
+    for (const BuiltinEvent& b : builtin_events())
+      if (b.offered(p)) known.push_back(b.name);
     std::string msg = "unknown exit event `" + ev + "`" + did_you_mean(ev, known);
     if (p.type == PhaseType::kManager) msg += " (a manager exits on declared events and on its chains' outcomes)";
     error(loc, path, msg);

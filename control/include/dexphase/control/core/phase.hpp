@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "dexphase/control/core/builtin_event.hpp"
 #include "dexphase/control/core/hand_backend.hpp"
 #include "dexphase/control/core/index.hpp"
 #include "dexphase/control/core/plugins.hpp"
@@ -43,15 +44,14 @@ struct Target {
 struct Exit {
   enum class Source {
     kEvent,           // a declared event's confidence
-    kTimeout,         // time in phase >= timeout_s
-    kTrajectoryDone,  // the phase's trajectory finished
-    kStartupDone,     // the phase's startup action finished
+    kBuiltin,         // a built-in event (timeout, trajectory_done, ...: builtin_event.hpp)
     kConstraint,      // a hard violation of one of the phase's constraints
     kOutcome,         // managers: their sub-chains ended with this outcome
   };
   Source source = Source::kEvent;
   EventIndex event_name;
   const Event* event = nullptr;   // kEvent
+  const BuiltinEvent* builtin = nullptr;  // kBuiltin
   int constraint = -1;            // kConstraint: index among the phase's constraints
   OutcomeIndex outcome;           // kOutcome: the outcome this exit maps
   Target to;
