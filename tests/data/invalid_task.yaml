@@ -1,4 +1,4 @@
-# The valid scene with one error (tests/cli_test.py checks where it is reported): Reach's
+# The valid scene with one error (tests/apps/cli_test.py checks where it is reported): Reach's
 # contact exit leads to a phase that does not exist.
 name: invalid_task
 duration_s: 3.0

@@ -1,4 +1,4 @@
-# A small valid scene for the CLI tests (tests/cli_test.py): the two-finger hand, one
+# A small valid scene for the CLI tests (tests/apps/cli_test.py): the two-finger hand, one
 # object, and a task whose left finger reaches, grasps (with a retry budget on slip) and
 # holds while the right finger holds still. 5 phases (1 manager), 2 events, 1 feature,
 # 2 chains, no warnings: cli_test.py checks these numbers.

@@ -34,7 +34,7 @@ struct SensorFrame {
   // Size every vector for `layout` and zero it (not realtime: may allocate).
   void resize(const SensorLayout& layout);
   // Copying a frame into one sized for the same layout (`a = b`) is realtime: Eigen keeps
-  // the storage and copies the values, no allocation (tests/tick_alloc_test.cpp).
+  // the storage and copies the values, no allocation (tests/control/core/tick_alloc_test.cpp).
 };
 
 // One control period's actuator command, per joint:

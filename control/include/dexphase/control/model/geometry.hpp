@@ -17,14 +17,14 @@
 // the minimum over directions of the shapes' overlap, from their support functions
 // (src/penetration.hpp; exact for box/box, converged to 1e-9 m otherwise), because FCL's
 // own signed distance (libccd EPA) aborts the process on some configurations (an
-// assertion in ComputeVisiblePatch, seen in tests/geometry_bullet_test.cpp; fcl issues
+// assertion in ComputeVisiblePatch, seen in tests/sim/geometry_bullet_test.cpp; fcl issues
 // 541, 584) and FCL's contact depth (MPR) overshoots deep overlaps many times over.
 //
 // Shapes: box (full sides), sphere, cylinder and capsule (radius, length along z; a
 // capsule's length is that of its cylindrical part, between the centres of its caps).
 // The table is an obstacle named "table" (a box whose top face is at the table height).
 //
-// Allocation (measured in tests/geometry_test.cpp, FCL 0.7 as packaged by Debian 12):
+// Allocation (measured in tests/control/model/geometry_test.cpp, FCL 0.7 as packaged by Debian 12):
 // after the first `update` the broadphase, the kinematic obstacles, the closed-form pairs
 // and the penetration depth allocate nothing. FCL's GJK path allocates: each GJK query
 // (e.g. box/box, cylinder/box) news and frees two libccd support objects

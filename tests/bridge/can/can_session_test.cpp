@@ -1,5 +1,5 @@
 // CAN integration tests on the real kernel CAN stack: run inside user-mode Linux by the
-// can_uml_boot test (tests/uml/), with vcan0 (CAN FD, mtu 72) and vcan1 (classic, mtu 16).
+// can_uml_boot test (tests/bridge/can/uml/), with vcan0 (CAN FD, mtu 72) and vcan1 (classic, mtu 16).
 // Each test forks a plant process (the Bullet world behind CanPlantLink and
 // hil::PlantSession) and runs the task through CanHand and hil::ControllerSession.
 // Outside user-mode Linux (no DEXPHASE_CAN_FD_IFACE) every test skips with the reason.
@@ -55,7 +55,7 @@ const char* env(const char* name) {
 #define REQUIRE_UML()                                                                                      \
   if (!env("DEXPHASE_CAN_FD_IFACE")) {                                                                     \
     GTEST_SKIP() << "needs the vcan interfaces inside user-mode Linux; ctest runs this binary there "      \
-                    "through the can_uml_boot test (tests/uml/)";                                          \
+                    "through the can_uml_boot test (tests/bridge/can/uml/)";                                          \
   }
 
 // User-mode Linux runs every guest process on one virtual CPU and switches between them
@@ -575,7 +575,7 @@ TEST(CanSession, SilentNodeTripsTheWatchdog) {
   EXPECT_EQ(r.exec->status(), control::Executive::Status::kSafe);
   EXPECT_TRUE(entered_safe_phase(*r.exec));
   // the watchdog at the state timeout, late by at most what the session measured (as in
-  // tests/hil_dds_test.py: 3 periods, twice the largest wake latency, the largest cycle's work)
+  // tests/bridge/dds/hil_dds_test.py: 3 periods, twice the largest wake latency, the largest cycle's work)
   const double timeout_s = std::chrono::duration<double>(kStateTimeout).count();
   const hil::TimingSummary& tm = r.result.timing;
   const double bound = timeout_s + 3.0 / kTestRateHz + 2e-6 * tm.wake_latency.max + 1e-6 * tm.compute.max;

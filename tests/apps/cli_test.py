@@ -8,7 +8,7 @@ CASE is one of the names in CASES; each runs on its own and exits 1 on a failure
 import os
 import re
 import sys
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 import cli_harness  # noqa: E402
 from cli_harness import Failure, expect, expect_exit  # noqa: E402,F401
 

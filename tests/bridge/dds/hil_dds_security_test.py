@@ -20,7 +20,7 @@ import sys
 import threading
 import time
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "../..", "support"))
 import cli_harness  # noqa: E402
 import hil_dds_test as hil  # noqa: E402  (its session helpers: plant, controller, chain comparison)
 from cli_harness import Failure, expect  # noqa: E402

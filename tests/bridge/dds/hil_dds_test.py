@@ -15,7 +15,7 @@ import signal
 import subprocess
 import sys
 import time
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "../..", "support"))
 import cli_harness  # noqa: E402
 from cli_harness import Failure, expect  # noqa: E402
 

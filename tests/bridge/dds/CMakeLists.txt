@@ -1,8 +1,7 @@
-# The DDS bridge and the HIL session (docs/hil.md). Included by tests/CMakeLists.txt.
+# The DDS bridge and the HIL sessions over it, between real processes (docs/hil.md).
 # Real Cyclone DDS on loopback (the shipped configuration); every test its own domain id.
 # Labels: bridge (the codecs and the wire), hil (sessions); the tsan test preset runs both.
 dexphase_add_test(dds_codec_test SOURCES dds_codec_test.cpp LIBS dexphase::bridge_dds LABEL bridge)
-dexphase_add_test(hil_core_test SOURCES hil_core_test.cpp LIBS dexphase::hil LABEL hil)
 dexphase_add_test(hil_dds_alloc_test SOURCES hil_dds_alloc_test.cpp LIBS dexphase::bridge_dds dexphase::sim TIMEOUT 120
                   LABEL hil)
 
@@ -32,12 +31,12 @@ endforeach()
 # identities come from scripts/make-lab-identities.sh at run time; an intruder program of
 # its own (plain Cyclone, not the bridge) writes the command topic with and without
 # credentials. Domains 70-74.
-add_executable(dds_attacker support/dds_attacker.cpp)
+add_executable(dds_attacker ${DEXPHASE_TESTS_DIR}/support/dds_attacker.cpp)
 target_link_libraries(dds_attacker PRIVATE dexphase::bridge_dds)
 dexphase_target_options(dds_attacker)
 # the writing thread's allocations with security, against a hand side in another process
 # (domain 74: the file-checking case below creates no DDS participant)
-add_executable(dds_pong support/dds_pong.cpp)
+add_executable(dds_pong ${DEXPHASE_TESTS_DIR}/support/dds_pong.cpp)
 target_link_libraries(dds_pong PRIVATE dexphase::bridge_dds)
 dexphase_target_options(dds_pong)
 dexphase_add_test(hil_dds_security_alloc_test SOURCES hil_dds_security_alloc_test.cpp LIBS dexphase::bridge_dds
@@ -55,3 +54,6 @@ foreach(case IN LISTS DEXPHASE_HIL_SECURITY_CASES)
   set_tests_properties(hil_dds_security_test.${case} PROPERTIES TIMEOUT 240 LABELS hil)
   math(EXPR _domain "${_domain} + 1")
 endforeach()
+# a rogue writer on the command topic: nothing it sends is applied (domains 57, 58)
+dexphase_add_test(hil_command_attack_test SOURCES hil_command_attack_test.cpp
+                  LIBS dexphase::bridge_dds dexphase::sim TIMEOUT 180 LABEL bridge)

@@ -4,12 +4,13 @@ find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
 dexphase_add_test(can_codec_test SOURCES can_codec_test.cpp can_auth_test.cpp
                   LIBS dexphase::bridge_can OpenSSL::Crypto LABEL bridge)
 
-# Inside user-mode Linux (tests/uml/): the can_uml_boot test boots ONE kernel, loads the
+# Inside user-mode Linux (tests/bridge/can/uml/): the can_uml_boot test boots ONE kernel, loads the
 # CAN modules, creates vcan0 (CAN FD) and vcan1 (classic), runs the integration binaries
 # and keeps their results; one ctest test per case reads its result (skipped, with the
 # reason, when user-mode Linux cannot be used).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_executable(can_session_test can_session_test.cpp)
+target_include_directories(can_session_test PRIVATE ${DEXPHASE_TESTS_DIR})
 target_link_libraries(can_session_test PRIVATE dexphase::bridge_can dexphase::hil dexphase::sim nlohmann_json::nlohmann_json
                       GTest::gtest GTest::gtest_main)
 # the CanCli cases run `dexphase plant` and `dexphase run` as processes

@@ -13,7 +13,7 @@ import re
 import struct
 import sys
 import zlib
-sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "support"))
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "support"))
 import cli_harness  # noqa: E402
 from cli_harness import Failure, expect, expect_exit  # noqa: E402,F401
 

@@ -1,0 +1,36 @@
+# control/: one folder per concern, as control/src/ (docs/architecture.md)
+# core/
+dexphase_add_test(cdf_test SOURCES core/cdf_test.cpp LIBS dexphase::control)
+dexphase_add_test(executive_test SOURCES core/executive_test.cpp LIBS dexphase::control)
+dexphase_add_test(index_test SOURCES core/index_test.cpp LIBS dexphase::control)
+dexphase_add_test(hand_backend_test SOURCES core/hand_backend_test.cpp LIBS dexphase::control)
+dexphase_add_test(tick_alloc_test SOURCES core/tick_alloc_test.cpp LIBS dexphase::control)
+dexphase_add_test(manifest_test SOURCES core/manifest_test.cpp LIBS dexphase::control)
+# the plant's command check, the simulated hand's and the plant session's refusals, the
+# controller's fault on a non-finite frame
+dexphase_add_test(command_guard_test SOURCES core/command_guard_test.cpp LIBS dexphase::sim dexphase::hil LABEL hil)
+# model/
+dexphase_add_test(hand_model_test SOURCES model/hand_model_test.cpp LIBS dexphase::control)
+dexphase_add_test(geometry_test SOURCES model/geometry_test.cpp LIBS dexphase::control)
+dexphase_add_test(grasp_test SOURCES model/grasp_test.cpp LIBS dexphase::control)
+# spec/
+dexphase_add_test(scene_loader_test SOURCES spec/scene_loader_test.cpp LIBS dexphase::control)
+# the scene format's keys declared once (spec/fields.hpp): reading, --set paths, round trips
+dexphase_add_test(spec_fields_test SOURCES spec/spec_fields_test.cpp LIBS dexphase::control)
+dexphase_add_test(task_check_test SOURCES spec/task_check_test.cpp LIBS dexphase::control)
+dexphase_add_test(loader_fuzz_test SOURCES spec/loader_fuzz_test.cpp LIBS dexphase::control TIMEOUT 600)
+# every scene number finite and in range; `check` accepts exactly what `run` builds
+dexphase_add_test(scene_values_test SOURCES spec/scene_values_test.cpp LIBS dexphase::control)
+dexphase_add_test(check_run_agree_test SOURCES spec/check_run_agree_test.cpp LIBS dexphase::sim TIMEOUT 600)
+# builtin/
+dexphase_add_test(control_laws_test
+  SOURCES builtin/control_laws_test.cpp builtin/control_motion_test.cpp builtin/control_params_test.cpp
+          builtin/control_alloc_test.cpp
+  LIBS dexphase::control)
+# the short-time energy features on synthetic signals
+dexphase_add_test(energy_features_test SOURCES builtin/energy_features_test.cpp LIBS dexphase::control)
+# the contact and workspace constraints
+dexphase_add_test(contact_constraints_test SOURCES builtin/contact_constraints_test.cpp LIBS dexphase::control)
+# setup/
+# control::make_executive: period, gravity in B, layout and geometry as the scene says
+dexphase_add_test(make_executive_test SOURCES setup/make_executive_test.cpp LIBS dexphase::control)

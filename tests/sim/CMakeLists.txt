@@ -1,0 +1,11 @@
+# sim/: the Bullet world, the simulated hand, its sensors
+dexphase_add_test(sim_kinematics_test SOURCES sim_kinematics_test.cpp LIBS dexphase::sim)
+dexphase_add_test(sim_world_test SOURCES sim_world_test.cpp LIBS dexphase::sim)
+dexphase_add_test(sim_simulation_test SOURCES sim_simulation_test.cpp LIBS dexphase::sim)
+dexphase_add_test(sim_sensors_test SOURCES sim_sensors_test.cpp LIBS dexphase::sim)
+dexphase_add_test(sim_hand_test SOURCES sim_hand_test.cpp LIBS dexphase::sim)
+dexphase_add_test(sim_determinism_test SOURCES sim_determinism_test.cpp LIBS dexphase::sim)
+dexphase_add_test(sim_alloc_test SOURCES sim_alloc_test.cpp LIBS dexphase::sim)
+dexphase_add_test(sim_non_finite_test SOURCES sim_non_finite_test.cpp LIBS dexphase::sim)
+dexphase_add_test(geometry_bullet_test SOURCES geometry_bullet_test.cpp LIBS dexphase::sim)
+dexphase_add_test(acquire_lift_replace_test SOURCES acquire_lift_replace_test.cpp LIBS dexphase::sim dexphase::record TIMEOUT 900)
