@@ -17,6 +17,7 @@
 
 #include "dexphase/control/core/executive.hpp"
 #include "dexphase/control/core/registry.hpp"
+#include "dexphase/record/event_confidences.hpp"
 #include "dexphase/record/run_outputs.hpp"
 #include "dexphase/record/signal_log.hpp"
 #include "dexphase/record/task_signals.hpp"
@@ -727,6 +728,59 @@ TEST(TaskSignals, ACommitsConfidenceComesFromItsPhaseNotFromTheRecorder) {
   exec.tick(at(201), frame);
   signals.sample(at(201));
   EXPECT_DOUBLE_EQ(log.get(log.column("conf.contact")), 0.0);
+}
+
+// --- EventConfidences -------------------------------------------------------------------
+
+TEST(EventConfidences, ActivePhasesExitsThenTheCommitOfTheTick) {
+  ScriptedRun r;
+  EventConfidences conf(r.exec.task());
+  const EventIndex contact(0);
+  ASSERT_EQ(r.exec.task().event_names()[0], "contact");
+  const PhaseIndex reach = r.exec.task().find_phase("Reach")->index();
+  const PhaseIndex grasp = r.exec.task().find_phase("Grasp")->index();
+  EXPECT_EQ(conf.values(), std::vector<double>(r.exec.task().event_names().size(), 0.0));
+  std::uint64_t allocations = 0;
+  while (r.tick < 200) {
+    r.step();
+    CountAllocations count;
+    conf.update();
+    allocations += count.count();
+    if (r.tick == 150) {
+      EXPECT_DOUBLE_EQ(conf[contact], 0.5);  // 1 N: Reach's exit reads contact at 0.5
+    }
+    EXPECT_EQ(conf.new_commitment(reach), nullptr) << "tick " << r.tick - 1;
+  }
+  if (AllocCounter::available()) {
+    EXPECT_EQ(allocations, 0u);
+  }
+  // tick 200: Reach commits contact at 1 and resets its exits; the tick shows the commit
+  r.step();
+  ASSERT_FALSE(r.exec.task().find_phase("Reach")->active());
+  ASSERT_EQ(r.exec.task().find_phase("Reach")->exits()[0].confidence, 0.0);
+  conf.update();
+  EXPECT_DOUBLE_EQ(conf[contact], 1.0);
+  const Phase::Commitment* k = conf.new_commitment(reach);
+  ASSERT_NE(k, nullptr);
+  EXPECT_EQ(k->event, contact);
+  EXPECT_DOUBLE_EQ(k->confidence, 1.0);
+  EXPECT_EQ(k->t, at(200));
+  EXPECT_EQ(conf.new_commitment(grasp), nullptr);
+  EXPECT_EQ(conf.new_commitment(PhaseIndex()), nullptr);
+  // the next tick: the commitment is not new any more, and no active phase monitors contact
+  r.step();
+  conf.update();
+  EXPECT_DOUBLE_EQ(conf[contact], 0.0);
+  EXPECT_EQ(conf.new_commitment(reach), nullptr);
+}
+
+TEST(EventConfidences, CommitmentsBeforeConstructionAreNotNew) {
+  ScriptedRun r;
+  while (r.tick <= 200) r.step();  // Reach committed contact at tick 200
+  EventConfidences conf(r.exec.task());
+  conf.update();
+  EXPECT_DOUBLE_EQ(conf[EventIndex(0)], 0.0);
+  EXPECT_EQ(conf.new_commitment(r.exec.task().find_phase("Reach")->index()), nullptr);
 }
 
 TEST(TaskSignals, ParallelChainsGetAPhaseColumnEach) {

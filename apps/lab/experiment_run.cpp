@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 
+#include "dexphase/record/event_confidences.hpp"
 #include "dexphase/record/signal_log.hpp"
 #include "dexphase/record/task_signals.hpp"
 #include "dexphase/hil/operator_stop.hpp"
@@ -127,8 +128,8 @@ RunResult run_one(const Figure4Args& args, const RunSpec& r, const CarryStart& c
       if (scene->spec.disturbances[i].name == (r.event == "object_slip" ? "pull" : "strike")) return static_cast<int>(i);
     return -1;
   }();
-  std::size_t next_record = 0;
-  std::vector<double> conf(task.event_names().size(), 0.0);
+  record::EventConfidences conf(task);
+  const control::PhaseIndex carry_index = carry_phase.index();
   s.on_tick([&](const sim::Simulation& sim) {
     const control::DataManager& dm = sim.executive().data();
     if (signals) {
@@ -147,28 +148,19 @@ RunResult run_one(const Figure4Args& args, const RunSpec& r, const CarryStart& c
       for (std::size_t i = 0; i < gt_columns.size(); ++i) log->set(gt_columns[i], v[i]);
       log->commit();
     }
-    std::fill(conf.begin(), conf.end(), 0.0);
-    for (const auto& p : task.phases()) {
-      if (!p->active()) continue;
-      for (const control::Exit& e : p->exits())
-        if (e.event_name >= 0) conf[static_cast<std::size_t>(e.event_name)] = std::max(conf[static_cast<std::size_t>(e.event_name)], e.confidence);
-    }
-    const auto& records = sim.executive().recorder().records();
-    for (; next_record < records.size(); ++next_record) {
-      const control::Record& rec = records[next_record];
-      if (rec.kind != control::RecordKind::kCommit || rec.event < 0) continue;
-      conf[static_cast<std::size_t>(rec.event)] = std::max(conf[static_cast<std::size_t>(rec.event)], rec.confidence);
-      if (rec.phase == carry_phase.index() && res.committed.empty()) {
-        const std::string& name = task.event_names()[static_cast<std::size_t>(rec.event)];
-        if (std::find(kEvents.begin(), kEvents.end(), name) != kEvents.end()) {
-          res.committed = name;
-          res.commit_sim_t = std::chrono::duration<double>(rec.t).count();
-        }
+    // the first commit out of the carry phase by one of the four events
+    conf.update();
+    const control::Phase::Commitment* k = conf.new_commitment(carry_index);
+    if (k && k->event.is_valid() && res.committed.empty()) {
+      const std::string& name = task.event_names()[static_cast<std::size_t>(k->event)];
+      if (std::find(kEvents.begin(), kEvents.end(), name) != kEvents.end()) {
+        res.committed = name;
+        res.commit_sim_t = std::chrono::duration<double>(k->t).count();
       }
     }
     Sample smp;
     smp.t = dm.t_s();
-    for (int k : event_index) smp.conf.push_back(conf[static_cast<std::size_t>(k)]);
+    for (int e : event_index) smp.conf.push_back(conf.values()[static_cast<std::size_t>(e)]);
     res.trace.push_back(std::move(smp));
 
     // the true event: the first substep in which it shows (carry phase on)

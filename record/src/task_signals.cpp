@@ -8,7 +8,7 @@ namespace dexphase::record {
 
 using namespace control;  // the framework's types, whose runs this records
 
-TaskSignals::TaskSignals(const Executive& exec, SignalLog& log) : exec_(exec), log_(log) {
+TaskSignals::TaskSignals(const Executive& exec, SignalLog& log) : exec_(exec), log_(log), conf_(exec.task()) {
   const Task& task = exec.task();
   const DataManager& dm = exec.data();
   const HandModel& hand = dm.hand();
@@ -27,9 +27,6 @@ TaskSignals::TaskSignals(const Executive& exec, SignalLog& log) : exec_(exec), l
   // columns of a kind are consecutive: remember the first of each
   conf0_ = static_cast<int>(log.columns());
   for (const std::string& e : task.event_names()) log.add_column("conf." + e);
-  conf_.assign(task.event_names().size(), 0.0);
-  commits_seen_.reserve(task.phases().size());
-  for (const auto& p : task.phases()) commits_seen_.push_back(p->committed().count);
 
   const std::vector<std::string> joints = hand.dof_names();
   q0_ = static_cast<int>(log.columns());
@@ -87,28 +84,9 @@ void TaskSignals::sample(std::chrono::nanoseconds t) {
     log_.set(c.column, a ? a->index() : -1);
   }
 
-  // per event: the largest confidence among the active phases monitoring it, and the
-  // confidence a phase committed with since the last sample (it has left and reset its
-  // exits, and keeps the commitment)
-  std::fill(conf_.begin(), conf_.end(), 0.0);
-  for (std::size_t i = 0; i < task.phases().size(); ++i) {
-    const Phase& p = *task.phases()[i];
-    const Phase::Commitment& k = p.committed();
-    if (k.count != commits_seen_[i]) {
-      commits_seen_[i] = k.count;
-      if (k.event.is_valid()) {
-        double& c = conf_[static_cast<std::size_t>(k.event)];
-        c = std::max(c, k.confidence);
-      }
-    }
-    if (!p.active()) continue;
-    for (const Exit& e : p.exits()) {
-      if (!e.event_name.is_valid()) continue;
-      double& c = conf_[static_cast<std::size_t>(e.event_name)];
-      c = std::max(c, e.confidence);
-    }
-  }
-  for (std::size_t i = 0; i < conf_.size(); ++i) log_.set(conf0_ + static_cast<int>(i), conf_[i]);
+  conf_.update();
+  const std::vector<double>& conf = conf_.values();
+  for (std::size_t i = 0; i < conf.size(); ++i) log_.set(conf0_ + static_cast<int>(i), conf[i]);
 
   const int n = static_cast<int>(s.q.size());
   for (int j = 0; j < n; ++j) {

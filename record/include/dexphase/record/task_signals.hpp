@@ -22,10 +22,10 @@
 #pragma once
 
 #include <chrono>
-#include <cstdint>
 #include <vector>
 
 #include "dexphase/control/core/executive.hpp"
+#include "dexphase/record/event_confidences.hpp"
 #include "dexphase/record/signal_log.hpp"
 
 namespace dexphase::record {
@@ -60,8 +60,7 @@ class TaskSignals {
   int conf0_ = -1, q0_ = -1, cmd0_ = -1, force0_ = -1, skin0_ = -1, stress0_ = -1, feature0_ = -1;
   std::vector<int> clearance_links_;
   int clearance0_ = -1, clearance_min_ = -1;
-  std::vector<double> conf_;
-  std::vector<std::uint64_t> commits_seen_;  // per phase: Phase::Commitment::count at the last sample
+  EventConfidences conf_;
 };
 
 }  // namespace dexphase::record
