@@ -12,6 +12,7 @@ add_library(dexphase_lab STATIC
   lab/plot_figures.cpp
   lab/suite_spec.cpp
   lab/suite_eval.cpp
+  lab/suite_run.cpp
   lab/experiment_design.cpp
   lab/experiment_run.cpp
   lab/experiment_stats.cpp

@@ -12,6 +12,11 @@ foreach(case IN ITEMS failing_case_report shard_partition filter_glob junit_well
   set_tests_properties(suite_cli_test.${case} PROPERTIES TIMEOUT 300 LABELS suite)
 endforeach()
 
+# apps/lab/suite_run without the command line: a tiny suite's verdicts, summary and files
+dexphase_add_test(suite_run_test SOURCES suite_run_test.cpp LIBS dexphase_lab nlohmann_json::nlohmann_json LABEL suite)
+target_compile_definitions(suite_run_test PRIVATE DEXPHASE_BIN="$<TARGET_FILE:dexphase>")
+add_dependencies(suite_run_test dexphase)
+
 # the suites: each case a `dexphase run`, two at a time, into a folder emptied first (case
 # folders of builds older than the suite's .dexphase-suite-case marker would be refused)
 foreach(suite IN ITEMS obstacles constraints)
