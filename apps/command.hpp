@@ -26,6 +26,17 @@ struct Command {
   std::function<int()> run;  // returns the exit code
 };
 
+// The subcommand `name` of `app` whose options fill one Args: `options` declares them on
+// the new subcommand, `body` runs with them once they were parsed (the exit code).
+template <class Args>
+Command add_command(CLI::App& app, const std::string& name, const std::string& description,
+                    void (*options)(CLI::App& sub, Args& args), int (*body)(const Args& args)) {
+  auto args = std::make_shared<Args>();
+  CLI::App* sub = app.add_subcommand(name, description);
+  options(*sub, *args);
+  return {sub, [args, body]() { return body(*args); }};
+}
+
 // One `add_<name>_command` per file: adds the subcommand and its options to `app`.
 Command add_check_command(CLI::App& app);
 Command add_graph_command(CLI::App& app);

@@ -23,13 +23,6 @@ std::string work_dir(const std::string& name) {
   return root.fresh(name);
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
 // Two short grasps: one passes, one expects the cube to float (it cannot).
 Suite tiny_suite(const std::string& dir) {
   const std::string file = dir + "/tiny.suite.yaml";
@@ -54,6 +47,14 @@ Suite tiny_suite(const std::string& dir) {
   Suite suite = load_suite(file, diags);
   for (const control::Diagnostic& d : diags.items()) ADD_FAILURE() << d.str();
   return suite;
+}
+
+// the whole of a file, empty when it cannot be read
+std::string read_file(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  std::ostringstream text;
+  text << f.rdbuf();
+  return text.str();
 }
 
 SuiteRunOptions options_in(const std::string& out) {

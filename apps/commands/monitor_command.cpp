@@ -24,6 +24,10 @@
 namespace dexphase::apps {
 namespace {
 
+// the first words of `dexphase monitor --help`
+constexpr const char* kHelp =
+    "Watch a controller's sessions on the bus: its events as they happen (docs/hil.md)";
+
 using Json = nlohmann::ordered_json;
 using Item = bridge::dds::DdsEventMonitor::Item;
 
@@ -175,19 +179,19 @@ int run_monitor(const MonitorArgs& args) {
   return kExitOk;
 }
 
+void add_monitor_options(CLI::App& sub, MonitorArgs& args) {
+  add_dds_options(sub, args.dds);
+  sub.add_option("--out", args.out, "Also write every record as a JSON line (the keys of events.jsonl)");
+  sub.add_flag("--once", args.once, "End when the first session seen starting ends (stop or refusal)");
+  sub.add_option("--idle-timeout", args.idle_timeout_s, "End when nothing was heard for this long (s; 0: never)")
+      ->default_val(0.0)
+      ->check(CLI::NonNegativeNumber);
+}
+
 }  // namespace
 
 Command add_monitor_command(CLI::App& app) {
-  auto args = std::make_shared<MonitorArgs>();
-  CLI::App* sub = app.add_subcommand(
-      "monitor", "Watch a controller's sessions on the bus: its events as they happen (docs/hil.md)");
-  add_dds_options(*sub, args->dds);
-  sub->add_option("--out", args->out, "Also write every record as a JSON line (the keys of events.jsonl)");
-  sub->add_flag("--once", args->once, "End when the first session seen starting ends (stop or refusal)");
-  sub->add_option("--idle-timeout", args->idle_timeout_s, "End when nothing was heard for this long (s; 0: never)")
-      ->default_val(0.0)
-      ->check(CLI::NonNegativeNumber);
-  return {sub, [args]() { return run_monitor(*args); }};
+  return add_command(app, "monitor", kHelp, add_monitor_options, run_monitor);
 }
 
 }  // namespace dexphase::apps

@@ -19,6 +19,11 @@
 namespace dexphase::apps {
 namespace {
 
+// the first words of `dexphase run --help`
+constexpr const char* kHelp =
+    "Run the scene's task in closed loop (the Bullet world) and write summary.json, events.jsonl and "
+    "signals.csv; exit 0 on success, 1 on failure or abort, 2 on bad input";
+
 // the longest --duration: a day
 constexpr double kMaxDurationS = 86400.0;
 
@@ -31,28 +36,27 @@ int run(const RunRequest& args) {
   return backend->run(args);
 }
 
+void add_run_options(CLI::App& sub, RunRequest& args) {
+  add_scene_args(sub, args.scene);
+  sub.add_option("--seed", args.seed, "Physics and sensor-noise seed (default: the scene's physics.seed)")
+      ->check(whole_number_in(0, std::numeric_limits<std::uint64_t>::max()));
+  sub.add_option("--duration", args.duration_s, "Longest simulated time in s (default: the scene's duration_s)")
+      ->check(number_in(0.0, kMaxDurationS, true, "s"));
+  sub.add_option("--out", args.out, "Output folder (default: runs/<scene>-<YYYYmmdd-HHMMSS>)");
+  sub.add_option("--backend", args.backend,
+                 "Where the hand is: sim (the Bullet world), dds (whatever hand answers on the DDS bus: a "
+                 "`dexphase plant` process or a hand's driver; docs/hil.md) or can (the same over SocketCAN, "
+                 "--iface, --fd, --rate; docs/can-protocol.md)")
+      ->default_val("sim")
+      ->check(CLI::IsMember(run_backend_names()));
+  add_hil_options(sub, args.hil);
+  add_can_key_option(sub, args.hil.can_key, "backend can: ");
+}
+
 }  // namespace
 
 Command add_run_command(CLI::App& app) {
-  auto args = std::make_shared<RunRequest>();
-  CLI::App* sub = app.add_subcommand(
-      "run", "Run the scene's task in closed loop (the Bullet world) and write summary.json, events.jsonl and "
-             "signals.csv; exit 0 on success, 1 on failure or abort, 2 on bad input");
-  add_scene_args(*sub, args->scene);
-  sub->add_option("--seed", args->seed, "Physics and sensor-noise seed (default: the scene's physics.seed)")
-      ->check(whole_number_in(0, std::numeric_limits<std::uint64_t>::max()));
-  sub->add_option("--duration", args->duration_s, "Longest simulated time in s (default: the scene's duration_s)")
-      ->check(number_in(0.0, kMaxDurationS, true, "s"));
-  sub->add_option("--out", args->out, "Output folder (default: runs/<scene>-<YYYYmmdd-HHMMSS>)");
-  sub->add_option("--backend", args->backend,
-                  "Where the hand is: sim (the Bullet world), dds (whatever hand answers on the DDS bus: a "
-                  "`dexphase plant` process or a hand's driver; docs/hil.md) or can (the same over SocketCAN, "
-                  "--iface, --fd, --rate; docs/can-protocol.md)")
-      ->default_val("sim")
-      ->check(CLI::IsMember(run_backend_names()));
-  add_hil_options(*sub, args->hil);
-  add_can_key_option(*sub, args->hil.can_key, "backend can: ");
-  return {sub, [args]() { return run(*args); }};
+  return add_command(app, "run", kHelp, add_run_options, run);
 }
 
 

@@ -23,6 +23,11 @@
 namespace dexphase::apps {
 namespace {
 
+// the first words of `dexphase suite --help`
+constexpr const char* kHelp =
+    "Run a suite of cases (docs/suites.md) as parallel `dexphase run` processes and check each "
+    "against its expectations; exit 0 when every case passes, 1 when one fails, 2 on bad input";
+
 namespace fs = std::filesystem;
 
 struct SuiteArgs {
@@ -94,25 +99,24 @@ int run_suite(const SuiteArgs& args) {
   return run_suite_cases(suite, cases, options, std::cout, std::cerr).exit_code;
 }
 
+void add_suite_options(CLI::App& sub, SuiteArgs& args) {
+  sub.add_option("FILE", args.file, "Suite file (YAML)")->required()->check(CLI::ExistingFile);
+  sub.add_option("--jobs,-j", args.jobs, "Cases run at once (default: the number of cores)")
+      ->check(whole_number_in(1, kMaxSuiteJobs));
+  sub.add_option("--shard", args.shard, "Run only shard I of N (1-based): every N-th case from the I-th on")
+      ->type_name("I/N");
+  sub.add_option("--filter", args.filter, "Run only the cases whose name matches this glob (`*`, `?`, `[...]`)")
+      ->type_name("GLOB");
+  sub.add_option("--junit", args.junit, "Also write the results as JUnit XML to this file")->type_name("OUT.xml");
+  sub.add_option("--out", args.out, "Output folder: a run folder per case and results.json "
+                                    "(default: suite-runs/<suite>-<YYYYmmdd-HHMMSS>)");
+  sub.add_flag("--list", args.list, "Print the cases (after --filter and --shard) and exit without running them");
+}
+
 }  // namespace
 
 Command add_suite_command(CLI::App& app) {
-  auto args = std::make_shared<SuiteArgs>();
-  CLI::App* sub = app.add_subcommand(
-      "suite", "Run a suite of cases (docs/suites.md) as parallel `dexphase run` processes and check each against "
-               "its expectations; exit 0 when every case passes, 1 when one fails, 2 on bad input");
-  sub->add_option("FILE", args->file, "Suite file (YAML)")->required()->check(CLI::ExistingFile);
-  sub->add_option("--jobs,-j", args->jobs, "Cases run at once (default: the number of cores)")
-      ->check(whole_number_in(1, kMaxSuiteJobs));
-  sub->add_option("--shard", args->shard, "Run only shard I of N (1-based): every N-th case from the I-th on")
-      ->type_name("I/N");
-  sub->add_option("--filter", args->filter, "Run only the cases whose name matches this glob (`*`, `?`, `[...]`)")
-      ->type_name("GLOB");
-  sub->add_option("--junit", args->junit, "Also write the results as JUnit XML to this file")->type_name("OUT.xml");
-  sub->add_option("--out", args->out, "Output folder: a run folder per case and results.json "
-                                      "(default: suite-runs/<suite>-<YYYYmmdd-HHMMSS>)");
-  sub->add_flag("--list", args->list, "Print the cases (after --filter and --shard) and exit without running them");
-  return {sub, [args]() { return run_suite(*args); }};
+  return add_command(app, "suite", kHelp, add_suite_options, run_suite);
 }
 
 }  // namespace dexphase::apps

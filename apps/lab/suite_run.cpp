@@ -473,14 +473,8 @@ SuiteRun run_suite_cases(const Suite& suite, const std::vector<SuiteCase>& cases
       io_ok = false;
     }
   }
-  run.exit_code = stop_signal ? kExitInterrupted : failed == 0 && io_ok ? kExitOk : kExitFailure;
-  run.cases = std::move(ran);
-  run.failed = failed;
-  run.interrupted = interrupted;
-  run.not_run = not_run;
-  run.stop_signal = stop_signal;
-  run.wall_s = wall;
-  return run;
+  const int exit_code = stop_signal ? kExitInterrupted : failed == 0 && io_ok ? kExitOk : kExitFailure;
+  return {exit_code, std::move(ran), failed, interrupted, not_run, stop_signal, wall};
 }
 
 }  // namespace dexphase::apps
