@@ -17,6 +17,7 @@ add_library(dexphase_lab STATIC
   lab/experiment_run.cpp
   lab/experiment_stats.cpp
   lab/experiment_plot.cpp
+  lab/experiment_matrix.cpp
   cli_checks.cpp)
 target_include_directories(dexphase_lab PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dexphase_lab PUBLIC dexphase::control dexphase::record dexphase::sim dexphase::hil

@@ -1,8 +1,15 @@
 // apps/lab without the command line: the Figure 4 experiment's statistics (results.json's
-// runs, the confusion matrix, the latency statistics) and its ground-truth onsets.
+// runs, the confusion matrix, the latency statistics), its ground-truth onsets, and the
+// matrix: its thresholds, its runs and results.json.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <atomic>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include "lab/experiment.hpp"
 
@@ -103,6 +110,123 @@ TEST(LabDesign, OverridesOfARun) {
   EXPECT_EQ(o[2].path, "objects.object.contact");
   EXPECT_EQ(o[3].value, "3");
   EXPECT_EQ((RunSpec{"object_slip", 0.05, "soft", 3}.id()), "object_slip_soft_0.05_s3");
+}
+
+// --- the matrix ---
+
+const std::string kCarry = std::string(DEXPHASE_SCENES_DIR) + "/event_detection/carry.yaml";
+
+Figure4Args carry_args() {
+  Figure4Args args;
+  args.scene = kCarry;
+  return args;
+}
+
+TEST(LabMatrix, ThresholdsOfTheCarryScene) {
+  std::string error;
+  const std::optional<Thresholds> t = load_thresholds(carry_args(), 0.02, "hard", error);
+  ASSERT_TRUE(t) << error;
+  for (const std::string& e : kEvents) EXPECT_EQ(t->count(e), 1u) << e;
+  EXPECT_DOUBLE_EQ(t->at("link_collision").first, 0.4);
+  EXPECT_DOUBLE_EQ(t->at("link_collision").second, 0.6);
+  EXPECT_DOUBLE_EQ(t->at("object_slip").first, 0.5);
+  EXPECT_DOUBLE_EQ(t->at("object_slip").second, 0.9);
+}
+
+TEST(LabMatrix, ATaskWithoutOneOfTheEventsIsRefused) {
+  // the carry scene with its object_slip event (and the exit on it) renamed, in a temporary file
+  std::ifstream in(kCarry);
+  std::stringstream text;
+  text << in.rdbuf();
+  std::string yaml = text.str();
+  for (std::size_t at = yaml.find("object_slip"); at != std::string::npos; at = yaml.find("object_slip", at + 1))
+    yaml.replace(at, 11, "object_slide");
+  const std::string hands = "../hands/";  // the copy lives elsewhere: the hand's file by its full path
+  yaml.replace(yaml.find(hands), hands.size(), std::string(DEXPHASE_SCENES_DIR) + "/hands/");
+  const std::string file = (std::filesystem::temp_directory_path() /
+                            ("dexphase_lab_test_" + std::to_string(::getpid()) + "_carry.yaml")).string();
+  std::ofstream(file) << yaml;
+  Figure4Args args;
+  args.scene = file;
+  std::string error;
+  EXPECT_FALSE(load_thresholds(args, 0.02, "hard", error));
+  std::filesystem::remove(file);
+  EXPECT_EQ(error, "dexphase experiment figure4: error: " + file + ": the task has no event `object_slip`\n");
+}
+
+TEST(LabMatrix, ResultsJsonHoldsTheMatrixItsRunsAndTheConfusion) {
+  Figure4Args args = carry_args();
+  args.seeds = 1;
+  Matrix m;
+  m.cases = {"object_slip", "link_collision", kNone};
+  m.speeds = {0.02, 0.05};
+  m.objects = {"hard"};
+  for (const std::string& e : kEvents) m.thresholds[e] = {0.5, 0.9};
+  m.thresholds["link_collision"] = {0.4, 0.6};
+  const std::vector<RunResult> runs = {
+      result("object_slip", "object_slip", 1.000, 1.012),
+      result("link_collision", "object_slip", 2.000, 2.004),
+      result("none", "", 3.000, std::nan("")),
+  };
+  const nlohmann::json j = results_json(args, m, runs, 12.5, false);
+  EXPECT_EQ(j["experiment"], "figure4");
+  EXPECT_EQ(j["outcome"], "complete");
+  EXPECT_EQ(j["scene"], kCarry);
+  EXPECT_EQ(j["events"].size(), kEvents.size());
+  EXPECT_EQ(j["speeds_m_per_s"], nlohmann::json({0.02, 0.05}));
+  EXPECT_EQ(j["objects"], nlohmann::json({"hard"}));
+  EXPECT_EQ(j["seeds"], 1);
+  EXPECT_DOUBLE_EQ(j["window"]["event_at_s"].get<double>(), kLead);
+  EXPECT_DOUBLE_EQ(j["window"]["length_s"].get<double>(), kLead + kTail);
+  EXPECT_DOUBLE_EQ(j["thresholds"]["link_collision"]["commitment"].get<double>(), 0.6);
+  EXPECT_DOUBLE_EQ(j["thresholds"]["object_slip"]["preparatory"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(j["wall_time_s"].get<double>(), 12.5);
+  ASSERT_EQ(j["runs"].size(), 3u);
+  EXPECT_NEAR(j["runs"][0]["latency_s"].get<double>(), 0.012, 1e-12);
+  EXPECT_EQ(j["confusion"]["object_slip"]["correct"], 1);
+  EXPECT_EQ(j["confusion"]["link_collision"]["correct"], 0);
+  EXPECT_EQ(j["confusion"]["link_collision"]["committed"]["object_slip"], 1);
+  EXPECT_EQ(j["confusion"]["none"]["correct"], 1);
+  EXPECT_FALSE(j["confusion"].contains("object_world_contact"));  // not a case of this matrix
+  EXPECT_EQ(results_json(args, m, runs, 1.0, true)["outcome"], "interrupted");
+}
+
+TEST(LabMatrix, EveryCaseOnceInOrderAndNothingOnceStopped) {
+  Figure4Args args = carry_args();
+  args.seeds = 1;
+  std::string error;
+  const std::optional<CarryStart> start = probe(args, "hard", error);
+  ASSERT_TRUE(start) << error;
+  Matrix m;
+  m.cases = kEvents;
+  m.cases.push_back(kNone);
+  m.speeds = {0.02};
+  m.objects = {"hard"};
+  const std::map<std::string, CarryStart> starts = {{"hard", *start}};
+  const std::filesystem::path out = std::filesystem::temp_directory_path();  // no signals: nothing written
+
+  std::atomic<bool> stop{true};
+  int seen = 0;
+  EXPECT_TRUE(run_matrix(args, m, starts, out, stop, [&](const RunResult&) { ++seen; }).empty());
+  EXPECT_EQ(seen, 0);
+
+  stop = false;
+  std::vector<std::string> order;
+  const std::vector<RunResult> results =
+      run_matrix(args, m, starts, out, stop, [&](const RunResult& r) { order.push_back(r.spec.id()); });
+  ASSERT_EQ(results.size(), m.cases.size());
+  ASSERT_EQ(order.size(), m.cases.size());
+  for (std::size_t i = 0; i < results.size(); ++i) {
+    const RunResult& r = results[i];
+    EXPECT_EQ(order[i], r.spec.id());
+    EXPECT_EQ(r.spec.event, m.cases[i]);
+    EXPECT_TRUE(r.ok) << r.spec.id() << ": " << r.error;
+    // the carry scene's thresholds detect every event at 2 cm/s, and nothing when none happens
+    EXPECT_EQ(r.committed, r.spec.event == kNone ? "" : r.spec.event) << r.spec.id();
+    if (r.spec.event != kNone) {
+      EXPECT_GE(r.commit_sim_t, r.true_t) << r.spec.id();
+    }
+  }
 }
 
 }  // namespace

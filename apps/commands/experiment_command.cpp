@@ -42,7 +42,10 @@ using namespace experiment;
 int figure4(const Figure4Args& args) {
   const auto wall0 = std::chrono::steady_clock::now();
   // arguments
-  std::vector<double> speeds;
+  Matrix m;
+  m.cases = kEvents;
+  m.cases.push_back(kNone);
+  std::vector<double>& speeds = m.speeds;
   for (const std::string& s : split(args.speeds, ',')) {
     char* end = nullptr;
     const double v = std::strtod(s.c_str(), &end);
@@ -52,7 +55,7 @@ int figure4(const Figure4Args& args) {
     }
     speeds.push_back(v);
   }
-  std::vector<std::string> objects = split(args.objects, ',');
+  std::vector<std::string>& objects = m.objects = split(args.objects, ',');
   for (const std::string& o : objects)
     if (o != "hard" && o != "soft") {
       std::cerr << "dexphase experiment figure4: error: --objects: `" << o << "` is not hard or soft\n";
@@ -75,18 +78,12 @@ int figure4(const Figure4Args& args) {
     }
   }
   std::string error;
-  auto scene0 = load(args.scene, base_overrides(args, RunSpec{kNone, speeds[0], objects[0], 1}), error);
-  if (!scene0) {
+  std::optional<Thresholds> thresholds = load_thresholds(args, speeds[0], objects[0], error);
+  if (!thresholds) {
     std::cerr << error;
     return kExitBadInput;
   }
-  std::map<std::string, std::pair<double, double>> thresholds;
-  for (const control::EventSpec& e : scene0->spec.task.events) thresholds[e.name] = {e.preparatory, e.commitment};
-  for (const std::string& e : kEvents)
-    if (!thresholds.count(e)) {
-      std::cerr << "dexphase experiment figure4: error: " << args.scene << ": the task has no event `" << e << "`\n";
-      return kExitBadInput;
-    }
+  m.thresholds = *thresholds;
   const fs::path out(args.out);
   std::error_code ec;
   fs::create_directories(out, ec);
@@ -108,86 +105,36 @@ int figure4(const Figure4Args& args) {
 
   // the matrix; SIGINT and SIGTERM end it after the run in progress stops
   const std::atomic<bool>& stop = hil::install_operator_stop();
-  std::vector<std::string> cases = kEvents;
-  cases.push_back(kNone);
-  std::vector<RunResult> results;
   bool failed = false;
-  for (const std::string& ev : cases)
-    for (double v : speeds)
-      for (const std::string& o : objects)
-        for (int seed = 1; seed <= args.seeds && !stop.load(); ++seed) {
-          RunSpec r{ev, v, o, seed};
-          RunResult res;
-          try {
-            res = run_one(args, r, starts.at(o), out);
-          } catch (const std::exception& e) {
-            res.spec = r;
-            res.error = e.what();
-          }
-          if (res.interrupted) break;
-          if (!res.ok) {
-            std::cerr << "dexphase experiment figure4: error: run " << r.id() << ": " << res.error << "\n";
-            failed = true;
-          }
-          std::printf("%-44s committed %-24s latency %s\n", r.id().c_str(),
-                      res.committed.empty() ? "-" : res.committed.c_str(),
-                      res.committed.empty() || !res.ok ? "-"
-                                                       : (num((res.commit_sim_t - res.true_t) * 1e3) + " ms").c_str());
-          std::fflush(stdout);
-          results.push_back(std::move(res));
-        }
+  const std::vector<RunResult> results = run_matrix(args, m, starts, out, stop, [&](const RunResult& res) {
+    if (!res.ok) {
+      std::cerr << "dexphase experiment figure4: error: run " << res.spec.id() << ": " << res.error << "\n";
+      failed = true;
+    }
+    std::printf("%-44s committed %-24s latency %s\n", res.spec.id().c_str(),
+                res.committed.empty() ? "-" : res.committed.c_str(),
+                res.committed.empty() || !res.ok ? "-" : (num((res.commit_sim_t - res.true_t) * 1e3) + " ms").c_str());
+    std::fflush(stdout);
+  });
 
-  // results.json
-  json runs = json::array();
-  for (const RunResult& r : results) runs.push_back(run_json(r));
-  const Tally counts = tally(results);
-  const json confusion = confusion_json(counts, cases);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const bool interrupted = stop.load();
-  json doc;
-  doc["experiment"] = "figure4";
-  doc["outcome"] = interrupted ? "interrupted" : "complete";
-  doc["scene"] = args.scene;
-  doc["events"] = kEvents;
-  doc["speeds_m_per_s"] = speeds;
-  doc["objects"] = objects;
-  doc["seeds"] = args.seeds;
-  doc["window"] = {{"event_at_s", kLead}, {"length_s", kLead + kTail}};
-  doc["thresholds"] = json::object();
-  for (const std::string& e : kEvents)
-    doc["thresholds"][e] = {{"preparatory", thresholds[e].first}, {"commitment", thresholds[e].second}};
-  doc["wall_time_s"] = wall;
-  doc["runs"] = runs;
-  doc["confusion"] = confusion;
+  const json doc = results_json(args, m, results, wall, interrupted);
   if (!write_output("experiment figure4", out.string(), "results.json", doc.dump(2) + "\n")) return kExitFailure;
   if (interrupted) {
     std::printf("\ninterrupted (%s) after %zu runs; wrote %s\n", hil::operator_stop_signal_name(), results.size(),
                 (out / "results.json").string().c_str());
     return kExitInterrupted;
   }
-
-  // the figures: per (object, speed), the first seed's run of each true event
-  for (const std::string& o : objects)
-    for (double v : speeds) {
-      std::vector<const RunResult*> panels;
-      for (const std::string& ev : cases)
-        for (const RunResult& r : results)
-          if (r.ok && r.spec.event == ev && r.spec.object == o && r.spec.speed == v && r.spec.seed == 1) panels.push_back(&r);
-      if (panels.empty()) continue;
-      if (!plot(out, "figure4_" + o + "_" + num(v), panels, thresholds, error)) {
-        std::cerr << "dexphase experiment figure4: error: " << error << "\n";
-        return kExitFailure;
-      }
-    }
-  {
-    const std::string o = std::find(objects.begin(), objects.end(), "hard") != objects.end() ? "hard" : objects[0];
-    const double v = speeds[speeds.size() / 2];
-    std::error_code copy_ec;
-    fs::copy_file(out / ("figure4_" + o + "_" + num(v) + ".png"), out / "figure4.png",
-                  fs::copy_options::overwrite_existing, copy_ec);
+  if (!plot_matrix(out, m, results, error)) {
+    std::cerr << "dexphase experiment figure4: error: " << error << "\n";
+    return kExitFailure;
   }
 
   // the confusion matrix and the latency table on the terminal
+  const Tally counts = tally(results);
+  const json& confusion = doc["confusion"];
+  const std::vector<std::string>& cases = m.cases;
   std::printf("\nconfusion (rows: true event; columns: committed)\n%-24s", "");
   for (const std::string& c : cases) std::printf(" %8.8s", c.c_str());
   std::printf("\n");

@@ -4,10 +4,15 @@
 //                          simulation's ground truth, when the true event happened
 //   experiment_stats.cpp   results.json's runs, the confusion matrix, latency statistics
 //   experiment_plot.cpp    the figures (gnuplot)
-// `dexphase experiment figure4` (commands/experiment_command.cpp) runs the matrix.
+//   experiment_matrix.cpp  the whole matrix: its thresholds, its runs, results.json and
+//                          the figures of every (object, speed)
+// `dexphase experiment figure4` (commands/experiment_command.cpp) reads the arguments,
+// runs the matrix and prints its tables.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
@@ -127,5 +132,36 @@ nlohmann::json confusion_json(const Tally& t, const std::vector<std::string>& ca
 // against the window's time, the thresholds dashed. Data files sit next to the PNG.
 bool plot(const std::filesystem::path& out, const std::string& stem, const std::vector<const RunResult*>& panels,
           const std::map<std::string, std::pair<double, double>>& thresholds, std::string& error);
+
+// --- the matrix ---
+// Per event of kEvents: its preparatory and commitment thresholds in the task.
+using Thresholds = std::map<std::string, std::pair<double, double>>;
+
+// The matrix once the arguments were read: every true event (kEvents, then kNone) at
+// every speed, with every object, seeds 1..Figure4Args::seeds.
+struct Matrix {
+  std::vector<std::string> cases;
+  std::vector<double> speeds;
+  std::vector<std::string> objects;
+  Thresholds thresholds;
+};
+
+// The thresholds of the scene as the matrix's first run loads it; nothing when it does
+// not load or its task lacks one of kEvents (`error` says why, ending in a newline).
+std::optional<Thresholds> load_thresholds(const Figure4Args& args, double speed, const std::string& object,
+                                          std::string& error);
+// Every run of the matrix, in order (true event, speed, object, seed); `done` sees each
+// as it finishes. Once `stop` is set no run starts, and the run it stopped is not kept.
+std::vector<RunResult> run_matrix(const Figure4Args& args, const Matrix& m,
+                                  const std::map<std::string, CarryStart>& starts, const std::filesystem::path& out,
+                                  const std::atomic<bool>& stop, const std::function<void(const RunResult&)>& done);
+// results.json: the matrix, its runs and the confusion matrix (docs/event-detection.md).
+nlohmann::json results_json(const Figure4Args& args, const Matrix& m, const std::vector<RunResult>& results,
+                            double wall_s, bool interrupted);
+// The figures: figure4_<object>_<speed>.png for every (object, speed) with a run that
+// ended ok, of the first seed's run of each true event, and figure4.png (the hard
+// object, else the first, at the middle speed).
+bool plot_matrix(const std::filesystem::path& out, const Matrix& m, const std::vector<RunResult>& results,
+                 std::string& error);
 
 }  // namespace dexphase::apps::experiment
