@@ -10,6 +10,7 @@
 add_library(dexphase_lab STATIC
   lab/run_report.cpp
   lab/plot_figures.cpp
+  lab/plot_render.cpp
   lab/suite_spec.cpp
   lab/suite_eval.cpp
   lab/suite_run.cpp

@@ -1,6 +1,7 @@
 // apps/lab without the command line: the Figure 4 experiment's statistics (results.json's
 // runs, the confusion matrix, the latency statistics), its ground-truth onsets, and the
-// matrix: its thresholds, its runs and results.json.
+// matrix: its thresholds, its runs and results.json; what `dexphase plot` checks before
+// it draws a run's transition.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -12,6 +13,7 @@
 #include <sstream>
 
 #include "lab/experiment.hpp"
+#include "lab/plot_figures.hpp"
 
 namespace dexphase::apps::experiment {
 namespace {
@@ -227,6 +229,64 @@ TEST(LabMatrix, EveryCaseOnceInOrderAndNothingOnceStopped) {
       EXPECT_GE(r.commit_sim_t, r.true_t) << r.spec.id();
     }
   }
+}
+
+// --- what `dexphase plot` draws ---
+
+// Free until a contact commit at 0.3 s (alert at 0.1) into Contact, whose startup ends at
+// 0.4; the object `object` in the ground truth.
+record::Run free_to_contact() {
+  record::Run run;
+  run.signals = record::Signals::parse(
+      "t,phase,gt_object.object.z,gt_object.object.vz\n0,1,0.05,0\n0.2,1,0.04,-0.1\n0.4,2,0.02,0\n", "signals.csv");
+  run.has_events = true;
+  run.records = {{"alert", 0.1, "contact", 0.6, "Free", ""},
+                 {"commit", 0.3, "contact", 0.95, "Free", "Contact"},
+                 {"startup_end", 0.4, "", std::nan(""), "Contact", ""}};
+  return run;
+}
+
+TEST(LabPlot, TheTransitionOfAnObjectOrWhyNone) {
+  const record::Run run = free_to_contact();
+  const TransitionChoice drawn = choose_transition(run, "RUN", "object", "");
+  ASSERT_TRUE(drawn.transition);
+  EXPECT_EQ(drawn.transition->phase, "Contact");
+  EXPECT_EQ(drawn.transition->event, "contact");
+  EXPECT_DOUBLE_EQ(drawn.transition->alert_t.value_or(-1), 0.1);
+  EXPECT_DOUBLE_EQ(drawn.transition->commit_t.value_or(-1), 0.3);
+  EXPECT_DOUBLE_EQ(drawn.transition->startup_end_t.value_or(-1), 0.4);
+  EXPECT_EQ(drawn.skipped, "");
+  EXPECT_FALSE(drawn.no_object);
+
+  const TransitionChoice cube = choose_transition(run, "RUN", "cube", "");
+  EXPECT_FALSE(cube.transition);
+  EXPECT_TRUE(cube.no_object);
+  EXPECT_EQ(cube.skipped, "no object `cube` in RUN/signals.csv (no gt_object.cube.z column; objects: object)");
+
+  const TransitionChoice elsewhere = choose_transition(run, "RUN", "object", "Elsewhere");
+  EXPECT_FALSE(elsewhere.transition);
+  EXPECT_FALSE(elsewhere.no_object);
+  EXPECT_EQ(elsewhere.skipped, "the run has no commit into Elsewhere");
+
+  record::Run quiet = free_to_contact();
+  quiet.records.clear();
+  const TransitionChoice none = choose_transition(quiet, "RUN", "object", "");
+  EXPECT_FALSE(none.transition);
+  EXPECT_EQ(none.skipped, "the run has no transition (no alert followed by a startup end, no figure5.* metrics)");
+}
+
+TEST(LabPlot, ARunFolderIsAnExistingFolder) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("dexphase_lab_test_" + std::to_string(::getpid()) + "_run");
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir / "signals.csv") << "t\n0\n";
+  EXPECT_EQ(not_a_run_dir(dir.string()), "");
+  EXPECT_EQ(not_a_run_dir((dir / "signals.csv").string()),
+            (dir / "signals.csv").string() +
+                ": is a file, not a run folder (give the folder that holds signals.csv, summary.json, events.jsonl)");
+  EXPECT_EQ(not_a_run_dir((dir / "nope").string()),
+            (dir / "nope").string() + ": does not exist (expected a run folder written by `dexphase run --out`)");
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -1,17 +1,8 @@
 // `dexphase plot RUN_DIR [--figure fig2|fig5|all] [--phase NAME] [--object NAME]`: PNG
 // figures of a run written by `dexphase run` (plot_figures.hpp), rendered by gnuplot,
 // written into RUN_DIR.
-#include <spawn.h>
-#include <sys/stat.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
-#include <cstdlib>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
 
@@ -19,60 +10,10 @@
 #include "lab/plot_figures.hpp"
 #include "dexphase/record/run_reader.hpp"
 
-extern char** environ;
-
 namespace dexphase::apps {
 namespace {
 
 namespace fs = std::filesystem;
-
-// gnuplot's path on PATH, or empty
-std::string find_gnuplot() {
-  const char* path = std::getenv("PATH");
-  if (!path) return {};
-  std::string dirs = path;
-  std::size_t start = 0;
-  while (start <= dirs.size()) {
-    const std::size_t colon = dirs.find(':', start);
-    std::string dir = dirs.substr(start, colon == std::string::npos ? std::string::npos : colon - start);
-    if (dir.empty()) dir = ".";
-    const std::string candidate = dir + "/gnuplot";
-    struct stat st {};
-    if (::stat(candidate.c_str(), &st) == 0 && S_ISREG(st.st_mode) && ::access(candidate.c_str(), X_OK) == 0)
-      return candidate;
-    if (colon == std::string::npos) break;
-    start = colon + 1;
-  }
-  return {};
-}
-
-// Run `gnuplot SCRIPT` on the figure's script. Returns an empty string on success, else
-// what went wrong (the script is then kept for a look).
-std::string render(const std::string& gnuplot, const Figure& figure, const std::string& png) {
-  const fs::path script =
-      fs::temp_directory_path() / ("dexphase-plot-" + std::to_string(::getpid()) + "-" + fs::path(png).stem().string() + ".gp");
-  {
-    std::ofstream f(script, std::ios::binary | std::ios::trunc);
-    f << figure.script;
-    if (!f) return script.string() + ": cannot write the gnuplot script: " + std::strerror(errno);
-  }
-  std::string arg0 = "gnuplot", arg1 = script.string();
-  char* argv[] = {arg0.data(), arg1.data(), nullptr};
-  pid_t pid = 0;
-  const int spawned = posix_spawn(&pid, gnuplot.c_str(), nullptr, nullptr, argv, environ);
-  if (spawned != 0) return "cannot run " + gnuplot + ": " + std::strerror(spawned);
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0)
-    if (errno != EINTR) return std::string("waitpid: ") + std::strerror(errno);
-  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    return "gnuplot failed on " + script.string() +
-           (WIFEXITED(status) ? " (exit " + std::to_string(WEXITSTATUS(status)) + ")"
-                              : " (signal " + std::to_string(WTERMSIG(status)) + ")");
-  std::error_code ec;
-  if (!fs::exists(png, ec) || fs::file_size(png, ec) == 0) return "gnuplot wrote no " + png + " (script " + script.string() + ")";
-  fs::remove(script, ec);
-  return {};
-}
 
 struct PlotArgs {
   std::string dir;
@@ -82,17 +23,6 @@ struct PlotArgs {
   bool object_given = false;
   int width_px = 1000;
 };
-
-// Why `dir` is not a folder to read a run from, or empty.
-std::string not_a_run_dir(const std::string& dir) {
-  std::error_code ec;
-  const fs::file_status st = fs::status(dir, ec);
-  if (!fs::exists(st)) return dir + ": does not exist (expected a run folder written by `dexphase run --out`)";
-  if (fs::is_regular_file(st))
-    return dir + ": is a file, not a run folder (give the folder that holds signals.csv, summary.json, events.jsonl)";
-  if (!fs::is_directory(st)) return dir + ": is not a folder (expected a run folder written by `dexphase run --out`)";
-  return {};
-}
 
 int plot(const PlotArgs& args) {
   if (const std::string why = not_a_run_dir(args.dir); !why.empty()) {
@@ -124,38 +54,28 @@ int plot(const PlotArgs& args) {
 
   const bool fig2 = args.figure == "fig2" || args.figure == "all";
   const bool fig5 = args.figure == "fig5" || args.figure == "all";
-  int result = kExitOk;
+  // render one figure and say so; false once the error is printed
+  auto draw = [&](const Figure& f, const std::string& png) {
+    const std::string failure = render_figure(gnuplot, f, png);
+    if (!failure.empty()) {
+      std::cerr << "dexphase plot: error: " << failure << "\n";
+      return false;
+    }
+    std::cout << "wrote " << png << " (" << f.width_px << "x" << f.height_px << ": " << f.description << ")\n";
+    return true;
+  };
   try {
     if (fig2) {
       const std::string png = (fs::path(args.dir) / "confidence.png").string();
-      const Figure f = confidence_figure(run, png, args.width_px);
-      const std::string failure = render(gnuplot, f, png);
-      if (!failure.empty()) {
-        std::cerr << "dexphase plot: error: " << failure << "\n";
-        return kExitFailure;
-      }
-      std::cout << "wrote " << png << " (" << f.width_px << "x" << f.height_px << ": " << f.description << ")\n";
+      if (!draw(confidence_figure(run, png, args.width_px), png)) return kExitFailure;
     }
     if (fig5) {
       const std::string png = (fs::path(args.dir) / "transition.png").string();
-      const std::string z = "gt_object." + args.object + ".z", vz = "gt_object." + args.object + ".vz";
-      const std::optional<Transition> tr = run.find_transition(args.phase);
-      std::string skipped;
-      if (!run.signals.has(z) || !run.signals.has(vz)) {
-        std::string objects;
-        for (const std::string& n : run.signals.names())
-          if (n.rfind("gt_object.", 0) == 0 && n.size() > 12 && n.compare(n.size() - 2, 2, ".z") == 0)
-            objects += (objects.empty() ? "" : ", ") + n.substr(10, n.size() - 12);
-        skipped = "no object `" + args.object + "` in " + args.dir + "/signals.csv (no " + z + " column; objects: " +
-                  (objects.empty() ? "none" : objects) + ")";
-        if (args.object_given || args.figure == "fig5") {
-          std::cerr << "dexphase plot: error: " << skipped << "\n";
-          return kExitBadInput;
-        }
-      } else if (!tr) {
-        skipped = args.phase.empty()
-                      ? "the run has no transition (no alert followed by a startup end, no figure5.* metrics)"
-                      : "the run has no commit into " + args.phase;
+      const TransitionChoice choice = choose_transition(run, args.dir, args.object, args.phase);
+      const std::string& skipped = choice.skipped;
+      if (choice.no_object && (args.object_given || args.figure == "fig5")) {
+        std::cerr << "dexphase plot: error: " << skipped << "\n";
+        return kExitBadInput;
       }
       if (!skipped.empty()) {
         if (args.figure == "fig5") {
@@ -164,20 +84,15 @@ int plot(const PlotArgs& args) {
         }
         std::cout << "skipped " << png << ": " << skipped << "\n";
       } else {
-        const Figure f = transition_figure(run, *tr, args.object, png, args.width_px);
-        const std::string failure = render(gnuplot, f, png);
-        if (!failure.empty()) {
-          std::cerr << "dexphase plot: error: " << failure << "\n";
-          return kExitFailure;
-        }
-        std::cout << "wrote " << png << " (" << f.width_px << "x" << f.height_px << ": " << f.description << ")\n";
+        const Figure f = transition_figure(run, *choice.transition, args.object, png, args.width_px);
+        if (!draw(f, png)) return kExitFailure;
       }
     }
   } catch (const RunReadError& e) {
     std::cerr << "dexphase plot: error: " << e.what() << "\n";
     return kExitBadInput;
   }
-  return result;
+  return kExitOk;
 }
 
 }  // namespace

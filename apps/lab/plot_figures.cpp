@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 
 #include "lab/run_report.hpp"
@@ -401,6 +402,40 @@ Figure transition_figure(const Run& run, const Transition& tr, const std::string
   if (!has_force) d << "; no " << prefix << "world_force column";
   f.description = d.str();
   return f;
+}
+
+namespace fs = std::filesystem;
+
+std::string not_a_run_dir(const std::string& dir) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(dir, ec);
+  if (!fs::exists(st)) return dir + ": does not exist (expected a run folder written by `dexphase run --out`)";
+  if (fs::is_regular_file(st))
+    return dir + ": is a file, not a run folder (give the folder that holds signals.csv, summary.json, events.jsonl)";
+  if (!fs::is_directory(st)) return dir + ": is not a folder (expected a run folder written by `dexphase run --out`)";
+  return {};
+}
+
+TransitionChoice choose_transition(const Run& run, const std::string& dir, const std::string& object,
+                                   const std::string& phase) {
+  const std::string z = "gt_object." + object + ".z", vz = "gt_object." + object + ".vz";
+  TransitionChoice choice;
+  choice.transition = run.find_transition(phase);
+  if (!run.signals.has(z) || !run.signals.has(vz)) {
+    std::string objects;
+    for (const std::string& n : run.signals.names())
+      if (n.rfind("gt_object.", 0) == 0 && n.size() > 12 && n.compare(n.size() - 2, 2, ".z") == 0)
+        objects += (objects.empty() ? "" : ", ") + n.substr(10, n.size() - 12);
+    choice.skipped = "no object `" + object + "` in " + dir + "/signals.csv (no " + z + " column; objects: " +
+                     (objects.empty() ? "none" : objects) + ")";
+    choice.no_object = true;
+    choice.transition.reset();
+  } else if (!choice.transition) {
+    choice.skipped = phase.empty()
+                         ? "the run has no transition (no alert followed by a startup end, no figure5.* metrics)"
+                         : "the run has no commit into " + phase;
+  }
+  return choice;
 }
 
 }  // namespace dexphase::apps

@@ -1,6 +1,8 @@
 // The figures of `dexphase plot` as gnuplot scripts (data inline, PNG output): the event
 // confidences with their thresholds and the phase timeline (the paper's Figure 2), and the
 // free motion -> contact transition of an object (Figure 5). docs/outputs.md shows them.
+// Also what the command checks before it draws, and gnuplot run on a figure
+// (plot_render.cpp).
 #pragma once
 
 #include <optional>
@@ -45,5 +47,24 @@ Figure confidence_figure(const Run& run, const std::string& png, int width_px);
 // window shaded and the phase timeline.
 Figure transition_figure(const Run& run, const Transition& tr, const std::string& object, const std::string& png,
                          int width_px);
+
+// Why `dir` is not a folder to read a run from, or empty.
+std::string not_a_run_dir(const std::string& dir);
+
+// What transition.png of `object` draws from the run read from `dir`: the transition
+// into `phase` (Run::find_transition), or why nothing.
+struct TransitionChoice {
+  std::optional<Transition> transition;  // set: draw it
+  std::string skipped;                   // else why not
+  bool no_object = false;                // the reason: signals.csv has no such object
+};
+TransitionChoice choose_transition(const Run& run, const std::string& dir, const std::string& object,
+                                   const std::string& phase);
+
+// gnuplot's path on PATH, or empty.
+std::string find_gnuplot();
+// Run `gnuplot` on the figure's script (a temporary file) to write `png`. Empty on
+// success, else what went wrong (the script is then kept for a look).
+std::string render_figure(const std::string& gnuplot, const Figure& figure, const std::string& png);
 
 }  // namespace dexphase::apps
