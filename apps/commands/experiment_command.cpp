@@ -13,7 +13,6 @@
 //
 // Exit codes: 0 the matrix ran (whatever it detected); 1 a run failed or an output could
 // not be written; 2 bad input; 130 stopped by SIGINT or SIGTERM.
-#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
