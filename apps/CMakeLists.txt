@@ -10,12 +10,15 @@
 add_library(dexphase_lab STATIC
   lab/run_report.cpp
   lab/plot_figures.cpp
+  lab/plot_render.cpp
   lab/suite_spec.cpp
   lab/suite_eval.cpp
+  lab/suite_run.cpp
   lab/experiment_design.cpp
   lab/experiment_run.cpp
   lab/experiment_stats.cpp
   lab/experiment_plot.cpp
+  lab/experiment_matrix.cpp
   cli_checks.cpp)
 target_include_directories(dexphase_lab PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(dexphase_lab PUBLIC dexphase::control dexphase::record dexphase::sim dexphase::hil
