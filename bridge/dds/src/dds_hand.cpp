@@ -98,13 +98,6 @@ void on_state(dds_entity_t rd, void* arg) {
   }
 }
 
-void on_state_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
-  DEXPHASE_LISTENER_SCOPE();
-  static_cast<DdsHand::Impl*>(arg)->alive.store(status.alive_count > 0, std::memory_order_release);
-}
-
-
-
 }  // namespace
 
 DdsHand::DdsHand(const DdsOptions& options, const control::SensorLayout& layout)
@@ -115,7 +108,7 @@ DdsHand::DdsHand(const DdsOptions& options, const control::SensorLayout& layout)
 
   dds_listener_t* l = dds_create_listener(&s);
   dds_lset_data_available(l, on_state);
-  dds_lset_liveliness_changed(l, on_state_liveliness);
+  dds_lset_liveliness_changed(l, detail::on_writer_liveliness<DdsHand::Impl>);
   s.state_reader = p.reader(p.topics().state, p.stream_qos(false), l);
   dds_delete_listener(l);
   s.heartbeat.peer_role = 1;

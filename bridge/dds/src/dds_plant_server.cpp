@@ -68,13 +68,6 @@ void on_command(dds_entity_t rd, void* arg) {
   }
 }
 
-void on_command_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
-  DEXPHASE_LISTENER_SCOPE();
-  static_cast<DdsPlantLink::Impl*>(arg)->alive.store(status.alive_count > 0, std::memory_order_release);
-}
-
-
-
 }  // namespace
 
 DdsPlantLink::DdsPlantLink(const DdsOptions& options, const control::SensorLayout& layout)
@@ -85,7 +78,7 @@ DdsPlantLink::DdsPlantLink(const DdsOptions& options, const control::SensorLayou
 
   dds_listener_t* l = dds_create_listener(&s);
   dds_lset_data_available(l, on_command);
-  dds_lset_liveliness_changed(l, on_command_liveliness);
+  dds_lset_liveliness_changed(l, detail::on_writer_liveliness<DdsPlantLink::Impl>);
   s.command_reader = p.reader(p.topics().command, p.stream_qos(false), l);
   dds_delete_listener(l);
   s.heartbeat.peer_role = 0;

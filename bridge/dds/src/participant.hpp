@@ -257,6 +257,14 @@ struct PeerHandshake {
   dds_entity_t hello_reader = 0, session_reader = 0;
 };
 
+// A stream reader's liveliness listener: `Impl::alive` follows whether a matched writer
+// of the stream is alive.
+template <class Impl>
+void on_writer_liveliness(dds_entity_t, const dds_liveliness_changed_status_t status, void* arg) {
+  DEXPHASE_LISTENER_SCOPE();
+  static_cast<Impl*>(arg)->alive.store(status.alive_count > 0, std::memory_order_release);
+}
+
 // Opens `hs`'s Hello and session readers on `p` (not realtime; `hs` must outlive the
 // participant's listeners).
 void handshake_readers(const Participant& p, PeerHandshake& hs);
