@@ -777,9 +777,15 @@ TEST(SceneOverride, LaterOverridesWin) {
 }
 
 TEST(SceneOverride, AddedUnknownKeyListsNearestPaths) {
-  const auto s = load_example({"duration_s=3", "objects.object.mas=1"});
-  EXPECT_EQ(errors(s), (Strings{"<command line>:--set 2: error: objects.object.mas: unknown key `mas` (added by --set); "
-                                "nearest valid paths: objects.object.mass, objects.object.name, objects.object.pose"}));
+  // in a section the declaration leaves to its reader, the reader finds the key unknown
+  const auto s = load_example({"duration_s=3", "task.phases.Grasp.timeot_s=1"});
+  EXPECT_EQ(errors(s), (Strings{"<command line>:--set 2: error: task.phases.Grasp.timeot_s: unknown key `timeot_s` "
+                                "(added by --set); nearest valid paths: task.phases.Grasp.name, task.phases.Grasp.type, "
+                                "task.phases.Grasp.exits"}));
+  // a key the declaration does not know is refused at once
+  EXPECT_EQ(errors(load_example({"duration_s=3", "objects.object.mas=1"})),
+            (Strings{"<command line>:--set 2: error: objects.object.mas: unknown path: `objects.object.mas` is not an "
+                     "element of the scene format; did you mean `objects.object.mass`?"}));
 }
 
 TEST(SceneOverride, UnknownPathListsNearestPaths) {

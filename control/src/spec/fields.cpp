@@ -7,20 +7,26 @@
 namespace dexphase::control {
 
 void FieldReader::operator()(const std::string& key, double& field, const char*, Range range) {
+  if (left(key)) return;
   field = r_.number(key, field, range);
 }
 
 void FieldReader::operator()(const std::string& key, int& field, const char*, Range range) {
+  if (left(key)) return;
   field = r_.integer(key, field, range);
 }
 
-void FieldReader::operator()(const std::string& key, bool& field, const char*) { field = r_.boolean(key, field); }
+void FieldReader::operator()(const std::string& key, bool& field, const char*) {
+  if (!left(key)) field = r_.boolean(key, field);
+}
 
 void FieldReader::operator()(const std::string& key, std::string& field, const char*) {
+  if (left(key)) return;
   field = r_.string(key, field);
 }
 
 void FieldReader::operator()(const std::string& key, Eigen::Vector3d& field, const char* unit, Range range) {
+  if (left(key)) return;
   const Eigen::Vector3d v = r_.vec3(key, field);
   const bool below = range.min && v.minCoeff() < *range.min;
   const bool above = range.max && v.maxCoeff() > *range.max;
@@ -36,6 +42,7 @@ void FieldReader::operator()(const std::string& key, Eigen::Vector3d& field, con
 }
 
 void FieldReader::operator()(const std::string& key, std::uint64_t& field, const char*) {
+  if (left(key)) return;
   const YAML::Node value = r_.child(key);
   if (!value.IsDefined()) return;
   bool ok = value.IsScalar() && !value.Scalar().empty() && value.Scalar()[0] != '-';
@@ -49,7 +56,22 @@ void FieldReader::operator()(const std::string& key, std::uint64_t& field, const
   if (!ok) r_.error(key, "expected a whole number >= 0, got " + scene::shown(value));
 }
 
+void FieldReader::required(const std::string& key, double& field, const char*, Range range) {
+  if (!left(key)) field = r_.required_number(key, range);
+}
+
+void FieldReader::required(const std::string& key, std::string& field, const char*) {
+  if (!left(key)) field = r_.required_string(key);
+}
+
+void FieldReader::required(const std::string& key, Eigen::Vector3d& field, const char* unit, Range range) {
+  if (left(key)) return;
+  scene::require(r_, key, std::string("[x, y, z] in ") + unit);
+  (*this)(key, field, unit, range);
+}
+
 bool FieldReader::handled(const std::string& key) {
+  if (left(key)) return true;
   const auto it = sections_.find(r_.child_path(key));
   if (it == sections_.end()) return false;
   it->second(r_);
@@ -57,7 +79,7 @@ bool FieldReader::handled(const std::string& key) {
 }
 
 void FieldReader::section(const std::string& key) {
-  if (!handled(key)) r_.accept(key);
+  if (!left(key) && !handled(key)) r_.accept(key);
 }
 
 }  // namespace dexphase::control

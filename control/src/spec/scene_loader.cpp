@@ -26,9 +26,6 @@ using scene::require;
 
 namespace {
 
-const Range kPositive{std::nullopt, std::nullopt, true};
-const Range kNonNegative{0.0, std::nullopt, false};
-const Range kUnit{0.0, 1.0, false};
 // the longest side of a shape (m): the worlds and the geometry work at hand scale
 constexpr double kMaxSizeM = 100.0;
 const Range kSize = Range::positive_at_most(kMaxSizeM);
@@ -87,7 +84,7 @@ class SceneReader {
     fields.on_section("sensors", [&](YamlReader& x) { read_sensors(x.child("sensors"), s.sensors); });
     fields.on_section("disturbances", [&](YamlReader& x) { read_disturbances(x, s); });
     fields.on_section("physics", [&](YamlReader& x) { read_physics(x.child("physics"), s.physics); });
-    fields.on_section("metrics", [&](YamlReader& x) { read_metrics(x.child("metrics"), s); });
+    fields.on_section("metrics.transition", [&](YamlReader& x) { read_transition(x, s); });
     fields.on_section("task", [&](YamlReader& x) {
       if (!require(x, "task", "phases, events and features")) return;
       const YAML::Node task = x.child("task");
@@ -108,51 +105,46 @@ class SceneReader {
  private:
   // --- small parts ---
 
-  // [x, y, z], each component within [-bound, bound]
-  Eigen::Vector3d bounded_vec3(YamlReader& r, const std::string& key, const Eigen::Vector3d& def, double bound,
-                               const char* unit) {
-    const Eigen::Vector3d v = r.vec3(key, def);
-    if (v.cwiseAbs().maxCoeff() <= bound) return v;
-    std::ostringstream os;
-    os << "expected 3 numbers in [" << -bound << ", " << bound << "] (" << unit << "), got [" << v[0] << ", " << v[1]
-       << ", " << v[2] << "]";
-    r.error(key, os.str());
-    return def;
+  // every item of the list at `key`, read through its declaration: `prepare(fields, item)`
+  // adds the item's own section handlers; `after(reader, item)` checks what was read and
+  // says whether the item's keys are complete enough to report unknown ones. Items with
+  // a name seen before, or without one, are reported and left out.
+  template <class T, class Prepare, class After>
+  void read_named_items(YamlReader& r, const std::string& key, const char* what, std::vector<T>& out,
+                        Prepare&& prepare, After&& after) {
+    NameSet names(what);
+    for_each_item(r, key, [&](const YAML::Node& node, const std::string& path) {
+      T item;
+      item.loc = loc_of(node, file_);
+      item.path = path;
+      YamlReader x(node, path, file_, d_);
+      if (!x.valid()) return;
+      FieldReader fields(x);
+      fields.on_section("name", [&](YamlReader& y) { item.name = y.required_name("name"); });
+      prepare(fields, item);
+      item.visit(fields);
+      if (after(x, item)) x.finish();
+      if (item.name.empty()) return;
+      if (names.add(item.name, item.loc, path, d_)) out.push_back(std::move(item));
+    });
   }
 
-  PoseSpec read_pose(const YAML::Node& node, const std::string& path) {
-    PoseSpec p;
-    YamlReader r(node, path, file_, d_);
-    FieldReader fields(r);
-    p.visit(fields);
-    r.finish();
-    return p;
+  // the `shape` of an object or obstacle
+  void on_shape(FieldReader& fields, ShapeSpec& shape) {
+    fields.on_section("shape", [this, out = &shape](YamlReader& x) {
+      if (require(x, "shape", "{type: box, size: [x, y, z]} or a sphere, cylinder or capsule"))
+        *out = read_shape(x.child("shape"), x.child_path("shape"));
+    });
   }
 
-  ContactSpec read_contact(const YAML::Node& node, const std::string& path) {
-    ContactSpec c;
-    YamlReader r(node, path, file_, d_);
-    c.stiffness_n_per_m = r.required_number("stiffness", kPositive);
-    c.damping_n_s_per_m = r.number("damping", 0.0, kNonNegative);
-    r.finish();
-    return c;
-  }
-
-  std::optional<ContactSpec> optional_contact(YamlReader& r) {
-    if (!r.has("contact")) {
-      r.accept("contact");
-      return std::nullopt;
-    }
-    return read_contact(r.child("contact"), r.child_path("contact"));
-  }
-
-  TextureSpec read_texture(const YAML::Node& node, const std::string& path) {
-    TextureSpec t;
-    YamlReader r(node, path, file_, d_);
-    FieldReader fields(r);
-    t.visit(fields);
-    r.finish();
-    return t;
+  // an error at `key` of `r` when the scene has no object `name`
+  void check_object(YamlReader& r, const std::string& key, const SceneSpec& s, const std::string& name) {
+    if (object_exists(s, name)) return;
+    std::vector<std::string> known;
+    for (const auto& o : s.objects) known.push_back(o.name);
+    std::string msg = "unknown object `" + name + "`";
+    msg += known.empty() ? std::string("; the scene has no objects") : did_you_mean(name, known);
+    r.error(key, msg);
   }
 
   // `n` sizes, each in (0, kMaxSizeM]
@@ -207,7 +199,6 @@ class SceneReader {
       notes_.urdf = x.loc("urdf");
       if (!urdf.empty()) h.urdf = resolve(urdf);
     });
-    fields.on_section("base", [&](YamlReader& x) { h.base = read_pose(x.child("base"), x.child_path("base")); });
     fields.on_section("fingers", [&](YamlReader& x) {
       NameSet names("finger name");
       for_each_item(x, "fingers", [&](const YAML::Node& item, const std::string& path) {
@@ -230,99 +221,66 @@ class SceneReader {
         notes_.initial_q.push_back({loc_of(k, file_), path});
       });
     });
-    fields.on_section("fingertip.contact", [&](YamlReader& x) { h.fingertip_contact = optional_contact(x); });
     h.visit(fields);
     r.finish();
   }
 
   void read_objects(YamlReader& r, std::vector<ObjectSpec>& out) {
-    NameSet names("object name");
-    for_each_item(r, "objects", [&](const YAML::Node& item, const std::string& path) {
-      ObjectSpec o;
-      o.loc = loc_of(item, file_);
-      o.path = path;
-      YamlReader x(item, path, file_, d_);
-      if (!x.valid()) return;
-      o.name = x.required_name("name");
-      if (require(x, "shape", "{type: box, size: [x, y, z]} or a sphere, cylinder or capsule"))
-        o.shape = read_shape(x.child("shape"), x.child_path("shape"));
-      o.mass_kg = x.number("mass", o.mass_kg, kPositive);
-      o.pose = read_pose(x.child("pose"), x.child_path("pose"));
-      o.friction = x.number("friction", o.friction, kNonNegative);
-      o.spinning_friction_m = x.number("spinning_friction", o.spinning_friction_m, kNonNegative);
-      o.rolling_friction_m = x.number("rolling_friction", o.rolling_friction_m, kNonNegative);
-      o.restitution = x.number("restitution", o.restitution, kUnit);
-      o.contact = optional_contact(x);
-      o.texture = read_texture(x.child("texture"), x.child_path("texture"));
-      x.finish();
-      if (o.name.empty()) return;
-      if (names.add(o.name, o.loc, path, d_)) out.push_back(std::move(o));
-    });
+    read_named_items(
+        r, "objects", "object name", out, [&](FieldReader& fields, ObjectSpec& o) { on_shape(fields, o.shape); },
+        [](YamlReader&, ObjectSpec&) { return true; });
   }
 
   void read_table(const YAML::Node& node, TableSpec& t) {
     YamlReader r(node, "table", file_, d_);
-    t.height_m = r.number("height", t.height_m, Range::between(-kMaxPositionM, kMaxPositionM));
-    if (r.has("size")) {
-      auto v = positive_numbers(r, "size", 3);
+    FieldReader fields(r);
+    fields.on_section("size", [&](YamlReader& x) {
+      if (!x.has("size")) return x.accept("size");
+      auto v = positive_numbers(x, "size", 3);
       if (v.size() == 3) t.size_m = {v[0], v[1], v[2]};
-    } else {
-      r.accept("size");
-    }
-    if (r.has("center")) {
-      auto v = r.numbers("center", 2);
+    });
+    fields.on_section("center", [&](YamlReader& x) {
+      if (!x.has("center")) return x.accept("center");
+      auto v = x.numbers("center", 2);
       if (v.size() == 2 && std::max(std::abs(v[0]), std::abs(v[1])) > kMaxPositionM) {
         std::ostringstream os;
         os << "expected 2 numbers in [" << -kMaxPositionM << ", " << kMaxPositionM << "] (m), got [" << v[0] << ", "
            << v[1] << "]";
-        r.error("center", os.str());
+        x.error("center", os.str());
       } else if (v.size() == 2) {
         t.center_xy_m = {v[0], v[1]};
       }
-    } else {
-      r.accept("center");
-    }
-    t.friction = r.number("friction", t.friction, kNonNegative);
-    t.contact = optional_contact(r);
-    t.texture = read_texture(r.child("texture"), r.child_path("texture"));
+    });
+    t.visit(fields);
     r.finish();
   }
 
   void read_obstacles(YamlReader& r, std::vector<ObstacleSpec>& out) {
-    NameSet names("obstacle name");
-    for_each_item(r, "obstacles", [&](const YAML::Node& item, const std::string& path) {
-      ObstacleSpec o;
-      o.loc = loc_of(item, file_);
-      o.path = path;
-      YamlReader x(item, path, file_, d_);
-      if (!x.valid()) return;
-      o.name = x.required_name("name");
-      if (require(x, "shape", "{type: box, size: [x, y, z]} or a sphere, cylinder or capsule"))
-        o.shape = read_shape(x.child("shape"), x.child_path("shape"));
-      o.pose = read_pose(x.child("pose"), x.child_path("pose"));
-      o.friction = x.number("friction", o.friction, kNonNegative);
-      o.contact = optional_contact(x);
-      std::optional<double> last_t;
-      for_each_item(x, "waypoints", [&](const YAML::Node& wp_node, const std::string& wp_path) {
-        YamlReader w(wp_node, wp_path, file_, d_);
-        if (!w.valid()) return;
-        WaypointSpec wp;
-        const bool has_t = w.has("t");
-        wp.t_s = w.required_number("t", time_range());
-        require(w, "position", "[x, y, z] in m");
-        wp.position_m = bounded_vec3(w, "position", wp.position_m, kMaxPositionM, "m");
-        w.finish();
-        if (has_t && last_t && !(wp.t_s > *last_t)) {
-          std::ostringstream os;
-          os << "waypoint times must increase strictly, got " << wp.t_s << " after " << *last_t;
-          w.error("t", os.str());
-        }
-        if (has_t) last_t = wp.t_s;
-        o.waypoints.push_back(wp);
-      });
-      x.finish();
-      if (o.name.empty()) return;
-      if (names.add(o.name, o.loc, path, d_)) out.push_back(std::move(o));
+    auto prepare = [&](FieldReader& fields, ObstacleSpec& o) {
+      on_shape(fields, o.shape);
+      fields.on_section("waypoints", [this, out = &o.waypoints](YamlReader& x) { read_waypoints(x, *out); });
+    };
+    read_named_items(r, "obstacles", "obstacle name", out, prepare, [](YamlReader&, ObstacleSpec&) { return true; });
+  }
+
+  // a kinematic obstacle's waypoints, at strictly increasing times
+  void read_waypoints(YamlReader& r, std::vector<WaypointSpec>& out) {
+    std::optional<double> last_t;
+    for_each_item(r, "waypoints", [&](const YAML::Node& node, const std::string& path) {
+      YamlReader w(node, path, file_, d_);
+      if (!w.valid()) return;
+      WaypointSpec wp;
+      FieldReader fields(w);
+      wp.visit(fields);
+      w.finish();
+      const bool has_t = w.has("t");
+      if (has_t && last_t && !(wp.t_s > *last_t)) {
+        std::ostringstream os;
+        os << "waypoint times must increase strictly, got " << wp.t_s << " after " << *last_t;
+        w.error("t", os.str());
+      }
+      if (has_t) last_t = wp.t_s;
+      out.push_back(wp);
     });
   }
 
@@ -338,40 +296,29 @@ class SceneReader {
   }
 
   void read_disturbances(YamlReader& r, SceneSpec& s) {
-    NameSet names("disturbance name");
-    for_each_item(r, "disturbances", [&](const YAML::Node& item, const std::string& path) {
-      DisturbanceSpec ds;
-      ds.loc = loc_of(item, file_);
-      ds.path = path;
-      YamlReader x(item, path, file_, d_);
-      if (!x.valid()) return;
-      ds.name = x.required_name("name");
-      require(x, "type", "impulse, pull or force_profile");
-      const std::string type = x.choice("type", {"impulse", "pull", "force_profile"}, "");
-      ds.object = x.string("object", ds.object);
-      if (!object_exists(s, ds.object)) {
-        std::vector<std::string> known;
-        for (const auto& o : s.objects) known.push_back(o.name);
-        std::string msg = "unknown object `" + ds.object + "`";
-        msg += known.empty() ? std::string("; the scene has no objects") : did_you_mean(ds.object, known);
-        x.error("object", msg);
-      }
-      ds.t_s = x.required_number("t", time_range());
-      ds.point_m = bounded_vec3(x, "point", ds.point_m, kMaxPositionM, "m");
-      if (type == "impulse") {
-        ds.type = DisturbanceSpec::Type::kImpulse;
-        require(x, "impulse", "[x, y, z] in N s");
-        ds.impulse_n_s = x.vec3("impulse", ds.impulse_n_s);
-      } else if (!type.empty()) {
-        ds.type = type == "pull" ? DisturbanceSpec::Type::kPull : DisturbanceSpec::Type::kForceProfile;
-        ds.duration_s = x.required_number("duration", duration_range());
-        require(x, "force", "[x, y, z] in N");
-        ds.force_n = x.vec3("force", ds.force_n);
-      }
-      if (!type.empty()) x.finish();
-      if (ds.name.empty()) return;
-      if (names.add(ds.name, ds.loc, path, d_)) s.disturbances.push_back(std::move(ds));
-    });
+    std::string type;  // of the item being read
+    auto prepare = [&](FieldReader& fields, DisturbanceSpec& ds) {
+      fields.on_section("type", [&type, f = &fields, d = &ds](YamlReader& x) {
+        require(x, "type", "impulse, pull or force_profile");
+        type = x.choice("type", {"impulse", "pull", "force_profile"}, "");
+        // the keys of the other types are unknown keys of this one
+        if (type == "impulse") {
+          d->type = DisturbanceSpec::Type::kImpulse;
+        } else if (!type.empty()) {
+          d->type = type == "pull" ? DisturbanceSpec::Type::kPull : DisturbanceSpec::Type::kForceProfile;
+        }
+        if (type != "impulse") f->leave("impulse");
+        if (type == "impulse" || type.empty()) {
+          f->leave("duration");
+          f->leave("force");
+        }
+      });
+    };
+    auto after = [&](YamlReader& x, DisturbanceSpec& ds) {
+      check_object(x, "object", s, ds.object);
+      return !type.empty();  // without a type, which keys belong is unknown
+    };
+    read_named_items(r, "disturbances", "disturbance name", s.disturbances, prepare, after);
   }
 
   void read_physics(const YAML::Node& node, PhysicsSpec& p) {
@@ -382,31 +329,18 @@ class SceneReader {
     r.finish();
   }
 
-  void read_metrics(const YAML::Node& node, SceneSpec& s) {
-    if (!node.IsDefined()) return;
-    YamlReader r(node, "metrics", file_, d_);
-    if (!r.valid()) return;
-    if (r.has("transition")) {
-      MetricsSpec::Transition& t = s.metrics.transition;
-      YamlReader x(r.child("transition"), "metrics.transition", file_, d_);
-      if (x.valid()) {
-        t.present = true;
-        t.loc = x.loc();
-        t.phase = x.required_string("phase");
-        t.object = x.string("object", t.object);
-        t.force_n = x.number("force_n", t.force_n, kPositive);
-        t.band = x.number("band", t.band, Range::between(0.0, 1.0));
-        x.finish();
-        if (!object_exists(s, t.object)) {
-          std::vector<std::string> known;
-          for (const auto& o : s.objects) known.push_back(o.name);
-          std::string msg = "unknown object `" + t.object + "`";
-          msg += known.empty() ? std::string("; the scene has no objects") : did_you_mean(t.object, known);
-          x.error("object", msg);
-        }
-      }
-    }
-    r.finish();
+  // `metrics.transition`, when given
+  void read_transition(YamlReader& r, SceneSpec& s) {
+    if (!r.has("transition")) return r.accept("transition");
+    MetricsSpec::Transition& t = s.metrics.transition;
+    YamlReader x(r.child("transition"), r.child_path("transition"), file_, d_);
+    if (!x.valid()) return;
+    t.present = true;
+    t.loc = x.loc();
+    FieldReader fields(x);
+    t.visit(fields);
+    x.finish();
+    check_object(x, "object", s, t.object);
   }
 
   // --- checks across sections ---

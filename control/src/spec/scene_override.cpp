@@ -74,18 +74,53 @@ const FieldPaths& declared() {
   return paths;
 }
 
+// whether the first segments of `path` are the declared `pattern` (whose `*` stands for
+// any one segment, a list item)
+bool starts_with(const std::vector<std::string>& path, const std::vector<std::string>& pattern) {
+  if (path.size() < pattern.size()) return false;
+  for (std::size_t i = 0; i < pattern.size(); ++i)
+    if (pattern[i] != FieldPaths::kItem && pattern[i] != path[i]) return false;
+  return true;
+}
+
+// `pattern` with its `*` segments spelt as `path` spells them there
+std::string spelt_as(const std::string& pattern, const std::vector<std::string>& path) {
+  const std::vector<std::string> p = split_path(pattern);
+  std::string out;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    out = join_path(out, p[i] == FieldPaths::kItem && i < path.size() ? path[i] : p[i]);
+  return out;
+}
+
 enum class Declared { kField, kOpen, kUnknown };
 
-// kField: a declared field; kOpen: a section or what lies in one, or a map of declared
-// fields (the reader checks what it holds); kUnknown: no key of the scene format
-Declared declared_as(const std::string& path) {
+// kField: a declared field (`pattern` is its declaration, split); kOpen: a section or what
+// lies in one, or a map or list of declared fields (the reader checks what it holds);
+// kUnknown: no key of the scene format
+Declared declared_as(const std::string& path, std::vector<std::string>& pattern) {
   const FieldPaths& d = declared();
-  if (std::find(d.fields.begin(), d.fields.end(), path) != d.fields.end()) return Declared::kField;
+  const std::vector<std::string> segments = split_path(path);
+  for (const auto& f : d.fields) {
+    std::vector<std::string> p = split_path(f);
+    if (p.size() == segments.size() && starts_with(segments, p)) {
+      pattern = std::move(p);
+      return Declared::kField;
+    }
+  }
   for (const auto& s : d.sections)
-    if (under(path, s)) return Declared::kOpen;
+    if (starts_with(segments, split_path(s))) return Declared::kOpen;
   for (const auto& f : d.fields)
-    if (under(f, path)) return Declared::kOpen;
+    if (starts_with(split_path(f), segments)) return Declared::kOpen;
   return Declared::kUnknown;
+}
+
+// the declared paths, spelt for `path` (its list items by its own segments)
+std::vector<std::string> declared_near(const std::string& path) {
+  const std::vector<std::string> segments = split_path(path);
+  std::vector<std::string> out;
+  for (const auto* list : {&declared().fields, &declared().sections})
+    for (const auto& p : *list) out.push_back(spelt_as(p, segments));
+  return out;
 }
 
 // the item of `list` addressed by `segment`: its name (or feature), else its index
@@ -134,10 +169,10 @@ bool apply_one(YAML::Node& root, const Override& o, const std::string& origin, D
 
   // a key the file leaves out may be added when the scene format declares it
   // (SceneSpec::visit), or when it lies in a section the declaration leaves to the reader
-  const Declared kind = declared_as(o.path);
+  std::vector<std::string> pattern;  // of a declared field
+  const Declared kind = declared_as(o.path, pattern);
   auto undeclared = [&] {
-    std::vector<std::string> known = declared().fields;
-    known.insert(known.end(), declared().sections.begin(), declared().sections.end());
+    const std::vector<std::string> known = declared_near(o.path);
     const std::string hint = did_you_mean(o.path, known);
     diags.error(loc, o.path,
                 "unknown path: `" + o.path + "` is not an element of the scene format" +
@@ -159,8 +194,8 @@ bool apply_one(YAML::Node& root, const Override& o, const std::string& origin, D
       const YAML::Node child = cparent[seg];
       canonical = join_path(canonical, seg);
       if (!child.IsDefined() && kind == Declared::kUnknown) return undeclared();
-      if (!child.IsDefined() && !last && kind == Declared::kField) {
-        // a declared field in a map the file leaves out: the map is made
+      if (!child.IsDefined() && !last && kind == Declared::kField && pattern[k + 1] != FieldPaths::kItem) {
+        // a declared field in a map the file leaves out: the map is made (not a list)
         parent[seg] = YAML::Node(YAML::NodeType::Map);
         parent.reset(parent[seg]);
         in_item = false;

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "dexphase/control/core/registry.hpp"
 #include "spec/scene_reading.hpp"
 
 namespace dexphase::control::scene {
@@ -151,6 +152,21 @@ EventSpec read_event(const YAML::Node& node, const std::string& path, const std:
   return ev;
 }
 
+// --- plugins of their own ---
+
+// A named element that is itself a plugin (a feature, a constraint): its `name`, and its
+// whole map as the plugin of type `type` (`what` says which types). False when the
+// element is not a map.
+template <class T>
+bool read_named_plugin(YamlReader& r, const char* what, T& out) {
+  if (!r.valid()) return false;
+  out.name = r.required_name("name");
+  if (require(r, "type", what)) out.impl = read_plugin_node(r.node(), r.path(), r.file(), r.diags());
+  out.impl.loc = out.loc;
+  out.impl.path = out.path;
+  return true;
+}
+
 // --- features ---
 
 // `name` and `type` are the feature's; every other key is a param of its type
@@ -159,11 +175,7 @@ FeatureSpec read_feature(const YAML::Node& node, const std::string& path, const 
   f.loc = loc_of(node, file);
   f.path = path;
   YamlReader r(node, path, file, d);
-  if (!r.valid()) return f;
-  f.name = r.required_name("name");
-  if (require(r, "type", "a feature type")) f.impl = read_plugin_node(node, path, file, d);
-  f.impl.loc = f.loc;
-  f.impl.path = path;
+  read_named_plugin(r, "a feature type", f);
   return f;
 }
 
@@ -250,16 +262,14 @@ ConstraintSpec read_constraint(const YAML::Node& node, const std::string& path, 
   c.loc = loc_of(node, file);
   c.path = path;
   YamlReader r(node, path, file, d);
-  if (!r.valid()) return c;
-  c.name = r.required_name("name");
-  if (require(r, "type", "a constraint type")) c.impl = read_plugin_node(node, path, file, d);
-  c.impl.loc = c.loc;
-  c.impl.path = path;
+  if (!read_named_plugin(r, "a constraint type", c)) return c;
   c.soft = r.optional_number("soft");
   c.hard = r.optional_number("hard");
   c.upper = !r.boolean("below", false);
   c.event = r.string("event", c.name);
-  c.reaction = r.choice("reaction", {"none", "hold", "back_off"}, c.reaction);
+  // its choices and default are the registry's (declared once, with the other common params)
+  const ParamDecl& reaction = *Registry::constraint_common().param("reaction");
+  c.reaction = r.choice("reaction", reaction.choices, reaction.def);
   // the remaining keys are params of the constraint's type (checked by the registry)
   return c;
 }

@@ -5,6 +5,9 @@
 //     a.group("encoder", [&](auto& g) { g("noise", encoder_noise_rad, "rad", Range::at_least(0.0)); });
 //     a.nested("base", base);                                   // a member that declares its own keys
 //     a.section("fingers");                                     // a key read by the loader's own code
+//     a.required("t", t_s, "s", time_range());                  // a field the map must hold
+//     a.optional("contact", contact);                           // a std::optional nested struct
+//     a.list("objects", objects);                               // a list of maps, each declaring its keys
 //   }
 //
 // and every user of the keys walks that declaration with an archive: FieldReader reads a
@@ -17,6 +20,8 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -48,6 +53,15 @@ class FieldReader {
   void operator()(const std::string& key, Eigen::Vector3d& field, const char* unit, Range range = {});
   void operator()(const std::string& key, std::uint64_t& field, const char* unit);
 
+  // A field the map must hold (an error names it when it is absent).
+  void required(const std::string& key, double& field, const char* unit, Range range = {});
+  void required(const std::string& key, std::string& field, const char* unit);
+  void required(const std::string& key, Eigen::Vector3d& field, const char* unit, Range range = {});
+
+  // A declared key this map may not hold (e.g. for its type): it is left unread, so that
+  // the map's finish() reports it as unknown. Called by a handler of an earlier key.
+  void leave(const std::string& key) { left_.insert(key); }
+
   // A group or a nested struct whose key has a section handler is read by the handler.
   template <class F>
   void group(const std::string& key, F&& declare) {
@@ -63,20 +77,43 @@ class FieldReader {
     group(key, [&](FieldReader& g) { member.visit(g); });
   }
 
+  // Present when the map holds the key (then read as nested), else left empty.
+  template <class T>
+  void optional(const std::string& key, std::optional<T>& member) {
+    if (handled(key)) return;
+    if (!r_.has(key)) {
+      r_.accept(key);
+      member.reset();
+      return;
+    }
+    member.emplace();
+    nested(key, *member);
+  }
+
+  // A list of maps: its items (names, checks across items) are the loader's to read, so
+  // the key needs a section handler; without one it is accepted as read.
+  template <class T>
+  void list(const std::string& key, std::vector<T>&) {
+    section(key);
+  }
+
   void section(const std::string& key);
 
  private:
   using Handlers = std::map<std::string, std::function<void(YamlReader&)>>;
   FieldReader(YamlReader& reader, const Handlers& sections) : r_(reader), sections_(sections) {}
-  // runs the handler of `key` when there is one
+  // runs the handler of `key` when there is one (true, running none, for a key left unread)
   bool handled(const std::string& key);
+  bool left(const std::string& key) const { return left_.count(key) > 0; }
 
   YamlReader& r_;
   Handlers sections_;
+  std::set<std::string> left_;
 };
 
 // Every element path a declaration names, under `prefix`: its fields (`fields`) and its
-// sections (`sections`, whose contents the declaration does not describe).
+// sections (`sections`, whose contents the declaration does not describe). The items of a
+// declared list stand as `*`: `objects.*.mass`.
 class FieldPaths {
  public:
   explicit FieldPaths(std::string prefix = {}) : prefix_(std::move(prefix)) {}
@@ -99,7 +136,25 @@ class FieldPaths {
   void nested(const std::string& key, T& member) {
     group(key, [&](FieldPaths& g) { member.visit(g); });
   }
+  template <class T, class... Rest>
+  void required(const std::string& key, T&, const char*, Rest&&...) {
+    fields.push_back(join(key));
+  }
+  template <class T>
+  void optional(const std::string& key, std::optional<T>&) {
+    T member;
+    nested(key, member);
+  }
+  // the items of a list are named `*` (by name or index in a `--set` path)
+  template <class T>
+  void list(const std::string& key, std::vector<T>&) {
+    T item;
+    nested(key + "." + kItem, item);
+  }
   void section(const std::string& key) { sections.push_back(join(key)); }
+
+  // the path segment that stands for any item of a declared list
+  static constexpr const char* kItem = "*";
 
  private:
   std::string join(const std::string& key) const { return prefix_.empty() ? key : prefix_ + "." + key; }

@@ -41,6 +41,12 @@ struct PoseSpec {
 struct ContactSpec {
   double stiffness_n_per_m = 0.0;
   double damping_n_s_per_m = 0.0;
+
+  template <class A>
+  void visit(A& a) {
+    a.required("stiffness", stiffness_n_per_m, "N/m", Range::positive_only());
+    a("damping", damping_n_s_per_m, "N s/m", Range::at_least(0.0));
+  }
 };
 
 // Surface texture that makes sliding contact vibrate (skin accelerometer model).
@@ -74,11 +80,31 @@ struct ObjectSpec {
   TextureSpec texture;
   SourceLoc loc;
   std::string path;
+
+  template <class A>
+  void visit(A& a) {
+    a.section("name");   // required; unique among the objects
+    a.section("shape");  // required; its keys depend on its type
+    a("mass", mass_kg, "kg", Range::positive_only());
+    a.nested("pose", pose);
+    a("friction", friction, "", Range::at_least(0.0));
+    a("spinning_friction", spinning_friction_m, "m", Range::at_least(0.0));
+    a("rolling_friction", rolling_friction_m, "m", Range::at_least(0.0));
+    a("restitution", restitution, "", Range::between(0.0, 1.0));
+    a.optional("contact", contact);
+    a.nested("texture", texture);
+  }
 };
 
 struct WaypointSpec {
   double t_s = 0.0;
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+
+  template <class A>
+  void visit(A& a) {
+    a.required("t", t_s, "s", time_range());  // strictly after the waypoint before
+    a.required("position", position_m, "m", Range::between(-kMaxPositionM, kMaxPositionM));
+  }
 };
 
 struct ObstacleSpec {
@@ -90,6 +116,16 @@ struct ObstacleSpec {
   std::vector<WaypointSpec> waypoints;  // kinematic obstacle when non-empty (piecewise linear in time)
   SourceLoc loc;
   std::string path;
+
+  template <class A>
+  void visit(A& a) {
+    a.section("name");   // required; unique among the obstacles
+    a.section("shape");  // required; its keys depend on its type
+    a.nested("pose", pose);
+    a("friction", friction, "", Range::at_least(0.0));
+    a.optional("contact", contact);
+    a.list("waypoints", waypoints);
+  }
 };
 
 struct TableSpec {
@@ -100,6 +136,16 @@ struct TableSpec {
   double friction = 0.6;
   std::optional<ContactSpec> contact;
   TextureSpec texture;
+
+  template <class A>
+  void visit(A& a) {
+    a("height", height_m, "m", Range::between(-kMaxPositionM, kMaxPositionM));
+    a.section("size");    // 3 side lengths
+    a.section("center");  // [x, y]
+    a("friction", friction, "", Range::at_least(0.0));
+    a.optional("contact", contact);
+    a.nested("texture", texture);
+  }
 };
 
 struct HandSpec {
@@ -122,7 +168,7 @@ struct HandSpec {
     a.group("fingertip", [&](auto& g) {
       g("friction", fingertip_friction, "", Range::at_least(0.0));
       g("spinning_friction", fingertip_spinning_friction_m, "m", Range::at_least(0.0));
-      g.section("contact");
+      g.optional("contact", fingertip_contact);
     });
   }
 };
@@ -180,6 +226,19 @@ struct DisturbanceSpec {
   Eigen::Vector3d point_m = Eigen::Vector3d::Zero();      // application point, object frame
   SourceLoc loc;
   std::string path;
+
+  // the keys a type does not use are left unread (FieldReader::leave) by the reader
+  template <class A>
+  void visit(A& a) {
+    a.section("name");  // required; unique among the disturbances
+    a.section("type");  // required: impulse, pull or force_profile
+    a("object", object, "object name");
+    a.required("t", t_s, "s", time_range());
+    a("point", point_m, "m", Range::between(-kMaxPositionM, kMaxPositionM));
+    a.required("impulse", impulse_n_s, "N s");                   // impulse
+    a.required("duration", duration_s, "s", duration_range());  // pull and force profile
+    a.required("force", force_n, "N");                          // pull and force profile
+  }
 };
 
 struct PhysicsSpec {
@@ -212,7 +271,20 @@ struct MetricsSpec {
     double force_n = 2.0;        // the object/world force the startup ramps to (N)
     double band = 0.05;          // settled: within band x force_n from then on
     SourceLoc loc;
+
+    template <class A>
+    void visit(A& a) {
+      a.required("phase", phase, "phase name");
+      a("object", object, "object name");
+      a("force_n", force_n, "N", Range::positive_only());
+      a("band", band, "a fraction of force_n", Range::between(0.0, 1.0));
+    }
   } transition;
+
+  template <class A>
+  void visit(A& a) {
+    a.nested("transition", transition);  // read when given
+  }
 };
 
 struct SceneSpec {
@@ -235,13 +307,13 @@ struct SceneSpec {
     a.section("name");  // a declared name, checked against kNameRule
     a("duration_s", duration_s, "s", duration_range());
     a.nested("hand", hand);
-    a.section("objects");
-    a.section("table");
-    a.section("obstacles");
+    a.list("objects", objects);
+    a.nested("table", table);  // read when given
+    a.list("obstacles", obstacles);
     a.nested("sensors", sensors);
-    a.section("disturbances");
+    a.list("disturbances", disturbances);
     a.nested("physics", physics);
-    a.section("metrics");
+    a.nested("metrics", metrics);
     a.nested("task", task);
   }
 };
