@@ -553,7 +553,7 @@ int session(int domain, double seconds, bool baseline_first) {
   layout.fingers = static_cast<int>(scene.hand->fingers().size());
   layout.skin_samples_per_tick = static_cast<int>(std::lround(scene.spec.sensors.skin_accel_rate_hz / rate));
   control::ExecutiveOptions eo;
-  eo.gravity_B = scene.spec.hand.base.isometry().linear().transpose() * scene.spec.physics.gravity_m_per_s2;
+  eo.gravity_B = scene.spec.hand.base.isometry().linear().transpose() * scene.spec.physics.gravity;
   control::Executive exec(scene.spec.task, *scene.hand, layout, control::Registry::builtin(), eo);
   hil::ControllerResult r;
   ThreadUsage u0, u1;

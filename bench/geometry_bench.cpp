@@ -39,10 +39,10 @@ std::vector<ObstacleSpec> random_obstacles(int n, unsigned seed) {
   while (static_cast<int>(out.size()) < n) {
     ObstacleSpec o;
     o.name = "o" + std::to_string(out.size());
-    o.pose.position_m = Eigen::Vector3d(u(rng), u(rng), u(rng) - 0.1);
+    o.pose.position = Eigen::Vector3d(u(rng), u(rng), u(rng) - 0.1);
     // keep out of the fingers' reach (a ball of 0.13 m around the palm centre)
-    if ((o.pose.position_m - Eigen::Vector3d(0, 0, -0.06)).norm() < 0.13 + 0.03) continue;
-    o.pose.rpy_rad = Eigen::Vector3d(angle(rng), angle(rng), angle(rng));
+    if ((o.pose.position - Eigen::Vector3d(0, 0, -0.06)).norm() < 0.13 + 0.03) continue;
+    o.pose.rpy = Eigen::Vector3d(angle(rng), angle(rng), angle(rng));
     switch (out.size() % 3) {
       case 0:
         o.shape.type = Shape::Type::kBox;

@@ -57,7 +57,7 @@ RunResult run_task(const std::vector<Override>& overrides = {}, std::uint64_t se
   if (!scene.ok()) return r;
   if (seed != 0) scene.spec.physics.seed = seed;
   Simulation sim(scene);
-  const double z0 = scene.spec.objects[0].pose.position_m.z();
+  const double z0 = scene.spec.objects[0].pose.position.z();
   std::vector<double> t, force, speed;
   const std::size_t ticks = static_cast<std::size_t>(sim.duration_s() * scene.spec.task.control_rate_hz) + 2;
   t.reserve(ticks);

@@ -519,8 +519,8 @@ TEST(CanSession, ClassicAtTheBudgetRateCompletesTheTask) {
   const BusLayout bus = BusLayout::of(*full.hand, layout, BusKind::kClassic, true);
   std::vector<double> rates;
   for (int div = 1; div <= 40; ++div)
-    if (full.spec.physics.physics_rate_hz / div <= full.spec.task.control_rate_hz)
-      rates.push_back(full.spec.physics.physics_rate_hz / div);
+    if (full.spec.physics.rate_hz / div <= full.spec.task.control_rate_hz)
+      rates.push_back(full.spec.physics.rate_hz / div);
   const double rate = pick_rate(bus, o.timing, o.ceiling, rates);
   ASSERT_GT(rate, 0.0);
   std::printf("classic CAN: %s; running at %g Hz\n", bus_load(bus, o.timing, 1000.0).describe(bus, o.timing).c_str(), rate);

@@ -85,7 +85,7 @@ Counts compare(const std::string& hand_file, const std::string& base, const std:
       link_rounding[l] = std::max(link_rounding[l], bullet_rounding_m(sh.type, sh.size));
   for (const control::ObstacleSpec& o : s.spec.obstacles)
     obstacle_rounding.push_back(bullet_rounding_m(o.shape.type, o.shape.size_m));
-  if (s.spec.table.present) obstacle_rounding.push_back(bullet_rounding_m(control::Shape::Type::kBox, s.spec.table.size_m));
+  if (s.spec.table.present) obstacle_rounding.push_back(bullet_rounding_m(control::Shape::Type::kBox, s.spec.table.size));
 
   for (int trial = 0; trial < trials; ++trial) {
     Eigen::VectorXd q(hand.dof());

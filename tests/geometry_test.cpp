@@ -45,8 +45,8 @@ ObstacleSpec box_obstacle(const std::string& name, const Eigen::Vector3d& size, 
   o.name = name;
   o.shape.type = Shape::Type::kBox;
   o.shape.size_m = size;
-  o.pose.position_m = at;
-  o.pose.rpy_rad = rpy;
+  o.pose.position = at;
+  o.pose.rpy = rpy;
   return o;
 }
 
@@ -233,9 +233,9 @@ TEST(Geometry, TheTableIsAnObstacleNamedTableUnderItsTopFace) {
   const HandModel hand = probe_hand(R"(<sphere radius="0.01"/>)");
   TableSpec table;
   table.present = true;
-  table.height_m = 0.02;
-  table.size_m = {0.6, 0.6, 0.05};
-  table.center_xy_m = {0.1, -0.1};
+  table.height = 0.02;
+  table.size = {0.6, 0.6, 0.05};
+  table.center = {0.1, -0.1};
   Geometry g(hand, {box_obstacle("post", {0.02, 0.02, 0.2}, {0.05, 0, 0.1})}, table);
   ASSERT_EQ(g.obstacle_count(), 2);
   EXPECT_EQ(g.obstacle_names()[1], "table");
@@ -282,10 +282,10 @@ ObstacleSpec moving_block() {
   // a 20 mm cube from x = 0.10 at t = 0.5 s to x = 0.04 at t = 1.5 s, then held
   ObstacleSpec o = box_obstacle("block", {0.02, 0.02, 0.02}, {0.3, 0.0, 0.0}, {0, 0, 0});
   WaypointSpec a, b;
-  a.t_s = 0.5;
-  a.position_m = {0.10, 0.0, 0.0};
-  b.t_s = 1.5;
-  b.position_m = {0.04, 0.0, 0.0};
+  a.t = 0.5;
+  a.position = {0.10, 0.0, 0.0};
+  b.t = 1.5;
+  b.position = {0.04, 0.0, 0.0};
   o.waypoints = {a, b};
   return o;
 }
@@ -389,10 +389,10 @@ ObstacleSpec rising_block(const HandModel& hand, const Eigen::Isometry3d& X_WB) 
   const double r = 0.008, half = 0.01;
   ObstacleSpec o = box_obstacle("block", {0.02, 0.02, 0.02}, Eigen::Vector3d::Zero());
   WaypointSpec a, b;
-  a.t_s = 0.0;
-  a.position_m = tip_W - Eigen::Vector3d(0, 0, r + half + 0.03);
-  b.t_s = 1.0;
-  b.position_m = tip_W - Eigen::Vector3d(0, 0, r + half);
+  a.t = 0.0;
+  a.position = tip_W - Eigen::Vector3d(0, 0, r + half + 0.03);
+  b.t = 1.0;
+  b.position = tip_W - Eigen::Vector3d(0, 0, r + half);
   o.waypoints = {a, b};
   return o;
 }

@@ -95,7 +95,7 @@ TEST(HilDdsAlloc, ControllerLoopAllocatesNothing) {
   // the controller
   const control::SensorLayout layout = sim_hand.layout();
   control::ExecutiveOptions eo;
-  eo.gravity_B = world.X_WB().linear().transpose() * scene.spec.physics.gravity_m_per_s2;
+  eo.gravity_B = world.X_WB().linear().transpose() * scene.spec.physics.gravity;
   control::Executive exec(scene.spec.task, *scene.hand, layout, control::Registry::builtin(), eo);
   bridge::dds::DdsHand hand(dds, layout);
   hand.set_task(&exec.task());

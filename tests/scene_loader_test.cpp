@@ -85,7 +85,7 @@ TEST(SceneLoader, MinimalExampleLoadsEveryField) {
   EXPECT_EQ(sc.name, "two_finger_grasp");
   EXPECT_EQ(sc.duration_s, 8.0);
   EXPECT_EQ(sc.hand.urdf, kScenes + "/hands/two_finger.urdf");
-  EXPECT_EQ(sc.hand.base.position_m, Eigen::Vector3d(0, 0, 0.14));
+  EXPECT_EQ(sc.hand.base.position, Eigen::Vector3d(0, 0, 0.14));
   ASSERT_EQ(sc.hand.initial_q.size(), 4u);
   EXPECT_EQ(sc.hand.initial_q[0], (std::pair<std::string, double>("left_j1", -0.1)));
   EXPECT_EQ(sc.hand.initial_q[3], (std::pair<std::string, double>("right_j2", 0.1)));
@@ -94,10 +94,10 @@ TEST(SceneLoader, MinimalExampleLoadsEveryField) {
   EXPECT_EQ(sc.objects[0].path, "objects.object");
   EXPECT_EQ(sc.objects[0].shape.type, Shape::Type::kBox);
   EXPECT_EQ(sc.objects[0].shape.size_m, Eigen::Vector3d(0.04, 0.04, 0.04));
-  EXPECT_EQ(sc.objects[0].mass_kg, 0.075);
+  EXPECT_EQ(sc.objects[0].mass, 0.075);
   EXPECT_FALSE(sc.objects[0].contact.has_value());
   EXPECT_TRUE(sc.table.present);
-  EXPECT_EQ(sc.physics.physics_rate_hz, 4000.0);
+  EXPECT_EQ(sc.physics.rate_hz, 4000.0);
   EXPECT_EQ(sc.physics.seed, 1u);
 
   const TaskSpec& t = sc.task;
@@ -172,38 +172,38 @@ TEST(SceneLoader, FullExampleLoadsEveryField) {
 
   // hand
   const HandSpec& h = sc.hand;
-  EXPECT_EQ(h.base.position_m, Eigen::Vector3d(0.01, -0.02, 0.2));
-  EXPECT_EQ(h.base.rpy_rad, Eigen::Vector3d(0.1, 0.2, 0.3));
+  EXPECT_EQ(h.base.position, Eigen::Vector3d(0.01, -0.02, 0.2));
+  EXPECT_EQ(h.base.rpy, Eigen::Vector3d(0.1, 0.2, 0.3));
   ASSERT_EQ(h.fingers.size(), 2u);
   EXPECT_EQ(h.fingers[1].name, "right");
   EXPECT_EQ(h.fingers[1].tip_link, "right_tip");
   ASSERT_EQ(h.initial_q.size(), 2u);
   EXPECT_EQ(h.initial_q[1], (std::pair<std::string, double>("right_j2", -0.25)));
   EXPECT_EQ(h.fingertip_friction, 1.2);
-  EXPECT_EQ(h.fingertip_spinning_friction_m, 0.004);
+  EXPECT_EQ(h.fingertip_spinning_friction, 0.004);
   ASSERT_TRUE(h.fingertip_contact.has_value());
-  EXPECT_EQ(h.fingertip_contact->stiffness_n_per_m, 3000.0);
-  EXPECT_EQ(h.fingertip_contact->damping_n_s_per_m, 1.5);
+  EXPECT_EQ(h.fingertip_contact->stiffness, 3000.0);
+  EXPECT_EQ(h.fingertip_contact->damping, 1.5);
 
   // objects, all four shapes
   ASSERT_EQ(sc.objects.size(), 4u);
   const ObjectSpec& o = sc.objects[0];
   EXPECT_EQ(o.shape.size_m, Eigen::Vector3d(0.04, 0.05, 0.06));
-  EXPECT_EQ(o.mass_kg, 0.075);
-  EXPECT_EQ(o.pose.position_m, Eigen::Vector3d(0, 0, 0.03));
-  EXPECT_EQ(o.pose.rpy_rad, Eigen::Vector3d(0, 0, 1.5));
+  EXPECT_EQ(o.mass, 0.075);
+  EXPECT_EQ(o.pose.position, Eigen::Vector3d(0, 0, 0.03));
+  EXPECT_EQ(o.pose.rpy, Eigen::Vector3d(0, 0, 1.5));
   EXPECT_EQ(o.friction, 0.7);
-  EXPECT_EQ(o.spinning_friction_m, 0.001);
-  EXPECT_EQ(o.rolling_friction_m, 0.0005);
+  EXPECT_EQ(o.spinning_friction, 0.001);
+  EXPECT_EQ(o.rolling_friction, 0.0005);
   EXPECT_EQ(o.restitution, 0.1);
   ASSERT_TRUE(o.contact.has_value());
-  EXPECT_EQ(o.contact->stiffness_n_per_m, 2500.0);
-  EXPECT_EQ(o.contact->damping_n_s_per_m, 2.0);
-  EXPECT_EQ(o.texture.wavelength_m, 0.001);
-  EXPECT_EQ(o.texture.amplitude_m_per_s2, 4.0);
+  EXPECT_EQ(o.contact->stiffness, 2500.0);
+  EXPECT_EQ(o.contact->damping, 2.0);
+  EXPECT_EQ(o.texture.wavelength, 0.001);
+  EXPECT_EQ(o.texture.amplitude, 4.0);
   EXPECT_EQ(sc.objects[1].shape.type, Shape::Type::kSphere);
   EXPECT_EQ(sc.objects[1].shape.size_m, Eigen::Vector3d(0.02, 0, 0));
-  EXPECT_EQ(sc.objects[1].mass_kg, 0.1);  // default
+  EXPECT_EQ(sc.objects[1].mass, 0.1);  // default
   EXPECT_EQ(sc.objects[2].shape.type, Shape::Type::kCylinder);
   EXPECT_EQ(sc.objects[2].shape.size_m, Eigen::Vector3d(0.03, 0.1, 0));
   EXPECT_EQ(sc.objects[3].shape.type, Shape::Type::kCapsule);
@@ -211,62 +211,62 @@ TEST(SceneLoader, FullExampleLoadsEveryField) {
 
   // table
   EXPECT_TRUE(sc.table.present);
-  EXPECT_EQ(sc.table.height_m, 0.01);
-  EXPECT_EQ(sc.table.size_m, Eigen::Vector3d(0.8, 0.7, 0.04));
-  EXPECT_EQ(sc.table.center_xy_m, Eigen::Vector2d(0.1, -0.1));
+  EXPECT_EQ(sc.table.height, 0.01);
+  EXPECT_EQ(sc.table.size, Eigen::Vector3d(0.8, 0.7, 0.04));
+  EXPECT_EQ(sc.table.center, Eigen::Vector2d(0.1, -0.1));
   EXPECT_EQ(sc.table.friction, 0.55);
   ASSERT_TRUE(sc.table.contact.has_value());
-  EXPECT_EQ(sc.table.contact->stiffness_n_per_m, 50000.0);
-  EXPECT_EQ(sc.table.texture.wavelength_m, 0.002);
-  EXPECT_EQ(sc.table.texture.amplitude_m_per_s2, 3.0);
+  EXPECT_EQ(sc.table.contact->stiffness, 50000.0);
+  EXPECT_EQ(sc.table.texture.wavelength, 0.002);
+  EXPECT_EQ(sc.table.texture.amplitude, 3.0);
 
   // obstacles
   ASSERT_EQ(sc.obstacles.size(), 2u);
   const ObstacleSpec& post = sc.obstacles[0];
   EXPECT_EQ(post.name, "post");
   EXPECT_EQ(post.shape.type, Shape::Type::kCylinder);
-  EXPECT_EQ(post.pose.position_m, Eigen::Vector3d(0.1, 0, 0.05));
+  EXPECT_EQ(post.pose.position, Eigen::Vector3d(0.1, 0, 0.05));
   EXPECT_EQ(post.friction, 0.4);
   ASSERT_TRUE(post.contact.has_value());
-  EXPECT_EQ(post.contact->damping_n_s_per_m, 5.0);
+  EXPECT_EQ(post.contact->damping, 5.0);
   ASSERT_EQ(post.waypoints.size(), 2u);
-  EXPECT_EQ(post.waypoints[1].t_s, 1.5);
-  EXPECT_EQ(post.waypoints[1].position_m, Eigen::Vector3d(0.15, 0, 0.05));
+  EXPECT_EQ(post.waypoints[1].t, 1.5);
+  EXPECT_EQ(post.waypoints[1].position, Eigen::Vector3d(0.15, 0, 0.05));
   EXPECT_TRUE(sc.obstacles[1].waypoints.empty());
   EXPECT_FALSE(sc.obstacles[1].contact.has_value());
 
   // sensors
   const SensorSpec& se = sc.sensors;
-  EXPECT_EQ(se.encoder_resolution_rad, 2e-5);
-  EXPECT_EQ(se.encoder_noise_rad, 1e-4);
-  EXPECT_EQ(se.joint_torque_noise_nm, 0.002);
+  EXPECT_EQ(se.encoder_resolution, 2e-5);
+  EXPECT_EQ(se.encoder_noise, 1e-4);
+  EXPECT_EQ(se.joint_torque_noise, 0.002);
   EXPECT_EQ(se.tip_force_bandwidth_hz, 150.0);
-  EXPECT_EQ(se.tip_force_noise_n, 0.01);
+  EXPECT_EQ(se.tip_force_noise, 0.01);
   EXPECT_EQ(se.skin_accel_rate_hz, 5000.0);
-  EXPECT_EQ(se.skin_accel_noise_m_per_s2, 0.05);
+  EXPECT_EQ(se.skin_accel_noise, 0.05);
   EXPECT_EQ(se.skin_accel_gain, 0.9);
   EXPECT_EQ(se.stress_rate_bandwidth_hz, 180.0);
-  EXPECT_EQ(se.stress_rate_noise_kpa_per_s, 0.5);
-  EXPECT_EQ(se.skin_contact_area_m2, 4e-5);
+  EXPECT_EQ(se.stress_rate_noise, 0.5);
+  EXPECT_EQ(se.stress_rate_contact_area, 4e-5);
 
   // disturbances
   ASSERT_EQ(sc.disturbances.size(), 3u);
   const DisturbanceSpec& knock = sc.disturbances[0];
   EXPECT_EQ(knock.type, DisturbanceSpec::Type::kImpulse);
   EXPECT_EQ(knock.object, "object");
-  EXPECT_EQ(knock.t_s, 2.0);
-  EXPECT_EQ(knock.impulse_n_s, Eigen::Vector3d(0.01, 0, 0));
-  EXPECT_EQ(knock.point_m, Eigen::Vector3d(0, 0, 0.01));
+  EXPECT_EQ(knock.t, 2.0);
+  EXPECT_EQ(knock.impulse, Eigen::Vector3d(0.01, 0, 0));
+  EXPECT_EQ(knock.point, Eigen::Vector3d(0, 0, 0.01));
   const DisturbanceSpec& strip = sc.disturbances[1];
   EXPECT_EQ(strip.type, DisturbanceSpec::Type::kPull);
-  EXPECT_EQ(strip.duration_s, 0.5);
-  EXPECT_EQ(strip.force_n, Eigen::Vector3d(0, 0, -5));
+  EXPECT_EQ(strip.duration, 0.5);
+  EXPECT_EQ(strip.force, Eigen::Vector3d(0, 0, -5));
   EXPECT_EQ(sc.disturbances[2].type, DisturbanceSpec::Type::kForceProfile);
   EXPECT_EQ(sc.disturbances[2].object, "ball");
 
   // physics
-  EXPECT_EQ(sc.physics.physics_rate_hz, 5000.0);
-  EXPECT_EQ(sc.physics.gravity_m_per_s2, Eigen::Vector3d(0, 0, -9.8));
+  EXPECT_EQ(sc.physics.rate_hz, 5000.0);
+  EXPECT_EQ(sc.physics.gravity, Eigen::Vector3d(0, 0, -9.8));
   EXPECT_EQ(sc.physics.solver_iterations, 80);
   EXPECT_EQ(sc.physics.seed, 42u);
 
@@ -332,13 +332,13 @@ TEST(SceneLoader, FullExampleLoadsEveryField) {
 
 TEST(SceneLoader, PoseIsometryFollowsUrdfRpy) {
   PoseSpec p;
-  p.position_m = {1, 2, 3};
-  p.rpy_rad = {0, 0, M_PI / 2};
+  p.position = {1, 2, 3};
+  p.rpy = {0, 0, M_PI / 2};
   const Eigen::Isometry3d X = p.isometry();
   EXPECT_TRUE(X.translation().isApprox(Eigen::Vector3d(1, 2, 3)));
   EXPECT_TRUE((X.linear() * Eigen::Vector3d::UnitX()).isApprox(Eigen::Vector3d::UnitY()));
   // roll first, then pitch, then yaw about the fixed axes: R = Rz * Ry * Rx
-  p.rpy_rad = {M_PI / 2, M_PI / 2, 0};
+  p.rpy = {M_PI / 2, M_PI / 2, 0};
   EXPECT_TRUE((p.isometry().linear() * Eigen::Vector3d::UnitY()).isApprox(Eigen::Vector3d::UnitX(), 1e-12));
 }
 
@@ -728,7 +728,7 @@ TEST(SceneOverride, ParseOverride) {
 TEST(SceneOverride, Scalars) {
   const auto s = load_example({"objects.object.mass=0.5", "duration_s=3", "physics.seed=7"});
   ASSERT_TRUE(s.ok()) << s.diagnostics.str();
-  EXPECT_EQ(s.spec.objects[0].mass_kg, 0.5);
+  EXPECT_EQ(s.spec.objects[0].mass, 0.5);
   EXPECT_EQ(s.spec.duration_s, 3.0);
   EXPECT_EQ(s.spec.physics.seed, 7u);
 }
@@ -758,10 +758,10 @@ TEST(SceneOverride, ListItemsByIndexAndMaps) {
                  parse_override("objects.1.mass=0.3")};
   const auto s = load_scene_file(kExamples + "/full_scene.yaml", o);
   ASSERT_TRUE(s.ok()) << s.diagnostics.str();
-  EXPECT_EQ(s.spec.obstacles[0].waypoints[1].t_s, 2.5);
-  EXPECT_EQ(s.spec.hand.base.position_m, Eigen::Vector3d(0, 0, 1));
-  EXPECT_EQ(s.spec.hand.base.rpy_rad, Eigen::Vector3d::Zero());
-  EXPECT_EQ(s.spec.objects[1].mass_kg, 0.3);
+  EXPECT_EQ(s.spec.obstacles[0].waypoints[1].t, 2.5);
+  EXPECT_EQ(s.spec.hand.base.position, Eigen::Vector3d(0, 0, 1));
+  EXPECT_EQ(s.spec.hand.base.rpy, Eigen::Vector3d::Zero());
+  EXPECT_EQ(s.spec.objects[1].mass, 0.3);
 }
 
 TEST(SceneOverride, AddsAKeyToAMap) {
@@ -773,7 +773,7 @@ TEST(SceneOverride, AddsAKeyToAMap) {
 
 TEST(SceneOverride, LaterOverridesWin) {
   const auto s = load_example({"objects.object.mass=0.5", "objects.object.mass=0.25"});
-  EXPECT_EQ(s.spec.objects[0].mass_kg, 0.25);
+  EXPECT_EQ(s.spec.objects[0].mass, 0.25);
 }
 
 TEST(SceneOverride, AddedUnknownKeyListsNearestPaths) {

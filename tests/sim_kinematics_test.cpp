@@ -31,8 +31,8 @@ std::vector<std::string> hand_files() {
 control::SceneSpec bare_scene(const std::string& urdf) {
   control::SceneSpec s;
   s.hand.urdf = urdf;
-  s.hand.base.position_m = Eigen::Vector3d(0.31, -0.17, 0.42);
-  s.hand.base.rpy_rad = Eigen::Vector3d(0.3, -0.2, 0.7);
+  s.hand.base.position = Eigen::Vector3d(0.31, -0.17, 0.42);
+  s.hand.base.rpy = Eigen::Vector3d(0.3, -0.2, 0.7);
   s.task.control_rate_hz = 1000;
   return s;
 }
@@ -121,7 +121,7 @@ TEST_P(HandKinematics, ForwardKinematicsAndJacobiansAgreeWithBullet) {
 TEST_P(HandKinematics, JointInertiaAgreesWithBulletsResponseToTorque) {
   const HandModel hand = HandModel::from_urdf_file(GetParam());
   control::SceneSpec spec = bare_scene(GetParam());
-  spec.physics.gravity_m_per_s2.setZero();
+  spec.physics.gravity.setZero();
   World world(spec, hand);
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-0.3, 0.3);

@@ -54,7 +54,7 @@ struct PushController {
     const control::HandModel& hand = world.hand();
     const Eigen::VectorXd& q = world.ground_truth().q;
     hand.forward_kinematics(q, X_BL);
-    hand.gravity_torques(X_BL, world.X_WB().linear().transpose() * world.scene().physics.gravity_m_per_s2, tau_g);
+    hand.gravity_torques(X_BL, world.X_WB().linear().transpose() * world.scene().physics.gravity, tau_g);
     cmd.tau_ff = tau_g;
     cmd.kp.setZero();
     cmd.kd.setConstant(0.02);
@@ -349,7 +349,7 @@ TEST(SimSensorModels, StressRateOfARampIsItsSlopeOverTheArea) {
 TEST(SimSensorModels, SkinSamplesSpreadOverThePeriod) {
   // 4 substeps and 8 skin samples per tick: two samples per substep, the second at its end
   control::SensorSpec spec;
-  spec.skin_accel_noise_m_per_s2 = 0.0;
+  spec.skin_accel_noise = 0.0;
   Sensors sensors(spec, 1, 1, 0.25e-3, 4, 8, 1);
   std::vector<TipInput> in(1);
   in[0].slip_speed_m_per_s = 0.1;

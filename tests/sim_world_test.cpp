@@ -38,7 +38,7 @@ control::HandCommand relaxed(const World& w) {
 TEST(SimWorld, PhysicsRateMustBeAWholeMultipleOfTheControlRate) {
   auto s = load_test_scene(scene_with(""));
   control::SceneSpec spec = s.spec;
-  spec.physics.physics_rate_hz = 2500;
+  spec.physics.rate_hz = 2500;
   try {
     World w(spec, *s.hand);
     FAIL() << "expected std::invalid_argument";
@@ -47,7 +47,7 @@ TEST(SimWorld, PhysicsRateMustBeAWholeMultipleOfTheControlRate) {
               "sim::World: physics.rate_hz (2500.000000 Hz) must be a whole multiple of task.control_rate_hz "
               "(1000.000000 Hz)");
   }
-  spec.physics.physics_rate_hz = 3000;
+  spec.physics.rate_hz = 3000;
   World w(spec, *s.hand);
   EXPECT_EQ(w.substeps_per_tick(), 3);
   EXPECT_DOUBLE_EQ(w.control_period_s(), 1e-3);

@@ -301,22 +301,22 @@ metrics: {transition: {phase: A, object: o}}
   SceneSpec want;
   want.objects.resize(1);
   want.objects[0].contact = ContactSpec{};
-  want.objects[0].contact->stiffness_n_per_m = 100;
+  want.objects[0].contact->stiffness = 100;
   want.table.contact = ContactSpec{};
-  want.table.contact->stiffness_n_per_m = 200;
+  want.table.contact->stiffness = 200;
   want.obstacles.resize(1);
   want.obstacles[0].contact = ContactSpec{};
-  want.obstacles[0].contact->stiffness_n_per_m = 300;
+  want.obstacles[0].contact->stiffness = 300;
   want.obstacles[0].waypoints.resize(1);
-  want.obstacles[0].waypoints[0].t_s = 1;
-  want.obstacles[0].waypoints[0].position_m = {0, 0, 1};
+  want.obstacles[0].waypoints[0].t = 1;
+  want.obstacles[0].waypoints[0].position = {0, 0, 1};
   want.disturbances.resize(2);
   for (DisturbanceSpec& d : want.disturbances) d.object = "o";
-  want.disturbances[0].t_s = 1;
-  want.disturbances[0].impulse_n_s = {1, 0, 0};
-  want.disturbances[1].t_s = 2;
-  want.disturbances[1].duration_s = 1;
-  want.disturbances[1].force_n = {0, 1, 0};
+  want.disturbances[0].t = 1;
+  want.disturbances[0].impulse = {1, 0, 0};
+  want.disturbances[1].t = 2;
+  want.disturbances[1].duration = 1;
+  want.disturbances[1].force = {0, 1, 0};
   want.metrics.transition.phase = "A";
   want.metrics.transition.object = "o";
   int compared = 0;
@@ -391,10 +391,10 @@ TEST(SpecFields, SetReachesADeclaredFieldOfAMissingTableContactOrTransition) {
                               "metrics.transition.object=o"});
   ASSERT_TRUE(s.ok()) << s.diagnostics.str();
   EXPECT_TRUE(s.spec.table.present);
-  EXPECT_EQ(s.spec.table.height_m, 0.25);
+  EXPECT_EQ(s.spec.table.height, 0.25);
   ASSERT_TRUE(s.spec.objects[0].contact.has_value());
-  EXPECT_EQ(s.spec.objects[0].contact->stiffness_n_per_m, 500.0);
-  EXPECT_EQ(s.spec.objects[0].contact->damping_n_s_per_m, 0.0);
+  EXPECT_EQ(s.spec.objects[0].contact->stiffness, 500.0);
+  EXPECT_EQ(s.spec.objects[0].contact->damping, 0.0);
   EXPECT_TRUE(s.spec.metrics.transition.present);
   EXPECT_EQ(s.spec.metrics.transition.phase, "A");
   // a list item is not made: the object must exist
@@ -445,7 +445,7 @@ TEST(SpecFields, SetReachesADeclaredFieldInAMapTheFileLeavesOut) {
   const LoadedScene s = load(kScene, {"physics.seed=42", "sensors.tip_force.noise=0.5", "hand.fingertip.friction=0.7"});
   ASSERT_TRUE(s.ok()) << s.diagnostics.str();
   EXPECT_EQ(s.spec.physics.seed, 42u);
-  EXPECT_EQ(s.spec.sensors.tip_force_noise_n, 0.5);
+  EXPECT_EQ(s.spec.sensors.tip_force_noise, 0.5);
   EXPECT_EQ(s.spec.hand.fingertip_friction, 0.7);
   // a bad value there is still reported at the override
   EXPECT_EQ(errors(load(kScene, {"physics.solver_iterations=0"})),

@@ -112,7 +112,7 @@ class CanTransport : public HilTransport {
 
 std::vector<double> plant_rates(const control::SceneSpec& spec, double up_to_hz) {
   std::vector<double> out;
-  const double physics = spec.physics.physics_rate_hz;
+  const double physics = spec.physics.rate_hz;
   for (int div = 1; div <= 1000; ++div) {
     const double r = physics / div;
     if (r > up_to_hz + 1e-9) continue;
@@ -133,7 +133,7 @@ std::string can_budget_refusal(const control::SceneSpec& spec, const BusLayout& 
   char buf[200];
   if (fit > 0)
     std::snprintf(buf, sizeof buf, "; the highest rate this scene's plant can run that fits (divisors of its %g Hz "
-                  "physics) is %g Hz: use --rate %g", spec.physics.physics_rate_hz, fit, fit);
+                  "physics) is %g Hz: use --rate %g", spec.physics.rate_hz, fit, fit);
   else
     std::snprintf(buf, sizeof buf, "; no rate this scene's plant can run fits");
   return text + buf;

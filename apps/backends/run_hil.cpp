@@ -43,9 +43,9 @@ std::string rate_problem(const control::SceneSpec& spec, double rate) {
     return k >= 1.0 - 1e-9 && std::abs(k - std::round(k)) < 1e-9;
   };
   char buf[256];
-  if (!whole(spec.physics.physics_rate_hz)) {
+  if (!whole(spec.physics.rate_hz)) {
     std::snprintf(buf, sizeof buf, "--rate %g Hz: the scene's physics rate (%g Hz) must be a whole multiple of it",
-                  rate, spec.physics.physics_rate_hz);
+                  rate, spec.physics.rate_hz);
     return buf;
   }
   if (!whole(spec.sensors.skin_accel_rate_hz)) {

@@ -229,7 +229,7 @@ int run_sim(const RunRequest& args) {
                   {"signal_rows_dropped", static_cast<double>(log.dropped())}};
   for (std::size_t i = 0; i < s.world().scene().objects.size(); ++i) {
     const control::ObjectSpec& o = s.world().scene().objects[i];
-    const Eigen::Vector3d moved = s.ground_truth().objects[i].X_WO.translation() - o.pose.position_m;
+    const Eigen::Vector3d moved = s.ground_truth().objects[i].X_WO.translation() - o.pose.position;
     info.metrics.push_back({"object." + o.name + ".displacement_m", moved.norm()});
     info.metrics.push_back({"object." + o.name + ".lift_m", moved.z()});
   }

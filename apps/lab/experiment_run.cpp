@@ -175,12 +175,12 @@ RunResult run_one(const Figure4Args& args, const RunSpec& r, const CarryStart& c
     if (carry_phase.active()) carrying = true;
     if (!carrying || !std::isnan(truth_t)) return;
     if (r.event == "object_slip" && strike < 0) return;
-    const double t_pull = strike >= 0 ? scene->spec.disturbances[static_cast<std::size_t>(strike)].t_s : 0.0;
+    const double t_pull = strike >= 0 ? scene->spec.disturbances[static_cast<std::size_t>(strike)].t : 0.0;
     truth_t = truth_onset(r.event, sim.ground_truth(), t_pull);
   });
   // the strike's time is the scripted one: it acts in the first substep that ends after it
   if (r.event == "mechanical_disturbance" && strike >= 0) {
-    const double t = scene->spec.disturbances[static_cast<std::size_t>(strike)].t_s;
+    const double t = scene->spec.disturbances[static_cast<std::size_t>(strike)].t;
     const double dt = s.world().physics_dt_s();
     truth_t = std::floor(t / dt + 1e-9) * dt;
   }

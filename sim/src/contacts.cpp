@@ -138,8 +138,8 @@ void World::Impl::after_substep(int s) {
     const TipContact& tc = gt.tips[f];
     in.slip_speed_m_per_s = tc.touching && tc.normal_force_n > 0.0 ? tc.slip_speed_m_per_s : 0.0;
     const control::TextureSpec& tex = texture_of(tc.other);
-    in.texture_wavelength_m = tex.wavelength_m;
-    in.texture_amplitude_m_per_s2 = tex.amplitude_m_per_s2;
+    in.texture_wavelength_m = tex.wavelength;
+    in.texture_amplitude_m_per_s2 = tex.amplitude;
   }
   sensors->substep(s, tip_inputs);
 

@@ -147,10 +147,10 @@ void World::Impl::build_hand() {
     col->setFriction(hs.fingertip_friction);
     col->setRestitution(0.0);
     if (tip_finger[i] >= 0) {
-      col->setSpinningFriction(hs.fingertip_spinning_friction_m);
+      col->setSpinningFriction(hs.fingertip_spinning_friction);
       if (hs.fingertip_contact)
-        col->setContactStiffnessAndDamping(hs.fingertip_contact->stiffness_n_per_m,
-                                           hs.fingertip_contact->damping_n_s_per_m);
+        col->setContactStiffnessAndDamping(hs.fingertip_contact->stiffness,
+                                           hs.fingertip_contact->damping);
     }
     if (link_bl[i] < 0) {
       col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);

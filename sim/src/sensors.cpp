@@ -80,14 +80,14 @@ Sensors::Sensors(const control::SensorSpec& spec, int dof, int fingers, double p
   layout_.dof = dof;
   layout_.fingers = fingers;
   layout_.skin_samples_per_tick = skin_samples_per_tick;
-  encoder_.resolution_rad = spec.encoder_resolution_rad;
-  encoder_.noise_rad = spec.encoder_noise_rad;
-  torque_.noise_nm = spec.joint_torque_noise_nm;
+  encoder_.resolution_rad = spec.encoder_resolution;
+  encoder_.noise_rad = spec.encoder_noise;
+  torque_.noise_nm = spec.joint_torque_noise;
   for (int f = 0; f < fingers; ++f) {
-    tip_force_.emplace_back(spec.tip_force_bandwidth_hz, spec.tip_force_noise_n, physics_dt_s);
-    stress_.emplace_back(spec.stress_rate_bandwidth_hz, spec.stress_rate_noise_kpa_per_s, spec.skin_contact_area_m2,
+    tip_force_.emplace_back(spec.tip_force_bandwidth_hz, spec.tip_force_noise, physics_dt_s);
+    stress_.emplace_back(spec.stress_rate_bandwidth_hz, spec.stress_rate_noise, spec.stress_rate_contact_area,
                          physics_dt_s);
-    skin_.emplace_back(spec.skin_accel_gain, spec.skin_accel_noise_m_per_s2, physics_dt_s);
+    skin_.emplace_back(spec.skin_accel_gain, spec.skin_accel_noise, physics_dt_s);
   }
   // skin sample j of a period falls at (j+1) T / M; the first substep ending at or after
   // it takes it (integer arithmetic: no rounding drift)

@@ -43,7 +43,7 @@ std::string shape_error(const std::string& what, const char* why) {
 void set_surface(btCollisionObject& o, double friction, const std::optional<control::ContactSpec>& contact) {
   o.setFriction(friction);
   o.setRestitution(0.0);
-  if (contact) o.setContactStiffnessAndDamping(contact->stiffness_n_per_m, contact->damping_n_s_per_m);
+  if (contact) o.setContactStiffnessAndDamping(contact->stiffness, contact->damping);
 }
 
 // whole multiple check: ratio of two rates
@@ -92,7 +92,7 @@ void World::Impl::build_bullet() {
   solver = std::make_unique<btMultiBodyConstraintSolver>();
   world = std::make_unique<btMultiBodyDynamicsWorld>(dispatcher.get(), broadphase.get(), solver.get(), config.get());
   world->getPairCache()->setOverlapFilterCallback(&filter);
-  world->setGravity(to_bt(scene.physics.gravity_m_per_s2));
+  world->setGravity(to_bt(scene.physics.gravity));
   btContactSolverInfo& info = world->getSolverInfo();
   info.m_numIterations = scene.physics.solver_iterations;
   info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
@@ -103,18 +103,18 @@ void World::Impl::build_environment() {
   // objects
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
     const control::ObjectSpec& o = scene.objects[i];
-    if (!(o.mass_kg > 0.0)) throw std::invalid_argument("sim::World: object " + o.name + ": mass must be positive");
+    if (!(o.mass > 0.0)) throw std::invalid_argument("sim::World: object " + o.name + ": mass must be positive");
     btCollisionShape* shape = own(make_primitive(o.shape.type, o.shape.size_m, "object " + o.name));
     btVector3 inertia(0, 0, 0);
-    shape->calculateLocalInertia(o.mass_kg, inertia);
-    btRigidBody::btRigidBodyConstructionInfo info(o.mass_kg, nullptr, shape, inertia);
+    shape->calculateLocalInertia(o.mass, inertia);
+    btRigidBody::btRigidBodyConstructionInfo info(o.mass, nullptr, shape, inertia);
     info.m_startWorldTransform = to_bt(o.pose.isometry());
     auto body = std::make_unique<btRigidBody>(info);
     tag(*body, BodyRef::Kind::kObject, static_cast<int>(i));
     set_surface(*body, o.friction, o.contact);
     body->setRestitution(o.restitution);
-    body->setSpinningFriction(o.spinning_friction_m);
-    body->setRollingFriction(o.rolling_friction_m);
+    body->setSpinningFriction(o.spinning_friction);
+    body->setRollingFriction(o.rolling_friction);
     world->addRigidBody(body.get(), btBroadphaseProxy::DefaultFilter, btBroadphaseProxy::AllFilter);
     body->setActivationState(DISABLE_DEACTIVATION);
     objects.push_back(std::move(body));
@@ -142,7 +142,7 @@ void World::Impl::build_environment() {
   // the table: a box whose top face is at table.height
   if (scene.table.present) {
     const control::TableSpec& t = scene.table;
-    btCollisionShape* shape = own(make_primitive(Shape::Type::kBox, t.size_m, "table"));
+    btCollisionShape* shape = own(make_primitive(Shape::Type::kBox, t.size, "table"));
     btRigidBody::btRigidBodyConstructionInfo info(0.0, nullptr, shape);
     info.m_startWorldTransform = to_bt(control::table_pose_W(t));
     table = std::make_unique<btRigidBody>(info);
@@ -210,25 +210,25 @@ void World::Impl::apply_disturbances(double t0) {
   for (std::size_t i = 0; i < scene.disturbances.size(); ++i) {
     const control::DisturbanceSpec& d = scene.disturbances[i];
     btRigidBody& b = *objects[static_cast<std::size_t>(disturbance_object[i])];
-    const btVector3 r_W = b.getWorldTransform().getBasis() * to_bt(d.point_m);
+    const btVector3 r_W = b.getWorldTransform().getBasis() * to_bt(d.point);
     switch (d.type) {
       case control::DisturbanceSpec::Type::kImpulse:
         // in the first substep that ends after t
-        if (!impulse_done[i] && d.t_s < t0 + dt) {
-          b.applyImpulse(to_bt(d.impulse_n_s), r_W);
+        if (!impulse_done[i] && d.t < t0 + dt) {
+          b.applyImpulse(to_bt(d.impulse), r_W);
           impulse_done[i] = 1;
         }
         break;
       case control::DisturbanceSpec::Type::kForceProfile:
         // half sine over [t, t + duration], peak force_n at the middle (midpoint rule)
-        if (d.duration_s > 0.0 && tm >= d.t_s && tm < d.t_s + d.duration_s) {
-          const double s = std::sin(std::numbers::pi * (tm - d.t_s) / d.duration_s);
-          b.applyForce(to_bt(Eigen::Vector3d(s * d.force_n)), r_W);
+        if (d.duration > 0.0 && tm >= d.t && tm < d.t + d.duration) {
+          const double s = std::sin(std::numbers::pi * (tm - d.t) / d.duration);
+          b.applyForce(to_bt(Eigen::Vector3d(s * d.force)), r_W);
         }
         break;
       case control::DisturbanceSpec::Type::kPull:
         // constant over [t, t + duration]; for ever from t when duration <= 0
-        if (tm >= d.t_s && (d.duration_s <= 0.0 || tm < d.t_s + d.duration_s)) b.applyForce(to_bt(d.force_n), r_W);
+        if (tm >= d.t && (d.duration <= 0.0 || tm < d.t + d.duration)) b.applyForce(to_bt(d.force), r_W);
         break;
     }
   }
@@ -250,11 +250,11 @@ World::World(const control::SceneSpec& scene, const control::HandModel& hand) : 
   m.scene = scene;
   m.hand = hand;
   m.X_WB = scene.hand.base.isometry();
-  m.substeps = whole_ratio(scene.physics.physics_rate_hz, scene.task.control_rate_hz, "physics.rate_hz",
+  m.substeps = whole_ratio(scene.physics.rate_hz, scene.task.control_rate_hz, "physics.rate_hz",
                            "task.control_rate_hz");
   m.skin_per_tick = whole_ratio(scene.sensors.skin_accel_rate_hz, scene.task.control_rate_hz,
                                 "sensors.skin_accel.rate_hz", "task.control_rate_hz");
-  m.dt = 1.0 / scene.physics.physics_rate_hz;
+  m.dt = 1.0 / scene.physics.rate_hz;
   if (scene.physics.solver_iterations < 1)
     throw std::invalid_argument("sim::World: physics.solver_iterations must be at least 1");
 

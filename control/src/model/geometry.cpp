@@ -105,9 +105,9 @@ Geometry::Geometry(const HandModel& hand, const std::vector<ObstacleSpec>& obsta
     ObstacleSpec t;
     t.name = kTableName;
     t.shape.type = Shape::Type::kBox;
-    t.shape.size_m = table.size_m;
+    t.shape.size_m = table.size;
     const Eigen::Isometry3d X = table_pose_W(table);
-    t.pose.position_m = X.translation();
+    t.pose.position = X.translation();
     obstacles_.push_back(t);
     obstacle_names_.push_back(kTableName);
   }

@@ -11,7 +11,7 @@ namespace dexphase::control {
 double control_period_s(const SceneSpec& scene) { return scene.task.control_period_s(); }
 
 Eigen::Vector3d gravity_in_base(const SceneSpec& scene) {
-  return scene.hand.base.isometry().linear().transpose() * scene.physics.gravity_m_per_s2;
+  return scene.hand.base.isometry().linear().transpose() * scene.physics.gravity;
 }
 
 SensorLayout sensor_layout(const SceneSpec& scene, const HandModel& hand) {

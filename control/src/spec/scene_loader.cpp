@@ -237,7 +237,7 @@ class SceneReader {
     fields.on_section("size", [&](YamlReader& x) {
       if (!x.has("size")) return x.accept("size");
       auto v = positive_numbers(x, "size", 3);
-      if (v.size() == 3) t.size_m = {v[0], v[1], v[2]};
+      if (v.size() == 3) t.size = {v[0], v[1], v[2]};
     });
     fields.on_section("center", [&](YamlReader& x) {
       if (!x.has("center")) return x.accept("center");
@@ -248,7 +248,7 @@ class SceneReader {
            << v[1] << "]";
         x.error("center", os.str());
       } else if (v.size() == 2) {
-        t.center_xy_m = {v[0], v[1]};
+        t.center = {v[0], v[1]};
       }
     });
     t.visit(fields);
@@ -274,12 +274,12 @@ class SceneReader {
       wp.visit(fields);
       w.finish();
       const bool has_t = w.has("t");
-      if (has_t && last_t && !(wp.t_s > *last_t)) {
+      if (has_t && last_t && !(wp.t > *last_t)) {
         std::ostringstream os;
-        os << "waypoint times must increase strictly, got " << wp.t_s << " after " << *last_t;
+        os << "waypoint times must increase strictly, got " << wp.t << " after " << *last_t;
         w.error("t", os.str());
       }
-      if (has_t) last_t = wp.t_s;
+      if (has_t) last_t = wp.t;
       out.push_back(wp);
     });
   }
@@ -377,7 +377,7 @@ class SceneReader {
       os << what << " " << rate << " Hz is not a whole multiple of the control rate " << control << " Hz";
       d_.error(loc.line > 0 ? loc : control_rate_loc_, path, os.str());
     };
-    check(s.physics.physics_rate_hz, physics_rate_loc_, "physics.rate_hz", "the physics rate");
+    check(s.physics.rate_hz, physics_rate_loc_, "physics.rate_hz", "the physics rate");
     check(s.sensors.skin_accel_rate_hz, skin_rate_loc_, "sensors.skin_accel.rate_hz",
           "the skin accelerometer rate");
   }

@@ -24,10 +24,10 @@ const FeatureSpec* TaskSpec::find_feature(const std::string& name) const { retur
 // URDF convention: fixed-axis roll about x, then pitch about y, then yaw about z
 Eigen::Isometry3d PoseSpec::isometry() const {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.translation() = position_m;
-  X.linear() = (Eigen::AngleAxisd(rpy_rad.z(), Eigen::Vector3d::UnitZ()) *
-                Eigen::AngleAxisd(rpy_rad.y(), Eigen::Vector3d::UnitY()) *
-                Eigen::AngleAxisd(rpy_rad.x(), Eigen::Vector3d::UnitX()))
+  X.translation() = position;
+  X.linear() = (Eigen::AngleAxisd(rpy.z(), Eigen::Vector3d::UnitZ()) *
+                Eigen::AngleAxisd(rpy.y(), Eigen::Vector3d::UnitY()) *
+                Eigen::AngleAxisd(rpy.x(), Eigen::Vector3d::UnitX()))
                    .toRotationMatrix();
   return X;
 }

@@ -19,8 +19,8 @@ Eigen::Isometry3d obstacle_pose_W(const ObstacleSpec& o, double t_s);
 // holds `t_s` (zero when static, before the first or after the last waypoint).
 Eigen::Vector3d obstacle_velocity_W(const ObstacleSpec& o, double t_s);
 
-// Pose in W of the centre of the table's box (size `t.size_m`, top face at
-// `t.height_m`, centred on `t.center_xy_m`), axes aligned with W.
+// Pose in W of the centre of the table's box (size `t.size`, top face at
+// `t.height`, centred on `t.center`), axes aligned with W.
 Eigen::Isometry3d table_pose_W(const TableSpec& t);
 
 }  // namespace dexphase::control

@@ -1,11 +1,11 @@
 // A spec struct declares its YAML keys once, in a member template
 //
 //   template <class A> void visit(A& a) {
-//     a("rate_hz", physics_rate_hz, "Hz", rate_range());       // a field: key, member, unit, range
-//     a.group("encoder", [&](auto& g) { g("noise", encoder_noise_rad, "rad", Range::at_least(0.0)); });
+//     a("rate_hz", rate_hz, "Hz", rate_range());               // a field: key, member, unit, range
+//     a.group("encoder", [&](auto& g) { g("noise", encoder_noise, "rad", Range::at_least(0.0)); });
 //     a.nested("base", base);                                   // a member that declares its own keys
 //     a.section("fingers");                                     // a key read by the loader's own code
-//     a.required("t", t_s, "s", time_range());                  // a field the map must hold
+//     a.required("t", t, "s", time_range());                    // a field the map must hold
 //     a.optional("contact", contact);                           // a std::optional nested struct
 //     a.list("objects", objects);                               // a list of maps, each declaring its keys
 //   }

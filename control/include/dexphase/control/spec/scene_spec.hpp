@@ -26,38 +26,38 @@ inline constexpr double kMaxPositionM = 1000.0;
 inline constexpr double kMaxGravityM_per_s2 = 1000.0;
 
 struct PoseSpec {
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d rpy_rad = Eigen::Vector3d::Zero();  // roll, pitch, yaw (URDF convention)
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m
+  Eigen::Vector3d rpy = Eigen::Vector3d::Zero();  // roll, pitch, yaw (rad, URDF convention)
   Eigen::Isometry3d isometry() const;
 
   template <class A>
   void visit(A& a) {
-    a("position", position_m, "m", Range::between(-kMaxPositionM, kMaxPositionM));
-    a("rpy", rpy_rad, "rad");
+    a("position", position, "m", Range::between(-kMaxPositionM, kMaxPositionM));
+    a("rpy", rpy, "rad");
   }
 };
 
 // Contact compliance: absent means rigid contact.
 struct ContactSpec {
-  double stiffness_n_per_m = 0.0;
-  double damping_n_s_per_m = 0.0;
+  double stiffness = 0.0;  // N/m
+  double damping = 0.0;    // N s/m
 
   template <class A>
   void visit(A& a) {
-    a.required("stiffness", stiffness_n_per_m, "N/m", Range::positive_only());
-    a("damping", damping_n_s_per_m, "N s/m", Range::at_least(0.0));
+    a.required("stiffness", stiffness, "N/m", Range::positive_only());
+    a("damping", damping, "N s/m", Range::at_least(0.0));
   }
 };
 
 // Surface texture that makes sliding contact vibrate (skin accelerometer model).
 struct TextureSpec {
-  double wavelength_m = 0.5e-3;
-  double amplitude_m_per_s2 = 5.0;  // vibration amplitude per (m/s) of slip speed
+  double wavelength = 0.5e-3;  // m
+  double amplitude = 5.0;  // vibration amplitude (m/s^2) per (m/s) of slip speed
 
   template <class A>
   void visit(A& a) {
-    a("wavelength", wavelength_m, "m", Range::positive_only());
-    a("amplitude", amplitude_m_per_s2, "m/s^2 per m/s of slip", Range::at_least(0.0));
+    a("wavelength", wavelength, "m", Range::positive_only());
+    a("amplitude", amplitude, "m/s^2 per m/s of slip", Range::at_least(0.0));
   }
 };
 
@@ -70,11 +70,11 @@ struct ShapeSpec {
 struct ObjectSpec {
   std::string name;
   ShapeSpec shape;
-  double mass_kg = 0.1;
+  double mass = 0.1;  // kg
   PoseSpec pose;
   double friction = 0.8;
-  double spinning_friction_m = 0.0;
-  double rolling_friction_m = 0.0;
+  double spinning_friction = 0.0;  // m
+  double rolling_friction = 0.0;   // m
   double restitution = 0.0;
   std::optional<ContactSpec> contact;  // soft object when set
   TextureSpec texture;
@@ -85,11 +85,11 @@ struct ObjectSpec {
   void visit(A& a) {
     a.section("name");   // required; unique among the objects
     a.section("shape");  // required; its keys depend on its type
-    a("mass", mass_kg, "kg", Range::positive_only());
+    a("mass", mass, "kg", Range::positive_only());
     a.nested("pose", pose);
     a("friction", friction, "", Range::at_least(0.0));
-    a("spinning_friction", spinning_friction_m, "m", Range::at_least(0.0));
-    a("rolling_friction", rolling_friction_m, "m", Range::at_least(0.0));
+    a("spinning_friction", spinning_friction, "m", Range::at_least(0.0));
+    a("rolling_friction", rolling_friction, "m", Range::at_least(0.0));
     a("restitution", restitution, "", Range::between(0.0, 1.0));
     a.optional("contact", contact);
     a.nested("texture", texture);
@@ -97,13 +97,13 @@ struct ObjectSpec {
 };
 
 struct WaypointSpec {
-  double t_s = 0.0;
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  double t = 0.0;                                      // s
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m, in W
 
   template <class A>
   void visit(A& a) {
-    a.required("t", t_s, "s", time_range());  // strictly after the waypoint before
-    a.required("position", position_m, "m", Range::between(-kMaxPositionM, kMaxPositionM));
+    a.required("t", t, "s", time_range());  // strictly after the waypoint before
+    a.required("position", position, "m", Range::between(-kMaxPositionM, kMaxPositionM));
   }
 };
 
@@ -130,16 +130,16 @@ struct ObstacleSpec {
 
 struct TableSpec {
   bool present = false;
-  double height_m = 0.0;  // z of the top surface in W
-  Eigen::Vector3d size_m{0.6, 0.6, 0.05};
-  Eigen::Vector2d center_xy_m = Eigen::Vector2d::Zero();
+  double height = 0.0;                               // z of the top surface in W (m)
+  Eigen::Vector3d size{0.6, 0.6, 0.05};              // m
+  Eigen::Vector2d center = Eigen::Vector2d::Zero();  // x, y in W (m)
   double friction = 0.6;
   std::optional<ContactSpec> contact;
   TextureSpec texture;
 
   template <class A>
   void visit(A& a) {
-    a("height", height_m, "m", Range::between(-kMaxPositionM, kMaxPositionM));
+    a("height", height, "m", Range::between(-kMaxPositionM, kMaxPositionM));
     a.section("size");    // 3 side lengths
     a.section("center");  // [x, y]
     a("friction", friction, "", Range::at_least(0.0));
@@ -155,7 +155,7 @@ struct HandSpec {
   // initial joint positions by joint name (others start at 0)
   std::vector<std::pair<std::string, double>> initial_q;
   double fingertip_friction = 1.0;
-  double fingertip_spinning_friction_m = 0.003;
+  double fingertip_spinning_friction = 0.003;  // m
   std::optional<ContactSpec> fingertip_contact;  // soft fingertip skin when set
   SourceLoc loc;
 
@@ -167,7 +167,7 @@ struct HandSpec {
     a.section("initial_q");
     a.group("fingertip", [&](auto& g) {
       g("friction", fingertip_friction, "", Range::at_least(0.0));
-      g("spinning_friction", fingertip_spinning_friction_m, "m", Range::at_least(0.0));
+      g("spinning_friction", fingertip_spinning_friction, "m", Range::at_least(0.0));
       g.optional("contact", fingertip_contact);
     });
   }
@@ -175,41 +175,41 @@ struct HandSpec {
 
 struct SensorSpec {
   // joint encoders
-  double encoder_resolution_rad = 1e-5;
-  double encoder_noise_rad = 0.0;
-  double joint_torque_noise_nm = 0.0;
+  double encoder_resolution = 1e-5;  // rad
+  double encoder_noise = 0.0;        // rad
+  double joint_torque_noise = 0.0;   // N m
   // fingertip force sensor
   double tip_force_bandwidth_hz = 200.0;
-  double tip_force_noise_n = 0.0;
+  double tip_force_noise = 0.0;  // N
   // skin accelerometer
   double skin_accel_rate_hz = 4000.0;  // a multiple of the control rate
-  double skin_accel_noise_m_per_s2 = 0.0;
+  double skin_accel_noise = 0.0;  // m/s^2
   double skin_accel_gain = 1.0;  // m/s^2 per m/s^2 of contact-point acceleration
   // stress-rate sensor
   double stress_rate_bandwidth_hz = 200.0;
-  double stress_rate_noise_kpa_per_s = 0.0;
-  double skin_contact_area_m2 = 5e-5;
+  double stress_rate_noise = 0.0;         // kPa/s
+  double stress_rate_contact_area = 5e-5;  // m^2
 
   template <class A>
   void visit(A& a) {
     a.group("encoder", [&](auto& g) {
-      g("resolution", encoder_resolution_rad, "rad", Range::at_least(0.0));
-      g("noise", encoder_noise_rad, "rad", Range::at_least(0.0));
+      g("resolution", encoder_resolution, "rad", Range::at_least(0.0));
+      g("noise", encoder_noise, "rad", Range::at_least(0.0));
     });
-    a.group("joint_torque", [&](auto& g) { g("noise", joint_torque_noise_nm, "N m", Range::at_least(0.0)); });
+    a.group("joint_torque", [&](auto& g) { g("noise", joint_torque_noise, "N m", Range::at_least(0.0)); });
     a.group("tip_force", [&](auto& g) {
       g("bandwidth_hz", tip_force_bandwidth_hz, "Hz", rate_range());
-      g("noise", tip_force_noise_n, "N", Range::at_least(0.0));
+      g("noise", tip_force_noise, "N", Range::at_least(0.0));
     });
     a.group("skin_accel", [&](auto& g) {
       g("rate_hz", skin_accel_rate_hz, "Hz, a whole multiple of task.control_rate_hz", rate_range());
-      g("noise", skin_accel_noise_m_per_s2, "m/s^2", Range::at_least(0.0));
+      g("noise", skin_accel_noise, "m/s^2", Range::at_least(0.0));
       g("gain", skin_accel_gain, "m/s^2 per m/s^2", Range::at_least(0.0));
     });
     a.group("stress_rate", [&](auto& g) {
       g("bandwidth_hz", stress_rate_bandwidth_hz, "Hz", rate_range());
-      g("noise", stress_rate_noise_kpa_per_s, "kPa/s", Range::at_least(0.0));
-      g("contact_area", skin_contact_area_m2, "m^2", Range::positive_only());
+      g("noise", stress_rate_noise, "kPa/s", Range::at_least(0.0));
+      g("contact_area", stress_rate_contact_area, "m^2", Range::positive_only());
     });
   }
 };
@@ -219,11 +219,11 @@ struct DisturbanceSpec {
   std::string name;
   Type type = Type::kImpulse;
   std::string object = "object";
-  double t_s = 0.0;                                       // start time
-  double duration_s = 0.0;                                // force profile / pull
-  Eigen::Vector3d impulse_n_s = Eigen::Vector3d::Zero();  // impulse
-  Eigen::Vector3d force_n = Eigen::Vector3d::Zero();      // force profile / pull (peak)
-  Eigen::Vector3d point_m = Eigen::Vector3d::Zero();      // application point, object frame
+  double t = 0.0;                                     // start time (s)
+  double duration = 0.0;                              // force profile / pull (s)
+  Eigen::Vector3d impulse = Eigen::Vector3d::Zero();  // impulse (N s)
+  Eigen::Vector3d force = Eigen::Vector3d::Zero();    // force profile / pull, the peak (N)
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();    // application point, object frame (m)
   SourceLoc loc;
   std::string path;
 
@@ -233,17 +233,17 @@ struct DisturbanceSpec {
     a.section("name");  // required; unique among the disturbances
     a.section("type");  // required: impulse, pull or force_profile
     a("object", object, "object name");
-    a.required("t", t_s, "s", time_range());
-    a("point", point_m, "m", Range::between(-kMaxPositionM, kMaxPositionM));
-    a.required("impulse", impulse_n_s, "N s");                   // impulse
-    a.required("duration", duration_s, "s", duration_range());  // pull and force profile
-    a.required("force", force_n, "N");                          // pull and force profile
+    a.required("t", t, "s", time_range());
+    a("point", point, "m", Range::between(-kMaxPositionM, kMaxPositionM));
+    a.required("impulse", impulse, "N s");                    // impulse
+    a.required("duration", duration, "s", duration_range());  // pull and force profile
+    a.required("force", force, "N");                          // pull and force profile
   }
 };
 
 struct PhysicsSpec {
-  double physics_rate_hz = 4000.0;  // a whole multiple of the control rate
-  Eigen::Vector3d gravity_m_per_s2{0.0, 0.0, -9.81};
+  double rate_hz = 4000.0;  // a whole multiple of the control rate
+  Eigen::Vector3d gravity{0.0, 0.0, -9.81};  // m/s^2, in W
   int solver_iterations = 50;
   std::uint64_t seed = 1;
   // the simulated hand applies each command this many control periods after it was
@@ -252,8 +252,8 @@ struct PhysicsSpec {
 
   template <class A>
   void visit(A& a) {
-    a("rate_hz", physics_rate_hz, "Hz, a whole multiple of task.control_rate_hz", rate_range());
-    a("gravity", gravity_m_per_s2, "m/s^2", Range::between(-kMaxGravityM_per_s2, kMaxGravityM_per_s2));
+    a("rate_hz", rate_hz, "Hz, a whole multiple of task.control_rate_hz", rate_range());
+    a("gravity", gravity, "m/s^2", Range::between(-kMaxGravityM_per_s2, kMaxGravityM_per_s2));
     a("solver_iterations", solver_iterations, "", Range::at_least(1.0));
     a("command_delay_periods", command_delay_periods, "control periods", Range::between(0.0, 16.0));
     a("seed", seed, "");
