@@ -109,8 +109,13 @@ Declared declared_as(const std::string& path, std::vector<std::string>& pattern)
   }
   for (const auto& s : d.sections)
     if (starts_with(segments, split_path(s))) return Declared::kOpen;
-  for (const auto& f : d.fields)
-    if (starts_with(split_path(f), segments)) return Declared::kOpen;
+  // a map (or list) of declared fields, set whole: the first segments of a field
+  for (const auto& f : d.fields) {
+    std::vector<std::string> p = split_path(f);
+    if (p.size() <= segments.size()) continue;
+    p.resize(segments.size());
+    if (starts_with(segments, p)) return Declared::kOpen;
+  }
   return Declared::kUnknown;
 }
 

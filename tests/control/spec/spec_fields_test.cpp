@@ -403,6 +403,24 @@ TEST(SpecFields, SetReachesADeclaredFieldOfAMissingTableContactOrTransition) {
                      "valid paths: task, task.phases, hand"}));
 }
 
+// A map of declared fields set whole (as the Figure 4 experiment gives its soft object
+// a contact), where the file leaves it out, and a wrong key inside it refused by the reader.
+TEST(SpecFields, SetOfAWholeMapOfDeclaredFields) {
+  const std::string objects = "objects:\n  - {name: o, shape: {type: sphere, radius: 0.02}}\n";
+  const LoadedScene s = load(kScene + objects, {"objects.o.contact={stiffness: 1500, damping: 1}",
+                                                "table={height: 0.3}"});
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  ASSERT_TRUE(s.spec.objects[0].contact.has_value());
+  EXPECT_EQ(s.spec.objects[0].contact->stiffness, 1500.0);
+  EXPECT_EQ(s.spec.objects[0].contact->damping, 1.0);
+  EXPECT_EQ(s.spec.table.height, 0.3);
+  EXPECT_EQ(errors(load(kScene + objects, {"objects.o.contact={stifness: 1500}"})),
+            (Strings{"<command line>:--set 1: error: objects.o.contact: missing required key `stiffness` (a number > 0)",
+                     "<command line>:--set 1: error: objects.o.contact.stifness: unknown key `stifness`; did you mean "
+                     "`stiffness`?"}));
+  EXPECT_EQ(errors(load(kScene + objects, {"objects.o.contakt={stiffness: 1}"})).size(), 1u);
+}
+
 TEST(SpecFields, UnknownKeysOfDeclaredStructsSuggestTheKey) {
   const LoadedScene s = load(kScene + R"(physics: {rate_hz: 2000, solver_iteration: 5}
 sensors:
