@@ -212,7 +212,7 @@ std::uint64_t fnv1a64(const std::string& s) {
 
 // --- loading ---
 
-HandModel HandModel::from_urdf_file(const std::string& path, const std::vector<FingerHint>& hints) {
+HandModel HandModel::from_urdf_file(const std::string& path, const HandLoadOptions& options) {
   std::string text;
   const std::string why = read_text_file(path, text);
   if (!why.empty()) {
@@ -220,11 +220,12 @@ HandModel HandModel::from_urdf_file(const std::string& path, const std::vector<F
     d.error({path, 0, 0}, kHandPath, "cannot read the URDF file: " + why);
     throw LoadError(std::move(d));
   }
-  return from_urdf_string(text, path, hints);
+  return from_urdf_string(text, path, options);
 }
 
 HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::string& source_name,
-                                      const std::vector<FingerHint>& hints) {
+                                      const HandLoadOptions& options) {
+  const std::vector<FingerHint>& hints = options.fingers;
   Diagnostics diag;
   // what urdfdom (TinyXML) must not see: too much, too deep, or not XML at all
   if (urdf_text.size() > kMaxInputFileBytes) {

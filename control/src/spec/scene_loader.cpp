@@ -462,7 +462,10 @@ LoadedScene load_from_text(const std::string& text, const std::string& file, con
       d.error(reader.notes().urdf, "hand.urdf", "cannot read the URDF file " + out.spec.hand.urdf + ": " + why);
     } else {
       try {
-        out.hand = HandModel::from_urdf_string(urdf_text, out.spec.hand.urdf, out.spec.hand.fingers);
+        HandLoadOptions hand_options;
+        hand_options.fingers = out.spec.hand.fingers;
+        hand_options.warnings = &d;
+        out.hand = HandModel::from_urdf_string(urdf_text, out.spec.hand.urdf, hand_options);
       } catch (const LoadError& e) {
         d.append(e.diagnostics());
       } catch (const std::exception& e) {

@@ -21,7 +21,9 @@ namespace {
 const std::string kHands = std::string(DEXPHASE_SCENES_DIR) + "/hands/";
 
 HandModel load(const std::string& file, const std::vector<FingerHint>& hints = {}) {
-  return HandModel::from_urdf_file(kHands + file, hints);
+  HandLoadOptions options;
+  options.fingers = hints;
+  return HandModel::from_urdf_file(kHands + file, options);
 }
 
 std::string read_text(const std::string& path) {
@@ -453,7 +455,7 @@ TEST(HandModelHash, StableAndSensitive) {
   changed.replace(changed.find(limit), limit.size(), R"(upper="1.5" effort="2")");
   EXPECT_NE(HandModel::from_urdf_string(changed, "changed.urdf").hash(), a);
   // a finger renamed by a hint
-  EXPECT_NE(HandModel::from_urdf_string(text, "x.urdf", {{"thumb", "left_tip"}}).hash(), a);
+  EXPECT_NE(HandModel::from_urdf_string(text, "x.urdf", HandLoadOptions{{{"thumb", "left_tip"}}}).hash(), a);
   EXPECT_NE(load("three_finger.urdf").hash(), load("four_finger.urdf").hash());
 }
 

@@ -67,15 +67,25 @@ struct FingerHint {
   std::string tip_link;  // its tip link
 };
 
+class Diagnostics;
+
+// What a scene adds to the URDF when it loads a hand. Defaults load the URDF as it is.
+struct HandLoadOptions {
+  std::vector<FingerHint> fingers;  // finger names (and, declared, their pads)
+  // Warnings (what was assumed where the URDF is silent) go here when set; errors are
+  // thrown as LoadError either way.
+  Diagnostics* warnings = nullptr;
+};
+
 class HandModel {
  public:
   // Parse a URDF file or string. Fingers are the chains from the root link to every leaf
   // link that has at least one moving joint on its path. A finger is named by `hints`
   // when given, otherwise by its tip link's name without a trailing "_tip" or
   // "_tip_link". Throws LoadError (diagnostics name the file and the element).
-  static HandModel from_urdf_file(const std::string& path, const std::vector<FingerHint>& hints = {});
+  static HandModel from_urdf_file(const std::string& path, const HandLoadOptions& options = {});
   static HandModel from_urdf_string(const std::string& urdf, const std::string& source_name,
-                                    const std::vector<FingerHint>& hints = {});
+                                    const HandLoadOptions& options = {});
 
   const std::string& name() const { return name_; }
   const std::string& source() const { return source_; }
