@@ -18,6 +18,12 @@ option(DEXPHASE_BUILD_BENCH "Build the benchmarks" ON)
 option(DEXPHASE_WERROR "Treat warnings as errors on dexphase's own targets" ON)
 option(DEXPHASE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DEXPHASE_TSAN "Build with ThreadSanitizer (not with DEXPHASE_SANITIZE)" OFF)
+# Third-party test data beside the project (public robot-hand models in hands/): tests and
+# benchmarks read it from here and never copy it. Tests that need it skip, saying why,
+# when the folder is absent.
+set(DEXPHASE_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH
+    "Folder of third-party test data (hands/ with public robot-hand models)")
+get_filename_component(DEXPHASE_SHARED_DIR "${DEXPHASE_SHARED_DIR}" ABSOLUTE)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(DexphaseTargets)

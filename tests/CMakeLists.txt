@@ -14,7 +14,8 @@ function(dexphase_add_test name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
     DEXPHASE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    DEXPHASE_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes")
+    DEXPHASE_SCENES_DIR="${PROJECT_SOURCE_DIR}/scenes"
+    DEXPHASE_SHARED_DIR="${DEXPHASE_SHARED_DIR}")
   # tests include their helpers as "support/...": the tests' root
   target_include_directories(${name} PRIVATE ${DEXPHASE_TESTS_DIR})
   dexphase_target_options(${name})
