@@ -58,6 +58,7 @@ void add_scene_args(CLI::App& sub, SceneArgs& args);
 // built-in registry. Every diagnostic
 // (warnings too) goes to `err`, one per line. Returns the scene when it has no errors,
 // nothing otherwise (a malformed `--set` is an error too).
-std::optional<control::LoadedScene> load_checked_scene(const SceneArgs& args, std::ostream& err);
+std::optional<control::LoadedScene> load_checked_scene(const SceneArgs& args, std::ostream& err,
+                                                      bool load_hand = true);
 
 }  // namespace dexphase::apps

@@ -14,8 +14,9 @@ void add_scene_args(CLI::App& sub, SceneArgs& args) {
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 }
 
-std::optional<control::LoadedScene> load_checked_scene(const SceneArgs& args, std::ostream& err) {
+std::optional<control::LoadedScene> load_checked_scene(const SceneArgs& args, std::ostream& err, bool load_hand) {
   control::LoadOptions options;
+  options.load_hand = load_hand;
   for (const std::string& text : args.sets) {
     try {
       options.overrides.push_back(control::parse_override(text));

@@ -1,5 +1,7 @@
 // `dexphase graph SCENE -o FILE.dot|FILE.svg [--set PATH=VALUE]...`: the task's
 // phase/event diagram (task_graph.hpp), as DOT or rendered to SVG by Graphviz `dot`.
+// The diagram needs the task only: the hand's URDF is not loaded (a hand that does not
+// load yet can still have its task drawn; `check` says what is wrong with the hand).
 #include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -11,6 +13,7 @@
 #include <iostream>
 
 #include "command.hpp"
+#include "dexphase/record/run_outputs.hpp"
 #include "dexphase/record/task_graph.hpp"
 
 extern char** environ;
@@ -92,7 +95,7 @@ Command add_graph_command(CLI::App& app) {
       std::cerr << "dexphase graph: error: --output " << args->out << ": expected a file ending in .dot or .svg\n";
       return kExitBadInput;
     }
-    std::optional<control::LoadedScene> scene = load_checked_scene(args->scene, std::cerr);
+    std::optional<control::LoadedScene> scene = load_checked_scene(args->scene, std::cerr, /*load_hand=*/false);
     if (!scene) return kExitBadInput;
     const std::string dot_text = record::task_to_dot(scene->spec.task);
 
@@ -104,11 +107,10 @@ Command add_graph_command(CLI::App& app) {
       }
       return kExitOk;
     }
-    std::ofstream file(args->out, std::ios::binary);
-    file << dot_text;
-    file.close();
-    if (!file) {
-      std::cerr << "dexphase graph: error: cannot write " << args->out << ": " << std::strerror(errno) << "\n";
+    try {
+      record::write_text_file(args->out, dot_text);  // all of it or nothing
+    } catch (const std::exception& e) {
+      std::cerr << "dexphase graph: error: " << e.what() << "\n";
       return kExitFailure;
     }
     return kExitOk;

@@ -181,6 +181,24 @@ def graph_invalid():
     expect(not os.path.exists(path), "writes nothing")
 
 
+def graph_without_the_hand():
+    # the diagram needs the task only: a hand that does not load does not stop it
+    path = out("no_hand.dot")
+    bad_hand = ["--set", "hand.urdf=no_such_hand.urdf"]
+    p = run("check", data("valid_task.yaml"), *bad_hand)
+    expect_exit(p, 2)
+    expect("no_such_hand.urdf" in p.stderr, "check names the missing URDF", p)
+    p = run("graph", data("valid_task.yaml"), *bad_hand, "-o", path)
+    expect_exit(p, 0)
+    with open(path) as f:
+        text = f.read()
+    expect("Reach -> Grasp [label=\"contact\"];" in text, "the diagram is drawn all the same")
+    # the task itself is still checked
+    p = run("graph", data("invalid_task.yaml"), *bad_hand, "-o", out("invalid_no_hand.dot"))
+    expect_exit(p, 2)
+    expect("NoSuchPhase" in p.stderr, "a task error is still reported", p)
+
+
 def graph_svg_without_dot():
     # a PATH on which there is no Graphviz
     empty = out("empty_path")
@@ -202,7 +220,7 @@ CASES = {f.__name__: f for f in (
     graph_needs_output, graph_bad_extension, malformed_set,
     help_main, help_check, help_graph, version,
     check_valid, check_invalid, check_set_valid, check_set_makes_invalid, check_set_unknown_path,
-    graph_dot, graph_svg, graph_invalid, graph_svg_without_dot)}
+    graph_dot, graph_svg, graph_invalid, graph_without_the_hand, graph_svg_without_dot)}
 
 
 def lookup(case):

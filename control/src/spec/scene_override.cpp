@@ -20,7 +20,15 @@ std::string trim(const std::string& s) {
 }  // namespace
 
 Override parse_override(const std::string& text) {
-  const std::size_t eq = text.find('=');
+  // the first `=` outside a quoted path segment
+  std::size_t eq = std::string::npos;
+  bool quoted = false;
+  for (std::size_t i = 0; i < text.size() && eq == std::string::npos; ++i) {
+    if (quoted && text[i] == '\\' && i + 1 < text.size()) ++i;
+    else if (text[i] == '"') quoted = !quoted;
+    else if (!quoted && text[i] == '=') eq = i;
+  }
+  if (eq == std::string::npos) eq = text.find('=');  // an unterminated quote: the path says so
   const std::string form = "expected PATH=VALUE (e.g. objects.object.mass=0.1), got \"" + text + "\"";
   if (eq == std::string::npos) throw std::invalid_argument(form);
   Override o{trim(text.substr(0, eq)), trim(text.substr(eq + 1))};
@@ -32,15 +40,32 @@ namespace scene {
 
 namespace {
 
-std::vector<std::string> split_path(const std::string& path) {
-  std::vector<std::string> out;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t dot = path.find('.', start);
-    out.push_back(path.substr(start, dot == std::string::npos ? std::string::npos : dot - start));
-    if (dot == std::string::npos) break;
-    start = dot + 1;
+// Segments between dots. A segment in double quotes may hold dots (a joint named
+// `joint_1.0`: hand.initial_q."joint_1.0"); inside the quotes `\"` is a quote and `\\`
+// a backslash. `error`, when given, says what is malformed (an unterminated quote, or a
+// quoted segment followed by something other than a dot).
+std::vector<std::string> split_path(const std::string& path, std::string* error = nullptr) {
+  std::vector<std::string> out(1);
+  bool quoted = false, closed = false;  // in quotes; just after a closing quote
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    const char c = path[i];
+    if (quoted) {
+      if (c == '\\' && i + 1 < path.size() && (path[i + 1] == '"' || path[i + 1] == '\\')) out.back() += path[++i];
+      else if (c == '"') quoted = false, closed = true;
+      else out.back() += c;
+    } else if (c == '.') {
+      out.emplace_back();
+      closed = false;
+    } else if (c == '"' && out.back().empty() && !closed) {
+      quoted = true;
+    } else {
+      if (closed && error && error->empty())
+        *error = "malformed path: a quoted segment must be followed by `.` or end the path (at character " +
+                 std::to_string(i + 1) + ")";
+      out.back() += c;
+    }
   }
+  if (quoted && error && error->empty()) *error = "malformed path: a quoted segment has no closing `\"`";
   return out;
 }
 
@@ -168,7 +193,9 @@ bool apply_one(YAML::Node& root, const Override& o, const std::string& origin, D
     return false;
   }
 
-  const std::vector<std::string> segments = split_path(o.path);
+  std::string malformed;
+  const std::vector<std::string> segments = split_path(o.path, &malformed);
+  if (!malformed.empty()) return unknown_path(malformed);
   for (const auto& s : segments)
     if (s.empty()) return unknown_path("malformed path (an empty element between dots)");
 

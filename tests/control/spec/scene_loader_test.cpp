@@ -725,6 +725,41 @@ TEST(SceneOverride, ParseOverride) {
   EXPECT_THROW(parse_override("a="), std::invalid_argument);
 }
 
+TEST(SceneOverride, QuotedSegmentsHoldDots) {
+  // a joint named with a dot (SimLab's Allegro: joint_1.0) is one quoted segment
+  const Override o = parse_override(R"(hand.initial_q."joint_1.0"=1.5)");
+  EXPECT_EQ(o.path, R"(hand.initial_q."joint_1.0")");
+  EXPECT_EQ(o.value, "1.5");
+  // an `=` inside the quotes is part of the path
+  EXPECT_EQ(parse_override(R"(hand.initial_q."a=b"=2)").value, "2");
+  const auto s = load_example({R"(hand.initial_q."joint_1.0"=1.5)", R"(hand.initial_q."q\"x"=0.25)"});
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();  // loaded without the hand: names are not checked
+  bool dotted = false, escaped = false;
+  for (const auto& [joint, q] : s.spec.hand.initial_q) {
+    if (joint == "joint_1.0" && q == 1.5) dotted = true;
+    if (joint == "q\"x" && q == 0.25) escaped = true;
+  }
+  EXPECT_TRUE(dotted);
+  EXPECT_TRUE(escaped);
+  // without quotes the dot splits the path: `joint_1` is not a joint position map
+  const auto plain = load_example({"hand.initial_q.joint_1.0=1.5"});
+  EXPECT_FALSE(plain.ok());
+  for (const auto& [joint, q] : plain.spec.hand.initial_q) EXPECT_NE(joint, "joint_1.0");
+}
+
+TEST(SceneOverride, MalformedQuotes) {
+  const auto open = load_example({R"(hand.initial_q."joint_1.0=1.5)"});
+  ASSERT_FALSE(open.ok());
+  EXPECT_NE(open.diagnostics.str().find("malformed path: a quoted segment has no closing `\"`"), std::string::npos)
+      << open.diagnostics.str();
+  const auto after = load_example({R"(hand.initial_q."joint_1"0=1.5)"});
+  ASSERT_FALSE(after.ok());
+  EXPECT_NE(after.diagnostics.str().find(
+                "malformed path: a quoted segment must be followed by `.` or end the path (at character 25)"),
+            std::string::npos)
+      << after.diagnostics.str();
+}
+
 TEST(SceneOverride, Scalars) {
   const auto s = load_example({"objects.object.mass=0.5", "duration_s=3", "physics.seed=7"});
   ASSERT_TRUE(s.ok()) << s.diagnostics.str();
