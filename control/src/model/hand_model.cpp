@@ -2,7 +2,13 @@
 //
 // Conventions chosen here (see scenes/hands/README.md):
 // - continuous joints are revolute joints with limits -inf/+inf;
-// - planar, floating and mimic joints are refused;
+// - planar and floating joints are refused;
+// - a <mimic joint="L" multiplier="m" offset="o"/> joint is a follower: it is no entry
+//   of q, it moves as q = m q_L + o with its leader L, which must be a revolute,
+//   continuous or prismatic joint that mimics nothing itself (chains are refused, with the
+//   composed multiplier and offset to write instead); the kinds may differ (a prismatic
+//   joint may follow a revolute one), multiplier and offset are finite numbers (1 and 0
+//   when absent), and its own limits bound it in the simulator, not q;
 // - every link that moves (a moving joint on its path from the root) needs an
 //   <inertial> with a positive mass, because the simulator builds its multibody from it;
 // - collision geometry is box, cylinder or sphere, each size in (0, 10] m; meshes are
@@ -156,6 +162,39 @@ SourceLoc collision_loc(const Locator& loc, const std::string& name, std::size_t
   return loc.link(name);
 }
 
+// <mimic> as written: urdfdom refuses a bad number or a missing leader without saying
+// where, and the whole file with it
+void check_mimic_text(const Locator& loc, Diagnostics& diag) {
+  for (const detail::UrdfElementLoc& e : loc.index().joints()) {
+    const std::string path = "hand.joint." + e.name + ".mimic";
+    for (const detail::UrdfInnerElement* m : e.find("mimic")) {
+      const SourceLoc at{loc.file().file, m->line, m->col};
+      std::string leader;
+      if (!m->attribute("joint", leader) || leader.empty())
+        diag.error(at, path,
+                   "<mimic> names no leader; expected <mimic joint=\"LEADER\" multiplier=\"M\" offset=\"O\"/>");
+      for (const char* key : {"multiplier", "offset"}) {
+        std::string raw;
+        if (!m->attribute(key, raw)) continue;
+        char* end = nullptr;
+        const double v = std::strtod(raw.c_str(), &end);
+        if (!raw.empty() && end != nullptr && *end == '\0' && std::isfinite(v)) continue;
+        diag.error(at, path,
+                   std::string("mimic ") + key + " \"" + raw +
+                       "\" is not a finite number; expected q = multiplier * q_leader + offset with numbers");
+      }
+    }
+  }
+}
+
+// keeps the first of each value, in order
+void drop_repeats(std::vector<int>& v) {
+  std::vector<int> out;
+  for (const int x : v)
+    if (std::find(out.begin(), out.end(), x) == out.end()) out.push_back(x);
+  v = std::move(out);
+}
+
 bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
@@ -261,6 +300,8 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
                    std::to_string(kMaxDepth));
     throw LoadError(std::move(diag));
   }
+  check_mimic_text(loc, diag);
+  if (diag.has_errors()) throw LoadError(std::move(diag));
   std::string why;
   std::vector<std::string> urdfdom_errors;
   const urdf::ModelInterfaceSharedPtr model = parse_urdf(urdf_text, why, urdfdom_errors);
@@ -363,6 +404,7 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
 
   // joints
   std::vector<bool> moving(urdf_links.size(), false);  // a moving joint on the path from the root
+  std::vector<std::string> leader_of(urdf_joints.size());  // a follower's <mimic joint="...">
   for (std::size_t k = 0; k < urdf_joints.size(); ++k) {
     const urdf::Joint& uj = *urdf_joints[k];
     const std::string path = "hand.joint." + uj.name;
@@ -387,8 +429,15 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
                        "' is not supported; use revolute, continuous, prismatic or fixed");
         break;
     }
-    if (uj.mimic)
-      diag.error(at, path + ".mimic", "mimic joints are not supported; give every joint its own actuator");
+    if (uj.mimic && uj.type == urdf::Joint::FIXED) {
+      diag.error(loc.inner(loc.index().joint(uj.name), "mimic"), path + ".mimic",
+                 "a fixed joint cannot mimic another; make it revolute, continuous or prismatic, or remove the "
+                 "<mimic>");
+    } else if (uj.mimic) {
+      leader_of[k] = uj.mimic->joint_name;
+      j.mimic_multiplier = uj.mimic->multiplier;
+      j.mimic_offset = uj.mimic->offset;
+    }
     if (j.type != JointType::kFixed) {
       const Eigen::Vector3d axis(uj.axis.x, uj.axis.y, uj.axis.z);
       if (!(axis.norm() > 1e-12)) diag.error(at, path + ".axis", "axis has zero length");
@@ -414,12 +463,43 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
           diag.error(at, path + ".limit", "effort and velocity limits must be >= 0");
       }
       if (uj.dynamics) j.damping = uj.dynamics->damping;
-      j.dof = hand.dof_++;
-      hand.dof_joints_.push_back(static_cast<int>(k));
+      if (leader_of[k].empty()) {
+        j.dof = hand.dof_++;
+        hand.dof_joints_.push_back(static_cast<int>(k));
+      }
     }
     moving[static_cast<std::size_t>(j.child_link)] =
         moving[static_cast<std::size_t>(j.parent_link)] || j.type != JointType::kFixed;
     hand.joints_.push_back(j);
+  }
+
+  // followers take their leader's dof: an actuated joint of this hand
+  for (std::size_t k = 0; k < hand.joints_.size(); ++k) {
+    if (leader_of[k].empty()) continue;
+    Joint& j = hand.joints_[k];
+    const std::string& leader = leader_of[k];
+    const SourceLoc at = loc.inner(loc.index().joint(j.name), "mimic");
+    const std::string path = "hand.joint." + j.name + ".mimic";
+    const int l = hand.joint_index(leader);
+    if (leader == j.name) {
+      diag.error(at, path, "joint '" + j.name + "' mimics itself; name the joint whose actuator drives it");
+    } else if (l < 0) {
+      diag.error(at, path, "mimics joint '" + leader + "', which is not a joint of hand '" + hand.name_ + "'");
+    } else if (urdf_joints[static_cast<std::size_t>(l)]->type == urdf::Joint::FIXED) {
+      diag.error(at, path, "mimics joint '" + leader +
+                               "', which is fixed; a leader is a revolute, continuous or prismatic joint");
+    } else if (!leader_of[static_cast<std::size_t>(l)].empty()) {
+      // q = m (m_l q_k + o_l) + o
+      const Joint& lj = hand.joints_[static_cast<std::size_t>(l)];
+      diag.error(at, path,
+                 "mimics joint '" + leader + "', which itself mimics '" + leader_of[static_cast<std::size_t>(l)] +
+                     "'; chains of mimics are not resolved: mimic '" + leader_of[static_cast<std::size_t>(l)] +
+                     "' directly, with multiplier=\"" + fmt(j.mimic_multiplier * lj.mimic_multiplier) +
+                     "\" offset=\"" + fmt(j.mimic_multiplier * lj.mimic_offset + j.mimic_offset) + "\"");
+    } else if (hand.joints_[static_cast<std::size_t>(l)].dof >= 0 && j.type != JointType::kFixed) {
+      j.mimic_of = l;
+      j.dof = hand.joints_[static_cast<std::size_t>(l)].dof;
+    }  // else a joint type refused above
   }
 
   // links
@@ -500,6 +580,7 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
     }
     std::reverse(f.links.begin(), f.links.end());
     std::reverse(f.dofs.begin(), f.dofs.end());
+    drop_repeats(f.dofs);  // followers move with their leader's dof
     // contact point: first sphere, else first shape, else the link origin
     const auto& shapes = hand.links_[i].collisions;
     const auto sphere = std::find_if(shapes.begin(), shapes.end(),
@@ -572,7 +653,7 @@ int HandModel::finger_index(const std::string& name) const {
 
 int HandModel::dof_index(const std::string& joint_name) const {
   const int j = joint_index(joint_name);
-  return j < 0 ? -1 : joints_[static_cast<std::size_t>(j)].dof;
+  return j < 0 || joints_[static_cast<std::size_t>(j)].is_follower() ? -1 : joints_[static_cast<std::size_t>(j)].dof;
 }
 
 std::string HandModel::hash() const {
@@ -594,7 +675,11 @@ std::string HandModel::hash() const {
     os << " axis";
     canon_vec(os, j.axis_J);
     os << " limits " << canon(j.lower) << ' ' << canon(j.upper) << " effort " << canon(j.effort_limit) << " velocity "
-       << canon(j.velocity_limit) << " damping " << canon(j.damping) << " dof " << j.dof << '\n';
+       << canon(j.velocity_limit) << " damping " << canon(j.damping) << " dof " << j.dof;
+    // only followers: a hand without mimics keeps its hash
+    if (j.is_follower())
+      os << " mimic " << j.mimic_of << ' ' << canon(j.mimic_multiplier) << ' ' << canon(j.mimic_offset);
+    os << '\n';
   }
   for (const Finger& f : fingers_) {
     os << "finger " << f.name << " tip " << f.tip_link << " dofs";
@@ -619,8 +704,8 @@ void HandModel::forward_kinematics(const Eigen::VectorXd& q, std::vector<Eigen::
   for (const Joint& j : joints_) {
     Eigen::Isometry3d& X = X_BL[static_cast<std::size_t>(j.child_link)];
     X = X_BL[static_cast<std::size_t>(j.parent_link)] * j.X_PJ;
-    if (j.type == JointType::kRevolute) X.rotate(Eigen::AngleAxisd(q[j.dof], j.axis_J));
-    else if (j.type == JointType::kPrismatic) X.translate(q[j.dof] * j.axis_J);
+    if (j.type == JointType::kRevolute) X.rotate(Eigen::AngleAxisd(j.position(q), j.axis_J));
+    else if (j.type == JointType::kPrismatic) X.translate(j.position(q) * j.axis_J);
   }
 }
 
@@ -630,14 +715,15 @@ void HandModel::point_jacobian(const std::vector<Eigen::Isometry3d>& X_BL, int l
   J_B.resize(3, dof_);
   J_B.setZero();
   const Eigen::Vector3d p_B = X_BL[static_cast<std::size_t>(link)] * p_L;
-  // walk from the link to the root; a joint's frame moves with its child link
+  // walk from the link to the root; a joint's frame moves with its child link. A follower
+  // moves at multiplier times its leader's rate: several joints may add to one column
   for (int l = link; l > 0;) {
     const Joint& j = joints_[static_cast<std::size_t>(links_[static_cast<std::size_t>(l)].parent_joint)];
     if (j.dof >= 0) {
       const Eigen::Isometry3d& X_BJ = X_BL[static_cast<std::size_t>(j.child_link)];
       const Eigen::Vector3d a_B = X_BJ.linear() * j.axis_J;
-      if (j.type == JointType::kRevolute) J_B.col(j.dof) = a_B.cross(p_B - X_BJ.translation());
-      else J_B.col(j.dof) = a_B;
+      if (j.type == JointType::kRevolute) J_B.col(j.dof) += j.mimic_multiplier * a_B.cross(p_B - X_BJ.translation());
+      else J_B.col(j.dof) += j.mimic_multiplier * a_B;
     }
     l = j.parent_link;
   }
@@ -661,7 +747,7 @@ void HandModel::gravity_torques(const std::vector<Eigen::Isometry3d>& X_BL, cons
         const Eigen::Vector3d a_B = X_BJ.linear() * j.axis_J;
         const Eigen::Vector3d col =
             j.type == JointType::kRevolute ? Eigen::Vector3d(a_B.cross(p_B - X_BJ.translation())) : a_B;
-        tau[j.dof] -= col.dot(f_B);
+        tau[j.dof] -= j.mimic_multiplier * col.dot(f_B);
       }
       l = j.parent_link;
     }

@@ -44,6 +44,8 @@ class UrdfTextIndex {
   // nullptr when the element was not found.
   const UrdfElementLoc* link(const std::string& name) const { return find(links_, link_of_, name); }
   const UrdfElementLoc* joint(const std::string& name) const { return find(joints_, joint_of_, name); }
+  // every <joint>, document order
+  const std::vector<UrdfElementLoc>& joints() const { return joints_; }
 
   // the deepest nesting of elements (the root element is at depth 1)
   int max_depth() const { return max_depth_; }

@@ -49,13 +49,25 @@ struct Joint {
   double effort_limit = 0.0;        // N m or N
   double velocity_limit = 0.0;      // rad/s or m/s
   double damping = 0.0;             // N m s/rad, from <dynamics>
-  int dof = -1;                     // index into q; -1 for fixed joints
+  int dof = -1;                     // index into q; -1 for fixed joints; a follower's is its leader's
+  // A URDF <mimic> follower has no entry of its own in q: it moves with its leader,
+  //   q_this = mimic_multiplier * q[dof] + mimic_offset
+  // (the simulator couples the two; the actuator drives the leader only).
+  int mimic_of = -1;              // the leader's index into joints(); -1 unless a follower
+  double mimic_multiplier = 1.0;  // 1 and 0 unless a follower
+  double mimic_offset = 0.0;
+
+  bool is_follower() const { return mimic_of >= 0; }
+  // this joint's position at configuration q (moving joints only)
+  double position(const Eigen::VectorXd& q) const {
+    return is_follower() ? mimic_multiplier * q[dof] + mimic_offset : q[dof];
+  }
 };
 
 // A finger: the chain of moving joints from the palm to a fingertip link.
 struct Finger {
   std::string name;
-  std::vector<int> dofs;          // q indices, palm to tip
+  std::vector<int> dofs;          // q indices, palm to tip, each once (followers add their leader's)
   std::vector<int> links;         // link indices along the chain, palm side first, tip last
   int tip_link = -1;
   Eigen::Vector3d p_tip_L = Eigen::Vector3d::Zero();  // fingertip contact point in the tip link frame
@@ -92,8 +104,9 @@ class HandModel {
   const std::vector<Link>& links() const { return links_; }
   const std::vector<Joint>& joints() const { return joints_; }
   const std::vector<Finger>& fingers() const { return fingers_; }
+  // Entries of q: the actuated joints (moving joints that are not mimic followers).
   int dof() const { return dof_; }
-  // The joint that drives q[i].
+  // The joint that drives q[i] (never a follower).
   const Joint& dof_joint(int i) const { return joints_[static_cast<std::size_t>(dof_joints_[static_cast<std::size_t>(i)])]; }
   // Names of q's entries in order.
   std::vector<std::string> dof_names() const;
@@ -102,11 +115,11 @@ class HandModel {
   int link_index(const std::string& name) const;
   int joint_index(const std::string& name) const;
   int finger_index(const std::string& name) const;
-  // dof index of a joint by name, -1 when absent or fixed.
+  // dof index of a joint by name, -1 when absent, fixed or a mimic follower.
   int dof_index(const std::string& joint_name) const;
 
   // Stable 64-bit FNV-1a hash (hex) of everything that matters to control: joint names,
-  // types, axes, origins, limits, link inertias and the finger layout.
+  // types, axes, origins, limits, mimic couplings, link inertias and the finger layout.
   std::string hash() const;
 
   // --- kinematics (realtime: no allocation when outputs are presized) ---
@@ -114,7 +127,8 @@ class HandModel {
   // X_BL for every link at configuration q. `X_BL` must hold links().size() entries.
   void forward_kinematics(const Eigen::VectorXd& q, std::vector<Eigen::Isometry3d>& X_BL) const;
   // Linear Jacobian (3 x dof) of the point p_L fixed in link `link`, in frame B, given
-  // the link poses from forward_kinematics at the same q.
+  // the link poses from forward_kinematics at the same q. A follower on the path adds
+  // its multiplier times its own column to its leader's.
   void point_jacobian(const std::vector<Eigen::Isometry3d>& X_BL, int link, const Eigen::Vector3d& p_L,
                       Eigen::Matrix<double, 3, Eigen::Dynamic>& J_B) const;
   // Joint torques that hold the hand still against gravity g_B (m/s^2, in B).
