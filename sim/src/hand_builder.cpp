@@ -1,6 +1,7 @@
 // sim::World: the hand's multibody, built from the HandModel (the scene's URDF): links
-// in Bullet's parent-first order, their shapes and surfaces, joint limits, initial joint
-// positions and the fingertips' skin sensing axes.
+// in Bullet's parent-first order, their shapes and surfaces, joint limits, the couplings
+// of mimic followers to their leaders, initial joint positions and the fingertips' skin
+// sensing axes.
 #include <BulletCollision/CollisionShapes/btCompoundShape.h>
 
 #include <Eigen/Eigenvalues>
@@ -21,6 +22,15 @@ using control::Shape;
 
 namespace {
 
+// A mimic coupling is one of Bullet's gear rows between the follower (A) and its leader
+// (B): it holds q_A + ratio q_B = target, as the velocity qd_A + ratio qd_B = 0 with the
+// position error fed back at this erp times the solver's. ratio = -multiplier and
+// target = offset give q_f = multiplier q_l + offset. The row's impulse is bounded per
+// substep (N m s or N s): far above what a finger's actuator gives, so the coupling holds
+// under load.
+constexpr double kCouplingErp = 1.0;
+constexpr double kCouplingMaxImpulse = 1e4;
+
 // principal frame P of a link's inertia: X_LP (origin at the CoM) and the diagonal inertia
 void principal_frame(const control::Inertial& in, Eigen::Isometry3d& X_LP, Eigen::Vector3d& I_P) {
   const Eigen::Matrix3d& I = in.inertia_C;
@@ -40,6 +50,14 @@ void principal_frame(const control::Inertial& in, Eigen::Isometry3d& X_LP, Eigen
 }
 
 }  // namespace
+
+void World::Impl::place_followers() {
+  for (const Follower& f : followers) {
+    const int leader = dof_bl[static_cast<std::size_t>(f.dof)];
+    mb->setJointPos(f.bl, f.multiplier * mb->getJointPos(leader) + f.offset);
+    mb->setJointVel(f.bl, f.multiplier * mb->getJointVel(leader));
+  }
+}
 
 btCollisionShape* World::Impl::link_shape(int link) {
   const control::Link& L = hand.links()[static_cast<std::size_t>(link)];
@@ -118,7 +136,8 @@ void World::Impl::build_hand() {
                        to_bt(pivot_to_com));
         break;
     }
-    if (j.dof >= 0) dof_bl[static_cast<std::size_t>(j.dof)] = bl;
+    if (j.dof >= 0 && !j.is_follower()) dof_bl[static_cast<std::size_t>(j.dof)] = bl;
+    if (j.is_follower()) followers.push_back({bl, j.dof, j.mimic_multiplier, j.mimic_offset});
   }
   mb->finalizeMultiDof();
   mb->setLinearDamping(0.0);
@@ -164,7 +183,7 @@ void World::Impl::build_hand() {
     colliders.push_back(std::move(col));
   }
 
-  // joint limits
+  // joint limits, followers' with their own
   for (const control::Joint& j : joints) {
     if (j.dof < 0 || !(j.lower < j.upper) || !std::isfinite(j.lower) || !std::isfinite(j.upper)) continue;
     limits.push_back(std::make_unique<btMultiBodyJointLimitConstraint>(mb.get(), link_bl[static_cast<std::size_t>(j.child_link)],
@@ -172,12 +191,27 @@ void World::Impl::build_hand() {
     world->addMultiBodyConstraint(limits.back().get());
   }
 
+  // mimic followers to their leaders
+  for (const Follower& f : followers) {
+    auto c = std::make_unique<btMultiBodyGearConstraint>(mb.get(), f.bl, mb.get(), dof_bl[static_cast<std::size_t>(f.dof)],
+                                                         btVector3(0, 0, 0), btVector3(0, 0, 0),
+                                                         btMatrix3x3::getIdentity(), btMatrix3x3::getIdentity());
+    c->setGearRatio(-f.multiplier);
+    c->setRelativePositionTarget(f.offset);
+    c->setErp(kCouplingErp);
+    c->setMaxAppliedImpulse(kCouplingMaxImpulse);
+    c->finalizeMultiDof();
+    world->addMultiBodyConstraint(c.get());
+    couplings.push_back(std::move(c));
+  }
+
   // initial joint positions
   for (const auto& [name, q0] : hs.initial_q) {
     const int d = hand.dof_index(name);
-    if (d < 0) throw std::invalid_argument("sim::World: hand.initial_q names no moving joint: " + name);
+    if (d < 0) throw std::invalid_argument("sim::World: hand.initial_q names no actuated joint: " + name);
     mb->setJointPos(dof_bl[static_cast<std::size_t>(d)], q0);
   }
+  place_followers();
 
   // skin sensing axis: where the fingertip moves when the finger's last joint flexes (q = 0)
   std::vector<Eigen::Isometry3d> X_BL;

@@ -9,12 +9,13 @@ JointServo::JointServo(const control::HandModel& hand, double dt_s) : hand_(hand
   const int dof = hand.dof();
   const auto& links = hand.links();
   const auto& joints = hand.joints();
-  // the dofs that move each link
+  // the moving joints that move each link (a mimic follower moves with its leader's dof)
   ancestors_.resize(links.size());
   for (std::size_t l = 0; l < links.size(); ++l) {
     for (int k = static_cast<int>(l); k > 0;) {
-      const control::Joint& j = joints[static_cast<std::size_t>(links[static_cast<std::size_t>(k)].parent_joint)];
-      if (j.dof >= 0) ancestors_[l].push_back(j.dof);
+      const int ji = links[static_cast<std::size_t>(k)].parent_joint;
+      const control::Joint& j = joints[static_cast<std::size_t>(ji)];
+      if (j.dof >= 0) ancestors_[l].push_back(ji);
       k = j.parent_link;
     }
     std::reverse(ancestors_[l].begin(), ancestors_[l].end());
@@ -26,8 +27,9 @@ JointServo::JointServo(const control::HandModel& hand, double dt_s) : hand_(hand
     while (parent[static_cast<std::size_t>(x)] != x) x = parent[static_cast<std::size_t>(x)];
     return x;
   };
+  const auto dof_of = [&](int joint) { return joints[static_cast<std::size_t>(joint)].dof; };
   for (const auto& a : ancestors_)
-    for (std::size_t i = 1; i < a.size(); ++i) parent[static_cast<std::size_t>(find(a[i]))] = find(a[0]);
+    for (std::size_t i = 1; i < a.size(); ++i) parent[static_cast<std::size_t>(find(dof_of(a[i])))] = find(dof_of(a[0]));
   local_.assign(static_cast<std::size_t>(dof), -1);
   std::vector<int> block_of(static_cast<std::size_t>(dof), -1);
   for (int d = 0; d < dof; ++d) {
@@ -42,7 +44,7 @@ JointServo::JointServo(const control::HandModel& hand, double dt_s) : hand_(hand
   }
   for (std::size_t l = 0; l < links.size(); ++l) {
     if (ancestors_[l].empty() || links[l].inertial.mass_kg <= 0.0) continue;
-    const int r = find(ancestors_[l][0]);
+    const int r = find(dof_of(ancestors_[l][0]));
     blocks_[static_cast<std::size_t>(block_of[static_cast<std::size_t>(r)])].links.push_back(static_cast<int>(l));
   }
   for (Block& b : blocks_) {
@@ -64,6 +66,9 @@ JointServo::JointServo(const control::HandModel& hand, double dt_s) : hand_(hand
     effort_[d] = hand.dof_joint(d).effort_limit;
     damping_[d] = hand.dof_joint(d).damping;
   }
+  // a follower's damping torque -c qd_f reaches its leader as -m^2 c qd_l
+  for (const control::Joint& j : joints)
+    if (j.is_follower()) damping_[j.dof] += j.mimic_multiplier * j.mimic_multiplier * j.damping;
 }
 
 void JointServo::reset() { primed_ = false; }
@@ -85,16 +90,18 @@ void JointServo::block_inertia(Block& b) {
     const Eigen::Matrix3d I_B = R * in.inertia_C * R.transpose();
     b.Jv.setZero();
     b.Jw.setZero();
-    for (int d : ancestors_[static_cast<std::size_t>(l)]) {
-      const control::Joint& j = hand_.dof_joint(d);
+    for (int ji : ancestors_[static_cast<std::size_t>(l)]) {
+      const control::Joint& j = hand_.joints()[static_cast<std::size_t>(ji)];
       const Eigen::Isometry3d& X_BJ = X_BL_[static_cast<std::size_t>(j.child_link)];
       const Eigen::Vector3d a = X_BJ.linear() * j.axis_J;
-      const auto k = static_cast<Eigen::Index>(local_[static_cast<std::size_t>(d)]);
+      const auto k = static_cast<Eigen::Index>(local_[static_cast<std::size_t>(j.dof)]);
+      // followers add their multiplier times their own column to the leader's
+      const double m = j.mimic_multiplier;
       if (j.type == control::JointType::kRevolute) {
-        b.Jw.col(k) = a;
-        b.Jv.col(k) = a.cross(p - X_BJ.translation());
+        b.Jw.col(k) += m * a;
+        b.Jv.col(k) += m * a.cross(p - X_BJ.translation());
       } else {
-        b.Jv.col(k) = a;
+        b.Jv.col(k) += m * a;
       }
     }
     // M += m Jv^T Jv + Jw^T I Jw (small and fixed-size per column: plain loops)

@@ -63,7 +63,7 @@ class JointServo {
   const control::HandModel& hand_;
   double dt_;
   std::vector<Block> blocks_;
-  std::vector<std::vector<int>> ancestors_;  // per link: the dofs moving it, root side first
+  std::vector<std::vector<int>> ancestors_;  // per link: the moving joints moving it, root side first
   std::vector<int> local_;                    // dof -> index within its block
   std::vector<Eigen::Isometry3d> X_BL_;
   Eigen::VectorXd qd_prev_, tau_prev_, effort_, damping_;

@@ -370,6 +370,7 @@ void World::set_joint_state(const Eigen::VectorXd& q, const Eigen::VectorXd& qd)
     m.gt.q[d] = q[d];
     m.gt.qd[d] = qd[d];
   }
+  m.place_followers();
   m.mb->forwardKinematics(m.w2l, m.com_W);
   m.mb->updateCollisionObjectWorldTransforms(m.w2l, m.com_W);
   m.refresh_kinematics();
@@ -402,6 +403,9 @@ Eigen::Matrix<double, 3, Eigen::Dynamic> World::link_point_jacobian_W(int link, 
       const int off = m.mb->getLink(m.dof_bl[static_cast<std::size_t>(d)]).m_dofOffset;
       J(r, d) = jac[static_cast<std::size_t>(6 + off)];
     }
+    // a follower moves at multiplier times its leader's rate
+    for (const Impl::Follower& f : m.followers)
+      J(r, f.dof) += f.multiplier * jac[static_cast<std::size_t>(6 + m.mb->getLink(f.bl).m_dofOffset)];
   }
   return J;
 }

@@ -12,6 +12,7 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyGearConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
@@ -80,6 +81,7 @@ struct World::Impl {
   std::unique_ptr<btMultiBody> mb;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
   std::vector<std::unique_ptr<btMultiBodyJointLimitConstraint>> limits;
+  std::vector<std::unique_ptr<btMultiBodyGearConstraint>> couplings;  // one per mimic follower
   std::vector<std::unique_ptr<btRigidBody>> objects;
   std::vector<std::unique_ptr<btRigidBody>> obstacles;
   std::unique_ptr<btRigidBody> table;
@@ -87,7 +89,14 @@ struct World::Impl {
   // the hand: HandModel link -> Bullet link (-1: base); Bullet link frame P in L
   std::vector<int> link_bl;
   std::vector<int> bl_link;  // Bullet link -> HandModel link
-  std::vector<int> dof_bl;   // HandModel dof -> Bullet link
+  std::vector<int> dof_bl;   // HandModel dof -> Bullet link (its leader joint's child)
+  // a mimic follower's own Bullet joint: q = multiplier * q[dof] + offset
+  struct Follower {
+    int bl = -1;
+    int dof = -1;
+    double multiplier = 1.0, offset = 0.0;
+  };
+  std::vector<Follower> followers;
   std::vector<Eigen::Isometry3d> X_LP;
   std::vector<int> link_finger;  // HandModel link -> finger, -1 for none (palm)
   std::vector<int> tip_finger;   // HandModel link -> finger whose tip it is, -1 otherwise
@@ -118,6 +127,7 @@ struct World::Impl {
   ~Impl() {
     if (!world) return;
     for (auto& c : limits) world->removeMultiBodyConstraint(c.get());
+    for (auto& c : couplings) world->removeMultiBodyConstraint(c.get());
     for (auto& c : colliders) world->removeCollisionObject(c.get());
     if (mb) world->removeMultiBody(mb.get());
     for (auto& b : objects) world->removeRigidBody(b.get());
@@ -133,6 +143,7 @@ struct World::Impl {
   void build_bullet();
   void build_hand();
   btCollisionShape* link_shape(int link);
+  void place_followers();  // followers' positions and velocities from their leaders'
   void build_environment();
   void refresh_kinematics();
   Eigen::Vector3d point_velocity(int bl, const btVector3& p_W) const;

@@ -413,6 +413,12 @@ void check_initial_q(const HandModel& hand, const std::vector<std::pair<std::str
       d.error(where[i].loc, where[i].path, "joint `" + joint + "` is fixed and has no position to set");
       continue;
     }
+    if (jt.is_follower()) {
+      const std::string& leader = hand.joints()[static_cast<std::size_t>(jt.mimic_of)].name;
+      d.error(where[i].loc, where[i].path,
+              "joint `" + joint + "` mimics `" + leader + "` and moves with it; set `" + leader + "` instead");
+      continue;
+    }
     if (jt.lower < jt.upper && (q[i].second < jt.lower || q[i].second > jt.upper)) {
       std::ostringstream os;
       os << "initial position " << q[i].second << " is outside the joint's limits [" << jt.lower << ", "

@@ -648,6 +648,20 @@ TEST(SceneLoader, UnknownJointAndFinger) {
                      "hand's fingers are left, right)"}));
 }
 
+// a mimic follower is no entry of q: its position comes from its leader's
+TEST(SceneLoader, InitialQOfAMimicFollowerIsRefused) {
+  std::string text = kBase;
+  const std::string gripper = std::string(DEXPHASE_SOURCE_DIR) + "/tests/data/mimic_gripper.urdf";
+  text.replace(0, text.find('\n'), "hand: {urdf: " + gripper + ", initial_q: {grip: 0.01, right_tilt: 0.1}}");
+  const auto s = load(text, LoadOptions{});
+  const std::string col = std::to_string(std::string("hand: {urdf: " + gripper + ", initial_q: {grip: 0.01, ").size() + 1);
+  EXPECT_EQ(errors(s), (Strings{"test.yaml:1:" + col +
+                                ": error: hand.initial_q.right_tilt: joint `right_tilt` mimics `grip` and moves with "
+                                "it; set `grip` instead"}));
+  text.replace(text.find(", right_tilt: 0.1"), 17, "");
+  EXPECT_TRUE(load(text, LoadOptions{}).ok()) << load(text, LoadOptions{}).diagnostics.str();
+}
+
 TEST(SceneLoader, PluginParamsCheckedThroughTheRegistry) {
   std::string text = kBase;
   text.replace(text.find("{type: relax}"), 13, "{type: relax, gain: 2}");
