@@ -37,7 +37,7 @@ physics: {rate_hz: 4000}
 )" + testing::kIdleTask;
 }
 
-double joint_pos(World& w, const HandModel& h, const Joint& j) {
+double joint_pos(World& w, const Joint& j) {
   return w.bullet_hand().getJointPos(w.bullet_link(j.child_link));
 }
 
@@ -46,8 +46,8 @@ double coupling_error(World& w, const HandModel& h) {
   double worst = 0.0;
   for (const Joint& j : h.joints()) {
     if (!j.is_follower()) continue;
-    const double q_l = joint_pos(w, h, h.joints()[static_cast<std::size_t>(j.mimic_of)]);
-    worst = std::max(worst, std::abs(joint_pos(w, h, j) - (j.mimic_multiplier * q_l + j.mimic_offset)));
+    const double q_l = joint_pos(w, h.joints()[static_cast<std::size_t>(j.mimic_of)]);
+    worst = std::max(worst, std::abs(joint_pos(w, j) - (j.mimic_multiplier * q_l + j.mimic_offset)));
   }
   return worst;
 }
@@ -73,8 +73,8 @@ TEST(SimMimic, FollowersHoldTheirCouplingFreeAndSqueezing) {
     w.step(c);
     worst_free = std::max(worst_free, coupling_error(w, h));
   }
-  EXPECT_NEAR(joint_pos(w, h, grip), 0.01, 1e-3);
-  EXPECT_EQ(w.ground_truth().q[0], joint_pos(w, h, grip));  // ground truth and encoders read the leader
+  EXPECT_NEAR(joint_pos(w, grip), 0.01, 1e-3);
+  EXPECT_EQ(w.ground_truth().q[0], joint_pos(w, grip));  // ground truth and encoders read the leader
 
   // squeezing: commanded to 0.03 m, the block stops the fingers near 0.02 m and the
   // right finger's push reaches the actuator only through the coupling
@@ -84,7 +84,7 @@ TEST(SimMimic, FollowersHoldTheirCouplingFreeAndSqueezing) {
     w.step(c);
     worst_squeeze = std::max(worst_squeeze, coupling_error(w, h));
   }
-  const double q_l = joint_pos(w, h, grip);
+  const double q_l = joint_pos(w, grip);
   std::printf("coupling error: free %.3g, squeezing %.3g; grip at %.4f m, torque sensor %.3f N\n", worst_free,
               worst_squeeze, q_l, w.ground_truth().tau[0]);
   EXPECT_GT(q_l, 0.018);
@@ -100,9 +100,9 @@ TEST(SimMimic, InitialLeaderPositionPlacesTheFollowers) {
   ASSERT_TRUE(s.ok());
   const HandModel& h = *s.hand;
   World w(s.spec, h);
-  EXPECT_DOUBLE_EQ(joint_pos(w, h, h.dof_joint(0)), 0.015);
+  EXPECT_DOUBLE_EQ(joint_pos(w, h.dof_joint(0)), 0.015);
   const Joint& tilt = h.joints()[static_cast<std::size_t>(h.joint_index("left_tilt"))];
-  EXPECT_DOUBLE_EQ(joint_pos(w, h, tilt), 5 * 0.015 + 0.05);
+  EXPECT_DOUBLE_EQ(joint_pos(w, tilt), 5 * 0.015 + 0.05);
   EXPECT_LT(coupling_error(w, h), 1e-15);
 }
 
