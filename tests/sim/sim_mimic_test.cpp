@@ -15,6 +15,7 @@
 
 #include "dexphase/control/model/hand_model.hpp"
 #include "dexphase/sim/world.hpp"
+#include "support/alloc_counter.hpp"
 #include "support/sim_scene.hpp"
 
 namespace dexphase::sim {
@@ -93,6 +94,15 @@ TEST(SimMimic, FollowersHoldTheirCouplingFreeAndSqueezing) {
   EXPECT_GT(w.ground_truth().tau[0], 5.0);
   EXPECT_LT(worst_free, 1e-3);
   EXPECT_LT(worst_squeeze, 1e-3);
+
+  // the couplings on the tick path allocate nothing once the contacts are there
+  if (!testing::AllocCounter::available()) {
+    std::printf("allocation count skipped: no allocation counter under a sanitizer\n");
+    return;
+  }
+  testing::CountAllocations count;
+  for (int i = 0; i < 200; ++i) w.step(c);
+  EXPECT_EQ(count.count(), 0u);
 }
 
 TEST(SimMimic, InitialLeaderPositionPlacesTheFollowers) {
