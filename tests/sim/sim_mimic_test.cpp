@@ -158,5 +158,32 @@ TEST(SimMimic, KinematicsAgreeWithBulletAtConsistentConfigurations) {
   EXPECT_LT(worst_vel, 1e-9);
 }
 
+// the joint controllers' inertia counts the followers: a torque on the leader of a hand
+// at rest, without gravity, accelerates the coupled hand by M^-1 tau
+TEST(SimMimic, JointInertiaIsTheCoupledHands) {
+  auto s = testing::load_test_scene(gripper_scene());
+  ASSERT_TRUE(s.ok());
+  const HandModel& h = *s.hand;
+  control::SceneSpec spec = s.spec;
+  spec.physics.gravity.setZero();
+  spec.obstacles.clear();
+  World w(spec, h);
+  double worst = 0.0;
+  for (const double q0 : {0.0, 0.01, 0.03}) {
+    const Eigen::VectorXd q = Eigen::VectorXd::Constant(1, q0);
+    const Eigen::MatrixXd M = w.joint_inertia(q);
+    w.set_joint_state(q, Eigen::VectorXd::Zero(1));
+    const Eigen::VectorXd tau = Eigen::VectorXd::Constant(1, 2.0);
+    w.bare_substep(tau);
+    const double qd = w.bullet_hand().getJointVel(w.bullet_link(h.dof_joint(0).child_link));
+    worst = std::max(worst, std::abs(M(0, 0) * qd / w.physics_dt_s() - tau[0]) / tau[0]);
+  }
+  // Bullet solves the couplings iteratively (to its residual threshold, hence a torque
+  // well above it): agreement to the solver's convergence, while the leader's links alone
+  // would be half the inertia
+  std::printf("inertia: worst relative torque error %.3g\n", worst);
+  EXPECT_LT(worst, 1e-4);
+}
+
 }  // namespace
 }  // namespace dexphase::sim
