@@ -8,7 +8,8 @@
 //   continuous or prismatic joint that mimics nothing itself (chains are refused, with the
 //   composed multiplier and offset to write instead); the kinds may differ (a prismatic
 //   joint may follow a revolute one), multiplier and offset are finite numbers (1 and 0
-//   when absent), and its own limits bound it in the simulator, not q;
+//   when absent), and its own limits bound it in the simulator, not q (a warning when
+//   the leader's range would take it outside them);
 // - every link that moves (a moving joint on its path from the root) needs an
 //   <inertial> with a positive mass, because the simulator builds its multibody from it;
 // - collision geometry is box, cylinder or sphere, each size in (0, 10] m; meshes are
@@ -497,8 +498,19 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
                      "' directly, with multiplier=\"" + fmt(j.mimic_multiplier * lj.mimic_multiplier) +
                      "\" offset=\"" + fmt(j.mimic_multiplier * lj.mimic_offset + j.mimic_offset) + "\"");
     } else if (hand.joints_[static_cast<std::size_t>(l)].dof >= 0 && j.type != JointType::kFixed) {
+      const Joint& lj = hand.joints_[static_cast<std::size_t>(l)];
       j.mimic_of = l;
-      j.dof = hand.joints_[static_cast<std::size_t>(l)].dof;
+      j.dof = lj.dof;
+      // where the leader's range takes the follower, against the follower's own limits
+      const double a = j.mimic_multiplier == 0.0 ? j.mimic_offset : j.mimic_multiplier * lj.lower + j.mimic_offset;
+      const double b = j.mimic_multiplier == 0.0 ? j.mimic_offset : j.mimic_multiplier * lj.upper + j.mimic_offset;
+      const double lo = std::min(a, b), hi = std::max(a, b), slack = 1e-9 * (1.0 + std::abs(lo) + std::abs(hi));
+      if (options.warnings != nullptr && (lo < j.lower - slack || hi > j.upper + slack))
+        options.warnings->warning(at, path,
+                                  "over its leader's range [" + fmt(lj.lower) + ", " + fmt(lj.upper) +
+                                      "] the joint would move over [" + fmt(lo) + ", " + fmt(hi) +
+                                      "], outside its own limits [" + fmt(j.lower) + ", " + fmt(j.upper) +
+                                      "]: the simulator stops it, and its leader with it, at those limits");
     }  // else a joint type refused above
   }
 

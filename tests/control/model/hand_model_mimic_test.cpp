@@ -89,7 +89,11 @@ void check_derivatives(const HandModel& h, double* worst_jacobian, double* worst
 // --- the test gripper ---
 
 TEST(HandModelMimic, GripperHasOneDofAndThreeFollowers) {
-  const HandModel h = HandModel::from_urdf_file(kGripper);
+  HandLoadOptions options;
+  Diagnostics warnings;
+  options.warnings = &warnings;
+  const HandModel h = HandModel::from_urdf_file(kGripper, options);
+  EXPECT_TRUE(warnings.empty()) << warnings.str();  // every follower's range is inside its limits
   EXPECT_EQ(h.dof(), 1);
   EXPECT_EQ(h.dof_names(), (std::vector<std::string>{"grip"}));
   EXPECT_EQ(h.dof_joint(0).name, "grip");
@@ -254,8 +258,19 @@ TEST(HandModelMimicErrors, NumbersMustBeFinite) {
 
 // --- the public hands, their mesh collisions left out ---
 
+// the text without its <collision> elements, each replaced by its line breaks (the lines
+// of everything else stay where they are in the file)
 std::string without_collisions(const std::string& urdf) {
-  return std::regex_replace(urdf, std::regex(R"(<collision>[\s\S]*?</collision>)"), "");
+  const std::regex collision(R"(<collision>[\s\S]*?</collision>)");
+  std::string out;
+  std::size_t at = 0;
+  for (auto m = std::sregex_iterator(urdf.begin(), urdf.end(), collision); m != std::sregex_iterator(); ++m) {
+    out += urdf.substr(at, static_cast<std::size_t>(m->position()) - at);
+    for (const char c : m->str())
+      if (c == '\n') out += c;
+    at = static_cast<std::size_t>(m->position() + m->length());
+  }
+  return out + urdf.substr(at);
 }
 
 TEST(HandModelMimicPublicHands, Robotiq2F85HasOneDofAndFiveFollowers) {
@@ -272,6 +287,17 @@ TEST(HandModelMimicPublicHands, Robotiq2F85HasOneDofAndFiveFollowers) {
       EXPECT_EQ(std::abs(j.mimic_multiplier), 1.0) << j.name;
     }
   EXPECT_EQ(followers, 5);
+  // three followers turn the other way than their limits allow: a warning each
+  HandLoadOptions options;
+  Diagnostics warnings;
+  options.warnings = &warnings;
+  HandModel::from_urdf_string(without_collisions(read(path)), path, options);
+  ASSERT_EQ(warnings.warning_count(), 3u) << warnings.str();
+  EXPECT_EQ(warnings.items()[0].path, "hand.joint.left_inner_finger_joint.mimic");
+  EXPECT_EQ(warnings.items()[0].message,
+            "over its leader's range [0, 0.725] the joint would move over [-0.725, 0], outside its own limits [0, "
+            "0.8757]: the simulator stops it, and its leader with it, at those limits");
+  EXPECT_EQ(warnings.items()[0].loc.str(), path + ":273:5");
   for (const Finger& f : h.fingers()) EXPECT_EQ(f.dofs, (std::vector<int>{0})) << f.name;
   EXPECT_EQ(h.fingers().size(), 4u);
   double jac = 0, grav = 0;
