@@ -66,7 +66,8 @@ std::shared_ptr<fcl::CollisionGeometryd> fcl_shape(Shape::Type t, const Eigen::V
     case Shape::Type::kBox: return std::make_shared<fcl::Boxd>(s.x(), s.y(), s.z());
     case Shape::Type::kCylinder: return std::make_shared<fcl::Cylinderd>(s.x(), s.y());
     case Shape::Type::kSphere: return std::make_shared<fcl::Sphered>(s.x());
-    case Shape::Type::kCapsule: break;
+    case Shape::Type::kCapsule:
+    case Shape::Type::kMesh: break;
   }
   return std::make_shared<fcl::Sphered>(s.x());
 }

@@ -1,12 +1,16 @@
 // Conversions between Eigen and Bullet (double precision: btScalar is double).
 #pragma once
 
+#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
 #include <LinearMath/btQuaternion.h>
 #include <LinearMath/btTransform.h>
 #include <LinearMath/btVector3.h>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <memory>
+
+#include "dexphase/control/model/hand_model.hpp"
 
 namespace dexphase::sim::detail {
 
@@ -31,6 +35,18 @@ inline Eigen::Isometry3d from_bt(const btTransform& T) {
     for (int c = 0; c < 3; ++c) X.linear()(r, c) = B[r][c];
   X.translation() = from_bt(T.getOrigin());
   return X;
+}
+
+// A collision mesh's hull from the same vertices FCL's Convex has (control::Geometry).
+// Margin 0: a box's margin lies inside its sides, but a hull's would lie outside its
+// points, growing it by 4 cm by default; without one Bullet's hull is FCL's to the last
+// bit (tests/sim/mesh_bullet_test.cpp).
+inline std::unique_ptr<btConvexHullShape> make_convex_hull(const control::ConvexMesh& mesh) {
+  auto hull = std::make_unique<btConvexHullShape>();
+  for (const Eigen::Vector3d& v : mesh.vertices) hull->addPoint(to_bt(v), false);
+  hull->recalcLocalAabb();
+  hull->setMargin(0.0);
+  return hull;
 }
 
 }  // namespace dexphase::sim::detail

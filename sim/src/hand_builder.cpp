@@ -49,11 +49,11 @@ btCollisionShape* World::Impl::link_shape(int link) {
   if (L.collisions.size() == 1) {
     const Eigen::Isometry3d X_PS = P_L * L.collisions[0].X_LS;
     if (X_PS.isApprox(Eigen::Isometry3d::Identity(), 1e-14))
-      return own(make_primitive(L.collisions[0].type, L.collisions[0].size, what));
+      return own(make_primitive(L.collisions[0].type, L.collisions[0].size, what, L.collisions[0].mesh.get()));
   }
   auto compound = std::make_unique<btCompoundShape>(false, static_cast<int>(L.collisions.size()));
   for (const Shape& s : L.collisions) {
-    btCollisionShape* child = own(make_primitive(s.type, s.size, what));
+    btCollisionShape* child = own(make_primitive(s.type, s.size, what, s.mesh.get()));
     compound->addChildShape(to_bt(P_L * s.X_LS), child);
   }
   return own(std::move(compound));

@@ -63,7 +63,8 @@ int whole_ratio(double fast_hz, double slow_hz, const char* fast_name, const cha
 
 namespace detail {
 
-std::unique_ptr<btCollisionShape> make_primitive(Shape::Type type, const Eigen::Vector3d& size, const std::string& what) {
+std::unique_ptr<btCollisionShape> make_primitive(Shape::Type type, const Eigen::Vector3d& size, const std::string& what,
+                                                 const control::ConvexMesh* mesh) {
   switch (type) {
     case Shape::Type::kBox:
       if (!(size.minCoeff() > 0.0)) throw std::invalid_argument(shape_error(what, "box sides must be positive"));
@@ -79,6 +80,10 @@ std::unique_ptr<btCollisionShape> make_primitive(Shape::Type type, const Eigen::
       if (!(size[0] > 0.0 && size[1] >= 0.0))
         throw std::invalid_argument(shape_error(what, "capsule radius must be positive, length not negative"));
       return std::make_unique<btCapsuleShapeZ>(size[0], size[1]);
+    case Shape::Type::kMesh:
+      if (mesh == nullptr || mesh->vertices.size() < 4)
+        throw std::invalid_argument(shape_error(what, "a mesh shape needs its convex hull"));
+      return make_convex_hull(*mesh);
   }
   throw std::invalid_argument(shape_error(what, "unknown shape type"));
 }

@@ -52,10 +52,10 @@ struct HandPairFilter : btOverlapFilterCallback {
   }
 };
 
-// one Bullet shape for a primitive; sizes as in control::Shape (full box sides); throws
-// std::invalid_argument naming `what` for a bad size
+// one Bullet shape for a primitive; sizes as in control::Shape (full box sides), a mesh
+// from its hull (`mesh`); throws std::invalid_argument naming `what` for a bad size
 std::unique_ptr<btCollisionShape> make_primitive(control::Shape::Type type, const Eigen::Vector3d& size,
-                                                 const std::string& what);
+                                                 const std::string& what, const control::ConvexMesh* mesh = nullptr);
 
 }  // namespace detail
 

@@ -3,6 +3,7 @@
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
 #include <fcl/geometry/shape/box.h>
 #include <fcl/geometry/shape/capsule.h>
+#include <fcl/geometry/shape/convex.h>
 #include <fcl/geometry/shape/cylinder.h>
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/distance.h>
@@ -19,8 +20,22 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// a mesh's hull as FCL's Convex: the same vertices and triangles Bullet's hull is made of
+std::shared_ptr<fcl::CollisionGeometryd> make_convex(const ConvexMesh& mesh) {
+  auto vertices = std::make_shared<std::vector<Eigen::Vector3d>>(mesh.vertices);
+  auto faces = std::make_shared<std::vector<int>>();
+  faces->reserve(4 * mesh.triangles.size());
+  for (const auto& t : mesh.triangles) faces->insert(faces->end(), {3, t[0], t[1], t[2]});
+  return std::make_shared<fcl::Convexd>(vertices, static_cast<int>(mesh.triangles.size()), faces);
+}
+
 std::shared_ptr<fcl::CollisionGeometryd> make_shape(Shape::Type type, const Eigen::Vector3d& size,
-                                                    const std::string& what) {
+                                                    const std::string& what, const ConvexMesh* mesh = nullptr) {
+  if (type == Shape::Type::kMesh) {
+    if (mesh == nullptr || mesh->vertices.size() < 4)
+      throw std::invalid_argument("Geometry: " + what + ": a mesh shape needs its convex hull");
+    return make_convex(*mesh);
+  }
   const int n = type == Shape::Type::kBox ? 3 : (type == Shape::Type::kSphere ? 1 : 2);
   if (!(size.head(n).minCoeff() > 0.0))
     throw std::invalid_argument("Geometry: " + what + ": shape sizes must be > 0 m");
@@ -29,6 +44,7 @@ std::shared_ptr<fcl::CollisionGeometryd> make_shape(Shape::Type type, const Eige
     case Shape::Type::kSphere: return std::make_shared<fcl::Sphered>(size.x());
     case Shape::Type::kCylinder: return std::make_shared<fcl::Cylinderd>(size.x(), size.y());
     case Shape::Type::kCapsule: return std::make_shared<fcl::Capsuled>(size.x(), size.y());
+    case Shape::Type::kMesh: break;
   }
   throw std::invalid_argument("Geometry: " + what + ": unknown shape type");
 }
@@ -151,8 +167,10 @@ Geometry::Geometry(const HandModel& hand, const std::vector<ObstacleSpec>& obsta
       ls.X_LS = shape.X_LS;
       ls.shape.type = shape.type;
       ls.shape.size = shape.size;
+      ls.shape.mesh = shape.mesh.get();
       ls.object = std::make_unique<fcl::CollisionObjectd>(
-          make_shape(shape.type, shape.size, "link `" + link.name + "` collision " + std::to_string(s)));
+          make_shape(shape.type, shape.size, "link `" + link.name + "` collision " + std::to_string(s),
+                     shape.mesh.get()));
       ls.query_geometry = std::make_shared<fcl::Sphered>(1.0);
       ls.query = std::make_unique<fcl::CollisionObjectd>(ls.query_geometry);
       f.links.push_back(std::move(ls));

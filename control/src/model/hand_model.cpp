@@ -5,8 +5,11 @@
 // - planar, floating and mimic joints are refused;
 // - every link that moves (a moving joint on its path from the root) needs an
 //   <inertial> with a positive mass, because the simulator builds its multibody from it;
-// - collision geometry is box, cylinder or sphere, each size in (0, 10] m; meshes are
-//   refused;
+// - collision geometry is box, cylinder or sphere, each size in (0, 10] m, or a mesh
+//   (STL, OBJ, COLLADA; model/mesh.hpp says how its file is found), which becomes its
+//   convex hull of at most `max_hull_vertices` vertices (a warning says when a cap cut
+//   some); a scene's `hand.collision` replaces a link's geometry, and that link's
+//   <collision> elements, meshes included, are not read;
 // - a joint whose lower and upper limits are equal is refused (it could not move: make it
 //   fixed), and so is a value urdfdom cannot read (urdfdom itself drops it, or reads 0);
 // - the text is at most 16 MiB, 64 elements deep and 100000 elements long.
@@ -22,6 +25,7 @@
 #include <cstdio>
 #include <cstring>
 #include <cctype>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -31,6 +35,8 @@
 
 #include "dexphase/control/spec/diagnostics.hpp"
 #include "dexphase/control/spec/text_file.hpp"
+#include "dexphase/control/spec/yaml_reader.hpp"
+#include "model/mesh.hpp"
 #include "model/urdf_text_index.hpp"
 
 namespace dexphase::control {
@@ -422,6 +428,22 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
     hand.joints_.push_back(j);
   }
 
+  // collision meshes: their files relative to the URDF's folder, or on the package path
+  const std::string urdf_dir = std::filesystem::path(source_name).parent_path().string();
+  const std::vector<std::string> package_path = detail::mesh_package_path(options.package_path);
+  for (const auto& entry : options.collision) {
+    const std::string& name = entry.first;
+    if (link_of_name.count(name) != 0) continue;
+    std::vector<std::string> names;
+    for (const auto& ul : urdf_links) names.push_back(ul->name);
+    const auto at = options.collision_locs.find(name);
+    std::string msg = "hand '" + hand.name_ + "' has no link `" + name + "`";
+    const std::string hint = did_you_mean(name, names);
+    if (!hint.empty()) msg += hint;
+    else msg += "; its links nearest that name: " + join(nearest(name, names), ", ");
+    diag.error(at != options.collision_locs.end() ? at->second : loc.file(), "hand.collision." + name, msg);
+  }
+
   // links
   for (std::size_t i = 0; i < urdf_links.size(); ++i) {
     const urdf::Link& ul = *urdf_links[i];
@@ -440,8 +462,11 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
       diag.error(at, path + ".inertial", "a moving link needs an <inertial> (mass and inertia) for the simulator");
     else if (moving[i] && !(l.inertial.mass_kg > 0.0) && unread_links.count(ul.name) == 0)
       diag.error(at, path + ".inertial", "a moving link needs a mass > 0 kg, got " + fmt(l.inertial.mass_kg));
+    const auto replaced = options.collision.find(ul.name);
+    if (replaced != options.collision.end()) l.collisions = replaced->second;
     std::size_t k = 0;  // the collision's place among the link's collision geometries in the text
     for (const auto& uc : ul.collision_array) {
+      if (replaced != options.collision.end()) break;
       if (!uc || !uc->geometry) continue;
       const std::size_t nth = k++;
       Shape s;
@@ -465,9 +490,31 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
           s.size = Eigen::Vector3d(static_cast<const urdf::Sphere&>(g).radius, 0.0, 0.0);
           break;
         }
-        case urdf::Geometry::MESH:
-          diag.error(at, path + ".collision", "mesh collision geometry is not supported; use box, cylinder or sphere");
+        case urdf::Geometry::MESH: {
+          const auto& m = static_cast<const urdf::Mesh&>(g);
+          s.type = Shape::Type::kMesh;
+          s.size = Eigen::Vector3d(m.scale.x, m.scale.y, m.scale.z);
+          detail::MeshOptions mo;
+          mo.urdf_dir = urdf_dir;
+          mo.package_path = package_path;
+          mo.scale = s.size;
+          mo.max_hull_vertices = options.max_hull_vertices;
+          const detail::MeshLoad loaded = detail::load_collision_mesh(m.filename, mo);
+          if (!loaded.mesh) {
+            diag.error(collision_loc(loc, ul.name, nth), path + ".collision", loaded.error);
+            continue;
+          }
+          s.mesh = loaded.mesh;
+          if (s.mesh->capped() && options.warnings != nullptr)
+            options.warnings->warning(
+                collision_loc(loc, ul.name, nth), path + ".collision",
+                "the convex hull of mesh \"" + m.filename + "\" has " + std::to_string(s.mesh->hull_vertices) +
+                    " vertices (of " + std::to_string(s.mesh->source_vertices) + " in the file), more than " +
+                    "hand.mesh.max_hull_vertices = " + std::to_string(options.max_hull_vertices) + "; kept " +
+                    std::to_string(s.mesh->vertices.size()) + " of them, spread out");
+          l.collisions.push_back(s);
           continue;
+        }
       }
       const int n = s.type == Shape::Type::kBox ? 3 : s.type == Shape::Type::kCylinder ? 2 : 1;
       for (int d = 0; d < n; ++d) {

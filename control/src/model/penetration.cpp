@@ -1,5 +1,6 @@
 #include "model/penetration.hpp"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
@@ -31,7 +32,8 @@ int axes_of(const ConvexShape& s, Eigen::Vector3d* out) {
     case Shape::Type::kCapsule:
       out[0] = R.col(2);
       return 1;
-    case Shape::Type::kSphere: return 0;
+    case Shape::Type::kSphere:
+    case Shape::Type::kMesh: return 0;
   }
   return 0;
 }
@@ -78,6 +80,12 @@ double support_value(const ConvexShape& s, const Eigen::Vector3d& n) {
     case Shape::Type::kCylinder:
       return n.dot(c) + 0.5 * s.size.y() * std::abs(nl.z()) + s.size.x() * std::hypot(nl.x(), nl.y());
     case Shape::Type::kCapsule: return n.dot(c) + 0.5 * s.size.y() * std::abs(nl.z()) + s.size.x() * n.norm();
+    case Shape::Type::kMesh: {
+      double h = -std::numeric_limits<double>::infinity();
+      if (s.mesh != nullptr)
+        for (const Eigen::Vector3d& v : s.mesh->vertices) h = std::max(h, nl.dot(v));
+      return n.dot(c) + h;
+    }
   }
   return 0.0;
 }
@@ -99,6 +107,13 @@ Eigen::Vector3d support_point(const ConvexShape& s, const Eigen::Vector3d& n) {
     }
     case Shape::Type::kCapsule:
       return c + R * Eigen::Vector3d(0.0, 0.0, 0.5 * s.size.y() * sgn(nl.z())) + s.size.x() * n.normalized();
+    case Shape::Type::kMesh: {
+      if (s.mesh == nullptr || s.mesh->vertices.empty()) return c;
+      const Eigen::Vector3d* best = &s.mesh->vertices.front();
+      for (const Eigen::Vector3d& v : s.mesh->vertices)
+        if (nl.dot(v) > nl.dot(*best)) best = &v;
+      return c + R * *best;
+    }
   }
   return c;
 }

@@ -24,6 +24,7 @@ struct ConvexShape {
   Shape::Type type = Shape::Type::kBox;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();
   Eigen::Isometry3d X_WS = Eigen::Isometry3d::Identity();
+  const ConvexMesh* mesh = nullptr;  // kMesh: the hull (owned by the hand model)
 };
 
 // h(n) = max over x in the shape of n.x, and a point where it is reached.

@@ -162,10 +162,15 @@ class SceneReader {
     return v;
   }
 
-  ShapeSpec read_shape(const YAML::Node& node, const std::string& path) {
+  // a shape; with `pose`, also its `pose` (a link's collision shape in hand.collision)
+  ShapeSpec read_shape(const YAML::Node& node, const std::string& path, PoseSpec* pose = nullptr) {
     ShapeSpec s;
     YamlReader r(node, path, file_, d_);
     if (!r.valid()) return s;
+    if (pose != nullptr) {
+      FieldReader fields(r);
+      fields.nested("pose", *pose);
+    }
     require(r, "type", "box, sphere, cylinder or capsule");
     const std::string type = r.choice("type", {"box", "sphere", "cylinder", "capsule"}, "");
     if (type == "box") {
@@ -219,6 +224,38 @@ class SceneReader {
         }
         h.initial_q.emplace_back(k.Scalar(), q);
         notes_.initial_q.push_back({loc_of(k, file_), path});
+      });
+    });
+    fields.on_section("package_path", [&](YamlReader& x) {
+      if (!x.has("package_path")) return x.accept("package_path");
+      const YAML::Node list = x.node()["package_path"];
+      if (!list.IsSequence() && !list.IsScalar()) {
+        x.child("package_path");
+        x.error("package_path", "expected a list of folders, got " + scene::shown(list));
+        return;
+      }
+      for (const std::string& folder : x.strings("package_path")) h.package_path.push_back(resolve(folder));
+    });
+    fields.on_section("collision", [&](YamlReader& x) {
+      for_each_pair(x, "collision", [&](const YAML::Node& k, const YAML::Node& v, const std::string& path) {
+        const std::string link = k.Scalar();
+        h.collision_locs[link] = loc_of(k, file_);
+        std::vector<Shape>& shapes = h.collision[link];
+        if (!v.IsSequence()) {
+          d_.error(loc_of(v, file_), path,
+                   "expected a list of shapes ({type: box, size: [x, y, z], pose: {position, rpy}}, or a sphere, "
+                   "cylinder or capsule), got " + scene::shown(v));
+          return;
+        }
+        for (std::size_t i = 0; i < v.size(); ++i) {
+          PoseSpec pose;
+          const ShapeSpec shape = read_shape(v[i], scene::join_path(path, std::to_string(i)), &pose);
+          Shape out;
+          out.type = shape.type;
+          out.size = shape.size_m;
+          out.X_LS = pose.isometry();
+          shapes.push_back(out);
+        }
       });
     });
     h.visit(fields);
@@ -464,6 +501,10 @@ LoadedScene load_from_text(const std::string& text, const std::string& file, con
       try {
         HandLoadOptions hand_options;
         hand_options.fingers = out.spec.hand.fingers;
+        hand_options.package_path = out.spec.hand.package_path;
+        hand_options.collision = out.spec.hand.collision;
+        hand_options.collision_locs = out.spec.hand.collision_locs;
+        hand_options.max_hull_vertices = out.spec.hand.max_hull_vertices;
         hand_options.warnings = &d;
         out.hand = HandModel::from_urdf_string(urdf_text, out.spec.hand.urdf, hand_options);
       } catch (const LoadError& e) {

@@ -21,7 +21,8 @@
 // 541, 584) and FCL's contact depth (MPR) overshoots deep overlaps many times over.
 //
 // Shapes: box (full sides), sphere, cylinder and capsule (radius, length along z; a
-// capsule's length is that of its cylindrical part, between the centres of its caps).
+// capsule's length is that of its cylindrical part, between the centres of its caps);
+// a link's collision mesh is its convex hull (HandModel's ConvexMesh, as fcl::Convex).
 // The table is an obstacle named "table" (a box whose top face is at the table height).
 //
 // Allocation (measured in tests/control/model/geometry_test.cpp, FCL 0.7 as packaged by Debian 12):

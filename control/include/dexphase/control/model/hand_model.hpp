@@ -8,21 +8,50 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
+#include <cstddef>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
+
+#include "dexphase/control/spec/diagnostics.hpp"
 
 namespace dexphase::control {
 
 enum class JointType { kRevolute, kPrismatic, kFixed };
 
+// The convex hull of a collision mesh, in its shape's frame (the URDF <mesh>'s scale
+// applied). FCL's Convex and Bullet's btConvexHullShape are both built from these
+// vertices, so the controller and the simulator collide the same solid.
+struct ConvexMesh {
+  std::vector<Eigen::Vector3d> vertices;     // the hull's vertices, m
+  std::vector<std::array<int, 3>> triangles;  // indices into vertices, counter-clockwise seen from outside
+  std::string file;                          // the mesh file it was made from (resolved path)
+  std::size_t source_vertices = 0;           // vertices of the mesh file (all its parts)
+  std::size_t hull_vertices = 0;             // vertices of the full hull, before any cap
+  bool capped() const { return vertices.size() < hull_vertices; }
+
+  // Volume, centroid and inertia about the centroid of the hull as a solid of unit
+  // density (multiply the inertia by the mass / volume), by decomposition into
+  // tetrahedra; all in the shape frame.
+  struct MassProperties {
+    double volume_m3 = 0.0;
+    Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+    Eigen::Matrix3d inertia = Eigen::Matrix3d::Zero();  // m^5 (kg m^2 per kg/m^3)
+  };
+  MassProperties mass_properties() const;
+};
+
 // A collision or visual primitive, in its link's frame.
 struct Shape {
-  enum class Type { kBox, kCylinder, kSphere, kCapsule };
+  enum class Type { kBox, kCylinder, kSphere, kCapsule, kMesh };
   Type type = Type::kBox;
   // box: full side lengths (x, y, z); cylinder and capsule: (radius, length, 0), axis z;
-  // sphere: (radius, 0, 0)
+  // sphere: (radius, 0, 0); mesh: the scale applied to the file's coordinates
   Eigen::Vector3d size = Eigen::Vector3d::Zero();
   Eigen::Isometry3d X_LS = Eigen::Isometry3d::Identity();  // shape frame in link frame
+  std::shared_ptr<const ConvexMesh> mesh;  // kMesh: its convex hull (vertices already scaled)
 };
 
 struct Inertial {
@@ -67,11 +96,22 @@ struct FingerHint {
   std::string tip_link;  // its tip link
 };
 
-class Diagnostics;
+// The most hull vertices a collision mesh keeps by default (hand.mesh.max_hull_vertices).
+inline constexpr int kDefaultMaxHullVertices = 64;
 
 // What a scene adds to the URDF when it loads a hand. Defaults load the URDF as it is.
 struct HandLoadOptions {
   std::vector<FingerHint> fingers;  // finger names (and, declared, their pads)
+  // Folders `package://PKG/...` mesh names are looked up in, before the environment's
+  // DEXPHASE_PACKAGE_PATH and ROS_PACKAGE_PATH (absolute, or relative to the working folder).
+  std::vector<std::string> package_path;
+  // Collision geometry by link name that replaces the URDF's: those links' <collision>
+  // elements are not read (their mesh files not opened). Where the scene names each link
+  // (for an unknown name's diagnostic; the URDF file when absent).
+  std::map<std::string, std::vector<Shape>> collision;
+  std::map<std::string, SourceLoc> collision_locs;
+  // A mesh's hull keeps at most this many vertices (a farthest-point subset, with a warning).
+  int max_hull_vertices = kDefaultMaxHullVertices;
   // Warnings (what was assumed where the URDF is silent) go here when set; errors are
   // thrown as LoadError either way.
   Diagnostics* warnings = nullptr;

@@ -9,6 +9,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -24,6 +25,8 @@ namespace dexphase::control {
 // gravity component (m/s^2): beyond them the collision trees and the solver break down
 inline constexpr double kMaxPositionM = 1000.0;
 inline constexpr double kMaxGravityM_per_s2 = 1000.0;
+// the most vertices hand.mesh.max_hull_vertices may keep per collision mesh
+inline constexpr double kMaxHullVertices = 10000.0;
 
 struct PoseSpec {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m
@@ -157,6 +160,14 @@ struct HandSpec {
   double fingertip_friction = 1.0;
   double fingertip_spinning_friction = 0.003;  // m
   std::optional<ContactSpec> fingertip_contact;  // soft fingertip skin when set
+  // folders package:// mesh names are found in, before DEXPHASE_PACKAGE_PATH and
+  // ROS_PACKAGE_PATH (absolute after loading: relative ones resolve against the scene file)
+  std::vector<std::string> package_path;
+  // collision geometry that replaces a link's URDF collisions, by link name (shapes in the
+  // link frame), and where the scene gives each link
+  std::map<std::string, std::vector<Shape>> collision;
+  std::map<std::string, SourceLoc> collision_locs;
+  int max_hull_vertices = kDefaultMaxHullVertices;  // of each collision mesh's convex hull
   SourceLoc loc;
 
   template <class A>
@@ -165,6 +176,11 @@ struct HandSpec {
     a.nested("base", base);
     a.section("fingers");
     a.section("initial_q");
+    a.section("package_path");  // a list of folders
+    a.section("collision");     // a map of link names to lists of shapes
+    a.group("mesh", [&](auto& g) {
+      g("max_hull_vertices", max_hull_vertices, "vertices", Range::between(4.0, kMaxHullVertices));
+    });
     a.group("fingertip", [&](auto& g) {
       g("friction", fingertip_friction, "", Range::at_least(0.0));
       g("spinning_friction", fingertip_spinning_friction, "m", Range::at_least(0.0));
