@@ -13,6 +13,10 @@ dexphase_add_test(command_guard_test SOURCES core/command_guard_test.cpp LIBS de
 dexphase_add_test(hand_model_test SOURCES model/hand_model_test.cpp LIBS dexphase::control)
 dexphase_add_test(geometry_test SOURCES model/geometry_test.cpp LIBS dexphase::control)
 dexphase_add_test(grasp_test SOURCES model/grasp_test.cpp LIBS dexphase::control)
+# collision meshes: formats, finding files, hulls and their cap, mass properties (the
+# library's internal model/mesh.hpp)
+dexphase_add_test(mesh_test SOURCES model/mesh_test.cpp LIBS dexphase::control)
+target_include_directories(mesh_test PRIVATE ${PROJECT_SOURCE_DIR}/control/src)
 # spec/
 dexphase_add_test(scene_loader_test SOURCES spec/scene_loader_test.cpp LIBS dexphase::control)
 # the scene format's keys declared once (spec/fields.hpp): reading, --set paths, round trips
