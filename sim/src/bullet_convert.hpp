@@ -43,9 +43,9 @@ inline Eigen::Isometry3d from_bt(const btTransform& T) {
 // bit (tests/sim/mesh_bullet_test.cpp).
 inline std::unique_ptr<btConvexHullShape> make_convex_hull(const control::ConvexMesh& mesh) {
   auto hull = std::make_unique<btConvexHullShape>();
+  hull->setMargin(0.0);  // first: the cached box below includes the margin
   for (const Eigen::Vector3d& v : mesh.vertices) hull->addPoint(to_bt(v), false);
   hull->recalcLocalAabb();
-  hull->setMargin(0.0);
   return hull;
 }
 

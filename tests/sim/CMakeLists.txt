@@ -8,4 +8,7 @@ dexphase_add_test(sim_determinism_test SOURCES sim_determinism_test.cpp LIBS dex
 dexphase_add_test(sim_alloc_test SOURCES sim_alloc_test.cpp LIBS dexphase::sim)
 dexphase_add_test(sim_non_finite_test SOURCES sim_non_finite_test.cpp LIBS dexphase::sim)
 dexphase_add_test(geometry_bullet_test SOURCES geometry_bullet_test.cpp LIBS dexphase::sim)
+# collision meshes: Bullet's hull against FCL's Convex (sim/src/bullet_convert.hpp), a ball on a hull
+dexphase_add_test(mesh_bullet_test SOURCES mesh_bullet_test.cpp LIBS dexphase::sim fcl)
+target_include_directories(mesh_bullet_test PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
 dexphase_add_test(acquire_lift_replace_test SOURCES acquire_lift_replace_test.cpp LIBS dexphase::sim dexphase::record TIMEOUT 900)
