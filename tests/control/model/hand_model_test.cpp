@@ -496,10 +496,11 @@ const char* kMeshUrdf = R"(<robot name="meshy">
     <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
 </robot>)";
 
+// meshes load (tests/control/model/mesh_test.cpp); a missing one names what was tried
 TEST(HandModelErrors, MeshGeometry) {
   EXPECT_EQ(load_error([] { HandModel::from_urdf_string(kMeshUrdf, "mesh.urdf"); }),
-            "mesh.urdf:3:3: error: hand.link.tip.collision: mesh collision geometry is not supported; use box, "
-            "cylinder or sphere");
+            "mesh.urdf:5:26: error: hand.link.tip.collision: mesh file \"tip.stl\" not found; tried tip.stl "
+            "(hand.collision can replace the link's collision geometry)");
 }
 
 TEST(HandModelErrors, UnknownFingerHint) {

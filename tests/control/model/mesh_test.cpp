@@ -20,8 +20,10 @@
 
 #include <unistd.h>
 
+#include "dexphase/control/model/geometry.hpp"
 #include "dexphase/control/model/hand_model.hpp"
 #include "dexphase/control/spec/diagnostics.hpp"
+#include "dexphase/control/spec/scene_spec.hpp"
 #include "support/shared_hands.hpp"
 
 namespace dexphase::control {
@@ -421,6 +423,26 @@ TEST_F(MeshTest, OverrideOfAnUnknownLinkNamesTheNearest) {
             "scene.yaml:4:16: error: hand.collision.fingr: hand 'meshy' has no link `fingr`; did you mean `finger`?\n"
             "/robots/hand.urdf: error: hand.collision.zzzzzz: hand 'meshy' has no link `zzzzzz`; its links nearest "
             "that name: palm, finger\n");
+}
+
+// control::Geometry (FCL's Convex) measures a mesh link: apart and penetrating
+TEST_F(MeshTest, GeometryMeasuresTheHull) {
+  const HandModel h = HandModel::from_urdf_string(
+      urdf(R"(<geometry><mesh filename="tetra.stl"/></geometry>)"), kData + "/hand.urdf");
+  ObstacleSpec wall;
+  wall.name = "wall";
+  wall.shape.type = Shape::Type::kBox;
+  wall.shape.size_m = Eigen::Vector3d(0.01, 0.2, 0.2);
+  std::vector<Eigen::Isometry3d> X_BL;
+  h.forward_kinematics(Eigen::VectorXd::Zero(h.dof()), X_BL);
+  // the tetrahedron's x reaches 0.03 (its vertex (0.03, 0, 0) at z = 0.02 in the link)
+  for (const double gap : {0.01, -0.002}) {
+    wall.pose.position = Eigen::Vector3d(0.03 + gap + 0.005, 0, 0.02);
+    Geometry g(h, {wall}, TableSpec{});
+    g.update(Eigen::Isometry3d::Identity(), X_BL, 0.0);
+    EXPECT_NEAR(g.distance(1, 0), gap, 1e-6) << gap;
+    EXPECT_LT((g.nearest_on_link_W(1, 0) - Eigen::Vector3d(0.03, 0, 0.02)).norm(), 1e-6) << gap;
+  }
 }
 
 // --- the public hands ---

@@ -153,11 +153,13 @@ TEST(SpecFields, DeclarationCoversTheSceneLevelStructs) {
   for (const char* path : {"duration_s", "hand.base.position", "hand.base.rpy", "hand.fingertip.friction",
                            "hand.fingertip.spinning_friction", "sensors.encoder.resolution", "sensors.skin_accel.rate_hz",
                            "sensors.stress_rate.contact_area", "physics.rate_hz", "physics.gravity", "physics.seed",
-                           "physics.command_delay_periods", "task.root", "task.safe_phase", "task.control_rate_hz"})
+                           "physics.command_delay_periods", "task.root", "task.safe_phase", "task.control_rate_hz",
+                           "hand.mesh.max_hull_vertices"})
     EXPECT_NE(std::find(p.fields.begin(), p.fields.end(), path), p.fields.end()) << path;
-  for (const char* path : {"name", "hand.urdf", "hand.fingers", "hand.initial_q", "task.phases"})
+  for (const char* path :
+       {"name", "hand.urdf", "hand.fingers", "hand.initial_q", "hand.package_path", "hand.collision", "task.phases"})
     EXPECT_NE(std::find(p.sections.begin(), p.sections.end(), path), p.sections.end()) << path;
-  EXPECT_EQ(p.fields.size(), 60u);
+  EXPECT_EQ(p.fields.size(), 61u);
 }
 
 // the structs of objects, obstacles, disturbances, the table, the metrics and the contact

@@ -104,12 +104,12 @@ struct HandLoadOptions {
   std::vector<FingerHint> fingers;  // finger names (and, declared, their pads)
   // Folders `package://PKG/...` mesh names are looked up in, before the environment's
   // DEXPHASE_PACKAGE_PATH and ROS_PACKAGE_PATH (absolute, or relative to the working folder).
-  std::vector<std::string> package_path;
+  std::vector<std::string> package_path{};
   // Collision geometry by link name that replaces the URDF's: those links' <collision>
   // elements are not read (their mesh files not opened). Where the scene names each link
   // (for an unknown name's diagnostic; the URDF file when absent).
-  std::map<std::string, std::vector<Shape>> collision;
-  std::map<std::string, SourceLoc> collision_locs;
+  std::map<std::string, std::vector<Shape>> collision{};
+  std::map<std::string, SourceLoc> collision_locs{};
   // A mesh's hull keeps at most this many vertices (a farthest-point subset, with a warning).
   int max_hull_vertices = kDefaultMaxHullVertices;
   // Warnings (what was assumed where the URDF is silent) go here when set; errors are
