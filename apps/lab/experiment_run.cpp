@@ -48,7 +48,8 @@ std::optional<CarryStart> probe(const Figure4Args& args, const std::string& obje
       const bool of_finger = std::find(fg.links.begin(), fg.links.end(), link) != fg.links.end();
       if (!of_finger) continue;
       for (const control::Shape& sh : hand.links()[static_cast<std::size_t>(link)].collisions)
-        if (sh.type != control::Shape::Type::kBox) c.link_radius = std::max(c.link_radius, sh.size.x());
+        if (sh.type != control::Shape::Type::kBox && sh.type != control::Shape::Type::kMesh)
+          c.link_radius = std::max(c.link_radius, sh.size.x());
     }
     return c;
   }

@@ -499,20 +499,26 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
           mo.package_path = package_path;
           mo.scale = s.size;
           mo.max_hull_vertices = options.max_hull_vertices;
+          mo.per_part = options.mesh_per_part;
           const detail::MeshLoad loaded = detail::load_collision_mesh(m.filename, mo);
-          if (!loaded.mesh) {
+          if (loaded.hulls.empty()) {
             diag.error(collision_loc(loc, ul.name, nth), path + ".collision", loaded.error);
             continue;
           }
-          s.mesh = loaded.mesh;
-          if (s.mesh->capped() && options.warnings != nullptr)
-            options.warnings->warning(
-                collision_loc(loc, ul.name, nth), path + ".collision",
-                "the convex hull of mesh \"" + m.filename + "\" has " + std::to_string(s.mesh->hull_vertices) +
-                    " vertices (of " + std::to_string(s.mesh->source_vertices) + " in the file), more than " +
-                    "hand.mesh.max_hull_vertices = " + std::to_string(options.max_hull_vertices) + "; kept " +
-                    std::to_string(s.mesh->vertices.size()) + " of them, spread out");
-          l.collisions.push_back(s);
+          for (std::size_t p = 0; p < loaded.hulls.size(); ++p) {
+            s.mesh = loaded.hulls[p];
+            const std::string part =
+                loaded.hulls.size() > 1 ? " (part " + std::to_string(p + 1) + ")" : std::string();
+            if (s.mesh->capped() && options.warnings != nullptr)
+              options.warnings->warning(
+                  collision_loc(loc, ul.name, nth), path + ".collision",
+                  "the convex hull of mesh \"" + m.filename + "\"" + part + " has " +
+                      std::to_string(s.mesh->hull_vertices) + " vertices (of " +
+                      std::to_string(s.mesh->source_vertices) + " in the file), more than " +
+                      "hand.mesh.max_hull_vertices = " + std::to_string(options.max_hull_vertices) + "; kept " +
+                      std::to_string(s.mesh->vertices.size()) + " of them, spread out");
+            l.collisions.push_back(s);
+          }
           continue;
         }
       }

@@ -151,17 +151,20 @@ std::vector<Eigen::Vector3d> farthest_subset(const std::vector<Eigen::Vector3d>&
   return out;
 }
 
-// the points of every mesh of the scene, in the scene's root frame
-void collect(const aiScene& scene, const aiNode& node, const aiMatrix4x4& parent, std::vector<Eigen::Vector3d>& out) {
+// the points of every mesh of the scene, in the scene's root frame: one list per placed
+// mesh (a part), or all in one
+void collect(const aiScene& scene, const aiNode& node, const aiMatrix4x4& parent, bool per_part,
+             std::vector<std::vector<Eigen::Vector3d>>& out) {
   const aiMatrix4x4 X = parent * node.mTransformation;
   for (unsigned m = 0; m < node.mNumMeshes; ++m) {
     const aiMesh& mesh = *scene.mMeshes[node.mMeshes[m]];
+    if (per_part || out.empty()) out.emplace_back();
     for (unsigned v = 0; v < mesh.mNumVertices; ++v) {
       const aiVector3D p = X * mesh.mVertices[v];
-      out.emplace_back(p.x, p.y, p.z);
+      out.back().emplace_back(p.x, p.y, p.z);
     }
   }
-  for (unsigned c = 0; c < node.mNumChildren; ++c) collect(scene, *node.mChildren[c], X, out);
+  for (unsigned c = 0; c < node.mNumChildren; ++c) collect(scene, *node.mChildren[c], X, per_part, out);
 }
 
 std::size_t count_points(const aiScene& scene, const aiNode& node) {
@@ -272,24 +275,29 @@ MeshLoad load_collision_mesh(const std::string& filename, const MeshOptions& opt
                 "; use a coarser collision mesh";
     return out;
   }
-  std::vector<Eigen::Vector3d> points;
-  points.reserve(n);
-  collect(*scene, *scene->mRootNode, aiMatrix4x4(), points);
-  for (auto& p : points) p = p.cwiseProduct(options.scale);
-  // the file's distinct vertices (STL repeats a vertex in every triangle that has it)
-  std::vector<Eigen::Vector3d> distinct = points;
-  std::sort(distinct.begin(), distinct.end(), [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-    return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
-  });
-  distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
-  std::string why;
-  ConvexMesh hull = convex_hull(distinct, options.max_hull_vertices, why);
-  if (!why.empty()) {
-    out.error = "mesh file \"" + filename + "\" (" + path + "): " + why;
-    return out;
+  std::vector<std::vector<Eigen::Vector3d>> parts;
+  collect(*scene, *scene->mRootNode, aiMatrix4x4(), options.per_part, parts);
+  if (parts.empty()) parts.emplace_back();
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    // the part's distinct vertices (STL repeats a vertex in every triangle that has it)
+    std::vector<Eigen::Vector3d>& distinct = parts[k];
+    for (auto& p : distinct) p = p.cwiseProduct(options.scale);
+    std::sort(distinct.begin(), distinct.end(), [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+      return std::lexicographical_compare(a.data(), a.data() + 3, b.data(), b.data() + 3);
+    });
+    distinct.erase(std::unique(distinct.begin(), distinct.end()), distinct.end());
+    std::string why;
+    ConvexMesh hull = convex_hull(distinct, options.max_hull_vertices, why);
+    if (!why.empty()) {
+      out.hulls.clear();
+      out.error = "mesh file \"" + filename + "\" (" + path + ")" +
+                  (options.per_part ? ", part " + std::to_string(k + 1) + " of " + std::to_string(parts.size()) : "") +
+                  ": " + why;
+      return out;
+    }
+    hull.file = path;
+    out.hulls.push_back(std::make_shared<const ConvexMesh>(std::move(hull)));
   }
-  hull.file = path;
-  out.mesh = std::make_shared<const ConvexMesh>(std::move(hull));
   return out;
 }
 

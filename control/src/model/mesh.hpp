@@ -39,11 +39,14 @@ struct MeshOptions {
   std::vector<std::string> package_path;  // the whole search path (mesh_package_path)
   Eigen::Vector3d scale = Eigen::Vector3d::Ones();
   int max_hull_vertices = kDefaultMaxHullVertices;
+  bool per_part = false;  // one hull per part of the file (assimp's meshes), not one for all
 };
 
 struct MeshLoad {
-  std::shared_ptr<const ConvexMesh> mesh;  // null on error
-  std::string error;                        // what went wrong (the file as written, the paths tried)
+  std::vector<std::shared_ptr<const ConvexMesh>> hulls;  // one (or one per part); empty on error
+  std::string error;  // what went wrong (the file as written, the paths tried)
+  // the hull when there is exactly one, else null
+  std::shared_ptr<const ConvexMesh> mesh() const { return hulls.size() == 1 ? hulls.front() : nullptr; }
 };
 
 // Find, read and hull one collision mesh.

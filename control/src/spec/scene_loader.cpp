@@ -258,6 +258,9 @@ class SceneReader {
         }
       });
     });
+    fields.on_section("mesh.decomposition", [&](YamlReader& x) {
+      h.mesh_per_part = x.choice("decomposition", {"hull", "per_part"}, "hull") == "per_part";
+    });
     h.visit(fields);
     r.finish();
   }
@@ -505,6 +508,7 @@ LoadedScene load_from_text(const std::string& text, const std::string& file, con
         hand_options.collision = out.spec.hand.collision;
         hand_options.collision_locs = out.spec.hand.collision_locs;
         hand_options.max_hull_vertices = out.spec.hand.max_hull_vertices;
+        hand_options.mesh_per_part = out.spec.hand.mesh_per_part;
         hand_options.warnings = &d;
         out.hand = HandModel::from_urdf_string(urdf_text, out.spec.hand.urdf, hand_options);
       } catch (const LoadError& e) {

@@ -147,44 +147,83 @@ TEST(ConvexMeshMass, SphereTessellationApproachesTheSphere) {
 
 TEST_F(MeshTest, ReadsAsciiStl) {
   const auto m = load_collision_mesh("tetra.stl", options());
-  ASSERT_TRUE(m.mesh) << m.error;
-  EXPECT_EQ(m.mesh->vertices.size(), 4u);
-  EXPECT_EQ(m.mesh->triangles.size(), 4u);
-  EXPECT_EQ(m.mesh->source_vertices, 4u);
-  EXPECT_EQ(m.mesh->file, kData + "/tetra.stl");
-  expect_outward(*m.mesh);
-  EXPECT_NEAR(m.mesh->mass_properties().volume_m3, 0.03 * 0.03 * 0.03 / 6.0, 1e-12);
+  ASSERT_TRUE(m.mesh()) << m.error;
+  EXPECT_EQ(m.mesh()->vertices.size(), 4u);
+  EXPECT_EQ(m.mesh()->triangles.size(), 4u);
+  EXPECT_EQ(m.mesh()->source_vertices, 4u);
+  EXPECT_EQ(m.mesh()->file, kData + "/tetra.stl");
+  expect_outward(*m.mesh());
+  EXPECT_NEAR(m.mesh()->mass_properties().volume_m3, 0.03 * 0.03 * 0.03 / 6.0, 1e-12);
 }
 
 TEST_F(MeshTest, ReadsBinaryStlAndObj) {
   for (const char* name : {"cube.stl", "cube.obj"}) {
     const auto m = load_collision_mesh(name, options());
-    ASSERT_TRUE(m.mesh) << name << ": " << m.error;
-    EXPECT_EQ(m.mesh->vertices.size(), 8u) << name;
-    EXPECT_EQ(m.mesh->source_vertices, 8u) << name;
-    EXPECT_NEAR(m.mesh->mass_properties().volume_m3, 0.04 * 0.04 * 0.04, 1e-9) << name;
-    EXPECT_LT((lo(*m.mesh) + Eigen::Vector3d::Constant(0.02)).norm(), 1e-7) << name;
-    EXPECT_LT((hi(*m.mesh) - Eigen::Vector3d::Constant(0.02)).norm(), 1e-7) << name;
+    ASSERT_TRUE(m.mesh()) << name << ": " << m.error;
+    EXPECT_EQ(m.mesh()->vertices.size(), 8u) << name;
+    EXPECT_EQ(m.mesh()->source_vertices, 8u) << name;
+    EXPECT_NEAR(m.mesh()->mass_properties().volume_m3, 0.04 * 0.04 * 0.04, 1e-9) << name;
+    EXPECT_LT((lo(*m.mesh()) + Eigen::Vector3d::Constant(0.02)).norm(), 1e-7) << name;
+    EXPECT_LT((hi(*m.mesh()) - Eigen::Vector3d::Constant(0.02)).norm(), 1e-7) << name;
   }
 }
 
 TEST_F(MeshTest, ReadsColladaWithItsNodeTransform) {
   const auto m = load_collision_mesh("tetra.dae", options());
-  ASSERT_TRUE(m.mesh) << m.error;
-  EXPECT_EQ(m.mesh->vertices.size(), 4u);
+  ASSERT_TRUE(m.mesh()) << m.error;
+  EXPECT_EQ(m.mesh()->vertices.size(), 4u);
   // the node's <translate> 0.01 0 0 is applied; z stays up
-  EXPECT_LT((lo(*m.mesh) - Eigen::Vector3d(0.01, 0, 0)).norm(), 1e-7);
-  EXPECT_LT((hi(*m.mesh) - Eigen::Vector3d(0.04, 0.03, 0.03)).norm(), 1e-7);
+  EXPECT_LT((lo(*m.mesh()) - Eigen::Vector3d(0.01, 0, 0)).norm(), 1e-7);
+  EXPECT_LT((hi(*m.mesh()) - Eigen::Vector3d(0.04, 0.03, 0.03)).norm(), 1e-7);
 }
 
 TEST_F(MeshTest, ScaleApplies) {
   MeshOptions o = options();
   o.scale = Eigen::Vector3d(2.0, 1.0, 0.5);
   const auto m = load_collision_mesh("cube.obj", o);
-  ASSERT_TRUE(m.mesh) << m.error;
+  ASSERT_TRUE(m.mesh()) << m.error;
   // (assimp reads single precision)
-  EXPECT_LT((hi(*m.mesh) - Eigen::Vector3d(0.04, 0.02, 0.01)).norm(), 1e-8);
-  EXPECT_LT((lo(*m.mesh) + Eigen::Vector3d(0.04, 0.02, 0.01)).norm(), 1e-8);
+  EXPECT_LT((hi(*m.mesh()) - Eigen::Vector3d(0.04, 0.02, 0.01)).norm(), 1e-8);
+  EXPECT_LT((lo(*m.mesh()) + Eigen::Vector3d(0.04, 0.02, 0.01)).norm(), 1e-8);
+}
+
+std::string urdf(const std::string& collision);  // a hand of one finger (below)
+
+// two cubes 0.1 m apart in one OBJ, as two objects: one hull for both, or one each
+TEST_F(MeshTest, PerPartGivesOneHullPerPart) {
+  {
+    std::ofstream out(dir_ / "two.obj");
+    for (const double x0 : {0.0, 0.1}) {
+      out << "o cube" << x0 << "\n";
+      for (double x : {0.0, 0.02})
+        for (double y : {0.0, 0.02})
+          for (double z : {0.0, 0.02}) out << "v " << x0 + x << ' ' << y << ' ' << z << '\n';
+      const int b = x0 == 0.0 ? 0 : 8;
+      for (const char* f : {"1 2 4 3", "5 7 8 6", "1 5 6 2", "3 4 8 7", "1 3 7 5", "2 6 8 4"}) {
+        std::istringstream in(f);
+        out << 'f';
+        for (int i; in >> i;) out << ' ' << b + i;
+        out << '\n';
+      }
+    }
+  }
+  MeshOptions o = options(dir_.string());
+  const auto whole = load_collision_mesh("two.obj", o);
+  ASSERT_EQ(whole.hulls.size(), 1u) << whole.error;
+  EXPECT_EQ(whole.hulls[0]->vertices.size(), 8u);  // the far corners of both
+  EXPECT_NEAR(whole.hulls[0]->mass_properties().volume_m3, 0.12 * 0.02 * 0.02, 1e-9);
+  o.per_part = true;
+  const auto parts = load_collision_mesh("two.obj", o);
+  ASSERT_EQ(parts.hulls.size(), 2u) << parts.error;
+  for (const auto& h : parts.hulls) EXPECT_NEAR(h->mass_properties().volume_m3, 0.02 * 0.02 * 0.02, 1e-9);
+  EXPECT_NEAR(parts.hulls[1]->mass_properties().centroid.x() - parts.hulls[0]->mass_properties().centroid.x(), 0.1,
+              1e-7);
+  // a hand link gets one shape per part
+  HandLoadOptions ho;
+  ho.mesh_per_part = true;
+  const HandModel h = HandModel::from_urdf_string(urdf(R"(<geometry><mesh filename="two.obj"/></geometry>)"),
+                                                  (dir_ / "hand.urdf").string(), ho);
+  EXPECT_EQ(h.links()[1].collisions.size(), 2u);
 }
 
 // --- finding files ---
@@ -198,7 +237,7 @@ TEST_F(MeshTest, PackagePathOrderIsSceneThenDexphaseThenRos) {
   const std::string name = "package://pkg/meshes/cube.obj";
   auto found = [&]() {
     const auto m = load_collision_mesh(name, options(kData, {scene}));
-    return m.mesh ? m.mesh->file : "error: " + m.error;
+    return m.mesh() ? m.mesh()->file : "error: " + m.error;
   };
   EXPECT_EQ(found(), scene + "/pkg/meshes/cube.obj");
   fs::remove(scene + "/pkg/meshes/cube.obj");
@@ -215,21 +254,21 @@ TEST_F(MeshTest, PackageFolderItselfWhenItsNameIsThePackage) {
   const std::string file = put("cube.obj", "franka_description/meshes/cube.obj");
   const auto m = load_collision_mesh("package://franka_description/meshes/cube.obj",
                                      options(kData, {(dir_ / "franka_description").string()}));
-  ASSERT_TRUE(m.mesh) << m.error;
-  EXPECT_EQ(m.mesh->file, file);
+  ASSERT_TRUE(m.mesh()) << m.error;
+  EXPECT_EQ(m.mesh()->file, file);
 }
 
 TEST_F(MeshTest, FileUrlAbsoluteAndRelativeNames) {
   const std::string file = put("tetra.stl", "abs/tetra.stl");
   for (const std::string& name : {"file://" + file, file}) {
     const auto m = load_collision_mesh(name, options("/nonexistent"));
-    ASSERT_TRUE(m.mesh) << name << ": " << m.error;
-    EXPECT_EQ(m.mesh->file, file);
+    ASSERT_TRUE(m.mesh()) << name << ": " << m.error;
+    EXPECT_EQ(m.mesh()->file, file);
   }
   // relative: to the URDF's folder, not the working folder
   const auto rel = load_collision_mesh("abs/tetra.stl", options(dir_.string()));
-  ASSERT_TRUE(rel.mesh) << rel.error;
-  EXPECT_EQ(rel.mesh->file, file);
+  ASSERT_TRUE(rel.mesh()) << rel.error;
+  EXPECT_EQ(rel.mesh()->file, file);
   const auto wrong = load_collision_mesh("abs/tetra.stl", options(kData));
   EXPECT_EQ(wrong.error, "mesh file \"abs/tetra.stl\" not found; tried " + kData +
                              "/abs/tetra.stl (hand.collision can replace the link's collision geometry)");
@@ -247,7 +286,7 @@ TEST_F(MeshTest, EmptyPackagePathSaysWhereToSetIt) {
 
 TEST_F(MeshTest, UnreadableFileGivesAssimpsReason) {
   const auto m = load_collision_mesh("broken.stl", options());
-  EXPECT_FALSE(m.mesh);
+  EXPECT_FALSE(m.mesh());
   const std::string prefix = "cannot read mesh file \"broken.stl\" (" + kData + "/broken.stl): ";
   ASSERT_EQ(m.error.substr(0, prefix.size()), prefix) << m.error;
   EXPECT_GT(m.error.size(), prefix.size() + 5) << m.error;  // assimp's reason follows
@@ -256,7 +295,7 @@ TEST_F(MeshTest, UnreadableFileGivesAssimpsReason) {
 TEST_F(MeshTest, FlatMeshHasNoHull) {
   std::ofstream(dir_ / "flat.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 4 3\n";
   const auto m = load_collision_mesh("flat.obj", options(dir_.string()));
-  EXPECT_FALSE(m.mesh);
+  EXPECT_FALSE(m.mesh());
   EXPECT_NE(m.error.find("its points span no volume, so it has no convex hull"), std::string::npos) << m.error;
 }
 
@@ -453,21 +492,21 @@ TEST_F(MeshTest, FrankaHandMeshesLoadAsHulls) {
   for (const char* name : {"hand.stl", "finger.stl"}) {
     const auto m = load_collision_mesh(std::string("package://franka_description/meshes/collision/") + name,
                                        options(root, {root}));
-    ASSERT_TRUE(m.mesh) << m.error;
-    std::printf("franka %s: %zu source vertices, hull %zu, kept %zu\n", name, m.mesh->source_vertices,
-                m.mesh->hull_vertices, m.mesh->vertices.size());
-    EXPECT_EQ(m.mesh->file, root + "/franka_description/meshes/collision/" + name);
-    EXPECT_GE(m.mesh->source_vertices, m.mesh->vertices.size());
-    EXPECT_EQ(m.mesh->vertices.size(), std::min<std::size_t>(m.mesh->hull_vertices, 64));
-    EXPECT_GE(m.mesh->vertices.size(), 8u);
-    expect_outward(*m.mesh);
-    EXPECT_GT(m.mesh->mass_properties().volume_m3, 0.0);
+    ASSERT_TRUE(m.mesh()) << m.error;
+    std::printf("franka %s: %zu source vertices, hull %zu, kept %zu\n", name, m.mesh()->source_vertices,
+                m.mesh()->hull_vertices, m.mesh()->vertices.size());
+    EXPECT_EQ(m.mesh()->file, root + "/franka_description/meshes/collision/" + name);
+    EXPECT_GE(m.mesh()->source_vertices, m.mesh()->vertices.size());
+    EXPECT_EQ(m.mesh()->vertices.size(), std::min<std::size_t>(m.mesh()->hull_vertices, 64));
+    EXPECT_GE(m.mesh()->vertices.size(), 8u);
+    expect_outward(*m.mesh());
+    EXPECT_GT(m.mesh()->mass_properties().volume_m3, 0.0);
   }
   // the hand's hull has more than 64 vertices: the cap cuts it
   const auto hand = load_collision_mesh("package://franka_description/meshes/collision/hand.stl", options(root, {root}));
-  ASSERT_TRUE(hand.mesh);
-  EXPECT_GT(hand.mesh->hull_vertices, 64u);
-  EXPECT_TRUE(hand.mesh->capped());
+  ASSERT_TRUE(hand.mesh());
+  EXPECT_GT(hand.mesh()->hull_vertices, 64u);
+  EXPECT_TRUE(hand.mesh()->capped());
 }
 
 TEST_F(MeshTest, RobotiqPackageMeshesResolve) {
@@ -481,8 +520,8 @@ TEST_F(MeshTest, RobotiqPackageMeshesResolve) {
   for (std::size_t at = text.find("package://"); at != std::string::npos; at = text.find("package://", at + 1)) {
     const std::string name = text.substr(at, text.find('"', at) - at);
     const auto m = load_collision_mesh(name, options(root, {root}));
-    ASSERT_TRUE(m.mesh) << name << ": " << m.error;
-    EXPECT_LE(m.mesh->vertices.size(), 64u);
+    ASSERT_EQ(m.hulls.size(), 1u) << name << ": " << m.error;
+    EXPECT_LE(m.hulls[0]->vertices.size(), 64u);
     ++n;
   }
   EXPECT_GE(n, 10);

@@ -82,9 +82,10 @@ TEST_F(SceneMeshTest, PackagePathAndCollisionOverride) {
     finger:
       - {type: box, size: [0.01, 0.02, 0.03], pose: {position: [0, 0, 0.04], rpy: [0, 0, 1.5707963267948966]}}
       - {type: sphere, radius: 0.005}
-  mesh: {max_hull_vertices: 6}
+  mesh: {max_hull_vertices: 6, decomposition: per_part}
 )");
   ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  EXPECT_TRUE(s.spec.hand.mesh_per_part);
   EXPECT_EQ(s.spec.hand.package_path, std::vector<std::string>{(dir_ / "pkgs").string()});
   EXPECT_EQ(s.spec.hand.max_hull_vertices, 6);
   // the palm's cube found on the scene's package path, capped at 6 of its 8 vertices
@@ -119,6 +120,7 @@ TEST_F(SceneMeshTest, SetChangesTheCap) {
                              {{"hand.mesh.max_hull_vertices", "5"}});
   ASSERT_TRUE(s.hand) << s.diagnostics.str();
   EXPECT_EQ(s.spec.hand.max_hull_vertices, 5);
+  EXPECT_FALSE(s.spec.hand.mesh_per_part);
   EXPECT_EQ(s.hand->links()[0].collisions.at(0).mesh->vertices.size(), 5u);
   EXPECT_TRUE(s.hand->links()[1].collisions.empty());
 }
@@ -139,7 +141,7 @@ TEST_F(SceneMeshTest, BadValuesAreErrors) {
     finger: {type: box}
     palm:
       - {type: box, size: [0.01, 0.01, 0.01], colour: red}
-  mesh: {max_hull_vertices: 2}
+  mesh: {max_hull_vertices: 2, decomposition: convex}
 )", {});
   EXPECT_FALSE(s.ok());
   const std::string d = s.diagnostics.str();
@@ -147,6 +149,7 @@ TEST_F(SceneMeshTest, BadValuesAreErrors) {
   EXPECT_NE(d.find(scene() + ":5:13: error: hand.collision.finger: expected a list of shapes"), std::string::npos) << d;
   EXPECT_NE(d.find("hand.collision.palm.0.colour: unknown key `colour`"), std::string::npos) << d;
   EXPECT_NE(d.find("hand.mesh.max_hull_vertices"), std::string::npos) << d;
+  EXPECT_NE(d.find("hand.mesh.decomposition"), std::string::npos) << d;
 }
 
 }  // namespace

@@ -157,7 +157,8 @@ TEST(SpecFields, DeclarationCoversTheSceneLevelStructs) {
                            "hand.mesh.max_hull_vertices"})
     EXPECT_NE(std::find(p.fields.begin(), p.fields.end(), path), p.fields.end()) << path;
   for (const char* path :
-       {"name", "hand.urdf", "hand.fingers", "hand.initial_q", "hand.package_path", "hand.collision", "task.phases"})
+       {"name", "hand.urdf", "hand.fingers", "hand.initial_q", "hand.package_path", "hand.collision", "hand.mesh.decomposition",
+        "task.phases"})
     EXPECT_NE(std::find(p.sections.begin(), p.sections.end(), path), p.sections.end()) << path;
   EXPECT_EQ(p.fields.size(), 61u);
 }

@@ -112,6 +112,9 @@ struct HandLoadOptions {
   std::map<std::string, SourceLoc> collision_locs{};
   // A mesh's hull keeps at most this many vertices (a farthest-point subset, with a warning).
   int max_hull_vertices = kDefaultMaxHullVertices;
+  // One hull per part of a mesh file (its sub-meshes: e.g. a concave part modelled as
+  // convex pieces) instead of one for the whole file.
+  bool mesh_per_part = false;
   // Warnings (what was assumed where the URDF is silent) go here when set; errors are
   // thrown as LoadError either way.
   Diagnostics* warnings = nullptr;

@@ -168,6 +168,7 @@ struct HandSpec {
   std::map<std::string, std::vector<Shape>> collision;
   std::map<std::string, SourceLoc> collision_locs;
   int max_hull_vertices = kDefaultMaxHullVertices;  // of each collision mesh's convex hull
+  bool mesh_per_part = false;  // hand.mesh.decomposition: per_part (else hull: one per file)
   SourceLoc loc;
 
   template <class A>
@@ -180,6 +181,7 @@ struct HandSpec {
     a.section("collision");     // a map of link names to lists of shapes
     a.group("mesh", [&](auto& g) {
       g("max_hull_vertices", max_hull_vertices, "vertices", Range::between(4.0, kMaxHullVertices));
+      g.section("decomposition");  // hull or per_part
     });
     a.group("fingertip", [&](auto& g) {
       g("friction", fingertip_friction, "", Range::at_least(0.0));
