@@ -49,15 +49,16 @@ struct Counts {
 
 // How far Bullet's version of a shape falls short of the exact one at its worst edge or
 // corner: Bullet keeps boxes and cylinders inside their sides but rounds their edges by
-// the collision margin, min(0.04 m, 10% of the smallest half extent); spheres and capsules
-// are exact.
+// the collision margin, min(0.04 m, 10% of the smallest half extent); spheres, capsules
+// and mesh hulls (margin 0) are exact.
 double bullet_rounding_m(control::Shape::Type type, const Eigen::Vector3d& size) {
   switch (type) {
     case control::Shape::Type::kBox: return (std::sqrt(3.0) - 1.0) * std::min(0.04, 0.05 * size.minCoeff());
     case control::Shape::Type::kCylinder:
       return (std::sqrt(2.0) - 1.0) * std::min(0.04, 0.1 * std::min(size.x(), 0.5 * size.y()));
     case control::Shape::Type::kSphere:
-    case control::Shape::Type::kCapsule: return 0.0;
+    case control::Shape::Type::kCapsule:
+    case control::Shape::Type::kMesh: return 0.0;
   }
   return 0.0;
 }
