@@ -14,8 +14,14 @@ dexphase_add_test(hand_model_test SOURCES model/hand_model_test.cpp LIBS dexphas
 dexphase_add_test(hand_model_mimic_test SOURCES model/hand_model_mimic_test.cpp LIBS dexphase::control)
 dexphase_add_test(geometry_test SOURCES model/geometry_test.cpp LIBS dexphase::control)
 dexphase_add_test(grasp_test SOURCES model/grasp_test.cpp LIBS dexphase::control)
+# collision meshes: formats, finding files, hulls and their cap, mass properties (the
+# library's internal model/mesh.hpp)
+dexphase_add_test(mesh_test SOURCES model/mesh_test.cpp LIBS dexphase::control)
+target_include_directories(mesh_test PRIVATE ${PROJECT_SOURCE_DIR}/control/src)
 # spec/
 dexphase_add_test(scene_loader_test SOURCES spec/scene_loader_test.cpp LIBS dexphase::control)
+# hand.package_path, hand.collision and hand.mesh: reading, --set, errors
+dexphase_add_test(scene_mesh_test SOURCES spec/scene_mesh_test.cpp LIBS dexphase::control)
 # the scene format's keys declared once (spec/fields.hpp): reading, --set paths, round trips
 dexphase_add_test(spec_fields_test SOURCES spec/spec_fields_test.cpp LIBS dexphase::control)
 dexphase_add_test(task_check_test SOURCES spec/task_check_test.cpp LIBS dexphase::control)
