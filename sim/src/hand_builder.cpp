@@ -4,6 +4,7 @@
 #include <BulletCollision/CollisionShapes/btCompoundShape.h>
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -38,6 +39,21 @@ void principal_frame(const control::Inertial& in, Eigen::Isometry3d& X_LP, Eigen
   X_LP = in.X_LC;
   X_LP.rotate(R_CP);
 }
+
+// A hand link's collider that does not collide with the links of its own rigid body
+// (links joined by fixed joints), as physics engines that merge fixed links behave.
+class HandLinkCollider final : public btMultiBodyLinkCollider {
+ public:
+  HandLinkCollider(btMultiBody* mb, int bl, int body) : btMultiBodyLinkCollider(mb, bl), body_(body) {}
+  bool checkCollideWithOverride(const btCollisionObject* co) const override {
+    const auto* other = dynamic_cast<const HandLinkCollider*>(co);
+    if (other && other->m_multiBody == m_multiBody && other->body_ == body_) return false;
+    return btMultiBodyLinkCollider::checkCollideWithOverride(co);
+  }
+
+ private:
+  int body_;  // HandModel index of the link heading the rigid body
+};
 
 }  // namespace
 
@@ -131,9 +147,20 @@ void World::Impl::build_hand() {
   const auto& fingers = hand.fingers();
   link_finger.assign(nl, -1);
   tip_finger.assign(nl, -1);
+  // a link fixed to a finger's link is part of it (one rigid body), and so of its tip
+  const auto body_of = [&](int l) { return links[static_cast<std::size_t>(l)].body; };
   for (std::size_t f = 0; f < fingers.size(); ++f) {
     for (int l : fingers[f].links) link_finger[static_cast<std::size_t>(l)] = static_cast<int>(f);
     tip_finger[static_cast<std::size_t>(fingers[f].tip_link)] = static_cast<int>(f);
+  }
+  for (std::size_t i = 0; i < nl; ++i) {
+    const int head = body_of(static_cast<int>(i));
+    for (std::size_t f = 0; f < fingers.size(); ++f) {
+      const auto& fl = fingers[f].links;
+      if (link_finger[i] < 0 && std::any_of(fl.begin(), fl.end(), [&](int l) { return body_of(l) == head; }))
+        link_finger[i] = static_cast<int>(f);
+      if (tip_finger[i] < 0 && body_of(fingers[f].tip_link) == head) tip_finger[i] = static_cast<int>(f);
+    }
   }
 
   // colliders: the fingertips take the scene's fingertip surface; every hand link its friction
@@ -141,7 +168,7 @@ void World::Impl::build_hand() {
   for (std::size_t i = 0; i < nl; ++i) {
     btCollisionShape* shape = link_shape(static_cast<int>(i));
     if (!shape) continue;
-    auto col = std::make_unique<btMultiBodyLinkCollider>(mb.get(), link_bl[i]);
+    auto col = std::make_unique<HandLinkCollider>(mb.get(), link_bl[i], links[i].body);
     col->setCollisionShape(shape);
     tag(*col, BodyRef::Kind::kHandLink, static_cast<int>(i), link_finger[i]);
     col->setFriction(hs.fingertip_friction);
@@ -179,16 +206,9 @@ void World::Impl::build_hand() {
     mb->setJointPos(dof_bl[static_cast<std::size_t>(d)], q0);
   }
 
-  // skin sensing axis: where the fingertip moves when the finger's last joint flexes (q = 0)
-  std::vector<Eigen::Isometry3d> X_BL;
-  hand.forward_kinematics(Eigen::VectorXd::Zero(hand.dof()), X_BL);
-  Eigen::Matrix<double, 3, Eigen::Dynamic> J;
-  for (const control::Finger& f : fingers) {
-    hand.point_jacobian(X_BL, f.tip_link, f.p_tip_L, J);
-    Eigen::Vector3d axis = X_BL[static_cast<std::size_t>(f.tip_link)].linear().transpose() * J.col(f.dofs.back());
-    if (axis.norm() < 1e-12) axis = -Eigen::Vector3d::UnitZ();
-    tip_axis_L.push_back(axis.normalized());
-  }
+  // skin sensing axis: the pad's normal (declared, else where the fingertip moves when the
+  // finger's last joint flexes at q = 0)
+  for (const control::Finger& f : fingers) tip_axis_L.push_back(f.pad_normal_L);
 }
 
 }  // namespace dexphase::sim

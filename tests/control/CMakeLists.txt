@@ -11,6 +11,7 @@ dexphase_add_test(manifest_test SOURCES core/manifest_test.cpp LIBS dexphase::co
 dexphase_add_test(command_guard_test SOURCES core/command_guard_test.cpp LIBS dexphase::sim dexphase::hil LABEL hil)
 # model/
 dexphase_add_test(hand_model_test SOURCES model/hand_model_test.cpp LIBS dexphase::control)
+dexphase_add_test(hand_defaults_test SOURCES model/hand_defaults_test.cpp LIBS dexphase::control)
 dexphase_add_test(geometry_test SOURCES model/geometry_test.cpp LIBS dexphase::control)
 dexphase_add_test(grasp_test SOURCES model/grasp_test.cpp LIBS dexphase::control)
 # spec/

@@ -3,6 +3,7 @@ dexphase_add_test(sim_kinematics_test SOURCES sim_kinematics_test.cpp LIBS dexph
 dexphase_add_test(sim_world_test SOURCES sim_world_test.cpp LIBS dexphase::sim)
 dexphase_add_test(sim_simulation_test SOURCES sim_simulation_test.cpp LIBS dexphase::sim)
 dexphase_add_test(sim_sensors_test SOURCES sim_sensors_test.cpp LIBS dexphase::sim)
+dexphase_add_test(sim_declared_fingers_test SOURCES sim_declared_fingers_test.cpp LIBS dexphase::sim)
 dexphase_add_test(sim_hand_test SOURCES sim_hand_test.cpp LIBS dexphase::sim)
 dexphase_add_test(sim_determinism_test SOURCES sim_determinism_test.cpp LIBS dexphase::sim)
 dexphase_add_test(sim_alloc_test SOURCES sim_alloc_test.cpp LIBS dexphase::sim)

@@ -3,8 +3,18 @@
 // Conventions chosen here (see scenes/hands/README.md):
 // - continuous joints are revolute joints with limits -inf/+inf;
 // - planar, floating and mimic joints are refused;
-// - every link that moves (a moving joint on its path from the root) needs an
-//   <inertial> with a positive mass, because the simulator builds its multibody from it;
+// - a link that moves (a moving joint on its path from the root) without an <inertial>,
+//   or with mass 0, gets one from its collision shapes at the scene's density (default
+//   1000 kg/m^3; each primitive in closed form, combined about their common centre with
+//   the parallel axis theorem), or 1 g in a 5 mm sphere at its origin without shapes: one
+//   warning per hand lists them. A negative mass is refused;
+// - a moving joint with effort limit 0 has no torque limit (one warning lists them);
+// - links joined by fixed joints are one rigid body (`Link::body`, the one nearest the
+//   root), as physics engines merge them; the palm is the palm link (default the root)
+//   with the links fixed to it, and belongs to no finger;
+// - fingers are the ones the scene declares, else the chains from the palm to every leaf
+//   below it with a moving joint on the path; a pad normal not declared is the direction
+//   the tip point moves when the finger's last joint flexes at q = 0 (-z if it does not);
 // - collision geometry is box, cylinder or sphere, each size in (0, 10] m; meshes are
 //   refused;
 // - a joint whose lower and upper limits are equal is refused (it could not move: make it
@@ -31,6 +41,7 @@
 
 #include "dexphase/control/spec/diagnostics.hpp"
 #include "dexphase/control/spec/text_file.hpp"
+#include "dexphase/control/spec/yaml_reader.hpp"
 #include "model/urdf_text_index.hpp"
 
 namespace dexphase::control {
@@ -206,6 +217,119 @@ std::uint64_t fnv1a64(const std::string& s) {
     h *= 0x100000001b3ULL;
   }
   return h;
+}
+
+// --- mass properties assumed for a link the URDF gives no mass ---
+
+constexpr double kDefaultMass_kg = 1e-3;       // a link without collision geometry: 1 g ...
+constexpr double kDefaultRadius_m = 5e-3;      // ... spread over a sphere of 5 mm radius at its origin
+
+// a solid's mass, centre of mass and inertia about that centre, in the link frame
+struct MassProperties {
+  double mass_kg = 0.0;
+  Eigen::Vector3d c_L = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d I_L = Eigen::Matrix3d::Zero();  // about c, in L's axes (kg m^2)
+};
+
+MassProperties solid_sphere(double mass_kg, double radius_m, const Eigen::Vector3d& c_L) {
+  MassProperties m;
+  m.mass_kg = mass_kg;
+  m.c_L = c_L;
+  m.I_L = Eigen::Matrix3d::Identity() * (0.4 * mass_kg * radius_m * radius_m);
+  return m;
+}
+
+// A shape of uniform density, in the link frame; false for a shape this cannot measure.
+// Box, cylinder, sphere and capsule in closed form; other shape types (meshes) are to
+// give their own volume, centroid and inertia, or their bounding box.
+bool shape_mass_properties(const Shape& s, double density_kg_m3, MassProperties& out) {
+  constexpr double kPi = 3.14159265358979323846;
+  double m = 0.0;
+  Eigen::Vector3d I_S = Eigen::Vector3d::Zero();  // principal moments in the shape frame
+  switch (s.type) {
+    case Shape::Type::kBox: {
+      const double x = s.size.x(), y = s.size.y(), z = s.size.z();
+      m = density_kg_m3 * x * y * z;
+      I_S = m / 12.0 * Eigen::Vector3d(y * y + z * z, x * x + z * z, x * x + y * y);
+      break;
+    }
+    case Shape::Type::kCylinder: {
+      const double r = s.size.x(), h = s.size.y();
+      m = density_kg_m3 * kPi * r * r * h;
+      const double across = m * (3.0 * r * r + h * h) / 12.0;
+      I_S = Eigen::Vector3d(across, across, 0.5 * m * r * r);
+      break;
+    }
+    case Shape::Type::kSphere: {
+      const double r = s.size.x();
+      m = density_kg_m3 * 4.0 / 3.0 * kPi * r * r * r;
+      I_S = Eigen::Vector3d::Constant(0.4 * m * r * r);
+      break;
+    }
+    case Shape::Type::kCapsule: {
+      // a cylinder of length h and two hemispheres of radius r, axis z
+      const double r = s.size.x(), h = s.size.y();
+      const double m_cyl = density_kg_m3 * kPi * r * r * h;
+      const double m_caps = density_kg_m3 * 4.0 / 3.0 * kPi * r * r * r;
+      m = m_cyl + m_caps;
+      const double across = m_cyl * (h * h / 12.0 + r * r / 4.0) + m_caps * (0.4 * r * r + h * h / 4.0 + 3.0 * h * r / 8.0);
+      I_S = Eigen::Vector3d(across, across, 0.5 * m_cyl * r * r + 0.4 * m_caps * r * r);
+      break;
+    }
+    default:
+      return false;
+  }
+  if (!(m > 0.0)) return false;
+  const Eigen::Matrix3d R_LS = s.X_LS.linear();
+  out.mass_kg = m;
+  out.c_L = s.X_LS.translation();
+  out.I_L = R_LS * I_S.asDiagonal() * R_LS.transpose();
+  return true;
+}
+
+// the parts as one body: total mass, common centre, inertia about it (parallel axes)
+MassProperties composite(const std::vector<MassProperties>& parts) {
+  MassProperties out;
+  for (const MassProperties& p : parts) {
+    out.mass_kg += p.mass_kg;
+    out.c_L += p.mass_kg * p.c_L;
+  }
+  if (!(out.mass_kg > 0.0)) return out;
+  out.c_L /= out.mass_kg;
+  for (const MassProperties& p : parts) {
+    const Eigen::Vector3d d = p.c_L - out.c_L;
+    out.I_L += p.I_L + p.mass_kg * (d.squaredNorm() * Eigen::Matrix3d::Identity() - d * d.transpose());
+  }
+  return out;
+}
+
+// the inertial of a link from its collision shapes, or the small default; false for the default
+bool assumed_inertial(const Link& l, double density_kg_m3, Inertial& out) {
+  std::vector<MassProperties> parts;
+  for (const Shape& s : l.collisions) {
+    MassProperties p;
+    if (shape_mass_properties(s, density_kg_m3, p)) parts.push_back(p);
+  }
+  const bool measured = !parts.empty();
+  const MassProperties m =
+      measured ? composite(parts) : solid_sphere(kDefaultMass_kg, kDefaultRadius_m, Eigen::Vector3d::Zero());
+  out.mass_kg = m.mass_kg;
+  out.X_LC = Eigen::Isometry3d::Identity();
+  out.X_LC.translation() = m.c_L;
+  out.inertia_C = m.I_L;
+  return measured;
+}
+
+std::vector<std::string> link_names_of(const HandModel& hand) {
+  std::vector<std::string> out;
+  for (const Link& l : hand.links()) out.push_back(l.name);
+  return out;
+}
+
+std::string grams(double kg) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.3g g", kg * 1e3);
+  return buf;
 }
 
 }  // namespace
@@ -423,6 +547,7 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
   }
 
   // links
+  std::vector<std::size_t> massless;  // moving links without <inertial> or with mass 0
   for (std::size_t i = 0; i < urdf_links.size(); ++i) {
     const urdf::Link& ul = *urdf_links[i];
     const std::string path = "hand.link." + ul.name;
@@ -436,8 +561,9 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
       l.inertial.X_LC = to_isometry(in.origin);
       l.inertial.inertia_C << in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz;
     }
-    if (moving[i] && !ul.inertial)
-      diag.error(at, path + ".inertial", "a moving link needs an <inertial> (mass and inertia) for the simulator");
+    // a moving link without a mass gets one from its collision geometry (below)
+    if (moving[i] && (!ul.inertial || l.inertial.mass_kg == 0.0) && unread_links.count(ul.name) == 0)
+      massless.push_back(i);
     else if (moving[i] && !(l.inertial.mass_kg > 0.0) && unread_links.count(ul.name) == 0)
       diag.error(at, path + ".inertial", "a moving link needs a mass > 0 kg, got " + fmt(l.inertial.mass_kg));
     std::size_t k = 0;  // the collision's place among the link's collision geometries in the text
@@ -485,14 +611,71 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
     hand.links_.push_back(l);
   }
 
-  // fingers: root to every leaf link with a moving joint on its path, in link order
-  std::vector<bool> has_child(hand.links_.size(), false);
-  for (const Joint& j : hand.joints_) has_child[static_cast<std::size_t>(j.parent_link)] = true;
-  for (std::size_t i = 1; i < hand.links_.size(); ++i) {
-    if (has_child[i] || !moving[i]) continue;
-    Finger f;
-    f.tip_link = static_cast<int>(i);
-    for (int l = f.tip_link; l > 0;) {
+  // rigid bodies: a link joined to its parent by a fixed joint moves with it
+  for (std::size_t i = 0; i < hand.links_.size(); ++i) {
+    Link& l = hand.links_[i];
+    if (l.parent_joint < 0) {
+      l.body = static_cast<int>(i);
+      continue;
+    }
+    const Joint& j = hand.joints_[static_cast<std::size_t>(l.parent_joint)];
+    l.body = j.type == JointType::kFixed ? hand.links_[static_cast<std::size_t>(j.parent_link)].body : static_cast<int>(i);
+  }
+
+  // moving links without a mass: a uniform density over their collision shapes
+  if (!massless.empty()) {
+    std::vector<std::string> measured, guessed;
+    for (const std::size_t i : massless) {
+      Link& l = hand.links_[i];
+      if (assumed_inertial(l, options.default_density_kg_m3, l.inertial)) measured.push_back(l.name + " (" + grams(l.inertial.mass_kg) + ")");
+      else guessed.push_back(l.name);
+    }
+    std::ostringstream os;
+    os << massless.size() << (massless.size() == 1 ? " moving link has" : " moving links have")
+       << " no <inertial> (or a mass of 0)";
+    if (!measured.empty())
+      os << "; assumed a density of " << fmt(options.default_density_kg_m3)
+         << " kg/m^3 (hand.default_density) over the collision geometry of " << join(measured, ", ");
+    if (!guessed.empty())
+      os << "; without collision geometry, assumed " << grams(kDefaultMass_kg) << " in a sphere of "
+         << fmt(kDefaultRadius_m * 1e3) << " mm radius at the link origin: " << join(guessed, ", ");
+    os << "; give each an <inertial> for its real mass";
+    if (options.warnings) {
+      const std::string& first = hand.links_[massless.front()].name;
+      options.warnings->warning(loc.link(first), "hand.link." + first + ".inertial", os.str());
+    }
+  }
+
+  // moving joints without a torque limit
+  {
+    std::vector<std::string> unlimited;
+    for (const Joint& j : hand.joints_)
+      if (j.dof >= 0 && j.effort_limit == 0.0) unlimited.push_back(j.name);
+    if (!unlimited.empty() && options.warnings) {
+      const std::string& first = unlimited.front();
+      options.warnings->warning(
+          loc.inner(loc.index().joint(first), "limit"), "hand.joint." + first + ".limit",
+          std::to_string(unlimited.size()) + (unlimited.size() == 1 ? " joint has" : " joints have") +
+              " an effort limit of 0 (effort=\"0\" or no <limit>), read as no torque limit: " + join(unlimited, ", "));
+    }
+  }
+
+  // the palm: its link and every link rigidly fixed to it
+  int palm = 0;
+  if (!options.palm_link.empty()) {
+    palm = hand.link_index(options.palm_link);
+    if (palm < 0) {
+      diag.error(loc.file(), "hand.palm_link",
+                 "unknown link '" + options.palm_link + "'" + did_you_mean(options.palm_link, link_names_of(hand)));
+      palm = 0;
+    }
+  }
+  const int palm_body = hand.links_[static_cast<std::size_t>(palm)].body;
+  const auto in_palm = [&](int l) { return hand.links_[static_cast<std::size_t>(l)].body == palm_body; };
+  // the chain from the palm to `tip` (false when the palm is not on the tip's path to the root)
+  const auto chain = [&](Finger& f) {
+    for (int l = f.tip_link; !in_palm(l);) {
+      if (l == 0) return false;
       const Joint& j = hand.joints_[static_cast<std::size_t>(hand.links_[static_cast<std::size_t>(l)].parent_joint)];
       f.links.push_back(l);
       if (j.dof >= 0) f.dofs.push_back(j.dof);
@@ -500,42 +683,134 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
     }
     std::reverse(f.links.begin(), f.links.end());
     std::reverse(f.dofs.begin(), f.dofs.end());
-    // contact point: first sphere, else first shape, else the link origin
-    const auto& shapes = hand.links_[i].collisions;
+    return true;
+  };
+  // contact point: first sphere, else first shape, else the link origin
+  const auto default_tip_point = [&](Finger& f) {
+    const auto& shapes = hand.links_[static_cast<std::size_t>(f.tip_link)].collisions;
     const auto sphere = std::find_if(shapes.begin(), shapes.end(),
                                      [](const Shape& s) { return s.type == Shape::Type::kSphere; });
     if (sphere != shapes.end()) f.p_tip_L = sphere->X_LS.translation();
     else if (!shapes.empty()) f.p_tip_L = shapes.front().X_LS.translation();
-    f.name = default_finger_name(hand.links_[i].name);
-    hand.fingers_.push_back(f);
-  }
+  };
 
-  // names from hints
-  std::set<std::string> hint_names;
-  for (const FingerHint& h : hints) {
-    const std::string path = "hand.finger_hints." + h.name;
-    if (!hint_names.insert(h.name).second) {
-      diag.error(loc.file(), path, "finger '" + h.name + "' is named by more than one hint");
-      continue;
+  if (hints.empty()) {
+    // fingers: palm to every leaf link below it with a moving joint on its path, in link order
+    std::vector<bool> has_child(hand.links_.size(), false);
+    for (const Joint& j : hand.joints_) has_child[static_cast<std::size_t>(j.parent_link)] = true;
+    for (std::size_t i = 1; i < hand.links_.size(); ++i) {
+      if (has_child[i] || !moving[i] || in_palm(static_cast<int>(i))) continue;
+      Finger f;
+      f.tip_link = static_cast<int>(i);
+      if (!chain(f) || f.dofs.empty()) continue;
+      default_tip_point(f);
+      f.name = default_finger_name(hand.links_[i].name);
+      hand.fingers_.push_back(f);
     }
-    const int link = hand.link_index(h.tip_link);
-    const auto f = std::find_if(hand.fingers_.begin(), hand.fingers_.end(),
-                                [&](const Finger& x) { return x.tip_link == link && link >= 0; });
-    if (link < 0) {
-      diag.error(loc.file(), path, "tip link '" + h.tip_link + "' is not a link of hand '" + hand.name_ + "'");
-    } else if (f == hand.fingers_.end()) {
-      std::vector<std::string> tips;
-      for (const Finger& x : hand.fingers_) tips.push_back(hand.links_[static_cast<std::size_t>(x.tip_link)].name);
-      diag.error(loc.link(h.tip_link), path,
-                 "link '" + h.tip_link + "' is not a fingertip; fingertips are: " + join(tips, ", "));
-    } else {
-      f->name = h.name;
+  } else {
+    // declared fingers, and only those
+    hand.fingers_declared_ = true;
+    std::set<std::string> names;
+    std::map<int, std::string> finger_of_link;
+    for (const FingerHint& h : hints) {
+      const std::string path = "hand.fingers." + h.name;
+      const SourceLoc at = h.loc.file.empty() ? loc.file() : h.loc;
+      if (!names.insert(h.name).second) {
+        diag.error(at, path, "finger '" + h.name + "' is declared more than once");
+        continue;
+      }
+      Finger f;
+      f.name = h.name;
+      f.tip_link = hand.link_index(h.tip_link);
+      if (f.tip_link < 0) {
+        diag.error(at, path + ".tip_link", "tip link '" + h.tip_link + "' is not a link of hand '" + hand.name_ + "'" +
+                                               did_you_mean(h.tip_link, link_names_of(hand)));
+        continue;
+      }
+      const std::string palm_name = hand.links_[static_cast<std::size_t>(palm)].name;
+      if (in_palm(f.tip_link)) {
+        diag.error(at, path + ".tip_link", "link '" + h.tip_link + "' is part of the palm ('" + palm_name +
+                                               "' and the links fixed to it); a fingertip moves");
+        continue;
+      }
+      if (!chain(f)) {
+        diag.error(at, path + ".tip_link",
+                   "link '" + h.tip_link + "' is not reachable from the palm link '" + palm_name + "'");
+        continue;
+      }
+      if (f.dofs.empty()) {
+        diag.error(at, path + ".tip_link", "no moving joint lies between the palm and link '" + h.tip_link + "'");
+        continue;
+      }
+      if (!h.links.empty()) {
+        // the declared links, the tip last, others in link order
+        std::vector<int> links;
+        bool ok = true;
+        for (const std::string& name : h.links) {
+          const int l = hand.link_index(name);
+          if (l < 0) {
+            diag.error(at, path + ".links", "unknown link '" + name + "'" + did_you_mean(name, link_names_of(hand)));
+            ok = false;
+          } else if (in_palm(l)) {
+            diag.error(at, path + ".links", "link '" + name + "' is part of the palm, not of a finger");
+            ok = false;
+          } else if (std::find(links.begin(), links.end(), l) != links.end()) {
+            diag.error(at, path + ".links", "link '" + name + "' is listed twice");
+            ok = false;
+          } else if (l != f.tip_link) {
+            links.push_back(l);
+          }
+        }
+        if (!ok) continue;
+        std::sort(links.begin(), links.end());
+        links.push_back(f.tip_link);
+        f.links = links;
+      }
+      bool shared = false;
+      for (const int l : f.links) {
+        const auto [it, fresh] = finger_of_link.emplace(l, f.name);
+        if (fresh) continue;
+        diag.error(at, path + (h.links.empty() ? ".tip_link" : ".links"),
+                   "link '" + hand.links_[static_cast<std::size_t>(l)].name + "' is already a link of finger '" +
+                       it->second + "'");
+        shared = true;
+        break;
+      }
+      if (shared) continue;
+      if (h.tip_point_L) f.p_tip_L = *h.tip_point_L;
+      else default_tip_point(f);
+      if (h.pad_normal_L) {
+        if (!(h.pad_normal_L->norm() > 1e-9) || !h.pad_normal_L->allFinite()) {
+          diag.error(at, path + ".pad_normal", "expected a non-zero direction [x, y, z], got [" +
+                                                  fmt(h.pad_normal_L->x()) + ", " + fmt(h.pad_normal_L->y()) + ", " +
+                                                  fmt(h.pad_normal_L->z()) + "]");
+          continue;
+        }
+        f.pad_normal_L = h.pad_normal_L->normalized();
+      }
+      hand.fingers_.push_back(f);
     }
   }
   std::set<std::string> finger_names;
   for (const Finger& f : hand.fingers_)
     if (!finger_names.insert(f.name).second)
-      diag.error(loc.file(), "hand.fingers." + f.name, "two fingers are named '" + f.name + "'; name them with hints");
+      diag.error(loc.file(), "hand.fingers." + f.name,
+                 "two fingers are named '" + f.name + "'; name them in the scene's hand.fingers");
+
+  // pads not declared face where the contact point moves when the last joint flexes (q = 0)
+  if (!diag.has_errors() && hand.dof_ > 0) {
+    std::vector<Eigen::Isometry3d> X_BL;
+    hand.forward_kinematics(Eigen::VectorXd::Zero(hand.dof_), X_BL);
+    Eigen::Matrix<double, 3, Eigen::Dynamic> J;
+    for (std::size_t k = 0; k < hand.fingers_.size(); ++k) {
+      Finger& f = hand.fingers_[k];
+      if (hand.fingers_declared_ && hints[k].pad_normal_L) continue;
+      hand.point_jacobian(X_BL, f.tip_link, f.p_tip_L, J);
+      const Eigen::Vector3d axis =
+          X_BL[static_cast<std::size_t>(f.tip_link)].linear().transpose() * J.col(f.dofs.back());
+      f.pad_normal_L = axis.norm() < 1e-12 ? Eigen::Vector3d(-Eigen::Vector3d::UnitZ()) : Eigen::Vector3d(axis.normalized());
+    }
+  }
 
   if (hand.dof_ == 0 && !diag.has_errors())
     diag.error(loc.file(), kHandPath, "the hand has no moving joints");
@@ -603,6 +878,11 @@ std::string HandModel::hash() const {
     for (const int l : f.links) os << ' ' << l;
     os << " p_tip";
     canon_vec(os, f.p_tip_L);
+    // declared pads; a derived normal follows from what is hashed already
+    if (fingers_declared_) {
+      os << " pad_normal";
+      canon_vec(os, f.pad_normal_L);
+    }
     os << '\n';
   }
   char buf[17];

@@ -204,7 +204,17 @@ class SceneReader {
       for_each_item(x, "fingers", [&](const YAML::Node& item, const std::string& path) {
         YamlReader f(item, path, file_, d_);
         if (!f.valid()) return;
-        FingerHint hint{f.required_name("name"), f.required_string("tip_link")};
+        FingerHint hint;
+        hint.name = f.required_name("name");
+        hint.tip_link = f.required_string("tip_link");
+        hint.loc = f.loc();
+        if (f.has("tip_point")) hint.tip_point_L = f.vec3("tip_point", Eigen::Vector3d::Zero());
+        if (f.has("pad_normal")) {
+          const Eigen::Vector3d n = f.vec3("pad_normal", Eigen::Vector3d::Zero());
+          if (n.norm() > 1e-9) hint.pad_normal_L = n;
+          else f.error("pad_normal", "expected the pad's outward normal [x, y, z] in the tip link frame, not zero");
+        }
+        if (f.has("links")) hint.links = f.strings("links");
         f.finish();
         if (hint.name.empty() || hint.tip_link.empty()) return;
         if (names.add(hint.name, f.loc(), path, d_)) h.fingers.push_back(hint);
@@ -422,6 +432,31 @@ void check_initial_q(const HandModel& hand, const std::vector<std::pair<std::str
   }
 }
 
+// joints the scene does not place start at 0, or at the nearest limit when 0 is outside
+// them: appended to the scene's initial_q, which the simulator and the controller start from
+void clamp_default_q(const HandModel& hand, HandSpec& h, Diagnostics& d) {
+  std::vector<std::string> clamped;
+  const std::size_t given = h.initial_q.size();
+  for (int i = 0; i < hand.dof(); ++i) {
+    const Joint& j = hand.dof_joint(i);
+    bool placed = false;
+    for (std::size_t k = 0; k < given && !placed; ++k) placed = h.initial_q[k].first == j.name;
+    if (placed || !(j.lower < j.upper) || (j.lower <= 0.0 && 0.0 <= j.upper)) continue;
+    const double q0 = j.lower > 0.0 ? j.lower : j.upper;
+    h.initial_q.emplace_back(j.name, q0);
+    std::ostringstream os;
+    os << j.name << " [" << j.lower << ", " << j.upper << "] starts at " << q0;
+    clamped.push_back(os.str());
+  }
+  if (clamped.empty()) return;
+  std::string list;
+  for (const std::string& c : clamped) list += (list.empty() ? "" : ", ") + c;
+  d.warning(h.loc, "hand.initial_q",
+            std::to_string(clamped.size()) + (clamped.size() == 1 ? " joint" : " joints") +
+                " not in hand.initial_q cannot start at 0, which is outside its limits; started at the nearest "
+                "limit: " + list);
+}
+
 std::string stem_of(const std::string& name) {
   const std::string stem = fs::path(name).stem().string();
   return stem.empty() ? std::string("scene") : stem;
@@ -464,6 +499,8 @@ LoadedScene load_from_text(const std::string& text, const std::string& file, con
       try {
         HandLoadOptions hand_options;
         hand_options.fingers = out.spec.hand.fingers;
+        hand_options.palm_link = out.spec.hand.palm_link;
+        hand_options.default_density_kg_m3 = out.spec.hand.default_density;
         hand_options.warnings = &d;
         out.hand = HandModel::from_urdf_string(urdf_text, out.spec.hand.urdf, hand_options);
       } catch (const LoadError& e) {
@@ -472,7 +509,10 @@ LoadedScene load_from_text(const std::string& text, const std::string& file, con
         d.error(reader.notes().urdf, "hand.urdf", std::string("cannot load the hand: ") + e.what());
       }
     }
-    if (out.hand) check_initial_q(*out.hand, out.spec.hand.initial_q, reader.notes().initial_q, d);
+    if (out.hand) {
+      check_initial_q(*out.hand, out.spec.hand.initial_q, reader.notes().initial_q, d);
+      clamp_default_q(*out.hand, out.spec.hand, d);
+    }
   }
 
   // the task's structure (and, with a hand, its plugins' params)

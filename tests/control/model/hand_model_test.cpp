@@ -232,10 +232,11 @@ TEST(HandModelHands, FourFingerLayout) {
   EXPECT_DOUBLE_EQ(h.dof_joint(11).effort_limit, 2.0);
 }
 
-TEST(HandModelHands, HintsRenameFingers) {
+TEST(HandModelHands, DeclaredFingersAreTheOnlyFingers) {
   const HandModel h = load("two_finger.urdf", {{"thumb", "right_tip"}});
-  EXPECT_EQ(finger_names(h), (std::vector<std::string>{"left", "thumb"}));
-  EXPECT_EQ(h.finger_index("thumb"), 1);
+  EXPECT_EQ(finger_names(h), (std::vector<std::string>{"thumb"}));
+  EXPECT_EQ(h.finger_index("thumb"), 0);
+  EXPECT_EQ(h.fingers()[0].dofs, (std::vector<int>{2, 3}));
 }
 
 // --- kinematics ---
@@ -504,13 +505,13 @@ TEST(HandModelErrors, MeshGeometry) {
 
 TEST(HandModelErrors, UnknownFingerHint) {
   EXPECT_EQ(load_error([] { load("two_finger.urdf", {{"thumb", "thumb_tip"}}); }),
-            kHands + "two_finger.urdf: error: hand.finger_hints.thumb: tip link 'thumb_tip' is not a link of hand "
-                     "'two_finger'");
-  const std::string not_tip = load_error([] { load("two_finger.urdf", {{"thumb", "left_proximal"}}); });
-  EXPECT_EQ(not_tip, kHands + "two_finger.urdf:21:3: error: hand.finger_hints.thumb: link 'left_proximal' is not a "
-                              "fingertip; fingertips are: left_tip, right_tip");
-  EXPECT_NE(load_error([] { load("two_finger.urdf", {{"left", "right_tip"}}); }).find("two fingers are named 'left'"),
-            std::string::npos);
+            kHands + "two_finger.urdf: error: hand.fingers.thumb.tip_link: tip link 'thumb_tip' is not a link of hand "
+                     "'two_finger'; did you mean 'left_tip'?");
+  EXPECT_EQ(load_error([] { load("two_finger.urdf", {{"thumb", "palm"}}); }),
+            kHands + "two_finger.urdf: error: hand.fingers.thumb.tip_link: link 'palm' is part of the palm ('palm' and "
+                     "the links fixed to it); a fingertip moves");
+  EXPECT_EQ(load_error([] { load("two_finger.urdf", {{"left", "right_tip"}, {"left", "left_tip"}}); }),
+            kHands + "two_finger.urdf: error: hand.fingers.left: finger 'left' is declared more than once");
 }
 
 // a two-link hand whose joint and link elements are replaced to make one error each

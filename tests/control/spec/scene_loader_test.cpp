@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -827,5 +828,114 @@ TEST(SceneOverride, InvalidValuesAreReportedAtTheOverride) {
                                  "reached from `Grasp`, the entry of chain `main` of `Top`"}));
 }
 
+
+// --- declared fingers and the defaults a scene assumes for a hand ---
+
+// a hand whose one finger's first joint cannot sit at 0 ([0.2, 1] rad), in a temporary file
+std::string offset_hand_file() {
+  const std::string path = (std::filesystem::temp_directory_path() / "dexphase_offset_hand.urdf").string();
+  std::ofstream out(path);
+  out << R"(<robot name="offset">
+  <link name="palm"/>
+  <link name="a"><inertial><mass value="0.01"/><inertia ixx="1e-7" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial>
+    <collision><origin xyz="0 0 -0.02"/><geometry><sphere radius="0.008"/></geometry></collision></link>
+  <link name="b"><inertial><mass value="0.01"/><inertia ixx="1e-7" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial>
+    <collision><origin xyz="0 0 -0.02"/><geometry><sphere radius="0.008"/></geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="palm"/><child link="a"/><axis xyz="0 1 0"/>
+    <limit lower="0.2" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 -0.04"/><axis xyz="0 1 0"/>
+    <limit lower="-1.5" upper="-0.5" effort="1" velocity="1"/></joint>
+</robot>
+)";
+  return path;
+}
+
+std::string offset_scene(const std::string& hand_extra) {
+  return "hand:\n  urdf: " + offset_hand_file() + "\n" + hand_extra + R"(task:
+  phases:
+    - name: Top
+      type: manager
+      chains:
+        - {name: main, entry: A, phases: [A]}
+    - {name: A, fingers: [f], law: {type: relax}, outcome: success}
+)";
+}
+
+TEST(SceneLoaderHandDefaults, JointsThatCannotStartAtZeroStartAtTheNearestLimit) {
+  const auto s = load(offset_scene("  fingers: [{name: f, tip_link: b}]\n"), LoadOptions{});
+  EXPECT_EQ(errors(s), Strings{});
+  EXPECT_EQ(warnings(s), (Strings{"test.yaml:2:3: warning: hand.initial_q: 2 joints not in hand.initial_q cannot "
+                                  "start at 0, which is outside its limits; started at the nearest limit: j1 [0.2, "
+                                  "1] starts at 0.2, j2 [-1.5, -0.5] starts at -0.5"}));
+  // the simulator and the controller start from the scene's initial_q
+  EXPECT_EQ(s.spec.hand.initial_q, (std::vector<std::pair<std::string, double>>{{"j1", 0.2}, {"j2", -0.5}}));
+  // a joint the scene places is left as placed
+  const auto placed = load(offset_scene("  fingers: [{name: f, tip_link: b}]\n  initial_q: {j2: -1}\n"), LoadOptions{});
+  EXPECT_EQ(placed.spec.hand.initial_q, (std::vector<std::pair<std::string, double>>{{"j2", -1.0}, {"j1", 0.2}}));
+}
+
+TEST(SceneLoaderHandDefaults, AnExplicitPositionOutsideTheLimitsIsStillAnError) {
+  const auto s = load(offset_scene("  fingers: [{name: f, tip_link: b}]\n  initial_q: {j1: 0}\n"), LoadOptions{});
+  EXPECT_EQ(errors(s), (Strings{"test.yaml:4:15: error: hand.initial_q.j1: initial position 0 is outside the "
+                                "joint's limits [0.2, 1]"}));
+}
+
+TEST(SceneLoaderHandDefaults, DeclaredPadsPalmAndDensityReachTheHand) {
+  const auto s = load(offset_scene("  palm_link: palm\n  default_density: 800\n"
+                                   "  fingers: [{name: f, tip_link: b, tip_point: [0, 0.001, -0.028], pad_normal: [0, "
+                                   "0, -3], links: [a, b]}]\n"),
+                      LoadOptions{});
+  ASSERT_EQ(errors(s), Strings{});
+  EXPECT_EQ(s.spec.hand.palm_link, "palm");
+  EXPECT_EQ(s.spec.hand.default_density, 800.0);
+  ASSERT_TRUE(s.hand);
+  ASSERT_EQ(s.hand->fingers().size(), 1u);
+  const Finger& f = s.hand->fingers()[0];
+  EXPECT_EQ(f.p_tip_L, Eigen::Vector3d(0, 0.001, -0.028));
+  EXPECT_EQ(f.pad_normal_L, Eigen::Vector3d(0, 0, -1));
+  EXPECT_EQ(f.links, (std::vector<int>{1, 2}));
+}
+
+TEST(SceneLoaderHandDefaults, BadFingerDeclarationsAreErrorsWhereWritten) {
+  const auto s = load(offset_scene("  fingers:\n    - {name: f, tip_link: b, pad_normal: [0, 0, 0], tip_pont: [0, 0, "
+                                   "0]}\n    - {name: g, tip_link: c}\n"),
+                      LoadOptions{});
+  EXPECT_EQ(errors(s),
+            (Strings{"test.yaml:4:42: error: hand.fingers.f.pad_normal: expected the pad's outward normal [x, y, z] in "
+                     "the tip link frame, not zero",
+                     "test.yaml:4:63: error: hand.fingers.f.tip_pont: unknown key `tip_pont`; did you mean `tip_point`?",
+                     "test.yaml:5:7: error: hand.fingers.g.tip_link: tip link 'c' is not a link of hand 'offset'; did "
+                     "you mean 'a'?"}));
+}
+
+TEST(SceneLoaderHandDefaults, AllegroLoadsWithTheWarningsOfWhatWasAssumed) {
+  const std::string urdf = std::string(DEXPHASE_SHARED_DIR) + "/hands/allegro_simlab/allegro_hand_description_right.urdf";
+  if (!std::filesystem::exists(urdf)) GTEST_SKIP() << "the public hand models are not at " << urdf;
+  const std::string text = "hand:\n  urdf: " + urdf + R"(
+  fingers:
+    - {name: index, tip_link: link_3.0_tip}
+    - {name: middle, tip_link: link_7.0_tip}
+    - {name: ring, tip_link: link_11.0_tip}
+    - {name: thumb, tip_link: link_15.0_tip}
+task:
+  phases:
+    - name: Top
+      type: manager
+      chains:
+        - {name: main, entry: A, phases: [A]}
+    - {name: A, fingers: [thumb], law: {type: relax}, outcome: success}
+)";
+  const auto s = load(text, LoadOptions{});
+  EXPECT_EQ(errors(s), Strings{});
+  const Strings w = warnings(s);
+  ASSERT_EQ(w.size(), 3u) << s.diagnostics.str();
+  EXPECT_NE(w[0].find("warning: hand.link.link_0.0.inertial: 20 moving links have no <inertial>"), std::string::npos);
+  EXPECT_NE(w[1].find("warning: hand.joint.joint_0.0.limit: 16 joints have an effort limit of 0"), std::string::npos);
+  EXPECT_EQ(w[2], "test.yaml:2:3: warning: hand.initial_q: 1 joint not in hand.initial_q cannot start at 0, which is "
+                  "outside its limits; started at the nearest limit: joint_12.0 [0.263, 1.396] starts at 0.263");
+  ASSERT_TRUE(s.hand);
+  EXPECT_EQ(s.hand->fingers().size(), 4u);
+  EXPECT_EQ(s.hand->dof(), 16);
+}
 }  // namespace
 }  // namespace dexphase::control

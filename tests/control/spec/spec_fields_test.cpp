@@ -150,14 +150,14 @@ FieldPaths declared() {
 
 TEST(SpecFields, DeclarationCoversTheSceneLevelStructs) {
   const FieldPaths p = declared();
-  for (const char* path : {"duration_s", "hand.base.position", "hand.base.rpy", "hand.fingertip.friction",
+  for (const char* path : {"duration_s", "hand.base.position", "hand.base.rpy", "hand.fingertip.friction", "hand.palm_link", "hand.default_density",
                            "hand.fingertip.spinning_friction", "sensors.encoder.resolution", "sensors.skin_accel.rate_hz",
                            "sensors.stress_rate.contact_area", "physics.rate_hz", "physics.gravity", "physics.seed",
                            "physics.command_delay_periods", "task.root", "task.safe_phase", "task.control_rate_hz"})
     EXPECT_NE(std::find(p.fields.begin(), p.fields.end(), path), p.fields.end()) << path;
   for (const char* path : {"name", "hand.urdf", "hand.fingers", "hand.initial_q", "task.phases"})
     EXPECT_NE(std::find(p.sections.begin(), p.sections.end(), path), p.sections.end()) << path;
-  EXPECT_EQ(p.fields.size(), 60u);
+  EXPECT_EQ(p.fields.size(), 62u);
 }
 
 // the structs of objects, obstacles, disturbances, the table, the metrics and the contact

@@ -5,6 +5,7 @@
 // Replacing an object (the paper's Figure 5) uses both: the height tells the task that the
 // table is near (the alert), the load that the table has taken the object's weight.
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "builtin/builtins.hpp"
@@ -48,11 +49,15 @@ class GraspPosition final : public Feature {
   int axis_;
 };
 
+// `direction` absent: gravity's direction in B (the weight of a held object), or [0, 0, -1]
+// without gravity
 class GraspLoad final : public Feature {
  public:
-  GraspLoad(std::vector<int> fingers, const Eigen::Vector3d& direction)
-      : fingers_(std::move(fingers)), direction_(direction.normalized()) {}
+  GraspLoad(std::vector<int> fingers, const std::optional<Eigen::Vector3d>& direction)
+      : fingers_(std::move(fingers)), given_(direction.has_value()),
+        direction_(direction ? Eigen::Vector3d(direction->normalized()) : Eigen::Vector3d(0, 0, -1)) {}
   double update(const DataManager& dm) override {
+    if (!given_ && dm.gravity_B().norm() > 0.0) direction_ = dm.gravity_B().normalized();
     double sum = 0.0;
     for (int f : fingers_) sum += dm.tip_force_B(f).dot(direction_);
     return sum;
@@ -60,6 +65,7 @@ class GraspLoad final : public Feature {
 
  private:
   std::vector<int> fingers_;
+  bool given_;
   Eigen::Vector3d direction_;
 };
 
@@ -85,19 +91,22 @@ void register_grasp_features(Registry& r) {
       {FeatureKind::kSensor,
        [](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<Feature> {
          std::vector<int> fingers = read_fingers(rd, ctx.hand);
-         const Eigen::Vector3d d = rd.vec3("direction", Eigen::Vector3d(0, 0, -1));
-         if (d.norm() < 1e-9) {
-           rd.error("direction", "expected a non-zero direction [x, y, z]");
-           return nullptr;
+         std::optional<Eigen::Vector3d> d;
+         if (rd.has("direction")) {
+           d = rd.vec3("direction", Eigen::Vector3d(0, 0, -1));
+           if (d->norm() < 1e-9) {
+             rd.error("direction", "expected a non-zero direction [x, y, z]");
+             return nullptr;
+           }
          }
          if (fingers.empty()) return nullptr;
          return std::make_unique<GraspLoad>(std::move(fingers), d);
        },
        "force the fingers carry: the sum of the force the object exerts on each tip, along "
-       "`direction` in B (N; default [0, 0, -1]: the weight of a held object). params: fingers "
-       "(default all), direction",
+       "`direction` in B (N; default: gravity's direction in B, the weight of a held object; "
+       "[0, 0, -1] without gravity). params: fingers (default all), direction",
        Manifest{{param::value("fingers", "list of fingers", "", "all", "the fingertips"),
-                 param::value("direction", "[x, y, z]", "", "[0, 0, -1]", "the direction in B, not zero")},
+                 param::value("direction", "[x, y, z]", "", "gravity", "the direction in B, not zero")},
                 true}});
 }
 

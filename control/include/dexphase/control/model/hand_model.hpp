@@ -8,8 +8,11 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "dexphase/control/spec/diagnostics.hpp"
 
 namespace dexphase::control {
 
@@ -36,6 +39,9 @@ struct Link {
   int parent_joint = -1;  // index into joints(); -1 for the root link
   Inertial inertial;
   std::vector<Shape> collisions;
+  // the link that heads this link's rigid body: links joined by fixed joints move as one
+  // body (physics engines merge them), headed by the one nearest the root
+  int body = -1;
 };
 
 struct Joint {
@@ -59,19 +65,29 @@ struct Finger {
   std::vector<int> links;         // link indices along the chain, palm side first, tip last
   int tip_link = -1;
   Eigen::Vector3d p_tip_L = Eigen::Vector3d::Zero();  // fingertip contact point in the tip link frame
+  // outward unit normal of the pad in the tip link frame: declared, else the direction the
+  // contact point moves when the finger's last joint flexes at q = 0 (-z when it does not move)
+  Eigen::Vector3d pad_normal_L = -Eigen::Vector3d::UnitZ();
 };
 
-// How to name fingers when the URDF alone does not say.
+// A finger as a scene declares it (hand.fingers). When any is declared, only the declared
+// fingers are fingers.
 struct FingerHint {
   std::string name;      // finger name used by task files
   std::string tip_link;  // its tip link
+  std::optional<Eigen::Vector3d> tip_point_L{};   // the pad centre in the tip link frame (m)
+  std::optional<Eigen::Vector3d> pad_normal_L{};  // outward pad normal in the tip link frame, not zero
+  // the links of the finger (contact attribution, self-collision) when the tree does not
+  // say, e.g. a four-bar linkage; empty: the chain from the palm to the tip
+  std::vector<std::string> links{};
+  SourceLoc loc{};  // of the declaration; unknown (line 0): the URDF file
 };
-
-class Diagnostics;
 
 // What a scene adds to the URDF when it loads a hand. Defaults load the URDF as it is.
 struct HandLoadOptions {
   std::vector<FingerHint> fingers;  // finger names (and, declared, their pads)
+  std::string palm_link{};          // the palm (empty: the root link); links fixed to it are palm
+  double default_density_kg_m3 = 1000.0;  // for moving links without an <inertial>
   // Warnings (what was assumed where the URDF is silent) go here when set; errors are
   // thrown as LoadError either way.
   Diagnostics* warnings = nullptr;
@@ -79,10 +95,11 @@ struct HandLoadOptions {
 
 class HandModel {
  public:
-  // Parse a URDF file or string. Fingers are the chains from the root link to every leaf
-  // link that has at least one moving joint on its path. A finger is named by `hints`
-  // when given, otherwise by its tip link's name without a trailing "_tip" or
-  // "_tip_link". Throws LoadError (diagnostics name the file and the element).
+  // Parse a URDF file or string. Fingers are those `options.fingers` declares, else the
+  // chains from the palm to every leaf link below it that has at least one moving joint on
+  // its path, named by the tip link's name without a trailing "_tip" or "_tip_link".
+  // What is assumed where the URDF is silent goes to `options.warnings`. Throws LoadError
+  // (diagnostics name the file and the element).
   static HandModel from_urdf_file(const std::string& path, const HandLoadOptions& options = {});
   static HandModel from_urdf_string(const std::string& urdf, const std::string& source_name,
                                     const HandLoadOptions& options = {});
@@ -129,6 +146,7 @@ class HandModel {
   std::vector<Finger> fingers_;
   std::vector<int> dof_joints_;
   int dof_ = 0;
+  bool fingers_declared_ = false;  // by the scene (their pad normals are then hashed)
 };
 
 }  // namespace dexphase::control

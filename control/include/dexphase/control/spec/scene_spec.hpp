@@ -151,12 +151,17 @@ struct TableSpec {
 struct HandSpec {
   std::string urdf;  // absolute after loading (relative paths resolve against the scene file)
   PoseSpec base;     // X_WB
+  // declared fingers (only these are fingers when any is declared): name, tip_link and
+  // optionally tip_point, pad_normal and links
   std::vector<FingerHint> fingers;
-  // initial joint positions by joint name (others start at 0)
+  // initial joint positions by joint name; others start at 0, or at the nearest limit
+  // when 0 is outside the joint's range (the loader appends those, with a warning)
   std::vector<std::pair<std::string, double>> initial_q;
   double fingertip_friction = 1.0;
   double fingertip_spinning_friction = 0.003;  // m
   std::optional<ContactSpec> fingertip_contact;  // soft fingertip skin when set
+  std::string palm_link;          // the palm link (empty: the URDF's root); links fixed to it are palm
+  double default_density = 1000.0;  // kg/m^3, for the mass of moving links without an <inertial>
   SourceLoc loc;
 
   template <class A>
@@ -170,6 +175,8 @@ struct HandSpec {
       g("spinning_friction", fingertip_spinning_friction, "m", Range::at_least(0.0));
       g.optional("contact", fingertip_contact);
     });
+    a("palm_link", palm_link, "link name");
+    a("default_density", default_density, "kg/m^3", Range::positive_at_most(1e5));
   }
 };
 
