@@ -738,10 +738,6 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
                    "link '" + h.tip_link + "' is not reachable from the palm link '" + palm_name + "'");
         continue;
       }
-      if (f.dofs.empty()) {
-        diag.error(at, path + ".tip_link", "no moving joint lies between the palm and link '" + h.tip_link + "'");
-        continue;
-      }
       if (!h.links.empty()) {
         // the declared links, the tip last, others in link order
         std::vector<int> links;

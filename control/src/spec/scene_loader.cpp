@@ -215,6 +215,7 @@ class SceneReader {
           else f.error("pad_normal", "expected the pad's outward normal [x, y, z] in the tip link frame, not zero");
         }
         if (f.has("links")) hint.links = f.strings("links");
+        for (const char* key : {"tip_point", "pad_normal", "links"}) f.accept(key);  // optional: known when absent
         f.finish();
         if (hint.name.empty() || hint.tip_link.empty()) return;
         if (names.add(hint.name, f.loc(), path, d_)) h.fingers.push_back(hint);

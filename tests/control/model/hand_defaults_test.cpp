@@ -92,7 +92,7 @@ TEST(HandDefaults, MasslessLinksTakeTheirMassFromCollisionGeometryWithOneWarning
                 "0); assumed a density of 1000 kg/m^3 (hand.default_density) over the collision geometry of prox "
                 "(20 g), dist (16.8 g); without collision geometry, assumed 1 g in a sphere of 5 mm radius at the "
                 "link origin: pad; give each an <inertial> for its real mass",
-                "plate.urdf:20:5: warning: hand.joint.j1.limit: 1 joint has an effort limit of 0 (effort=\"0\" or no "
+                "plate.urdf:18:24: warning: hand.joint.j1.limit: 1 joint has an effort limit of 0 (effort=\"0\" or no "
                 "<limit>), read as no torque limit: j1"}));
   const HandModel& h = l.hand;
   // a box of 0.02 x 0.02 x 0.05 m at 1000 kg/m^3, centred 25 mm down
@@ -185,13 +185,15 @@ TEST(HandFingers, DeclaredLinksReplaceTheChain) {
 TEST(HandFingers, BadDeclarationsAreErrors) {
   EXPECT_EQ(load_error({hint("index", "pda")}),
             "plate.urdf: error: hand.fingers.index.tip_link: tip link 'pda' is not a link of hand 'plate_hand'; did "
-            "you mean 'pad'?");
+            "you mean `pad`?");
   EXPECT_EQ(load_error({hint("index", "plate")}),
             "plate.urdf: error: hand.fingers.index.tip_link: link 'plate' is part of the palm ('world' and the "
             "links fixed to it); a fingertip moves");
-  EXPECT_EQ(load_error({hint("index", "pad")}, "prox"),
-            "plate.urdf: error: hand.fingers.index.tip_link: link 'pad' is not reachable from the palm link 'prox'\n"
-            "plate.urdf: error: hand.fingers.index.tip_link: no moving joint lies between the palm and link 'pad'");
+  EXPECT_EQ(load_error({hint("index", "other")}, "prox"),
+            "plate.urdf: error: hand.fingers.index.tip_link: link 'other' is not reachable from the palm link 'prox'");
+  EXPECT_EQ(load_error({hint("index", "pad")}, "dist"),
+            "plate.urdf: error: hand.fingers.index.tip_link: link 'pad' is part of the palm ('dist' and the links "
+            "fixed to it); a fingertip moves");
   EXPECT_EQ(load_error({hint("a", "other")}, "dist"),
             "plate.urdf: error: hand.fingers.a.tip_link: link 'other' is not reachable from the palm link 'dist'");
   FingerHint zero = hint("index", "pad");
@@ -203,11 +205,14 @@ TEST(HandFingers, BadDeclarationsAreErrors) {
   EXPECT_EQ(load_error({hint("index", "pad"), hint("middle", "dist")}),
             "plate.urdf: error: hand.fingers.middle.tip_link: link 'prox' is already a link of finger 'index'");
   FingerHint palm_link = hint("index", "pad");
-  palm_link.links = {"plate", "nope"};
+  palm_link.links = {"plate"};
   EXPECT_EQ(load_error({palm_link}),
-            "plate.urdf: error: hand.fingers.index.links: link 'plate' is part of the palm, not of a finger\n"
-            "plate.urdf: error: hand.fingers.index.links: unknown link 'nope'");
-  EXPECT_EQ(load_error({}, "palmm"), "plate.urdf: error: hand.palm_link: unknown link 'palmm'; did you mean 'palm'?");
+            "plate.urdf: error: hand.fingers.index.links: link 'plate' is part of the palm, not of a finger");
+  palm_link.links = {"nope"};
+  EXPECT_EQ(load_error({palm_link}), "plate.urdf: error: hand.fingers.index.links: unknown link 'nope'");
+  palm_link.links = {"dist", "dist"};
+  EXPECT_EQ(load_error({palm_link}), "plate.urdf: error: hand.fingers.index.links: link 'dist' is listed twice");
+  EXPECT_EQ(load_error({}, "palmm"), "plate.urdf: error: hand.palm_link: unknown link 'palmm'; did you mean `palm`?");
 }
 
 TEST(HandFingers, ADeclarationIsReportedWhereTheSceneWroteIt) {

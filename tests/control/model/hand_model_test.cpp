@@ -506,7 +506,7 @@ TEST(HandModelErrors, MeshGeometry) {
 TEST(HandModelErrors, UnknownFingerHint) {
   EXPECT_EQ(load_error([] { load("two_finger.urdf", {{"thumb", "thumb_tip"}}); }),
             kHands + "two_finger.urdf: error: hand.fingers.thumb.tip_link: tip link 'thumb_tip' is not a link of hand "
-                     "'two_finger'; did you mean 'left_tip'?");
+                     "'two_finger'");
   EXPECT_EQ(load_error([] { load("two_finger.urdf", {{"thumb", "palm"}}); }),
             kHands + "two_finger.urdf: error: hand.fingers.thumb.tip_link: link 'palm' is part of the palm ('palm' and "
                      "the links fixed to it); a fingertip moves");
@@ -555,19 +555,21 @@ TEST(HandModelErrors, BadAxisAndLimits) {
             "l.urdf:5:3: error: hand.joint.j.limit: lower limit 1 is above upper limit -1");
 }
 
-TEST(HandModelErrors, MovingLinkNeedsInertial) {
-  EXPECT_EQ(load_error([] {
-              HandModel::from_urdf_string(
-                  one_joint_hand("continuous", "", ""), "i.urdf");
-            }),
-            "i.urdf:3:3: error: hand.link.tip.inertial: a moving link needs an <inertial> (mass and inertia) for the "
-            "simulator");
+constexpr const char* kNegativeMass =
+    R"(<inertial><mass value="-1"/><inertia ixx="1e-7" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial>)";
+
+TEST(HandModelErrors, MovingLinkNeedsAPositiveMass) {
+  EXPECT_EQ(load_error([] { HandModel::from_urdf_string(one_joint_hand("continuous", "", kNegativeMass), "i.urdf"); }),
+            "i.urdf:3:3: error: hand.link.tip.inertial: a moving link needs a mass > 0 kg, got -1");
+  // without an <inertial>, it loads with a mass assumed (hand_defaults_test)
+  EXPECT_GT(HandModel::from_urdf_string(one_joint_hand("continuous", "", ""), "i.urdf").links()[1].inertial.mass_kg, 0.0);
 }
 
 TEST(HandModelErrors, AllErrorsOfAFileAreCollected) {
   try {
     HandModel::from_urdf_string(
-        one_joint_hand("revolute", R"(<axis xyz="0 0 0"/><limit lower="1" upper="-1" effort="1" velocity="1"/>)", ""),
+        one_joint_hand("revolute", R"(<axis xyz="0 0 0"/><limit lower="1" upper="-1" effort="1" velocity="1"/>)",
+                       kNegativeMass),
         "many.urdf");
     FAIL() << "expected a LoadError";
   } catch (const LoadError& e) {
@@ -575,8 +577,7 @@ TEST(HandModelErrors, AllErrorsOfAFileAreCollected) {
     EXPECT_EQ(e.diagnostics().str(),
               "many.urdf:5:3: error: hand.joint.j.axis: axis has zero length\n"
               "many.urdf:5:3: error: hand.joint.j.limit: lower limit 1 is above upper limit -1\n"
-              "many.urdf:3:3: error: hand.link.tip.inertial: a moving link needs an <inertial> (mass and inertia) "
-              "for the simulator\n");
+              "many.urdf:3:3: error: hand.link.tip.inertial: a moving link needs a mass > 0 kg, got -1\n");
   }
 }
 

@@ -903,9 +903,8 @@ TEST(SceneLoaderHandDefaults, BadFingerDeclarationsAreErrorsWhereWritten) {
   EXPECT_EQ(errors(s),
             (Strings{"test.yaml:4:42: error: hand.fingers.f.pad_normal: expected the pad's outward normal [x, y, z] in "
                      "the tip link frame, not zero",
-                     "test.yaml:4:63: error: hand.fingers.f.tip_pont: unknown key `tip_pont`; did you mean `tip_point`?",
-                     "test.yaml:5:7: error: hand.fingers.g.tip_link: tip link 'c' is not a link of hand 'offset'; did "
-                     "you mean 'a'?"}));
+                     "test.yaml:4:53: error: hand.fingers.f.tip_pont: unknown key `tip_pont`; did you mean `tip_point`?",
+                     "test.yaml:5:7: error: hand.fingers.g.tip_link: tip link 'c' is not a link of hand 'offset'"}));
 }
 
 TEST(SceneLoaderHandDefaults, AllegroLoadsWithTheWarningsOfWhatWasAssumed) {
