@@ -30,6 +30,8 @@ dexphase_add_test(control_laws_test
   LIBS dexphase::control)
 # the short-time energy features on synthetic signals
 dexphase_add_test(energy_features_test SOURCES builtin/energy_features_test.cpp LIBS dexphase::control)
+# grasp_load's default direction
+dexphase_add_test(grasp_features_test SOURCES builtin/grasp_features_test.cpp LIBS dexphase::control)
 # the contact and workspace constraints
 dexphase_add_test(contact_constraints_test SOURCES builtin/contact_constraints_test.cpp LIBS dexphase::control)
 # setup/

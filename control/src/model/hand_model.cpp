@@ -9,6 +9,8 @@
 //   the parallel axis theorem), or 1 g in a 5 mm sphere at its origin without shapes: one
 //   warning per hand lists them. A negative mass is refused;
 // - a moving joint with effort limit 0 has no torque limit (one warning lists them);
+// - a zero-size collision shape on the root or a link fixed to its parent (a marker) is
+//   ignored with a warning;
 // - links joined by fixed joints are one rigid body (`Link::body`, the one nearest the
 //   root), as physics engines merge them; the palm is the palm link (default the root)
 //   with the links fixed to it, and belongs to no finger;
@@ -596,17 +598,26 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
           continue;
       }
       const int n = s.type == Shape::Type::kBox ? 3 : s.type == Shape::Type::kCylinder ? 2 : 1;
+      bool ignored = false;  // a zero-size marker on a link fixed to its parent
       for (int d = 0; d < n; ++d) {
         const double v = s.size[d];
         if (v > 0.0 && v <= kMaxShapeSize_m) continue;
         const char* tag = s.type == Shape::Type::kBox ? "box" : s.type == Shape::Type::kCylinder ? "cylinder" : "sphere";
         const char* what = s.type == Shape::Type::kBox ? "side" : d == 0 ? "radius" : "length";
+        if (v == 0.0 && (i == 0 || hand.joints_[i - 1].type == JointType::kFixed)) {
+          ignored = true;
+          if (options.warnings)
+            options.warnings->warning(collision_loc(loc, ul.name, nth), path + ".collision",
+                                      std::string("collision ") + tag + " " + what +
+                                          " 0 m on a link fixed to its parent (a marker?) is ignored");
+          break;
+        }
         diag.error(collision_loc(loc, ul.name, nth), path + ".collision",
                    std::string("collision ") + tag + " " + what + " " + fmt(v) +
                        " m is out of range; expected a size in (0, " + fmt(kMaxShapeSize_m) + "] m");
         break;
       }
-      l.collisions.push_back(s);
+      if (!ignored) l.collisions.push_back(s);
     }
     hand.links_.push_back(l);
   }

@@ -138,6 +138,39 @@ TEST(HandDefaults, RigidBodiesAreHeadedByTheLinkNearestTheRoot) {
   EXPECT_EQ(body("pad"), h.link_index("dist"));
 }
 
+// a marker sphere of radius 0 on a link fixed to a moving one, or on the moving link
+std::string marker_hand(const std::string& marker_joint_type) {
+  return R"(<robot name="marker">
+  <link name="palm"/>
+  <link name="tip"><inertial><mass value="0.01"/><inertia ixx="1e-7" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial></link>
+  <link name="mark"><inertial><mass value="0.001"/><inertia ixx="1e-9" ixy="0" ixz="0" iyy="1e-9" iyz="0" izz="1e-9"/></inertial>
+    <collision><geometry><sphere radius="0"/></geometry></collision></link>
+  <joint name="j" type="revolute"><parent link="palm"/><child link="tip"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="m" type=")" + marker_joint_type + R"("><parent link="tip"/><child link="mark"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+</robot>)";
+}
+
+TEST(HandDefaults, AZeroSizeShapeOnAFixedLinkIsIgnoredWithAWarning) {
+  Diagnostics w;
+  HandLoadOptions o;
+  o.warnings = &w;
+  const HandModel h = HandModel::from_urdf_string(marker_hand("fixed"), "marker.urdf", o);
+  EXPECT_EQ(warnings_of(w), (std::vector<std::string>{"marker.urdf:5:26: warning: hand.link.mark.collision: collision "
+                                                      "sphere radius 0 m on a link fixed to its parent (a marker?) is "
+                                                      "ignored"}));
+  EXPECT_TRUE(h.links()[static_cast<std::size_t>(h.link_index("mark"))].collisions.empty());
+  // on a link with its own moving joint it stays an error
+  try {
+    HandModel::from_urdf_string(marker_hand("revolute"), "marker.urdf", o);
+    FAIL() << "expected a LoadError";
+  } catch (const LoadError& e) {
+    EXPECT_EQ(std::string(e.what()), "marker.urdf:5:26: error: hand.link.mark.collision: collision sphere radius 0 m "
+                                     "is out of range; expected a size in (0, 10] m");
+  }
+}
+
 // --- fingers ---
 
 TEST(HandFingers, DetectedFingersSkipThePalmAndItsFixedPlate) {
