@@ -46,8 +46,10 @@ class HandLinkCollider final : public btMultiBodyLinkCollider {
  public:
   HandLinkCollider(btMultiBody* mb, int bl, int body) : btMultiBodyLinkCollider(mb, bl), body_(body) {}
   bool checkCollideWithOverride(const btCollisionObject* co) const override {
-    const auto* other = dynamic_cast<const HandLinkCollider*>(co);
-    if (other && other->m_multiBody == m_multiBody && other->body_ == body_) return false;
+    // every collider of the hand's multibody is a HandLinkCollider
+    const btMultiBodyLinkCollider* other = btMultiBodyLinkCollider::upcast(co);
+    if (other && other->m_multiBody == m_multiBody && static_cast<const HandLinkCollider*>(other)->body_ == body_)
+      return false;
     return btMultiBodyLinkCollider::checkCollideWithOverride(co);
   }
 
