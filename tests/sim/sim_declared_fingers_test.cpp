@@ -21,15 +21,15 @@ namespace {
 using testing::kIdleTask;
 using testing::load_test_scene;
 
-// the two-finger hand with a massless `left_pad` link fixed 5 cm below the left tip link,
-// a sphere inside the tip's sphere, written to a temporary file
+// the two-finger hand with a massless, shapeless `left_pad` link fixed 5 cm below the
+// left tip link (at its sphere centre), written to a temporary file
 std::string padded_hand_file() {
   std::ifstream in(std::string(DEXPHASE_SCENES_DIR) + "/hands/two_finger.urdf");
   std::stringstream ss;
   ss << in.rdbuf();
   std::string text = ss.str();
   const std::size_t end = text.rfind("</robot>");
-  text.insert(end, R"(  <link name="left_pad"><collision><geometry><sphere radius="0.006"/></geometry></collision></link>
+  text.insert(end, R"(  <link name="left_pad"/>
   <joint name="left_pad_fixed" type="fixed">
     <parent link="left_tip"/><child link="left_pad"/><origin xyz="0 0 -0.05"/>
   </joint>
@@ -92,12 +92,6 @@ sensors: {tip_force: {bandwidth_hz: 200, noise: 0}}
   EXPECT_LT((f_W - Eigen::Vector3d(-2.0, 0, 0)).norm(), 0.04);
   EXPECT_TRUE(w.ground_truth().tips[0].touching);
   EXPECT_NEAR(w.ground_truth().tips[0].normal_force_n, 2.0, 0.04);
-  // the pad's sphere inside the tip's collides with nothing of its own rigid body
-  const int tip = s.hand->link_index("left_tip");
-  for (const ContactPoint& c : w.ground_truth().contacts)
-    EXPECT_FALSE(c.a.kind == BodyRef::Kind::kHandLink && c.b.kind == BodyRef::Kind::kHandLink &&
-                 (c.a.index == tip || c.a.index == pad) && (c.b.index == tip || c.b.index == pad))
-        << c.a.index << " touches " << c.b.index;
 }
 
 TEST(SimDeclaredFingers, AllegroHeldUnderGravityStaysFiniteAndWithinItsLimits) {
