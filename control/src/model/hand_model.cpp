@@ -720,7 +720,6 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
     }
   } else {
     // declared fingers, and only those
-    hand.fingers_declared_ = true;
     std::set<std::string> names;
     std::map<int, std::string> finger_of_link;
     for (const FingerHint& h : hints) {
@@ -796,6 +795,8 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
         f.pad_normal_L = h.pad_normal_L->normalized();
       }
       hand.fingers_.push_back(f);
+      hand.pad_declared_.resize(hand.fingers_.size(), 0);
+      hand.pad_declared_.back() = h.pad_normal_L ? 1 : 0;
     }
   }
   std::set<std::string> finger_names;
@@ -811,7 +812,7 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
     Eigen::Matrix<double, 3, Eigen::Dynamic> J;
     for (std::size_t k = 0; k < hand.fingers_.size(); ++k) {
       Finger& f = hand.fingers_[k];
-      if (hand.fingers_declared_ && hints[k].pad_normal_L) continue;
+      if (k < hand.pad_declared_.size() && hand.pad_declared_[k]) continue;
       hand.point_jacobian(X_BL, f.tip_link, f.p_tip_L, J);
       const Eigen::Vector3d axis =
           X_BL[static_cast<std::size_t>(f.tip_link)].linear().transpose() * J.col(f.dofs.back());
@@ -878,7 +879,8 @@ std::string HandModel::hash() const {
     os << " limits " << canon(j.lower) << ' ' << canon(j.upper) << " effort " << canon(j.effort_limit) << " velocity "
        << canon(j.velocity_limit) << " damping " << canon(j.damping) << " dof " << j.dof << '\n';
   }
-  for (const Finger& f : fingers_) {
+  for (std::size_t k = 0; k < fingers_.size(); ++k) {
+    const Finger& f = fingers_[k];
     os << "finger " << f.name << " tip " << f.tip_link << " dofs";
     for (const int d : f.dofs) os << ' ' << d;
     os << " links";
@@ -886,7 +888,7 @@ std::string HandModel::hash() const {
     os << " p_tip";
     canon_vec(os, f.p_tip_L);
     // declared pads; a derived normal follows from what is hashed already
-    if (fingers_declared_) {
+    if (k < pad_declared_.size() && pad_declared_[k]) {
       os << " pad_normal";
       canon_vec(os, f.pad_normal_L);
     }

@@ -458,6 +458,8 @@ TEST(HandModelHash, StableAndSensitive) {
   // a finger renamed by a hint
   EXPECT_NE(HandModel::from_urdf_string(text, "x.urdf", HandLoadOptions{{{"thumb", "left_tip"}}}).hash(), a);
   EXPECT_NE(load("three_finger.urdf").hash(), load("four_finger.urdf").hash());
+  // declaring the fingers the URDF has, pads not declared, is the same model
+  EXPECT_EQ(load("two_finger.urdf", {{"left", "left_tip"}, {"right", "right_tip"}}).hash(), a);
 }
 
 TEST(HandModelHash, PinnedForMixedHand) {

@@ -146,7 +146,7 @@ class HandModel {
   std::vector<Finger> fingers_;
   std::vector<int> dof_joints_;
   int dof_ = 0;
-  bool fingers_declared_ = false;  // by the scene (their pad normals are then hashed)
+  std::vector<char> pad_declared_;  // per finger: the scene declared its pad normal (then hashed)
 };
 
 }  // namespace dexphase::control
