@@ -12,6 +12,7 @@ dexphase_add_test(command_guard_test SOURCES core/command_guard_test.cpp LIBS de
 # model/
 dexphase_add_test(hand_model_test SOURCES model/hand_model_test.cpp LIBS dexphase::control)
 dexphase_add_test(hand_model_mimic_test SOURCES model/hand_model_mimic_test.cpp LIBS dexphase::control)
+dexphase_add_test(hand_defaults_test SOURCES model/hand_defaults_test.cpp LIBS dexphase::control)
 dexphase_add_test(geometry_test SOURCES model/geometry_test.cpp LIBS dexphase::control)
 dexphase_add_test(grasp_test SOURCES model/grasp_test.cpp LIBS dexphase::control)
 # collision meshes: formats, finding files, hulls and their cap, mass properties (the
@@ -36,6 +37,8 @@ dexphase_add_test(control_laws_test
   LIBS dexphase::control)
 # the short-time energy features on synthetic signals
 dexphase_add_test(energy_features_test SOURCES builtin/energy_features_test.cpp LIBS dexphase::control)
+# grasp_load's default direction
+dexphase_add_test(grasp_features_test SOURCES builtin/grasp_features_test.cpp LIBS dexphase::control)
 # the contact and workspace constraints
 dexphase_add_test(contact_constraints_test SOURCES builtin/contact_constraints_test.cpp LIBS dexphase::control)
 # setup/

@@ -232,10 +232,11 @@ TEST(HandModelHands, FourFingerLayout) {
   EXPECT_DOUBLE_EQ(h.dof_joint(11).effort_limit, 2.0);
 }
 
-TEST(HandModelHands, HintsRenameFingers) {
+TEST(HandModelHands, DeclaredFingersAreTheOnlyFingers) {
   const HandModel h = load("two_finger.urdf", {{"thumb", "right_tip"}});
-  EXPECT_EQ(finger_names(h), (std::vector<std::string>{"left", "thumb"}));
-  EXPECT_EQ(h.finger_index("thumb"), 1);
+  EXPECT_EQ(finger_names(h), (std::vector<std::string>{"thumb"}));
+  EXPECT_EQ(h.finger_index("thumb"), 0);
+  EXPECT_EQ(h.fingers()[0].dofs, (std::vector<int>{2, 3}));
 }
 
 // --- kinematics ---
@@ -457,6 +458,8 @@ TEST(HandModelHash, StableAndSensitive) {
   // a finger renamed by a hint
   EXPECT_NE(HandModel::from_urdf_string(text, "x.urdf", HandLoadOptions{{{"thumb", "left_tip"}}}).hash(), a);
   EXPECT_NE(load("three_finger.urdf").hash(), load("four_finger.urdf").hash());
+  // declaring the fingers the URDF has, pads not declared, is the same model
+  EXPECT_EQ(load("two_finger.urdf", {{"left", "left_tip"}, {"right", "right_tip"}}).hash(), a);
 }
 
 TEST(HandModelHash, PinnedForMixedHand) {
@@ -505,13 +508,13 @@ TEST(HandModelErrors, MeshGeometry) {
 
 TEST(HandModelErrors, UnknownFingerHint) {
   EXPECT_EQ(load_error([] { load("two_finger.urdf", {{"thumb", "thumb_tip"}}); }),
-            kHands + "two_finger.urdf: error: hand.finger_hints.thumb: tip link 'thumb_tip' is not a link of hand "
+            kHands + "two_finger.urdf: error: hand.fingers.thumb.tip_link: tip link 'thumb_tip' is not a link of hand "
                      "'two_finger'");
-  const std::string not_tip = load_error([] { load("two_finger.urdf", {{"thumb", "left_proximal"}}); });
-  EXPECT_EQ(not_tip, kHands + "two_finger.urdf:21:3: error: hand.finger_hints.thumb: link 'left_proximal' is not a "
-                              "fingertip; fingertips are: left_tip, right_tip");
-  EXPECT_NE(load_error([] { load("two_finger.urdf", {{"left", "right_tip"}}); }).find("two fingers are named 'left'"),
-            std::string::npos);
+  EXPECT_EQ(load_error([] { load("two_finger.urdf", {{"thumb", "palm"}}); }),
+            kHands + "two_finger.urdf: error: hand.fingers.thumb.tip_link: link 'palm' is part of the palm ('palm' and "
+                     "the links fixed to it); a fingertip moves");
+  EXPECT_EQ(load_error([] { load("two_finger.urdf", {{"left", "right_tip"}, {"left", "left_tip"}}); }),
+            kHands + "two_finger.urdf: error: hand.fingers.left: finger 'left' is declared more than once");
 }
 
 // a two-link hand whose joint and link elements are replaced to make one error each
@@ -555,19 +558,21 @@ TEST(HandModelErrors, BadAxisAndLimits) {
             "l.urdf:5:3: error: hand.joint.j.limit: lower limit 1 is above upper limit -1");
 }
 
-TEST(HandModelErrors, MovingLinkNeedsInertial) {
-  EXPECT_EQ(load_error([] {
-              HandModel::from_urdf_string(
-                  one_joint_hand("continuous", "", ""), "i.urdf");
-            }),
-            "i.urdf:3:3: error: hand.link.tip.inertial: a moving link needs an <inertial> (mass and inertia) for the "
-            "simulator");
+constexpr const char* kNegativeMass =
+    R"(<inertial><mass value="-1"/><inertia ixx="1e-7" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial>)";
+
+TEST(HandModelErrors, MovingLinkNeedsAPositiveMass) {
+  EXPECT_EQ(load_error([] { HandModel::from_urdf_string(one_joint_hand("continuous", "", kNegativeMass), "i.urdf"); }),
+            "i.urdf:3:3: error: hand.link.tip.inertial: a moving link needs a mass > 0 kg, got -1");
+  // without an <inertial>, it loads with a mass assumed (hand_defaults_test)
+  EXPECT_GT(HandModel::from_urdf_string(one_joint_hand("continuous", "", ""), "i.urdf").links()[1].inertial.mass_kg, 0.0);
 }
 
 TEST(HandModelErrors, AllErrorsOfAFileAreCollected) {
   try {
     HandModel::from_urdf_string(
-        one_joint_hand("revolute", R"(<axis xyz="0 0 0"/><limit lower="1" upper="-1" effort="1" velocity="1"/>)", ""),
+        one_joint_hand("revolute", R"(<axis xyz="0 0 0"/><limit lower="1" upper="-1" effort="1" velocity="1"/>)",
+                       kNegativeMass),
         "many.urdf");
     FAIL() << "expected a LoadError";
   } catch (const LoadError& e) {
@@ -575,8 +580,7 @@ TEST(HandModelErrors, AllErrorsOfAFileAreCollected) {
     EXPECT_EQ(e.diagnostics().str(),
               "many.urdf:5:3: error: hand.joint.j.axis: axis has zero length\n"
               "many.urdf:5:3: error: hand.joint.j.limit: lower limit 1 is above upper limit -1\n"
-              "many.urdf:3:3: error: hand.link.tip.inertial: a moving link needs an <inertial> (mass and inertia) "
-              "for the simulator\n");
+              "many.urdf:3:3: error: hand.link.tip.inertial: a moving link needs a mass > 0 kg, got -1\n");
   }
 }
 

@@ -150,7 +150,7 @@ FieldPaths declared() {
 
 TEST(SpecFields, DeclarationCoversTheSceneLevelStructs) {
   const FieldPaths p = declared();
-  for (const char* path : {"duration_s", "hand.base.position", "hand.base.rpy", "hand.fingertip.friction",
+  for (const char* path : {"duration_s", "hand.base.position", "hand.base.rpy", "hand.fingertip.friction", "hand.palm_link", "hand.default_density",
                            "hand.fingertip.spinning_friction", "sensors.encoder.resolution", "sensors.skin_accel.rate_hz",
                            "sensors.stress_rate.contact_area", "physics.rate_hz", "physics.gravity", "physics.seed",
                            "physics.command_delay_periods", "task.root", "task.safe_phase", "task.control_rate_hz",
@@ -160,7 +160,7 @@ TEST(SpecFields, DeclarationCoversTheSceneLevelStructs) {
        {"name", "hand.urdf", "hand.fingers", "hand.initial_q", "hand.package_path", "hand.collision", "hand.mesh.decomposition",
         "task.phases"})
     EXPECT_NE(std::find(p.sections.begin(), p.sections.end(), path), p.sections.end()) << path;
-  EXPECT_EQ(p.fields.size(), 61u);
+  EXPECT_EQ(p.fields.size(), 63u);
 }
 
 // the structs of objects, obstacles, disturbances, the table, the metrics and the contact
