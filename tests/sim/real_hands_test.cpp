@@ -1,0 +1,168 @@
+// The scenes of scenes/real_hands on the public hand models beside the project
+// (DEXPHASE_SHARED_DIR/hands; skipped, saying why, when that folder is absent): each
+// loads with no errors and the warnings its README names, and its task does in the Bullet
+// world what the scene says. The scene files name the hands by a path relative to the
+// source tree; the tests point `hand.urdf` at DEXPHASE_SHARED_DIR instead, so that a
+// shared folder elsewhere works too.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "dexphase/sim/simulation.hpp"
+#include "support/shared_hands.hpp"
+
+namespace dexphase::sim {
+namespace {
+
+using control::Override;
+
+control::LoadedScene load_real_hand_scene(const std::string& scene, const std::string& urdf,
+                                          std::vector<Override> overrides = {}) {
+  control::LoadOptions options;
+  options.overrides = {{"hand.urdf", test::shared_hand(urdf)}};
+  for (Override& o : overrides) options.overrides.push_back(std::move(o));
+  return control::load_scene_file(std::string(DEXPHASE_SCENES_DIR) + "/real_hands/" + scene, options);
+}
+
+std::vector<std::string> messages(const control::Diagnostics& d, control::Severity s) {
+  std::vector<std::string> out;
+  for (const control::Diagnostic& x : d.items())
+    if (x.severity == s) out.push_back(x.path + ": " + x.message);
+  return out;
+}
+
+// What one run did: the phases committed to, and per phase of interest how long every
+// finger touched the object.
+struct RunResult {
+  std::string outcome;
+  std::vector<std::string> entered;
+  double max_lift_m = 0.0, final_object_z = 0.0, final_tip_force_n = 0.0;
+  double hold_s = 0.0;           // time spent in `Hold`
+  double hold_all_touching_s = 0.0;  // of it, with every finger pressing on the object
+  int hold_min_fingers_on_object = 1 << 20;  // the fewest fingers on the object during Hold
+};
+
+RunResult run_scene(const control::LoadedScene& scene) {
+  RunResult r;
+  Simulation sim(scene);
+  const double z0 = scene.spec.objects[0].pose.position.z();
+  const double dt = 1.0 / scene.spec.task.control_rate_hz;
+  const control::Phase* hold = sim.executive().task().find_phase("Hold");
+  const std::vector<control::Finger>& fingers = scene.hand->fingers();
+  sim.on_tick([&](const Simulation& s) {
+    const GroundTruth& gt = s.ground_truth();
+    r.max_lift_m = std::max(r.max_lift_m, gt.objects[0].X_WO.translation().z() - z0);
+    bool in_hold = false;
+    for (const control::Phase* p : s.executive().active_phases()) in_hold = in_hold || p == hold;
+    if (!in_hold) return;
+    r.hold_s += dt;
+    // every finger presses on the object with one of its links (its tip, or the link its
+    // tip is fixed to); a tip may rub its neighbour too
+    std::vector<char> on_object(fingers.size(), 0);
+    for (const ContactPoint& c : gt.contacts) {
+      const BodyRef* link = c.a.kind == BodyRef::Kind::kHandLink ? &c.a : c.b.kind == BodyRef::Kind::kHandLink ? &c.b : nullptr;
+      const BodyRef& other = link == &c.a ? c.b : c.a;
+      if (link == nullptr || other.kind != BodyRef::Kind::kObject || !(c.normal_force_n > 0.0)) continue;
+      for (std::size_t f = 0; f < fingers.size(); ++f)
+        if (std::find(fingers[f].links.begin(), fingers[f].links.end(), link->index) != fingers[f].links.end())
+          on_object[f] = 1;
+    }
+    const int n = static_cast<int>(std::count(on_object.begin(), on_object.end(), 1));
+    r.hold_min_fingers_on_object = std::min(r.hold_min_fingers_on_object, n);
+    if (n == static_cast<int>(fingers.size())) r.hold_all_touching_s += dt;
+  });
+  sim.run();
+  r.outcome = sim.task_outcome();
+  const control::Task& task = sim.executive().task();
+  for (const control::Record& rec : sim.executive().recorder().records())
+    if (rec.kind == control::RecordKind::kCommit && rec.phase_to >= 0)
+      r.entered.push_back(task.phases()[static_cast<std::size_t>(rec.phase_to)]->name());
+  r.final_object_z = sim.ground_truth().objects[0].X_WO.translation().z();
+  for (const TipContact& t : sim.ground_truth().tips) r.final_tip_force_n = std::max(r.final_tip_force_n, t.normal_force_n);
+  return r;
+}
+
+constexpr const char* kAllegroScene = "allegro_acquire_lift_replace.yaml";
+constexpr const char* kAllegroUrdf = "allegro_simlab/allegro_hand_description_right.urdf";
+
+TEST(RealHands, AllegroLoadsWithTheDefaultsItNeedsAndNoErrors) {
+  DEXPHASE_REQUIRE_SHARED_HANDS();
+  const control::LoadedScene s = load_real_hand_scene(kAllegroScene, kAllegroUrdf);
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  ASSERT_TRUE(s.hand.has_value());
+  EXPECT_EQ(s.hand->dof(), 16);
+  ASSERT_EQ(s.hand->fingers().size(), 4u);
+  for (const char* f : {"index", "middle", "ring", "thumb"}) EXPECT_GE(s.hand->finger_index(f), 0) << f;
+  // what was assumed where SimLab's URDF is silent: masses and torque limits; the thumb's
+  // start is given by the scene, so nothing is clamped
+  const std::vector<std::string> w = messages(s.diagnostics, control::Severity::kWarning);
+  ASSERT_EQ(w.size(), 2u) << s.diagnostics.str();
+  EXPECT_NE(w[0].find("have no <inertial>"), std::string::npos) << w[0];
+  EXPECT_NE(w[1].find("16 joints have an effort limit of 0"), std::string::npos) << w[1];
+  // every moving link (all but the fixed root) got a positive mass from its collision geometry
+  for (const control::Link& l : s.hand->links()) {
+    if (l.parent_joint < 0) continue;
+    EXPECT_GT(l.inertial.mass_kg, 0.0) << l.name;
+  }
+}
+
+// The paper's task on a four-finger real hand: one parallel chain per finger acquires the
+// box, the four fingers lift it (25 mm) and hold it for 1 s, put it back and let go.
+TEST(RealHands, AllegroAcquireLiftReplaceRetract) {
+  DEXPHASE_REQUIRE_SHARED_HANDS();
+  const control::LoadedScene s = load_real_hand_scene(kAllegroScene, kAllegroUrdf);
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  const RunResult r = run_scene(s);
+  std::string seq;
+  for (const std::string& p : r.entered) seq += p + " ";
+  std::printf("allegro: %s; lift %.4f m; hold %.3f s, all four touching %.3f s; final z %.4f, tip force %.3f N\n",
+              r.outcome.c_str(), r.max_lift_m, r.hold_s, r.hold_all_touching_s, r.final_object_z, r.final_tip_force_n);
+  EXPECT_EQ(r.outcome, "success") << seq;
+  // the top chain in order, each finger's chain through Extend and Press
+  std::vector<std::string> top;
+  for (const std::string& p : r.entered)
+    if (p == "Lift" || p == "Hold" || p == "Replace" || p == "Retract" || p == "Relax") top.push_back(p);
+  EXPECT_EQ(top, (std::vector<std::string>{"Lift", "Hold", "Replace", "Retract"})) << seq;
+  for (const char* p : {"PressI", "PressM", "PressR", "PressT"})
+    EXPECT_EQ(std::count(r.entered.begin(), r.entered.end(), p), 1) << p << " in " << seq;
+  EXPECT_GE(r.max_lift_m, 0.02);
+  EXPECT_LT(r.max_lift_m, 0.03);
+  EXPECT_GE(r.hold_s, 1.0 - 1e-9);
+  // Known shortfall, measured here so that a change shows: during Hold the index finger
+  // slides off the box onto the middle finger. object_impedance squeezes each contact
+  // toward the contacts' centroid, and with three fingers facing one thumb that centroid
+  // lies near the fingers, so the index and ring fingers' squeeze is mostly sideways.
+  // Three of the four fingers hold the box throughout.
+  std::printf("allegro: fewest fingers on the box during Hold: %d of 4; all four for %.3f s\n",
+              r.hold_min_fingers_on_object, r.hold_all_touching_s);
+  EXPECT_GE(r.hold_min_fingers_on_object, 3);
+  // back on the table (its centre at 30 mm), released
+  EXPECT_NEAR(r.final_object_z, 0.03, 0.002);
+  EXPECT_LT(r.final_tip_force_n, 0.05);
+}
+
+// Without the thumb's start in the scene, the thumb would start at 0, outside its range
+// [0.263, 1.396]: the loader starts it at its lower limit and says so.
+TEST(RealHands, AllegroThumbStartIsClampedIntoItsRangeWithAWarning) {
+  DEXPHASE_REQUIRE_SHARED_HANDS();
+  const control::LoadedScene s = load_real_hand_scene(
+      kAllegroScene, kAllegroUrdf,
+      {{"hand.initial_q", "{joint_1.0: 0.25, joint_2.0: 1.1}"}});
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  const std::vector<std::string> w = messages(s.diagnostics, control::Severity::kWarning);
+  const auto clamp = std::find_if(w.begin(), w.end(), [](const std::string& m) {
+    return m.rfind("hand.initial_q", 0) == 0 && m.find("joint_12.0") != std::string::npos;
+  });
+  ASSERT_NE(clamp, w.end()) << s.diagnostics.str();
+  EXPECT_NE(clamp->find("0.263"), std::string::npos) << *clamp;
+  bool started = false;
+  for (const auto& [joint, q] : s.spec.hand.initial_q)
+    if (joint == "joint_12.0") started = q == 0.263;
+  EXPECT_TRUE(started);
+}
+
+}  // namespace
+}  // namespace dexphase::sim
