@@ -388,6 +388,23 @@ std::string grams(double kg) {
   return buf;
 }
 
+// The diagnostics as a reader meets them: each file's in line order (the checks above go
+// by the tree, links then joints), files in the order they first appear; the file-level
+// ones (line 0) first within their file.
+Diagnostics in_file_order(const Diagnostics& d) {
+  std::vector<Diagnostic> items = d.items();
+  std::map<std::string, std::size_t> file_rank;
+  for (const Diagnostic& x : items) file_rank.emplace(x.loc.file, file_rank.size());
+  std::stable_sort(items.begin(), items.end(), [&](const Diagnostic& a, const Diagnostic& b) {
+    const std::size_t fa = file_rank.at(a.loc.file), fb = file_rank.at(b.loc.file);
+    if (fa != fb) return fa < fb;
+    return a.loc.line != b.loc.line ? a.loc.line < b.loc.line : a.loc.col < b.loc.col;
+  });
+  Diagnostics out;
+  for (Diagnostic& x : items) out.add(std::move(x));
+  return out;
+}
+
 }  // namespace
 
 // --- loading ---
@@ -976,7 +993,7 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
 
   if (hand.dof_ == 0 && !diag.has_errors())
     diag.error(loc.file(), kHandPath, "the hand has no moving joints");
-  if (diag.has_errors()) throw LoadError(std::move(diag));
+  if (diag.has_errors()) throw LoadError(in_file_order(diag));
   return hand;
 }
 

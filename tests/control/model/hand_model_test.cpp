@@ -568,6 +568,8 @@ TEST(HandModelErrors, MovingLinkNeedsAPositiveMass) {
   EXPECT_GT(HandModel::from_urdf_string(one_joint_hand("continuous", "", ""), "i.urdf").links()[1].inertial.mass_kg, 0.0);
 }
 
+// every error, in the file's line order (the link at line 3 before the joint at line 5,
+// although the checks visit joints first)
 TEST(HandModelErrors, AllErrorsOfAFileAreCollected) {
   try {
     HandModel::from_urdf_string(
@@ -578,9 +580,9 @@ TEST(HandModelErrors, AllErrorsOfAFileAreCollected) {
   } catch (const LoadError& e) {
     EXPECT_EQ(e.diagnostics().error_count(), 3u);
     EXPECT_EQ(e.diagnostics().str(),
+              "many.urdf:3:3: error: hand.link.tip.inertial: a moving link needs a mass > 0 kg, got -1\n"
               "many.urdf:5:3: error: hand.joint.j.axis: axis has zero length\n"
-              "many.urdf:5:3: error: hand.joint.j.limit: lower limit 1 is above upper limit -1\n"
-              "many.urdf:3:3: error: hand.link.tip.inertial: a moving link needs a mass > 0 kg, got -1\n");
+              "many.urdf:5:3: error: hand.joint.j.limit: lower limit 1 is above upper limit -1\n");
   }
 }
 
