@@ -3,7 +3,9 @@
 # 20 degrees so that the thumb meets the fingers at one height: one parallel chain per
 # finger acquires a 45 x 120 x 60 mm, 80 g box; the four fingers lift it 25 mm under
 # cooperative object impedance (position and orientation), hold it 1 s, put it back on
-# the table and let go.
+# the table and let go. The squeeze runs along the faces' normal (squeeze_axis, B's z):
+# toward the contacts' centroid, three fingers facing one thumb squeeze sideways and the
+# index finger slides off the box.
 #
 # The URDF has no <inertial>, zero effort limits and a thumb whose range excludes 0: the
 # loader assumes masses from the collision boxes and spheres (1000 kg/m^3), no torque
@@ -245,7 +247,7 @@ task:
     - name: Lift
       description: squeeze to 2 N, then raise the object 25 mm (B's -x is up)
       fingers: [index, middle, ring, thumb]
-      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: true, mass: 0.08, squeeze_n: 0.8}
+      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: true, mass: 0.08, squeeze_n: 0.8, squeeze_axis: [0, 0, 1]}
       startup: {type: force_ramp, to_n: 2.0, duration_s: 0.3}
       trajectory: {type: object_min_jerk, duration_s: 1.0, offset: [-0.02349, 0, -0.008551]}
       timeout_s: 3
@@ -256,7 +258,7 @@ task:
     - name: Hold
       description: hold the object up for one second
       fingers: [index, middle, ring, thumb]
-      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: true, mass: 0.08, squeeze_n: 2.0}
+      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: true, mass: 0.08, squeeze_n: 2.0, squeeze_axis: [0, 0, 1]}
       trajectory: {type: hold, duration_s: 1.0}
       exits:
         trajectory_done: Replace
@@ -272,7 +274,7 @@ task:
     - name: Lower
       description: carry the object down at 2 cm/s; near the table slow to 0.5 cm/s
       fingers: [index, middle, ring, thumb]
-      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: true, mass: 0.08, squeeze_n: 2.0}
+      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: true, mass: 0.08, squeeze_n: 2.0, squeeze_axis: [0, 0, 1]}
       trajectory: {type: object_constant_velocity, velocity: [0.01879, 0, 0.00684], duration_s: 3}
       alerts: {object_world_contact: {type: approach_velocity, speed_m_per_s: 0.005, blend_s: 0.05}}
       timeout_s: 4
@@ -282,7 +284,7 @@ task:
     - name: Place
       description: halt the object setpoint inside the table; the object/world force ramps to 1 N
       fingers: [index, middle, ring, thumb]
-      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: true, mass: 0.08, squeeze_n: 2.0}
+      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: true, mass: 0.08, squeeze_n: 2.0, squeeze_axis: [0, 0, 1]}
       startup: {type: halt_inside, force_n: 1.0, duration_s: 0.25, direction: [0.9397, 0, 0.342]}
       trajectory: {type: hold, duration_s: 0.5}
       exits:

@@ -131,14 +131,13 @@ TEST(RealHands, AllegroAcquireLiftReplaceRetract) {
   EXPECT_GE(r.max_lift_m, 0.02);
   EXPECT_LT(r.max_lift_m, 0.03);
   EXPECT_GE(r.hold_s, 1.0 - 1e-9);
-  // Known shortfall, measured here so that a change shows: during Hold the index finger
-  // slides off the box onto the middle finger. object_impedance squeezes each contact
-  // toward the contacts' centroid, and with three fingers facing one thumb that centroid
-  // lies near the fingers, so the index and ring fingers' squeeze is mostly sideways.
-  // Three of the four fingers hold the box throughout.
+  // every finger on the box throughout Hold: the scene squeezes along the box's face
+  // normal (squeeze_axis); toward the contacts' centroid, the index finger slid onto the
+  // middle finger and three of four held it
   std::printf("allegro: fewest fingers on the box during Hold: %d of 4; all four for %.3f s\n",
               r.hold_min_fingers_on_object, r.hold_all_touching_s);
-  EXPECT_GE(r.hold_min_fingers_on_object, 3);
+  EXPECT_EQ(r.hold_min_fingers_on_object, 4);
+  EXPECT_GE(r.hold_all_touching_s, 1.0 - 1e-9);
   // back on the table (its centre at 30 mm), released
   EXPECT_NEAR(r.final_object_z, 0.03, 0.002);
   EXPECT_LT(r.final_tip_force_n, 0.05);

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <sstream>
+#include <vector>
 
 #include "dexphase/control/core/executive.hpp"
 #include "dexphase/control/model/grasp.hpp"
@@ -546,6 +548,72 @@ TEST(ObjectImpedance, FourFingersShareALiftEqually) {
     const Eigen::Vector3d share(0.0, 0.0, 0.2 * 9.81 / 4.0);
     for (int d : rig.hand.fingers()[static_cast<std::size_t>(f)].dofs)
       EXPECT_NEAR(rig.cmd.tau_ff[d], J.col(d).dot(share), 1e-12) << f;
+  }
+}
+
+// Three fingers facing a thumb: toward the centroid the outer fingers squeeze mostly along
+// the face they press; with squeeze_axis every contact squeezes along the axis (the faces'
+// normal), and the squeeze is still internal (zero net wrench).
+TEST(ObjectImpedance, SqueezeAxisPressesEveryContactAlongTheAxis) {
+  Eigen::VectorXd q(12);
+  for (int i = 0; i < 4; ++i) q.segment<3>(3 * i) << 0.0, 0.05, 0.2;
+  q[3] = -0.5;  // index and ring swing toward the middle finger: three tips on +x, the thumb on -x
+  q[9] = 0.5;
+  auto forces = [&](const std::string& extra, Eigen::Vector3d* axis) {
+    LawRig rig(four_finger_hand(), {"middle", "index", "thumb", "ring"},
+               "{type: object_impedance, contact_radius_m: 0, damping_compensation: false, damping: 0, squeeze_n: 2, "
+               "squeeze_gain: 0, gravity_compensation: false" + extra + "}");
+    rig.frame.q = q;
+    rig.tick();
+    rig.hold_here();
+    rig.compute();
+    std::vector<Eigen::Vector3d> f, p;
+    for (int k = 0; k < 4; ++k) {
+      f.push_back(tip_force_from(rig, k));
+      p.push_back(rig.dm.tip_position_B(k));
+    }
+    if (axis) {
+      const Eigen::Vector3d others = (p[0] + p[1] + p[3]) / 3.0;
+      *axis = (others - p[2]).normalized();
+    }
+    return std::make_pair(f, p);
+  };
+  Eigen::Vector3d u;
+  const auto [f_c, p] = forces("", &u);
+  std::ostringstream ax;
+  ax.precision(17);
+  ax << ", squeeze_axis: [" << u.x() << ", " << u.y() << ", " << u.z() << "]";
+  const auto [f_a, p2] = forces(ax.str(), nullptr);
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& x : p) c += x / 4.0;
+  Eigen::Vector3d sum_f = Eigen::Vector3d::Zero(), sum_m = Eigen::Vector3d::Zero();
+  for (int k = 0; k < 4; ++k) {
+    sum_f += f_a[k];
+    sum_m += (p[k] - c).cross(f_a[k]);
+    const double along_c = std::abs(f_c[k].dot(u)) / f_c[k].norm(), along_a = std::abs(f_a[k].dot(u)) / f_a[k].norm();
+    // toward the centroid's side of the axis, along it (to rounding); toward the centroid,
+    // the middle, index and ring fingers press at 70 and 60 degrees to it
+    EXPECT_GT(f_a[k].dot(u) * (c - p[k]).dot(u), 0.0) << k;
+    EXPECT_GT(along_a, 1.0 - 1e-12) << k;
+    if (k != 2) {
+      EXPECT_LT(along_c, 0.6) << k;
+    }
+  }
+  EXPECT_LT(sum_f.norm(), 1e-10);
+  EXPECT_LT(sum_m.norm(), 1e-11);
+  // 2 N on each contact less its share of the net push: the three fingers 1 N, the thumb 3 N
+  for (int k : {0, 1, 3}) EXPECT_NEAR(f_a[k].norm(), 1.0, 1e-9) << k;
+  EXPECT_NEAR(f_a[2].norm(), 3.0, 1e-9);
+}
+
+TEST(ObjectImpedance, SqueezeAxisMustBeADirection) {
+  LawRig rig(four_finger_hand(), {"middle", "index", "thumb", "ring"}, "{type: object_impedance}");
+  for (const char* yaml : {"{type: object_impedance, squeeze_axis: [0, 0, 0]}", "{type: object_impedance, squeeze_axis: [0, 1]}"}) {
+    Diagnostics d;
+    EXPECT_FALSE(Registry::builtin().make_law(plugin(yaml, "task.phases.P.law"), rig.ctx, d)) << yaml;
+    bool found = false;
+    for (const Diagnostic& x : d.items()) found |= x.path == "task.phases.P.law.squeeze_axis";
+    EXPECT_TRUE(found) << yaml << "\n" << d.str();
   }
 }
 

@@ -6,7 +6,8 @@
 //             K_r err(R_d, R) + D_r (w_d - w) ]
 //   f_ext = G^+ W                                                 contact forces for W
 //   s_i   = max(0, f_sq + k_sq (f_sq - LP(n_i . [(I - G^+ G) a]_i)))   squeeze per contact,
-//           a = -f_tip (measured forces the tips apply), n_i = unit(c - p_i),
+//           a = -f_tip (measured forces the tips apply), n_i = unit(c - p_i), or with a
+//           squeeze_axis u: n_i = sign(u . (c - p_i)) u,
 //           LP a first-order low-pass (squeeze_filter_hz, default 10 Hz)
 //   f_int = (I - G^+ G) [s_1 n_1; ...; s_n n_n]                    internal: zero net wrench
 //   tau   = J_c,i^T (f_ext,i + f_int,i) + g(q) + B qd
@@ -29,6 +30,13 @@
 // errors and takes it out of the contact's band. It restarts from the measured force on
 // the phase's first tick.
 //
+// The lines toward the centroid squeeze two fingers facing each other, or fingers spread
+// around the object. Three fingers facing one thumb across a box put the centroid near the
+// three, and the outer fingers' lines to it run mostly along the face they press: their
+// squeeze pushes them off the face, onto their neighbours. A squeeze_axis (in B, the
+// normal of the faces the fingers press) makes every contact squeeze along it, toward the
+// centroid's side.
+//
 // Cooperative fingers, free motion or constrained by the environment.
 #include <algorithm>
 #include <cmath>
@@ -50,6 +58,7 @@ struct ObjectParams {
   std::optional<double> contact_radius_m;  // default: the tip link's sphere at the tip point
   bool damping_compensation = true;        // cancel the model's joint damping
   double squeeze_filter_hz = 10.0;         // low-pass of the measured squeeze force (0: none)
+  std::optional<Eigen::Vector3d> squeeze_axis;  // unit, in B; none: toward the centroid
 };
 
 class ObjectImpedance final : public ControlLaw {
@@ -139,8 +148,7 @@ class ObjectImpedance final : public ControlLaw {
     last_tick_ = dm.tick_count();
     const double alpha = 1.0 - std::exp(-2.0 * M_PI * p_.squeeze_filter_hz * dm.dt_s());
     for (int i = 0; i < n_; ++i) {
-      const Eigen::Vector3d r = c - P_.col(i);
-      const Eigen::Vector3d n = r.norm() > 0.0 ? Eigen::Vector3d(r.normalized()) : Eigen::Vector3d::Zero();
+      const Eigen::Vector3d n = squeeze_direction(P_.col(i), c);
       normals_.col(i) = n;
       double measured = n.dot(a_int_.segment<3>(3 * i));
       if (p_.squeeze_filter_hz > 0.0) {
@@ -197,7 +205,14 @@ class ObjectImpedance final : public ControlLaw {
     est.update(P, V);
   }
 
-  // tau = J_c^T f + g(q), J_c at the contact point on the tip's surface toward the centroid
+  // the unit direction a contact at p squeezes along, in B
+  Eigen::Vector3d squeeze_direction(const Eigen::Vector3d& p, const Eigen::Vector3d& c) const {
+    const Eigen::Vector3d r = c - p;
+    if (p_.squeeze_axis) return r.dot(*p_.squeeze_axis) >= 0.0 ? *p_.squeeze_axis : Eigen::Vector3d(-*p_.squeeze_axis);
+    return r.norm() > 0.0 ? Eigen::Vector3d(r.normalized()) : Eigen::Vector3d::Zero();
+  }
+
+  // tau = J_c^T f + g(q), J_c at the contact point on the tip's surface along the squeeze
   void command_contact_force(const DataManager& dm, int i, const Eigen::Vector3d& f_B, HandCommand& cmd) {
     const int finger = fingers_[static_cast<std::size_t>(i)];
     const double r = radius_[static_cast<std::size_t>(i)];
@@ -258,6 +273,14 @@ std::unique_ptr<ControlLaw> make_object_impedance(YamlReader& rd, const BuildCon
   p.contact_radius_m = rd.optional_number("contact_radius_m", Range::at_least(0.0));
   p.damping_compensation = rd.boolean("damping_compensation", true);
   p.squeeze_filter_hz = rd.number("squeeze_filter_hz", p.squeeze_filter_hz, Range::at_least(0.0));
+  if (rd.has("squeeze_axis")) {
+    const Eigen::Vector3d u = rd.vec3("squeeze_axis", Eigen::Vector3d::Zero());
+    if (!(u.norm() > 1e-9)) {
+      if (rd.node()["squeeze_axis"].size() == 3) rd.error("squeeze_axis", "the direction must not be zero");
+      return nullptr;
+    }
+    p.squeeze_axis = u.normalized();
+  }
   return std::make_unique<ObjectImpedance>(ctx.hand, ctx.fingers, p);
 }
 
@@ -276,7 +299,8 @@ void register_object_laws(Registry& r) {
              "contact_radius_m (m, default: the radius of the tip link's sphere at the tip point, else 0), "
              "damping_compensation (cancel the model's joint damping at the measured joint velocities, default "
              "true), squeeze_filter_hz (Hz, default 10: first-order low-pass of the measured squeeze force the "
-             "squeeze loop closes on; 0: none)",
+             "squeeze loop closes on; 0: none), squeeze_axis ([x, y, z] in B, default none: every contact squeezes "
+             "toward the contacts' centroid; given: along this axis, toward the centroid's side)",
              Manifest{{param::value("stiffness", "number or [x, y, z]", "N/m", "300", "K of the object's position"),
                        param::value("damping", "number or [x, y, z]", "N s/m", "6", "D of the object's position"),
                        param::flag("orientation", true, "control the object's orientation too"),
@@ -289,7 +313,8 @@ void register_object_laws(Registry& r) {
                        param::flag("gravity_compensation", true, "add the model's gravity torques"),
                        param::number("contact_radius_m", "m", Range::at_least(0.0), "the tip sphere's radius, else 0", "radius of the contact"),
                        param::flag("damping_compensation", true, "cancel the model's joint damping"),
-                       param::number("squeeze_filter_hz", "Hz", Range::at_least(0.0), "10", "low-pass of the measured squeeze force (0: none)")}}});
+                       param::number("squeeze_filter_hz", "Hz", Range::at_least(0.0), "10", "low-pass of the measured squeeze force (0: none)"),
+                       param::value("squeeze_axis", "[x, y, z]", "", "none: toward the centroid", "the axis every contact squeezes along, in B")}}});
 }
 
 }  // namespace dexphase::control::builtin
