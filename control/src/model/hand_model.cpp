@@ -181,6 +181,44 @@ SourceLoc collision_loc(const Locator& loc, const std::string& name, std::size_t
   return loc.link(name);
 }
 
+// Where urdfdom's complaint about a link or joint points: the child element it names
+// ("Could not parse collision element ..."), narrowed to the one whose attributes hold the
+// value it quotes ("radius [nan]"); else the link or joint itself.
+SourceLoc unread_element_loc(const Locator& loc, bool is_link, const std::string& name, const std::string& what) {
+  const detail::UrdfElementLoc* e = is_link ? loc.index().link(name) : loc.index().joint(name);
+  const SourceLoc whole = is_link ? loc.link(name) : loc.joint(name);
+  if (e == nullptr) return whole;
+  std::string tag;
+  for (const char* t : {"collision", "visual", "inertia", "inertial", "limit", "axis", "origin", "dynamics",
+                        "calibration", "safety_controller", "mimic"})
+    if (what.find(std::string("parse ") + t + " element") != std::string::npos ||
+        what.find(std::string(t) + " element") != std::string::npos) {
+      tag = t;
+      break;
+    }
+  if (tag.empty()) return whole;
+  // the quoted value, e.g. `radius [nan]`
+  std::string key, value;
+  const std::size_t open = what.find(" [");
+  if (open != std::string::npos) {
+    const std::size_t close = what.find(']', open);
+    const std::size_t start = what.rfind(' ', open - 1);
+    key = what.substr(start == std::string::npos ? 0 : start + 1, open - (start == std::string::npos ? 0 : start + 1));
+    if (close != std::string::npos) value = what.substr(open + 2, close - open - 2);
+  }
+  const detail::UrdfInnerElement* first = nullptr;
+  for (const auto& inner : e->inner) {
+    const bool in_tag = inner.path == tag || inner.path.rfind(tag + "/", 0) == 0 ||
+                        (inner.path.size() > tag.size() &&
+                         inner.path.compare(inner.path.size() - tag.size() - 1, tag.size() + 1, "/" + tag) == 0);
+    if (!in_tag) continue;
+    if (first == nullptr) first = &inner;
+    std::string v;
+    if (!key.empty() && inner.attribute(key, v) && v == value) return {loc.file().file, inner.line, inner.col};
+  }
+  return first ? SourceLoc{loc.file().file, first->line, first->col} : whole;
+}
+
 // <mimic> as written: urdfdom refuses a bad number or a missing leader without saying
 // where, and the whole file with it
 void check_mimic_text(const Locator& loc, Diagnostics& diag) {
@@ -505,7 +543,7 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
           unread_links.insert(name);
           if (mass_told) break;
         }
-        diag.error(is_link ? loc.link(name) : loc.joint(name), (is_link ? "hand.link." : "hand.joint.") + name,
+        diag.error(unread_element_loc(loc, is_link, name, what), (is_link ? "hand.link." : "hand.joint.") + name,
                    "urdfdom could not read this element: " + what);
         break;
       }
@@ -598,7 +636,8 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
     }
     if (j.type != JointType::kFixed) {
       const Eigen::Vector3d axis(uj.axis.x, uj.axis.y, uj.axis.z);
-      if (!(axis.norm() > 1e-12)) diag.error(at, path + ".axis", "axis has zero length");
+      if (!(axis.norm() > 1e-12))
+        diag.error(loc.inner(loc.index().joint(uj.name), "axis"), path + ".axis", "axis has zero length");
       else j.axis_J = axis.normalized();
       if (uj.type == urdf::Joint::CONTINUOUS) {
         j.lower = -std::numeric_limits<double>::infinity();
@@ -607,7 +646,8 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
         j.lower = uj.limits->lower;
         j.upper = uj.limits->upper;
         if (j.lower > j.upper)
-          diag.error(at, path + ".limit", "lower limit " + fmt(j.lower) + " is above upper limit " + fmt(j.upper));
+          diag.error(loc.inner(loc.index().joint(uj.name), "limit"), path + ".limit",
+                     "lower limit " + fmt(j.lower) + " is above upper limit " + fmt(j.upper));
         else if (j.lower == j.upper)
           diag.error(loc.inner(loc.index().joint(uj.name), "limit"), path + ".limit",
                      "lower and upper limits are both " + fmt(j.lower) +
@@ -618,7 +658,8 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
         j.effort_limit = uj.limits->effort;
         j.velocity_limit = uj.limits->velocity;
         if (j.effort_limit < 0.0 || j.velocity_limit < 0.0)
-          diag.error(at, path + ".limit", "effort and velocity limits must be >= 0");
+          diag.error(loc.inner(loc.index().joint(uj.name), "limit"), path + ".limit",
+                     "effort and velocity limits must be >= 0");
       }
       if (uj.dynamics) j.damping = uj.dynamics->damping;
       if (leader_of[k].empty()) {
@@ -692,7 +733,6 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
   for (std::size_t i = 0; i < urdf_links.size(); ++i) {
     const urdf::Link& ul = *urdf_links[i];
     const std::string path = "hand.link." + ul.name;
-    const SourceLoc at = loc.link(ul.name);
     Link l;
     l.name = ul.name;
     l.parent_joint = i == 0 ? -1 : static_cast<int>(i) - 1;
@@ -706,7 +746,8 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
     if (moving[i] && (!ul.inertial || l.inertial.mass_kg == 0.0) && unread_links.count(ul.name) == 0)
       massless.push_back(i);
     else if (moving[i] && !(l.inertial.mass_kg > 0.0) && unread_links.count(ul.name) == 0)
-      diag.error(at, path + ".inertial", "a moving link needs a mass > 0 kg, got " + fmt(l.inertial.mass_kg));
+      diag.error(loc.inner(loc.index().link(ul.name), "inertial/mass"), path + ".inertial",
+                 "a moving link needs a mass > 0 kg, got " + fmt(l.inertial.mass_kg));
     const auto replaced = options.collision.find(ul.name);
     if (replaced != options.collision.end()) l.collisions = replaced->second;
     std::size_t k = 0;  // the collision's place among the link's collision geometries in the text

@@ -521,24 +521,25 @@ TEST(HandModelErrors, UnknownFingerHint) {
 std::string one_joint_hand(const std::string& joint_type, const std::string& joint_body,
                            const std::string& tip_body = R"(<inertial><mass value="0.01"/>)"
                                                          R"(<inertia ixx="1e-7" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial>)") {
-  // the tip link is on line 3, the joint on line 5
+  // the tip link is on line 3 (its body on line 4), the joint on line 6 (its body on line 7)
   return R"(<robot name="h">
   <link name="palm"/>
-  <link name="tip">)" + tip_body + R"(</link>
+  <link name="tip">
+    )" + tip_body + R"(</link>
   <!-- the joint -->
-  <joint name="j" type=")" + joint_type + R"("><parent link="palm"/><child link="tip"/>)" + joint_body +
-         "</joint>\n</robot>";
+  <joint name="j" type=")" + joint_type + R"("><parent link="palm"/><child link="tip"/>
+    )" + joint_body + "</joint>\n</robot>";
 }
 
 TEST(HandModelErrors, UnsupportedJoints) {
   EXPECT_EQ(load_error([] { HandModel::from_urdf_string(one_joint_hand("floating", ""), "f.urdf"); }),
-            "f.urdf:5:3: error: hand.joint.j: joint type 'floating' is not supported; use revolute, continuous, "
+            "f.urdf:6:3: error: hand.joint.j: joint type 'floating' is not supported; use revolute, continuous, "
             "prismatic or fixed");
   EXPECT_EQ(load_error([] {
               HandModel::from_urdf_string(
                   one_joint_hand("planar", R"(<limit lower="-1" upper="1" effort="1" velocity="1"/>)"), "p.urdf");
             }),
-            "p.urdf:5:3: error: hand.joint.j: joint type 'planar' is not supported; use revolute, continuous, "
+            "p.urdf:6:3: error: hand.joint.j: joint type 'planar' is not supported; use revolute, continuous, "
             "prismatic or fixed");
   EXPECT_EQ(load_error([] { HandModel::from_urdf_string(one_joint_hand("fixed", ""), "x.urdf"); }),
             "x.urdf: error: hand: the hand has no moving joints");
@@ -550,12 +551,12 @@ TEST(HandModelErrors, BadAxisAndLimits) {
                   one_joint_hand("revolute", R"(<axis xyz="0 0 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/>)"),
                   "a.urdf");
             }),
-            "a.urdf:5:3: error: hand.joint.j.axis: axis has zero length");
+            "a.urdf:7:5: error: hand.joint.j.axis: axis has zero length");
   EXPECT_EQ(load_error([] {
               HandModel::from_urdf_string(
                   one_joint_hand("revolute", R"(<limit lower="1" upper="-1" effort="1" velocity="1"/>)"), "l.urdf");
             }),
-            "l.urdf:5:3: error: hand.joint.j.limit: lower limit 1 is above upper limit -1");
+            "l.urdf:7:5: error: hand.joint.j.limit: lower limit 1 is above upper limit -1");
 }
 
 constexpr const char* kNegativeMass =
@@ -563,12 +564,13 @@ constexpr const char* kNegativeMass =
 
 TEST(HandModelErrors, MovingLinkNeedsAPositiveMass) {
   EXPECT_EQ(load_error([] { HandModel::from_urdf_string(one_joint_hand("continuous", "", kNegativeMass), "i.urdf"); }),
-            "i.urdf:3:3: error: hand.link.tip.inertial: a moving link needs a mass > 0 kg, got -1");
+            "i.urdf:4:15: error: hand.link.tip.inertial: a moving link needs a mass > 0 kg, got -1");
   // without an <inertial>, it loads with a mass assumed (hand_defaults_test)
   EXPECT_GT(HandModel::from_urdf_string(one_joint_hand("continuous", "", ""), "i.urdf").links()[1].inertial.mass_kg, 0.0);
 }
 
-// every error, in the file's line order (the link at line 3 before the joint at line 5,
+// every error at its element, in the file's line order (the link's mass on line 4 before the
+// joint's axis and limit on line 7,
 // although the checks visit joints first)
 TEST(HandModelErrors, AllErrorsOfAFileAreCollected) {
   try {
@@ -580,9 +582,9 @@ TEST(HandModelErrors, AllErrorsOfAFileAreCollected) {
   } catch (const LoadError& e) {
     EXPECT_EQ(e.diagnostics().error_count(), 3u);
     EXPECT_EQ(e.diagnostics().str(),
-              "many.urdf:3:3: error: hand.link.tip.inertial: a moving link needs a mass > 0 kg, got -1\n"
-              "many.urdf:5:3: error: hand.joint.j.axis: axis has zero length\n"
-              "many.urdf:5:3: error: hand.joint.j.limit: lower limit 1 is above upper limit -1\n");
+              "many.urdf:4:15: error: hand.link.tip.inertial: a moving link needs a mass > 0 kg, got -1\n"
+              "many.urdf:7:5: error: hand.joint.j.axis: axis has zero length\n"
+              "many.urdf:7:24: error: hand.joint.j.limit: lower limit 1 is above upper limit -1\n");
   }
 }
 
@@ -607,12 +609,12 @@ TEST(HandModelErrors, NanMassIsReportedAsWritten) {
       "revolute", R"(<limit lower="-1" upper="1" effort="1" velocity="1"/>)",
       R"(<inertial><mass value="nan"/><inertia ixx="1e-7" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial>)");
   EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(urdf, "m.urdf"); }),
-            "m.urdf:3:30: error: hand.link.tip.inertial.mass: expected a mass in kg, a number > 0, got \"nan\"");
+            "m.urdf:4:15: error: hand.link.tip.inertial.mass: expected a mass in kg, a number > 0, got \"nan\"");
   const std::string huge = one_joint_hand(
       "revolute", R"(<limit lower="-1" upper="1" effort="1" velocity="1"/>)",
       R"(<inertial><mass value="1e999"/><inertia ixx="1e-7" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial>)");
   EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(huge, "m.urdf"); }),
-            "m.urdf:3:30: error: hand.link.tip.inertial.mass: expected a mass in kg, a number > 0, got \"1e999\"");
+            "m.urdf:4:15: error: hand.link.tip.inertial.mass: expected a mass in kg, a number > 0, got \"1e999\"");
 }
 
 TEST(HandModelErrors, ValuesUrdfdomDropsAreErrorsAtTheirLink) {
@@ -622,14 +624,14 @@ TEST(HandModelErrors, ValuesUrdfdomDropsAreErrorsAtTheirLink) {
       R"(<inertial><mass value="0.01"/><inertia ixx="1e-7" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial>)"
       R"(<collision><geometry><sphere radius="nan"/></geometry></collision>)");
   EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(urdf, "r.urdf"); }),
-            "r.urdf:3:3: error: hand.link.tip: urdfdom could not read this element: radius [nan] is not a valid "
+            "r.urdf:4:134: error: hand.link.tip: urdfdom could not read this element: radius [nan] is not a valid "
             "float; Could not parse collision element for Link [tip]");
   // an inertia urdfdom cannot read: one message, not a second one about a mass of 0
   const std::string inertia = one_joint_hand(
       "revolute", R"(<limit lower="-1" upper="1" effort="1" velocity="1"/>)",
       R"(<inertial><mass value="0.01"/><inertia ixx="nan" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial>)");
   EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(inertia, "i.urdf"); }),
-            "i.urdf:3:3: error: hand.link.tip: urdfdom could not read this element: Inertial: inertia element ixx "
+            "i.urdf:4:35: error: hand.link.tip: urdfdom could not read this element: Inertial: inertia element ixx "
             "is not a valid double; Could not parse inertial element for Link [tip]");
 }
 
@@ -672,7 +674,7 @@ TEST(HandModelErrors, EqualLimitsAreRefused) {
   EXPECT_EQ(load_error([] {
               HandModel::from_urdf_string(one_joint_hand("revolute", R"(<limit effort="1" velocity="1"/>)"), "e.urdf");
             }),
-            "e.urdf:5:75: error: hand.joint.j.limit: lower and upper limits are both 0, so the joint could not move "
+            "e.urdf:7:5: error: hand.joint.j.limit: lower and upper limits are both 0, so the joint could not move "
             "(a missing `lower` or `upper` reads as 0); give its range, or make it type=\"fixed\"");
   EXPECT_NE(load_error([] {
               HandModel::from_urdf_string(
@@ -689,13 +691,13 @@ TEST(HandModelErrors, CollisionSizesOutOfRange) {
         "<collision><geometry>" + geometry + "</geometry></collision>");
   };
   EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(hand(R"(<sphere radius="1e30"/>)"), "s.urdf"); }),
-            "s.urdf:3:149: error: hand.link.tip.collision: collision sphere radius 1e+30 m is out of range; "
+            "s.urdf:4:134: error: hand.link.tip.collision: collision sphere radius 1e+30 m is out of range; "
             "expected a size in (0, 10] m");
   EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(hand(R"(<box size="0.1 20 0.1"/>)"), "b.urdf"); }),
-            "b.urdf:3:149: error: hand.link.tip.collision: collision box side 20 m is out of range; expected a size "
+            "b.urdf:4:134: error: hand.link.tip.collision: collision box side 20 m is out of range; expected a size "
             "in (0, 10] m");
   EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(hand(R"(<cylinder radius="0.01" length="0"/>)"), "c.urdf"); }),
-            "c.urdf:3:149: error: hand.link.tip.collision: collision cylinder length 0 m is out of range; expected "
+            "c.urdf:4:134: error: hand.link.tip.collision: collision cylinder length 0 m is out of range; expected "
             "a size in (0, 10] m");
   // 10 m itself is accepted
   EXPECT_EQ(load_error([&] { HandModel::from_urdf_string(hand(R"(<sphere radius="10"/>)"), "ok.urdf"); }), "");
