@@ -42,6 +42,7 @@ if(TARGET dexphase::bridge_dds)
   add_subdirectory(bridge/dds)
 endif()
 add_subdirectory(apps)
+add_subdirectory(bench)
 
 # the whole tree. The dependency rule: control/ never includes Bullet, DDS or CAN headers, and so on
 add_test(NAME layering_test
