@@ -46,7 +46,7 @@ std::string bench_scene(int fingers, int obstacles) {
   const HandSetup h = hand_setup(fingers);
   const control::HandModel model = control::HandModel::from_urdf_file(std::string(DEXPHASE_SCENES_DIR) + "/hands/" + h.urdf);
   std::ostringstream y;
-  y << "name: bench\nduration_s: 1000000\n";
+  y << "name: bench\nduration_s: 86400\n";
   y << "hand:\n  urdf: hands/" << h.urdf << "\n  base: {position: [0, 0, " << h.base_z << "]}\n";
   y << "  fingertip: {contact: {stiffness: 3000, damping: 1}}\n";
   y << "objects:\n  - {name: object, shape: {type: box, size: [0.04, 0.04, 0.04]}, mass: 0.075, pose: {position: [0, 0, 0.02]}, friction: 0.8}\n";
