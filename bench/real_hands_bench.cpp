@@ -2,10 +2,12 @@
 // loop of the same world, in the same run, for the four public hand models beside the
 // project (DEXPHASE_SHARED_DIR/hands: allegro_simlab, franka_hand, leap_hand,
 // robotiq_2f_85), each closing on a box on a table, with its collision geometry
-//   hulls: as published (each mesh one convex hull, at most hand.mesh.max_hull_vertices)
-//   boxes: every mesh replaced by the box of its hull in the link frame
-//          (hull_primitives.hpp, passed as the scene's hand.collision override)
-// Allegro's URDF has primitives only: its two cases are the same world.
+//   hulls:      as published, each mesh one convex hull of at most 64 vertices (the
+//               default hand.mesh.max_hull_vertices)
+//   full_hulls: the same, every hull with all its vertices (max_hull_vertices: 10000)
+//   boxes:      every mesh replaced by the box of its hull in the link frame
+//               (hull_primitives.hpp, passed as the scene's hand.collision override)
+// Allegro's URDF has boxes and spheres only: it runs once, as published (`primitives`).
 //
 // Each iteration times, on one and the same World (as sim_bench's BM_ClosedLoopVsBareBullet):
 //   closed: Simulation::step(): SimHand read, Executive tick, SimHand write, World::step
@@ -113,7 +115,11 @@ std::string joint_map(const JointValues& values) {
   return y.str();
 }
 
-std::string bench_scene(const bench::PublicHand& hand, const std::map<std::string, std::vector<control::Shape>>& collision) {
+// the hand's collision geometry in a case
+enum class Geometry { kHulls, kFullHulls, kBoxes };
+
+std::string bench_scene(const bench::PublicHand& hand, const std::map<std::string, std::vector<control::Shape>>& collision,
+                        int max_hull_vertices) {
   const HandSetup h = hand_setup(hand.name);
   const std::vector<std::string>& fingers = h.closing;
   std::ostringstream y;
@@ -126,6 +132,7 @@ std::string bench_scene(const bench::PublicHand& hand, const std::map<std::strin
     for (const std::string& p : hand.package_path) y << "    - " << p << "\n";
   }
   y << bench::collision_yaml(collision, 2);
+  y << "  mesh: {max_hull_vertices: " << max_hull_vertices << "}\n";
   y << "  fingertip: {contact: {stiffness: 3000, damping: 1}}\n";
   y << "objects:\n  - {name: object, " << h.object << ", mass: 0.05, friction: 0.8}\n";
   y << "table: {height: 0, size: [0.6, 0.6, 0.05]}\n";
@@ -151,11 +158,11 @@ std::string bench_scene(const bench::PublicHand& hand, const std::map<std::strin
   return y.str();
 }
 
-// One case: a hand with hulls or boxes, its simulation closed once and kept across the
-// benchmark's repetitions.
+// One case: a hand with one of its geometries, its simulation closed once and kept across
+// the benchmark's repetitions.
 struct Case {
   bench::PublicHand hand;
-  bool boxes = false;
+  Geometry geometry = Geometry::kHulls;
   std::string error;  // why the case cannot run
   std::unique_ptr<control::LoadedScene> scene;
   std::unique_ptr<Simulation> sim;
@@ -168,9 +175,10 @@ std::string load_case(Case& c) {
   control::HandLoadOptions options = bench::load_options(c.hand);
   options.warnings = &warnings;
   const control::HandModel published = control::HandModel::from_urdf_file(c.hand.urdf, options);
-  const auto collision = c.boxes ? bench::primitive_override(c.hand, published) : c.hand.collision;
-  c.scene = std::make_unique<control::LoadedScene>(
-      control::load_scene_string(bench_scene(c.hand, collision), "bench.yaml", DEXPHASE_SCENES_DIR));
+  const auto collision = c.geometry == Geometry::kBoxes ? bench::primitive_override(c.hand, published) : c.hand.collision;
+  const int max_hull_vertices = c.geometry == Geometry::kFullHulls ? control::kMaxHullVertices : control::kDefaultMaxHullVertices;
+  c.scene = std::make_unique<control::LoadedScene>(control::load_scene_string(
+      bench_scene(c.hand, collision, max_hull_vertices), "bench.yaml", DEXPHASE_SCENES_DIR));
   if (!c.scene->ok()) return c.scene->diagnostics.str();
   c.count = bench::count_collision(*c.scene->hand);
   for (const control::Link& link : c.scene->hand->links())
@@ -232,6 +240,7 @@ void BM_ClosedLoopVsBareBullet(benchmark::State& state, Case* c) {
 
 int main(int argc, char** argv) {
   using dexphase::sim::Case;
+  using dexphase::sim::Geometry;
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
   const std::string hands_dir = std::string(DEXPHASE_SHARED_DIR) + "/hands";
@@ -242,12 +251,15 @@ int main(int argc, char** argv) {
     return 0;
   }
   std::vector<std::unique_ptr<Case>> cases;  // the benchmarks point at them
+  const std::vector<std::pair<Geometry, std::string>> meshes{
+      {Geometry::kHulls, "hulls"}, {Geometry::kFullHulls, "full_hulls"}, {Geometry::kBoxes, "boxes"}};
+  const std::vector<std::pair<Geometry, std::string>> primitives{{Geometry::kHulls, "primitives"}};
   for (const dexphase::bench::PublicHand& hand : dexphase::bench::public_hands(hands_dir))
-    for (const bool boxes : {false, true}) {
+    for (const auto& [geometry, label] : hand.name == "allegro_simlab" ? primitives : meshes) {
       cases.push_back(std::make_unique<Case>());
       cases.back()->hand = hand;
-      cases.back()->boxes = boxes;
-      benchmark::RegisterBenchmark(("BM_ClosedLoopVsBareBullet/" + hand.name + (boxes ? "/boxes" : "/hulls")).c_str(),
+      cases.back()->geometry = geometry;
+      benchmark::RegisterBenchmark(("BM_ClosedLoopVsBareBullet/" + hand.name + "/" + label).c_str(),
                                    dexphase::sim::BM_ClosedLoopVsBareBullet, cases.back().get())
           ->UseManualTime()
           ->Unit(benchmark::kMicrosecond);
