@@ -50,7 +50,7 @@ using JointValues = std::vector<std::pair<std::string, double>>;
 struct HandSetup {
   std::string base;     // hand.base, a pose
   std::string fingers;  // hand.fingers ("" to detect them)
-  std::vector<std::string> closing;  // the fingers the task closes
+  std::vector<std::string> closing;  // the fingers the task drives (all of them: none hangs limp)
   JointValues initial_q;
   JointValues target;        // the Close phase's joint targets
   double kp = 2.0, kd = 0.05;  // joint_impedance gains
