@@ -3,7 +3,8 @@ the failure of a case, expectations that show the program's output when they fai
 runner, and the entry point that runs one case in a work folder of its own.
 
 Every script is called as  SCRIPT DEXPHASE SOURCE_DIR WORK_DIR CASE [EXTRA...]
-and exits 0 (passed), 1 (failed) or 2 (bad arguments, unknown case)."""
+and exits 0 (passed), 1 (failed), 2 (bad arguments, unknown case) or 77 (skipped, the
+reason printed: ctest's SKIP_RETURN_CODE)."""
 import os
 import shutil
 import subprocess
@@ -11,6 +12,13 @@ import subprocess
 
 class Failure(Exception):
     pass
+
+
+class Skip(Exception):
+    """The case cannot run here (its message says why): exit SKIP."""
+
+
+SKIP = 77
 
 
 def _detail(p):
@@ -62,6 +70,9 @@ def main(argv, doc, lookup, names, setup, extra_args=0, cleanup=None):
     except Failure as e:
         print(f"FAILED {case}: {e}")
         return 1
+    except Skip as e:
+        print(f"skipped {case}: {e}")
+        return SKIP
     finally:
         if cleanup:
             cleanup()

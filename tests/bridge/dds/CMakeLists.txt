@@ -6,15 +6,19 @@ dexphase_add_test(hil_dds_alloc_test SOURCES hil_dds_alloc_test.cpp LIBS dexphas
                   LABEL hil)
 
 # `dexphase plant` and `dexphase run --backend dds` as separate processes: one ctest test
-# per case of hil_dds_test.py, each on its own DDS domain
-set(DEXPHASE_HIL_CASES identical_chains.grasp_cube identical_chains.acquire_lift_replace handshake_mismatch
+# per case of hil_dds_test.py, each on its own DDS domain (60-69). A case on a public hand
+# model reads it from DEXPHASE_SHARED_DIR/hands and skips (exit 77, the reason printed)
+# without it.
+set(DEXPHASE_HIL_CASES identical_chains.grasp_cube identical_chains.acquire_lift_replace
+                       identical_chains.allegro_acquire_lift_replace handshake_mismatch
                        plant_killed controller_killed sigint monitor plant_restarts_world plant_can_no_interface)
 set(_domain 60)
 foreach(case IN LISTS DEXPHASE_HIL_CASES)
   add_test(NAME hil_dds_test.${case}
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hil_dds_test.py $<TARGET_FILE:dexphase>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hil_dds_test ${case} ${_domain})
-  set_tests_properties(hil_dds_test.${case} PROPERTIES TIMEOUT 180 LABELS hil)
+  set_tests_properties(hil_dds_test.${case} PROPERTIES TIMEOUT 180 LABELS hil SKIP_RETURN_CODE 77
+                       ENVIRONMENT "DEXPHASE_SHARED_DIR=${DEXPHASE_SHARED_DIR}")
   math(EXPR _domain "${_domain} + 1")
 endforeach()
 # one owner per session (docs/hil.md, "Safety and security"), domains from 80

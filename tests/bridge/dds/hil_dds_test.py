@@ -5,6 +5,8 @@ user starts them. Every case uses its own DDS domain id, so cases may run in par
 shipped loopback configuration keeps all traffic on this machine.
 
 Usage: hil_dds_test.py DEXPHASE SOURCE_DIR WORK_DIR CASE [DOMAIN]
+The cases on the public hand models read them from $DEXPHASE_SHARED_DIR/hands (CMake passes
+its cache variable); without that folder they skip (exit 77), printing why.
 """
 import bisect
 import csv
@@ -17,7 +19,7 @@ import sys
 import time
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "../..", "support"))
 import cli_harness  # noqa: E402
-from cli_harness import Failure, expect  # noqa: E402
+from cli_harness import Failure, Skip, expect  # noqa: E402
 
 DEXPHASE = SOURCE = WORK = ""
 DOMAIN = 0
@@ -223,15 +225,34 @@ def commits_jsonl(file):
     return [(e["phase"], e["to"], e["event"], e["t"]) for e in read_jsonl(file) if e["kind"] == "commit"]
 
 
-def identical_chains(scene_name):
+def shared_hand(relative):
+    """A file of the public hand models beside the project ($DEXPHASE_SHARED_DIR/hands);
+    the case skips, saying why, when the folder is not there."""
+    shared = os.environ.get("DEXPHASE_SHARED_DIR", "")
+    if not shared:
+        raise Skip("DEXPHASE_SHARED_DIR is not set: no folder of public hand models (ctest sets it from the CMake "
+                   "cache variable DEXPHASE_SHARED_DIR)")
+    hands = os.path.join(shared, "hands")
+    if not os.path.isdir(hands):
+        raise Skip(f"the public hand models are not at {hands} (set the CMake cache variable DEXPHASE_SHARED_DIR to "
+                   "the folder holding hands/)")
+    file = os.path.join(hands, relative)
+    expect(os.path.isfile(file), f"{file} is among the public hand models")
+    return file
+
+
+def identical_chains(scene_name, hand_urdf=None):
+    """scene_name under scenes/; hand_urdf: a file under the shared hands/ folder that
+    replaces the scene's hand.urdf (the same override on all three runs)."""
     def case():
         scene_file = scene(scene_name)
-        sim = subprocess.run([DEXPHASE, "run", scene_file, "--out", path("sim")], capture_output=True, text=True,
-                             timeout=300)
-        print(f"$ dexphase run {scene_file} --out sim  -> exit {sim.returncode}")
+        extra = ["--set", f"hand.urdf={shared_hand(hand_urdf)}"] if hand_urdf else []
+        sim = subprocess.run([DEXPHASE, "run", scene_file, *extra, "--out", path("sim")], capture_output=True,
+                             text=True, timeout=300)
+        print(f"$ dexphase run {scene_file} {' '.join(extra)} --out sim  -> exit {sim.returncode}")
         expect(sim.returncode in (0, 1), "the simulation run ends", sim.stdout + sim.stderr)
-        p = plant(scene_file)
-        c = controller(scene_file, path("dds"))
+        p = plant(scene_file, *extra)
+        c = controller(scene_file, path("dds"), *extra)
         rc = finish(c, timeout=120)
         rp = finish(p)
         sim_summary = json.load(open(path("sim", "summary.json")))
@@ -590,6 +611,9 @@ def plant_can_no_interface():
 CASES = {
     "identical_chains.grasp_cube": identical_chains("grasp_cube.yaml"),
     "identical_chains.acquire_lift_replace": identical_chains("acquire_lift_replace.yaml"),
+    # the paper's task on SimLab's Allegro hand: 16 joints, four fingers on the wire
+    "identical_chains.allegro_acquire_lift_replace": identical_chains(
+        "real_hands/allegro_acquire_lift_replace.yaml", "allegro_simlab/allegro_hand_description_right.urdf"),
     "handshake_mismatch": handshake_mismatch,
     "plant_killed": plant_killed,
     "controller_killed": controller_killed,
