@@ -34,7 +34,8 @@ BusLoad bus_load(const BusLayout& layout, const BitTiming& timing, double rate_h
   for (int n = 0; n < layout.node_count(); ++n) {
     b.frames_per_cycle += layout.command_frames(n) + layout.state_frames(n);
     if (layout.kind == BusKind::kFd) {
-      b.cycle_time_s += fd_frame_time_s(layout.command_len(n), timing) + fd_frame_time_s(layout.state_len(n), timing);
+      if (layout.command_frames(n) > 0) b.cycle_time_s += fd_frame_time_s(layout.command_len(n), timing);
+      b.cycle_time_s += fd_frame_time_s(layout.state_len(n), timing);
     } else {
       b.cycle_time_s += (layout.command_frames(n) + layout.state_frames(n)) * classic_frame_time_s(8, timing);
     }

@@ -293,7 +293,7 @@ bool CanHand::write(const control::HandCommand& cmd) {
   const std::uint64_t now_us = auth_ ? freshness_clock_us() : 0;
   for (int n = 0; n < bus_.node_count(); ++n) {
     const int k = encode_command(bus_, n, cmd, seq, tx_.data() + count, codec_);
-    if (auth_ && bus_.kind == BusKind::kFd) auth_->protect_inline(tx_[static_cast<std::size_t>(count)], bus_.command_auth_at(n), now_us);
+    if (k > 0 && auth_ && bus_.kind == BusKind::kFd) auth_->protect_inline(tx_[static_cast<std::size_t>(count)], bus_.command_auth_at(n), now_us);
     count += k;
   }
   const int sent = socket_.write_many(tx_.data(), count);

@@ -89,7 +89,8 @@ void CanPlantLink::on_session(const canfd_frame& f, nanoseconds now) {
 
 void CanPlantLink::on_command(const canfd_frame& f, nanoseconds now) {
   const FrameId fid = classify(f);
-  if (fid.node >= bus_.node_count() || f.len < 1) {
+  // a node with no joint of its own (its finger's joints are on an earlier node) takes no command
+  if (fid.node >= bus_.node_count() || bus_.command_frames(fid.node) == 0 || f.len < 1) {
     ++codec_.rejects;
     return;
   }
@@ -133,8 +134,10 @@ void CanPlantLink::on_command(const canfd_frame& f, nanoseconds now) {
   if (node_parts_[n] != command_parts(bus_, fid.node)) return;
   node_parts_[n] = 0;
   node_done_seq_[n] = seq;
+  // the command is whole when every node that takes commands has this cycle's
   bool all = true;
-  for (int d : node_done_seq_) all = all && d == seq;
+  for (int i = 0; i < bus_.node_count(); ++i)
+    all = all && (bus_.command_frames(i) == 0 || node_done_seq_[static_cast<std::size_t>(i)] == seq);
   if (!all) return;
   std::uint64_t seq64 = seq;
   if (cmd_any_) {

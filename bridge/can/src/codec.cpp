@@ -298,6 +298,7 @@ int encode_command(const BusLayout& layout, int node, const control::HandCommand
                    canfd_frame* out, CodecCounters& c) {
   const NodeLayout& n = layout.nodes[static_cast<std::size_t>(node)];
   const int joints = static_cast<int>(n.dofs.size());
+  if (joints == 0) return 0;  // a node with no joint of its own gets no command
   if (layout.kind == BusKind::kFd) {
     canfd_frame& f = out[0];
     clear(f, id::command(node), layout.command_len(node), true);
@@ -334,6 +335,7 @@ unsigned decode_command(const BusLayout& layout, const canfd_frame& f, control::
   if (fid.kind != FrameKind::kCommand || !data_frame(f) || fid.node >= layout.node_count()) return reject(c);
   const NodeLayout& n = layout.nodes[static_cast<std::size_t>(fid.node)];
   const int joints = static_cast<int>(n.dofs.size());
+  if (joints == 0) return reject(c);  // no command goes to a node with no joint
   if (cmd.tau_ff.size() != layout.dof || cmd.q_des.size() != layout.dof || cmd.qd_des.size() != layout.dof ||
       cmd.kp.size() != layout.dof || cmd.kd.size() != layout.dof)
     return reject(c);

@@ -109,7 +109,7 @@ std::string dbc_text(const BusLayout& layout) {
     const std::string hand = "HAND_" + node.name;
     const int joints = static_cast<int>(node.dofs.size());
     // commands
-    if (fd) {
+    if (fd && joints > 0) {  // a node with no joint of its own gets no command
       w.message(id::command(n), "COMMAND_" + node.name, layout.command_len(n), "CONTROLLER", true);
       w.signal("seq", 0, 8, false, 1, "", hand);
       w.signal("joints", 2, 8, false, 1, "", hand);
@@ -128,7 +128,7 @@ std::string dbc_text(const BusLayout& layout) {
         w.signal("mac_lo", a + 4, 32, false, 1, "", hand);
         w.signal("mac_hi", a + 8, 32, false, 1, "", hand);
       }
-    } else {
+    } else if (!fd) {
       for (int j = 0; j < joints; ++j) {
         w.message(id::command(n, j), "COMMAND_" + node.name + "_J" + std::to_string(j), 8, "CONTROLLER", false);
         w.signal("seq", 0, 8, false, 1, "", hand);

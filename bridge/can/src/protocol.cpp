@@ -48,23 +48,28 @@ BusLayout BusLayout::of(const control::HandModel& hand, const control::SensorLay
   if (fingers.size() > static_cast<std::size_t>(kMaxNodes))
     throw std::invalid_argument("CAN layout: " + std::to_string(fingers.size()) + " fingers, the protocol has " +
                                 std::to_string(kMaxNodes) + " node ids");
+  // a joint on several fingers (a gripper's fingers driven by one actuator, through URDF
+  // mimic joints) is carried by the first finger's node that has it: its command and state
+  // travel once; the other fingers' nodes leave it out (maybe with no joint at all: then
+  // the node sends its sensor frames and receives no command)
   std::vector<int> owner(static_cast<std::size_t>(hand.dof()), -1);
   const int max_joints = kind == BusKind::kFd ? kMaxJointsFd : kMaxJointsClassic;
   for (std::size_t f = 0; f < fingers.size(); ++f) {
     NodeLayout n;
     n.finger = static_cast<int>(f);
     n.name = fingers[f].name;
-    n.dofs = fingers[f].dofs;
+    for (int d : fingers[f].dofs) {
+      if (owner[static_cast<std::size_t>(d)] >= 0) {
+        n.shared.push_back(d);
+        continue;
+      }
+      owner[static_cast<std::size_t>(d)] = static_cast<int>(f);
+      n.dofs.push_back(d);
+    }
     if (static_cast<int>(n.dofs.size()) > max_joints)
       throw std::invalid_argument("CAN layout: finger " + n.name + " has " + std::to_string(n.dofs.size()) +
-                                  " joints, a " + to_string(kind) + " node carries at most " +
+                                  " joints of its own, a " + to_string(kind) + " node carries at most " +
                                   std::to_string(max_joints));
-    for (int d : n.dofs) {
-      if (owner[static_cast<std::size_t>(d)] >= 0)
-        throw std::invalid_argument("CAN layout: joint " + hand.dof_names()[static_cast<std::size_t>(d)] +
-                                    " is on two fingers");
-      owner[static_cast<std::size_t>(d)] = static_cast<int>(f);
-    }
     const int joints = static_cast<int>(n.dofs.size());
     if (kind == BusKind::kFd) {
       const int room = (64 - FdOffsets::state_samples_at(joints)) / 2;
@@ -79,7 +84,8 @@ BusLayout BusLayout::of(const control::HandModel& hand, const control::SensorLay
 }
 
 int BusLayout::command_frames(int node) const {
-  return kind == BusKind::kFd ? 1 : static_cast<int>(nodes[static_cast<std::size_t>(node)].dofs.size());
+  const int joints = static_cast<int>(nodes[static_cast<std::size_t>(node)].dofs.size());
+  return kind == BusKind::kFd ? (joints > 0 ? 1 : 0) : joints;
 }
 
 int BusLayout::state_frames(int node) const {
@@ -88,12 +94,13 @@ int BusLayout::state_frames(int node) const {
 
 int BusLayout::command_len(int node) const {
   const int joints = static_cast<int>(nodes[static_cast<std::size_t>(node)].dofs.size());
+  if (joints == 0) return 0;
   if (kind != BusKind::kFd) return 8;
   return fd_len_for(FdOffsets::command_bytes(joints) + (secured ? FdOffsets::kAuthBytes : 0));
 }
 
 int BusLayout::command_auth_at(int node) const {
-  if (kind != BusKind::kFd || !secured) return -1;
+  if (kind != BusKind::kFd || !secured || command_frames(node) == 0) return -1;
   return FdOffsets::command_bytes(static_cast<int>(nodes[static_cast<std::size_t>(node)].dofs.size()));
 }
 

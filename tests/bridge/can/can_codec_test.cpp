@@ -15,6 +15,7 @@
 #include "dexphase/bridge/can/codec.hpp"
 #include "dexphase/bridge/can/dbc.hpp"
 #include "dexphase/control/core/command_guard.hpp"
+#include "support/shared_hands.hpp"
 
 namespace {
 
@@ -476,6 +477,119 @@ TEST(CanLayout, RefusesHandsThatDoNotFit) {
   const BusLayout bs = BusLayout::of(h, sensors(h, 4), BusKind::kFd, true);
   EXPECT_EQ(bs.command_len(0), 64);  // 40 + 12 = 52 -> 64
   EXPECT_EQ(BusLayout::of(two, sensors(two, 4), BusKind::kClassic, true).command_len(0), 8);
+}
+
+// A parallel gripper: both fingers hang on one dof (URDF mimic joints). The first finger's
+// node carries the joint (command and state); the second node carries its finger's sensor
+// frames, its heartbeat, and no command: nothing addressed to it decodes, and the bus
+// load, the DBC and the codecs agree.
+void expect_gripper_layout(const control::HandModel& h, BusKind kind, bool secured) {
+  SCOPED_TRACE(h.name() + " on " + to_string(kind) + (secured ? " with a key" : ""));
+  ASSERT_EQ(h.dof(), 1);
+  ASSERT_GE(h.fingers().size(), 2u);
+  for (const control::Finger& f : h.fingers()) ASSERT_EQ(f.dofs, (std::vector<int>{0})) << f.name;
+  const control::SensorLayout sl = sensors(h, 4);
+  const BusLayout b = BusLayout::of(h, sl, kind, secured);
+  ASSERT_EQ(b.node_count(), static_cast<int>(h.fingers().size()));
+  EXPECT_EQ(b.nodes[0].dofs, (std::vector<int>{0}));
+  EXPECT_TRUE(b.nodes[0].shared.empty());
+  EXPECT_EQ(b.command_frames(0), 1);
+  const bool fd = kind == BusKind::kFd;
+  for (int n = 1; n < b.node_count(); ++n) {
+    const NodeLayout& node = b.nodes[static_cast<std::size_t>(n)];
+    EXPECT_EQ(node.finger, n);
+    EXPECT_TRUE(node.dofs.empty()) << node.name;
+    EXPECT_EQ(node.shared, (std::vector<int>{0})) << node.name;
+    EXPECT_EQ(b.command_frames(n), 0);
+    EXPECT_EQ(b.command_len(n), 0);
+    EXPECT_EQ(b.command_auth_at(n), -1);
+    EXPECT_EQ(command_parts(b, n), 0u);
+    EXPECT_EQ(b.state_frames(n), fd ? 1 : 2);  // CAN FD: one frame; classic: TIP and TACTILE
+    if (fd) {
+      EXPECT_EQ(b.state_len(n), 32);  // 20 + 0 joints + 2 x 4 samples = 28 -> 32
+    }
+  }
+  // commands: node 0's frames carry the dof, the other nodes get none
+  const control::HandCommand cin = sample_command(1, 21);
+  control::HandCommand cout;
+  cout.resize(1);
+  CodecCounters c;
+  canfd_frame f[16];
+  ASSERT_EQ(encode_command(b, 0, cin, 7, f, c), 1);
+  EXPECT_EQ(f[0].can_id, id::command(0));
+  std::uint8_t seq = 0;
+  EXPECT_EQ(decode_command(b, f[0], cout, seq, c), command_parts(b, 0));
+  EXPECT_NEAR(cout.q_des[0], cin.q_des[0], fd ? 0.5e-6 : 0.5e-4);
+  for (int n = 1; n < b.node_count(); ++n) EXPECT_EQ(encode_command(b, n, cin, 7, f + 1, c), 0);
+  // a command frame addressed to a node without joints (node 0's frame on node 1's id) is refused
+  canfd_frame forged = f[0];
+  forged.can_id = id::command(1);
+  control::HandCommand untouched = cout;
+  EXPECT_EQ(decode_command(b, forged, untouched, seq, c), 0u);
+  EXPECT_EQ(c.rejects, 1u);
+  EXPECT_EQ(untouched.q_des[0], cout.q_des[0]);
+  // state: every node carries its own finger's sensors; only node 0 carries q
+  const control::SensorFrame in = sample_frame(sl, 5);
+  control::SensorFrame out;
+  out.resize(sl);
+  out.q.setConstant(99.0);
+  for (int n = b.node_count() - 1; n >= 0; --n) {
+    const int count = encode_state(b, n, in, 40, 39, NodeState::kActive, f, c);
+    ASSERT_EQ(count, b.state_frames(n));
+    unsigned parts = 0;
+    for (int i = 0; i < count; ++i) {
+      StateMeta m;
+      parts |= decode_state(b, f[i], out, m, c);
+      if (m.has_echo) {
+        EXPECT_EQ(m.echo, 39);
+      }
+    }
+    EXPECT_EQ(parts, state_parts(b, n));
+    const int finger = b.nodes[static_cast<std::size_t>(n)].finger;
+    for (int a = 0; a < 3; ++a) EXPECT_NEAR(out.tip_force(a, finger), in.tip_force(a, finger), 0.5e-3);
+    EXPECT_NEAR(out.stress_rate[finger], in.stress_rate[finger], 0.05);
+    if (n > 0) {
+      EXPECT_EQ(out.q[0], 99.0) << "node " << n << " carries no joint";
+    }
+  }
+  EXPECT_NEAR(out.q[0], in.q[0], fd ? 0.5e-6 : 0.5e-4);
+  EXPECT_EQ(c.rejects, 1u);
+  // the budget counts node 0's command only
+  const BusLoad load = bus_load(b, BitTiming{}, 100.0);
+  EXPECT_EQ(load.frames_per_cycle, fd ? 1 + b.node_count() : 1 + 3 + 2 * (b.node_count() - 1));
+  // the DBC describes no command for the other nodes, and their sensor frames
+  const Dbc dbc = Dbc::parse(dbc_text(b), "generated");
+  EXPECT_NE(dbc.find(id::command(0)), nullptr);
+  for (int n = 1; n < b.node_count(); ++n) {
+    EXPECT_EQ(dbc.find(id::command(n)), nullptr) << n;
+    EXPECT_NE(dbc.find(fd ? id::state(n) : id::state(n, id::kTipFrame)), nullptr) << n;
+    EXPECT_NE(dbc.find(id::heartbeat(n)), nullptr) << n;
+  }
+}
+
+TEST(CanLayout, AGrippersFingersShareOneDofOnTheFirstNode) {
+  const control::HandModel h =
+      control::HandModel::from_urdf_file(std::string(DEXPHASE_SOURCE_DIR) + "/tests/data/mimic_gripper.urdf");
+  ASSERT_EQ(h.fingers().size(), 2u);
+  for (BusKind kind : {BusKind::kFd, BusKind::kClassic})
+    for (bool secured : {false, true}) expect_gripper_layout(h, kind, secured);
+}
+
+// The public grippers, loaded as scenes/real_hands loads them (package paths): the Franka
+// hand (panda_finger_joint2 mimics panda_finger_joint1) and the Robotiq 2F-85 (every
+// finger on finger_joint).
+TEST(CanLayout, PublicGrippersShareOneDofOnTheFirstNode) {
+  DEXPHASE_REQUIRE_SHARED_HANDS();
+  control::HandLoadOptions franka, robotiq;
+  franka.package_path = {test::shared_hand("franka_hand")};
+  robotiq.package_path = {test::shared_hand("robotiq_2f_85")};
+  const control::HandModel fh = control::HandModel::from_urdf_file(test::shared_hand("franka_hand/hand.urdf"), franka);
+  const control::HandModel rh = control::HandModel::from_urdf_file(
+      test::shared_hand("robotiq_2f_85/robotiq_arg85_description.URDF"), robotiq);
+  EXPECT_EQ(fh.fingers().size(), 2u);
+  EXPECT_EQ(rh.fingers().size(), 4u);
+  for (const control::HandModel* h : {&fh, &rh})
+    for (BusKind kind : {BusKind::kFd, BusKind::kClassic}) expect_gripper_layout(*h, kind, true);
 }
 
 // The budget with authentication: the longer CAN FD commands and an AUTH companion for

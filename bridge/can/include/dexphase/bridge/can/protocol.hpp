@@ -84,11 +84,15 @@ inline constexpr double kClassicKp = 0.05;    // N m/rad, uint8
 inline constexpr double kClassicKd = 0.001;   // N m s/rad, uint8
 }  // namespace scale
 
-// One finger's node: which entries of q it carries.
+// One finger's node: which entries of q it carries. A joint on several fingers (mimic
+// joints: a gripper's fingers on one actuator) is carried by the first finger's node that
+// has it; a node left with no joint sends its finger's sensor frames (tip force, skin) and
+// its heartbeat, and receives no command.
 struct NodeLayout {
   int finger = -1;
   std::string name;
-  std::vector<int> dofs;   // q indices, palm to tip
+  std::vector<int> dofs;    // q indices carried by this node, palm to tip
+  std::vector<int> shared;  // the finger's other q indices, carried by an earlier node
   int skin_on_bus = 0;     // skin samples carried per cycle (CAN FD when they fit; 0: rms + peak only)
 };
 
@@ -120,17 +124,17 @@ struct BusLayout {
   bool secured = false;
   std::vector<NodeLayout> nodes;
 
-  // One node per finger. Throws std::invalid_argument when the hand does not fit the
-  // protocol (more than 16 fingers, a finger with more joints than a frame carries, a
-  // joint on no finger).
+  // One node per finger; a joint on several fingers goes with the first (NodeLayout).
+  // Throws std::invalid_argument when the hand does not fit the protocol (more than 16
+  // fingers, a node with more joints than a frame carries, a joint on no finger).
   static BusLayout of(const control::HandModel& hand, const control::SensorLayout& sensors, BusKind kind,
                       bool secured = false);
 
   int node_count() const { return static_cast<int>(nodes.size()); }
-  // frames per control cycle, each way
+  // frames per control cycle, each way (a node with no joint: no command frame)
   int command_frames(int node) const;
   int state_frames(int node) const;
-  // payload bytes of the frames (the CAN FD length is rounded up to a valid DLC)
+  // payload bytes of the frames (the CAN FD length is rounded up to a valid DLC; 0: no command)
   int command_len(int node) const;
   // CAN FD with a key: where a node's command carries its freshness and MAC (-1: none)
   int command_auth_at(int node) const;
