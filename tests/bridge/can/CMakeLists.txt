@@ -26,6 +26,7 @@ add_test(NAME can_uml_boot
                  --timeout 200 $<TARGET_FILE:can_session_test>)
 set_tests_properties(can_uml_boot PROPERTIES FIXTURES_SETUP can_uml TIMEOUT 210 RUN_SERIAL TRUE)
 foreach(case IN ITEMS IdenticalChainsOverCanFdAndCandumpDecodes ClassicAtTheBudgetRateCompletesTheTask
+                      GripperFingersOnOneDofGiveIdenticalChains
                       SilentNodeTripsTheWatchdog InterfaceDownGoesToTheSafePhase
                       InjectedErrorFramesAreCountedAndBusOffIsAFault CanCli.IdenticalChainsThroughTheCommandLineOverCanFd
                       CanCli.InterfaceDownIsTheSafePhaseReason CanCli.BusOffIsTheSafePhaseReason

@@ -15,6 +15,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -560,6 +561,77 @@ TEST(CanSession, ClassicAtTheBudgetRateCompletesTheTask) {
               "difference %.3f s\n", rate, worst);
   EXPECT_EQ(r.hand->stats().rejects, 0u);
   std::printf("classic CAN at %g Hz: %s\n", rate, r.hand->stats().describe().c_str());
+}
+
+// A parallel gripper (tests/data/mimic_gripper_hold.yaml): both fingers hang on the
+// gripper's one dof, so node 0 (left) carries the joint and node 1 (right) only its
+// finger's sensor frames and heartbeat (docs/can-protocol.md). Over CAN FD with the key
+// and over classic CAN the close-and-hold task gives the simulation's commits and outcome;
+// a listener on the bus sees node 1's state frames every cycle and no command frame for
+// it, and the right fingertip's squeeze reaches the controller through node 1.
+TEST(CanSession, GripperFingersOnOneDofGiveIdenticalChains) {
+  REQUIRE_UML();
+  const control::LoadedScene scene = load(std::string(DEXPHASE_SOURCE_DIR) + "/tests/data/mimic_gripper_hold.yaml");
+  ASSERT_EQ(scene.hand->dof(), 1);
+  ASSERT_EQ(scene.hand->fingers().size(), 2u);
+  sim::Simulation simulation(scene);
+  simulation.run();
+  ASSERT_EQ(simulation.task_outcome(), "success");
+  const std::vector<Commit> want = commits(simulation.executive());
+  ASSERT_EQ(want.size(), 2u) << show(want);  // Close -(contact)-> Hold -(timeout)-> success
+  for (const bool fd : {true, false}) {
+    SCOPED_TRACE(fd ? "CAN FD with the key" : "classic CAN");
+    const std::string iface = fd ? fd_iface() : classic_iface();
+    // every frame on the bus during the session, counted by identifier
+    std::map<std::uint32_t, std::uint64_t> seen;
+    auto listen = [&] {
+      SocketOptions so;
+      so.iface = iface;
+      so.fd = fd;
+      so.error_frames = false;
+      CanSocket s(so);
+      std::array<canfd_frame, CanSocket::kBatch> buf;
+      while (g_session_t.load() < 1e8) {
+        s.wait_readable(10ms);
+        const int n = s.read_many(buf.data(), CanSocket::kBatch);
+        for (int i = 0; i < n; ++i) ++seen[buf[static_cast<std::size_t>(i)].can_id & CAN_SFF_MASK];
+      }
+    };
+    PlantTweaks tweaks;
+    tweaks.key = fd;
+    const SessionRun r = run_session(scene, iface, fd, tweaks, listen);
+    EXPECT_EQ(r.result.end, hil::SessionEnd::kTaskEnded) << r.result.reason;
+    EXPECT_EQ(r.exec->outcome_name(), "success");
+    const double worst = expect_same_commits(want, commits(*r.exec), fd ? "over CAN FD" : "over classic CAN",
+                                             [&](double t) { return r.late_s(t); });
+    std::printf("mimic_gripper_hold.yaml over %s: the simulation's commits, largest time difference %.3f s\n",
+                fd ? "CAN FD" : "classic CAN", worst);
+    const BusLayout& bus = r.hand->bus();
+    ASSERT_EQ(bus.node_count(), 2);
+    EXPECT_EQ(bus.nodes[0].dofs, (std::vector<int>{0}));
+    EXPECT_TRUE(bus.nodes[1].dofs.empty());
+    EXPECT_EQ(r.hand->stats().rejects, 0u);
+    EXPECT_EQ(r.hand->stats().saturated, 0u) << "the scene's commands fit the fields";
+    EXPECT_EQ(r.hand->stats().auth.refused(), 0u) << r.hand->stats().describe();
+    EXPECT_EQ(r.plant_exit, 0);
+    const PlantCounts pc = read_plant_counts();
+    EXPECT_EQ(pc["rejects"], 0u) << "the plant got no frame it could not use";
+    EXPECT_EQ(pc["commands_refused"], 0u);
+    EXPECT_GT(pc["applied"], r.result.ticks / 2) << "commands complete with node 0's frames alone";
+    // on the bus: node 0's commands, none for node 1; both nodes' state frames every cycle
+    auto count = [&](std::uint32_t id) { return seen.count(id) ? seen.at(id) : 0u; };
+    const std::uint64_t cycles = r.result.ticks;
+    EXPECT_GT(count(id::command(0)), cycles / 2);
+    for (int k = 0; k < 16; ++k) EXPECT_EQ(count(id::command(1, k)), 0u) << "node 1, frame " << k;
+    for (std::uint32_t state : fd ? std::vector<std::uint32_t>{id::state(1)}
+                                  : std::vector<std::uint32_t>{id::state(1, id::kTipFrame), id::state(1, id::kTactileFrame)})
+      EXPECT_GT(count(state), cycles / 2) << std::hex << state;
+    EXPECT_GT(count(id::heartbeat(1)), 5u);
+    // the right fingertip squeezes the block as in simulation (about 0.1 N at the end of
+    // the hold), read from node 1's frames
+    ASSERT_FALSE(r.frames.empty());
+    EXPECT_GT(r.frames.back().tip_force.col(1).norm(), 0.05) << "the right fingertip's force, carried by node 1";
+  }
 }
 
 // A node falls silent mid-task: its cycles never complete, the state watchdog moves the
