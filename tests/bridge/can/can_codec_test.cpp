@@ -575,6 +575,41 @@ TEST(CanLayout, AGrippersFingersShareOneDofOnTheFirstNode) {
     for (bool secured : {false, true}) expect_gripper_layout(h, kind, secured);
 }
 
+// A finger with a joint of its own beside a shared one: its node carries its own joint
+// (the gripper with the right tip's tilt actuated on its own: q = [grip, right_tilt]).
+TEST(CanLayout, ANodeCarriesItsOwnJointsBesideASharedOne) {
+  std::ifstream in(std::string(DEXPHASE_SOURCE_DIR) + "/tests/data/mimic_gripper.urdf");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string urdf = ss.str();
+  const std::string mimic = R"(<mimic joint="grip" multiplier="-5" offset="-0.05"/>)";
+  ASSERT_NE(urdf.find(mimic), std::string::npos);
+  urdf.erase(urdf.find(mimic), mimic.size());
+  const control::HandModel h = control::HandModel::from_urdf_string(urdf, "mimic_gripper (right_tilt actuated)");
+  ASSERT_EQ(h.dof(), 2);
+  const int tilt = h.dof_index("right_tilt");
+  ASSERT_EQ(h.fingers()[1].dofs, (std::vector<int>{0, tilt}));
+  for (BusKind kind : {BusKind::kFd, BusKind::kClassic}) {
+    SCOPED_TRACE(to_string(kind));
+    const BusLayout b = BusLayout::of(h, sensors(h, 4), kind, true);
+    EXPECT_EQ(b.nodes[0].dofs, (std::vector<int>{0}));
+    EXPECT_EQ(b.nodes[1].dofs, (std::vector<int>{tilt}));
+    EXPECT_EQ(b.nodes[1].shared, (std::vector<int>{0}));
+    EXPECT_EQ(b.command_frames(1), 1);
+    const control::HandCommand cin = sample_command(2, 8);
+    control::HandCommand cout;
+    cout.resize(2);
+    cout.q_des.setConstant(99.0);
+    CodecCounters c;
+    canfd_frame f[4];
+    ASSERT_EQ(encode_command(b, 1, cin, 3, f, c), 1);
+    std::uint8_t seq = 0;
+    EXPECT_EQ(decode_command(b, f[0], cout, seq, c), command_parts(b, 1));
+    EXPECT_NEAR(cout.q_des[tilt], cin.q_des[tilt], kind == BusKind::kFd ? 0.5e-6 : 0.5e-4);
+    EXPECT_EQ(cout.q_des[0], 99.0) << "the shared joint travels with node 0 only";
+  }
+}
+
 // The public grippers, loaded as scenes/real_hands loads them (package paths): the Franka
 // hand (panda_finger_joint2 mimics panda_finger_joint1) and the Robotiq 2F-85 (every
 // finger on finger_joint).
