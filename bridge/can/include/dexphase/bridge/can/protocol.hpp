@@ -93,7 +93,7 @@ struct NodeLayout {
   std::string name;
   std::vector<int> dofs;    // q indices carried by this node, palm to tip
   std::vector<int> shared;  // the finger's other q indices, carried by an earlier node
-  int skin_on_bus = 0;     // skin samples carried per cycle (CAN FD when they fit; 0: rms + peak only)
+  int skin_on_bus = 0;      // skin samples carried per cycle (CAN FD when they fit; 0: rms + peak only)
 };
 
 // Byte offsets of the CAN FD frames of one node (they depend on the node's joints).
