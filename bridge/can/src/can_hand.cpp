@@ -315,7 +315,7 @@ void CanHand::offer_hello(const hil::Hello& mine) {
   if (static_cast<std::uint32_t>(mine_->session_id) == 0)
     mine_->session_id = ((static_cast<std::uint64_t>(::getpid()) << 32) ^
                          static_cast<std::uint64_t>(hil::monotonic_now().count())) | 1u;
-  const HelloMsg m = hello_msg(*mine_, bus_.kind);
+  const HelloMsg m = hello_msg(*mine_, bus_);
   encode_hello(id::kControllerHello, m, hello_frames_.data());
   next_hello_ = nanoseconds(0);
   periodic(hil::monotonic_now());
@@ -335,7 +335,7 @@ std::optional<hil::Hello> CanHand::wait_peer_hello(nanoseconds timeout) {
       returned_[static_cast<std::size_t>(returned_n_ % static_cast<int>(returned_.size()))] = m.nonce;
       ++returned_n_;
       peer_hello_ = m;
-      return hello_from(m, hil::Role::kPlant, socket_.iface(), mine_);
+      return hello_from(m, hil::Role::kPlant, socket_.iface(), mine_, bus_);
     }
     if (now >= end || fault_buf_[0] != '\0') return std::nullopt;
     socket_.wait_readable(milliseconds(10));
@@ -368,7 +368,7 @@ bool CanHand::activate(std::string* why) {
         std::string text = "the hand side on CAN " + socket_.iface() + " refused the session";
         if (peer_hello_) {
           const std::string mismatch =
-              hil::handshake_mismatch(*mine_, hello_from(*peer_hello_, hil::Role::kPlant, socket_.iface(), mine_));
+              hil::handshake_mismatch(*mine_, hello_from(*peer_hello_, hil::Role::kPlant, socket_.iface(), mine_, bus_));
           if (!mismatch.empty()) text += ": " + mismatch;
         }
         return fail(text);

@@ -229,7 +229,7 @@ void CanPlantLink::pump(nanoseconds now) {
 
 void CanPlantLink::offer_hello(const hil::Hello& mine) {
   mine_ = mine;
-  encode_hello(id::kPlantHello, hello_msg(mine, bus_.kind), hello_frames_.data());
+  encode_hello(id::kPlantHello, hello_msg(mine, bus_), hello_frames_.data());
   next_hello_ = nanoseconds(0);
   pump(hil::monotonic_now());
 }
@@ -275,7 +275,7 @@ std::optional<hil::Hello> CanPlantLink::poll_peer_hello() {
   if (!peer_hello_new_) return std::nullopt;
   peer_hello_new_ = false;
   peer_hello_reported_ = {peer_hello_.session_id, peer_hello_.nonce, peer_hello_.peer_nonce};
-  return hello_from(peer_hello_, hil::Role::kController, socket_.iface(), mine_);
+  return hello_from(peer_hello_, hil::Role::kController, socket_.iface(), mine_, bus_);
 }
 
 std::optional<hil::SessionMessage> CanPlantLink::poll_message() {

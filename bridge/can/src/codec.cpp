@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 namespace dexphase::bridge::can {
 namespace {
@@ -70,6 +71,16 @@ template <typename T>
 template <typename T>
 [[gnu::always_inline]] inline double get(const std::uint8_t* data, int offset, double scale) {
   return static_cast<double>(load<T>(data + offset)) * scale;
+}
+
+// Calls f with a joint's kind as a compile-time constant (std::integral_constant): each
+// field's scale (scales_of) stays a constant at its call site, as quantize wants.
+template <typename F>
+[[gnu::always_inline]] inline void with_scales(JointKind k, F&& f) {
+  if (k == JointKind::kPrismatic)
+    f(std::integral_constant<JointKind, JointKind::kPrismatic>{});
+  else
+    f(std::integral_constant<JointKind, JointKind::kRotary>{});
 }
 
 void clear(canfd_frame& f, std::uint32_t can_id, int len, bool fd) {
@@ -307,11 +318,14 @@ int encode_command(const BusLayout& layout, int node, const control::HandCommand
     for (int i = 0; i < joints; ++i) {
       const Eigen::Index d = n.dofs[static_cast<std::size_t>(i)];
       const int o = FdOffsets::kCmdJoint0 + FdOffsets::kCmdJointSize * i;
-      put<std::int16_t>(f.data, o + 0, cmd.tau_ff[d], scale::kTau, c);
-      put<std::int32_t>(f.data, o + 2, cmd.q_des[d], scale::kFdQdes, c);
-      put<std::int16_t>(f.data, o + 6, cmd.qd_des[d], scale::kQd, c);
-      put<std::uint16_t>(f.data, o + 8, cmd.kp[d], scale::kKp, c);
-      put<std::uint16_t>(f.data, o + 10, cmd.kd[d], scale::kKd, c);
+      with_scales(n.kinds[static_cast<std::size_t>(i)], [&](auto jk) {
+        constexpr const JointScales& s = scales_of(decltype(jk)::value);
+        put<std::int16_t>(f.data, o + 0, cmd.tau_ff[d], s.tau, c);
+        put<std::int32_t>(f.data, o + 2, cmd.q_des[d], s.fd_qdes, c);
+        put<std::int16_t>(f.data, o + 6, cmd.qd_des[d], s.qd, c);
+        put<std::uint16_t>(f.data, o + 8, cmd.kp[d], s.fd_kp, c);
+        put<std::uint16_t>(f.data, o + 10, cmd.kd[d], s.fd_kd, c);
+      });
     }
     return 1;
   }
@@ -320,11 +334,14 @@ int encode_command(const BusLayout& layout, int node, const control::HandCommand
     canfd_frame& f = out[i];
     clear(f, id::command(node, i), 8, false);
     f.data[0] = seq;
-    put<std::int16_t>(f.data, 1, cmd.tau_ff[d], scale::kTau, c);
-    put<std::int16_t>(f.data, 3, cmd.q_des[d], scale::kClassicQdes, c);
-    put<std::int8_t>(f.data, 5, cmd.qd_des[d], scale::kClassicQddes, c);
-    put<std::uint8_t>(f.data, 6, cmd.kp[d], scale::kClassicKp, c);
-    put<std::uint8_t>(f.data, 7, cmd.kd[d], scale::kClassicKd, c);
+    with_scales(n.kinds[static_cast<std::size_t>(i)], [&](auto jk) {
+      constexpr const JointScales& s = scales_of(decltype(jk)::value);
+      put<std::int16_t>(f.data, 1, cmd.tau_ff[d], s.tau, c);
+      put<std::int16_t>(f.data, 3, cmd.q_des[d], s.classic_qdes, c);
+      put<std::int8_t>(f.data, 5, cmd.qd_des[d], s.classic_qddes, c);
+      put<std::uint8_t>(f.data, 6, cmd.kp[d], s.classic_kp, c);
+      put<std::uint8_t>(f.data, 7, cmd.kd[d], s.classic_kd, c);
+    });
   }
   return joints;
 }
@@ -345,22 +362,28 @@ unsigned decode_command(const BusLayout& layout, const canfd_frame& f, control::
     for (int i = 0; i < joints; ++i) {
       const Eigen::Index d = n.dofs[static_cast<std::size_t>(i)];
       const int o = FdOffsets::kCmdJoint0 + FdOffsets::kCmdJointSize * i;
-      cmd.tau_ff[d] = get<std::int16_t>(f.data, o + 0, scale::kTau);
-      cmd.q_des[d] = get<std::int32_t>(f.data, o + 2, scale::kFdQdes);
-      cmd.qd_des[d] = get<std::int16_t>(f.data, o + 6, scale::kQd);
-      cmd.kp[d] = get<std::uint16_t>(f.data, o + 8, scale::kKp);
-      cmd.kd[d] = get<std::uint16_t>(f.data, o + 10, scale::kKd);
+      with_scales(n.kinds[static_cast<std::size_t>(i)], [&](auto jk) {
+        constexpr const JointScales& s = scales_of(decltype(jk)::value);
+        cmd.tau_ff[d] = get<std::int16_t>(f.data, o + 0, s.tau);
+        cmd.q_des[d] = get<std::int32_t>(f.data, o + 2, s.fd_qdes);
+        cmd.qd_des[d] = get<std::int16_t>(f.data, o + 6, s.qd);
+        cmd.kp[d] = get<std::uint16_t>(f.data, o + 8, s.fd_kp);
+        cmd.kd[d] = get<std::uint16_t>(f.data, o + 10, s.fd_kd);
+      });
     }
     return 1u;
   }
   if (fid.k >= joints || is_fd(f) || f.len != 8) return reject(c);
   const Eigen::Index d = n.dofs[static_cast<std::size_t>(fid.k)];
   seq = f.data[0];
-  cmd.tau_ff[d] = get<std::int16_t>(f.data, 1, scale::kTau);
-  cmd.q_des[d] = get<std::int16_t>(f.data, 3, scale::kClassicQdes);
-  cmd.qd_des[d] = get<std::int8_t>(f.data, 5, scale::kClassicQddes);
-  cmd.kp[d] = get<std::uint8_t>(f.data, 6, scale::kClassicKp);
-  cmd.kd[d] = get<std::uint8_t>(f.data, 7, scale::kClassicKd);
+  with_scales(n.kinds[static_cast<std::size_t>(fid.k)], [&](auto jk) {
+    constexpr const JointScales& s = scales_of(decltype(jk)::value);
+    cmd.tau_ff[d] = get<std::int16_t>(f.data, 1, s.tau);
+    cmd.q_des[d] = get<std::int16_t>(f.data, 3, s.classic_qdes);
+    cmd.qd_des[d] = get<std::int8_t>(f.data, 5, s.classic_qddes);
+    cmd.kp[d] = get<std::uint8_t>(f.data, 6, s.classic_kp);
+    cmd.kd[d] = get<std::uint8_t>(f.data, 7, s.classic_kd);
+  });
   return 1u << fid.k;
 }
 
@@ -410,9 +433,12 @@ int encode_state(const BusLayout& layout, int node, const control::SensorFrame& 
     for (int i = 0; i < joints; ++i) {
       const Eigen::Index d = n.dofs[static_cast<std::size_t>(i)];
       const int o = FdOffsets::kStateJoint0 + FdOffsets::kStateJointSize * i;
-      put<std::int32_t>(f.data, o + 0, frame.q[d], scale::kFdQ, c);
-      put<std::int16_t>(f.data, o + 4, frame.qd[d], scale::kQd, c);
-      put<std::int16_t>(f.data, o + 6, frame.tau[d], scale::kTau, c);
+      with_scales(n.kinds[static_cast<std::size_t>(i)], [&](auto jk) {
+        constexpr const JointScales& s = scales_of(decltype(jk)::value);
+        put<std::int32_t>(f.data, o + 0, frame.q[d], s.fd_q, c);
+        put<std::int16_t>(f.data, o + 4, frame.qd[d], s.qd, c);
+        put<std::int16_t>(f.data, o + 6, frame.tau[d], s.tau, c);
+      });
     }
     const int s0 = FdOffsets::state_samples_at(joints);
     for (int k = 0; k < n.skin_on_bus; ++k)
@@ -424,9 +450,12 @@ int encode_state(const BusLayout& layout, int node, const control::SensorFrame& 
     canfd_frame& f = out[i];
     clear(f, id::state(node, i), 8, false);
     f.data[0] = seq;
-    put<std::int16_t>(f.data, 1, frame.q[d], scale::kClassicQ, c);
-    put<std::int16_t>(f.data, 3, frame.qd[d], scale::kQd, c);
-    put<std::int16_t>(f.data, 5, frame.tau[d], scale::kTau, c);
+    with_scales(n.kinds[static_cast<std::size_t>(i)], [&](auto jk) {
+      constexpr const JointScales& s = scales_of(decltype(jk)::value);
+      put<std::int16_t>(f.data, 1, frame.q[d], s.classic_q, c);
+      put<std::int16_t>(f.data, 3, frame.qd[d], s.qd, c);
+      put<std::int16_t>(f.data, 5, frame.tau[d], s.tau, c);
+    });
     f.data[7] = static_cast<std::uint8_t>(state);
   }
   canfd_frame& t = out[joints];
@@ -469,9 +498,12 @@ unsigned decode_state(const BusLayout& layout, const canfd_frame& f, control::Se
     for (int i = 0; i < joints; ++i) {
       const Eigen::Index d = n.dofs[static_cast<std::size_t>(i)];
       const int o = FdOffsets::kStateJoint0 + FdOffsets::kStateJointSize * i;
-      frame.q[d] = get<std::int32_t>(f.data, o + 0, scale::kFdQ);
-      frame.qd[d] = get<std::int16_t>(f.data, o + 4, scale::kQd);
-      frame.tau[d] = get<std::int16_t>(f.data, o + 6, scale::kTau);
+      with_scales(n.kinds[static_cast<std::size_t>(i)], [&](auto jk) {
+        constexpr const JointScales& s = scales_of(decltype(jk)::value);
+        frame.q[d] = get<std::int32_t>(f.data, o + 0, s.fd_q);
+        frame.qd[d] = get<std::int16_t>(f.data, o + 4, s.qd);
+        frame.tau[d] = get<std::int16_t>(f.data, o + 6, s.tau);
+      });
     }
     if (n.skin_on_bus == samples) {
       const int s0 = FdOffsets::state_samples_at(joints);
@@ -491,9 +523,12 @@ unsigned decode_state(const BusLayout& layout, const canfd_frame& f, control::Se
     meta.seq = f.data[0];
     meta.node_state = static_cast<NodeState>(f.data[7]);
     meta.has_state = true;
-    frame.q[d] = get<std::int16_t>(f.data, 1, scale::kClassicQ);
-    frame.qd[d] = get<std::int16_t>(f.data, 3, scale::kQd);
-    frame.tau[d] = get<std::int16_t>(f.data, 5, scale::kTau);
+    with_scales(n.kinds[static_cast<std::size_t>(fid.k)], [&](auto jk) {
+      constexpr const JointScales& s = scales_of(decltype(jk)::value);
+      frame.q[d] = get<std::int16_t>(f.data, 1, s.classic_q);
+      frame.qd[d] = get<std::int16_t>(f.data, 3, s.qd);
+      frame.tau[d] = get<std::int16_t>(f.data, 5, s.tau);
+    });
     return 1u << fid.k;
   }
   if (fid.k == id::kTipFrame) {

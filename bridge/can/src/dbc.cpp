@@ -116,11 +116,12 @@ std::string dbc_text(const BusLayout& layout) {
       for (int j = 0; j < joints; ++j) {
         const int o = FdOffsets::kCmdJoint0 + FdOffsets::kCmdJointSize * j;
         const std::string s = std::to_string(j);
-        w.signal("tau_ff" + s, o, 16, true, scale::kTau, "N m", hand);
-        w.signal("q_des" + s, o + 2, 32, true, scale::kFdQdes, "rad", hand);
-        w.signal("qd_des" + s, o + 6, 16, true, scale::kQd, "rad/s", hand);
-        w.signal("kp" + s, o + 8, 16, false, scale::kKp, "N m/rad", hand);
-        w.signal("kd" + s, o + 10, 16, false, scale::kKd, "N m s/rad", hand);
+        const JointScales& k = scales_of(node.kinds[static_cast<std::size_t>(j)]);
+        w.signal("tau_ff" + s, o, 16, true, k.tau, k.tau_unit, hand);
+        w.signal("q_des" + s, o + 2, 32, true, k.fd_qdes, k.q_unit, hand);
+        w.signal("qd_des" + s, o + 6, 16, true, k.qd, k.qd_unit, hand);
+        w.signal("kp" + s, o + 8, 16, false, k.fd_kp, k.kp_unit, hand);
+        w.signal("kd" + s, o + 10, 16, false, k.fd_kd, k.kd_unit, hand);
       }
       if (layout.secured) {
         const int a = layout.command_auth_at(n);
@@ -130,13 +131,14 @@ std::string dbc_text(const BusLayout& layout) {
       }
     } else if (!fd) {
       for (int j = 0; j < joints; ++j) {
+        const JointScales& k = scales_of(node.kinds[static_cast<std::size_t>(j)]);
         w.message(id::command(n, j), "COMMAND_" + node.name + "_J" + std::to_string(j), 8, "CONTROLLER", false);
         w.signal("seq", 0, 8, false, 1, "", hand);
-        w.signal("tau_ff", 1, 16, true, scale::kTau, "N m", hand);
-        w.signal("q_des", 3, 16, true, scale::kClassicQdes, "rad", hand);
-        w.signal("qd_des", 5, 8, true, scale::kClassicQddes, "rad/s", hand);
-        w.signal("kp", 6, 8, false, scale::kClassicKp, "N m/rad", hand);
-        w.signal("kd", 7, 8, false, scale::kClassicKd, "N m s/rad", hand);
+        w.signal("tau_ff", 1, 16, true, k.tau, k.tau_unit, hand);
+        w.signal("q_des", 3, 16, true, k.classic_qdes, k.q_unit, hand);
+        w.signal("qd_des", 5, 8, true, k.classic_qddes, k.qd_unit, hand);
+        w.signal("kp", 6, 8, false, k.classic_kp, k.kp_unit, hand);
+        w.signal("kd", 7, 8, false, k.classic_kd, k.kd_unit, hand);
       }
     }
     // state
@@ -157,20 +159,22 @@ std::string dbc_text(const BusLayout& layout) {
       for (int j = 0; j < joints; ++j) {
         const int o = FdOffsets::kStateJoint0 + FdOffsets::kStateJointSize * j;
         const std::string s = std::to_string(j);
-        w.signal("q" + s, o, 32, true, scale::kFdQ, "rad", "CONTROLLER");
-        w.signal("qd" + s, o + 4, 16, true, scale::kQd, "rad/s", "CONTROLLER");
-        w.signal("tau" + s, o + 6, 16, true, scale::kTau, "N m", "CONTROLLER");
+        const JointScales& k = scales_of(node.kinds[static_cast<std::size_t>(j)]);
+        w.signal("q" + s, o, 32, true, k.fd_q, k.q_unit, "CONTROLLER");
+        w.signal("qd" + s, o + 4, 16, true, k.qd, k.qd_unit, "CONTROLLER");
+        w.signal("tau" + s, o + 6, 16, true, k.tau, k.tau_unit, "CONTROLLER");
       }
       const int s0 = FdOffsets::state_samples_at(joints);
       for (int k = 0; k < node.skin_on_bus; ++k)
         w.signal("skin" + std::to_string(k), s0 + 2 * k, 16, true, scale::kSkin, "m/s^2", "CONTROLLER");
     } else {
       for (int j = 0; j < joints; ++j) {
+        const JointScales& k = scales_of(node.kinds[static_cast<std::size_t>(j)]);
         w.message(id::state(n, j), "STATE_" + node.name + "_J" + std::to_string(j), 8, hand, false);
         w.signal("seq", 0, 8, false, 1, "", "CONTROLLER");
-        w.signal("q", 1, 16, true, scale::kClassicQ, "rad", "CONTROLLER");
-        w.signal("qd", 3, 16, true, scale::kQd, "rad/s", "CONTROLLER");
-        w.signal("tau", 5, 16, true, scale::kTau, "N m", "CONTROLLER");
+        w.signal("q", 1, 16, true, k.classic_q, k.q_unit, "CONTROLLER");
+        w.signal("qd", 3, 16, true, k.qd, k.qd_unit, "CONTROLLER");
+        w.signal("tau", 5, 16, true, k.tau, k.tau_unit, "CONTROLLER");
         w.signal("node_state", 7, 8, false, 1, "", "CONTROLLER");
       }
       w.message(id::state(n, id::kTipFrame), "TIP_" + node.name, 8, hand, false);

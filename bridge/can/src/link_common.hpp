@@ -39,13 +39,14 @@ inline std::uint64_t parse_hash(const std::string& hex) {
 }
 
 
-inline HelloMsg hello_msg(const hil::Hello& h, BusKind bus) {
+// Our Hello for the bus `bus` lays out (kHelloPrismaticBit set when it has a prismatic joint).
+inline HelloMsg hello_msg(const hil::Hello& h, const BusLayout& bus) {
   HelloMsg m;
-  m.protocol_version = static_cast<std::uint8_t>(h.protocol_version);
+  m.protocol_version = static_cast<std::uint8_t>(h.protocol_version | (bus.has_prismatic() ? kHelloPrismaticBit : 0u));
   m.dof = static_cast<std::uint8_t>(h.layout.dof);
   m.fingers = static_cast<std::uint8_t>(h.layout.fingers);
   m.skin_samples = static_cast<std::uint8_t>(h.layout.skin_samples_per_tick);
-  m.bus = bus;
+  m.bus = bus.kind;
   m.hand_hash = parse_hash(h.hand_model_hash);
   m.rate_mhz = static_cast<std::uint32_t>(std::llround(h.control_rate_hz * 1000.0));
   m.session_id = h.session_id;
@@ -56,14 +57,17 @@ inline HelloMsg hello_msg(const hil::Hello& h, BusKind bus) {
 }
 
 // The remote side's Hello, from its HELLO frames and what we know ourselves: names are
-// not on the bus, only their digest.
-inline hil::Hello hello_from(const HelloMsg& m, hil::Role role, const std::string& iface, const std::optional<hil::Hello>& mine) {
+// not on the bus, only their digest. The version's kHelloPrismaticBit is flipped when our
+// layout `bus` has a prismatic joint: a peer that scales its fields otherwise (one built
+// before the prismatic scales: 2 where we send 130) shows another protocol version.
+inline hil::Hello hello_from(const HelloMsg& m, hil::Role role, const std::string& iface, const std::optional<hil::Hello>& mine,
+                             const BusLayout& bus) {
   hil::Hello h;
   h.role = role;
   h.name = std::string(role == hil::Role::kPlant ? "hand side" : "controller") + " on CAN " + iface;
   // two hand sides on one bus are told apart by their nonces
   if (m.nonce != 0) h.name += " (nonce " + hil::hex_id(m.nonce) + ")";
-  h.protocol_version = m.protocol_version;
+  h.protocol_version = m.protocol_version ^ (bus.has_prismatic() ? kHelloPrismaticBit : 0u);
   h.hand_model_hash = hil::hex_id(m.hand_hash);
   h.hand_name = mine && parse_hash(mine->hand_model_hash) == m.hand_hash ? mine->hand_name : std::string("unknown hand");
   if (mine && names_digest(mine->joint_names) == m.names_digest) {

@@ -1,5 +1,6 @@
 #include "dexphase/bridge/can/protocol.hpp"
 
+#include <cstdio>
 #include <stdexcept>
 
 namespace dexphase::bridge::can {
@@ -15,6 +16,8 @@ const char* to_string(NodeState s) {
   }
   return "?";
 }
+
+const char* to_string(JointKind k) { return k == JointKind::kPrismatic ? "prismatic" : "rotary"; }
 
 int fd_len_for(int bytes) {
   if (bytes < 0) return -1;
@@ -65,6 +68,20 @@ BusLayout BusLayout::of(const control::HandModel& hand, const control::SensorLay
       }
       owner[static_cast<std::size_t>(d)] = static_cast<int>(f);
       n.dofs.push_back(d);
+      const control::Joint& j = hand.dof_joint(d);
+      const JointKind k = j.type == control::JointType::kPrismatic ? JointKind::kPrismatic : JointKind::kRotary;
+      n.kinds.push_back(k);
+      // a prismatic stroke the position field cannot carry would saturate every state frame
+      if (k == JointKind::kPrismatic) {
+        const double s = kind == BusKind::kFd ? kPrismaticScales.fd_q : kPrismaticScales.classic_q;
+        const double reach = s * (kind == BusKind::kFd ? 2147483647.0 : 32767.0);
+        if (j.lower < -reach || j.upper > reach) {
+          char buf[160];
+          std::snprintf(buf, sizeof buf, "limits [%g, %g] m, the %s position field carries +-%g m", j.lower, j.upper,
+                        to_string(kind), reach);
+          throw std::invalid_argument("CAN layout: prismatic joint " + j.name + " has " + buf);
+        }
+      }
     }
     if (static_cast<int>(n.dofs.size()) > max_joints)
       throw std::invalid_argument("CAN layout: finger " + n.name + " has " + std::to_string(n.dofs.size()) +
@@ -81,6 +98,13 @@ BusLayout BusLayout::of(const control::HandModel& hand, const control::SensorLay
     if (owner[d] < 0)
       throw std::invalid_argument("CAN layout: joint " + hand.dof_names()[d] + " is on no finger (no node carries it)");
   return b;
+}
+
+bool BusLayout::has_prismatic() const {
+  for (const NodeLayout& n : nodes)
+    for (JointKind k : n.kinds)
+      if (k == JointKind::kPrismatic) return true;
+  return false;
 }
 
 int BusLayout::command_frames(int node) const {

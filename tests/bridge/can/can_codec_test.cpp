@@ -509,8 +509,16 @@ void expect_gripper_layout(const control::HandModel& h, BusKind kind, bool secur
       EXPECT_EQ(b.state_len(n), 32);  // 20 + 0 joints + 2 x 4 samples = 28 -> 32
     }
   }
+  // the joint's kind decides its fields' scales: a prismatic finger's positions in metres,
+  // within its stroke
+  const JointKind kind0 = h.dof_joint(0).type == control::JointType::kPrismatic ? JointKind::kPrismatic : JointKind::kRotary;
+  EXPECT_EQ(b.nodes[0].kinds, (std::vector<JointKind>{kind0}));
+  const double metres = kind0 == JointKind::kPrismatic ? 0.02 : 1.0;  // samples of +-1.5 rad -> +-0.03 m
+  const double q_tol = 0.5 * (fd ? scales_of(kind0).fd_q : scales_of(kind0).classic_q) * (1 + 1e-9);
   // commands: node 0's frames carry the dof, the other nodes get none
-  const control::HandCommand cin = sample_command(1, 21);
+  control::HandCommand cin = sample_command(1, 21);
+  cin.q_des *= metres;
+  cin.qd_des *= metres;
   control::HandCommand cout;
   cout.resize(1);
   CodecCounters c;
@@ -519,7 +527,8 @@ void expect_gripper_layout(const control::HandModel& h, BusKind kind, bool secur
   EXPECT_EQ(f[0].can_id, id::command(0));
   std::uint8_t seq = 0;
   EXPECT_EQ(decode_command(b, f[0], cout, seq, c), command_parts(b, 0));
-  EXPECT_NEAR(cout.q_des[0], cin.q_des[0], fd ? 0.5e-6 : 0.5e-4);
+  EXPECT_NEAR(cout.q_des[0], cin.q_des[0], q_tol);
+  EXPECT_EQ(c.saturated, 0u);
   for (int n = 1; n < b.node_count(); ++n) EXPECT_EQ(encode_command(b, n, cin, 7, f + 1, c), 0);
   // a command frame addressed to a node without joints (node 0's frame on node 1's id) is refused
   canfd_frame forged = f[0];
@@ -529,7 +538,9 @@ void expect_gripper_layout(const control::HandModel& h, BusKind kind, bool secur
   EXPECT_EQ(c.rejects, 1u);
   EXPECT_EQ(untouched.q_des[0], cout.q_des[0]);
   // state: every node carries its own finger's sensors; only node 0 carries q
-  const control::SensorFrame in = sample_frame(sl, 5);
+  control::SensorFrame in = sample_frame(sl, 5);
+  in.q *= metres;
+  in.qd *= metres;
   control::SensorFrame out;
   out.resize(sl);
   out.q.setConstant(99.0);
@@ -552,7 +563,7 @@ void expect_gripper_layout(const control::HandModel& h, BusKind kind, bool secur
       EXPECT_EQ(out.q[0], 99.0) << "node " << n << " carries no joint";
     }
   }
-  EXPECT_NEAR(out.q[0], in.q[0], fd ? 0.5e-6 : 0.5e-4);
+  EXPECT_NEAR(out.q[0], in.q[0], q_tol);
   EXPECT_EQ(c.rejects, 1u);
   // the budget counts node 0's command only
   const BusLoad load = bus_load(b, BitTiming{}, 100.0);

@@ -3,7 +3,8 @@
 //
 // Classic frames are built in a canfd_frame (the first 16 bytes of the two structs have
 // the same layout); to_classic/from_classic convert when a can_frame is wanted.
-// Out-of-range values saturate to the field's range and are counted in `saturated`.
+// A joint's fields take its kind's scales (NodeLayout::kinds, JointScales: rotary or
+// prismatic). Out-of-range values saturate to the field's range and are counted in `saturated`.
 // Decoders never trust the frame: a wrong length, an unknown node or joint index, a
 // flag that does not belong, is a reject (the frame changes nothing).
 #pragma once

@@ -4,7 +4,9 @@
 // dbc_text(layout) writes every frame of the protocol for that layout: SESSION and HELLO
 // both ways (HELLO multiplexed), per node its COMMAND, STATE (classic: one message per
 // joint, TIP and TACTILE) and HEARTBEAT; CAN FD messages carry the VFrameFormat attribute
-// StandardCAN_FD. bridge/can/dexphase_fd.dbc and dexphase_classic.dbc are this output for
+// StandardCAN_FD. Each joint's signals carry its kind's scales and units (JointScales:
+// rad and N m for a revolute joint, m and N for a prismatic one).
+// bridge/can/dexphase_fd.dbc and dexphase_classic.dbc are this output for
 // the two-finger hand (a test keeps them equal).
 //
 // The reader understands what dbc_text writes: BO_ and SG_ lines, little-endian (@1)

@@ -82,7 +82,60 @@ inline constexpr double kClassicQdes = 1e-4;  // rad, int16
 inline constexpr double kClassicQddes = 0.05; // rad/s, int8
 inline constexpr double kClassicKp = 0.05;    // N m/rad, uint8
 inline constexpr double kClassicKd = 0.001;   // N m s/rad, uint8
+
+// A prismatic joint's fields (a gripper's fingers: m, N, N/m), at the same offsets and
+// widths: sized for a gripper's servo (kp 1e2..1e4 N/m, kd 1..100 N s/m, forces to about
+// 100 N, strokes of a few cm at micrometre resolution).
+namespace prismatic {
+// CAN FD
+inline constexpr double kFdQ = 1e-7;          // m, int32 (+-214 m)
+inline constexpr double kFdQdes = 1e-7;       // m, int32
+inline constexpr double kKp = 0.2;            // N/m, uint16 (0..13107)
+inline constexpr double kKd = 2e-3;           // N s/m, uint16 (0..131.07)
+// both buses
+inline constexpr double kQd = 5e-5;           // m/s, int16 (+-1.638)
+inline constexpr double kTau = 5e-3;          // N, int16 (+-163.8)
+// classic
+inline constexpr double kClassicQ = 2e-6;     // m, int16 (+-0.0655)
+inline constexpr double kClassicQdes = 2e-6;  // m, int16
+inline constexpr double kClassicQddes = 2e-3; // m/s, int8 (+-0.254)
+inline constexpr double kClassicKp = 50.0;    // N/m, uint8 (0..12750)
+inline constexpr double kClassicKd = 0.5;     // N s/m, uint8 (0..127.5)
+}  // namespace prismatic
 }  // namespace scale
+
+// How a joint's command and state fields are scaled: by the type of the hand model's joint
+// that drives the entry of q (both ends derive it from the same model, whose hash covers
+// the joint types, so they agree by construction).
+enum class JointKind : std::uint8_t { kRotary, kPrismatic };
+const char* to_string(JointKind k);
+
+// The scales and units of one joint's fields (physical value = raw * scale).
+struct JointScales {
+  double tau, qd;                                                         // both buses
+  double fd_q, fd_qdes, fd_kp, fd_kd;                                     // CAN FD
+  double classic_q, classic_qdes, classic_qddes, classic_kp, classic_kd;  // classic
+  const char *q_unit, *qd_unit, *tau_unit, *kp_unit, *kd_unit;           // for the DBC
+};
+inline constexpr JointScales kRotaryScales{
+    scale::kTau, scale::kQd,
+    scale::kFdQ, scale::kFdQdes, scale::kKp, scale::kKd,
+    scale::kClassicQ, scale::kClassicQdes, scale::kClassicQddes, scale::kClassicKp, scale::kClassicKd,
+    "rad", "rad/s", "N m", "N m/rad", "N m s/rad"};
+inline constexpr JointScales kPrismaticScales{
+    scale::prismatic::kTau, scale::prismatic::kQd,
+    scale::prismatic::kFdQ, scale::prismatic::kFdQdes, scale::prismatic::kKp, scale::prismatic::kKd,
+    scale::prismatic::kClassicQ, scale::prismatic::kClassicQdes, scale::prismatic::kClassicQddes,
+    scale::prismatic::kClassicKp, scale::prismatic::kClassicKd,
+    "m", "m/s", "N", "N/m", "N s/m"};
+constexpr const JointScales& scales_of(JointKind k) { return k == JointKind::kPrismatic ? kPrismaticScales : kRotaryScales; }
+
+// HELLO m 0 byte 4: the protocol version, with this bit set when the layout has a
+// prismatic joint (its fields at the prismatic scales). A receiver flips the bit when its
+// own layout has one, so a peer built before the prismatic scales (or one that disagrees
+// on them) reads as another protocol version and the handshake refuses it; a hand without
+// prismatic joints sends the version as it always did.
+inline constexpr std::uint8_t kHelloPrismaticBit = 0x80;
 
 // One finger's node: which entries of q it carries. A joint on several fingers (mimic
 // joints: a gripper's fingers on one actuator) is carried by the first finger's node that
@@ -93,6 +146,7 @@ struct NodeLayout {
   std::string name;
   std::vector<int> dofs;    // q indices carried by this node, palm to tip
   std::vector<int> shared;  // the finger's other q indices, carried by an earlier node
+  std::vector<JointKind> kinds;  // per entry of dofs: how its fields are scaled
   int skin_on_bus = 0;      // skin samples carried per cycle (CAN FD when they fit; 0: rms + peak only)
 };
 
@@ -126,11 +180,14 @@ struct BusLayout {
 
   // One node per finger; a joint on several fingers goes with the first (NodeLayout).
   // Throws std::invalid_argument when the hand does not fit the protocol (more than 16
-  // fingers, a node with more joints than a frame carries, a joint on no finger).
+  // fingers, a node with more joints than a frame carries, a joint on no finger, a
+  // prismatic joint whose limits lie outside the bus's position field).
   static BusLayout of(const control::HandModel& hand, const control::SensorLayout& sensors, BusKind kind,
                       bool secured = false);
 
   int node_count() const { return static_cast<int>(nodes.size()); }
+  // some joint's fields are at the prismatic scales (HELLO carries kHelloPrismaticBit)
+  bool has_prismatic() const;
   // frames per control cycle, each way (a node with no joint: no command frame)
   int command_frames(int node) const;
   int state_frames(int node) const;
