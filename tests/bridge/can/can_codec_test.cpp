@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <random>
 
@@ -15,6 +16,9 @@
 #include "dexphase/bridge/can/codec.hpp"
 #include "dexphase/bridge/can/dbc.hpp"
 #include "dexphase/control/core/command_guard.hpp"
+#include "dexphase/hil/handshake.hpp"
+// the Hello conversion both CAN links use (internal to the library, header-only)
+#include "../../../bridge/can/src/link_common.hpp"
 #include "support/shared_hands.hpp"
 
 namespace {
@@ -619,6 +623,276 @@ TEST(CanLayout, ANodeCarriesItsOwnJointsBesideASharedOne) {
     EXPECT_NEAR(cout.q_des[tilt], cin.q_des[tilt], kind == BusKind::kFd ? 0.5e-6 : 0.5e-4);
     EXPECT_EQ(cout.q_des[0], 99.0) << "the shared joint travels with node 0 only";
   }
+}
+
+// --- a gripper's prismatic joint: its own scales (m, N, N/m, N s/m) ---
+
+control::HandModel mimic_gripper() {
+  return control::HandModel::from_urdf_file(std::string(DEXPHASE_SOURCE_DIR) + "/tests/data/mimic_gripper.urdf");
+}
+
+// A gripper's servo at realistic values: kp 2000 N/m, kd 40 N s/m, a 60 N squeeze, the
+// finger at 37.1 mm (the rotary scales carried kp 12.75 N/m, kd 0.255 N s/m and 3.28 N on
+// classic CAN, and the position at 0.1 mm). Byte for byte, and back within half a step.
+TEST(CanPrismatic, GripperValuesRoundTripOnBothBuses) {
+  const control::HandModel h = mimic_gripper();
+  ASSERT_EQ(h.dof_joint(0).type, control::JointType::kPrismatic);
+  for (BusKind kind : {BusKind::kFd, BusKind::kClassic}) {
+    SCOPED_TRACE(to_string(kind));
+    const bool fd = kind == BusKind::kFd;
+    const BusLayout b = BusLayout::of(h, sensors(h, 4), kind);
+    ASSERT_EQ(b.nodes[0].kinds, (std::vector<JointKind>{JointKind::kPrismatic}));
+    EXPECT_TRUE(b.has_prismatic());
+    control::HandCommand cmd;
+    cmd.resize(1);
+    cmd.kp[0] = 2000.0;
+    cmd.kd[0] = 40.0;
+    cmd.tau_ff[0] = 60.0;
+    cmd.q_des[0] = 0.0371;
+    cmd.qd_des[0] = 0.05;
+    canfd_frame f[2];
+    CodecCounters c;
+    ASSERT_EQ(encode_command(b, 0, cmd, 3, f, c), 1);
+    EXPECT_EQ(c.saturated, 0u);
+    if (fd) {
+      // tau_ff 12000 (5e-3 N), q_des 371000 (1e-7 m), qd_des 1000 (5e-5 m/s), kp 10000 (0.2 N/m), kd 20000 (2e-3 N s/m)
+      const std::uint8_t want[] = {3, 0, 1, 0, 0xe0, 0x2e, 0x38, 0xa9, 0x05, 0x00, 0xe8, 0x03, 0x10, 0x27, 0x20, 0x4e};
+      EXPECT_EQ(std::memcmp(f[0].data, want, sizeof want), 0);
+    } else {
+      // tau_ff 12000 (5e-3 N), q_des 18550 (2e-6 m), qd_des 25 (2e-3 m/s), kp 40 (50 N/m), kd 80 (0.5 N s/m)
+      const std::uint8_t want[] = {3, 0xe0, 0x2e, 0x76, 0x48, 25, 40, 80};
+      EXPECT_EQ(std::memcmp(f[0].data, want, sizeof want), 0);
+    }
+    control::HandCommand got;
+    got.resize(1);
+    std::uint8_t seq = 0;
+    ASSERT_EQ(decode_command(b, f[0], got, seq, c), 1u);
+    const JointScales& s = kPrismaticScales;
+    EXPECT_NEAR(got.kp[0], 2000.0, 1e-9);
+    EXPECT_NEAR(got.kd[0], 40.0, 1e-9);
+    EXPECT_NEAR(got.tau_ff[0], 60.0, 1e-9);
+    EXPECT_NEAR(got.q_des[0], 0.0371, 0.5 * (fd ? s.fd_qdes : s.classic_qdes));
+    EXPECT_NEAR(got.qd_des[0], 0.05, 0.5 * (fd ? s.qd : s.classic_qddes));
+    // resolution: a micrometre of position is seen on both buses
+    cmd.q_des[0] = 0.037101;
+    ASSERT_EQ(encode_command(b, 0, cmd, 4, f, c), 1);
+    ASSERT_EQ(decode_command(b, f[0], got, seq, c), 1u);
+    EXPECT_NEAR(got.q_des[0] - 0.0371, 1e-6, fd ? 1e-7 : 1e-6);
+
+    // state: the finger at 37.1 mm, closing at 20 mm/s, pushing with 60 N
+    const control::SensorLayout sl = sensors(h, 4);
+    control::SensorFrame in = sample_frame(sl, 9);
+    in.q[0] = 0.0371;
+    in.qd[0] = -0.02;
+    in.tau[0] = 60.0;
+    control::SensorFrame out;
+    out.resize(sl);
+    canfd_frame sf[4];
+    const int count = encode_state(b, 0, in, 5, 4, NodeState::kActive, sf, c);
+    EXPECT_EQ(c.saturated, 0u);
+    for (int i = 0; i < count; ++i) {
+      StateMeta m;
+      ASSERT_NE(decode_state(b, sf[i], out, m, c), 0u);
+    }
+    if (fd) {
+      const std::uint8_t joint[] = {0x38, 0xa9, 0x05, 0x00, 0x70, 0xfe, 0xe0, 0x2e};  // 371000, -400, 12000
+      EXPECT_EQ(std::memcmp(sf[0].data + FdOffsets::kStateJoint0, joint, sizeof joint), 0);
+    } else {
+      const std::uint8_t joint[] = {5, 0x76, 0x48, 0x70, 0xfe, 0xe0, 0x2e, 1};  // 18550, -400, 12000
+      EXPECT_EQ(std::memcmp(sf[0].data, joint, sizeof joint), 0);
+    }
+    EXPECT_NEAR(out.q[0], 0.0371, 0.5 * (fd ? s.fd_q : s.classic_q));
+    EXPECT_NEAR(out.qd[0], -0.02, 0.5 * s.qd);
+    EXPECT_NEAR(out.tau[0], 60.0, 1e-9);
+    EXPECT_EQ(c.rejects, 0u);
+
+    // the DBC says the same, in the prismatic units
+    const Dbc dbc = Dbc::parse(dbc_text(b), "generated");
+    const std::optional<DecodedFrame> dc = dbc.decode(f[0]);
+    ASSERT_TRUE(dc);
+    const std::string j = fd ? "0" : "";
+    EXPECT_NEAR(dc->signal("kp" + j), 2000.0, 1e-9);
+    EXPECT_NEAR(dc->signal("kd" + j), 40.0, 1e-9);
+    EXPECT_NEAR(dc->signal("tau_ff" + j), 60.0, 1e-9);
+    EXPECT_DOUBLE_EQ(dc->signal("q_des" + j), got.q_des[0]);
+    const std::optional<DecodedFrame> ds = dbc.decode(sf[0]);
+    ASSERT_TRUE(ds);
+    EXPECT_DOUBLE_EQ(ds->signal("q" + j), out.q[0]);
+    EXPECT_DOUBLE_EQ(ds->signal("tau" + j), out.tau[0]);
+    const DbcMessage* cm = dbc.find(id::command(0));
+    ASSERT_NE(cm, nullptr);
+    std::map<std::string, std::string> unit;
+    for (const DbcSignal& sig : cm->signals) unit[sig.name] = sig.unit;
+    EXPECT_EQ(unit["kp" + j], "N/m");
+    EXPECT_EQ(unit["kd" + j], "N s/m");
+    EXPECT_EQ(unit["tau_ff" + j], "N");
+    EXPECT_EQ(unit["q_des" + j], "m");
+    EXPECT_EQ(unit["qd_des" + j], "m/s");
+  }
+}
+
+// The prismatic fields saturate at their own bounds (counted, never wrapped): classic kp
+// 12750 N/m, kd 127.5 N s/m; CAN FD kp 13107 N/m, kd 131.07 N s/m; forces +-163.835 N;
+// classic positions +-65.534 mm.
+TEST(CanPrismatic, SaturatesAtTheNewBounds) {
+  const control::HandModel h = mimic_gripper();
+  struct Case {
+    BusKind kind;
+    double kp_max, kd_max, q_max;
+  };
+  for (const Case& k : {Case{BusKind::kClassic, 12750.0, 127.5, 32767 * 2e-6}, Case{BusKind::kFd, 13107.0, 131.07, 0.0}}) {
+    SCOPED_TRACE(to_string(k.kind));
+    const BusLayout b = BusLayout::of(h, sensors(h, 1), k.kind);
+    control::HandCommand cmd, got;
+    cmd.resize(1);
+    got.resize(1);
+    canfd_frame f[2];
+    CodecCounters c;
+    std::uint8_t seq = 0;
+    // at the bounds: carried, nothing counted
+    cmd.kp[0] = k.kp_max;
+    cmd.kd[0] = k.kd_max;
+    cmd.tau_ff[0] = -163.84;
+    cmd.q_des[0] = k.q_max > 0 ? k.q_max : 0.03;
+    ASSERT_EQ(encode_command(b, 0, cmd, 0, f, c), 1);
+    EXPECT_EQ(c.saturated, 0u);
+    ASSERT_NE(decode_command(b, f[0], got, seq, c), 0u);
+    EXPECT_NEAR(got.kp[0], k.kp_max, 1e-9);
+    EXPECT_NEAR(got.kd[0], k.kd_max, 1e-9);
+    EXPECT_NEAR(got.tau_ff[0], -163.84, 1e-9);
+    // beyond them: clamped to the bounds and counted, one per field
+    cmd.kp[0] = 2.0 * k.kp_max;
+    cmd.kd[0] = 2.0 * k.kd_max;
+    cmd.tau_ff[0] = 200.0;
+    cmd.q_des[0] = k.q_max > 0 ? 0.07 : 0.03;
+    ASSERT_EQ(encode_command(b, 0, cmd, 1, f, c), 1);
+    EXPECT_EQ(c.saturated, k.q_max > 0 ? 4u : 3u);
+    ASSERT_NE(decode_command(b, f[0], got, seq, c), 0u);
+    EXPECT_NEAR(got.kp[0], k.kp_max, 1e-9);
+    EXPECT_NEAR(got.kd[0], k.kd_max, 1e-9);
+    EXPECT_NEAR(got.tau_ff[0], 163.835, 1e-9);
+    if (k.q_max > 0) {
+      EXPECT_NEAR(got.q_des[0], k.q_max, 1e-12);
+    }
+    // a state beyond the force field
+    control::SensorFrame st = sample_frame(sensors(h, 1), 2);
+    st.q[0] = 0.01;
+    st.qd[0] = 0.0;
+    st.tau[0] = -500.0;
+    CodecCounters sc;
+    canfd_frame sf[4];
+    encode_state(b, 0, st, 0, 0, NodeState::kActive, sf, sc);
+    EXPECT_EQ(sc.saturated, 1u);
+  }
+}
+
+// A revolute joint keeps the rotary scales byte for byte, on a hand that also has a
+// prismatic joint: the gripper with the right tip's tilt actuated on its own, its command
+// with FdCommandBytes' values gives FdCommandBytes' bytes for that joint.
+TEST(CanPrismatic, RevoluteJointsKeepTheRotaryBytesBesideAPrismaticOne) {
+  std::ifstream in(std::string(DEXPHASE_SOURCE_DIR) + "/tests/data/mimic_gripper.urdf");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string urdf = ss.str();
+  const std::string mimic = R"(<mimic joint="grip" multiplier="-5" offset="-0.05"/>)";
+  ASSERT_NE(urdf.find(mimic), std::string::npos);
+  urdf.erase(urdf.find(mimic), mimic.size());
+  const control::HandModel h = control::HandModel::from_urdf_string(urdf, "mimic_gripper (right_tilt actuated)");
+  const int tilt = h.dof_index("right_tilt");
+  ASSERT_GE(tilt, 0);
+  const BusLayout b = BusLayout::of(h, sensors(h, 4), BusKind::kFd);
+  ASSERT_EQ(b.nodes[1].dofs, (std::vector<int>{tilt}));
+  EXPECT_EQ(b.nodes[0].kinds, (std::vector<JointKind>{JointKind::kPrismatic}));
+  EXPECT_EQ(b.nodes[1].kinds, (std::vector<JointKind>{JointKind::kRotary}));
+  control::HandCommand cmd;
+  cmd.resize(h.dof());
+  cmd.tau_ff[tilt] = 0.1234;
+  cmd.q_des[tilt] = -0.5;
+  cmd.qd_des[tilt] = 1.0;
+  cmd.kp[tilt] = 2.0;
+  cmd.kd[tilt] = 0.05;
+  canfd_frame f[1];
+  CodecCounters c;
+  ASSERT_EQ(encode_command(b, 1, cmd, 0x2a, f, c), 1);
+  const std::uint8_t want[] = {0x2a, 0, 1, 0, 0xd2, 0x04, 0xe0, 0x5e, 0xf8, 0xff, 0xe8, 0x03, 0xd0, 0x07, 0x88, 0x13};
+  EXPECT_EQ(std::memcmp(f[0].data, want, sizeof want), 0);
+  // and its DBC signals are the rotary ones
+  const Dbc dbc = Dbc::parse(dbc_text(b), "generated");
+  const DbcMessage* m = dbc.find(id::command(1));
+  ASSERT_NE(m, nullptr);
+  for (const DbcSignal& sig : m->signals) {
+    if (sig.name == "kp0") {
+      EXPECT_EQ(sig.unit, "N m/rad");
+      EXPECT_DOUBLE_EQ(sig.factor, 1e-3);
+    }
+    if (sig.name == "q_des0") {
+      EXPECT_EQ(sig.unit, "rad");
+    }
+  }
+  // hands without a prismatic joint: every joint rotary
+  for (const char* name : {"two_finger", "three_finger", "four_finger"}) {
+    const control::HandModel r = hand(name);
+    const BusLayout rb = BusLayout::of(r, sensors(r, 4), BusKind::kClassic);
+    EXPECT_FALSE(rb.has_prismatic()) << name;
+    for (const NodeLayout& n : rb.nodes) EXPECT_EQ(n.kinds, std::vector<JointKind>(n.dofs.size(), JointKind::kRotary));
+  }
+}
+
+// A stroke the classic position field cannot carry (+-65.5 mm) is refused with the
+// numbers; CAN FD carries it.
+TEST(CanPrismatic, AStrokeBeyondThePositionFieldIsRefused) {
+  std::ifstream in(std::string(DEXPHASE_SOURCE_DIR) + "/tests/data/mimic_gripper.urdf");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  std::string urdf = ss.str();
+  const std::string limit = R"(<limit lower="-0.005" upper="0.035")";
+  ASSERT_NE(urdf.find(limit), std::string::npos);
+  urdf.replace(urdf.find(limit), limit.size(), R"(<limit lower="-0.005" upper="0.1")");
+  const control::HandModel h = control::HandModel::from_urdf_string(urdf, "long stroke");
+  try {
+    BusLayout::of(h, sensors(h, 4), BusKind::kClassic);
+    FAIL() << "a 0.1 m stroke was accepted on classic CAN";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_STREQ(e.what(), "CAN layout: prismatic joint grip has limits [-0.005, 0.1] m, the classic CAN position "
+                           "field carries +-0.065534 m");
+  }
+  EXPECT_NO_THROW(BusLayout::of(h, sensors(h, 4), BusKind::kFd));
+}
+
+// The Hello of a layout with a prismatic joint sets bit 7 of the protocol version; two
+// sides that both have it agree, a side that does not (a build before the prismatic
+// scales) is refused as another protocol version, both ways; a rotary hand's Hello is
+// unchanged.
+TEST(CanPrismatic, HelloRefusesAPeerWithoutThePrismaticScales) {
+  const control::HandModel g = mimic_gripper();
+  const control::SensorLayout gl = sensors(g, 4);
+  const BusLayout gb = BusLayout::of(g, gl, BusKind::kFd);
+  const hil::Hello ctl = hil::make_hello(hil::Role::kController, "controller", g, gl, 1000.0);
+  const hil::Hello plant = hil::make_hello(hil::Role::kPlant, "plant", g, gl, 1000.0);
+  const HelloMsg m = detail::hello_msg(plant, gb);
+  EXPECT_EQ(m.protocol_version, hil::kProtocolVersion | 0x80u);
+  canfd_frame hf[kHelloFrames];
+  encode_hello(id::kPlantHello, m, hf);
+  EXPECT_EQ(hf[0].data[4], hil::kProtocolVersion | 0x80u);
+  const hil::Hello seen = detail::hello_from(m, hil::Role::kPlant, "vcan0", ctl, gb);
+  EXPECT_EQ(seen.protocol_version, hil::kProtocolVersion);
+  EXPECT_EQ(hil::handshake_mismatch(ctl, seen), "");
+  // a peer that sends the plain version (its fields at the rotary scales)
+  HelloMsg old = m;
+  old.protocol_version = static_cast<std::uint8_t>(hil::kProtocolVersion);
+  const std::string why = hil::handshake_mismatch(ctl, detail::hello_from(old, hil::Role::kPlant, "vcan0", ctl, gb));
+  EXPECT_NE(why.find("protocol version differs"), std::string::npos) << why;
+  EXPECT_NE(why.find("has " + std::to_string(hil::kProtocolVersion | 0x80u)), std::string::npos) << why;
+  // that peer, reading our Hello, sees another version too (it compares the byte as it is)
+  EXPECT_NE(m.protocol_version, hil::kProtocolVersion);
+  // a rotary hand: the version as it always was
+  const control::HandModel r = hand("two_finger");
+  const control::SensorLayout rl = sensors(r, 4);
+  const BusLayout rb = BusLayout::of(r, rl, BusKind::kFd);
+  const hil::Hello rh = hil::make_hello(hil::Role::kPlant, "plant", r, rl, 1000.0);
+  const HelloMsg rm = detail::hello_msg(rh, rb);
+  EXPECT_EQ(rm.protocol_version, hil::kProtocolVersion);
+  EXPECT_EQ(detail::hello_from(rm, hil::Role::kPlant, "vcan0", rh, rb).protocol_version, hil::kProtocolVersion);
 }
 
 // The public grippers, loaded as scenes/real_hands loads them (package paths): the Franka

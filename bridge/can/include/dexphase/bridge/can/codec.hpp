@@ -58,7 +58,8 @@ enum class FaultCode : std::uint8_t { kNone = 0, kCommandTimeout = 1, kBackend =
 
 // HELLO (0x081 controller, 0x082 hand side): 11 classic frames; every frame: byte 0 the
 // multiplexer m, 1..3 the tag (the low 24 bits of the sender's nonce), 4..7 the value:
-// m 0: 4 protocol version, 5 dof, 6 skin samples per tick, 7 fingers (bits 0-6) | bus FD (bit 7)
+// m 0: 4 protocol version (bit 7: kHelloPrismaticBit), 5 dof, 6 skin samples per tick,
+//      7 fingers (bits 0-6) | bus FD (bit 7)
 // m 1, 2: hand model hash, low / high 32 bits;  m 3: control rate (mHz)
 // m 4, 5: session id, low / high 32 bits;      m 6: joint-names digest (FNV-1a 32)
 // m 7, 8: the sender's nonce, low / high;      m 9, 10: peer nonce (the nonce it answers), low / high
