@@ -2,9 +2,10 @@
 # fingers) closes on a fixed 30 mm block between its fingertips and holds it: both
 # fingers hang on the one dof, so on CAN the left finger's node carries the joint and the
 # right finger's node only its sensor frames (docs/can-protocol.md). Contact is an AND of
-# both fingertips' forces. The gains fit the CAN command fields (classic CAN: kp up to
-# 12.75, kd up to 0.255; the fields are scaled for rotary joints), so the squeeze is
-# light: 12 N/m over the 14 mm the setpoint lies past the faces, about 0.1 N.
+# both fingertips' forces. The gains are a gripper servo's, 800 N/m and 8 N s/m (the
+# prismatic joint's CAN fields carry kp up to 12750 N/m and kd up to 127.5 N s/m on
+# classic CAN, docs/can-protocol.md): the setpoint 14 mm past the faces, in series with
+# the soft contact, squeezes the block with about 5 N on each fingertip (10.7 N on grip).
 name: mimic_gripper_hold
 duration_s: 3
 hand:
@@ -46,7 +47,7 @@ task:
     - name: Close
       description: the gripper closes towards 14 mm past the block's faces
       fingers: [left, right]
-      law: {type: joint_impedance, kp: 12, kd: 0.25}
+      law: {type: joint_impedance, kp: 800, kd: 8}
       trajectory:
         type: min_jerk
         duration_s: 1.5
@@ -58,7 +59,7 @@ task:
     - name: Hold
       description: keep squeezing (the setpoint past the faces) for half a second
       fingers: [left, right]
-      law: {type: joint_impedance, kp: 12, kd: 0.25}
+      law: {type: joint_impedance, kp: 800, kd: 8}
       trajectory:
         type: min_jerk
         duration_s: 0.2

@@ -627,10 +627,13 @@ TEST(CanSession, GripperFingersOnOneDofGiveIdenticalChains) {
                                   : std::vector<std::uint32_t>{id::state(1, id::kTipFrame), id::state(1, id::kTactileFrame)})
       EXPECT_GT(count(state), cycles / 2) << std::hex << state;
     EXPECT_GT(count(id::heartbeat(1)), 5u);
-    // the right fingertip squeezes the block as in simulation (about 0.1 N at the end of
-    // the hold), read from node 1's frames
+    // the right fingertip squeezes the block as in simulation (about 5 N at the end of
+    // the hold, at kp 800 N/m: the prismatic joint's fields), read from node 1's frames;
+    // the joint's force (about 10.7 N) beyond what the rotary scale carried (3.28)
     ASSERT_FALSE(r.frames.empty());
-    EXPECT_GT(r.frames.back().tip_force.col(1).norm(), 0.05) << "the right fingertip's force, carried by node 1";
+    EXPECT_GT(r.frames.back().tip_force.col(1).norm(), 3.0) << "the right fingertip's force, carried by node 1";
+    EXPECT_GT(r.frames.back().tau[0], 8.0) << "the squeeze on the gripper's joint, carried by node 0";
+    EXPECT_LT(r.frames.back().tau[0], 13.0);
   }
 }
 
