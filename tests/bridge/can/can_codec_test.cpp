@@ -18,7 +18,7 @@
 #include "dexphase/control/core/command_guard.hpp"
 #include "dexphase/hil/handshake.hpp"
 // the Hello conversion both CAN links use (internal to the library, header-only)
-#include "../../../bridge/can/src/link_common.hpp"
+#include "link_common.hpp"  // the library's HELLO conversion (bridge/can/src)
 #include "support/shared_hands.hpp"
 
 namespace {
