@@ -20,7 +20,7 @@ set(DEXPHASE_CLI_CASES
   graph_needs_output graph_bad_extension malformed_set
   help_main help_check help_graph version
   check_valid check_invalid check_set_valid check_set_makes_invalid check_set_unknown_path
-  graph_dot graph_svg graph_invalid graph_without_the_hand graph_svg_without_dot)
+  graph_dot graph_svg graph_invalid graph_without_the_hand graph_svg_without_dot check_hand)
 foreach(case IN LISTS DEXPHASE_CLI_CASES)
   add_test(NAME cli_test.${case}
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.py $<TARGET_FILE:dexphase>

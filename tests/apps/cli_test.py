@@ -209,6 +209,33 @@ def graph_svg_without_dot():
     expect("Graphviz `dot` was not found on PATH" in p.stderr, "a clear message", p)
 
 
+def check_hand():
+    # the two-finger hand at grasp_cube's pre-grasp (scenes/hands/README.md: tips at
+    # (-+0.046, 0, -0.125) in B), the palm 0.14 m above the table
+    p = run("check", os.path.join(SOURCE, "scenes", "grasp_cube.yaml"), "--hand")
+    expect_exit(p, 0)
+    lines = p.stdout.splitlines()
+    expect("hand two_finger (" in p.stdout and "4 actuated joints, 0 mimic followers, 2 fingers" in p.stdout,
+           "the hand's counts", p)
+    expect("  q[0] left_j1: revolute [-1.6, 1.6] rad, effort 3 N m, q0 -0.1" in lines, "joints in q order", p)
+    expect("    in B: tip [-0.0460, 0.0000, -0.1247], normal [1.0000, 0.0000, 0.0000]" in lines,
+           "the left tip and its pad normal in B", p)
+    expect("    in W: tip [0.0460, 0.0000, 0.0153], normal [-1.0000, 0.0000, 0.0000]" in lines,
+           "the right tip in W (B 0.14 m up)", p)
+    expect("  up in B (against gravity): [0.0000, 0.0000, 1.0000]" in lines, "up in B", p)
+    expect("collision: 1 box, 4 cylinders, 2 spheres" in lines, "the collision shapes", p)
+    # a gripper: one actuated joint, its followers with their coupling
+    p = run("check", data("mimic_gripper_hold.yaml"), "--hand")
+    expect_exit(p, 0)
+    expect("1 actuated joint, 3 mimic followers, 2 fingers" in p.stdout, "followers are not joints of q", p)
+    expect("  follower right_grip = -1 * grip + 0" in p.stdout.splitlines(), "the coupling", p)
+    expect("  follower right_tilt = -5 * grip - 0.05" in p.stdout.splitlines(), "a negative offset", p)
+    # without the flag, only the summary line
+    p = run("check", data("mimic_gripper_hold.yaml"))
+    expect_exit(p, 0)
+    expect("follower" not in p.stdout, "--hand only when asked", p)
+
+
 def example(scene):
     p = run("check", scene)
     expect_exit(p, 0)
@@ -220,7 +247,7 @@ CASES = {f.__name__: f for f in (
     graph_needs_output, graph_bad_extension, malformed_set,
     help_main, help_check, help_graph, version,
     check_valid, check_invalid, check_set_valid, check_set_makes_invalid, check_set_unknown_path,
-    graph_dot, graph_svg, graph_invalid, graph_without_the_hand, graph_svg_without_dot)}
+    graph_dot, graph_svg, graph_invalid, graph_without_the_hand, graph_svg_without_dot, check_hand)}
 
 
 def lookup(case):
