@@ -21,6 +21,7 @@ dexphase_add_test(mesh_test SOURCES model/mesh_test.cpp LIBS dexphase::control)
 target_include_directories(mesh_test PRIVATE ${PROJECT_SOURCE_DIR}/control/src)
 # spec/
 dexphase_add_test(scene_loader_test SOURCES spec/scene_loader_test.cpp LIBS dexphase::control)
+dexphase_add_test(own_hand_doc_test SOURCES spec/own_hand_doc_test.cpp LIBS dexphase::control)
 # hand.package_path, hand.collision and hand.mesh: reading, --set, errors
 dexphase_add_test(scene_mesh_test SOURCES spec/scene_mesh_test.cpp LIBS dexphase::control)
 # the scene format's keys declared once (spec/fields.hpp): reading, --set paths, round trips
