@@ -26,7 +26,6 @@
 // Without the shared folder it prints why and runs nothing.
 #include <benchmark/benchmark.h>
 
-#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -37,11 +36,15 @@
 #include <vector>
 
 #include "dexphase/control/spec/scene_loader.hpp"
+#include "closed_vs_bare.hpp"
 #include "dexphase/sim/simulation.hpp"
 #include "hull_primitives.hpp"
 
 namespace dexphase::sim {
 namespace {
+
+using bench::ClosedVsBare;
+using bench::time_closed_vs_bare;
 
 using JointValues = std::vector<std::pair<std::string, double>>;
 
@@ -202,28 +205,11 @@ void BM_ClosedLoopVsBareBullet(benchmark::State& state, Case* c) {
     return;
   }
   Simulation& sim = *c->sim;
-  World& world = sim.world();
-  const int n = world.substeps_per_tick();
-  using clock = std::chrono::steady_clock;
-  double closed_s = 0.0, bare_s = 0.0;
-  for (auto _ : state) {
-    const auto t0 = clock::now();
-    sim.step();
-    const auto t1 = clock::now();
-    for (int s = 0; s < n; ++s) world.bare_substep();
-    const auto t2 = clock::now();
-    const double closed = std::chrono::duration<double>(t1 - t0).count();
-    closed_s += closed;
-    bare_s += std::chrono::duration<double>(t2 - t1).count();
-    state.SetIterationTime(closed);
-  }
-  if (sim.finished()) state.SkipWithError("the task ended during the benchmark");
+  const World& world = sim.world();
+  const ClosedVsBare t = time_closed_vs_bare(state, sim);
   const double iters = static_cast<double>(state.iterations());
-  state.counters["closed_us"] = 1e6 * closed_s / iters;
-  state.counters["bare_us"] = 1e6 * bare_s / iters;
-  state.counters["ratio"] = closed_s / bare_s;
-  state.counters["rtf_closed"] = world.control_period_s() * iters / closed_s;
-  state.counters["rtf_bare"] = world.control_period_s() * iters / bare_s;
+  state.counters["rtf_closed"] = world.control_period_s() * iters / t.closed_s;
+  state.counters["rtf_bare"] = world.control_period_s() * iters / t.bare_s;
   state.counters["contacts"] = static_cast<double>(sim.ground_truth().contacts.size());
   int tips_on_object = 0;
   for (const TipContact& tip : sim.ground_truth().tips)

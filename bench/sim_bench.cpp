@@ -15,17 +15,20 @@
 //   build/bin/sim_bench --benchmark_min_time=2
 #include <benchmark/benchmark.h>
 
-#include <chrono>
 #include <cmath>
 #include <numbers>
 #include <sstream>
 #include <string>
 
 #include "dexphase/control/spec/scene_loader.hpp"
+#include "closed_vs_bare.hpp"
 #include "dexphase/sim/simulation.hpp"
 
 namespace dexphase::sim {
 namespace {
+
+using bench::ClosedVsBare;
+using bench::time_closed_vs_bare;
 
 struct HandSetup {
   const char* urdf;
@@ -99,28 +102,9 @@ void BM_ClosedLoopVsBareBullet(benchmark::State& state) {
     return;
   }
   Simulation sim(scene);
-  World& world = sim.world();
-  const int n = world.substeps_per_tick();
   for (int i = 0; i < 1200; ++i) sim.step();  // close the grasp
-  using clock = std::chrono::steady_clock;
-  double closed_s = 0.0, bare_s = 0.0;
-  for (auto _ : state) {
-    const auto t0 = clock::now();
-    sim.step();
-    const auto t1 = clock::now();
-    for (int s = 0; s < n; ++s) world.bare_substep();
-    const auto t2 = clock::now();
-    const double closed = std::chrono::duration<double>(t1 - t0).count();
-    closed_s += closed;
-    bare_s += std::chrono::duration<double>(t2 - t1).count();
-    state.SetIterationTime(closed);
-  }
-  if (sim.finished()) state.SkipWithError("the task ended during the benchmark");
-  const double iters = static_cast<double>(state.iterations());
-  state.counters["closed_us"] = 1e6 * closed_s / iters;
-  state.counters["bare_us"] = 1e6 * bare_s / iters;
-  state.counters["ratio"] = closed_s / bare_s;
-  state.counters["rtf"] = world.control_period_s() * iters / closed_s;
+  const ClosedVsBare t = time_closed_vs_bare(state, sim);
+  state.counters["rtf"] = sim.world().control_period_s() * static_cast<double>(state.iterations()) / t.closed_s;
   state.counters["contacts"] = static_cast<double>(sim.ground_truth().contacts.size());
   state.SetLabel(std::to_string(fingers) + " fingers, " + std::to_string(obstacles) + " obstacles");
 }
