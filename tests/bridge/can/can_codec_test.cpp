@@ -10,6 +10,7 @@
 #include <fstream>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 #include <random>
 
 #include "dexphase/bridge/can/bus_load.hpp"
@@ -590,17 +591,24 @@ TEST(CanLayout, AGrippersFingersShareOneDofOnTheFirstNode) {
     for (bool secured : {false, true}) expect_gripper_layout(h, kind, secured);
 }
 
-// A finger with a joint of its own beside a shared one: its node carries its own joint
-// (the gripper with the right tip's tilt actuated on its own: q = [grip, right_tilt]).
-TEST(CanLayout, ANodeCarriesItsOwnJointsBesideASharedOne) {
+// tests/data/mimic_gripper.urdf with the right tip's tilt actuated on its own (its <mimic>
+// removed): q = [grip, right_tilt], the right finger on both
+control::HandModel gripper_with_tilt_actuated() {
   std::ifstream in(std::string(DEXPHASE_SOURCE_DIR) + "/tests/data/mimic_gripper.urdf");
   std::stringstream ss;
   ss << in.rdbuf();
   std::string urdf = ss.str();
   const std::string mimic = R"(<mimic joint="grip" multiplier="-5" offset="-0.05"/>)";
-  ASSERT_NE(urdf.find(mimic), std::string::npos);
-  urdf.erase(urdf.find(mimic), mimic.size());
-  const control::HandModel h = control::HandModel::from_urdf_string(urdf, "mimic_gripper (right_tilt actuated)");
+  const std::size_t at = urdf.find(mimic);
+  if (at == std::string::npos) throw std::runtime_error("mimic_gripper.urdf: no " + mimic);
+  urdf.erase(at, mimic.size());
+  return control::HandModel::from_urdf_string(urdf, "mimic_gripper (right_tilt actuated)");
+}
+
+// A finger with a joint of its own beside a shared one: its node carries its own joint
+// (the gripper with the right tip's tilt actuated on its own: q = [grip, right_tilt]).
+TEST(CanLayout, ANodeCarriesItsOwnJointsBesideASharedOne) {
+  const control::HandModel h = gripper_with_tilt_actuated();
   ASSERT_EQ(h.dof(), 2);
   const int tilt = h.dof_index("right_tilt");
   ASSERT_EQ(h.fingers()[1].dofs, (std::vector<int>{0, tilt}));
@@ -790,14 +798,7 @@ TEST(CanPrismatic, SaturatesAtTheNewBounds) {
 // prismatic joint: the gripper with the right tip's tilt actuated on its own, its command
 // with FdCommandBytes' values gives FdCommandBytes' bytes for that joint.
 TEST(CanPrismatic, RevoluteJointsKeepTheRotaryBytesBesideAPrismaticOne) {
-  std::ifstream in(std::string(DEXPHASE_SOURCE_DIR) + "/tests/data/mimic_gripper.urdf");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  std::string urdf = ss.str();
-  const std::string mimic = R"(<mimic joint="grip" multiplier="-5" offset="-0.05"/>)";
-  ASSERT_NE(urdf.find(mimic), std::string::npos);
-  urdf.erase(urdf.find(mimic), mimic.size());
-  const control::HandModel h = control::HandModel::from_urdf_string(urdf, "mimic_gripper (right_tilt actuated)");
+  const control::HandModel h = gripper_with_tilt_actuated();
   const int tilt = h.dof_index("right_tilt");
   ASSERT_GE(tilt, 0);
   const BusLayout b = BusLayout::of(h, sensors(h, 4), BusKind::kFd);
