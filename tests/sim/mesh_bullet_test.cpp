@@ -137,20 +137,7 @@ objects:
     mass: 0.05
     pose: {position: [0.004, -0.006, 0.135]}
 physics: {rate_hz: 4000}
-task:
-  root: Top
-  control_rate_hz: 1000
-  phases:
-    - name: Top
-      type: manager
-      chains:
-        - {name: main, entry: Idle, phases: [Idle]}
-    - name: Idle
-      fingers: [f]
-      law: {type: relax}
-      trajectory: {type: hold}
-      outcome: success
-)";
+)" + testing::idle_task("f");
   const control::LoadedScene s = load_test_scene(scene);
   fs::remove_all(dir);
   ASSERT_TRUE(s.hand);

@@ -9,9 +9,11 @@
 
 namespace dexphase::testing {
 
-// A task that does nothing for ever: for tests that drive the World without the
-// executive (the loader checks it; the World only reads its control rate).
-inline const char* kIdleTask = R"(
+// A task that does nothing for ever, on the fingers named (a YAML list's items): for tests
+// that drive the World without the executive (the loader checks it; the World only reads
+// its control rate).
+inline std::string idle_task(const std::string& fingers) {
+  return R"(
 task:
   root: Top
   control_rate_hz: 1000
@@ -21,11 +23,15 @@ task:
       chains:
         - {name: main, entry: Idle, phases: [Idle]}
     - name: Idle
-      fingers: [left, right]
+      fingers: [)" + fingers + R"(]
       law: {type: relax}
       trajectory: {type: hold}
       outcome: success
 )";
+}
+
+// the idle task of the two-finger hands (fingers left and right)
+inline const std::string kIdleTask = idle_task("left, right");
 
 // Load a scene from YAML; hand URDF paths resolve against scenes/. A scene with errors
 // fails the test and prints the diagnostics.

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "dexphase/control/model/hand_model.hpp"
+#include "support/kinematics_probes.hpp"
 #include "dexphase/control/spec/diagnostics.hpp"
 #include "dexphase/control/spec/text_file.hpp"
 #include "support/shared_hands.hpp"
@@ -36,21 +37,8 @@ std::string load_error(F&& f) {
   return "";
 }
 
-std::vector<Eigen::Isometry3d> fk(const HandModel& h, const Eigen::VectorXd& q) {
-  std::vector<Eigen::Isometry3d> X(h.links().size());
-  h.forward_kinematics(q, X);
-  return X;
-}
-
-double potential(const HandModel& h, const Eigen::VectorXd& q, const Eigen::Vector3d& g_B) {
-  const auto X = fk(h, q);
-  double v = 0.0;
-  for (std::size_t i = 0; i < h.links().size(); ++i) {
-    const Inertial& in = h.links()[i].inertial;
-    v -= in.mass_kg * g_B.dot(X[i] * in.X_LC.translation());
-  }
-  return v;
-}
+using testing::fk;
+using testing::potential;
 
 // point Jacobians of a point on every link and gravity torques against central finite
 // differences with respect to the actuated q, over configurations inside the leaders' limits

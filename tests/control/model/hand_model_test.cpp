@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "dexphase/control/spec/diagnostics.hpp"
+#include "support/kinematics_probes.hpp"
 
 namespace dexphase::control {
 namespace {
@@ -68,22 +69,8 @@ Eigen::VectorXd random_q(const HandModel& h, std::mt19937& rng) {
   return q;
 }
 
-std::vector<Eigen::Isometry3d> fk(const HandModel& h, const Eigen::VectorXd& q) {
-  std::vector<Eigen::Isometry3d> X(h.links().size());
-  h.forward_kinematics(q, X);
-  return X;
-}
-
-// potential energy V(q) = -sum m g . p_com
-double potential(const HandModel& h, const Eigen::VectorXd& q, const Eigen::Vector3d& g_B) {
-  const auto X = fk(h, q);
-  double v = 0.0;
-  for (std::size_t i = 0; i < h.links().size(); ++i) {
-    const Inertial& in = h.links()[i].inertial;
-    v -= in.mass_kg * g_B.dot(X[i] * in.X_LC.translation());
-  }
-  return v;
-}
+using testing::fk;
+using testing::potential;
 
 // a hand with every joint type, origins with rpy, a non-unit axis, a fixed tip link, and
 // joints declared in an order that is not alphabetical

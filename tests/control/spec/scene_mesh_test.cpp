@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include "dexphase/control/spec/scene_loader.hpp"
+#include "support/sim_scene.hpp"
 
 namespace dexphase::control {
 namespace {
@@ -34,21 +35,7 @@ const char* kUrdf = R"(<?xml version="1.0"?>
 </robot>
 )";
 
-const char* kTask = R"(
-task:
-  root: Top
-  control_rate_hz: 1000
-  phases:
-    - name: Top
-      type: manager
-      chains:
-        - {name: main, entry: Idle, phases: [Idle]}
-    - name: Idle
-      fingers: [finger]
-      law: {type: relax}
-      trajectory: {type: hold}
-      outcome: success
-)";
+const std::string kTask = dexphase::testing::idle_task("finger");
 
 // a scene folder: scene.yaml beside hand.urdf, the meshes in pkgs/parts/
 class SceneMeshTest : public ::testing::Test {
