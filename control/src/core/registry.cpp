@@ -1,5 +1,6 @@
 #include "dexphase/control/core/registry.hpp"
 
+#include <algorithm>
 #include <sstream>
 
 #include "builtin/builtins.hpp"
@@ -9,7 +10,8 @@ namespace dexphase::control {
 std::vector<int> dofs_of(const HandModel& hand, const std::vector<int>& fingers) {
   std::vector<int> out;
   for (int f : fingers)
-    for (int d : hand.fingers()[static_cast<std::size_t>(f)].dofs) out.push_back(d);
+    for (int d : hand.fingers()[static_cast<std::size_t>(f)].dofs)
+      if (std::find(out.begin(), out.end(), d) == out.end()) out.push_back(d);
   return out;
 }
 

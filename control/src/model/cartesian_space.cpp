@@ -102,15 +102,21 @@ std::uint64_t finger_mask(const std::vector<int>& fingers) {
   return m;
 }
 
-void command_tip_force(const DataManager& dm, int finger, const Eigen::Vector3d& f_B, bool gravity, HandCommand& cmd) {
-  const auto& J = dm.tip_jacobian_B(finger);
-  for (int d : dm.hand().fingers()[static_cast<std::size_t>(finger)].dofs) {
-    cmd.tau_ff[d] = J.col(d).dot(f_B) + (gravity ? dm.gravity_torques()[d] : 0.0);
-    cmd.q_des[d] = dm.sensors().q[d];
-    cmd.qd_des[d] = 0.0;
-    cmd.kp[d] = 0.0;
-    cmd.kd[d] = 0.0;
+void begin_tip_forces(const DataManager& dm, const std::vector<int>& fingers, bool gravity, HandCommand& cmd) {
+  for (int f : fingers) {
+    for (int d : dm.hand().fingers()[static_cast<std::size_t>(f)].dofs) {
+      cmd.tau_ff[d] = gravity ? dm.gravity_torques()[d] : 0.0;
+      cmd.q_des[d] = dm.sensors().q[d];
+      cmd.qd_des[d] = 0.0;
+      cmd.kp[d] = 0.0;
+      cmd.kd[d] = 0.0;
+    }
   }
+}
+
+void add_tip_force(const DataManager& dm, int finger, const Eigen::Vector3d& f_B, HandCommand& cmd) {
+  const auto& J = dm.tip_jacobian_B(finger);
+  for (int d : dm.hand().fingers()[static_cast<std::size_t>(finger)].dofs) cmd.tau_ff[d] += J.col(d).dot(f_B);
 }
 
 void hand_tip_damping_to_servo(const DataManager& dm, int finger, const Eigen::Vector3d& D, HandCommand& cmd) {
@@ -123,7 +129,7 @@ void hand_tip_damping_to_servo(const DataManager& dm, int finger, const Eigen::V
     for (int e : dofs)
       if (e != d) coupling += DJd.dot(J.col(e)) * qd[e];
     cmd.tau_ff[d] -= coupling;
-    cmd.kd[d] = DJd.dot(J.col(d));
+    cmd.kd[d] += DJd.dot(J.col(d));
     cmd.qd_des[d] = 0.0;
   }
 }

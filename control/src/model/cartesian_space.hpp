@@ -71,10 +71,15 @@ void measure_tips(const DataManager& dm, const std::vector<int>& fingers, Eigen:
                   Eigen::Ref<Eigen::VectorXd> xd);
 // Bit f set for every finger f.
 std::uint64_t finger_mask(const std::vector<int>& fingers);
-// Write tau = J^T f (+ g) into the command of `finger`'s joints, torque mode (realtime).
-void command_tip_force(const DataManager& dm, int finger, const Eigen::Vector3d& f_B, bool gravity, HandCommand& cmd);
-// After command_tip_force with a force that leaves out the damper's -D xd: hand the tip
-// damper -D J qd to the joint servo. The diagonal of B = J^T D J becomes the joints' kd
+// Put the joints of `fingers` in torque mode with tau = g(q) (or 0), before add_tip_force
+// (realtime).
+void begin_tip_forces(const DataManager& dm, const std::vector<int>& fingers, bool gravity, HandCommand& cmd);
+// Add tau = J^T f of `finger`'s tip force to its joints' torques (realtime). Fingers that
+// share a dof (a gripper's fingers on one motor, through mimic joints) sum on it: the
+// motor torque whose virtual work is that of both tip forces, sum_i J_i^T f_i.
+void add_tip_force(const DataManager& dm, int finger, const Eigen::Vector3d& f_B, HandCommand& cmd);
+// After add_tip_force with a force that leaves out the damper's -D xd: hand the tip
+// damper -D J qd to the joint servo. The diagonal of B = J^T D J is added to the joints' kd
 // (qd_des 0), closed by the hand at its own rate on its own velocity; the coupling between
 // the finger's joints, -sum_{e != d} B_de qd_e, stays in tau_ff. Exactly the same torque
 // at the measured velocity, but the part the hand applies does not wait for the bus

@@ -450,6 +450,31 @@ class TaskChecker {
                 "chains `" + m.chains[i].name + "` and `" + m.chains[j].name + "` of `" + m.name +
                     "` run in parallel and both command finger `" + f + "`");
         }
+        if (hand_) check_shared_dofs(m, m.chains[i], owned[i], m.chains[j], owned[j]);
+      }
+    }
+  }
+
+  // parallel chains command fingers that share no dof: a gripper's fingers on one motor
+  // (mimic joints) cannot follow two chains' commands
+  void check_shared_dofs(const PhaseSpec& m, const ChainSpec& a, const std::set<std::string>& fa,
+                         const ChainSpec& b, const std::set<std::string>& fb) {
+    for (const auto& g : fb) {
+      const int gi = hand_->finger_index(g);
+      if (gi < 0 || fa.count(g)) continue;  // unknown, or reported above
+      for (const auto& f : fa) {
+        const int fi = hand_->finger_index(f);
+        if (fi < 0) continue;
+        const auto& df = hand_->fingers()[static_cast<std::size_t>(fi)].dofs;
+        for (int d : hand_->fingers()[static_cast<std::size_t>(gi)].dofs) {
+          if (std::find(df.begin(), df.end(), d) == df.end()) continue;
+          error(b.loc, chain_path(m, b),
+                "chains `" + a.name + "` and `" + b.name + "` of `" + m.name + "` run in parallel and command fingers `" +
+                    f + "` and `" + g + "`, which share joint `" + hand_->dof_joint(d).name +
+                    "` (one motor): command both fingers from one chain, e.g. one phase with `fingers: [" + f + ", " +
+                    g + "]`");
+          break;
+        }
       }
     }
   }
@@ -608,11 +633,9 @@ class TaskChecker {
       ctx.control_period_s = period_s;
       for (const auto& name : p.fingers) {
         const int i = hand_->finger_index(name);
-        if (i < 0) continue;
-        ctx.fingers.push_back(i);
-        const auto& dofs = hand_->fingers()[static_cast<std::size_t>(i)].dofs;
-        ctx.dofs.insert(ctx.dofs.end(), dofs.begin(), dofs.end());
+        if (i >= 0) ctx.fingers.push_back(i);
       }
+      ctx.dofs = dofs_of(*hand_, ctx.fingers);
       bool law_ok = true;
       // the compiler gives the fingers of a phase to its law
       if (!p.law.present() && !p.fingers.empty())

@@ -50,6 +50,53 @@ TEST(CartesianImpedance, TorquesProduceTheCommandedTipForceByVirtualWork) {
   for (int d : rig.hand.fingers()[2].dofs) EXPECT_EQ(rig.cmd.tau_ff[d], 0.0);
 }
 
+// a parallel gripper (tests/data/mimic_gripper.urdf): one actuated joint `grip`, the right
+// finger and both tips its mimic followers, so fingers `left` and `right` share dof 0
+const HandModel& mimic_gripper() {
+  static const HandModel hand = HandModel::from_urdf_file(DEXPHASE_SOURCE_DIR "/tests/data/mimic_gripper.urdf");
+  return hand;
+}
+
+// Both fingers of one motor: the motor torque is the sum of the fingers' J_i^T F_i (the
+// virtual work of both tip forces over the one joint), and gravity is added once
+TEST(CartesianImpedance, FingersSharingADofSumTheirTorquesOnIt) {
+  const HandModel& hand = mimic_gripper();
+  ASSERT_EQ(hand.dof(), 1);
+  for (const bool gravity : {false, true}) {
+    LawRig rig(hand, {"left", "right"},
+               std::string("{type: cartesian_impedance, stiffness: [100, 200, 300], damping: 0, gravity_compensation: ") +
+                   (gravity ? "true}" : "false}"));
+    rig.frame.q[0] = 0.012;
+    rig.tick();
+    rig.hold_here();
+    const Eigen::Vector3d offset[2] = {{0.002, -0.01, 0.004}, {-0.003, 0.006, 0.001}};
+    for (int i = 0; i < 2; ++i) rig.sp.x.segment<3>(3 * i) += offset[i];
+    rig.compute();
+    const Eigen::Vector3d K(100, 200, 300);
+    const double h = 1e-6;
+    const Eigen::VectorXd qp = rig.frame.q.array() + h, qm = rig.frame.q.array() - h;  // the one joint
+    double each[2], virtual_work = 0.0;
+    for (int i = 0; i < 2; ++i) {
+      const int f = rig.ctx.fingers[static_cast<std::size_t>(i)];
+      each[i] = K.cwiseProduct(offset[i]).dot(rig.tip_at(f, qp) - rig.tip_at(f, qm)) / (2 * h);
+      virtual_work += each[i];
+    }
+    ASSERT_GT(std::abs(each[0]), 0.1);  // each finger alone would be a different torque
+    ASSERT_GT(std::abs(each[1]), 0.1);
+    const double g = gravity ? rig.dm.gravity_torques()[0] : 0.0;
+    EXPECT_NEAR(rig.cmd.tau_ff[0], virtual_work + g, 1e-8) << (gravity ? "with" : "without") << " gravity";
+    EXPECT_EQ(rig.cmd.kp[0], 0.0);
+    EXPECT_EQ(rig.cmd.kd[0], 0.0);
+  }
+  // with servo damping the tip dampers' diagonals sum in the one joint's kd
+  LawRig rig(hand, {"left", "right"}, "{type: cartesian_impedance, damping: [2, 3, 4], servo_damping: true}");
+  rig.compute();
+  const Eigen::Vector3d D(2, 3, 4);
+  double kd = 0.0;
+  for (int f : {0, 1}) kd += rig.dm.tip_jacobian_B(f).col(0).dot(D.cwiseProduct(rig.dm.tip_jacobian_B(f).col(0)));
+  EXPECT_NEAR(rig.cmd.kd[0], kd, 1e-15);
+}
+
 TEST(CartesianImpedance, GravityTermEqualsHandModelGravityTorques) {
   LawRig rig(three_finger_hand(), {"f1", "f2", "f3"}, "{type: cartesian_impedance}");
   rig.frame.q = bent3();
@@ -375,6 +422,35 @@ TEST(NormalForce, TowardAnotherFinger) {
   rig.compute();
   // at q = 0 the right tip lies along +x from the left one
   rig.expect_force({1.0, 0.0, 0.0}, "toward");
+}
+
+// a joint law over both fingers of one motor commands that joint once
+TEST(JointImpedance, FingersSharingADofCommandItOnce) {
+  LawRig rig(mimic_gripper(), {"left", "right"}, "{type: joint_impedance, kp: 3}");
+  EXPECT_EQ(rig.ctx.dofs, (std::vector<int>{0}));
+  EXPECT_EQ(rig.law->motion_size(), 1);
+  rig.hold_here();
+  rig.sp.x[0] += 0.01;
+  rig.compute();
+  EXPECT_EQ(rig.cmd.kp[0], 3.0);
+  EXPECT_EQ(rig.cmd.q_des[0], rig.frame.q[0] + 0.01);
+}
+
+// a gripper's two fingers squeezing toward each other: each pushes its 3 N, and the one
+// motor's torque is the sum of both (half of it, were the second finger to overwrite the first)
+TEST(NormalForce, FingersSharingADofSumTheirTorquesOnIt) {
+  LawRig rig(mimic_gripper(), {"left", "right"},
+             "{type: normal_force, normal: {left: [0, -1, 0], right: [0, 1, 0]}, force_n: 3, kf: 0, ki: 0, "
+             "stiffness: 0, damping: 0, normal_damping: 0, gravity_compensation: false}");
+  rig.frame.q[0] = 0.01;
+  rig.tick();
+  rig.hold_here();
+  for (int i = 0; i < 2; ++i) rig.sp.f[i] = 3.0;
+  rig.compute();
+  double tau = 0.0;
+  for (int f : {0, 1}) tau += rig.dm.tip_jacobian_B(f).col(0).dot(Eigen::Vector3d(0, f == 0 ? -3.0 : 3.0, 0));
+  ASSERT_GT(std::abs(tau), 1.0);
+  EXPECT_NEAR(rig.cmd.tau_ff[0], tau, 1e-12);
 }
 
 // --- cooperative object impedance ---

@@ -335,6 +335,39 @@ TEST(TaskCheck, FingersMustBeTheHands) {
   EXPECT_TRUE(load_task(task, false).ok()) << "without a hand, finger names are not checked";
 }
 
+// A gripper's two fingers share one motor (tests/data/mimic_gripper.urdf: `right_grip` and
+// both tilts mimic `grip`): two parallel chains cannot each command one of them. Known only
+// with the hand; one chain commanding both fingers is fine.
+TEST(TaskCheck, ParallelChainsDoNotShareAJointThroughDifferentFingers) {
+  const std::string gripper = std::string(DEXPHASE_SOURCE_DIR) + "/tests/data/mimic_gripper.urdf";
+  const auto load = [&](const std::string& task, bool with_hand) {
+    LoadOptions o;
+    o.load_hand = with_hand;
+    return load_scene_string("hand: {urdf: " + gripper + "}\ntask:\n" + task, "test.yaml", kExamples, o);
+  };
+  const std::string parallel = R"(  phases:
+    - name: Top
+      type: manager
+      chains:
+        - {name: lchain, entry: L, phases: [L]}
+        - {name: rchain, entry: R, phases: [R]}
+    - {name: L, fingers: [left], law: {type: relax}, outcome: success}
+    - {name: R, fingers: [right], law: {type: relax}, outcome: success}
+)";
+  EXPECT_EQ(errors(load(parallel, true)),
+            (Strings{"test.yaml:8:11: error: task.phases.Top.chains.rchain: chains `lchain` and `rchain` of `Top` run in "
+                     "parallel and command fingers `left` and `right`, which share joint `grip` (one motor): command "
+                     "both fingers from one chain, e.g. one phase with `fingers: [left, right]`"}));
+  EXPECT_TRUE(load(parallel, false).ok()) << "without a hand, the fingers' joints are not known";
+  const auto one_chain = load(R"(  phases:
+    - name: Top
+      type: manager
+      chains: [{name: grip, entry: G, phases: [G]}]
+    - {name: G, fingers: [left, right], law: {type: relax}, outcome: success}
+)", true);
+  EXPECT_TRUE(one_chain.ok()) << one_chain.diagnostics.str();
+}
+
 // --- loops ---
 
 const std::string kLoop = R"(  phases:

@@ -3,7 +3,9 @@
 // fingertip Jacobian, in torque mode:
 //
 //   F_i   = K (x_d,i - x_i) + D (xd_d,i - xd_i) + f_i        (N, in B)
-//   tau   = J_i^T F_i + g(q)                                   (kp = kd = 0 on the joints)
+//   tau   = sum_i J_i^T F_i + g(q)                             (kp = kd = 0 on the joints)
+//
+// Fingers that share a dof (a gripper's, through mimic joints) sum their J_i^T F_i on it.
 //
 // servo_damping: true hands the damper's -D xd_i = -D J qd to the hand's joint servo (the
 // diagonal of J^T D J as the joints' kd; hand_tip_damping_to_servo): the same torque at
@@ -44,6 +46,7 @@ class CartesianImpedance final : public ControlLaw {
   }
 
   void compute(const DataManager& dm, const Setpoint& sp, HandCommand& cmd) override {
+    begin_tip_forces(dm, fingers_, gravity_, cmd);
     for (std::size_t i = 0; i < fingers_.size(); ++i) {
       const int f = fingers_[i];
       const auto k = 3 * static_cast<Eigen::Index>(i);
@@ -52,7 +55,7 @@ class CartesianImpedance final : public ControlLaw {
       const Eigen::Vector3d xd = servo_damping_ ? Eigen::Vector3d::Zero() : Eigen::Vector3d(dm.tip_velocity_B(f));
       const Eigen::Vector3d F = sp.kp.segment<3>(k).cwiseProduct(sp.x.segment<3>(k) - dm.tip_position_B(f)) +
                                 D.cwiseProduct(sp.xd.segment<3>(k) - xd) + sp.f.segment<3>(k);
-      command_tip_force(dm, f, F, gravity_, cmd);
+      add_tip_force(dm, f, F, cmd);
       if (servo_damping_) hand_tip_damping_to_servo(dm, f, D, cmd);
     }
   }

@@ -7,7 +7,7 @@
 //                                          force the object exerts on the tip)
 //   F_n  = f_d + kf (f_d - f_m) + ki int (f_d - f_m) dt - D_n (n . xd)
 //   F    = (I - n n^T) (K (x_d - x) + D (xd_d - xd)) + n sat(F_n)
-//   tau  = J^T F + g(q)
+//   tau  = sum_i J_i^T F_i + g(q)         (fingers sharing a dof sum on it)
 //
 // The integral is clamped (|ki int| <= integral_limit_n) and frozen while F_n is
 // saturated in the direction of the error (anti-windup); it restarts at zero on entry.
@@ -64,6 +64,7 @@ class NormalForce final : public ControlLaw {
   void compute(const DataManager& dm, const Setpoint& sp, HandCommand& cmd) override {
     if (entering_) enter(dm);
     const double dt = dm.dt_s();
+    begin_tip_forces(dm, fingers_, p_.gravity, cmd);
     for (std::size_t i = 0; i < fingers_.size(); ++i) {
       const int f = fingers_[i];
       const auto k = 3 * static_cast<Eigen::Index>(i);
@@ -87,7 +88,7 @@ class NormalForce final : public ControlLaw {
         }
         F = imp - n * n.dot(imp) + n * Fn;
       }
-      command_tip_force(dm, f, F, p_.gravity, cmd);
+      add_tip_force(dm, f, F, cmd);
     }
   }
 

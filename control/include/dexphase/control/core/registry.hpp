@@ -84,7 +84,8 @@ ParamDecl required_value(std::string name, std::string type, std::string unit, s
                          std::string doc);
 }  // namespace param
 
-// q indices of the joints of `fingers`, palm to tip, finger by finger.
+// q indices of the joints of `fingers`, palm to tip, finger by finger, each once: fingers
+// that share a dof (a gripper's, through mimic joints) list it where it first appears.
 std::vector<int> dofs_of(const HandModel& hand, const std::vector<int>& fingers);
 
 class Registry {
