@@ -614,6 +614,11 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
                          ", so the joint could not move (a missing `lower` or `upper` reads as 0); give its "
                          "range, or make it type=\"fixed\"");
       }
+      const auto given = options.joint_limits.find(uj.name);
+      if (given != options.joint_limits.end()) {  // the scene's range replaces the URDF's
+        j.lower = given->second.first;
+        j.upper = given->second.second;
+      }
       if (uj.limits) {
         j.effort_limit = uj.limits->effort;
         j.velocity_limit = uj.limits->velocity;
@@ -629,6 +634,21 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
     moving[static_cast<std::size_t>(j.child_link)] =
         moving[static_cast<std::size_t>(j.parent_link)] || j.type != JointType::kFixed;
     hand.joints_.push_back(j);
+  }
+
+  // the scene's joint limits name moving joints of this hand
+  for (const auto& entry : options.joint_limits) {
+    const int k = hand.joint_index(entry.first);
+    const auto at = options.joint_limit_locs.find(entry.first);
+    const SourceLoc where = at != options.joint_limit_locs.end() ? at->second : loc.file();
+    if (k < 0) {
+      std::vector<std::string> names;
+      for (const Joint& j : hand.joints_) names.push_back(j.name);
+      diag.error(where, "hand.joint_limits." + entry.first,
+                 "hand '" + hand.name_ + "' has no joint `" + entry.first + "`" + did_you_mean(entry.first, names));
+    } else if (hand.joints_[static_cast<std::size_t>(k)].type == JointType::kFixed) {
+      diag.error(where, "hand.joint_limits." + entry.first, "joint `" + entry.first + "` is fixed and has no range");
+    }
   }
 
   // followers take their leader's dof: an actuated joint of this hand

@@ -269,6 +269,26 @@ class SceneReader {
         }
       });
     });
+    fields.on_section("joint_limits", [&](YamlReader& x) {
+      for_each_pair(x, "joint_limits", [&](const YAML::Node& k, const YAML::Node& v, const std::string& path) {
+        double lim[2] = {0.0, 0.0};
+        bool ok = v.IsSequence() && v.size() == 2;
+        for (std::size_t i = 0; ok && i < 2; ++i) ok = read_number(v[i], lim[i]) == NumberRead::kOk;
+        if (!ok) {
+          d_.error(loc_of(v, file_), path,
+                   "expected the joint's range [lower, upper] (two finite numbers, rad or m), got " + scene::shown(v));
+          return;
+        }
+        if (!(lim[0] < lim[1])) {
+          std::ostringstream os;
+          os << "lower limit " << lim[0] << " is not below upper limit " << lim[1];
+          d_.error(loc_of(v, file_), path, os.str());
+          return;
+        }
+        h.joint_limits[k.Scalar()] = {lim[0], lim[1]};
+        h.joint_limit_locs[k.Scalar()] = loc_of(k, file_);
+      });
+    });
     fields.on_section("mesh.decomposition", [&](YamlReader& x) {
       h.mesh_per_part = x.choice("decomposition", {"hull", "per_part"}, "hull") == "per_part";
     });
@@ -549,6 +569,8 @@ LoadedScene load_from_text(const std::string& text, const std::string& file, con
         hand_options.package_path = out.spec.hand.package_path;
         hand_options.collision = out.spec.hand.collision;
         hand_options.collision_locs = out.spec.hand.collision_locs;
+        hand_options.joint_limits = out.spec.hand.joint_limits;
+        hand_options.joint_limit_locs = out.spec.hand.joint_limit_locs;
         hand_options.max_hull_vertices = out.spec.hand.max_hull_vertices;
         hand_options.mesh_per_part = out.spec.hand.mesh_per_part;
         hand_options.palm_link = out.spec.hand.palm_link;

@@ -663,6 +663,50 @@ TEST(SceneLoader, InitialQOfAMimicFollowerIsRefused) {
   EXPECT_TRUE(load(text, LoadOptions{}).ok()) << load(text, LoadOptions{}).diagnostics.str();
 }
 
+// hand.joint_limits replaces a joint's URDF range in the model (the simulator's limits
+// come from it); the follower's range is checked against its leader's anew
+TEST(SceneLoader, JointLimitsReplaceTheURDFsRange) {
+  const std::string gripper = std::string(DEXPHASE_SOURCE_DIR) + "/tests/data/mimic_gripper.urdf";
+  const auto with = [&](const std::string& limits) {
+    std::string text = kBase;
+    text.replace(0, text.find('\n'), "hand: {urdf: " + gripper + ", joint_limits: " + limits + "}");
+    return load(text, LoadOptions{});
+  };
+  // the URDF's right_grip [-0.036, 0.006] holds the range grip gives it, [-0.035, 0.005]
+  const auto plain = with("{}");
+  ASSERT_TRUE(plain.ok()) << plain.diagnostics.str();
+  EXPECT_TRUE(plain.diagnostics.empty()) << plain.diagnostics.str();
+  const auto narrowed = with("{right_grip: [-0.02, 0.01], grip: [0, 0.03]}");
+  ASSERT_TRUE(narrowed.ok()) << narrowed.diagnostics.str();
+  const Joint& rg = narrowed.hand->joints()[static_cast<std::size_t>(narrowed.hand->joint_index("right_grip"))];
+  const Joint& g = narrowed.hand->joints()[static_cast<std::size_t>(narrowed.hand->joint_index("grip"))];
+  EXPECT_EQ(rg.lower, -0.02);
+  EXPECT_EQ(rg.upper, 0.01);
+  EXPECT_EQ(g.lower, 0.0);
+  EXPECT_EQ(g.upper, 0.03);
+  EXPECT_EQ(g.effort_limit, 40.0);  // the URDF's effort stays
+  const Strings w = warnings(narrowed);
+  ASSERT_EQ(w.size(), 1u) << narrowed.diagnostics.str();
+  EXPECT_NE(w[0].find("hand.joint.right_grip.mimic: over its leader's range [0, 0.03] the joint would move over "
+                      "[-0.03, 0], outside its own limits [-0.02, 0.01]"),
+            std::string::npos)
+      << w[0];
+  const std::string head = "hand: {urdf: " + gripper + ", joint_limits: {";
+  const auto col = [&](const std::string& limits, const std::string& at) {
+    return std::to_string(head.size() - 1 + limits.find(at) + 1);
+  };
+  const std::string reversed = "{grip: [0.03, 0]}", one = "{grip: [0.03]}", unknown = "{rigth_grip: [-0.02, 0.01]}";
+  EXPECT_EQ(errors(with(reversed)), (Strings{"test.yaml:1:" + col(reversed, "[") +
+                                             ": error: hand.joint_limits.grip: lower limit 0.03 is not below upper "
+                                             "limit 0"}));
+  EXPECT_EQ(errors(with(one)), (Strings{"test.yaml:1:" + col(one, "[") +
+                                        ": error: hand.joint_limits.grip: expected the joint's range [lower, upper] "
+                                        "(two finite numbers, rad or m), got a list"}));
+  EXPECT_EQ(errors(with(unknown)), (Strings{"test.yaml:1:" + col(unknown, "rigth") +
+                                            ": error: hand.joint_limits.rigth_grip: hand 'mimic_gripper' has no joint "
+                                            "`rigth_grip`; did you mean `right_grip`?"}));
+}
+
 TEST(SceneLoader, PluginParamsCheckedThroughTheRegistry) {
   std::string text = kBase;
   text.replace(text.find("{type: relax}"), 13, "{type: relax, gain: 2}");

@@ -136,6 +136,11 @@ struct HandLoadOptions {
   // (for an unknown name's diagnostic; the URDF file when absent).
   std::map<std::string, std::vector<Shape>> collision{};
   std::map<std::string, SourceLoc> collision_locs{};
+  // Limits [lower, upper] by joint name that replace the URDF's <limit> range (its effort
+  // and velocity stay), e.g. a mimic follower whose URDF range contradicts its multiplier.
+  // Where the scene names each joint.
+  std::map<std::string, std::pair<double, double>> joint_limits{};
+  std::map<std::string, SourceLoc> joint_limit_locs{};
   // A mesh's hull keeps at most this many vertices (a farthest-point subset, with a warning).
   int max_hull_vertices = kDefaultMaxHullVertices;
   // One hull per part of a mesh file (its sub-meshes: e.g. a concave part modelled as

@@ -173,6 +173,10 @@ struct HandSpec {
   int max_hull_vertices = kDefaultMaxHullVertices;  // of each collision mesh's convex hull
   bool mesh_per_part = false;  // hand.mesh.decomposition: per_part (else hull: one per file)
   std::string palm_link;          // the palm link (empty: the URDF's root); links fixed to it are palm
+  // joint limits that replace the URDF's, by joint name: [lower, upper] (rad or m), and
+  // where the scene gives each joint
+  std::map<std::string, std::pair<double, double>> joint_limits;
+  std::map<std::string, SourceLoc> joint_limit_locs;
   double default_density = 1000.0;  // kg/m^3, for the mass of moving links without an <inertial>
   SourceLoc loc;
 
@@ -184,6 +188,7 @@ struct HandSpec {
     a.section("initial_q");
     a.section("package_path");  // a list of folders
     a.section("collision");     // a map of link names to lists of shapes
+    a.section("joint_limits");  // a map of joint names to [lower, upper]
     a.group("mesh", [&](auto& g) {
       g("max_hull_vertices", max_hull_vertices, "vertices", Range::between(4.0, kMaxHullVertices));
       g.section("decomposition");  // hull or per_part
