@@ -43,6 +43,9 @@ struct RunResult {
   double hold_s = 0.0;           // time spent in `Hold`
   double hold_all_touching_s = 0.0;  // of it, with every finger pressing on the object
   int hold_min_fingers_on_object = 1 << 20;  // the fewest fingers on the object during Hold
+  // the smallest and largest normal force a fingertip pressed with during Hold, over the
+  // fingers, from the last 0.5 s of Hold's first second on (the squeeze has settled)
+  double hold_min_tip_force_n = 1e9, hold_max_tip_force_n = 0.0;
 };
 
 RunResult run_scene(const control::LoadedScene& scene) {
@@ -59,6 +62,11 @@ RunResult run_scene(const control::LoadedScene& scene) {
     for (const control::Phase* p : s.executive().active_phases()) in_hold = in_hold || p == hold;
     if (!in_hold) return;
     r.hold_s += dt;
+    if (r.hold_s > 0.5)
+      for (const TipContact& t : gt.tips) {
+        r.hold_min_tip_force_n = std::min(r.hold_min_tip_force_n, t.normal_force_n);
+        r.hold_max_tip_force_n = std::max(r.hold_max_tip_force_n, t.normal_force_n);
+      }
     // every finger presses on the object with one of its links (its tip, or the link its
     // tip is fixed to); a tip may rub its neighbour too
     std::vector<char> on_object(fingers.size(), 0);
@@ -142,6 +150,154 @@ TEST(RealHands, AllegroAcquireLiftReplaceRetract) {
   // back on the table (its centre at 30 mm), released
   EXPECT_NEAR(r.final_object_z, 0.03, 0.002);
   EXPECT_LT(r.final_tip_force_n, 0.05);
+}
+
+// --- the parallel grippers ---
+//
+// A gripper's two fingers are one motor: one chain closes both (a phase over `fingers:
+// [left, right]`), and each finger's J^T f sums on the shared dof. Its base is fixed, as
+// every hand's in dexphase, and its one dof only closes it: it cannot lift the box. So its
+// scene closes, squeezes, holds and opens, and during Hold a pull of twice the box's
+// weight upward (from 1.7 s to 2.6 s) makes the pads carry the weight, reversed.
+
+std::string sequence(const RunResult& r) {
+  std::string seq;
+  for (const std::string& p : r.entered) seq += p + " ";
+  return seq;
+}
+
+// what both gripper tests check of a run
+void expect_grasp_hold_release(const RunResult& r, const char* name) {
+  std::printf("%s: %s; rise %.5f m; hold %.3f s, both pads on the box %.3f s, pad force %.3f..%.3f N; final z %.4f, "
+              "tip force %.3f N\n",
+              name, r.outcome.c_str(), r.max_lift_m, r.hold_s, r.hold_all_touching_s, r.hold_min_tip_force_n,
+              r.hold_max_tip_force_n, r.final_object_z, r.final_tip_force_n);
+  EXPECT_EQ(r.outcome, "success") << sequence(r);
+  // from Close, the entry (not a committed transition)
+  EXPECT_EQ(r.entered, (std::vector<std::string>{"Squeeze", "Hold", "Open"})) << sequence(r);
+  EXPECT_GE(r.hold_s, 1.5 - 1e-9);
+  // both fingers on the box all through Hold, each pressing with the 4 N the squeeze asks
+  // (2 N each, were the second finger's torque to replace the first's on the one motor)
+  EXPECT_GE(r.hold_all_touching_s, 1.5 - 1e-9);
+  EXPECT_EQ(r.hold_min_fingers_on_object, 2);
+  EXPECT_GT(r.hold_min_tip_force_n, 3.6);
+  EXPECT_LT(r.hold_max_tip_force_n, 4.4);
+  // the pull of twice the weight does not move the box up (the pads hold it; its centre
+  // starts at 30 mm); it is back on the table, released, at the end
+  EXPECT_LT(r.max_lift_m, 0.001);
+  EXPECT_NEAR(r.final_object_z, 0.03, 0.002);
+  EXPECT_LT(r.final_tip_force_n, 0.05);
+}
+
+constexpr const char* kFrankaScene = "franka_grasp_hold_release.yaml";
+constexpr const char* kFrankaUrdf = "franka_hand/hand.urdf";
+constexpr const char* kRobotiqScene = "robotiq_2f85_grasp_hold_release.yaml";
+constexpr const char* kRobotiqUrdf = "robotiq_2f_85/robotiq_arg85_description.URDF";
+
+std::vector<Override> package_path(const char* folder) { return {{"hand.package_path", "[" + test::shared_hand(folder) + "]"}}; }
+
+TEST(RealHands, FrankaLoadsAsOneMotorForTwoFingersWithOneWarning) {
+  DEXPHASE_REQUIRE_SHARED_HANDS();
+  const control::LoadedScene s = load_real_hand_scene(kFrankaScene, kFrankaUrdf, package_path("franka_hand"));
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  ASSERT_TRUE(s.hand.has_value());
+  EXPECT_EQ(s.hand->dof(), 1);
+  ASSERT_EQ(s.hand->fingers().size(), 2u);
+  for (const control::Finger& f : s.hand->fingers()) EXPECT_EQ(f.dofs, (std::vector<int>{0})) << f.name;
+  // the fingers carry no <inertial>: their masses come from the finger hulls
+  const std::vector<std::string> w = messages(s.diagnostics, control::Severity::kWarning);
+  ASSERT_EQ(w.size(), 1u) << s.diagnostics.str();
+  EXPECT_NE(w[0].find("2 moving links have no <inertial>"), std::string::npos) << w[0];
+  // the declared pads: 45 mm along each finger, facing each other across the box (B's y),
+  // 0.1034 m below the hand's frame; at the start 40 mm from the middle each
+  std::vector<Eigen::Isometry3d> X(s.hand->links().size());
+  Eigen::VectorXd q(1);
+  q << 0.04;
+  s.hand->forward_kinematics(q, X);
+  const control::Finger& left = s.hand->fingers()[static_cast<std::size_t>(s.hand->finger_index("left"))];
+  const control::Finger& right = s.hand->fingers()[static_cast<std::size_t>(s.hand->finger_index("right"))];
+  const Eigen::Vector3d pl = X[static_cast<std::size_t>(left.tip_link)] * left.p_tip_L;
+  const Eigen::Vector3d pr = X[static_cast<std::size_t>(right.tip_link)] * right.p_tip_L;
+  EXPECT_LT((pl - Eigen::Vector3d(0, 0.04, 0.1034)).norm(), 1e-12) << pl.transpose();
+  EXPECT_LT((pr - Eigen::Vector3d(0, -0.04, 0.1034)).norm(), 1e-12) << pr.transpose();
+}
+
+TEST(RealHands, FrankaClosesSqueezesHoldsAndOpens) {
+  DEXPHASE_REQUIRE_SHARED_HANDS();
+  const control::LoadedScene s = load_real_hand_scene(kFrankaScene, kFrankaUrdf, package_path("franka_hand"));
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  expect_grasp_hold_release(run_scene(s), "franka");
+}
+
+// The measure above can fail: a pull of 10 N is more than the pads' friction (2 x 4 N x
+// 0.8) and the weight hold, and the box rises out of the grasp.
+TEST(RealHands, FrankaLetsAPullBeyondThePadsFrictionTakeTheBox) {
+  DEXPHASE_REQUIRE_SHARED_HANDS();
+  std::vector<Override> o = package_path("franka_hand");
+  o.push_back({"disturbances.weight_reversed.force", "[0, 0, 10]"});
+  const control::LoadedScene s = load_real_hand_scene(kFrankaScene, kFrankaUrdf, o);
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  const RunResult r = run_scene(s);
+  std::printf("franka, 10 N pull: %s; rise %.4f m\n", r.outcome.c_str(), r.max_lift_m);
+  EXPECT_GT(r.max_lift_m, 0.005) << sequence(r);
+}
+
+TEST(RealHands, RobotiqLoadsAsOneMotorForTwoPadsWithNoWarnings) {
+  DEXPHASE_REQUIRE_SHARED_HANDS();
+  const control::LoadedScene s = load_real_hand_scene(kRobotiqScene, kRobotiqUrdf, package_path("robotiq_2f_85"));
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  ASSERT_TRUE(s.hand.has_value());
+  EXPECT_EQ(s.hand->dof(), 1);
+  ASSERT_EQ(s.hand->fingers().size(), 2u);
+  for (const control::Finger& f : s.hand->fingers()) EXPECT_EQ(f.dofs, (std::vector<int>{0})) << f.name;
+  EXPECT_TRUE(messages(s.diagnostics, control::Severity::kWarning).empty()) << s.diagnostics.str();
+  // the pads stay parallel to the base (the four-bar linkage) and face each other across
+  // B's x: at q = 0 they are 78.5 mm apart, 0.14 m below the base frame. The URDF's two
+  // sides differ by half a millimetre (the inner knuckle-to-finger offsets), so the right
+  // pad reaches a centred box first.
+  std::vector<Eigen::Isometry3d> X(s.hand->links().size());
+  const Eigen::VectorXd q = Eigen::VectorXd::Zero(1);
+  s.hand->forward_kinematics(q, X);
+  const struct { const char* name; Eigen::Vector3d p_B, n_B; } pads[] = {
+      {"left", {0.0127 + 0.034585310861294 - 0.0078, 0, 0.0693074999999639 + 0.0454970193817975 + 0.025}, {-1, 0, 0}},
+      {"right", {-(0.0126999999998499 + 0.0341060475457406 - 0.0078), 0, 0.0693075000000361 + 0.0458573878541688 + 0.025},
+       {1, 0, 0}}};
+  for (const auto& pad : pads) {
+    const control::Finger& f = s.hand->fingers()[static_cast<std::size_t>(s.hand->finger_index(pad.name))];
+    const Eigen::Isometry3d& X_BT = X[static_cast<std::size_t>(f.tip_link)];
+    EXPECT_LT((X_BT * f.p_tip_L - pad.p_B).norm(), 1e-9) << pad.name << ": " << (X_BT * f.p_tip_L).transpose();
+    EXPECT_LT((X_BT.linear() * f.pad_normal_L - pad.n_B).norm(), 1e-9) << pad.name;
+  }
+}
+
+// a-price's URDF gives three followers of multiplier -1 the range [0, 0.8757], where their
+// leader's [0, 0.725] takes them to [-0.725, 0]: the scene corrects them in
+// hand.joint_limits. Without it the loader warns, the simulator holds them at 0, and the
+// gripper cannot close.
+TEST(RealHands, RobotiqWithTheURDFsFollowerLimitsCannotClose) {
+  DEXPHASE_REQUIRE_SHARED_HANDS();
+  std::vector<Override> o = package_path("robotiq_2f_85");
+  o.push_back({"hand.joint_limits", "{}"});
+  const control::LoadedScene s = load_real_hand_scene(kRobotiqScene, kRobotiqUrdf, o);
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  const std::vector<std::string> w = messages(s.diagnostics, control::Severity::kWarning);
+  ASSERT_EQ(w.size(), 3u) << s.diagnostics.str();
+  for (const char* j : {"left_inner_finger_joint", "right_inner_knuckle_joint", "right_outer_knuckle_joint"}) {
+    const bool named = std::any_of(w.begin(), w.end(), [&](const std::string& m) {
+      return m.rfind(std::string("hand.joint.") + j + ".mimic", 0) == 0 && m.find("[-0.725, 0]") != std::string::npos;
+    });
+    EXPECT_TRUE(named) << j << " in\n" << s.diagnostics.str();
+  }
+  const RunResult r = run_scene(s);
+  EXPECT_EQ(r.outcome, "failure") << sequence(r);
+  EXPECT_TRUE(r.entered.empty()) << sequence(r);  // Close times out into the failure outcome
+}
+
+TEST(RealHands, RobotiqClosesSqueezesHoldsAndOpens) {
+  DEXPHASE_REQUIRE_SHARED_HANDS();
+  const control::LoadedScene s = load_real_hand_scene(kRobotiqScene, kRobotiqUrdf, package_path("robotiq_2f_85"));
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  expect_grasp_hold_release(run_scene(s), "robotiq");
 }
 
 // Without the thumb's start in the scene, the thumb would start at 0, outside its range
