@@ -1,6 +1,26 @@
 # Franka Emika's Panda hand (../../../shared/hands/franka_hand, see README.md here),
-# pointing down over a 40 x 50 x 60 mm, 100 g box on the table: the two fingers close on
-# it together until both feel it, squeeze it, hold it, and open.
+# pointing down over a 40 x 50 x 60 mm, 100 g box on the table: one chain closes both
+# fingers on it together until both feel it, squeezes it with 4 N a pad, holds it 1.5 s
+# (a pull of twice its weight upward in the middle of it) and opens.
+#
+# The hand has one motor: panda_finger_joint2 mimics panda_finger_joint1, so the fingers
+# `left` and `right` share the one dof, and every phase commands both (two chains, one per
+# finger, are refused); the law's J^T f of each finger sum on the motor (8 N for 4 N a
+# pad). Its base is fixed and its one dof only closes it, so it cannot lift the box: the
+# pull stands in for carrying it. The URDF has no <inertial>: the fingers get 22 g each
+# from their hulls (one warning). Pads: the finger mesh's inner face, y = 0 of the finger
+# frame, z 36 to 54 mm along it; the declared pad centre is z = 45 mm, its normal -y
+# (left) and +y (right, whose mesh is turned half a turn about z), 0.1034 m below the
+# hand frame. The base 0.14 m up puts the pads at 27.6 to 45.6 mm over the table, the
+# palm 14 mm above the box and the finger ends 28 mm over the table.
+#
+# Tuning: physics 4 kHz, 50 solver iterations (as the Allegro's); a soft pad skin of
+# 5000 N/m (the squeeze settles in series with it without chatter on the mesh faces);
+# closing at 2 cm/s under a 400 N/m tip impedance, slowed to 5 mm/s at the first touch;
+# the squeeze is normal_force toward the pads' centroid with no tangential stiffness (the
+# fingers cannot move but along y) and 4 N s/m normal damping. Measured: both pads on the
+# box all 1.5 s of Hold at 3.99 to 4.01 N, the box not moved up (0.0 mm) by the pull,
+# back at 30.0 mm and released at the end (tests/sim/real_hands_test.cpp).
 name: franka_grasp_hold_release
 duration_s: 5.0
 hand:

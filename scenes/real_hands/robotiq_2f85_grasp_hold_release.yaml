@@ -1,6 +1,34 @@
 # Robotiq's 2F-85 (../../../shared/hands/robotiq_2f_85, see README.md here), pointing
-# down over a 50 x 40 x 60 mm, 100 g box on the table: the two pads close on it together
-# until both feel it, squeeze it, hold it against a pull of twice its weight, and open.
+# down over a 50 x 40 x 60 mm, 100 g box on the table: one chain closes both pads on it
+# together until both feel it, squeezes it with 4 N a pad, holds it 1.5 s (a pull of twice
+# its weight upward in the middle of it) and opens.
+#
+# One motor, finger_joint [0, 0.725], drives both four-bar linkages through five mimic
+# joints: the fingers `left` and `right` share the one dof, every phase commands both, and
+# their J^T f sum on it. The base is fixed and the dof only closes the gripper, so it
+# cannot lift the box: the pull stands in for carrying it. What the URDF needs:
+# - joint_limits: three followers of multiplier -1 have the range [0, 0.8757] where their
+#   leader takes them to [-0.725, 0]; as written the simulator holds them, and the
+#   gripper, at 0 (the loader warns). The scene gives them [-0.8757, 0].
+# - package_path: the meshes are package://robotiq_arg85_description/meshes/...
+# - mesh.max_hull_vertices 512: the base link's hull has 408 vertices, the others 70-120.
+# The URDF's tree leaves each linkage's loop open (the inner finger is not pinned to the
+# outer one); the declared fingers list the outer knuckle and outer finger among their
+# links, so that a contact on them is the finger's and they never collide with the inner
+# finger where the real linkage is pinned (a finger's links do not collide).
+# Pads: the inner finger's inner face, x = -7.8 mm of its frame, z 7 to 44 mm; declared
+# centre z = 25 mm, normal -x (the pads stay parallel to the base). At q = 0 they are
+# 78.5 mm apart; the URDF's right side is 0.5 mm shorter, so the right pad touches a
+# centred box first. Closing, the pads swing down on an arc (8 mm over the box's 29 mm):
+# the base is 0.183 m up so that they meet the box 35 mm over the table.
+#
+# Tuning: physics 4 kHz, 50 solver iterations, pad skin 5000 N/m, as the Franka's. The
+# closing impedance is stiff along B's x only (400 N/m, 8 N s/m): a tip setpoint on a
+# straight line would pull the arc back in z. The squeeze is normal_force toward the pads'
+# centroid, 4 N s/m normal damping. Measured: both pads on the box all 1.5 s of Hold at
+# 3.72 to 4.29 N, the box moved up 0.04 mm by the pull, back at 30.0 mm and released. The
+# pads' arc presses the box onto the table while they squeeze (the table carries about
+# 3.4 N instead of the box's 1 N weight).
 name: robotiq_2f85_grasp_hold_release
 duration_s: 5.0
 hand:
