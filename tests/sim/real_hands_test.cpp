@@ -46,6 +46,10 @@ struct RunResult {
   // the smallest and largest normal force a fingertip pressed with during Hold, over the
   // fingers, from the last 0.5 s of Hold's first second on (the squeeze has settled)
   double hold_min_tip_force_n = 1e9, hold_max_tip_force_n = 0.0;
+  // over the same time, the largest | |tau_0| - the sum of the tips' normal forces |: for
+  // a gripper whose one motor slides both pads along their normals (J = +-1), the motor's
+  // force is the sum of the pads' (N)
+  double hold_max_motor_vs_pads_n = 0.0;
 };
 
 RunResult run_scene(const control::LoadedScene& scene) {
@@ -62,11 +66,15 @@ RunResult run_scene(const control::LoadedScene& scene) {
     for (const control::Phase* p : s.executive().active_phases()) in_hold = in_hold || p == hold;
     if (!in_hold) return;
     r.hold_s += dt;
-    if (r.hold_s > 0.5)
+    if (r.hold_s > 0.5) {
+      double pads = 0.0;
       for (const TipContact& t : gt.tips) {
         r.hold_min_tip_force_n = std::min(r.hold_min_tip_force_n, t.normal_force_n);
         r.hold_max_tip_force_n = std::max(r.hold_max_tip_force_n, t.normal_force_n);
+        pads += t.normal_force_n;
       }
+      r.hold_max_motor_vs_pads_n = std::max(r.hold_max_motor_vs_pads_n, std::abs(std::abs(gt.tau[0]) - pads));
+    }
     // every finger presses on the object with one of its links (its tip, or the link its
     // tip is fixed to); a tip may rub its neighbour too
     std::vector<char> on_object(fingers.size(), 0);
@@ -226,7 +234,12 @@ TEST(RealHands, FrankaClosesSqueezesHoldsAndOpens) {
   DEXPHASE_REQUIRE_SHARED_HANDS();
   const control::LoadedScene s = load_real_hand_scene(kFrankaScene, kFrankaUrdf, package_path("franka_hand"));
   ASSERT_TRUE(s.ok()) << s.diagnostics.str();
-  expect_grasp_hold_release(run_scene(s), "franka");
+  const RunResult r = run_scene(s);
+  expect_grasp_hold_release(r, "franka");
+  // the one motor pushes with both pads' force (8 N): the mimic coupling carries the
+  // leader's force to the follower finger
+  std::printf("franka: | |motor force| - pad forces | <= %.4f N during Hold\n", r.hold_max_motor_vs_pads_n);
+  EXPECT_LT(r.hold_max_motor_vs_pads_n, 0.1);
 }
 
 // The measure above can fail: a pull of 10 N is more than the pads' friction (2 x 4 N x
