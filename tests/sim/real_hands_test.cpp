@@ -185,7 +185,8 @@ void expect_grasp_hold_release(const RunResult& r, const char* name) {
   EXPECT_EQ(r.entered, (std::vector<std::string>{"Squeeze", "Hold", "Open"})) << sequence(r);
   EXPECT_GE(r.hold_s, 1.5 - 1e-9);
   // both fingers on the box all through Hold, each pressing with the 4 N the squeeze asks
-  // (2 N each, were the second finger's torque to replace the first's on the one motor)
+  // (2.8 N, measured, when the second finger's torque replaced the first's on the one
+  // motor: the force loop's feedback made up part of the missing half)
   EXPECT_GE(r.hold_all_touching_s, 1.5 - 1e-9);
   EXPECT_EQ(r.hold_min_fingers_on_object, 2);
   EXPECT_GT(r.hold_min_tip_force_n, 3.6);
@@ -264,6 +265,18 @@ TEST(RealHands, RobotiqLoadsAsOneMotorForTwoPadsWithNoWarnings) {
   ASSERT_EQ(s.hand->fingers().size(), 2u);
   for (const control::Finger& f : s.hand->fingers()) EXPECT_EQ(f.dofs, (std::vector<int>{0})) << f.name;
   EXPECT_TRUE(messages(s.diagnostics, control::Severity::kWarning).empty()) << s.diagnostics.str();
+  for (const char* j : {"left_inner_finger_joint", "right_inner_knuckle_joint", "right_outer_knuckle_joint"}) {
+    const control::Joint& jt = s.hand->joints()[static_cast<std::size_t>(s.hand->joint_index(j))];
+    EXPECT_EQ(jt.lower, -0.8757) << j;
+    EXPECT_EQ(jt.upper, 0.0) << j;
+  }
+  // a fixed joint has no range to replace
+  const control::LoadedScene fixed = load_real_hand_scene(
+      kRobotiqScene, kRobotiqUrdf, {{"hand.package_path", "[" + test::shared_hand("robotiq_2f_85") + "]"},
+                                    {"hand.joint_limits", "{left_outer_finger_joint: [0, 1]}"}});
+  const std::vector<std::string> e = messages(fixed.diagnostics, control::Severity::kError);
+  EXPECT_EQ(e, (std::vector<std::string>{"hand.joint_limits.left_outer_finger_joint: joint `left_outer_finger_joint` "
+                                         "is fixed and has no range"}));
   // the pads stay parallel to the base (the four-bar linkage) and face each other across
   // B's x: at q = 0 they are 78.5 mm apart, 0.14 m below the base frame. The URDF's two
   // sides differ by half a millimetre (the inner knuckle-to-finger offsets), so the right
