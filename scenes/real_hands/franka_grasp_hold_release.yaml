@@ -19,8 +19,8 @@
 # closing at 2 cm/s under a 400 N/m tip impedance, slowed to 5 mm/s at the first touch;
 # the squeeze is normal_force toward the pads' centroid with no tangential stiffness (the
 # fingers cannot move but along y) and 4 N s/m normal damping. Measured: both pads on the
-# box all 1.5 s of Hold at 3.99 to 4.01 N, the box not moved up (0.0 mm) by the pull,
-# back at 30.0 mm and released at the end (tests/sim/real_hands_test.cpp).
+# box all 1.5 s of Hold, at 3.99 to 4.01 N over its last second; the box not moved up
+# (0.0 mm) by the pull, back at 30.0 mm and released at the end (tests/sim/real_hands_test.cpp).
 name: franka_grasp_hold_release
 duration_s: 5.0
 hand:

@@ -25,8 +25,8 @@
 # Tuning: physics 4 kHz, 50 solver iterations, pad skin 5000 N/m, as the Franka's. The
 # closing impedance is stiff along B's x only (400 N/m, 8 N s/m): a tip setpoint on a
 # straight line would pull the arc back in z. The squeeze is normal_force toward the pads'
-# centroid, 4 N s/m normal damping. Measured: both pads on the box all 1.5 s of Hold at
-# 3.72 to 4.29 N, the box moved up 0.04 mm by the pull, back at 30.0 mm and released. The
+# centroid, 4 N s/m normal damping. Measured: both pads on the box all 1.5 s of Hold, at
+# 3.72 to 4.29 N over its last second; the box moved up 0.04 mm by the pull, back at 30.0 mm and released. The
 # pads' arc presses the box onto the table while they squeeze (the table carries about
 # 3.4 N instead of the box's 1 N weight).
 name: robotiq_2f85_grasp_hold_release
