@@ -14,8 +14,9 @@
 # hand frame. The base 0.14 m up puts the pads at 27.6 to 45.6 mm over the table, the
 # palm 14 mm above the box and the finger ends 28 mm over the table.
 #
-# Tuning: physics 4 kHz, 50 solver iterations (as the Allegro's); a soft pad skin of
-# 5000 N/m (the squeeze settles in series with it without chatter on the mesh faces);
+# Tuning: physics 4 kHz, 50 solver iterations (as the Allegro's; 1 kHz does as well here,
+# but not for the Robotiq); a soft pad skin of 5000 N/m (rigid pads hold too, their force
+# ringing 3.80 to 4.20 N in Hold against 3.99 to 4.01 N with the skin);
 # closing at 2 cm/s under a 400 N/m tip impedance, slowed to 5 mm/s at the first touch;
 # the squeeze is normal_force toward the pads' centroid with no tangential stiffness (the
 # fingers cannot move but along y) and 4 N s/m normal damping. Measured: both pads on the

@@ -22,7 +22,8 @@
 # centred box first. Closing, the pads swing down on an arc (8 mm over the box's 29 mm):
 # the base is 0.183 m up so that they meet the box 35 mm over the table.
 #
-# Tuning: physics 4 kHz, 50 solver iterations, pad skin 5000 N/m, as the Franka's. The
+# Tuning: physics 4 kHz, 50 solver iterations, pad skin 5000 N/m, as the Franka's (at
+# 1 kHz the pads' forces in Hold spread to 3.41 to 4.17 N; rigid pads, 3.76 to 4.36 N). The
 # closing impedance is stiff along B's x only (400 N/m, 8 N s/m): a tip setpoint on a
 # straight line would pull the arc back in z. The squeeze is normal_force toward the pads'
 # centroid, 4 N s/m normal damping. Measured: both pads on the box all 1.5 s of Hold, at
