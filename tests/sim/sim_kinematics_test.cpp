@@ -42,13 +42,15 @@ std::vector<HandCase> hand_files() {
 }
 
 // the public hands, as scenes/real_hands loads them (package paths; LEAP's missing palm
-// mesh replaced by a box)
+// mesh replaced by a box; the Robotiq's follower ranges corrected)
 std::vector<HandCase> public_hands() {
   using test::shared_hand;
   std::vector<HandCase> out;
   control::HandLoadOptions allegro, franka, leap, robotiq;
   franka.package_path = {shared_hand("franka_hand")};
   robotiq.package_path = {shared_hand("robotiq_2f_85")};
+  for (const char* j : {"left_inner_finger_joint", "right_inner_knuckle_joint", "right_outer_knuckle_joint"})
+    robotiq.joint_limits[j] = {-0.8757, 0.0};  // the ranges its multipliers give them
   control::Shape palm;
   palm.type = control::Shape::Type::kBox;
   palm.size = Eigen::Vector3d(0.09, 0.1, 0.04);
