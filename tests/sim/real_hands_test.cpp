@@ -2,8 +2,8 @@
 // (DEXPHASE_SHARED_DIR/hands; skipped, saying why, when that folder is absent): each
 // loads with no errors and the warnings its README names, and its task does in the Bullet
 // world what the scene says. The scene files name the hands by a path relative to the
-// source tree; the tests point `hand.urdf` at DEXPHASE_SHARED_DIR instead, so that a
-// shared folder elsewhere works too.
+// source tree; the tests point `hand.urdf` (and the grippers' `hand.package_path`) at
+// DEXPHASE_SHARED_DIR instead, so that a shared folder elsewhere works too.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -44,7 +44,7 @@ struct RunResult {
   double hold_all_touching_s = 0.0;  // of it, with every finger pressing on the object
   int hold_min_fingers_on_object = 1 << 20;  // the fewest fingers on the object during Hold
   // the smallest and largest normal force a fingertip pressed with during Hold, over the
-  // fingers, from the last 0.5 s of Hold's first second on (the squeeze has settled)
+  // fingers, once Hold has lasted 0.5 s (the squeeze has settled)
   double hold_min_tip_force_n = 1e9, hold_max_tip_force_n = 0.0;
   // over the same time, the largest | |tau_0| - the sum of the tips' normal forces |: for
   // a gripper whose one motor slides both pads along their normals (J = +-1), the motor's
@@ -203,7 +203,10 @@ constexpr const char* kFrankaUrdf = "franka_hand/hand.urdf";
 constexpr const char* kRobotiqScene = "robotiq_2f85_grasp_hold_release.yaml";
 constexpr const char* kRobotiqUrdf = "robotiq_2f_85/robotiq_arg85_description.URDF";
 
-std::vector<Override> package_path(const char* folder) { return {{"hand.package_path", "[" + test::shared_hand(folder) + "]"}}; }
+// the grippers' meshes are found on hand.package_path, which moves with the shared folder
+std::vector<Override> package_path(const char* folder) {
+  return {{"hand.package_path", "[" + test::shared_hand(folder) + "]"}};
+}
 
 TEST(RealHands, FrankaLoadsAsOneMotorForTwoFingersWithOneWarning) {
   DEXPHASE_REQUIRE_SHARED_HANDS();
@@ -272,8 +275,7 @@ TEST(RealHands, RobotiqLoadsAsOneMotorForTwoPadsWithNoWarnings) {
   }
   // a fixed joint has no range to replace
   const control::LoadedScene fixed = load_real_hand_scene(
-      kRobotiqScene, kRobotiqUrdf, {{"hand.package_path", "[" + test::shared_hand("robotiq_2f_85") + "]"},
-                                    {"hand.joint_limits", "{left_outer_finger_joint: [0, 1]}"}});
+      kRobotiqScene, kRobotiqUrdf, {package_path("robotiq_2f_85")[0], {"hand.joint_limits", "{left_outer_finger_joint: [0, 1]}"}});
   const std::vector<std::string> e = messages(fixed.diagnostics, control::Severity::kError);
   EXPECT_EQ(e, (std::vector<std::string>{"hand.joint_limits.left_outer_finger_joint: joint `left_outer_finger_joint` "
                                          "is fixed and has no range"}));
