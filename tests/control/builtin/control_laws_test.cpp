@@ -610,6 +610,24 @@ TEST(ObjectImpedance, OrientationErrorBecomesAMomentAboutTheObject) {
   EXPECT_LT((sum_m - Eigen::Vector3d(0, 0, 0.3 * 0.1)).norm(), 1e-10);
 }
 
+// a gripper's two pads on one motor: their squeezes sum on it (before, the second finger's
+// torque overwrote the first's and the motor pushed with one pad's share)
+TEST(ObjectImpedance, FingersSharingADofSumTheirTorquesOnIt) {
+  LawRig rig(mimic_gripper(), {"left", "right"},
+             "{type: object_impedance, contact_radius_m: 0, damping_compensation: false, orientation: false, "
+             "squeeze_n: 2, squeeze_gain: 0, gravity_compensation: false}");
+  rig.frame.q[0] = 0.01;
+  rig.tick();
+  rig.hold_here();  // the object at its setpoint: only the squeeze
+  rig.compute();
+  const Eigen::Vector3d p0 = rig.dm.tip_position_B(0), p1 = rig.dm.tip_position_B(1), c = (p0 + p1) / 2.0;
+  const double tau = rig.dm.tip_jacobian_B(0).col(0).dot(2.0 * (c - p0).normalized()) +
+                     rig.dm.tip_jacobian_B(1).col(0).dot(2.0 * (c - p1).normalized());
+  ASSERT_GT(std::abs(tau), 1.0);
+  EXPECT_NEAR(rig.cmd.tau_ff[0], tau, 1e-12);
+  EXPECT_EQ(rig.cmd.kp[0], 0.0);
+}
+
 TEST(ObjectImpedance, FourFingersShareALiftEqually) {
   LawRig rig(four_finger_hand(), {"middle", "index", "thumb", "ring"},
              "{type: object_impedance, contact_radius_m: 0, damping_compensation: false, damping: 0, mass: 0.2, squeeze_n: 0, gravity_compensation: false}");

@@ -10,7 +10,7 @@
 //           squeeze_axis u: n_i = sign(u . (c - p_i)) u,
 //           LP a first-order low-pass (squeeze_filter_hz, default 10 Hz)
 //   f_int = (I - G^+ G) [s_1 n_1; ...; s_n n_n]                    internal: zero net wrench
-//   tau   = J_c,i^T (f_ext,i + f_int,i) + g(q) + B qd
+//   tau   = sum_i J_c,i^T (f_ext,i + f_int,i) + g(q) + B qd   (fingers that share a dof sum on it)
 //
 // J_c,i is the Jacobian of the contact point p_i + r n_i, on the fingertip's surface (r: the
 // radius of the tip's sphere), not of its centre: a force along the object's face (the
@@ -161,6 +161,7 @@ class ObjectImpedance final : public ControlLaw {
     }
     grasp_.project_internal(q_sq_, f_int_);
 
+    begin_contact_forces(dm, cmd);
     for (int i = 0; i < n_; ++i) {
       Eigen::Vector3d f = f_ext_.segment<3>(3 * i) + f_int_.segment<3>(3 * i);
       const double mag = f.norm();
@@ -168,6 +169,7 @@ class ObjectImpedance final : public ControlLaw {
       f_.col(i) = f;
       command_contact_force(dm, i, f, cmd);
     }
+    end_contact_forces(dm, cmd);
   }
 
   void publish(const DataManager& dm, const Setpoint& sp, CommandContext& cc) const override {
@@ -212,7 +214,42 @@ class ObjectImpedance final : public ControlLaw {
     return r.norm() > 0.0 ? Eigen::Vector3d(r.normalized()) : Eigen::Vector3d::Zero();
   }
 
-  // tau = J_c^T f + g(q), J_c at the contact point on the tip's surface along the squeeze
+  // f(d) for each joint of the phase's fingers once (fingers may share a dof: a gripper's,
+  // through mimic joints)
+  template <class F>
+  void for_each_dof_once(const DataManager& dm, F&& f) const {
+    const std::vector<Finger>& all = dm.hand().fingers();
+    for (int i = 0; i < n_; ++i) {
+      for (const int d : all[static_cast<std::size_t>(fingers_[static_cast<std::size_t>(i)])].dofs) {
+        bool seen = false;
+        for (int e = 0; e < i && !seen; ++e)
+          for (const int x : all[static_cast<std::size_t>(fingers_[static_cast<std::size_t>(e)])].dofs) seen |= x == d;
+        if (!seen) f(d);
+      }
+    }
+  }
+
+  // the phase's joints in torque mode, tau = 0 before the contact forces add to it
+  void begin_contact_forces(const DataManager& dm, HandCommand& cmd) const {
+    for_each_dof_once(dm, [&](int d) {
+      cmd.tau_ff[d] = 0.0;
+      cmd.q_des[d] = dm.sensors().q[d];
+      cmd.qd_des[d] = 0.0;
+      cmd.kp[d] = 0.0;
+      cmd.kd[d] = 0.0;
+    });
+  }
+
+  // then tau += g(q) + B qd, once per joint
+  void end_contact_forces(const DataManager& dm, HandCommand& cmd) const {
+    for_each_dof_once(dm, [&](int d) {
+      cmd.tau_ff[d] = cmd.tau_ff[d] + (p_.gravity ? dm.gravity_torques()[d] : 0.0) +
+                      (p_.damping_compensation ? dm.hand().dof_joint(d).damping * dm.sensors().qd[d] : 0.0);
+    });
+  }
+
+  // tau += J_c^T f, J_c at the contact point on the tip's surface along the squeeze; fingers
+  // that share a dof sum on it (the motor torque whose virtual work is both contact forces')
   void command_contact_force(const DataManager& dm, int i, const Eigen::Vector3d& f_B, HandCommand& cmd) {
     const int finger = fingers_[static_cast<std::size_t>(i)];
     const double r = radius_[static_cast<std::size_t>(i)];
@@ -220,16 +257,7 @@ class ObjectImpedance final : public ControlLaw {
     const Eigen::Isometry3d& X_BT = dm.X_BL()[static_cast<std::size_t>(fg.tip_link)];
     const Eigen::Vector3d p_c_B = P_.col(i) + r * normals_.col(i);
     dm.hand().point_jacobian(dm.X_BL(), fg.tip_link, X_BT.inverse() * p_c_B, J_c_);
-    const int m = static_cast<int>(fg.dofs.size());
-    for (int k = 0; k < m; ++k) {
-      const int d = fg.dofs[static_cast<std::size_t>(k)];
-      cmd.tau_ff[d] = J_c_.col(d).dot(f_B) + (p_.gravity ? dm.gravity_torques()[d] : 0.0) +
-                      (p_.damping_compensation ? dm.hand().dof_joint(d).damping * dm.sensors().qd[d] : 0.0);
-      cmd.q_des[d] = dm.sensors().q[d];
-      cmd.qd_des[d] = 0.0;
-      cmd.kp[d] = 0.0;
-      cmd.kd[d] = 0.0;
-    }
+    for (const int d : fg.dofs) cmd.tau_ff[d] += J_c_.col(d).dot(f_B);
   }
 
   std::vector<int> fingers_;
