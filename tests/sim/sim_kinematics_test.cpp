@@ -3,7 +3,9 @@
 // hand in scenes/hands and of the four public hand models beside the project
 // (DEXPHASE_SHARED_DIR/hands: mesh hulls, mimic followers, no inertials), with the base
 // placed away from the origin and rotated.
+#include <BulletCollision/NarrowPhaseCollision/btPersistentManifold.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -162,24 +164,41 @@ TEST_P(HandKinematics, JointInertiaAgreesWithBulletsResponseToTorque) {
       GTEST_SKIP() << GetParam().name << " has mimic followers: one substep of a small torque is resolved by the "
                       "gear constraints' solver only to its residual (sim_mimic_test checks the coupled inertia "
                       "under a load the solver resolves)";
-  if (GetParam().name == "leap_hand")
-    GTEST_SKIP() << "leap_hand: Bullet's response to 1e-3 N m differs from the model's M^-1 by about 1e4 "
-                    "(relative) on this hand of mesh hulls, not yet explained (contact between the hulls of "
-                    "non-adjacent links is the suspect); its kinematics above agree to 1e-9";
   control::SceneSpec spec = bare_scene(GetParam().urdf);
   spec.physics.gravity.setZero();
   World world(spec, hand);
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-0.3, 0.3);
+  // Bullet's contact points between the hand's links at the state just set
+  auto penetrating_points = [&world]() {
+    btMultiBodyDynamicsWorld& bw = world.bullet_world();
+    bw.performDiscreteCollisionDetection();
+    int n = 0;
+    for (int m = 0; m < bw.getDispatcher()->getNumManifolds(); ++m) {
+      const btPersistentManifold* man = bw.getDispatcher()->getManifoldByIndexInternal(m);
+      for (int c = 0; c < man->getNumContacts(); ++c) n += man->getContactPoint(c).getDistance() < 0.0 ? 1 : 0;
+    }
+    return n;
+  };
   double worst = 0.0;
+  int overlapping = 0;
   for (int trial = 0; trial < 5; ++trial) {
     Eigen::VectorXd q(hand.dof());
     // within 0.3 of zero, inside the joint's range (a joint at its limit feels the limit's
-    // constraint, not its inertia)
-    for (int d = 0; d < hand.dof(); ++d) {
-      const control::Joint& j = hand.dof_joint(d);
-      const double lo = std::max(j.lower + 0.05, -0.3), hi = std::min(j.upper - 0.05, 0.3);
-      q[d] = lo < hi ? lo + (hi - lo) * (u(rng) + 0.3) / 0.6 : 0.5 * (j.lower + j.upper);
+    // constraint, not its inertia), and with no two links overlapping: there Bullet's
+    // penetration recovery, not the inertia, moves the hand (LEAP's neighbouring fingers'
+    // hulls overlap by up to 7.5 mm at some abductions within 0.3 rad, and the response to
+    // 1e-3 N m was then 1e4 times too large whichever joint was pushed)
+    for (int attempt = 0;; ++attempt) {
+      for (int d = 0; d < hand.dof(); ++d) {
+        const control::Joint& j = hand.dof_joint(d);
+        const double lo = std::max(j.lower + 0.05, -0.3), hi = std::min(j.upper - 0.05, 0.3);
+        q[d] = lo < hi ? lo + (hi - lo) * (u(rng) + 0.3) / 0.6 : 0.5 * (j.lower + j.upper);
+      }
+      world.set_joint_state(q, Eigen::VectorXd::Zero(hand.dof()));
+      if (penetrating_points() == 0) break;
+      ++overlapping;
+      ASSERT_LT(attempt, 100) << GetParam().name << ": no configuration without overlapping links";
     }
     const Eigen::MatrixXd M = world.joint_inertia(q);
     EXPECT_LT((M - M.transpose()).cwiseAbs().maxCoeff(), 1e-15);
@@ -194,7 +213,8 @@ TEST_P(HandKinematics, JointInertiaAgreesWithBulletsResponseToTorque) {
       worst = std::max(worst, (tau_back - tau).cwiseAbs().maxCoeff() / 1e-3);
     }
   }
-  std::printf("inertia: worst relative torque error %.3g\n", worst);
+  std::printf("inertia: worst relative torque error %.3g (%d configurations with overlapping links redrawn)\n", worst,
+              overlapping);
   EXPECT_LT(worst, 1e-9) << GetParam();
 }
 
