@@ -163,5 +163,83 @@ TEST(RealHands, AllegroThumbStartIsClampedIntoItsRangeWithAWarning) {
   EXPECT_TRUE(started);
 }
 
+constexpr const char* kLeapScene = "leap_grasp.yaml";
+constexpr const char* kLeapUrdf = "leap_hand/robot.urdf";
+
+// LEAP's URDF has inertias and effort limits but mesh collisions and no palm mesh: the
+// scene replaces the palm's collision by a box and declares the four fingers' pads; the
+// only warnings are the 16 hulls capped at 64 vertices.
+TEST(RealHands, LeapLoadsWithItsPalmBoxAndPadsAndNoErrors) {
+  DEXPHASE_REQUIRE_SHARED_HANDS();
+  const control::LoadedScene s = load_real_hand_scene(kLeapScene, kLeapUrdf);
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  ASSERT_TRUE(s.hand.has_value());
+  const control::HandModel& hand = *s.hand;
+  EXPECT_EQ(hand.dof(), 16);
+  ASSERT_EQ(hand.fingers().size(), 4u);
+  const std::vector<std::string> w = messages(s.diagnostics, control::Severity::kWarning);
+  ASSERT_EQ(w.size(), 16u) << s.diagnostics.str();
+  for (const std::string& m : w) EXPECT_NE(m.find("more than hand.mesh.max_hull_vertices = 64"), std::string::npos) << m;
+  // the palm is the scene's box (the mesh file is absent), the other links keep their hulls
+  const control::Link& palm = hand.links()[static_cast<std::size_t>(hand.link_index("palm_lower"))];
+  ASSERT_EQ(palm.collisions.size(), 1u);
+  EXPECT_EQ(palm.collisions[0].type, control::Shape::Type::kBox);
+  EXPECT_TRUE(palm.collisions[0].size.isApprox(Eigen::Vector3d(0.1, 0.135, 0.045)));
+  // the box holds every joint on the palm (the three fingers' MCP joints and the thumb's
+  // first joint), and the palm face (its -z side) is below them
+  const Eigen::Isometry3d X_LS = palm.collisions[0].X_LS;
+  for (const char* j : {"1", "5", "9", "12"}) {
+    const Eigen::Vector3d p = X_LS.inverse() * hand.joints()[static_cast<std::size_t>(hand.joint_index(j))].X_PJ.translation();
+    EXPECT_TRUE((p.cwiseAbs().array() <= 0.5 * palm.collisions[0].size.array()).all()) << j << ": " << p.transpose();
+  }
+  // the declared pads: at the scene's start the fingers' pads face the thumb's (B's -x
+  // and +x), each on its tip link's hull face x = -0.0111 (the pad point is the face's
+  // outermost point along the pad normal)
+  Eigen::VectorXd q = Eigen::VectorXd::Zero(hand.dof());
+  for (const auto& [joint, value] : s.spec.hand.initial_q) q[hand.dof_index(joint)] = value;
+  std::vector<Eigen::Isometry3d> X_BL(hand.links().size());
+  hand.forward_kinematics(q, X_BL);
+  for (const control::Finger& f : hand.fingers()) {
+    const Eigen::Vector3d n_B = X_BL[static_cast<std::size_t>(f.tip_link)].linear() * f.pad_normal_L;
+    EXPECT_GT(n_B.x() * (f.name == "thumb" ? 1.0 : -1.0), 0.95) << f.name << ": " << n_B.transpose();
+    const control::Link& tip = hand.links()[static_cast<std::size_t>(f.tip_link)];
+    ASSERT_EQ(tip.collisions.size(), 1u) << f.name;
+    ASSERT_TRUE(tip.collisions[0].mesh) << f.name;
+    double outermost = -1.0;
+    for (const Eigen::Vector3d& v : tip.collisions[0].mesh->vertices) outermost = std::max(outermost, (tip.collisions[0].X_LS * v).dot(f.pad_normal_L));
+    EXPECT_NEAR(f.p_tip_L.dot(f.pad_normal_L), outermost, 2e-4) << f.name;
+  }
+}
+
+// The paper's task on LEAP: one chain per finger acquires the box, the four fingers lift
+// it (the setpoint 30 mm up and 20 mm toward the fingers), hold it 1 s, put it back and
+// let go.
+TEST(RealHands, LeapAcquireLiftReplaceRetract) {
+  DEXPHASE_REQUIRE_SHARED_HANDS();
+  const control::LoadedScene s = load_real_hand_scene(kLeapScene, kLeapUrdf);
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  const RunResult r = run_scene(s);
+  std::string seq;
+  for (const std::string& p : r.entered) seq += p + " ";
+  std::printf("leap: %s; lift %.4f m; hold %.3f s, all four touching %.3f s, fewest %d; final z %.4f, tip force %.3f N\n",
+              r.outcome.c_str(), r.max_lift_m, r.hold_s, r.hold_all_touching_s, r.hold_min_fingers_on_object,
+              r.final_object_z, r.final_tip_force_n);
+  EXPECT_EQ(r.outcome, "success") << seq;
+  std::vector<std::string> top;
+  for (const std::string& p : r.entered)
+    if (p == "Lift" || p == "Hold" || p == "Replace" || p == "Retract" || p == "Relax") top.push_back(p);
+  EXPECT_EQ(top, (std::vector<std::string>{"Lift", "Hold", "Replace", "Retract"})) << seq;
+  for (const char* p : {"ExtendI", "ExtendM", "ExtendR", "ExtendT", "PressI", "PressM", "PressR", "PressT"})
+    EXPECT_EQ(std::count(r.entered.begin(), r.entered.end(), p), 1) << p << " in " << seq;
+  EXPECT_GE(r.max_lift_m, 0.02);
+  EXPECT_LT(r.max_lift_m, 0.03);
+  EXPECT_GE(r.hold_s, 1.0 - 1e-9);
+  EXPECT_EQ(r.hold_min_fingers_on_object, 4);
+  EXPECT_GE(r.hold_all_touching_s, 1.0 - 1e-9);
+  // back on the table (its centre at 30 mm), released
+  EXPECT_NEAR(r.final_object_z, 0.03, 0.002);
+  EXPECT_LT(r.final_tip_force_n, 0.05);
+}
+
 }  // namespace
 }  // namespace dexphase::sim
