@@ -241,5 +241,27 @@ TEST(RealHands, LeapAcquireLiftReplaceRetract) {
   EXPECT_LT(r.final_tip_force_n, 0.05);
 }
 
+// Each finger's third in-plane joint is free under object impedance, and where it settles
+// depends on small differences: with the sensor noise of seed 7 the middle finger holds
+// the box curled (PIP about 1.15) instead of at its PIP limit, and the box follows Lower's
+// setpoint down at about a quarter of its speed (5.6 s instead of 1.5 s; Lower's timeout
+// is 6 s). The task still ends as with the scene's seed.
+TEST(RealHands, LeapGraspCompletesWhereAFingerSettlesElsewhere) {
+  DEXPHASE_REQUIRE_SHARED_HANDS();
+  const control::LoadedScene s = load_real_hand_scene(kLeapScene, kLeapUrdf, {{"physics.seed", "7"}});
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  const RunResult r = run_scene(s);
+  std::string seq;
+  for (const std::string& p : r.entered) seq += p + " ";
+  std::printf("leap, seed 7: %s; lift %.4f m; fewest fingers on the box during Hold %d; final z %.4f\n", r.outcome.c_str(),
+              r.max_lift_m, r.hold_min_fingers_on_object, r.final_object_z);
+  EXPECT_EQ(r.outcome, "success") << seq;
+  EXPECT_GE(r.max_lift_m, 0.02);
+  EXPECT_LT(r.max_lift_m, 0.03);
+  EXPECT_EQ(r.hold_min_fingers_on_object, 4);
+  EXPECT_NEAR(r.final_object_z, 0.03, 0.002);
+  EXPECT_LT(r.final_tip_force_n, 0.05);
+}
+
 }  // namespace
 }  // namespace dexphase::sim
