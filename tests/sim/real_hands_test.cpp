@@ -178,8 +178,22 @@ TEST(RealHands, LeapLoadsWithItsPalmBoxAndPadsAndNoErrors) {
   EXPECT_EQ(hand.dof(), 16);
   ASSERT_EQ(hand.fingers().size(), 4u);
   const std::vector<std::string> w = messages(s.diagnostics, control::Severity::kWarning);
+  // one per moving link, each naming it: every link but the palm has a mesh of more than
+  // 64 hull vertices
   ASSERT_EQ(w.size(), 16u) << s.diagnostics.str();
-  for (const std::string& m : w) EXPECT_NE(m.find("more than hand.mesh.max_hull_vertices = 64"), std::string::npos) << m;
+  std::vector<std::string> capped;
+  for (const std::string& m : w) {
+    EXPECT_NE(m.find("more than hand.mesh.max_hull_vertices = 64; kept 64 of them"), std::string::npos) << m;
+    const std::string prefix = "hand.link.";
+    ASSERT_EQ(m.rfind(prefix, 0), 0u) << m;
+    capped.push_back(m.substr(prefix.size(), m.find(".collision") - prefix.size()));
+  }
+  std::vector<std::string> moving;
+  for (const control::Link& l : hand.links())
+    if (l.parent_joint >= 0) moving.push_back(l.name);
+  std::sort(capped.begin(), capped.end());
+  std::sort(moving.begin(), moving.end());
+  EXPECT_EQ(capped, moving);
   // the palm is the scene's box (the mesh file is absent), the other links keep their hulls
   const control::Link& palm = hand.links()[static_cast<std::size_t>(hand.link_index("palm_lower"))];
   ASSERT_EQ(palm.collisions.size(), 1u);
