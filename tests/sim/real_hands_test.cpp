@@ -227,7 +227,8 @@ TEST(RealHands, LeapLoadsWithItsPalmBoxAndPadsAndNoErrors) {
 
 // The paper's task on LEAP: one chain per finger acquires the box, the four fingers lift
 // it (the setpoint 30 mm up and 20 mm toward the fingers), hold it 1 s, put it back and
-// let go.
+// let go. No joint comes near Bullet's velocity clamp (100 rad/s): with the fingertip
+// damper computed from the measured velocity LEAP's DIP joints reached it in Press.
 TEST(RealHands, LeapAcquireLiftReplaceRetract) {
   DEXPHASE_REQUIRE_SHARED_HANDS();
   const control::LoadedScene s = load_real_hand_scene(kLeapScene, kLeapUrdf);
@@ -255,12 +256,28 @@ TEST(RealHands, LeapAcquireLiftReplaceRetract) {
   EXPECT_LT(r.final_tip_force_n, 0.05);
 }
 
-// Each finger's third in-plane joint is free under object impedance, and where it settles
-// depends on small differences: with the sensor noise of seed 7 the middle finger holds
-// the box curled (PIP about 1.15) instead of at its PIP limit, and the box follows Lower's
-// setpoint down at about a quarter of its speed (5.6 s instead of 1.5 s; Lower's timeout
-// is 6 s). The task still ends as with the scene's seed.
-TEST(RealHands, LeapGraspCompletesWhereAFingerSettlesElsewhere) {
+// LEAP's distal links are light (16 g fingertips): a fingertip damper computed at 1 kHz
+// from the measured velocity made the DIP joints ring up to Bullet's velocity clamp
+// (100 rad/s) within 30 ms of Press. The scene's fingertip phases close the damper in the
+// hand's servo (servo_damping) instead, and no joint gets near it through the task.
+TEST(RealHands, LeapJointsStayFarFromBulletsVelocityClamp) {
+  DEXPHASE_REQUIRE_SHARED_HANDS();
+  const control::LoadedScene s = load_real_hand_scene(kLeapScene, kLeapUrdf);
+  ASSERT_TRUE(s.ok()) << s.diagnostics.str();
+  Simulation sim(s);
+  double fastest = 0.0;
+  sim.on_tick([&](const Simulation& x) { fastest = std::max(fastest, x.ground_truth().qd.cwiseAbs().maxCoeff()); });
+  sim.run();
+  std::printf("leap: fastest joint %.2f rad/s\n", fastest);
+  EXPECT_EQ(sim.task_outcome(), "success");
+  EXPECT_LT(fastest, 20.0);
+}
+
+// The chain does not hinge on the sensor noise: with seed 7 it ends as with the scene's.
+// (Before the fingertip phases closed their damper in the servo, each seed left the
+// fingers in a different posture, some against joint limits, and with seeds 6 and 7 Lower
+// timed out 7 to 8 mm above the table.)
+TEST(RealHands, LeapAcquireLiftReplaceRetractWithOtherSensorNoise) {
   DEXPHASE_REQUIRE_SHARED_HANDS();
   const control::LoadedScene s = load_real_hand_scene(kLeapScene, kLeapUrdf, {{"physics.seed", "7"}});
   ASSERT_TRUE(s.ok()) << s.diagnostics.str();
