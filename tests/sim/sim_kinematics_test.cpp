@@ -169,7 +169,8 @@ TEST_P(HandKinematics, JointInertiaAgreesWithBulletsResponseToTorque) {
   World world(spec, hand);
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-0.3, 0.3);
-  // Bullet's contact points between the hand's links at the state just set
+  // the penetrating contact points Bullet finds at the state just set (between the hand's
+  // links: the bare scene holds nothing within their reach)
   auto penetrating_points = [&world]() {
     btMultiBodyDynamicsWorld& bw = world.bullet_world();
     bw.performDiscreteCollisionDetection();
