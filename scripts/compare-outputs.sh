@@ -8,9 +8,10 @@
 # Builds `dexphase` at BASE in a scratch worktree (build/compare/base-src, its own build
 # folder; ccache is used when installed) and in the work tree's build/ (the default
 # preset), runs each scene under scenes/ that `dexphase check` accepts (suite files are
-# not scenes) with both, and compares. Prints one line per scene; exit 0 when all are
-# identical, 1 when any differs (the first differing line is shown), 2 on a usage or
-# build error.
+# not scenes) with both, and compares; a scene the base does not accept (it is new, or
+# uses what the base lacks) is listed as new and not compared. Prints one line per scene;
+# exit 0 when all are identical, 1 when any differs (the first differing line is shown),
+# 2 on a usage or build error.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 root="$PWD"
@@ -47,6 +48,10 @@ count=0
 while IFS= read -r scene; do
   case "$scene" in *.suite.yaml) continue ;; esac
   "$head_bin" check "$scene" >/dev/null 2>&1 || continue
+  if ! "$base_bin" check "$scene" >/dev/null 2>&1; then
+    echo "new        $scene (the base does not accept it: nothing to compare)"
+    continue
+  fi
   name="${scene#scenes/}"
   name="${name%.yaml}"
   name="${name//\//_}"
