@@ -73,7 +73,7 @@ while IFS= read -r scene; do
       echo "identical  $scene  $file ($(wc -l <"$b") lines)"
     else
       status=1
-      line="$(cmp "$a" "$b" 2>&1 | sed -n 's/.* line \([0-9]*\).*/\1/p' | head -1)"
+      line="$(cmp "$a" "$b" 2>&1 | sed -n 's/.* line \([0-9]*\).*/\1/p' | head -1 || true)"
       echo "DIFFERENT  $scene  $file (first at line ${line:-?})"
       [[ -n "$line" ]] && diff <(sed -n "${line}p" "$a") <(sed -n "${line}p" "$b") | sed 's/^/    /' || true
     fi
