@@ -58,6 +58,7 @@ struct HandSetup {
   JointValues target;        // the Close phase's joint targets
   double kp = 2.0, kd = 0.05;  // joint_impedance gains
   std::string object;        // the box: `shape: ..., pose: ...`
+  std::string joint_limits = {};  // hand.joint_limits ("" for none)
 };
 
 HandSetup hand_setup(const std::string& hand) {
@@ -95,19 +96,22 @@ HandSetup hand_setup(const std::string& hand) {
             2.0,
             0.05,
             "shape: {type: box, size: [0.05, 0.12, 0.04]}, pose: {position: [0, 0, 0.02]}"};
-  // robotiq_2f_85: fingers down around a 40 mm cube, held open: the published mimic
-  // multipliers would drive three followers outside their limits from any closing of
-  // finger_joint, so the simulator stops it at 0 (the loader warns). Each side's four-bar
-  // linkage is one finger (its links do not collide with each other).
+  // robotiq_2f_85: fingers down, closing on a 40 mm cube. The published ranges of three
+  // followers contradict their multipliers (the simulator would hold finger_joint at 0):
+  // hand.joint_limits gives them the ranges of
+  // scenes/real_hands/robotiq_2f85_grasp_hold_release.yaml. Each side's four-bar linkage
+  // is one finger (its links do not collide with each other).
   return {"{position: [0, 0, 0.17], rpy: [3.141592653589793, 0, 0]}",
           "[{name: left, tip_link: left_inner_finger, links: [left_outer_knuckle, left_outer_finger, left_inner_knuckle]}, "
           "{name: right, tip_link: right_inner_finger, links: [right_outer_knuckle, right_outer_finger, right_inner_knuckle]}]",
           {"left", "right"},
           {},
-          {{"finger_joint", 0.0}},
+          {{"finger_joint", 0.8}},
           5.0,
           0.1,
-          "shape: {type: box, size: [0.04, 0.04, 0.04]}, pose: {position: [0, 0, 0.02]}"};
+          "shape: {type: box, size: [0.04, 0.04, 0.04]}, pose: {position: [0, 0, 0.02]}",
+          "{left_inner_finger_joint: [-0.8757, 0], right_inner_knuckle_joint: [-0.8757, 0], "
+          "right_outer_knuckle_joint: [-0.8757, 0]}"};
 }
 
 std::string joint_map(const JointValues& values) {
@@ -130,6 +134,7 @@ std::string bench_scene(const bench::PublicHand& hand, const std::map<std::strin
   y << "hand:\n  urdf: " << hand.urdf << "\n  base: " << h.base << "\n";
   if (!h.fingers.empty()) y << "  fingers: " << h.fingers << "\n";
   if (!h.initial_q.empty()) y << "  initial_q: " << joint_map(h.initial_q) << "\n";
+  if (!h.joint_limits.empty()) y << "  joint_limits: " << h.joint_limits << "\n";
   if (!hand.package_path.empty()) {
     y << "  package_path:\n";
     for (const std::string& p : hand.package_path) y << "    - " << p << "\n";
