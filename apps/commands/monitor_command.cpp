@@ -55,6 +55,7 @@ Json event_json(const bridge::dds::EventSample& e) {
       j["to"] = name(e.to);
       break;
     case control::RecordKind::kAlert:
+    case control::RecordKind::kAlertCancel:
     case control::RecordKind::kBudgetSpent:
       j["event"] = name(e.event);
       j["confidence"] = number(e.confidence);
@@ -89,6 +90,8 @@ std::string event_line(const bridge::dds::EventSample& e) {
     case control::RecordKind::kCommit:
       return t + "  " + e.phase + " -(" + e.event + " " + fixed(e.confidence, 2) + ")-> " + e.to;
     case control::RecordKind::kAlert: return t + "  alert  " + e.event + " " + fixed(e.confidence, 2) + " in " + e.phase;
+    case control::RecordKind::kAlertCancel:
+      return t + "  alert cancelled  " + e.event + " " + fixed(e.confidence, 2) + " in " + e.phase;
     case control::RecordKind::kViolation:
       return t + "  " + (e.hard ? "hard" : "soft") + " violation  " + e.constraint + " in " + e.phase + ": " +
              fixed(e.value, 4) + " past " + fixed(e.limit, 4);

@@ -123,6 +123,10 @@ void print_sequence(const control::Executive& exec, std::ostream& out) {
             << ": " << r.value << " past " << r.limit << "\n";
         break;
       }
+      case control::RecordKind::kAlertCancel:
+        out << seconds(t) << "  alert cancelled  " << event(r.event) << " " << fixed(r.confidence, 2) << " in "
+            << phase(r.phase) << "\n";
+        break;
       case control::RecordKind::kBudgetSpent:
         out << seconds(t) << "  retries spent  " << event(r.event) << " in " << phase(r.phase) << "\n";
         break;

@@ -174,6 +174,7 @@ std::string SessionLog::format(const LogEntry& e) const {
       switch (r.kind) {
         case control::RecordKind::kCommit:
         case control::RecordKind::kAlert:
+        case control::RecordKind::kAlertCancel:
         case control::RecordKind::kBudgetSpent:
           s += ",\"event\":" + event(r.event) + ",\"confidence\":" + num(r.confidence);
           if (r.kind == control::RecordKind::kCommit) {

@@ -63,6 +63,7 @@ Json record_json(const Executive& exec, const Record& r) {
       j["to"] = target(task, r);
       break;
     case RecordKind::kAlert:
+    case RecordKind::kAlertCancel:
     case RecordKind::kBudgetSpent:
       j["event"] = event_name(task, r.event);
       j["confidence"] = number(r.confidence);

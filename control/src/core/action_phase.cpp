@@ -20,6 +20,8 @@ void ActionPhase::set_law(std::unique_ptr<ControlLaw> law) {
   setpoint_.resize(n, law_ ? law_->force_size() : 0);
   measured_x_ = Eigen::VectorXd::Zero(n);
   measured_xd_ = Eigen::VectorXd::Zero(n);
+  taken_.resize(n, law_ ? law_->force_size() : 0);
+  offset_ = Eigen::VectorXd::Zero(n);
   if (law_) law_->initial_setpoint(setpoint_);
 }
 
@@ -30,6 +32,8 @@ SetpointAction* ActionPhase::add_alert_action(std::unique_ptr<SetpointAction> a)
 
 void ActionPhase::on_enter(TickContext& ctx, const Phase*) {
   override_ = nullptr;
+  offset_.setZero();
+  offset_set_ = false;
   startup_done_ = false;
   trajectory_done_ = false;
   for (Constraint& c : constraints_) c.reset();
@@ -87,7 +91,23 @@ void ActionPhase::on_alert(TickContext& ctx, Exit& exit) {
   if (!exit.alert || startup_running_) return;
   override_ = exit.alert;
   override_t0_ = ctx.t;
+  if (exit.cancel == Exit::Cancel::kResume) taken_ = setpoint_;  // sized alike: no allocation
   override_->start(ctx.dm, setpoint_);
+}
+
+void ActionPhase::on_alert_cancel(TickContext& ctx, Exit& exit) {
+  // only the alert that drives the setpoint gives it back (not one a later alert replaced,
+  // nor one that fired while the startup ran)
+  if (exit.cancel != Exit::Cancel::kResume || override_ != exit.alert || !override_) return;
+  override_ = nullptr;
+  // the trajectory's clock goes on from the tick the alert took over; its position from
+  // where the alert left the setpoint
+  trajectory_t0_ += ctx.t - override_t0_;
+  offset_ += setpoint_.x - taken_.x;
+  offset_set_ = true;
+  setpoint_.f = taken_.f;
+  setpoint_.kp = taken_.kp;
+  setpoint_.kd = taken_.kd;
 }
 
 void ActionPhase::update(TickContext& ctx) {
@@ -123,6 +143,7 @@ void ActionPhase::update(TickContext& ctx) {
     const double t = std::chrono::duration<double>(ctx.t - trajectory_t0_).count();
     if (!hold && !back_off) {
       trajectory_->sample(t, setpoint_);
+      if (offset_set_) setpoint_.x += offset_;
       trajectory_done_ = trajectory_->done(t);
     } else {
       setpoint_.xd.setZero();

@@ -14,6 +14,7 @@ double Exit::preparatory() const {
 }
 double Exit::commitment() const { return event ? event->commitment() : 0.5; }
 double Exit::hysteresis() const { return event ? event->hysteresis() : 0.0; }
+std::int64_t Exit::persistence_ticks() const { return event ? event->persistence_ticks() : 0; }
 
 Phase::Phase(std::string name, std::string path, PhaseType type, PhaseIndex index)
     : name_(std::move(name)), path_(std::move(path)), type_(type), index_(index) {}
@@ -23,6 +24,7 @@ void Phase::enter(TickContext& ctx, const Phase* from) {
   for (Exit& e : exits_) {
     e.confidence = 0.0;
     e.armed = true;
+    e.over = 0;
   }
   active_ = true;
   entered_at_ = ctx.t;
@@ -74,10 +76,24 @@ int Phase::evaluate(TickContext& ctx) {
       on_alert(ctx, e);
     } else if (!e.armed && c < e.preparatory() - e.hysteresis()) {
       e.armed = true;
+      if (e.cancel != Exit::Cancel::kNone) {
+        if (ctx.recorder) {
+          Record r;
+          r.kind = RecordKind::kAlertCancel;
+          r.t = ctx.t;
+          r.event = e.event_name;
+          r.confidence = c;
+          r.phase = index_;
+          ctx.recorder->push(r);
+        }
+        on_alert_cancel(ctx, e);
+      }
     }
 
+    // persistence: the ticks in a row at or above commitment, this one included
+    e.over = c >= e.commitment() ? e.over + 1 : 0;
     // commitment: highest confidence wins; strict '>' keeps declaration order on ties
-    if (c >= e.commitment() && c > best_confidence) {
+    if (e.over > e.persistence_ticks() && c > best_confidence) {
       best = static_cast<int>(i);
       best_confidence = c;
     }

@@ -11,6 +11,7 @@ const char* to_string(RecordKind k) {
     case RecordKind::kBudgetSpent: return "budget_spent";
     case RecordKind::kSafePhase: return "safe_phase";
     case RecordKind::kTaskEnd: return "task_end";
+    case RecordKind::kAlertCancel: return "alert_cancel";
   }
   return "?";
 }

@@ -93,6 +93,15 @@ const Manifest& Registry::feature_common() {
   return m;
 }
 
+const Manifest& Registry::alert_common() {
+  static const Manifest m{{
+      param::choice("cancel", {"none", "resume"}, "none",
+                    "when the event's confidence falls below preparatory - hysteresis: keep the action, or cancel "
+                    "it and resume the phase's trajectory from where the setpoint is"),
+  }};
+  return m;
+}
+
 const Manifest& Registry::constraint_common() {
   static const Manifest m{{
       param::required_value("name", "name", "", "", "the constraint's name, unique in the phase"),
@@ -199,7 +208,8 @@ std::unique_ptr<Trajectory> Registry::make_trajectory(const PluginSpec& spec, co
 
 std::unique_ptr<SetpointAction> Registry::make_alert_action(const PluginSpec& spec, const BuildContext& ctx,
                                                             Diagnostics& d) const {
-  return make_part<SetpointAction>("alert action", alert_action(spec.type), alert_action_types(), spec, ctx, d, nullptr);
+  return make_part<SetpointAction>("alert action", alert_action(spec.type), alert_action_types(), spec, ctx, d,
+                                   &alert_common());
 }
 
 std::unique_ptr<SetpointAction> Registry::make_startup_action(const PluginSpec& spec, const BuildContext& ctx,
@@ -312,7 +322,7 @@ std::string Registry::describe_types(ListFormat format) const {
   describe_kind(os, format, "Control laws", list(laws_, none), nullptr);
   describe_kind(os, format, "Trajectories", list(trajectories_, none), nullptr);
   describe_kind(os, format, "Startup actions", list(startups_, none), nullptr);
-  describe_kind(os, format, "Alert actions", list(alerts_, none), nullptr);
+  describe_kind(os, format, "Alert actions", list(alerts_, none), &alert_common());
   describe_kind(os, format, "Constraints",
                 list(constraints_, [](const ConstraintType& t) { return std::string(t.natural ? "natural" : ""); }),
                 &constraint_common());

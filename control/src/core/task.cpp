@@ -64,7 +64,8 @@ class TaskCompiler {
       for (const auto& t : e.context) context.push_back({feature_of(t), 1.0, t.cdf});
       try {
         task_->events_.push_back(
-            std::make_unique<Event>(e.name, e.preparatory, e.commitment, e.hysteresis, sensor, context));
+            std::make_unique<Event>(e.name, e.preparatory, e.commitment, e.hysteresis, sensor, context,
+                                    Event::persistence_ticks_of(e.persistence_s, spec_.control_rate_hz)));
       } catch (const std::invalid_argument& ex) {
         diags_.error(e.loc, e.path, ex.what());
         task_->events_.push_back(nullptr);
@@ -272,6 +273,7 @@ class TaskCompiler {
       }
       auto action = registry_.make_alert_action(plugin, context_for(p, a), diags_);
       if (action) exit->alert = a.add_alert_action(std::move(action));
+      if (alert_cancel(plugin) == "resume") exit->cancel = Exit::Cancel::kResume;
     }
   }
 

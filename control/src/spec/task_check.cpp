@@ -119,6 +119,9 @@ class TaskChecker {
       else if (p_ok && e.hysteresis > e.preparatory)
         error(e.loc, sub(e.path, "hysteresis"),
               "the hysteresis must lie in [0, preparatory] = [0, " + num(e.preparatory) + "], got " + num(e.hysteresis));
+      if (!(e.persistence_s >= 0.0 && e.persistence_s <= kMaxDurationS))
+        error(e.loc, sub(e.path, "persistence_s"),
+              "expected a persistence in [0, " + num(kMaxDurationS) + "] s, got " + num(e.persistence_s));
       if (e.sensor.empty() && e.context.empty())
         warning(e.loc, e.path, "event `" + e.name + "` has no features: its confidence is always 1");
       check_terms(e, e.sensor, true);
@@ -300,8 +303,35 @@ class TaskChecker {
               "alert on `" + event + "`, which is not an exit event of phase `" + p.name + "`" +
                   did_you_mean(event, exits));
       }
+      check_alert_cancel(p, event, spec, loc, path);
       monitored_.insert(event);
     }
+  }
+
+  // `cancel: resume` gives the setpoint back to the phase's trajectory: there must be one,
+  // and the event must be a declared one (built-in and constraint events raise no alert)
+  void check_alert_cancel(const PhaseSpec& p, const std::string& event, const PluginSpec& spec, const SourceLoc& loc,
+                          const std::string& path) {
+    const std::string cancel = alert_cancel(spec);
+    if (cancel == "none") return;
+    const YAML::Node node = spec.params.IsMap() ? spec.params["cancel"] : YAML::Node();
+    const SourceLoc at = node.IsDefined() && node.Mark().line >= 0 ? loc_of(node, loc.file) : loc;
+    const std::string where = sub(path, "cancel");
+    const ParamDecl& decl = *Registry::alert_common().param("cancel");
+    if (std::find(decl.choices.begin(), decl.choices.end(), cancel) == decl.choices.end()) {
+      error(at, where, "expected " + decl.expected() + ", got \"" + cancel + "\"");
+      return;
+    }
+    if (!task_.find_event(event)) {
+      error(at, where,
+            "`cancel: " + cancel + "` on the alert of `" + event +
+                "`, which is not a declared event (task.events): a built-in or constraint event raises no alert");
+      return;
+    }
+    if (!p.trajectory.present())
+      error(at, where,
+            "`cancel: resume` gives the setpoint back to the phase's trajectory, and phase `" + p.name +
+                "` has none (add a `trajectory` or drop `cancel`)");
   }
 
   void check_fingers(const PhaseSpec& p) {

@@ -142,6 +142,7 @@ EventSpec read_event(const YAML::Node& node, const std::string& path, const std:
                               "], got " + number_text(ev.hysteresis));
     ev.hysteresis = ev.preparatory;
   }
+  ev.persistence_s = r.number("persistence_s", 0.0, time_range());
   for_each_item(r, "sensor", [&](const YAML::Node& item, const std::string& p_item) {
     ev.sensor.push_back(read_term(item, p_item, true, file, d));
   });

@@ -18,6 +18,13 @@ const T* find_named(const std::vector<T>& items, const std::string& name) {
 }  // namespace
 
 const PhaseSpec* TaskSpec::find_phase(const std::string& name) const { return find_named(phases, name); }
+std::string alert_cancel(const PluginSpec& alert) {
+  if (!alert.params.IsMap()) return "none";
+  const YAML::Node node = alert.params["cancel"];
+  if (!node.IsDefined() || node.IsNull()) return "none";
+  return node.IsScalar() ? node.Scalar() : std::string();
+}
+
 const EventSpec* TaskSpec::find_event(const std::string& name) const { return find_named(events, name); }
 const FeatureSpec* TaskSpec::find_feature(const std::string& name) const { return find_named(features, name); }
 

@@ -6,6 +6,14 @@
 // that last fired, otherwise the trajectory; soft-violated constraints adjust it
 // (reaction); the law turns it into the command of the phase's joints.
 // On entry the setpoint continues the hand's last command (no step).
+//
+// An alert declared with `cancel: resume` gives the setpoint back to the trajectory when
+// it is cancelled: the trajectory's clock, frozen while the alert ran, goes on from the
+// tick the alert took over, and its position is offset by how far the alert moved the
+// setpoint, so the motion goes on from where the setpoint is (no step) with the
+// trajectory's own velocity profile; the force and gains the alert found are restored.
+// The offset stays for the rest of the phase (a target trajectory ends that far from its
+// target).
 #pragma once
 
 #include <memory>
@@ -49,6 +57,7 @@ class ActionPhase final : public Phase {
   void on_exit(TickContext& ctx) override;
   void pre_evaluate(TickContext& ctx) override;
   void on_alert(TickContext& ctx, Exit& exit) override;
+  void on_alert_cancel(TickContext& ctx, Exit& exit) override;
 
  private:
   std::vector<int> fingers_;
@@ -61,6 +70,10 @@ class ActionPhase final : public Phase {
 
   Setpoint setpoint_;
   Eigen::VectorXd measured_x_, measured_xd_;
+  // resume: the setpoint the alert took over, and the trajectory's position offset
+  Setpoint taken_;
+  Eigen::VectorXd offset_;
+  bool offset_set_ = false;
   SetpointAction* override_ = nullptr;
   bool startup_running_ = false;
   bool startup_done_ = false;

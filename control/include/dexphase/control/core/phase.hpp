@@ -58,15 +58,22 @@ struct Exit {
   int retries = -1;               // budget per activation of the chain; -1: none
   Target exhausted;
   SetpointAction* alert = nullptr;  // action run at the preparatory threshold (action phases)
+  // What re-arming the alert does (the alert's `cancel`): nothing, or cancel it (an
+  // alert_cancel record) and resume the trajectory the alert's action took over.
+  enum class Cancel { kNone, kResume };
+  Cancel cancel = Cancel::kNone;
 
   // state
   double confidence = 0.0;
   bool armed = true;  // alert re-arms below preparatory - hysteresis
+  std::int64_t over = 0;  // ticks in a row at or above commitment (persistence)
   int uses = 0;       // times taken in this activation of the chain
 
   double preparatory() const;
   double commitment() const;
   double hysteresis() const;
+  // ticks the confidence must stay at or above commitment after reaching it (event.hpp)
+  std::int64_t persistence_ticks() const;
 };
 
 class Phase {
@@ -113,9 +120,9 @@ class Phase {
   void exit(TickContext& ctx);
   // Leave by `committed`, its event committed with `confidence`: keep the commitment, exit.
   void exit(TickContext& ctx, const Exit& committed, double confidence);
-  // Update every exit's confidence, run alerts, and return the index of the exit to
-  // commit (highest confidence over its commitment threshold; ties go to declaration
-  // order), or -1.
+  // Update every exit's confidence, run and cancel alerts, and return the index of the
+  // exit to commit (highest confidence over its commitment threshold among the exits whose
+  // persistence is met; ties go to declaration order), or -1.
   int evaluate(TickContext& ctx);
   // Control step (action phases write their command; managers do nothing here).
   virtual void update(TickContext&) {}
@@ -137,6 +144,8 @@ class Phase {
   // Constraints and other per-tick checks before the exits are read.
   virtual void pre_evaluate(TickContext&) {}
   virtual void on_alert(TickContext&, Exit&) {}
+  // The alert of `exit` was cancelled (its `cancel` is declared and it re-armed).
+  virtual void on_alert_cancel(TickContext&, Exit&) {}
 
  private:
   std::string name_;

@@ -1,5 +1,6 @@
-// Recorder: keeps every commit, alert, startup end, constraint violation and the task's
-// end, with its tick time, event, confidence and the phases left and entered.
+// Recorder: keeps every commit, alert, alert cancellation, startup end, constraint
+// violation and the task's end, with its tick time, event, confidence and the phases left
+// and entered.
 //
 // Storage is reserved up front; `push` never allocates. When the reserve is full,
 // further records are counted in `dropped()` rather than stored, and a writer that
@@ -22,6 +23,7 @@ enum class RecordKind {
   kBudgetSpent, // an exit's retry budget was spent; its `exhausted` target was taken
   kSafePhase,   // the task was moved to its safe phase (watchdog, operator, fault)
   kTaskEnd,     // the root manager finished with `outcome`
+  kAlertCancel, // an alert with a `cancel` re-armed in `phase`: below preparatory - hysteresis
 };
 const char* to_string(RecordKind k);
 

@@ -124,9 +124,11 @@ class Registry {
   };
 
   // The keys every part of a kind takes beside its type's own parameters (and `type`):
-  // a feature's `name`; a constraint's name, limits, event and `reaction`. Declared once
-  // here: the registry accepts them, the task checker checks their values.
+  // a feature's `name`; an alert's `cancel`; a constraint's name, limits, event and
+  // `reaction`. Declared once here: the registry accepts them, the task checker checks
+  // their values.
   static const Manifest& feature_common();
+  static const Manifest& alert_common();
   static const Manifest& constraint_common();
 
   // dexphase's own types.

@@ -55,6 +55,9 @@ struct EventSpec {
   double preparatory = 0.5;  // alert threshold, in [0, 1]
   double commitment = 0.9;   // commit threshold, in [preparatory, 1]
   double hysteresis = 0.05;  // an alert re-arms once confidence < preparatory - hysteresis
+  // the confidence must stay at or above commitment this long before the exit fires, in
+  // control ticks rounded up (Event::persistence_ticks_of); 0: on the first tick
+  double persistence_s = 0.0;
   std::vector<EventTermSpec> sensor;
   std::vector<EventTermSpec> context;
   SourceLoc loc;
@@ -118,7 +121,7 @@ struct PhaseSpec {
   PluginSpec law;                   // action phases: the control law
   PluginSpec trajectory;            // action phases: setpoints over time
   PluginSpec startup;               // startup action, run on entry
-  std::vector<std::pair<std::string, PluginSpec>> alerts;  // event -> alert action
+  std::vector<std::pair<std::string, PluginSpec>> alerts;  // event -> alert action (its `cancel`: alert_cancel)
   std::vector<ConstraintSpec> constraints;
   std::vector<ExitSpec> exits;      // in declaration order: the tie-break order
   std::vector<ChainSpec> chains;    // manager phases: sub-chains, run in parallel
@@ -152,6 +155,10 @@ struct TaskSpec {
   // One control tick (s): the period every part of the task is stepped with.
   double control_period_s() const { return 1.0 / control_rate_hz; }
 };
+
+// An alert's `cancel` key (Registry::alert_common): "none" when absent, the scalar given
+// otherwise ("" when it is not a scalar).
+std::string alert_cancel(const PluginSpec& alert);
 
 // Event names the framework provides without a declaration.
 inline constexpr const char* kTimeoutEvent = "timeout";
