@@ -322,6 +322,31 @@ TEST(SceneEvents, NegativePersistenceIsAnError) {
                                       "[0, 86400], got -0.01"}));
 }
 
+TEST(SceneEvents, ATaskBuiltInCodeIsCheckedToo) {
+  // the checker, not only the reader, refuses a negative persistence and a cancel with
+  // nothing to resume
+  TaskBuilder negative = one_event_task(-0.5);
+  try {
+    Harness h(negative.spec());
+    ADD_FAILURE() << "a negative persistence compiled";
+  } catch (const LoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("task.events.a.persistence_s: expected a persistence in [0, 86400] s, got "
+                                         "-0.5"),
+              std::string::npos)
+        << e.what();
+  }
+  TaskBuilder no_trajectory = one_event_task(0.0);
+  no_trajectory.phase("A").alerts = {{"a", plugin("{type: stop, cancel: resume}", "task.phases.A.alerts.a")}};
+  try {
+    Harness h(no_trajectory.spec());
+    ADD_FAILURE() << "cancel: resume compiled without a trajectory";
+  } catch (const LoadError& e) {
+    EXPECT_NE(std::string(e.what()).find("task.phases.A.alerts.a.cancel: `cancel: resume` gives the setpoint back"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 TEST(SceneEvents, CancelErrors) {
   // an unknown behaviour
   EXPECT_EQ(errors_of(scene("0", "undo")),
