@@ -177,7 +177,7 @@ EventSample decode_event(const dexphase_msg_Event& m) {
   EventSample e;
   e.session_id = m.session_id;
   e.t = std::chrono::nanoseconds(m.t_ns);
-  e.kind_known = m.kind <= static_cast<std::uint8_t>(control::RecordKind::kTaskEnd);
+  e.kind_known = m.kind <= static_cast<std::uint8_t>(control::RecordKind::kAlertCancel);  // the last kind
   if (e.kind_known) e.kind = static_cast<control::RecordKind>(m.kind);
   e.event = to_string(m.event_name);
   e.phase = to_string(m.phase_name);

@@ -286,6 +286,21 @@ TEST(DdsCodec, EventRoundTripCarriesNamesConstraintAndReason) {
   encode_event(safe, &task, 77, m, long_reason.c_str());
   EXPECT_EQ(decode_event(m).reason, std::string(255, 'r'));
 
+  // a cancelled alert reaches the monitor as one
+  control::Record cancel;
+  cancel.kind = control::RecordKind::kAlertCancel;
+  cancel.phase = move;
+  cancel.event = control::EventIndex(0);
+  cancel.confidence = 0.2;
+  encode_event(cancel, &task, 77, m);
+  e = decode_event(m);
+  EXPECT_TRUE(e.kind_known);
+  EXPECT_EQ(e.kind, control::RecordKind::kAlertCancel);
+  EXPECT_EQ(e.phase, "Move");
+  EXPECT_EQ(e.event, task.event_name(control::EventIndex(0)));
+
+  m.kind = static_cast<std::uint8_t>(control::RecordKind::kAlertCancel) + 1;  // from a newer peer
+  EXPECT_FALSE(decode_event(m).kind_known);
   m.kind = 200;
   EXPECT_FALSE(decode_event(m).kind_known);
 }
