@@ -7,6 +7,21 @@
 #include "dexphase/control/core/recorder.hpp"
 
 namespace dexphase::control {
+namespace {
+
+// an alert, or its cancellation, of exit `e` in `phase` at confidence c
+void record_alert(TickContext& ctx, RecordKind kind, const Exit& e, double c, PhaseIndex phase) {
+  if (!ctx.recorder) return;
+  Record r;
+  r.kind = kind;
+  r.t = ctx.t;
+  r.event = e.event_name;
+  r.confidence = c;
+  r.phase = phase;
+  ctx.recorder->push(r);
+}
+
+}  // namespace
 
 // built-in sources are binary (0 or 1): they commit at 0.5 and raise no alert
 double Exit::preparatory() const {
@@ -64,28 +79,12 @@ int Phase::evaluate(TickContext& ctx) {
     // alert: once at the preparatory threshold, re-armed below it with hysteresis
     if (e.armed && c >= e.preparatory()) {
       e.armed = false;
-      if (ctx.recorder) {
-        Record r;
-        r.kind = RecordKind::kAlert;
-        r.t = ctx.t;
-        r.event = e.event_name;
-        r.confidence = c;
-        r.phase = index_;
-        ctx.recorder->push(r);
-      }
+      record_alert(ctx, RecordKind::kAlert, e, c, index_);
       on_alert(ctx, e);
     } else if (!e.armed && c < e.preparatory() - e.hysteresis()) {
       e.armed = true;
       if (e.cancel != Exit::Cancel::kNone) {
-        if (ctx.recorder) {
-          Record r;
-          r.kind = RecordKind::kAlertCancel;
-          r.t = ctx.t;
-          r.event = e.event_name;
-          r.confidence = c;
-          r.phase = index_;
-          ctx.recorder->push(r);
-        }
+        record_alert(ctx, RecordKind::kAlertCancel, e, c, index_);
         on_alert_cancel(ctx, e);
       }
     }

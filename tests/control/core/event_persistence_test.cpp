@@ -10,45 +10,14 @@
 #include "dexphase/control/core/executive.hpp"
 #include "dexphase/control/spec/scene_loader.hpp"
 #include "support/alloc_counter.hpp"
+#include "support/executive_harness.hpp"
 #include "support/task_builder.hpp"
 
 namespace dexphase::testing {
 namespace {
 
 using std::chrono::nanoseconds;
-constexpr double kDt = 1e-3;
 
-nanoseconds at(int tick) { return nanoseconds(static_cast<std::int64_t>(tick) * 1'000'000); }
-
-struct Harness {
-  explicit Harness(TaskSpec& spec, const HandModel& hand = two_finger_hand())
-      : backend(hand), exec(spec, hand, backend.layout()) {
-    backend.activate(nullptr);
-    frame.resize(backend.layout());
-  }
-  // one tick; returns the command written
-  const HandCommand& step() {
-    backend.advance(tick * kDt);
-    backend.read(frame);
-    backend.write(exec.tick(at(tick), frame));
-    ++tick;
-    return backend.last_command();
-  }
-  void run_to(int ticks) {
-    while (tick < ticks && !exec.finished()) step();
-  }
-  std::vector<Record> of_kind(RecordKind k) const {
-    std::vector<Record> out;
-    for (const Record& r : exec.recorder().records())
-      if (r.kind == k) out.push_back(r);
-    return out;
-  }
-
-  ScriptedHand backend;
-  Executive exec;
-  SensorFrame frame;
-  int tick = 0;
-};
 
 // Top -> A -(a)-> Done; a's confidence is the left tip force through ramp(0, 1).
 TaskBuilder one_event_task(double persistence_s, double prep = 0.5, double commit = 0.9) {
