@@ -4,6 +4,8 @@ dexphase_add_test(cdf_test SOURCES core/cdf_test.cpp LIBS dexphase::control)
 dexphase_add_test(executive_test SOURCES core/executive_test.cpp LIBS dexphase::control)
 # an event's persistence before it commits; alerts cancelled when the confidence falls back
 dexphase_add_test(event_persistence_test SOURCES core/event_persistence_test.cpp LIBS dexphase::control)
+# soft-constraint reactions in the trajectory, an alert and the startup; back-off rates
+dexphase_add_test(soft_reaction_test SOURCES core/soft_reaction_test.cpp LIBS dexphase::control)
 dexphase_add_test(index_test SOURCES core/index_test.cpp LIBS dexphase::control)
 dexphase_add_test(hand_backend_test SOURCES core/hand_backend_test.cpp LIBS dexphase::control)
 dexphase_add_test(tick_alloc_test SOURCES core/tick_alloc_test.cpp LIBS dexphase::control)

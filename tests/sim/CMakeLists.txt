@@ -13,5 +13,7 @@ dexphase_add_test(geometry_bullet_test SOURCES geometry_bullet_test.cpp LIBS dex
 dexphase_add_test(mesh_bullet_test SOURCES mesh_bullet_test.cpp LIBS dexphase::sim fcl)
 target_include_directories(mesh_bullet_test PRIVATE ${PROJECT_SOURCE_DIR}/sim/src)
 dexphase_add_test(acquire_lift_replace_test SOURCES acquire_lift_replace_test.cpp LIBS dexphase::sim dexphase::record TIMEOUT 900)
+# a soft limit on Place's impedance force, acting while its startup ramps the force
+dexphase_add_test(soft_reaction_place_test SOURCES soft_reaction_place_test.cpp LIBS dexphase::sim TIMEOUT 300)
 dexphase_add_test(sim_mimic_test SOURCES sim_mimic_test.cpp LIBS dexphase::sim)
 dexphase_add_test(real_hands_test SOURCES real_hands_test.cpp LIBS dexphase::sim TIMEOUT 600)

@@ -1,5 +1,7 @@
 #include "dexphase/control/core/action_phase.hpp"
 
+#include <algorithm>
+
 #include "dexphase/control/core/data_manager.hpp"
 #include "dexphase/control/core/recorder.hpp"
 
@@ -22,6 +24,7 @@ void ActionPhase::set_law(std::unique_ptr<ControlLaw> law) {
   measured_xd_ = Eigen::VectorXd::Zero(n);
   taken_.resize(n, law_ ? law_->force_size() : 0);
   offset_ = Eigen::VectorXd::Zero(n);
+  backoff_ = Eigen::VectorXd::Zero(n);
   if (law_) law_->initial_setpoint(setpoint_);
 }
 
@@ -34,6 +37,7 @@ void ActionPhase::on_enter(TickContext& ctx, const Phase*) {
   override_ = nullptr;
   offset_.setZero();
   offset_set_ = false;
+  backoff_.setZero();
   startup_done_ = false;
   trajectory_done_ = false;
   for (Constraint& c : constraints_) c.reset();
@@ -91,8 +95,13 @@ void ActionPhase::on_alert(TickContext& ctx, Exit& exit) {
   if (!exit.alert || startup_running_) return;
   override_ = exit.alert;
   override_t0_ = ctx.t;
+  override_paused_ = std::chrono::nanoseconds(0);
   if (exit.cancel == Exit::Cancel::kResume) taken_ = setpoint_;  // sized alike: no allocation
   override_->start(ctx.dm, setpoint_);
+  // the alert starts from the backed-off setpoint; a resumed trajectory keeps the back-off
+  offset_ += backoff_;
+  offset_set_ = offset_set_ || !backoff_.isZero();
+  backoff_.setZero();
 }
 
 void ActionPhase::on_alert_cancel(TickContext& ctx, Exit& exit) {
@@ -103,16 +112,41 @@ void ActionPhase::on_alert_cancel(TickContext& ctx, Exit& exit) {
   // the trajectory's clock goes on from the tick the alert took over; its position from
   // where the alert left the setpoint
   trajectory_t0_ += ctx.t - override_t0_;
-  offset_ += setpoint_.x - taken_.x;
+  offset_ += setpoint_.x - taken_.x;  // with what a back-off moved during the alert
   offset_set_ = true;
+  backoff_.setZero();
   setpoint_.f = taken_.f;
   setpoint_.kp = taken_.kp;
   setpoint_.kd = taken_.kd;
 }
 
-void ActionPhase::update(TickContext& ctx) {
-  if (!law_) return;
-  const double dt = ctx.dm.dt_s();
+ActionPhase::Reactions ActionPhase::soft_reactions() const {
+  Reactions r;
+  for (const Constraint& c : constraints_) {
+    if (!c.state().soft) continue;
+    if (c.reaction() == Constraint::Reaction::kHold) r.hold = true;
+    if (c.reaction() != Constraint::Reaction::kBackOff) continue;
+    r.back_off = true;
+    r.speed = std::max(r.speed, c.back_off().speed);
+    r.force_rate = std::max(r.force_rate, c.back_off().force_rate);
+  }
+  return r;
+}
+
+void ActionPhase::drive(TickContext& ctx, bool frozen) {
+  const auto dt = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(ctx.dm.dt_s()));
+  if (frozen) {
+    if (startup_running_) {
+      startup_t0_ += dt;
+    } else if (override_) {
+      override_paused_ += dt;
+    } else {
+      trajectory_t0_ += dt;
+    }
+    setpoint_.xd.setZero();
+    setpoint_.xdd.setZero();
+    return;
+  }
   if (startup_running_) {
     const double t = std::chrono::duration<double>(ctx.t - startup_t0_).count();
     if (!startup_->update(ctx.dm, t, setpoint_)) {
@@ -125,36 +159,45 @@ void ActionPhase::update(TickContext& ctx) {
         r.phase = index();
         ctx.recorder->push(r);
       }
+      // the trajectory starts from the setpoint as it is, back-off included
+      setpoint_.x += backoff_;
+      backoff_.setZero();
       trajectory_t0_ = ctx.t;
       if (trajectory_) trajectory_->start(ctx.dm, setpoint_);
     }
   } else if (override_) {
-    override_->update(ctx.dm, std::chrono::duration<double>(ctx.t - override_t0_).count(), setpoint_);
+    override_->update(ctx.dm, std::chrono::duration<double>(ctx.t - override_t0_ - override_paused_).count(),
+                      setpoint_);
   } else if (trajectory_) {
-    // soft reactions: hold freezes the trajectory's clock while violated
-    bool hold = false, back_off = false;
-    for (const Constraint& c : constraints_) {
-      if (!c.state().soft) continue;
-      hold |= c.reaction() == Constraint::Reaction::kHold;
-      back_off |= c.reaction() == Constraint::Reaction::kBackOff;
-    }
-    if (hold || back_off) trajectory_t0_ += std::chrono::duration_cast<std::chrono::nanoseconds>(
-                              std::chrono::duration<double>(dt));
     const double t = std::chrono::duration<double>(ctx.t - trajectory_t0_).count();
-    if (!hold && !back_off) {
-      trajectory_->sample(t, setpoint_);
-      if (offset_set_) setpoint_.x += offset_;
-      trajectory_done_ = trajectory_->done(t);
-    } else {
-      setpoint_.xd.setZero();
-      setpoint_.xdd.setZero();
-    }
-    if (back_off) {
-      // move the setpoint a tenth of the way back toward the measured state each tick
-      law_->measure(ctx.dm, measured_x_, measured_xd_);
-      setpoint_.x += 0.1 * (measured_x_ - setpoint_.x);
-    }
+    trajectory_->sample(t, setpoint_);
+    if (offset_set_) setpoint_.x += offset_;
+    trajectory_done_ = trajectory_->done(t);
   }
+}
+
+void ActionPhase::back_off(TickContext& ctx, const Reactions& r) {
+  // each coordinate toward its measured value, by at most its rate times the period
+  law_->measure(ctx.dm, measured_x_, measured_xd_);
+  const double dt = ctx.dm.dt_s();
+  for (Eigen::Index i = 0; i < setpoint_.x.size(); ++i) {
+    double speed = r.speed;
+    const double kp = i < setpoint_.kp.size() ? setpoint_.kp[i] : 0.0;
+    if (r.force_rate > 0.0 && kp > 0.0) speed = std::max(speed, r.force_rate / kp);
+    const double step = std::clamp(measured_x_[i] - setpoint_.x[i], -speed * dt, speed * dt);
+    setpoint_.x[i] += step;
+    backoff_[i] += step;
+  }
+}
+
+void ActionPhase::update(TickContext& ctx) {
+  if (!law_) return;
+  const Reactions r = soft_reactions();
+  // the driver works on its own setpoint; the back-off rides on top of it
+  setpoint_.x -= backoff_;
+  drive(ctx, r.hold || r.back_off);
+  setpoint_.x += backoff_;
+  if (r.back_off) back_off(ctx, r);
   law_->compute(ctx.dm, setpoint_, ctx.cmd);
   law_->publish(ctx.dm, setpoint_, ctx.dm.command_context());
 }

@@ -109,8 +109,14 @@ const Manifest& Registry::constraint_common() {
       param::number("hard", "the quantity's", Range::any(), "none", "past it `event` fires"),
       param::flag("below", false, "violated below the limits (default: above)"),
       param::value("event", "string", "", "the name", "fired when the hard limit is crossed"),
-      param::choice("reaction", {"none", "hold", "back_off"}, "hold",
-                    "past the soft limit: only record, freeze the trajectory, or back off toward the measured state"),
+      param::choice("reaction", {"none", "hold", "back_off"}, "back_off",
+                    "past the soft limit: only record, freeze the setpoint, or freeze it and back off toward the "
+                    "measured state (the paper's Figure 3)"),
+      param::number("back_off_speed", "m/s or rad/s", Range::positive_only(), "none",
+                    "back_off: how fast the setpoint moves toward the measured state, in its own units per second"),
+      param::number("back_off_force_rate", "N/s or N m/s", Range::positive_only(), "10",
+                    "back_off: how fast the impedance force falls (a speed of this / the stiffness per coordinate); "
+                    "not with back_off_speed"),
   }};
   return m;
 }

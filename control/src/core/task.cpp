@@ -250,14 +250,17 @@ class TaskCompiler {
       auto q = registry_.make_constraint(c.impl, context_for(p, a), diags_);
       const Registry::ConstraintType* type = registry_.constraint(c.impl.type);
       // check_task refused any other word
-      Constraint::Reaction reaction = Constraint::Reaction::kHold;
+      Constraint::Reaction reaction = Constraint::Reaction::kBackOff;
       if (c.reaction == "none") reaction = Constraint::Reaction::kNone;
-      if (c.reaction == "back_off") reaction = Constraint::Reaction::kBackOff;
+      if (c.reaction == "hold") reaction = Constraint::Reaction::kHold;
+      Constraint::BackOff back_off;
+      if (c.back_off_speed) back_off = {*c.back_off_speed, 0.0};
+      if (c.back_off_force_rate) back_off = {0.0, *c.back_off_force_rate};
       const std::string event = c.event.empty() ? c.name : c.event;
       events.push_back(event);
       if (!q || !type) continue;
       a.add_constraint(Constraint(c.name, type->natural, std::move(q), c.soft, c.hard, c.upper,
-                                  task_->intern_event(event), reaction));
+                                  task_->intern_event(event), reaction, back_off));
     }
     return events;
   }

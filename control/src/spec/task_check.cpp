@@ -364,6 +364,18 @@ class TaskChecker {
       const ParamDecl& reaction = *Registry::constraint_common().param("reaction");
       if (std::find(reaction.choices.begin(), reaction.choices.end(), c.reaction) == reaction.choices.end())
         error(loc, sub(path, "reaction"), "expected " + reaction.expected() + ", got \"" + c.reaction + "\"");
+      for (const auto& [key, value] : {std::pair<const char*, const std::optional<double>&>{"back_off_speed", c.back_off_speed},
+                                       {"back_off_force_rate", c.back_off_force_rate}}) {
+        if (!value) continue;
+        if (!std::isfinite(*value) || *value <= 0.0)
+          error(loc, sub(path, key), "expected a finite number > 0, got " + num(*value));
+        else if (c.reaction != "back_off")
+          error(loc, sub(path, key), std::string("`") + key + "` is the rate of `reaction: back_off`, but the reaction is `" +
+                                         c.reaction + "`");
+      }
+      if (c.back_off_speed && c.back_off_force_rate)
+        error(loc, sub(path, "back_off_force_rate"),
+              "give one back-off rate: `back_off_speed` (setpoint units per s) or `back_off_force_rate` (N/s), not both");
       // a `feature` constraint names one of the task's features
       if (c.impl.type == "feature" && c.impl.params.IsMap()) {
         const YAML::Node& params = c.impl.params;

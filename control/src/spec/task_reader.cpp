@@ -271,6 +271,8 @@ ConstraintSpec read_constraint(const YAML::Node& node, const std::string& path, 
   // its choices and default are the registry's (declared once, with the other common params)
   const ParamDecl& reaction = *Registry::constraint_common().param("reaction");
   c.reaction = r.choice("reaction", reaction.choices, reaction.def);
+  c.back_off_speed = r.optional_number("back_off_speed", Range::positive_only());
+  c.back_off_force_rate = r.optional_number("back_off_force_rate", Range::positive_only());
   // the remaining keys are params of the constraint's type (checked by the registry)
   return c;
 }

@@ -7,6 +7,14 @@
 // (reaction); the law turns it into the command of the phase's joints.
 // On entry the setpoint continues the hand's last command (no step).
 //
+// Soft reactions act whichever of the three drives the setpoint. While a `hold` or
+// `back_off` constraint is past its soft limit the driver's clock stops and the driver is
+// not updated (its setpoint holds, velocity and acceleration zero); `back_off` also moves
+// the setpoint toward the measured state, each coordinate by at most its rate times the
+// period. What the back-off moved stays as an offset on the driver's setpoint: once the
+// violation is over the driver goes on from where the setpoint is (no step), and a driver
+// that takes over (the trajectory after the startup, an alert) starts from there.
+//
 // An alert declared with `cancel: resume` gives the setpoint back to the trajectory when
 // it is cancelled: the trajectory's clock, frozen while the alert ran, goes on from the
 // tick the alert took over, and its position is offset by how far the alert moved the
@@ -60,6 +68,17 @@ class ActionPhase final : public Phase {
   void on_alert_cancel(TickContext& ctx, Exit& exit) override;
 
  private:
+  struct Reactions {
+    bool hold = false;
+    bool back_off = false;
+    double speed = 0.0;       // largest back-off speed of the violated constraints
+    double force_rate = 0.0;  // largest back-off force rate of the violated constraints
+  };
+  Reactions soft_reactions() const;
+  // Runs the startup, the alert or the trajectory; frozen: their clocks stop instead.
+  void drive(TickContext& ctx, bool frozen);
+  void back_off(TickContext& ctx, const Reactions& r);
+
   std::vector<int> fingers_;
   std::vector<int> dofs_;
   std::unique_ptr<ControlLaw> law_;
@@ -74,11 +93,14 @@ class ActionPhase final : public Phase {
   Setpoint taken_;
   Eigen::VectorXd offset_;
   bool offset_set_ = false;
+  // back_off: how far the reactions moved the setpoint from where its driver puts it
+  Eigen::VectorXd backoff_;
   SetpointAction* override_ = nullptr;
   bool startup_running_ = false;
   bool startup_done_ = false;
   bool trajectory_done_ = false;
   std::chrono::nanoseconds startup_t0_{0}, trajectory_t0_{0}, override_t0_{0};
+  std::chrono::nanoseconds override_paused_{0};  // the alert's clock stopped by reactions
 };
 
 }  // namespace dexphase::control

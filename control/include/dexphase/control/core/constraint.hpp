@@ -16,13 +16,25 @@
 
 namespace dexphase::control {
 
+// How fast `back_off` moves the setpoint, in physical units (independent of the control
+// rate). Exactly one of the two is used: `speed` (> 0) in the setpoint's own units per
+// second (m/s for tip and object positions and prismatic joints, rad/s for revolute
+// joints and orientations), or `force_rate` (> 0), the rate at which the impedance force
+// of each coordinate falls (N/s, N m/s), i.e. a speed of force_rate / kp per coordinate.
+struct BackOffRate {
+  double speed = 0.0;
+  double force_rate = 10.0;
+};
+
 class Constraint {
  public:
   enum class Reaction {
     kNone,     // record only
-    kHold,     // freeze the phase's trajectory while violated (the setpoint stops advancing)
-    kBackOff,  // move the setpoint back toward the measured state while violated
+    kHold,     // freeze the phase's setpoint (trajectory, startup or alert) while violated
+    kBackOff,  // freeze it and move it back toward the measured state while violated
   };
+
+  using BackOff = BackOffRate;
 
   struct State {
     double value = 0.0;
@@ -34,7 +46,7 @@ class Constraint {
 
   Constraint(std::string name, bool natural, std::unique_ptr<ConstraintQuantity> quantity,
              std::optional<double> soft, std::optional<double> hard, bool upper, EventIndex event,
-             Reaction reaction);
+             Reaction reaction, BackOff back_off = {});
 
   const std::string& name() const { return name_; }
   bool natural() const { return natural_; }
@@ -43,6 +55,7 @@ class Constraint {
   bool upper() const { return upper_; }
   EventIndex event() const { return event_; }  // the event fired on a hard violation
   Reaction reaction() const { return reaction_; }
+  const BackOff& back_off() const { return back_off_; }
   const State& state() const { return state_; }
 
   void reset() { state_ = State{}; }
@@ -59,6 +72,7 @@ class Constraint {
   bool upper_;
   EventIndex event_;
   Reaction reaction_;
+  BackOff back_off_;
   State state_;
 };
 

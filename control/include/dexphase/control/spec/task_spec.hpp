@@ -74,7 +74,9 @@ struct ConstraintSpec {
   std::optional<double> hard;    // hard limit
   bool upper = true;             // true: violated above the limit; false: below
   std::string event;             // event fired on a hard violation (default: the constraint name)
-  std::string reaction = "hold";  // past the soft limit: none, hold (the trajectory) or back_off
+  std::string reaction = "back_off";  // past the soft limit: none, hold (the setpoint) or back_off
+  std::optional<double> back_off_speed;       // m/s or rad/s
+  std::optional<double> back_off_force_rate;  // N/s or N m/s (default 10 when neither is given)
   SourceLoc loc;
   std::string path;
 };
