@@ -15,3 +15,5 @@ target_include_directories(mesh_bullet_test PRIVATE ${PROJECT_SOURCE_DIR}/sim/sr
 dexphase_add_test(acquire_lift_replace_test SOURCES acquire_lift_replace_test.cpp LIBS dexphase::sim dexphase::record TIMEOUT 900)
 dexphase_add_test(sim_mimic_test SOURCES sim_mimic_test.cpp LIBS dexphase::sim)
 dexphase_add_test(real_hands_test SOURCES real_hands_test.cpp LIBS dexphase::sim TIMEOUT 600)
+# three fingers hold while a fourth regrasps (scenes/regrasp/), over seeded variants
+dexphase_add_test(regrasp_test SOURCES regrasp_test.cpp LIBS dexphase::sim TIMEOUT 600)

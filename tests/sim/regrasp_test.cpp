@@ -1,0 +1,301 @@
+// The paper's "three fingers hold while a fourth regrasps" (scenes/regrasp/
+// three_hold_one_regrasps.yaml) in the Bullet world: the four-finger hand lifts a box,
+// then a manager runs two parallel chains, the middle, thumb and ring fingers holding the
+// box under object impedance while the index finger lifts off, moves and comes back at a
+// new point; then the four hold it together again and put it down. Measured from ground
+// truth: the box does not drop, slip or turn during the regrasp, the index finger truly
+// leaves it and truly comes back elsewhere on its face, and the three fingers press harder
+// while they hold it alone. Then over seeded variants.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <mutex>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "dexphase/sim/simulation.hpp"
+#include "support/sim_scene.hpp"
+
+namespace dexphase::sim {
+namespace {
+
+using control::Override;
+using testing::load_scene;
+
+constexpr const char* kScene = "regrasp/three_hold_one_regrasps.yaml";
+
+// What one run did during the regrasp, from ground truth.
+struct RegraspResult {
+  std::string outcome;
+  std::vector<std::string> entered;  // phases entered by a commit, in order
+  double max_lift_m = 0.0;           // highest rise of the box over its start
+  double final_object_z = 0.0, final_tip_force_n = 0.0;
+  bool regrasped = false;  // the Regrasp manager ran and Hold4 followed it
+  double regrasp_s = 0.0;  // time in Regrasp
+  // the box during Regrasp, against its pose on entry: largest height change (m) and
+  // rotation (rad); and over Regrasp and Hold4 together
+  double max_drop_m = 0.0, max_rotation_rad = 0.0;
+  double max_drop_to_hold4_end_m = 0.0, max_rotation_to_hold4_end_rad = 0.0;
+  // the index finger: the longest stretch with no force on its tip (s), the farthest its
+  // tip got from where it was on entry (m), its force in ReheldI and Hold4 (N, mean)
+  double index_off_s = 0.0, index_tip_travel_m = 0.0, index_force_back_n = 0.0;
+  // where the index fingertip touches the box, in the box's frame, before and after (m)
+  Eigen::Vector3d contact_before_O = Eigen::Vector3d::Constant(NAN), contact_after_O = Eigen::Vector3d::Constant(NAN);
+  // normal force of each of the three holders (middle, thumb, ring; N, mean): in Hold (four
+  // fingers, its last 0.3 s) and in Regrasp while the index finger is off the box
+  double hold4_force_n[3] = {0, 0, 0}, hold3_force_n[3] = {0, 0, 0};
+  double hold3_min_force_n = 1e9;  // the smallest of the three while the index finger is off
+  std::string describe() const {
+    std::string s = outcome + ":";
+    for (const std::string& p : entered) s += " " + p;
+    return s;
+  }
+};
+
+RegraspResult run_regrasp(const std::vector<Override>& overrides = {}, std::uint64_t seed = 0) {
+  control::LoadedScene scene = load_scene(kScene, overrides);
+  RegraspResult r;
+  if (!scene.ok()) return r;
+  if (seed != 0) scene.spec.physics.seed = seed;
+  Simulation sim(scene);
+  const control::HandModel& hand = *scene.hand;
+  const control::Task& task = sim.executive().task();
+  const control::Phase* hold = task.find_phase("Hold");
+  const control::Phase* regrasp = task.find_phase("Regrasp");
+  const control::Phase* hold4 = task.find_phase("Hold4");
+  const control::Phase* reheld = task.find_phase("ReheldI");
+  const int index = hand.finger_index("index");
+  const int holders[3] = {hand.finger_index("middle"), hand.finger_index("thumb"), hand.finger_index("ring")};
+  const control::Finger& index_finger = hand.fingers()[static_cast<std::size_t>(index)];
+  const Eigen::Isometry3d X_WB = scene.spec.hand.base.isometry();
+  const double z0 = scene.spec.objects[0].pose.position.z();
+  const double dt = 1.0 / scene.spec.task.control_rate_hz;
+  std::vector<Eigen::Isometry3d> X_BL(hand.links().size());
+  auto tip_W = [&](const GroundTruth& gt) {
+    hand.forward_kinematics(gt.q, X_BL);
+    return Eigen::Vector3d(X_WB * (X_BL[static_cast<std::size_t>(index_finger.tip_link)] * index_finger.p_tip_L));
+  };
+  auto contact_O = [&](const GroundTruth& gt) {
+    const TipContact& tc = gt.tips[static_cast<std::size_t>(index)];
+    return Eigen::Vector3d(gt.objects[0].X_WO.inverse() * tc.position_W);
+  };
+  bool was_in_regrasp = false;
+  Eigen::Isometry3d X_WO_entry = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d tip_entry = Eigen::Vector3d::Zero();
+  double hold_t = 0.0, off_run = 0.0, off_n = 0.0, hold4_n = 0.0, back_n = 0.0;
+  sim.on_tick([&](const Simulation& s) {
+    const GroundTruth& gt = s.ground_truth();
+    const Eigen::Isometry3d& X_WO = gt.objects[0].X_WO;
+    r.max_lift_m = std::max(r.max_lift_m, X_WO.translation().z() - z0);
+    bool in_hold = false, in_regrasp = false, in_hold4 = false, in_reheld = false;
+    for (const control::Phase* p : s.executive().active_phases()) {
+      in_hold |= p == hold;
+      in_regrasp |= p == regrasp;
+      in_hold4 |= p == hold4;
+      in_reheld |= p == reheld;
+    }
+    const TipContact& tc = gt.tips[static_cast<std::size_t>(index)];
+    if (in_hold) {
+      hold_t += dt;
+      if (hold_t > 0.2) {
+        for (int k = 0; k < 3; ++k) r.hold4_force_n[k] += gt.tips[static_cast<std::size_t>(holders[k])].normal_force_n;
+        hold4_n += 1.0;
+      }
+      if (tc.touching) r.contact_before_O = contact_O(gt);
+    }
+    if (in_regrasp && !was_in_regrasp) {
+      X_WO_entry = X_WO;
+      tip_entry = tip_W(gt);
+    }
+    was_in_regrasp = in_regrasp;
+    if (in_regrasp || in_hold4) {
+      const double drop = std::abs(X_WO.translation().z() - X_WO_entry.translation().z());
+      const double rot = Eigen::AngleAxisd(X_WO.linear() * X_WO_entry.linear().transpose()).angle();
+      r.max_drop_to_hold4_end_m = std::max(r.max_drop_to_hold4_end_m, drop);
+      r.max_rotation_to_hold4_end_rad = std::max(r.max_rotation_to_hold4_end_rad, rot);
+      if (in_regrasp) {
+        r.regrasp_s += dt;
+        r.max_drop_m = std::max(r.max_drop_m, drop);
+        r.max_rotation_rad = std::max(r.max_rotation_rad, rot);
+        r.index_tip_travel_m = std::max(r.index_tip_travel_m, (tip_W(gt) - tip_entry).norm());
+        // off: no force on the index tip; the three carry the box alone
+        if (tc.normal_force_n < 0.01) {
+          off_run += dt;
+          r.index_off_s = std::max(r.index_off_s, off_run);
+          for (int k = 0; k < 3; ++k) {
+            const double f = gt.tips[static_cast<std::size_t>(holders[k])].normal_force_n;
+            r.hold3_force_n[k] += f;
+            r.hold3_min_force_n = std::min(r.hold3_min_force_n, f);
+          }
+          off_n += 1.0;
+        } else {
+          off_run = 0.0;
+        }
+      }
+    }
+    if (in_reheld || in_hold4) {
+      r.index_force_back_n += tc.normal_force_n;
+      back_n += 1.0;
+    }
+    if (in_hold4 && tc.touching) r.contact_after_O = contact_O(gt);
+    if (in_hold4) r.regrasped = true;
+  });
+  sim.run();
+  r.outcome = sim.task_outcome();
+  for (const control::Record& rec : sim.executive().recorder().records())
+    if (rec.kind == control::RecordKind::kCommit && rec.phase_to >= 0)
+      r.entered.push_back(task.phases()[static_cast<std::size_t>(rec.phase_to)]->name());
+  for (int k = 0; k < 3; ++k) {
+    if (hold4_n > 0) r.hold4_force_n[k] /= hold4_n;
+    if (off_n > 0) r.hold3_force_n[k] /= off_n;
+  }
+  if (back_n > 0) r.index_force_back_n /= back_n;
+  r.final_object_z = sim.ground_truth().objects[0].X_WO.translation().z();
+  for (const TipContact& t : sim.ground_truth().tips) r.final_tip_force_n = std::max(r.final_tip_force_n, t.normal_force_n);
+  return r;
+}
+
+void print(const char* label, const RegraspResult& r) {
+  std::printf("%s: %s\n  lift %.4f m; regrasp %.3f s: box drop %.5f m, rotation %.3f deg (to the end of Hold4: "
+              "%.5f m, %.3f deg)\n  index: off the box %.3f s, tip travel %.4f m, contact point moved %.4f m "
+              "(before [%.4f %.4f %.4f], after [%.4f %.4f %.4f] in the box), force back %.3f N\n"
+              "  holders' normal force (middle, thumb, ring), four fingers: %.3f %.3f %.3f N; three: %.3f %.3f "
+              "%.3f N (least %.3f N)\n  final z %.4f m, tip force %.3f N\n",
+              label, r.describe().c_str(), r.max_lift_m, r.regrasp_s, r.max_drop_m, r.max_rotation_rad * 180.0 / M_PI,
+              r.max_drop_to_hold4_end_m, r.max_rotation_to_hold4_end_rad * 180.0 / M_PI, r.index_off_s,
+              r.index_tip_travel_m, (r.contact_after_O - r.contact_before_O).norm(), r.contact_before_O.x(),
+              r.contact_before_O.y(), r.contact_before_O.z(), r.contact_after_O.x(), r.contact_after_O.y(),
+              r.contact_after_O.z(), r.index_force_back_n, r.hold4_force_n[0], r.hold4_force_n[1], r.hold4_force_n[2],
+              r.hold3_force_n[0], r.hold3_force_n[1], r.hold3_force_n[2], r.hold3_min_force_n, r.final_object_z,
+              r.final_tip_force_n);
+}
+
+// The bounds a regrasp must keep, for the default run and every variant; empty: kept.
+std::string check_regrasp(const RegraspResult& r) {
+  std::string why;
+  auto need = [&](bool ok, const std::string& what) {
+    if (!ok) why += " " + what + ";";
+  };
+  need(r.outcome == "success", "outcome " + r.outcome);
+  need(r.regrasped, "no Hold4 after Regrasp");
+  // the box does not drop, slip or turn while three fingers hold it, nor when the fourth
+  // comes back: under 2 mm and 3 degrees
+  need(r.max_drop_to_hold4_end_m < 0.002, "box moved " + std::to_string(r.max_drop_to_hold4_end_m) + " m");
+  need(r.max_rotation_to_hold4_end_rad < 3.0 * M_PI / 180.0,
+       "box turned " + std::to_string(r.max_rotation_to_hold4_end_rad * 180.0 / M_PI) + " deg");
+  // the index finger leaves the box (no force on its tip for 0.5 s: LiftOff's end, Shift,
+  // most of Reach) and gets 12 mm away from where it was
+  need(r.index_off_s > 0.5, "index off the box only " + std::to_string(r.index_off_s) + " s");
+  need(r.index_tip_travel_m > 0.012, "index tip travelled only " + std::to_string(r.index_tip_travel_m) + " m");
+  // and comes back at a new point, 8 mm along the face (+x), pressing again
+  const Eigen::Vector3d moved = r.contact_after_O - r.contact_before_O;
+  need(moved.allFinite() && moved.x() > 0.006 && moved.x() < 0.010,
+       "index contact moved [" + std::to_string(moved.x()) + ", " + std::to_string(moved.y()) + ", " +
+           std::to_string(moved.z()) + "] m in the box");
+  need(r.index_force_back_n > 0.5, "index force back only " + std::to_string(r.index_force_back_n) + " N");
+  // the three press harder while they carry the box alone (each by at least 20%), and none
+  // lets go
+  for (int k = 0; k < 3; ++k)
+    need(r.hold3_force_n[k] > 1.2 * r.hold4_force_n[k],
+         "holder " + std::to_string(k) + ": " + std::to_string(r.hold3_force_n[k]) + " N with three, " +
+             std::to_string(r.hold4_force_n[k]) + " N with four");
+  need(r.hold3_min_force_n > 0.5, "a holder fell to " + std::to_string(r.hold3_min_force_n) + " N");
+  // then put back down on the table (its centre at 25 mm) and released
+  need(std::abs(r.final_object_z - 0.025) < 0.002, "final z " + std::to_string(r.final_object_z));
+  need(r.final_tip_force_n < 0.05, "final tip force " + std::to_string(r.final_tip_force_n) + " N");
+  return why;
+}
+
+TEST(Regrasp, ThreeFingersHoldWhileTheIndexFingerMovesToANewPoint) {
+  const RegraspResult r = run_regrasp();
+  print("default", r);
+  // the top chain in order, the regrasp chain through each of its phases once
+  std::vector<std::string> top;
+  for (const std::string& p : r.entered)
+    if (p == "Lift" || p == "Hold" || p == "Regrasp" || p == "Hold4" || p == "Replace" || p == "Retract" || p == "Relax")
+      top.push_back(p);
+  EXPECT_EQ(top, (std::vector<std::string>{"Lift", "Hold", "Regrasp", "Hold4", "Replace", "Retract"})) << r.describe();
+  for (const char* p : {"ShiftI", "ReachI", "RepressI", "ReheldI"})
+    EXPECT_EQ(std::count(r.entered.begin(), r.entered.end(), p), 1) << p << " in " << r.describe();
+  EXPECT_GT(r.max_lift_m, 0.018);
+  EXPECT_LT(r.max_lift_m, 0.03);
+  EXPECT_EQ(check_regrasp(r), "");
+}
+
+// The regrasp chain's failure fails the manager: an index finger sent 40 mm along the face,
+// past the box's edge, reaches for nothing; ReachI's timeout ends its chain in failure and
+// the task goes to Relax instead of Hold4, while the three still hold the box.
+TEST(Regrasp, IndexFingerThatFindsNothingFailsTheManager) {
+  const RegraspResult r = run_regrasp({{"task.phases.ShiftI.trajectory.offset.index", "[0.04, 0, 0]"}});
+  print("past the edge", r);
+  EXPECT_EQ(r.outcome, "failure") << r.describe();
+  EXPECT_FALSE(r.regrasped) << r.describe();
+  ASSERT_FALSE(r.entered.empty());
+  EXPECT_EQ(r.entered.back(), "Relax") << r.describe();
+  EXPECT_EQ(std::count(r.entered.begin(), r.entered.end(), "RepressI"), 0) << r.describe();
+  // until then the three held it
+  EXPECT_LT(r.max_drop_m, 0.002);
+  EXPECT_GT(r.hold3_min_force_n, 0.5);
+}
+
+// Seeded variants: sensor noise (physics.seed and x0.5-2 of each noise), the box's start
+// +-3 mm in x and y and +-3 degrees about z, its mass 70-130 g. Every bound of the default
+// run holds in at least 14 of 15.
+TEST(Regrasp, SeededVariantsSucceed) {
+  constexpr int kVariants = 15;
+  struct Variant {
+    std::vector<Override> overrides;
+    std::uint64_t seed;
+    std::string text;
+  };
+  std::vector<Variant> variants;
+  std::mt19937_64 rng(20261221);
+  std::uniform_real_distribution<double> pos(-0.003, 0.003), yaw(-0.05, 0.05), mass(0.07, 0.13), noise(0.5, 2.0);
+  for (int i = 0; i < kVariants; ++i) {
+    const double x = pos(rng), y = pos(rng), a = yaw(rng), m = mass(rng), n = noise(rng);
+    char buf[200];
+    std::snprintf(buf, sizeof buf, "x %+.4f y %+.4f yaw %+.3f mass %.3f noise x%.2f", x, y, a, m, n);
+    Variant v;
+    v.text = buf;
+    v.seed = 2000 + static_cast<std::uint64_t>(i);
+    v.overrides = {{"objects.object.pose.position", "[" + std::to_string(x) + ", " + std::to_string(y) + ", 0.025]"},
+                   {"objects.object.pose.rpy", "[0, 0, " + std::to_string(a) + "]"},
+                   {"objects.object.mass", std::to_string(m)},
+                   {"sensors.tip_force.noise", std::to_string(0.005 * n)},
+                   {"sensors.encoder.noise", std::to_string(1e-5 * n)},
+                   {"sensors.joint_torque.noise", std::to_string(0.001 * n)}};
+    variants.push_back(std::move(v));
+  }
+  std::atomic<int> next{0};
+  std::mutex mu;
+  std::vector<std::string> failures;
+  int successes = 0;
+  auto worker = [&]() {
+    for (int i = next++; i < kVariants; i = next++) {
+      const Variant& v = variants[static_cast<std::size_t>(i)];
+      const RegraspResult r = run_regrasp(v.overrides, v.seed);
+      const std::string why = check_regrasp(r);
+      std::lock_guard<std::mutex> lock(mu);
+      print(("variant " + std::to_string(i) + " (" + v.text + ")").c_str(), r);
+      if (why.empty()) {
+        ++successes;
+      } else {
+        failures.push_back("variant " + std::to_string(i) + " (" + v.text + "):" + why + " " + r.describe());
+      }
+    }
+  };
+  std::thread a(worker), b(worker);
+  a.join();
+  b.join();
+  std::printf("%d of %d variants regrasped within every bound\n", successes, kVariants);
+  for (const std::string& f : failures) std::printf("FAILED %s\n", f.c_str());
+  EXPECT_GE(successes, kVariants - 1);
+}
+
+}  // namespace
+}  // namespace dexphase::sim
