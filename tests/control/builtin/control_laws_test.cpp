@@ -645,6 +645,47 @@ TEST(ObjectImpedance, FourFingersShareALiftEqually) {
   }
 }
 
+// Three of the four fingers hold the object while the fourth regrasps under its own law
+// (scenes/regrasp/three_hold_one_regrasps.yaml): the grasp is the three contacts', so each
+// carries a third of the weight, the squeeze has zero net wrench over the three, and the
+// fourth finger's joints are left to the law of the parallel chain.
+TEST(ObjectImpedance, ThreeOfFourFingersShareTheLoadAndLeaveTheFourthAlone) {
+  LawRig rig(four_finger_hand(), {"middle", "thumb", "ring"},
+             "{type: object_impedance, contact_radius_m: 0, damping_compensation: false, damping: 0, mass: 0.2, "
+             "squeeze_n: 2, squeeze_gain: 0, gravity_compensation: false}");
+  Eigen::VectorXd q(12);
+  for (int i = 0; i < 4; ++i) q.segment<3>(3 * i) << 0.0, 0.05, 0.2;
+  rig.frame.q = q;
+  rig.tick();
+  rig.hold_here();
+  const int index = rig.finger("index");
+  for (int d : rig.hand.fingers()[static_cast<std::size_t>(index)].dofs) {
+    rig.cmd.tau_ff[d] = 0.125;
+    rig.cmd.kp[d] = 7.0;
+  }
+  rig.compute();
+  const Eigen::Vector3d weight(0.0, 0.0, 0.2 * 9.81);
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const char* name : {"middle", "thumb", "ring"}) c += rig.dm.tip_position_B(rig.finger(name)) / 3.0;
+  Eigen::Vector3d sum_f = Eigen::Vector3d::Zero(), sum_m = Eigen::Vector3d::Zero();
+  for (const char* name : {"middle", "thumb", "ring"}) {
+    const int f = rig.finger(name);
+    const Eigen::Vector3d fi = tip_force_from(rig, f);
+    // a third of the weight each, up (the tips apply it); the squeeze is horizontal
+    EXPECT_NEAR(fi.z(), weight.z() / 3.0, 1e-9) << name;
+    sum_f += fi;
+    sum_m += (rig.dm.tip_position_B(f) - c).cross(fi);
+    // pressing into the object: toward the centroid's side
+    EXPECT_GT(fi.dot((c - rig.dm.tip_position_B(f)).normalized()), 1.0) << name;
+  }
+  EXPECT_LT((sum_f - weight).norm(), 1e-9);
+  EXPECT_LT(sum_m.norm(), 1e-10);
+  for (int d : rig.hand.fingers()[static_cast<std::size_t>(index)].dofs) {
+    EXPECT_EQ(rig.cmd.tau_ff[d], 0.125) << d;
+    EXPECT_EQ(rig.cmd.kp[d], 7.0) << d;
+  }
+}
+
 // Three fingers facing a thumb: toward the centroid the outer fingers squeeze mostly along
 // the face they press; with squeeze_axis every contact squeezes along the axis (the faces'
 // normal), and the squeeze is still internal (zero net wrench).
