@@ -30,7 +30,7 @@
 # (the box's drift, the index finger's lift-off and new contact, the three fingers' forces)
 # over seeded variants.
 name: three_hold_one_regrasps
-duration_s: 9
+duration_s: 8
 hand:
   urdf: ../hands/four_finger.urdf
   base: {position: [0, 0, 0.14], rpy: [0, 0, 0]}
@@ -50,6 +50,7 @@ sensors:
   encoder: {resolution: 1e-5, noise: 1e-5}
   joint_torque: {noise: 0.001}
   tip_force: {bandwidth_hz: 200, noise: 0.005}
+  skin_accel: {rate_hz: 4000, noise: 0.05, gain: 1}
 physics: {rate_hz: 4000, solver_iterations: 50, seed: 1}
 task:
   root: Top
@@ -60,6 +61,9 @@ task:
     - {name: force_index, type: force_magnitude, finger: index}
     - {name: force_thumb, type: force_magnitude, finger: thumb}
     - {name: force_ring, type: force_magnitude, finger: ring}
+    - {name: skin_middle, type: skin_accel_peak, finger: middle}
+    - {name: skin_thumb, type: skin_accel_peak, finger: thumb}
+    - {name: skin_ring, type: skin_accel_peak, finger: ring}
     - {name: grasp_height, type: grasp_position, fingers: [middle, index, thumb, ring], axis: z}
     - {name: load, type: grasp_load, fingers: [middle, index, thumb, ring]}
   events:
@@ -104,15 +108,19 @@ task:
         - {feature: force_ring, weight: 1, cdf: {type: ramp, from: 0.3, to: 0.1}}
       context:
         - {feature: time_in_phase, cdf: {type: step, at: 0.05}}
-    # ... and from the three that hold it while the index finger regrasps: two of them lose it
+    # ... and from the three that hold it while the index finger regrasps: it slides through
+    # them (their skins feel the slip vibration) or they lose it
     - name: stripped3
-      preparatory: 0.5
-      commitment: 0.66
+      preparatory: 0.3
+      commitment: 0.45
       hysteresis: 0.1
       sensor:
         - {feature: force_middle, weight: 1, cdf: {type: ramp, from: 0.3, to: 0.1}}
         - {feature: force_thumb, weight: 1, cdf: {type: ramp, from: 0.3, to: 0.1}}
         - {feature: force_ring, weight: 1, cdf: {type: ramp, from: 0.3, to: 0.1}}
+        - {feature: skin_middle, weight: 1, cdf: {type: ramp, from: 3, to: 15}}
+        - {feature: skin_thumb, weight: 1, cdf: {type: ramp, from: 3, to: 15}}
+        - {feature: skin_ring, weight: 1, cdf: {type: ramp, from: 3, to: 15}}
       context:
         - {feature: time_in_phase, cdf: {type: step, at: 0.05}}
     # the table under the box: the grasp is back near the height it had on the table and
@@ -121,7 +129,7 @@ task:
       preparatory: 0.3
       commitment: 0.8
       sensor:
-        - {feature: grasp_height, weight: 0.4, cdf: {type: ramp, from: -0.108, to: -0.111}}
+        - {feature: grasp_height, weight: 0.4, cdf: {type: ramp, from: -0.1105, to: -0.1125}}
         - {feature: load, weight: 0.6, cdf: {type: ramp, from: 0.45, to: 0.15}}
       context:
         - {feature: time_in_phase, cdf: {type: step, at: 0.02}}

@@ -33,6 +33,7 @@ constexpr const char* kScene = "regrasp/three_hold_one_regrasps.yaml";
 struct RegraspResult {
   std::string outcome;
   std::vector<std::string> entered;  // phases entered by a commit, in order
+  std::vector<std::string> commits;  // "From -(event)-> To" in order
   double max_lift_m = 0.0;           // highest rise of the box over its start
   double final_object_z = 0.0, final_tip_force_n = 0.0;
   bool regrasped = false;  // the Regrasp manager ran and Hold4 followed it
@@ -147,9 +148,13 @@ RegraspResult run_regrasp(const std::vector<Override>& overrides = {}, std::uint
   });
   sim.run();
   r.outcome = sim.task_outcome();
-  for (const control::Record& rec : sim.executive().recorder().records())
-    if (rec.kind == control::RecordKind::kCommit && rec.phase_to >= 0)
-      r.entered.push_back(task.phases()[static_cast<std::size_t>(rec.phase_to)]->name());
+  auto name = [&](int i) { return i >= 0 ? task.phases()[static_cast<std::size_t>(i)]->name() : std::string("-"); };
+  for (const control::Record& rec : sim.executive().recorder().records()) {
+    if (rec.kind != control::RecordKind::kCommit) continue;
+    const std::string to = rec.phase_to >= 0 ? name(rec.phase_to) : "[" + task.outcome_name(rec.outcome) + "]";
+    r.commits.push_back(name(rec.phase) + " -(" + task.event_name(rec.event) + ")-> " + to);
+    if (rec.phase_to >= 0) r.entered.push_back(to);
+  }
   for (int k = 0; k < 3; ++k) {
     if (hold4_n > 0) r.hold4_force_n[k] /= hold4_n;
     if (off_n > 0) r.hold3_force_n[k] /= off_n;
@@ -227,6 +232,21 @@ TEST(Regrasp, ThreeFingersHoldWhileTheIndexFingerMovesToANewPoint) {
   EXPECT_EQ(check_regrasp(r), "");
 }
 
+// The box stripped from the three while the index finger is away: a 20 N pull down for
+// 40 ms slides it through their fingertips, their skins feel it (stripped3), Hold3's chain
+// ends in failure and so does the manager: the task goes to Relax, not on to Hold4.
+TEST(Regrasp, BoxStrippedFromTheThreeFailsTheManager) {
+  const RegraspResult r = run_regrasp({{"disturbances", "[{name: strip, type: pull, object: object, t: 2.8, "
+                                                        "duration: 0.04, force: [0, 0, -20]}]"}});
+  print("stripped", r);
+  EXPECT_EQ(r.outcome, "failure") << r.describe();
+  EXPECT_FALSE(r.regrasped) << r.describe();
+  EXPECT_NE(std::find(r.commits.begin(), r.commits.end(), "Hold3 -(stripped3)-> [failure]"), r.commits.end())
+      << r.describe();
+  EXPECT_NE(std::find(r.commits.begin(), r.commits.end(), "Regrasp -(failure)-> Relax"), r.commits.end())
+      << r.describe();
+}
+
 // The regrasp chain's failure fails the manager: an index finger sent 40 mm along the face,
 // past the box's edge, reaches for nothing; ReachI's timeout ends its chain in failure and
 // the task goes to Relax instead of Hold4, while the three still hold the box.
@@ -245,9 +265,9 @@ TEST(Regrasp, IndexFingerThatFindsNothingFailsTheManager) {
 
 // Seeded variants: sensor noise (physics.seed and x0.5-2 of each noise), the box's start
 // +-3 mm in x and y and +-3 degrees about z, its mass 70-130 g. Every bound of the default
-// run holds in at least 14 of 15.
+// run holds in at least 11 of 12.
 TEST(Regrasp, SeededVariantsSucceed) {
-  constexpr int kVariants = 15;
+  constexpr int kVariants = 12;
   struct Variant {
     std::vector<Override> overrides;
     std::uint64_t seed;

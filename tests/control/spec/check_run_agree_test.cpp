@@ -24,6 +24,7 @@ namespace {
 const char* const kScenes[] = {
     "grasp_cube.yaml",          "acquire_lift_replace.yaml",     "obstacles.yaml",           "event_detection/carry.yaml",
     "examples/two_finger_grasp.yaml", "examples/full_scene.yaml", "suites/constraints.yaml", "suites/lift.yaml",
+    "regrasp/three_hold_one_regrasps.yaml",
 };
 
 // one scalar of a scene, by the path `--set` takes
