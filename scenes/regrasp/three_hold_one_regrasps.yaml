@@ -1,25 +1,28 @@
 # The paper's "three fingers hold while a fourth regrasps" (Hyde, Tremblay and Cutkosky
 # 1995, parallel chains under a manager) on the four-finger hand: acquire a 40 x 40 x 50 mm,
-# 100 g box from the table with all four fingers, lift it 20 mm, then, with the box in the
-# air, move the index finger to a new point on its face while the other three hold it:
+# 100 g box from the table with all four fingers, lift it, then, with the box in the air,
+# move the index finger to a new point on its face while the other three hold it:
 #
 #   Top:      Acquire -> Lift -> Hold -> Regrasp -> Hold4 -> Replace -> Retract
 #   Acquire:  one chain per finger, in parallel: pre-shape, extend toward the box until the
 #             fingertip feels it (contact event), halt the setpoint inside it (0.8 N).
 #   Lift:     the four fingers under cooperative object impedance squeeze to 2 N each and
-#             raise the box 20 mm; Hold keeps it there 0.5 s.
+#             raise the grasp 20 mm (the box rises about 25 mm: the fingertips roll up
+#             its faces as the fingers curl); Hold keeps it there 0.5 s.
 #   Regrasp:  a manager with two parallel chains on disjoint fingers:
 #             hold3:   middle, thumb and ring hold the box under object impedance alone:
 #                      the grasp matrix and the squeeze are the three contacts', so each
 #                      carries a third of the weight instead of a quarter, and the squeeze
 #                      ramps from 2 N to 3 N a contact (the grip of four carried by three).
-#                      The box stripped from the three ends the task (failure).
+#                      The box stripped from the three (their skins feel it slide, or
+#                      they lose it: stripped3) fails the manager and the task.
 #             regrasp: the index finger lifts off its face (12 mm, fingertip impedance),
 #                      slides 8 mm along it in the air (+x in B), comes back toward the
 #                      face until it feels it (contact_index commits), halts inside it
 #                      (0.8 N) and reports success; a finger that finds nothing in time
-#                      fails the task.
-#             The manager succeeds when both chains have.
+#                      fails the manager and the task.
+#             The manager succeeds when both chains have: Hold3 reports success on
+#             entry and holds on until ReheldI reports it too.
 #   Hold4:    the four fingers hold the box together again (object impedance over four,
 #             2 N a contact) for 0.5 s.
 #   Replace:  lower the box onto the table (slowed by the object_world_contact alert), press
