@@ -5,20 +5,31 @@
 # object impedance squeezing along the faces' normal (squeeze_axis, B's z). Then:
 #
 #   Regrasp:  a manager with two parallel chains on disjoint fingers:
-#             hold3:   the middle and ring fingers and the thumb hold the box under object
-#                      impedance alone (the grasp and the squeeze are the three contacts';
-#                      the squeeze ramps from 2 N to 3 N a contact). The box stripped from
-#                      them (two of the three lose it: stripped3) fails the manager.
-#             regrasp: the index finger backs 12 mm off its face (along its approach),
-#                      moves 8 mm along the face toward the middle finger (B's -y), comes
-#                      back until it feels the box (contact_index), presses 0.8 N and
+#             hold3:   the index and middle fingers and the thumb hold the box under
+#                      object impedance alone (the grasp and the squeeze are the three
+#                      contacts'; the squeeze ramps from 2 N to 3 N a contact). The box
+#                      stripped from them (two of the three lose it: stripped3) fails the
+#                      manager.
+#             regrasp: the ring finger backs 12 mm off its face (along its approach),
+#                      moves 8 mm along the face toward the middle finger (B's +y), comes
+#                      back until it feels the box (contact_ring), presses 0.8 N and
 #                      reports success.
 #   Hold4:    the four fingers hold it together again 0.5 s; then Replace puts it back on
 #             the table and Retract lets go.
 #
-# Directions are in B (W's up is [-0.9397, 0, -0.342] in B; the index finger approaches
-# the box along [0.342, 0, -0.9397], W's horizontal). tests/sim/real_hands_test.cpp
-# measures the regrasp.
+# The ring finger regrasps, not the index finger: the thumb sits between the index and
+# middle fingers across the box (B's y 0.02 against 0.049 and 0), so those three squeeze
+# it nearly without a twist; with the index finger away, the middle and ring fingers
+# (y 0 and -0.049) twisted the box against the thumb and it slid 8 mm along its length.
+# Hold, Hold3 and Hold4 hold the orientation three times stiffer than the default
+# (rot_stiffness 1 N m/rad): each change of the holding fingers restarts the orientation
+# setpoint from the fingertips (docs/control-laws.md) and the box turns to the new law's
+# steady error; at 0.3 N m/rad it turned 2.8 degrees as the three took over and 6.2 by the
+# end of Hold4, at 1 N m/rad 1.9 and 3.7.
+#
+# Directions are in B (W's up is [-0.9397, 0, -0.342] in B; the fingers approach the box
+# along [0.342, 0, -0.9397], W's horizontal). tests/sim/regrasp_test.cpp measures the
+# regrasp.
 name: allegro_three_hold_one_regrasps
 duration_s: 8.5
 hand:
