@@ -5,7 +5,9 @@
 // new point; then the four hold it together again and put it down. Measured from ground
 // truth: the box does not drop, slip or turn during the regrasp, the index finger truly
 // leaves it and truly comes back elsewhere on its face, and the three fingers press harder
-// while they hold it alone. Then over seeded variants.
+// while they hold it alone. Then over seeded variants, the two ways the manager fails, and
+// the same task on SimLab's Allegro hand (scenes/real_hands/; skipped, saying why, when the
+// public hand models are absent).
 #include <gtest/gtest.h>
 
 #include <algorithm>
