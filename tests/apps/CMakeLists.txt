@@ -36,6 +36,12 @@ foreach(scene IN LISTS DEXPHASE_EXAMPLE_SCENES)
   set_tests_properties(cli_test.example.${name} PROPERTIES TIMEOUT 120)
 endforeach()
 
+# the regrasp scene (scenes/regrasp/) through check, graph and run
+add_test(NAME regrasp_cli_test
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/regrasp_cli_test.py $<TARGET_FILE:dexphase>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/regrasp_cli_test)
+set_tests_properties(regrasp_cli_test PROPERTIES TIMEOUT 120)
+
 # `dexphase plot`: one ctest test per case of plot_cli_test.py (PNGs of a real and of
 # hand-written runs, exit codes; the run-folder reader's own test is in tests/record/)
 set(DEXPHASE_PLOT_CASES
