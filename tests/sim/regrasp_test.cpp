@@ -286,6 +286,21 @@ TEST(Regrasp, ThreeFingersHoldWhileTheIndexFingerMovesToANewPoint) {
   EXPECT_EQ(check_regrasp(r), "");
 }
 
+// What the squeeze ramp of Hold3 is for: left at the 2 N of the four, the three press no
+// harder than the four did (measured: 1.85 N against 2.0 N; in the T of three the squeeze
+// toward the centroid leans off the faces' normals), while each carries a third of the
+// weight along its face instead of a quarter: every contact's margin against slipping
+// falls. The ramp to 3 N raises the normal forces by a third (the default run: 2.7 N).
+TEST(Regrasp, WithoutTheSqueezeRampTheThreePressNoHarder) {
+  const RegraspResult r = run_regrasp({{"task.phases.Hold3.startup.to_n", "2.0"}});
+  print("no ramp", r);
+  EXPECT_EQ(r.outcome, "success") << r.describe();
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LT(r.hold3_force_n[k], 1.1 * r.hold4_force_n[k]) << k;
+    EXPECT_GT(r.hold3_force_n[k], 0.7 * r.hold4_force_n[k]) << k;
+  }
+}
+
 // The box stripped from the three while the index finger is away: a 20 N pull down for
 // 40 ms slides it through their fingertips, their skins feel it (stripped3), Hold3's chain
 // ends in failure and so does the manager: the task goes to Relax, not on to Hold4.
