@@ -17,3 +17,5 @@ dexphase_add_test(acquire_lift_replace_test SOURCES acquire_lift_replace_test.cp
 dexphase_add_test(soft_reaction_place_test SOURCES soft_reaction_place_test.cpp LIBS dexphase::sim TIMEOUT 300)
 dexphase_add_test(sim_mimic_test SOURCES sim_mimic_test.cpp LIBS dexphase::sim)
 dexphase_add_test(real_hands_test SOURCES real_hands_test.cpp LIBS dexphase::sim TIMEOUT 600)
+# three fingers hold while a fourth regrasps (scenes/regrasp/), over seeded variants
+dexphase_add_test(regrasp_test SOURCES regrasp_test.cpp LIBS dexphase::sim TIMEOUT 600)
