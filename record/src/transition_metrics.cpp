@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 namespace dexphase::record {
 
@@ -10,6 +11,46 @@ using namespace control;  // the framework's types, whose runs this records
 namespace {
 
 double seconds(std::chrono::nanoseconds t) { return std::chrono::duration<double>(t).count(); }
+
+// The losses of contact after sample `c` (the first contact) up to `last`, and the ripple
+// from impact_window_s after contact on (TransitionMeasures).
+void measure_bounce(const TransitionTrace& trace, std::size_t c, std::size_t last, const TransitionOptions& o,
+                    TransitionMeasures& m) {
+  const std::span<const double> t = trace.t_s, f = trace.force_n;
+  int losses = 0;
+  double longest = 0.0;
+  for (std::size_t i = c + 1; i <= last; ++i) {
+    if (f[i] > o.contact_threshold_n) continue;
+    std::size_t j = i;
+    while (j < last && f[j + 1] <= o.contact_threshold_n) ++j;
+    const double back = j < last ? t[j + 1] : t[j];
+    ++losses;
+    longest = std::max(longest, back - t[i]);
+    i = j;
+  }
+  m.contact_losses = losses;
+  m.longest_contact_loss_s = longest;
+
+  // the ripple's span: from impact_window_s after contact to `last`; each sample whose
+  // whole centred window lies in it
+  std::size_t a = c;
+  while (a <= last && t[a] < t[c] + o.impact_window_s - 1e-12) ++a;
+  if (a > last) return;
+  const double half = 0.5 * o.ripple_window_s + 1e-12;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  std::size_t lo_j = a, hi_j = a;  // the window [lo_j, hi_j) of the sample i
+  double sum = 0.0;
+  for (std::size_t i = a; i <= last; ++i) {
+    if (t[i] - t[a] < half - 2e-12 || t[last] - t[i] < half - 2e-12) continue;
+    while (hi_j <= last && t[hi_j] - t[i] <= half) sum += f[hi_j++];
+    while (t[i] - t[lo_j] > half) sum -= f[lo_j++];
+    const double r = f[i] - sum / static_cast<double>(hi_j - lo_j);
+    lo = std::min(lo, r);
+    hi = std::max(hi, r);
+  }
+  if (lo > hi) return;  // the span is shorter than the window
+  m.force_ripple_n = hi - lo;
+}
 
 }  // namespace
 
@@ -62,7 +103,8 @@ TransitionMeasures measure_transition(const TransitionTrace& trace, const Transi
   std::size_t k = 0;
   while (k + 1 < n && trace.t_s[k + 1] <= times.commit_t + 1e-12) ++k;
   // the contact episode: back from the commit over contact samples and bounces (gaps of
-  // at most bounce_gap_s out of contact); forward to the first contact when not yet touching
+  // at most bounce_gap_s out of contact, the commit's own sample included); forward to the
+  // first contact when there was none within bounce_gap_s before the commit
   std::size_t c = k;
   const bool touching = trace.force_n[k] > o.contact_threshold_n;
   std::size_t first = k;
@@ -71,7 +113,7 @@ TransitionMeasures measure_transition(const TransitionTrace& trace, const Transi
     if (trace.force_n[i] > o.contact_threshold_n) {
       first = i;
       found = true;
-    } else if (found && trace.t_s[first] - trace.t_s[i] > o.bounce_gap_s) {
+    } else if (trace.t_s[first] - trace.t_s[i] > o.bounce_gap_s) {
       break;
     }
   }
@@ -93,6 +135,7 @@ TransitionMeasures measure_transition(const TransitionTrace& trace, const Transi
     peak = std::max(peak, f);
     last = i;
   }
+  measure_bounce(trace, c, last, o, m);
   m.impact_force_n = impact;
   m.peak_force_n = peak;
   m.final_force_n = trace.force_n[last];
@@ -128,6 +171,9 @@ std::vector<std::pair<std::string, double>> transition_metric_list(const Transit
   add("overshoot", m.overshoot);
   add("settling_time_s", m.settling_time_s);
   add("final_force_n", m.final_force_n);
+  add("contact_losses", m.contact_losses);
+  add("longest_contact_loss_s", m.longest_contact_loss_s);
+  add("force_ripple_n", m.force_ripple_n);
   return out;
 }
 

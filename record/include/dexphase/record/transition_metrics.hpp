@@ -50,6 +50,17 @@ struct TransitionMeasures {
   double settling_time_s = kNone;    // from the commit until the force stays within band x target; NaN: never
   double final_force_n = kNone;      // the force at the end of the window
   double commit_latency_s = kNone;   // commit - contact
+  // a bounce: the losses of contact after the first contact, up to the end of the window
+  // (runs of samples at or below contact_threshold_n), and the longest of them, from its
+  // first sample out of contact to the first sample back in contact (or to the window's
+  // last sample when it does not come back); 0 and 0 without a loss
+  double contact_losses = kNone;
+  double longest_contact_loss_s = kNone;
+  // ringing: the peak-to-peak of the force about its centred moving average over
+  // ripple_window_s (a ramp is not ripple), over the span from impact_window_s after
+  // contact to the end of the window, at every sample whose whole centred window lies in
+  // that span. NaN when the span is shorter than ripple_window_s.
+  double force_ripple_n = kNone;
 };
 
 struct TransitionTrace {
@@ -64,6 +75,7 @@ struct TransitionOptions {
   double contact_threshold_n = 0.01;   // a force above it is contact
   double bounce_gap_s = 0.05;          // shorter losses of contact are bounces of one contact
   double impact_window_s = 0.02;       // the impact transient
+  double ripple_window_s = 0.05;       // the moving average the ripple is measured about
   double end_t = std::numeric_limits<double>::infinity();  // measure up to here (e.g. the contact phase's exit)
 };
 
