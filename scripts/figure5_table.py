@@ -19,6 +19,9 @@ ROWS = [
     ("overshoot", "figure5.overshoot", "%"),
     ("settling (5 %)", "figure5.settling_time_s", "s"),
     ("final force", "figure5.final_force_n", "N"),
+    ("contact losses", "figure5.contact_losses", ""),
+    ("longest loss", "figure5.longest_contact_loss_s", "s"),
+    ("ripple (p-p)", "figure5.force_ripple_n", "N"),
 ]
 
 
@@ -45,7 +48,7 @@ def main(dirs):
             elif unit == "%":
                 cells.append(f"{100 * v:.1f} %")
             else:
-                cells.append(f"{v:.4g} {unit}")
+                cells.append(f"{v:.4g} {unit}".rstrip())
         print(f"{label:24}" + "".join(f"{c:>{width}}" for c in cells))
     return 0
 

@@ -286,6 +286,20 @@ Figure confidence_figure(const Run& run, const std::string& png, int w) {
   return f;
 }
 
+std::string bounce_text(const Run& run) {
+  const std::optional<double> losses = run.summary.metric("figure5.contact_losses");
+  const std::optional<double> longest = run.summary.metric("figure5.longest_contact_loss_s");
+  const std::optional<double> ripple = run.summary.metric("figure5.force_ripple_n");
+  std::string s;
+  if (losses) {
+    const long n = std::lround(*losses);
+    s = n == 0 ? "no contact loss" : std::to_string(n) + (n == 1 ? " contact loss" : " contact losses");
+    if (n > 0 && longest) s += " (longest " + fixed(*longest, 3) + " s)";
+  }
+  if (ripple) s += (s.empty() ? "" : ", ") + std::string("ripple ") + fixed(*ripple, 3) + " N";
+  return s;
+}
+
 Figure transition_figure(const Run& run, const Transition& tr, const std::string& object, const std::string& png,
                          int w) {
   const std::string prefix = "gt_object." + object + ".";
@@ -356,6 +370,7 @@ Figure transition_figure(const Run& run, const Transition& tr, const std::string
     return m.str();
   };
 
+  const std::string bounce = bounce_text(run);  // summary.json figure5.* (docs/outputs.md)
   std::string what = "object '" + object + "', " + (tr.event.empty() ? "" : tr.event + " ") + "transition" +
                      (tr.phase.empty() ? "" : " into " + tr.phase);
   s << "set multiplot title " << q(title(run, what)) << " font \",11\"\n";
@@ -374,6 +389,8 @@ Figure transition_figure(const Run& run, const Transition& tr, const std::string
     s << flat_range(zoom[static_cast<std::size_t>(panels[i].column - 1)]);
     if (i + 1 == panels.size()) s << "set format x \"%g\"\nset xlabel \"time (s)\"\n";
     s << mark_lines(i == 0);
+    if (panels[i].column == 4 && !bounce.empty())
+      s << "set label " << q(bounce) << " at graph 0.01, graph 0.93 left front\n";
     s << "plot $Z using 1:" << panels[i].column << " with lines lw 1.6 lc rgb " << q(kLineColor) << " title "
       << q(panels[i].key) << "\n";
   }
@@ -398,6 +415,7 @@ Figure transition_figure(const Run& run, const Transition& tr, const std::string
   if (tr.alert_t) d << ", alert " << fixed(*tr.alert_t, 3) << " s";
   d << ", commit " << fixed(commit, 3) << " s";
   if (tr.startup_end_t) d << ", startup end " << fixed(*tr.startup_end_t, 3) << " s";
+  if (!bounce.empty()) d << "; " << bounce;
   if (tr.from_metrics) d << " (summary.json figure5.*)";
   if (!has_force) d << "; no " << prefix << "world_force column";
   f.description = d.str();

@@ -45,8 +45,13 @@ Figure confidence_figure(const Run& run, const std::string& png, int width_px);
 // transition (0.3 s before the alert to 0.6 s after the commit, or to the startup end),
 // alert / commit / startup end as vertical lines, then the whole run's height with the
 // window shaded and the phase timeline.
+// The force panel is labelled, and the description ends, with bounce_text(run).
 Figure transition_figure(const Run& run, const Transition& tr, const std::string& object, const std::string& png,
                          int width_px);
+
+// The bounce of summary.json's figure5.* metrics, e.g. "no contact loss, ripple 0.178 N" or
+// "2 contact losses (longest 0.028 s), ripple 3.501 N"; "" when the run has neither metric.
+std::string bounce_text(const Run& run);
 
 // Why `dir` is not a folder to read a run from, or empty.
 std::string not_a_run_dir(const std::string& dir);

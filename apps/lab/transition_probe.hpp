@@ -1,7 +1,7 @@
 // The Figure 5 measurement of a simulated run: samples the object/world force and the
 // object's speed from ground truth every tick (into storage reserved up front, so the tick
 // never allocates), then turns them and the executive's records into `figure5.*` metrics
-// (control/transition_metrics.hpp; docs/outputs.md).
+// (record/transition_metrics.hpp; docs/outputs.md).
 #pragma once
 
 #include <cmath>

@@ -275,6 +275,22 @@ TEST(LabPlot, TheTransitionOfAnObjectOrWhyNone) {
   EXPECT_EQ(none.skipped, "the run has no transition (no alert followed by a startup end, no figure5.* metrics)");
 }
 
+TEST(LabPlot, TheTransitionFigureSaysWhetherTheObjectBounced) {
+  record::Run run = free_to_contact();
+  EXPECT_EQ(bounce_text(run), "");
+  run.summary.metrics = {{"figure5.contact_losses", 0.0}, {"figure5.force_ripple_n", 0.1777}};
+  EXPECT_EQ(bounce_text(run), "no contact loss, ripple 0.178 N");
+  run.summary.metrics = {{"figure5.contact_losses", 2.0},
+                         {"figure5.longest_contact_loss_s", 0.028},
+                         {"figure5.force_ripple_n", 3.5012}};
+  EXPECT_EQ(bounce_text(run), "2 contact losses (longest 0.028 s), ripple 3.501 N");
+  const TransitionChoice drawn = choose_transition(run, "RUN", "object", "");
+  ASSERT_TRUE(drawn.transition);
+  const Figure f = transition_figure(run, *drawn.transition, "object", "RUN/transition.png", 800);
+  EXPECT_NE(f.description.find("; 2 contact losses (longest 0.028 s), ripple 3.501 N"), std::string::npos)
+      << f.description;
+}
+
 TEST(LabPlot, ARunFolderIsAnExistingFolder) {
   const std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("dexphase_lab_test_" + std::to_string(::getpid()) + "_run");
