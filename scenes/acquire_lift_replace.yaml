@@ -2,22 +2,26 @@
 # acquire a 40 mm, 75 g cube from the table, lift it, put it back down, let go.
 #
 #   Top:      Acquire -> Lift -> Replace -> Retract
-#   Acquire:  one chain per finger, in parallel: open, extend toward the object until the
-#             fingertip feels it (contact event), then halt the setpoint inside the object
-#             so that the contact force ramps up to 0.8 N. A finger that feels nothing in
-#             time re-opens and tries again (twice); then the task fails cleanly.
+#   Acquire:  one chain per finger, in parallel: open, extend toward the object; where the
+#             object is expected the contact event's confidence passes its preparatory
+#             threshold and the alert slows the fingertip to 1 cm/s; when the fingertip
+#             feels it (contact event), halt the setpoint inside the object so that the
+#             contact force ramps up to 0.8 N. A finger that feels nothing in time re-opens
+#             and tries again (twice); then the task fails cleanly.
 #   Lift:     cooperative object impedance: squeeze to 3 N, raise the object by 25 mm. An
 #             object stripped from the grasp (the fingertips lose it) sends the task back
 #             to the start of Acquire (once).
 #   Replace:  lower the object; near the table the object_world_contact event's confidence
 #             passes its preparatory threshold and the alert slows the object to a constant
-#             approach velocity; at commitment the contact phase starts and its startup
-#             halts the object setpoint inside the table so that the object/world force
-#             ramps to 2 N (the paper's Figure 5).
+#             approach velocity; the impact commits the event (the paper's Figure 4
+#             detector), the contact phase lets the table take the object's weight and its
+#             startup halts the object setpoint inside the table so that the object/world
+#             force ramps to 2 N (the paper's Figure 5), without a bounce.
 #   Retract:  release and open the fingers.
 #
 # `metrics.transition` names the Figure 5 transition that summary.json measures
-# (docs/outputs.md). Without the alert: --set task.phases.Lower.alerts={}
+# (docs/outputs.md: contact speed, impact, overshoot, settling, contact losses, ripple).
+# Without the alert: --set task.phases.Lower.alerts={}
 name: acquire_lift_replace
 duration_s: 10
 hand:
@@ -53,23 +57,45 @@ task:
   features:
     - {name: force_left, type: force_magnitude, finger: left}
     - {name: force_right, type: force_magnitude, finger: right}
-    - {name: grasp_height, type: grasp_position, fingers: [left, right], axis: z}
-    - {name: load, type: grasp_load, fingers: [left, right]}
     - {name: skin_left, type: skin_accel_peak, finger: left}
     - {name: skin_right, type: skin_accel_peak, finger: right}
+    # proximity, from the encoders: where each fingertip is along its approach (the tip
+    # sphere's centre, x in B), and the grasp's height (z in B)
+    - {name: tip_x_left, type: grasp_position, fingers: [left], axis: x}
+    - {name: tip_x_right, type: grasp_position, fingers: [right], axis: x}
+    - {name: grasp_height, type: grasp_position, fingers: [left, right], axis: z}
+    # the object/world contact detector of the paper's Figure 4 (scenes/event_detection/
+    # carry.yaml): short-time energies of the normal force (tip-frame x) and of the skin
+    # acceleration, the largest over both fingers
+    - {name: force_n_energy, type: force_energy, axes: x, window_s: 0.005, cutoff_hz: 20}
+    - {name: skin_energy, type: skin_accel_energy, window_s: 0.005, cutoff_hz: 30}
+    # context: what the object law commands
+    - {name: speed_cmd, type: commanded_object_speed}
+    - {name: accel_cmd, type: commanded_object_acceleration}
+  # Each contact event has a proximity term beside its contact terms: the contact terms
+  # alone reach the commitment, the proximity term alone reaches only the preparatory
+  # threshold. So the alert comes where the task expects the contact, early enough for the
+  # slow-down to act before it; the commit still needs the contact; and a contact where it
+  # was not expected (the object nearer) is alerted and committed by the contact terms.
   events:
+    # a fingertip touches the object. Proximity: the tip's position comes from the
+    # encoders, the cube's from the task's plan: at x = 0 in B (its faces at -+20 mm, the
+    # tip sphere's centre then at -+28 mm; placed within -+10 mm). The term is full 6 mm
+    # before the expected contact, the alert (0.15) 6.5 mm before it: 0.65 s at 1 cm/s.
     - name: contact_left
-      preparatory: 0.3
+      preparatory: 0.15
       commitment: 0.8
       sensor:
         - {feature: force_left, cdf: {type: ramp, from: 0.03, to: 0.2}}
+        - {feature: tip_x_left, weight: 0.25, cdf: {type: ramp, from: -0.036, to: -0.034}}
       context:
         - {feature: time_in_phase, cdf: {type: step, at: 0.02}}
     - name: contact_right
-      preparatory: 0.3
+      preparatory: 0.15
       commitment: 0.8
       sensor:
         - {feature: force_right, cdf: {type: ramp, from: 0.03, to: 0.2}}
+        - {feature: tip_x_right, weight: 0.25, cdf: {type: ramp, from: 0.036, to: 0.034}}
       context:
         - {feature: time_in_phase, cdf: {type: step, at: 0.02}}
     # the object is stripped from the grasp: it slides through both fingertips (the skin
@@ -85,17 +111,25 @@ task:
         - {feature: skin_right, weight: 1, cdf: {type: ramp, from: 3, to: 15}}
       context:
         - {feature: time_in_phase, cdf: {type: step, at: 0.05}}
-    # the table under the object: the grasp is near the height it had on the table (B: the
-    # table top is 0.14 m below the palm; the fingertips hold the cube 16 mm above it, at
-    # z = -0.124) and the fingers no longer carry the object's weight
+    # the table under the object: Figure 4's detector (the skin's impact transient, the
+    # normal force quiet: not a knock on the fingers), with the same bands as carry.yaml.
+    # Quiet it stands at 0.4 (the force term); proximity adds 0.2 where the table is
+    # expected: the grasp (encoders) 4.7 to 3.2 mm above the height it had when it took
+    # the cube from the table (z = -0.1237 in B; the table top is 0.14 m below the palm),
+    # the alert (0.5) at 4 mm; the impact adds the skin's 0.4. Context: 0.15 s into the
+    # phase (past the skin transient of its start), the object commanded to move,
+    # steadily (the alert's 0.1 s blend decelerates at 0.38 m/s^2).
     - name: object_world_contact
-      preparatory: 0.3
+      preparatory: 0.5
       commitment: 0.8
       sensor:
-        - {feature: grasp_height, weight: 0.4, cdf: {type: ramp, from: -0.117, to: -0.120}}
-        - {feature: load, weight: 0.6, cdf: {type: ramp, from: 0.35, to: 0.1}}
+        - {feature: skin_energy, weight: 2, cdf: {type: trapezoid, points: [0.05, 0.1, 300, 380]}}
+        - {feature: force_n_energy, weight: 2, cdf: {type: ramp, from: 0.05, to: 0.04}}
+        - {feature: grasp_height, weight: 1, cdf: {type: ramp, from: -0.1190, to: -0.1205}}
       context:
-        - {feature: time_in_phase, cdf: {type: step, at: 0.02}}
+        - {feature: time_in_phase, cdf: {type: step, at: 0.15}}
+        - {feature: speed_cmd, cdf: {type: ramp, from: 0.001, to: 0.002}}
+        - {feature: accel_cmd, cdf: {type: ramp, from: 1.0, to: 0.5}}
   phases:
     - name: Top
       type: manager
@@ -125,7 +159,7 @@ task:
       law: {type: cartesian_impedance, stiffness: 200, damping: 4}
       trajectory: {type: constant_velocity_tip, velocity: [0.04, 0, 0], duration_s: 0.85}
       alerts: {contact_left: {type: approach_velocity, speed_m_per_s: 0.01}}
-      timeout_s: 1.5
+      timeout_s: 2.5
       exits:
         contact_left: PressL
         timeout: {to: OpenL, retries: 2, exhausted: {outcome: failure}}
@@ -156,7 +190,7 @@ task:
       law: {type: cartesian_impedance, stiffness: 200, damping: 4}
       trajectory: {type: constant_velocity_tip, velocity: [-0.04, 0, 0], duration_s: 0.85}
       alerts: {contact_right: {type: approach_velocity, speed_m_per_s: 0.01}}
-      timeout_s: 1.5
+      timeout_s: 2.5
       exits:
         contact_right: PressR
         timeout: {to: OpenR, retries: 2, exhausted: {outcome: failure}}
@@ -198,20 +232,25 @@ task:
         success: Retract
         failure: Relax
     - name: Lower
-      description: carry the object down at 4 cm/s; near the table slow to 1 cm/s
+      description: carry the object down at 4 cm/s; near the table slow the grasp to 2 mm/s (the object, rolling on the fingertips, ~3.6 mm/s)
       fingers: [left, right]
       law: {type: object_impedance, stiffness: 300, damping: 6, orientation: false, mass: 0.075, squeeze_n: 3.0}
       trajectory: {type: object_constant_velocity, velocity: [0, 0, -0.04], duration_s: 3}
-      alerts: {object_world_contact: {type: approach_velocity, speed_m_per_s: 0.01, blend_s: 0.05}}
+      alerts: {object_world_contact: {type: approach_velocity, speed_m_per_s: 0.002, blend_s: 0.1}}
       timeout_s: 4
       exits:
         object_world_contact: Place
         timeout: {outcome: failure}
+    # The table takes the object's weight at once (the law no longer carries it: mass 0),
+    # which keeps the object down through the impact's rebound; the setpoint then goes
+    # 1.26 N / 300 N/m below the contact, so that the table carries 0.74 N (the cube's
+    # weight) + 1.26 N = 2 N. A gentle squeeze loop (gain 0.2, 3 Hz) keeps the grasp from
+    # ringing with the impact.
     - name: Place
-      description: halt the object setpoint inside the table; the object/world force ramps to 2 N
+      description: let the table take the weight, halt the object setpoint inside it; the object/world force ramps to 2 N
       fingers: [left, right]
-      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: false, mass: 0.075, squeeze_n: 3.0}
-      startup: {type: halt_inside, force_n: 2.0, duration_s: 0.25, direction: [0, 0, -1]}
+      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: false, mass: 0, squeeze_n: 3.0, squeeze_gain: 0.2, squeeze_filter_hz: 3}
+      startup: {type: halt_inside, force_n: 1.26, duration_s: 0.25, direction: [0, 0, -1]}
       trajectory: {type: hold, duration_s: 0.5}
       exits:
         trajectory_done: {outcome: success}

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <map>
@@ -44,6 +45,13 @@ struct RunResult {
   double final_tip_force_n = 0.0;                // largest tip normal force at the end (released: ~0)
   record::TransitionTimes transition;
   record::TransitionMeasures measures;
+  // per finger (HandModel order): the first tick a fingertip truly touches the object
+  // (ground truth), and the fingertip's true speed on the tick before (J(q) qd)
+  std::vector<double> tip_contact_t, tip_contact_speed_m_per_s;
+  // alerts that no commit of their event out of their phase followed ("phase: event at t")
+  std::vector<std::string> alerts_without_commit;
+  int alerts = 0;
+  std::map<std::string, double> alert_t;  // event -> its first alert (s)
   std::string describe() const {
     std::string s = task_outcome + " at " + std::to_string(end_t) + " s:";
     for (const std::string& c : commits) s += "\n  " + c;
@@ -63,6 +71,13 @@ RunResult run_task(const std::vector<Override>& overrides = {}, std::uint64_t se
   t.reserve(ticks);
   force.reserve(ticks);
   speed.reserve(ticks);
+  const control::HandModel& hand = *scene.hand;
+  const std::size_t n_fingers = hand.fingers().size();
+  r.tip_contact_t.assign(n_fingers, std::nan(""));
+  r.tip_contact_speed_m_per_s.assign(n_fingers, std::nan(""));
+  std::vector<double> tip_speed(n_fingers, 0.0);  // on the tick before
+  std::vector<Eigen::Isometry3d> X_BL(hand.links().size());
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J(3, hand.dof());
   sim.on_tick([&](const Simulation& s) {
     const GroundTruth& gt = s.ground_truth();
     const ObjectState& o = gt.objects[0];
@@ -70,6 +85,17 @@ RunResult run_task(const std::vector<Override>& overrides = {}, std::uint64_t se
     t.push_back(gt.t_s);
     force.push_back(o.world_contact_force_W.norm());
     speed.push_back(o.v_W.norm());
+    hand.forward_kinematics(gt.q, X_BL);
+    for (std::size_t f = 0; f < n_fingers; ++f) {
+      const TipContact& tc = gt.tips[f];
+      if (std::isnan(r.tip_contact_t[f]) && tc.touching && tc.other.kind == BodyRef::Kind::kObject) {
+        r.tip_contact_t[f] = gt.t_s;
+        r.tip_contact_speed_m_per_s[f] = tip_speed[f];
+      }
+      const control::Finger& finger = hand.fingers()[f];
+      hand.point_jacobian(X_BL, finger.tip_link, finger.p_tip_L, J);
+      tip_speed[f] = (J * gt.qd).norm();
+    }
   });
   r.outcome = sim.run();
   r.task_outcome = sim.task_outcome();
@@ -78,7 +104,22 @@ RunResult run_task(const std::vector<Override>& overrides = {}, std::uint64_t se
   const control::Task& task = sim.executive().task();
   auto name = [&](int i) { return i >= 0 ? task.phases()[static_cast<std::size_t>(i)]->name() : std::string("-"); };
   const std::vector<Record>& records = sim.executive().recorder().records();
-  for (const Record& rec : records) {
+  for (std::size_t i = 0; i < records.size(); ++i) {
+    const Record& rec = records[i];
+    if (rec.kind == RecordKind::kAlert) {
+      ++r.alerts;
+      r.alert_t.emplace(task.event_name(rec.event), std::chrono::duration<double>(rec.t).count());
+      // the next commit out of the alert's phase must be its event's
+      bool committed = false;
+      for (std::size_t j = i + 1; j < records.size(); ++j) {
+        if (records[j].kind != RecordKind::kCommit || records[j].phase != rec.phase) continue;
+        committed = records[j].event == rec.event;
+        break;
+      }
+      if (!committed)
+        r.alerts_without_commit.push_back(name(rec.phase) + ": " + task.event_name(rec.event) + " at " +
+                                          std::to_string(std::chrono::duration<double>(rec.t).count()) + " s");
+    }
     if (rec.kind == RecordKind::kCommit) {
       const std::string ev = task.event_name(rec.event);
       const std::string to = rec.phase_to >= 0 ? name(rec.phase_to) : "[" + task.outcome_name(rec.outcome) + "]";
@@ -219,37 +260,123 @@ TEST(AcquireLiftReplace, ServoDampingCarriesThe200HzTaskThroughThreePeriodsOfDel
   }
 }
 
+// The Figure 5 bounds: no loss of contact once the object has touched the table, and the
+// object/world force's ripple about its moving average (TransitionMeasures) under 0.3 N.
+// The scene before (the weight carried by the hand through the impact at 1.5 cm/s) lifted
+// off for 42 ms and rang with a ripple of 1.6 N.
+constexpr double kMaxRippleN = 0.3;
+
+void show(const char* label, const RunResult& r) {
+  std::printf("%-14s alert %.4f commit %.4f startup end %.4f | contact %.4f at %.4f m/s, latency %.4f s, "
+              "impact %.3f N, peak %.3f N, overshoot %.1f%%, settled %.4f s after commit, final %.3f N, "
+              "%g contact losses (longest %.4f s), ripple %.3f N\n",
+              label, r.transition.alert_t, r.transition.commit_t, r.transition.startup_end_t, r.measures.contact_t,
+              r.measures.contact_speed_m_per_s, r.measures.commit_latency_s, r.measures.impact_force_n,
+              r.measures.peak_force_n, 100.0 * r.measures.overshoot, r.measures.settling_time_s,
+              r.measures.final_force_n, r.measures.contact_losses, r.measures.longest_contact_loss_s,
+              r.measures.force_ripple_n);
+}
+
 TEST(AcquireLiftReplace, Figure5TransitionWithAndWithoutTheAlert) {
   const RunResult with = run_task();
   const RunResult without = run_task({{"task.phases.Lower.alerts", "{}"}});
-  auto show = [](const char* label, const RunResult& r) {
-    std::printf("%-14s alert %.4f commit %.4f startup end %.4f | contact %.4f at %.4f m/s, latency %.4f s, "
-                "impact %.3f N, peak %.3f N, overshoot %.1f%%, settled %.4f s after commit, final %.3f N\n",
-                label, r.transition.alert_t, r.transition.commit_t, r.transition.startup_end_t, r.measures.contact_t,
-                r.measures.contact_speed_m_per_s, r.measures.commit_latency_s, r.measures.impact_force_n,
-                r.measures.peak_force_n, 100.0 * r.measures.overshoot, r.measures.settling_time_s,
-                r.measures.final_force_n);
-  };
   show("with alert", with);
   show("without alert", without);
   ASSERT_EQ(with.outcome, Outcome::kSuccess) << with.describe();
   ASSERT_EQ(without.outcome, Outcome::kSuccess) << without.describe();
-  // with the alert: slowed before contact, committed after it, startup ended after the commit
-  EXPECT_LT(with.transition.alert_t, with.measures.contact_t);
+  // with the alert: slowed before contact, committed at it (Figure 4's detector feels the
+  // impact within a few ticks), startup ended after the commit
+  EXPECT_LT(with.transition.alert_t, with.measures.contact_t - 0.3);
   EXPECT_GE(with.transition.commit_t, with.measures.contact_t);
+  EXPECT_LE(with.measures.commit_latency_s, 0.005);
   EXPECT_GT(with.transition.startup_end_t, with.transition.commit_t);
-  EXPECT_LT(with.measures.contact_speed_m_per_s, 0.02);
+  // the alert has acted before contact: the object meets the table at most half as fast
+  EXPECT_LT(with.measures.contact_speed_m_per_s, 0.005);
   EXPECT_GT(without.measures.contact_speed_m_per_s, 0.03);
-  // the goals
-  EXPECT_LT(with.measures.overshoot, 0.10);
+  EXPECT_LE(with.measures.contact_speed_m_per_s, 0.5 * without.measures.contact_speed_m_per_s);
+  // the goals: no bounce, little ringing, the force at 2 N
+  EXPECT_EQ(with.measures.contact_losses, 0.0);
+  EXPECT_EQ(with.measures.longest_contact_loss_s, 0.0);
+  EXPECT_LT(with.measures.force_ripple_n, kMaxRippleN);
+  EXPECT_LT(with.measures.overshoot, 0.05);
   EXPECT_LT(with.measures.settling_time_s, 0.3);
-  EXPECT_NEAR(with.measures.final_force_n, 2.0, 0.1);
+  EXPECT_NEAR(with.measures.final_force_n, 2.0, 0.05);
   EXPECT_LT(with.measures.impact_force_n, 0.5 * without.measures.impact_force_n);
   EXPECT_LT(with.measures.peak_force_n, 0.5 * without.measures.peak_force_n);
+  EXPECT_LT(with.measures.force_ripple_n, 0.5 * without.measures.force_ripple_n);
+}
+
+// The table contact is Figure 4's detector (skin-acceleration energy, normal-force energy):
+// with the proximity term moved where the grasp never goes, the event still commits within
+// a few ticks of the true contact; only the alert is lost (it then comes with the contact).
+TEST(AcquireLiftReplace, TheTableContactCommitsWithoutItsProximityTerm) {
+  const RunResult r =
+      run_task({{"task.events.object_world_contact.sensor.grasp_height.cdf", "{type: ramp, from: -0.2, to: -0.21}"}});
+  show("no proximity", r);
+  ASSERT_EQ(r.outcome, Outcome::kSuccess) << r.describe();
+  EXPECT_EQ(r.commits_of_event.at("object_world_contact"), 1) << r.describe();
+  EXPECT_GE(r.transition.commit_t, r.measures.contact_t);
+  EXPECT_LE(r.measures.commit_latency_s, 0.005);
+  EXPECT_GE(r.transition.alert_t, r.measures.contact_t);  // no proximity, no early alert
+}
+
+// The alerts come early enough to act: each contact event's proximity term raises its
+// confidence past the preparatory threshold before the contact, so the fingertips
+// (Acquire) and the object (Replace) meet what they touch slowed; with the alerts removed
+// they arrive at the trajectory's speed. Speeds are ground truth on the tick before the
+// true contact.
+TEST(AcquireLiftReplace, AlertsSlowTheFingertipsAndTheObjectBeforeTheyTouch) {
+  const RunResult with = run_task();
+  const RunResult without = run_task({{"task.phases.ExtendL.alerts", "{}"},
+                                      {"task.phases.ExtendR.alerts", "{}"},
+                                      {"task.phases.Lower.alerts", "{}"}});
+  ASSERT_EQ(with.outcome, Outcome::kSuccess) << with.describe();
+  ASSERT_EQ(without.outcome, Outcome::kSuccess) << without.describe();
+  for (std::size_t f = 0; f < with.tip_contact_t.size(); ++f) {
+    std::printf("finger %zu: contact %.4f s at %.4f m/s with its alert, %.4f s at %.4f m/s without\n", f,
+                with.tip_contact_t[f], with.tip_contact_speed_m_per_s[f], without.tip_contact_t[f],
+                without.tip_contact_speed_m_per_s[f]);
+    ASSERT_FALSE(std::isnan(with.tip_contact_t[f]));
+    ASSERT_FALSE(std::isnan(without.tip_contact_t[f]));
+    EXPECT_GT(without.tip_contact_speed_m_per_s[f], 0.03);
+    EXPECT_LE(with.tip_contact_speed_m_per_s[f], 0.5 * without.tip_contact_speed_m_per_s[f]);
+  }
+  for (const char* ev : {"contact_left", "contact_right"}) {
+    const double alert = with.alert_t.count(ev) ? with.alert_t.at(ev) : std::nan("");
+    const std::size_t f = std::string(ev) == "contact_left" ? 0 : 1;
+    std::printf("%s: alert %.4f s, true contact %.4f s\n", ev, alert, with.tip_contact_t[f]);
+    EXPECT_LT(alert, with.tip_contact_t[f] - 0.2) << ev;
+  }
+  std::printf("object: contact at %.4f m/s with the alert, %.4f m/s without\n", with.measures.contact_speed_m_per_s,
+              without.measures.contact_speed_m_per_s);
+  EXPECT_LE(with.measures.contact_speed_m_per_s, 0.5 * without.measures.contact_speed_m_per_s);
+}
+
+// No alert in vain: in the default run every alert is followed by the commit of its event
+// out of the phase it alerted in (no proximity alert where nothing is then touched).
+TEST(AcquireLiftReplace, EveryAlertOfTheDefaultRunIsFollowedByItsCommit) {
+  const RunResult r = run_task();
+  ASSERT_EQ(r.outcome, Outcome::kSuccess) << r.describe();
+  EXPECT_EQ(r.alerts, 3) << r.describe();  // contact_left, contact_right, object_world_contact
+  EXPECT_TRUE(r.alerts_without_commit.empty()) << [&] {
+    std::string s;
+    for (const std::string& a : r.alerts_without_commit) s += "\n  " + a;
+    return s;
+  }();
 }
 
 // Seeded variants: object position +-10 mm, mass 50-150 g, friction 0.5-1.0, sensor noise
-// x0.5-2; at least 98 of 100 succeed.
+// x0.5-2; at least 98 of 100 succeed. Figure 5 over the variants is not yet the default
+// scene's: a cube placed off the fingers' centre hangs tilted in the grasp (up to ~9 deg),
+// lands on an edge, sometimes before the proximity alert has slowed it, and snaps flat
+// under the press. So the variants are held to what they measure, as a guard against
+// regressions: at most kMaxBouncingVariants of 100 lose contact after the first contact
+// (49 do; 97 did with the weight carried through a 1.5 cm/s impact), and the median ripple
+// stays under kMaxMedianVariantRippleN (3.1 N measured; 3.2 N before: the edge landings
+// ring as much as the bounce did).
+constexpr int kMaxBouncingVariants = 55;
+constexpr double kMaxMedianVariantRippleN = 3.5;
+
 TEST(AcquireLiftReplace, HundredSeededVariantsSucceed) {
   constexpr int kVariants = 100;
   struct Variant {
@@ -277,14 +404,28 @@ TEST(AcquireLiftReplace, HundredSeededVariantsSucceed) {
   }
   std::atomic<int> next{0};
   std::mutex mu_out;
-  std::vector<std::string> failures;
-  int successes = 0;
+  std::vector<std::string> failures, bounces;
+  std::vector<double> ripples;
+  int successes = 0, bouncing = 0;
+  double max_ripple = 0.0, max_contact_speed = 0.0;
   auto worker = [&]() {
     for (int i = next++; i < kVariants; i = next++) {
       const RunResult r = run_task(variants[static_cast<std::size_t>(i)].overrides, variants[static_cast<std::size_t>(i)].seed);
       std::lock_guard<std::mutex> lock(mu_out);
       if (r.outcome == Outcome::kSuccess) {
         ++successes;
+        const record::TransitionMeasures& m = r.measures;
+        max_ripple = std::max(max_ripple, m.force_ripple_n);
+        max_contact_speed = std::max(max_contact_speed, m.contact_speed_m_per_s);
+        ripples.push_back(m.force_ripple_n);
+        if (m.contact_losses != 0.0) ++bouncing;
+        if (!(m.contact_losses == 0.0 && m.force_ripple_n < kMaxRippleN)) {
+          char buf[160];
+          std::snprintf(buf, sizeof buf, ": %g contact losses (longest %.4f s), ripple %.3f N", m.contact_losses,
+                        m.longest_contact_loss_s, m.force_ripple_n);
+          bounces.push_back("variant " + std::to_string(i) + " (" + variants[static_cast<std::size_t>(i)].text + ")" +
+                            buf);
+        }
       } else {
         failures.push_back("variant " + std::to_string(i) + " (" + variants[static_cast<std::size_t>(i)].text + "): " +
                            r.describe());
@@ -294,9 +435,17 @@ TEST(AcquireLiftReplace, HundredSeededVariantsSucceed) {
   std::thread a(worker), b(worker);
   a.join();
   b.join();
-  std::printf("%d of %d variants succeeded\n", successes, kVariants);
+  std::sort(ripples.begin(), ripples.end());
+  const double median_ripple = ripples.empty() ? std::nan("") : ripples[ripples.size() / 2];
+  std::printf("%d of %d variants succeeded; Figure 5: %d lost contact, %zu bounced or rang over %.1f N; ripple "
+              "median %.3f N, largest %.3f N; fastest contact %.4f m/s\n",
+              successes, kVariants, bouncing, bounces.size(), kMaxRippleN, median_ripple, max_ripple,
+              max_contact_speed);
   for (const std::string& f : failures) std::printf("FAILED %s\n", f.c_str());
+  for (const std::string& v : bounces) std::printf("BOUNCED %s\n", v.c_str());
   EXPECT_GE(successes, 98);
+  EXPECT_LE(bouncing, kMaxBouncingVariants);
+  EXPECT_LT(median_ripple, kMaxMedianVariantRippleN);
 }
 
 }  // namespace

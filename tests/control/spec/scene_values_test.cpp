@@ -4,6 +4,7 @@
 // on the shipped scenes with the overrides a user would type.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -173,7 +174,8 @@ TEST(SceneValues, DegenerateRampInTheFileNamesItsLine) {
   const LoadedScene s = load_scene_string(yaml, "alr.yaml", DEXPHASE_SCENES_DIR, o);
   const Strings e = errors(s);
   ASSERT_EQ(e.size(), 1u) << joined(e);
-  EXPECT_EQ(e[0].rfind("alr.yaml:65:", 0), 0u) << e[0];
+  const auto line = 1 + std::count(yaml.begin(), yaml.begin() + static_cast<std::ptrdiff_t>(at), '\n');
+  EXPECT_EQ(e[0].rfind("alr.yaml:" + std::to_string(line) + ":", 0), 0u) << e[0];
   EXPECT_NE(e[0].find("cdf.to: a ramp's `from` and `to` must differ"), std::string::npos) << e[0];
 }
 
