@@ -1,5 +1,5 @@
 // `dexphase experiment figure4 [--scene FILE] [--speeds LIST] [--objects hard,soft]
-// [--seeds N] [--out DIR] [--set PATH=VALUE]... [--signals]`: the paper's Figure 4
+// [--seeds N] [--out DIR] [--set PATH=VALUE]... [--signals] [--world-model M]`: the paper's Figure 4
 // experiment (docs/event-detection.md). Two fingers carry the cube downward at each
 // speed, hard and soft, and each of the four events (or none) happens during the carry;
 // every run is simulated in this process (sim::Simulation), the true event time comes
@@ -44,6 +44,14 @@ int figure4(const Figure4Args& args) {
   Matrix m;
   m.cases = kEvents;
   m.cases.push_back(kNone);
+  for (const std::string& e : kEvents) m.runs.push_back({e, ""});
+  for (const Case& c : kVariants) m.runs.push_back(c);
+  m.runs.push_back({kNone, ""});
+  if (!world_model_yaml(args.world_model)) {
+    std::cerr << "dexphase experiment figure4: error: --world-model: `" << args.world_model
+              << "` is not known, unknown or offset:DX,DY,DZ (m, each within 1)\n";
+    return kExitBadInput;
+  }
   std::vector<double>& speeds = m.speeds;
   for (const std::string& s : split(args.speeds, ',')) {
     char* end = nullptr;
@@ -172,6 +180,10 @@ Command add_experiment_command(CLI::App& app) {
       ->expected(1)
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
   f4->add_flag("--signals", args->signals, "Also write DIR/runs/<run>/signals.csv for every run");
+  f4->add_option("--world-model", args->world_model,
+                 "What the controller's world model holds of the wall and the post: unknown, known or "
+                 "offset:DX,DY,DZ (known, displaced by that many m)")
+      ->default_val(args->world_model);
   return {sub, [args, f4]() {
             if (f4->parsed()) return figure4(*args);
             return kExitBadInput;

@@ -40,6 +40,8 @@ inline constexpr double kTail = 0.10;
 // slip onset: the first substep after the pull in which a fingertip slips this fast (m/s)
 inline constexpr double kSlipOnset = 0.002;
 inline constexpr const char* kCarryPhase = "Carry";
+// the smooth slip's pull (`creep`) starts this long before the event is due (s)
+inline constexpr double kCreepLead = 0.03;
 
 struct Figure4Args {
   std::string scene = "scenes/event_detection/carry.yaml";
@@ -49,13 +51,31 @@ struct Figure4Args {
   std::string out = "runs/figure4";
   std::vector<std::string> sets;
   bool signals = false;
+  // what the controller's world model holds of the wall and the post: `unknown` (the
+  // default: only the sensors can tell), `known`, or `offset:DX,DY,DZ` (known, displaced, m)
+  std::string world_model = "unknown";
 };
+
+// The `--world-model` value as the `model` of an obstacle (YAML); nothing when it is not
+// one of unknown, known, offset:DX,DY,DZ (finite numbers).
+std::optional<std::string> world_model_yaml(const std::string& arg);
+
+// The variants of the events beside the default ones (docs/event-detection.md):
+//   object_slip/smooth           a low-friction cube under a slowly growing pull (no jolt)
+//   mechanical_disturbance/weak  a strike of half the impulse (0.006 N s)
+//   link_collision/compliant     the post behind a contact spring: half the contact force rate
+struct Case {
+  std::string event;
+  std::string variant;  // empty: the default one
+};
+extern const std::vector<Case> kVariants;
 
 struct RunSpec {
   std::string event;  // true event or "none"
   double speed = 0.0;
   std::string object;
   int seed = 1;
+  std::string variant;  // empty: the default way of making the event
   std::string id() const;
 };
 
@@ -73,6 +93,7 @@ struct RunResult {
   std::string committed;         // empty: nothing
   double commit_sim_t = std::numeric_limits<double>::quiet_NaN();
   std::vector<Sample> trace;
+  std::vector<std::string> alerts;  // events whose confidence reached their preparatory threshold in the carry
   double wall_s = 0.0;
   bool interrupted = false;  // SIGINT or SIGTERM stopped it: not a result
 };
@@ -140,7 +161,8 @@ using Thresholds = std::map<std::string, std::pair<double, double>>;
 // The matrix once the arguments were read: every true event (kEvents, then kNone) at
 // every speed, with every object, seeds 1..Figure4Args::seeds.
 struct Matrix {
-  std::vector<std::string> cases;
+  std::vector<std::string> cases;  // the true events (rows of the confusion), kNone last
+  std::vector<Case> runs;          // what is run: every case, then kVariants, before kNone
   std::vector<double> speeds;
   std::vector<std::string> objects;
   Thresholds thresholds;

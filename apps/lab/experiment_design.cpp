@@ -1,6 +1,8 @@
 #include "lab/experiment.hpp"
 
+#include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <sstream>
 
 #include "dexphase/control/core/registry.hpp"
@@ -10,10 +12,30 @@ namespace dexphase::apps::experiment {
 const std::vector<std::string> kEvents = {"object_world_contact", "link_collision", "mechanical_disturbance",
                                           "object_slip"};
 
+const std::vector<Case> kVariants = {
+    {"object_slip", "smooth"}, {"mechanical_disturbance", "weak"}, {"link_collision", "compliant"}};
+
 std::string RunSpec::id() const {
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "%s_%s_%g_s%d", event.c_str(), object.c_str(), speed, seed);
+  char buf[128];
+  const std::string e = variant.empty() ? event : event + "-" + variant;
+  std::snprintf(buf, sizeof buf, "%s_%s_%g_s%d", e.c_str(), object.c_str(), speed, seed);
   return buf;
+}
+
+std::optional<std::string> world_model_yaml(const std::string& arg) {
+  if (arg == "known" || arg == "unknown") return arg;
+  const std::string prefix = "offset:";
+  if (arg.rfind(prefix, 0) != 0) return std::nullopt;
+  const std::vector<std::string> parts = split(arg.substr(prefix.size()), ',');
+  if (parts.size() != 3) return std::nullopt;
+  std::string out = "{offset: [";
+  for (std::size_t i = 0; i < 3; ++i) {
+    char* end = nullptr;
+    const double v = std::strtod(parts[i].c_str(), &end);
+    if (end == parts[i].c_str() || *end != '\0' || !std::isfinite(v) || std::abs(v) > 1.0) return std::nullopt;
+    out += (i ? ", " : "") + num(v);
+  }
+  return out + "]}";
 }
 
 namespace {
@@ -22,6 +44,13 @@ std::string vec(const Eigen::Vector3d& v) { return "[" + num(v.x()) + ", " + num
 
 // Soft object: a contact spring in series with the fingertip skin, the table and the step.
 const char* kSoftContact = "{stiffness: 1500, damping: 1}";
+// Compliant post (link_collision/compliant): a contact spring that, in series with the
+// rigid link, lets the contact force rise at half the rate of the rigid post's at the
+// same speed (measured: docs/event-detection.md)
+const char* kCompliantPost = "{stiffness: 600, damping: 0.5}";
+// Smooth slip (object_slip/smooth): the cube's friction lowered and a pull that grows
+// as a half sine from 0 over `creep`'s duration, no jolt
+const char* kSmoothFriction = "0.3";
 
 }  // namespace
 
@@ -42,6 +71,11 @@ std::string num(double v) {
 
 std::vector<control::Override> base_overrides(const Figure4Args& args, const RunSpec& r) {
   std::vector<control::Override> o;
+  // the world model first: a --set may still change one obstacle's
+  if (const std::optional<std::string> m = world_model_yaml(args.world_model)) {
+    o.push_back({"obstacles.wall.model", *m});
+    o.push_back({"obstacles.post.model", *m});
+  }
   for (const std::string& s : args.sets) o.push_back(control::parse_override(s));
   o.push_back({"task.phases.Carry.trajectory.velocity", "[" + num(r.speed) + ", 0, 0]"});
   if (r.object == "soft") o.push_back({"objects.object.contact", kSoftContact});
@@ -88,8 +122,14 @@ std::vector<control::Override> event_overrides(const RunSpec& r, const CarryStar
     const Eigen::Vector3d p(c.knuckle_W.x() + c.link_radius + 0.5 * gap + 0.5 * w, c.knuckle_W.y(),
                             c.knuckle_W.z() - 0.005 + 0.5 * h);
     o.push_back({"obstacles.post.pose.position", vec(p)});
+    if (r.variant == "compliant") o.push_back({"obstacles.post.contact", kCompliantPost});
   } else if (r.event == "mechanical_disturbance") {
     o.push_back({"disturbances.strike.t", num(due)});
+    if (r.variant == "weak") o.push_back({"disturbances.strike.impulse", "[0, 0, 0.006]"});
+  } else if (r.event == "object_slip" && r.variant == "smooth") {
+    // the pull starts early enough for the slip to begin about when due
+    o.push_back({"objects.object.friction", kSmoothFriction});
+    o.push_back({"disturbances.creep.t", num(due - kCreepLead)});
   } else if (r.event == "object_slip") {
     o.push_back({"disturbances.pull.t", num(due)});
   }

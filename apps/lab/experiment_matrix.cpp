@@ -10,7 +10,7 @@ using nlohmann::json;
 
 std::optional<Thresholds> load_thresholds(const Figure4Args& args, double speed, const std::string& object,
                                           std::string& error) {
-  auto scene = load(args.scene, base_overrides(args, RunSpec{kNone, speed, object, 1}), error);
+  auto scene = load(args.scene, base_overrides(args, RunSpec{kNone, speed, object, 1, ""}), error);
   if (!scene) return std::nullopt;
   Thresholds thresholds;
   for (const control::EventSpec& e : scene->spec.task.events) thresholds[e.name] = {e.preparatory, e.commitment};
@@ -26,11 +26,11 @@ std::vector<RunResult> run_matrix(const Figure4Args& args, const Matrix& m,
                                   const std::map<std::string, CarryStart>& starts, const fs::path& out,
                                   const std::atomic<bool>& stop, const std::function<void(const RunResult&)>& done) {
   std::vector<RunResult> results;
-  for (const std::string& ev : m.cases)
+  for (const Case& kase : m.runs)
     for (double v : m.speeds)
       for (const std::string& o : m.objects)
         for (int seed = 1; seed <= args.seeds && !stop.load(); ++seed) {
-          RunSpec r{ev, v, o, seed};
+          RunSpec r{kase.event, v, o, seed, kase.variant};
           RunResult res;
           try {
             res = run_one(args, r, starts.at(o), out);
@@ -57,6 +57,10 @@ json results_json(const Figure4Args& args, const Matrix& m, const std::vector<Ru
   doc["speeds_m_per_s"] = m.speeds;
   doc["objects"] = m.objects;
   doc["seeds"] = args.seeds;
+  doc["world_model"] = args.world_model;
+  doc["variants"] = json::array();
+  for (const Case& c : m.runs)
+    if (!c.variant.empty()) doc["variants"].push_back({{"event", c.event}, {"variant", c.variant}});
   doc["window"] = {{"event_at_s", kLead}, {"length_s", kLead + kTail}};
   doc["thresholds"] = json::object();
   for (const std::string& e : kEvents)
@@ -74,7 +78,8 @@ bool plot_matrix(const fs::path& out, const Matrix& m, const std::vector<RunResu
       std::vector<const RunResult*> panels;
       for (const std::string& ev : m.cases)
         for (const RunResult& r : results)
-          if (r.ok && r.spec.event == ev && r.spec.object == o && r.spec.speed == v && r.spec.seed == 1)
+          if (r.ok && r.spec.event == ev && r.spec.variant.empty() && r.spec.object == o && r.spec.speed == v &&
+              r.spec.seed == 1)
             panels.push_back(&r);
       if (panels.empty()) continue;
       if (!plot(out, "figure4_" + o + "_" + num(v), panels, m.thresholds, error)) return false;

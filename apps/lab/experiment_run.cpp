@@ -17,7 +17,7 @@ namespace dexphase::apps::experiment {
 namespace fs = std::filesystem;
 
 std::optional<CarryStart> probe(const Figure4Args& args, const std::string& object, std::string& error) {
-  RunSpec r{kNone, 0.01, object, 1};
+  RunSpec r{kNone, 0.01, object, 1, ""};
   auto scene = load(args.scene, base_overrides(args, r), error);
   if (!scene) return std::nullopt;
   sim::Simulation s(*scene);
@@ -126,9 +126,15 @@ RunResult run_one(const Figure4Args& args, const RunSpec& r, const CarryStart& c
   double truth_t = std::numeric_limits<double>::quiet_NaN();
   const int strike = [&] {
     for (std::size_t i = 0; i < scene->spec.disturbances.size(); ++i)
-      if (scene->spec.disturbances[i].name == (r.event == "object_slip" ? "pull" : "strike")) return static_cast<int>(i);
+      if (scene->spec.disturbances[i].name ==
+          (r.event == "object_slip" ? (r.variant == "smooth" ? "creep" : "pull") : "strike"))
+        return static_cast<int>(i);
     return -1;
   }();
+  std::vector<double> preparatory;
+  for (const std::string& e : kEvents)
+    for (const control::EventSpec& es : scene->spec.task.events)
+      if (es.name == e) preparatory.push_back(es.preparatory);
   record::EventConfidences conf(task);
   const control::PhaseIndex carry_index = carry_phase.index();
   s.on_tick([&](const sim::Simulation& sim) {
@@ -162,6 +168,12 @@ RunResult run_one(const Figure4Args& args, const RunSpec& r, const CarryStart& c
     Sample smp;
     smp.t = dm.t_s();
     for (int e : event_index) smp.conf.push_back(conf.values()[static_cast<std::size_t>(e)]);
+    // an alert: a confidence at its preparatory threshold while the carry watches it
+    if (carry_phase.active() || carrying)
+      for (std::size_t i = 0; i < smp.conf.size() && i < preparatory.size(); ++i)
+        if (smp.conf[i] >= preparatory[i] && res.committed.empty() &&
+            std::find(res.alerts.begin(), res.alerts.end(), kEvents[i]) == res.alerts.end())
+          res.alerts.push_back(kEvents[i]);
     res.trace.push_back(std::move(smp));
 
     // the true event: the first substep in which it shows (carry phase on)

@@ -30,6 +30,7 @@ json stats(std::vector<double> v) {
 json run_json(const RunResult& r) {
   json j;
   j["event"] = r.spec.event;
+  j["variant"] = r.spec.variant.empty() ? json(nullptr) : json(r.spec.variant);
   j["speed_m_per_s"] = r.spec.speed;
   j["object"] = r.spec.object;
   j["seed"] = r.spec.seed;
@@ -40,6 +41,7 @@ json run_json(const RunResult& r) {
   j["latency_s"] = has_latency ? number_or_null(r.commit_sim_t - r.true_t) : json(nullptr);
   j["true_t_s"] = number_or_null(r.true_t);
   j["commit_sim_t_s"] = number_or_null(r.commit_sim_t);
+  j["alerts"] = r.alerts;
   j["ok"] = r.ok;
   if (!r.ok) j["error"] = r.error;
   return j;

@@ -36,15 +36,21 @@ obstacles:
   - name: wall
     shape: {type: box, size: [0.01, 0.06, 0.018]}
     pose: {position: [0.3, 0, 0.009]}
+    # the controller's world model does not hold it: only the sensors can tell
+    model: unknown
   # a post ahead of the right finger's middle joint, above the cube (link collision)
   - name: post
     shape: {type: box, size: [0.01, 0.03, 0.03]}
     pose: {position: [0.3, 0, 0.08]}
+    model: unknown
 disturbances:
   # an upward strike on the cube (mechanical disturbance)
   - {name: strike, type: impulse, object: object, t: 100, impulse: [0, 0, 0.012]}
   # a pull down, beyond what the grasp's friction holds (object slip)
   - {name: pull, type: pull, object: object, t: 100, force: [0, 0, -8.0], duration: 10}
+  # a pull that grows slowly from 0 (a half sine, 1.5 N at its middle): a smooth slip once
+  # the cube's friction is lowered
+  - {name: creep, type: force_profile, object: object, t: 100, force: [0, 0, -1.5], duration: 0.4}
 sensors:
   encoder: {resolution: 1e-5, noise: 1e-5}
   joint_torque: {noise: 0.001}
@@ -60,54 +66,75 @@ task:
     # context: what the object law commands
     - {name: speed_cmd, type: commanded_object_speed}
     - {name: accel_cmd, type: commanded_object_acceleration}
-    # sensors: link clearance from the workspace geometry, per finger
+    # context: link clearance to what the world model holds, per finger (the encoders
+    # and the model: +inf when the model holds nothing near)
     - {name: clear_left, type: link_clearance, finger: left}
     - {name: clear_right, type: link_clearance, finger: right}
-    # short-time energies (docs/event-detection.md) of the normal force (tip-frame x)
-    # and of the skin acceleration, the largest over both fingers
+    # sensors: short-time energies (docs/event-detection.md) of the normal force
+    # (tip-frame x), of the skin acceleration and of the skin stress rate, the largest over
+    # both fingers
     - {name: force_n_energy, type: force_energy, axes: x, window_s: 0.005, cutoff_hz: 20}
     - {name: skin_energy, type: skin_accel_energy, window_s: 0.005, cutoff_hz: 30}
+    - {name: stress_energy, type: stress_rate_energy, window_s: 0.005, cutoff_hz: 5}
+    # sensors: the joint-torque residual of the momentum observer, per finger (N m)
+    - {name: residual, type: torque_residual, gain_per_s: 200, cutoff_hz: 2}
+    # sensors: the object law's setpoint against the measured tips (m) and forces (N)
+    - {name: pos_err_left, type: position_error, finger: left}
+    - {name: pos_err_right, type: position_error, finger: right}
+    - {name: force_err_left, type: force_error, finger: left}
+    - {name: force_err_right, type: force_error, finger: right}
   # Every event: the carry must be under way (commanded speed, no commanded acceleration,
   # 50 ms into the phase); the object events also need every link clear of the known
   # obstacles (a link touching one explains any transient). Then two or three sensor
   # terms, each a band of one feature: the weighted sum reaches the commitment only when
   # all of them agree.
   events:
+    # the cube's lower part meets something: the skin vibrates (from a fraction of
+    # (m/s^2)^2, soft and slow, to a few hundred), the normal force hardly changes, and no
+    # link takes a torque the fingertips do not explain
     - name: object_world_contact
-      preparatory: 0.5
+      preparatory: 0.8
       commitment: 0.9
+      persistence_s: 0.002
       sensor:
         - {feature: skin_energy, weight: 1, cdf: {type: trapezoid, points: [0.05, 0.1, 300, 380]}}
         - {feature: force_n_energy, weight: 1, cdf: {type: ramp, from: 0.05, to: 0.04}}
+        - {feature: residual, weight: 1, cdf: {type: ramp, from: 0.0032, to: 0.0022}}
+        - {feature: stress_energy, weight: 1, cdf: {type: ramp, from: 4500, to: 8000}}
       context: &carrying_clear
         - {feature: time_in_phase, cdf: {type: step, at: 0.065}}
         - {feature: speed_cmd, cdf: {type: ramp, from: 0.002, to: 0.005}}
         - {feature: accel_cmd, cdf: {type: ramp, from: 1.0, to: 0.5}}
         - {feature: clear_left, cdf: {type: ramp, from: 0.0004, to: 0.0012}}
         - {feature: clear_right, cdf: {type: ramp, from: 0.0004, to: 0.0012}}
+    # a link meets something: a joint torque the fingertips do not explain (the momentum
+    # observer), the skin shaken, the normal force not jolted
     - name: link_collision
-      preparatory: 0.4
-      commitment: 0.6
+      preparatory: 0.5
+      commitment: 0.9
+      persistence_s: 0.003
       sensor:
-        - {feature: clear_left, weight: 1, cdf: {type: ramp, from: 0.0004, to: 0.0}}
-        - {feature: clear_right, weight: 1, cdf: {type: ramp, from: 0.0004, to: 0.0}}
-        - {feature: skin_energy, weight: 1, cdf: {type: ramp, from: 0.05, to: 0.1}}
+        - {feature: residual, weight: 1, cdf: {type: ramp, from: 0.003, to: 0.0035}}
+        - {feature: skin_energy, weight: 1, cdf: {type: trapezoid, points: [0.03, 0.06, 750, 950]}}
+        - {feature: force_n_energy, weight: 1, cdf: {type: ramp, from: 0.05, to: 0.04}}
       context: &carrying
         - {feature: time_in_phase, cdf: {type: step, at: 0.065}}
         - {feature: speed_cmd, cdf: {type: ramp, from: 0.002, to: 0.005}}
         - {feature: accel_cmd, cdf: {type: ramp, from: 1.0, to: 0.5}}
+    # a strike on the cube: the skin rings (over 1000) and the normal force jolts
     - name: mechanical_disturbance
       preparatory: 0.5
       commitment: 0.9
       sensor:
-        - {feature: skin_energy, weight: 1, cdf: {type: ramp, from: 1200, to: 1600}}
-        - {feature: force_n_energy, weight: 1, cdf: {type: ramp, from: 0.1, to: 0.13}}
+        - {feature: skin_energy, weight: 1, cdf: {type: ramp, from: 950, to: 1150}}
+        - {feature: force_n_energy, weight: 1, cdf: {type: ramp, from: 0.012, to: 0.02}}
       context: *carrying_clear
+    # the cube slides: skin energy of a few hundred, a moderate normal-force jolt
     - name: object_slip
       preparatory: 0.5
       commitment: 0.9
       sensor:
-        - {feature: skin_energy, weight: 1, cdf: {type: trapezoid, points: [300, 380, 1200, 1600]}}
+        - {feature: skin_energy, weight: 1, cdf: {type: trapezoid, points: [300, 380, 950, 1150]}}
         - {feature: force_n_energy, weight: 1, cdf: {type: trapezoid, points: [0.04, 0.05, 0.11, 0.13]}}
       context: *carrying_clear
   phases:

@@ -53,19 +53,19 @@ task:
   safe_phase: Relax
   control_rate_hz: 1000
   features:
-    - {name: clear_left, type: link_clearance, finger: left}
-    - {name: clear_right, type: link_clearance, finger: right}
+    # what the controller's world model (the obstacles and the table) says of both
+    # fingers' links: context, not a sensor (docs/scene-format.md, "Roles")
+    - {name: clear, type: link_clearance, fingers: [left, right]}
     - {name: load, type: grasp_load, fingers: [left, right]}
   events:
-    # a link of either finger within 0.5 mm of (or into) an obstacle or the table: each
-    # finger's term weighs 0.5, so one finger alone commits
+    # a link of either finger within 0.5 mm of (or into) an obstacle or the table, as the
+    # world model places them: a guarded move on the model alone (no sensor terms)
     - name: link_collision
       preparatory: 0.4
       commitment: 0.45
       hysteresis: 0.05
-      sensor:
-        - {feature: clear_left, weight: 1, cdf: {type: step, at: 0.0005, falling: true}}
-        - {feature: clear_right, weight: 1, cdf: {type: step, at: 0.0005, falling: true}}
+      context:
+        - {feature: clear, cdf: {type: step, at: 0.0005, falling: true}}
     # the lifted cube meets something above it: the fingertips carry much more than its
     # weight (0.74 N)
     - name: object_world_contact

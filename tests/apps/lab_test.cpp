@@ -21,7 +21,7 @@ namespace {
 RunResult result(const std::string& event, const std::string& committed, double true_t, double commit_t,
                  bool ok = true) {
   RunResult r;
-  r.spec = RunSpec{event, 0.02, "hard", 1};
+  r.spec = RunSpec{event, 0.02, "hard", 1, ""};
   r.ok = ok;
   r.committed = committed;
   r.true_t = true_t;
@@ -104,14 +104,25 @@ TEST(LabTruth, FirstSubstepThatShowsTheEvent) {
 TEST(LabDesign, OverridesOfARun) {
   Figure4Args args;
   args.sets = {"duration_s=3"};
-  const std::vector<control::Override> o = base_overrides(args, RunSpec{"object_slip", 0.05, "soft", 3});
-  ASSERT_EQ(o.size(), 4u);
-  EXPECT_EQ(o[0].path, "duration_s");
-  EXPECT_EQ(o[1].path, "task.phases.Carry.trajectory.velocity");
-  EXPECT_EQ(o[1].value, "[0.05, 0, 0]");
-  EXPECT_EQ(o[2].path, "objects.object.contact");
-  EXPECT_EQ(o[3].value, "3");
-  EXPECT_EQ((RunSpec{"object_slip", 0.05, "soft", 3}.id()), "object_slip_soft_0.05_s3");
+  const std::vector<control::Override> o = base_overrides(args, RunSpec{"object_slip", 0.05, "soft", 3, ""});
+  ASSERT_EQ(o.size(), 6u);
+  // the world model (unknown by default) of the wall and the post, before the user's --set
+  EXPECT_EQ(o[0].path, "obstacles.wall.model");
+  EXPECT_EQ(o[0].value, "unknown");
+  EXPECT_EQ(o[1].path, "obstacles.post.model");
+  EXPECT_EQ(o[2].path, "duration_s");
+  EXPECT_EQ(o[3].path, "task.phases.Carry.trajectory.velocity");
+  EXPECT_EQ(o[3].value, "[0.05, 0, 0]");
+  EXPECT_EQ(o[4].path, "objects.object.contact");
+  EXPECT_EQ(o[5].value, "3");
+  EXPECT_EQ((RunSpec{"object_slip", 0.05, "soft", 3, ""}.id()), "object_slip_soft_0.05_s3");
+  EXPECT_EQ((RunSpec{"object_slip", 0.05, "soft", 3, "smooth"}.id()), "object_slip-smooth_soft_0.05_s3");
+  args.world_model = "offset:0.002,0,-0.001";
+  EXPECT_EQ(base_overrides(args, RunSpec{"none", 0.05, "hard", 1, ""})[0].value, "{offset: [0.002, 0, -0.001]}");
+  EXPECT_FALSE(world_model_yaml("offset:0.002,0"));
+  EXPECT_FALSE(world_model_yaml("offset:0,nan,0"));
+  EXPECT_FALSE(world_model_yaml("maybe"));
+  EXPECT_EQ(*world_model_yaml("known"), "known");
 }
 
 // --- the matrix ---

@@ -29,6 +29,8 @@ dexphase_add_test(scene_mesh_test SOURCES spec/scene_mesh_test.cpp LIBS dexphase
 # the scene format's keys declared once (spec/fields.hpp): reading, --set paths, round trips
 dexphase_add_test(spec_fields_test SOURCES spec/spec_fields_test.cpp LIBS dexphase::control)
 dexphase_add_test(task_check_test SOURCES spec/task_check_test.cpp LIBS dexphase::control)
+# the controller's world model (obstacle and table `model:`) and the roles of features in events
+dexphase_add_test(world_model_test SOURCES spec/world_model_test.cpp LIBS dexphase::control)
 dexphase_add_test(loader_fuzz_test SOURCES spec/loader_fuzz_test.cpp LIBS dexphase::control TIMEOUT 600)
 # every scene number finite and in range; `check` accepts exactly what `run` builds
 dexphase_add_test(scene_values_test SOURCES spec/scene_values_test.cpp LIBS dexphase::control)
@@ -40,6 +42,8 @@ dexphase_add_test(control_laws_test
   LIBS dexphase::control)
 # the short-time energy features on synthetic signals
 dexphase_add_test(energy_features_test SOURCES builtin/energy_features_test.cpp LIBS dexphase::control)
+# torque_residual (the momentum observer), stress_rate_energy, HandModel::mass_matrix
+dexphase_add_test(observer_features_test SOURCES builtin/observer_features_test.cpp LIBS dexphase::control)
 # grasp_load's default direction
 dexphase_add_test(grasp_features_test SOURCES builtin/grasp_features_test.cpp LIBS dexphase::control)
 # the contact and workspace constraints

@@ -19,6 +19,7 @@
   X(register_geometry)              /* constraints/clearance.cpp: link_clearance */            \
   X(register_energy_features)       /* features/energy_features.cpp */                         \
   X(register_grasp_features)        /* features/grasp_features.cpp */                          \
+  X(register_observer_features)     /* features/observer_features.cpp: torque_residual */      \
   X(register_contact_constraints)   /* constraints/contact_constraints.cpp */
 
 namespace dexphase::control::builtin {

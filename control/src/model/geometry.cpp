@@ -105,8 +105,24 @@ struct Geometry::Fcl {
   }
 };
 
+WorldModel world_model(const SceneSpec& scene) {
+  WorldModel m;
+  for (const ObstacleSpec& o : scene.obstacles) {
+    if (!o.model.known) continue;
+    ObstacleSpec x = o;
+    x.pose.position += o.model.offset;
+    for (WaypointSpec& w : x.waypoints) w.position += o.model.offset;
+    m.obstacles.push_back(std::move(x));
+  }
+  m.table = scene.table;
+  m.table.present = scene.table.present && scene.table.model.known;
+  m.table.height += scene.table.model.offset.z();
+  m.table.center += scene.table.model.offset.head<2>();
+  return m;
+}
+
 Geometry::Geometry(const HandModel& hand, const SceneSpec& scene, const GeometryOptions& options)
-    : Geometry(hand, scene.obstacles, scene.table, options) {}
+    : Geometry(hand, world_model(scene).obstacles, world_model(scene).table, options) {}
 
 Geometry::Geometry(const HandModel& hand, const std::vector<ObstacleSpec>& obstacles, const TableSpec& table,
                    const GeometryOptions& options)

@@ -39,9 +39,11 @@ bool task_uses_geometry(const TaskSpec& task, const Registry& registry) {
 void check_geometry_names(const SceneSpec& scene, Diagnostics& d) { check_geometry_names(scene, Registry::builtin(), d); }
 
 void check_geometry_names(const SceneSpec& scene, const Registry& registry, Diagnostics& d) {
+  // the names the controller's world model holds (an obstacle it does not know is not there)
+  const WorldModel model = world_model(scene);
   std::vector<std::string> names;
-  for (const ObstacleSpec& o : scene.obstacles) names.push_back(o.name);
-  if (scene.table.present) names.push_back(Geometry::kTableName);
+  for (const ObstacleSpec& o : model.obstacles) names.push_back(o.name);
+  if (model.table.present) names.push_back(Geometry::kTableName);
   std::string known;
   for (const std::string& n : names) known += (known.empty() ? "" : ", ") + n;
   for_each_geometry_part(scene.task, registry, [&](const PluginSpec& p, const SourceLoc& at) {
@@ -49,6 +51,15 @@ void check_geometry_names(const SceneSpec& scene, const Registry& registry, Diag
     const std::string name = p.params["obstacle"].as<std::string>();
     for (const std::string& n : names)
       if (n == name) return;
+    bool in_scene = name == Geometry::kTableName && scene.table.present;
+    for (const ObstacleSpec& o : scene.obstacles) in_scene = in_scene || o.name == name;
+    if (in_scene) {
+      d.error(loc_of(p.params["obstacle"], at.file), p.path + ".obstacle",
+              "obstacle `" + name + "` is `model: unknown`: the controller's world model does not hold it, so "
+              "nothing the controller computes can measure a distance to it; " +
+                  (known.empty() ? std::string("the model holds no obstacles") : "the model holds " + known));
+      return;
+    }
     d.error(loc_of(p.params["obstacle"], at.file), p.path + ".obstacle",
             "unknown obstacle `" + name + "`; " +
                 (known.empty() ? std::string("the scene has no obstacles") : "the scene's obstacles are " + known));

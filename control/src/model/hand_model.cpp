@@ -1194,4 +1194,47 @@ void HandModel::gravity_torques(const std::vector<Eigen::Isometry3d>& X_BL, cons
   }
 }
 
+void HandModel::mass_matrix(const std::vector<Eigen::Isometry3d>& X_BL, Eigen::MatrixXd& M) const {
+  assert(X_BL.size() == links_.size());
+  M.resize(dof_, dof_);
+  M.setZero();
+  // the columns of joint j for a point p: angular a_B and linear a_B x (p - o_J) (revolute)
+  // or 0 and a_B (prismatic), times the follower's multiplier
+  const auto columns = [&](const Joint& j, const Eigen::Vector3d& p_B, Eigen::Vector3d& w, Eigen::Vector3d& v) {
+    const Eigen::Isometry3d& X_BJ = X_BL[static_cast<std::size_t>(j.child_link)];
+    const Eigen::Vector3d a_B = X_BJ.linear() * j.axis_J;
+    if (j.type == JointType::kRevolute) {
+      w = j.mimic_multiplier * a_B;
+      v = j.mimic_multiplier * a_B.cross(p_B - X_BJ.translation());
+    } else {
+      w.setZero();
+      v = j.mimic_multiplier * a_B;
+    }
+  };
+  for (std::size_t i = 0; i < links_.size(); ++i) {
+    const Inertial& in = links_[i].inertial;
+    if (in.mass_kg == 0.0 && in.inertia_C.isZero()) continue;
+    const Eigen::Vector3d p_B = X_BL[i] * in.X_LC.translation();
+    const Eigen::Matrix3d R = X_BL[i].linear() * in.X_LC.linear();
+    const Eigen::Matrix3d I_B = R * in.inertia_C * R.transpose();
+    // every pair of moving joints on the link's path to the root
+    for (int l1 = static_cast<int>(i); l1 > 0;) {
+      const Joint& j1 = joints_[static_cast<std::size_t>(links_[static_cast<std::size_t>(l1)].parent_joint)];
+      l1 = j1.parent_link;
+      if (j1.dof < 0) continue;
+      Eigen::Vector3d w1, v1;
+      columns(j1, p_B, w1, v1);
+      const Eigen::Vector3d Iw1 = I_B * w1;
+      for (int l2 = static_cast<int>(i); l2 > 0;) {
+        const Joint& j2 = joints_[static_cast<std::size_t>(links_[static_cast<std::size_t>(l2)].parent_joint)];
+        l2 = j2.parent_link;
+        if (j2.dof < 0) continue;
+        Eigen::Vector3d w2, v2;
+        columns(j2, p_B, w2, v2);
+        M(j1.dof, j2.dof) += in.mass_kg * v1.dot(v2) + Iw1.dot(w2);
+      }
+    }
+  }
+}
+
 }  // namespace dexphase::control

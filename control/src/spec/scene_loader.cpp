@@ -322,13 +322,54 @@ class SceneReader {
         t.center = {v[0], v[1]};
       }
     });
+    on_model(fields, t.model);
     t.visit(fields);
     r.finish();
+  }
+
+  // `model`: what the controller's world model holds of an obstacle or the table
+  void on_model(FieldReader& fields, WorldModelSpec& model) {
+    fields.on_section("model", [this, out = &model](YamlReader& x) {
+      if (!x.has("model")) return x.accept("model");
+      const SourceLoc at = x.loc("model");
+      const YAML::Node node = x.child("model");
+      const std::string path = x.child_path("model");
+      const char* expected = "expected `known`, `unknown` or {offset: [dx, dy, dz]} (m, the model's pose minus the true one)";
+      out->loc = at;
+      if (node.IsScalar()) {
+        const std::string v = node.as<std::string>();
+        if (v == "known" || v == "unknown") out->known = v == "known";
+        else d_.error(at, path, std::string(expected) + ", got `" + v + "`");
+        return;
+      }
+      if (!node.IsMap()) {
+        d_.error(at, path, expected);
+        return;
+      }
+      YamlReader m(node, path, file_, d_);
+      if (!m.has("offset")) {
+        m.error("", std::string("missing required key `offset`: ") + expected);
+      } else {
+        const std::vector<double> v = m.numbers("offset", 3);
+        if (v.size() == 3) {
+          const Eigen::Vector3d o(v[0], v[1], v[2]);
+          if (o.cwiseAbs().maxCoeff() > kMaxPositionM) {
+            std::ostringstream os;
+            os << "expected an offset of 3 numbers in [" << -kMaxPositionM << ", " << kMaxPositionM << "] (m)";
+            m.error("offset", os.str());
+          } else {
+            out->offset = o;
+          }
+        }
+      }
+      m.finish();
+    });
   }
 
   void read_obstacles(YamlReader& r, std::vector<ObstacleSpec>& out) {
     auto prepare = [&](FieldReader& fields, ObstacleSpec& o) {
       on_shape(fields, o.shape);
+      on_model(fields, o.model);
       fields.on_section("waypoints", [this, out = &o.waypoints](YamlReader& x) { read_waypoints(x, *out); });
     };
     read_named_items(r, "obstacles", "obstacle name", out, prepare, [](YamlReader&, ObstacleSpec&) { return true; });

@@ -140,6 +140,7 @@ class TaskChecker {
       if (sensor && !(t.weight > 0.0)) error(loc, sub(path, "weight"), "expected a weight > 0, got " + num(t.weight));
       if (t.feature == kTimeInPhaseFeature || features_.count(t.feature)) {
         used_features_.insert(t.feature);
+        check_role(e, t, loc, path, sensor);
         continue;
       }
       std::vector<std::string> known;
@@ -147,6 +148,32 @@ class TaskChecker {
       known.push_back(kTimeInPhaseFeature);
       error(loc, path, "unknown feature `" + t.feature + "`" + did_you_mean(t.feature, known));
     }
+  }
+
+  // A sensor term reads a sensor feature, a context term a context feature (the kind the
+  // feature's type declares; `time_in_phase` is context): Psi multiplies the context
+  // terms and sums the sensor terms, so a feature in the other role changes what the
+  // event means. Types the registry does not know are reported by build_plugins.
+  void check_role(const EventSpec& e, const EventTermSpec& t, const SourceLoc& loc, const std::string& path,
+                  bool sensor) {
+    FeatureKind kind = FeatureKind::kContext;
+    std::string what = "the built-in feature `" + t.feature + "`";
+    if (t.feature != kTimeInPhaseFeature) {
+      if (!registry_) return;
+      const FeatureSpec& f = *features_.at(t.feature);
+      const Registry::FeatureType* type = registry_->feature(f.impl.type);
+      if (!type) return;
+      kind = type->kind;
+      what = "feature `" + t.feature + "` (type `" + f.impl.type + "`" +
+             (f.loc.line > 0 ? ", declared at line " + std::to_string(f.loc.line) : std::string()) + ")";
+    }
+    const bool is_sensor = kind == FeatureKind::kSensor;
+    if (is_sensor == sensor) return;
+    error(loc, path,
+          std::string(sensor ? "a sensor" : "a context") + " term of event `" + e.name + "` reads " + what +
+              ", which is of kind " + (is_sensor ? "sensor" : "context") + "; " +
+              (sensor ? "give it to the event's context terms, or use a sensor feature here"
+                      : "give it to the event's sensor terms, or use a context feature here"));
   }
 
   // --- the root and the chains ---

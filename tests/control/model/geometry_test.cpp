@@ -523,12 +523,18 @@ TEST(LinkClearance, BadParamsAreDiagnosedWithThePath) {
     return d.items().empty() ? std::string() : d.items()[0].path + ": " + d.items()[0].message;
   };
   EXPECT_EQ(diag_of("{type: link_clearance, link: left_tip, finger: left}"),
-            "task.features.c: give exactly one of `link` (a link name) or `finger` (a finger name)");
+            "task.features.c: give exactly one of `link` (a link name), `finger` (a finger name) or `fingers` (a list of "
+            "finger names)");
   EXPECT_EQ(diag_of("{type: link_clearance}"),
-            "task.features.c: give exactly one of `link` (a link name) or `finger` (a finger name)");
+            "task.features.c: give exactly one of `link` (a link name), `finger` (a finger name) or `fingers` (a list of "
+            "finger names)");
   EXPECT_EQ(diag_of("{type: link_clearance, link: nail}"),
             "task.features.c.link: unknown link `nail`; the hand's links are palm, left_proximal, left_tip, "
             "right_proximal, right_tip");
+  EXPECT_EQ(diag_of("{type: link_clearance, fingers: [left, thumb]}"),
+            "task.features.c.fingers: unknown finger `thumb`; the hand's fingers are left, right");
+  EXPECT_EQ(diag_of("{type: link_clearance, fingers: [left], finger: left}").substr(0, 38),
+            "task.features.c: give exactly one of `");
   EXPECT_EQ(diag_of("{type: link_clearance, finger: thumb}"),
             "task.features.c.finger: unknown finger `thumb`; the hand's fingers are left, right");
   EXPECT_EQ(diag_of("{type: link_clearance, finger: left, obstacel: x}").substr(0, 24), "task.features.c.obstacel");

@@ -43,18 +43,35 @@ class Clearance {
   int index_ = -1;
 };
 
-// params: exactly one of link or finger; obstacle (optional)
+// params: exactly one of link, finger or fingers; obstacle (optional)
 std::unique_ptr<Clearance> read_clearance(YamlReader& r, const HandModel& hand) {
-  const bool by_link = r.has("link"), by_finger = r.has("finger");
-  if (by_link == by_finger) {
-    r.error("", "give exactly one of `link` (a link name) or `finger` (a finger name)");
+  const bool by_link = r.has("link"), by_finger = r.has("finger"), by_fingers = r.has("fingers");
+  if (int(by_link) + int(by_finger) + int(by_fingers) != 1) {
+    r.error("", "give exactly one of `link` (a link name), `finger` (a finger name) or `fingers` (a list of finger names)");
     r.accept("link");
     r.accept("finger");
+    r.accept("fingers");
     r.accept("obstacle");
     return nullptr;
   }
   std::vector<int> links;
-  if (by_link) {
+  if (by_fingers) {
+    const std::vector<std::string> names = r.strings("fingers");
+    for (const std::string& name : names) {
+      const int f = hand.finger_index(name);
+      if (f < 0) {
+        std::string known;
+        for (const Finger& fi : hand.fingers()) known += (known.empty() ? "" : ", ") + fi.name;
+        r.error("fingers", "unknown finger `" + name + "`; the hand's fingers are " + known);
+        return nullptr;
+      }
+      for (int l : hand.fingers()[static_cast<std::size_t>(f)].links) links.push_back(l);
+    }
+    if (links.empty()) {
+      r.error("fingers", "expected at least one finger name");
+      return nullptr;
+    }
+  } else if (by_link) {
     const std::string name = r.required_string("link");
     const int l = hand.link_index(name);
     if (l < 0) {
@@ -92,13 +109,14 @@ class ClearanceQuantity final : public ConstraintQuantity {
 };
 
 constexpr const char* kClearanceDoc =
-    "smallest signed distance (m) between a link, or any link of a finger, and an obstacle or any obstacle "
-    "(the table is `table`); < 0 when penetrating, +inf beyond the geometry's range. params: link | finger, "
-    "obstacle (optional)";
+    "smallest signed distance (m) between a link, or any link of a finger or of several, and an obstacle or any "
+    "obstacle of the controller's world model (the table is `table`); < 0 when penetrating, +inf beyond the "
+    "geometry's range. params: link | finger | fingers, obstacle (optional)";
 
 Manifest clearance_manifest() {
   Manifest m{{param::value("link", "a link", "", "none", "a link of the hand (or `finger`)"),
               param::value("finger", "finger", "", "none", "every link of a finger (or `link`)"),
+              param::value("fingers", "list of fingers", "", "none", "every link of these fingers (or `link`)"),
               param::value("obstacle", "an obstacle", "", "any", "an obstacle of the scene, or `table`")},
              true};
   m.reads_geometry = true;
@@ -108,7 +126,7 @@ Manifest clearance_manifest() {
 }  // namespace
 
 void register_geometry(Registry& r) {
-  r.add_feature("link_clearance", {FeatureKind::kSensor,
+  r.add_feature("link_clearance", {FeatureKind::kContext,
                                    [](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<Feature> {
                                      auto c = read_clearance(rd, ctx.hand);
                                      if (!c) return nullptr;

@@ -119,6 +119,37 @@ class ForceEnergy final : public Feature {
   std::vector<WindowEnergy> windows_;
 };
 
+// max over fingers of the windowed mean square of the high-passed skin stress rate
+// (SensorFrame::stress_rate, kPa/s), sampled once per tick
+class StressRateEnergy final : public Feature {
+ public:
+  StressRateEnergy(std::vector<int> fingers, double window_s, double cutoff_hz, double period_s)
+      : fingers_(std::move(fingers)) {
+    filters_.resize(fingers_.size());
+    for (HighPass2& h : filters_) h.design(cutoff_hz, period_s);
+    windows_.assign(fingers_.size(), WindowEnergy(window_ticks(window_s, period_s)));
+  }
+  void reset() override {
+    for (HighPass2& h : filters_) h.reset();
+    for (WindowEnergy& w : windows_) w.reset();
+  }
+  double update(const DataManager& dm) override {
+    const auto& sr = dm.sensors().stress_rate;
+    double best = 0.0;
+    for (std::size_t i = 0; i < fingers_.size(); ++i) {
+      const double y = filters_[i].step(sr[fingers_[i]]);
+      windows_[i].push(y * y, 1);
+      best = std::max(best, windows_[i].mean());
+    }
+    return best;
+  }
+
+ private:
+  std::vector<int> fingers_;
+  std::vector<HighPass2> filters_;
+  std::vector<WindowEnergy> windows_;
+};
+
 // max over fingers of the windowed mean square of the high-passed skin acceleration; the
 // filter runs at the accelerometer's own rate (samples per tick / control period),
 // designed on the first tick that brings samples
@@ -307,6 +338,23 @@ void register_energy_features(Registry& r) {
                            param::number("min_speed", "m/s", Range::positive_only(), "0.002",
                                          "commanded speeds below it count as not moving")},
                           true}});
+  r.add_feature(
+      "stress_rate_energy",
+      {FeatureKind::kSensor,
+       [](YamlReader& rd, const BuildContext& ctx) -> std::unique_ptr<Feature> {
+         Common c = read_common(rd, ctx, 5.0);
+         const double nyquist = 0.5 / ctx.control_period_s;
+         if (c.cutoff_hz >= nyquist) {
+           rd.error("cutoff_hz", "the cut-off must lie below the control rate's Nyquist frequency (" +
+                                     std::to_string(nyquist) + " Hz)");
+           return nullptr;
+         }
+         if (!c.ok) return nullptr;
+         return std::make_unique<StressRateEnergy>(c.fingers, c.window_s, c.cutoff_hz, ctx.control_period_s);
+       },
+       "short-time energy of the high-passed skin stress rate, max over fingers ((kPa/s)^2). params: finger or "
+       "fingers (default all), window_s (s, default 0.005), cutoff_hz (Hz, default 5)",
+       energy_manifest("5", false)});
   r.add_feature(
       "skin_accel_energy",
       {FeatureKind::kSensor,

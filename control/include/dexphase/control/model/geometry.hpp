@@ -53,6 +53,16 @@ struct GeometryOptions {
   double distance_tolerance_m = 1e-7;
 };
 
+// The controller's world model of a scene (the `model` of each obstacle and of the table,
+// docs/scene-format.md "World model"): the obstacles it holds, each displaced by its
+// offset (pose and waypoints), and the table when it holds it (its top and centre
+// displaced). The simulation keeps the scene itself.
+struct WorldModel {
+  std::vector<ObstacleSpec> obstacles;
+  TableSpec table;
+};
+WorldModel world_model(const SceneSpec& scene);
+
 class Geometry {
  public:
   static constexpr const char* kTableName = "table";
@@ -62,7 +72,7 @@ class Geometry {
   // an obstacle is called "table" while the table is present.
   Geometry(const HandModel& hand, const std::vector<ObstacleSpec>& obstacles, const TableSpec& table,
            const GeometryOptions& options = {});
-  // The scene's obstacles and table.
+  // The scene's obstacles and table as the controller's world model holds them (world_model).
   Geometry(const HandModel& hand, const SceneSpec& scene, const GeometryOptions& options = {});
   ~Geometry();
   Geometry(const Geometry&) = delete;

@@ -199,6 +199,14 @@ class HandModel {
   // Joint torques that hold the hand still against gravity g_B (m/s^2, in B).
   void gravity_torques(const std::vector<Eigen::Isometry3d>& X_BL, const Eigen::Vector3d& g_B,
                        Eigen::VectorXd& tau) const;
+  // Joint-space inertia M(q) (dof x dof, symmetric positive definite for a hand whose
+  // moving links all have mass), given the link poses from forward_kinematics at q:
+  //   M = sum over links of  m J_v^T J_v + J_w^T I_B J_w
+  // with J_v, J_w the linear Jacobian of the link's centre of mass and its angular
+  // Jacobian in B (a follower adds its multiplier times its own column to its leader's),
+  // I_B the link's inertia about its centre of mass in B. The base is fixed. No allocation
+  // when M is already dof x dof.
+  void mass_matrix(const std::vector<Eigen::Isometry3d>& X_BL, Eigen::MatrixXd& M) const;
 
  private:
   std::string name_;

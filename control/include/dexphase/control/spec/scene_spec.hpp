@@ -110,6 +110,16 @@ struct WaypointSpec {
   }
 };
 
+// What the controller's world model holds of an obstacle or of the table (`model:`,
+// docs/scene-format.md "World model"). The simulation always has the true one; only the
+// parts that read the geometry (link_clearance) see the model: an unknown obstacle is
+// absent from it, a displaced one sits `offset` away from the truth.
+struct WorldModelSpec {
+  bool known = true;
+  Eigen::Vector3d offset = Eigen::Vector3d::Zero();  // m, in W: model pose = true pose + offset
+  SourceLoc loc;                                      // of the `model` value; unknown when absent
+};
+
 struct ObstacleSpec {
   std::string name;
   ShapeSpec shape;
@@ -117,6 +127,7 @@ struct ObstacleSpec {
   double friction = 0.5;
   std::optional<ContactSpec> contact;
   std::vector<WaypointSpec> waypoints;  // kinematic obstacle when non-empty (piecewise linear in time)
+  WorldModelSpec model;                 // known (where it is), unknown, or {offset: [dx, dy, dz]}
   SourceLoc loc;
   std::string path;
 
@@ -128,6 +139,7 @@ struct ObstacleSpec {
     a("friction", friction, "", Range::at_least(0.0));
     a.optional("contact", contact);
     a.list("waypoints", waypoints);
+    a.section("model");  // known | unknown | {offset: [dx, dy, dz]}
   }
 };
 
@@ -139,6 +151,7 @@ struct TableSpec {
   double friction = 0.6;
   std::optional<ContactSpec> contact;
   TextureSpec texture;
+  WorldModelSpec model;  // what the controller's world model holds of the table
 
   template <class A>
   void visit(A& a) {
@@ -148,6 +161,7 @@ struct TableSpec {
     a("friction", friction, "", Range::at_least(0.0));
     a.optional("contact", contact);
     a.nested("texture", texture);
+    a.section("model");  // known | unknown | {offset: [dx, dy, dz]}
   }
 };
 
