@@ -1,12 +1,16 @@
 // The paper's Figure 4 experiment as a user runs it: `dexphase experiment figure4` over
-// the default matrix (four events and none, 1-10 cm/s, hard and soft, two seeds) with
-// one task file and one set of thresholds. Every run commits the right event, no-event
-// runs commit nothing, and each event's latency from the true (simulated) event time has
-// a median of at most 10 ms and a maximum of at most 25 ms. Also: the output files and
-// bad arguments.
+// the default matrix (four events, three variants and none, 1-10 cm/s, hard and soft, two
+// seeds) with one task file and one set of thresholds, with the wall and the post unknown
+// to the controller's world model (the default) and known. Every default run and every
+// half-strength strike commits the right event, no-event runs commit nothing and raise no
+// alert, and each event's latency from the true (simulated) event time has a median of at
+// most 10 ms and a maximum of at most 25 ms. Also: the output files and bad arguments.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <map>
+#include <vector>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -36,45 +40,82 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-TEST(Figure4, DefaultMatrixCommitsTheRightEventQuickly) {
-  const fs::path out = fs::path(DEXPHASE_TEST_OUT) / "figure4_default";
+// One matrix (the default one, with the world model given) and what it must show: every
+// default run and every half-strength strike commits its event within the latency goals,
+// no "none" run commits or even alerts; the two variants the detector does not yet meet
+// (docs/event-detection.md, "Limits") are printed, and the compliant post may be missed
+// but never taken for another event.
+void check_matrix(const std::string& world_model) {
+  const fs::path out = fs::path(DEXPHASE_TEST_OUT) / ("figure4_" + world_model);
   fs::remove_all(out);
-  ASSERT_EQ(run("--out '" + out.string() + "'", out.string() + ".log"), 0) << slurp(out.string() + ".log");
+  ASSERT_EQ(run("--world-model " + world_model + " --out '" + out.string() + "'", out.string() + ".log"), 0)
+      << slurp(out.string() + ".log");
   std::printf("%s\n", slurp(out.string() + ".log").c_str());
   const json doc = json::parse(std::ifstream(out / "results.json"));
+  EXPECT_EQ(doc.at("world_model").get<std::string>(), world_model);
   const json& runs = doc.at("runs");
-  // 5 cases x 4 speeds x 2 objects x 2 seeds
-  ASSERT_EQ(runs.size(), 80u);
+  // (5 cases + 3 variants) x 4 speeds x 2 objects x 2 seeds
+  ASSERT_EQ(runs.size(), 128u);
+  std::map<std::string, std::vector<double>> latencies;
+  std::map<std::string, std::map<std::string, int>> variants;
   for (const json& r : runs) {
     const std::string event = r.at("event");
-    const std::string what = event + " " + r.at("object").get<std::string>() + " " +
+    const std::string variant = r.at("variant").is_null() ? "" : r.at("variant").get<std::string>();
+    const std::string what = event + (variant.empty() ? "" : "/" + variant) + " " +
+                             r.at("object").get<std::string>() + " " +
                              std::to_string(r.at("speed_m_per_s").get<double>()) + " m/s seed " +
-                             std::to_string(r.at("seed").get<int>());
+                             std::to_string(r.at("seed").get<int>()) + " (" + world_model + ")";
+    ASSERT_TRUE(r.at("ok").get<bool>()) << what << ": " << r.value("error", "");
+    const std::string committed = r.at("committed").is_null() ? "none" : r.at("committed").get<std::string>();
     if (event == "none") {
-      EXPECT_TRUE(r.at("committed").is_null()) << what << " committed " << r.at("committed");
+      EXPECT_EQ(committed, "none") << what;
+      EXPECT_TRUE(r.at("alerts").empty()) << what << " alerted " << r.at("alerts");
       continue;
     }
-    ASSERT_FALSE(r.at("committed").is_null()) << what << ": nothing committed";
-    EXPECT_EQ(r.at("committed").get<std::string>(), event) << what;
+    if (variant == "smooth" || variant == "compliant") {
+      variants[event + "/" + variant][committed] += 1;
+      if (variant == "compliant") {
+        EXPECT_TRUE(committed == event || committed == "none") << what << ": " << committed;
+      }
+      if (committed == event) {
+        EXPECT_LE(r.at("latency_s").get<double>(), 0.025) << what;
+      }
+      continue;
+    }
+    ASSERT_EQ(committed, event) << what;
     const double latency = r.at("latency_s");
     EXPECT_GE(latency, 0.0) << what;
     EXPECT_LE(latency, 0.025) << what;
+    latencies[event + (variant.empty() ? "" : "/" + variant)].push_back(latency);
     // the window: the event 50 ms after its start
     EXPECT_NEAR(r.at("commit_t").get<double>(), 0.05 + latency, 1e-9) << what;
   }
-  for (const char* e : {"object_world_contact", "link_collision", "mechanical_disturbance", "object_slip"}) {
-    const json& c = doc.at("confusion").at(e);
-    EXPECT_EQ(c.at("correct").get<int>(), 16) << e;
-    const json& lat = c.at("latency_s");
-    EXPECT_LE(lat.at("median").get<double>(), 0.010) << e;
-    EXPECT_LE(lat.at("max").get<double>(), 0.025) << e;
+  for (const char* e : {"object_world_contact", "link_collision", "mechanical_disturbance", "object_slip",
+                        "mechanical_disturbance/weak"}) {
+    std::vector<double>& l = latencies[e];
+    ASSERT_EQ(l.size(), 16u) << e;
+    std::sort(l.begin(), l.end());
+    EXPECT_LE(0.5 * (l[7] + l[8]), 0.010) << e << " median";
+    EXPECT_LE(l.back(), 0.025) << e << " max";
   }
   EXPECT_EQ(doc.at("confusion").at("none").at("committed").at("none").get<int>(), 16);
+  for (const auto& [c, counts] : variants) {
+    std::printf("%s (%s):", c.c_str(), world_model.c_str());
+    for (const auto& [k, n] : counts) std::printf(" %s %d", k.c_str(), n);
+    std::printf("  [not yet within the goals: docs/event-detection.md, Limits]\n");
+  }
   // one Figure 4 per (object, speed), and the representative one
   EXPECT_TRUE(fs::exists(out / "figure4.png"));
   EXPECT_TRUE(fs::exists(out / "figure4_soft_0.01.png"));
   EXPECT_GT(fs::file_size(out / "figure4.png"), 10000u);
 }
+
+// The default: the wall and the post unknown to the controller, only the sensors tell.
+TEST(Figure4, UnknownObstaclesTheSensorsCommitTheRightEventQuickly) { check_matrix("unknown"); }
+
+// The same thresholds with the wall and the post in the world model (the clearances
+// then gate the object events as context).
+TEST(Figure4, KnownObstaclesTheSameThresholdsMeetTheSameGoals) { check_matrix("known"); }
 
 TEST(Figure4, BadArgumentsExit2) {
   const fs::path log = fs::path(DEXPHASE_TEST_OUT) / "figure4_bad.log";
@@ -82,6 +123,8 @@ TEST(Figure4, BadArgumentsExit2) {
   EXPECT_NE(slurp(log).find("--speeds"), std::string::npos) << slurp(log);
   EXPECT_EQ(run("--objects hard,glass --out /tmp/unused", log), 2);
   EXPECT_EQ(run("--set task.events.nope.commitment=1 --out /tmp/unused", log), 2);
+  EXPECT_EQ(run("--world-model offset:0,0 --out /tmp/unused", log), 2);
+  EXPECT_NE(slurp(log).find("--world-model"), std::string::npos) << slurp(log);
 }
 
 }  // namespace

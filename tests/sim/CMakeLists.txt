@@ -15,3 +15,5 @@ target_include_directories(mesh_bullet_test PRIVATE ${PROJECT_SOURCE_DIR}/sim/sr
 dexphase_add_test(acquire_lift_replace_test SOURCES acquire_lift_replace_test.cpp LIBS dexphase::sim dexphase::record TIMEOUT 900)
 dexphase_add_test(sim_mimic_test SOURCES sim_mimic_test.cpp LIBS dexphase::sim)
 dexphase_add_test(real_hands_test SOURCES real_hands_test.cpp LIBS dexphase::sim TIMEOUT 600)
+# HandModel::mass_matrix against Bullet's articulated-body accelerations
+dexphase_add_test(sim_mass_matrix_test SOURCES sim_mass_matrix_test.cpp LIBS dexphase::sim)

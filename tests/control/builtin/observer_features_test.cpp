@@ -122,7 +122,10 @@ TEST(TorqueResidual, FreeMotionAtConstantVelocityNeedsTheVelocityTerm) {
     }
     r.frame.q = q;
     r.frame.qd = qd;
-    r.frame.tau = holding(q) + pdot - ctq;
+    // the motors also overcome the joints' URDF damping
+    Eigen::VectorXd damping(4);
+    for (int d = 0; d < 4; ++d) damping[d] = hand.dof_joint(d).damping * qd[d];
+    r.frame.tau = holding(q) + pdot - ctq + damping;
     const double v = r.tick();
     if (k > 5) worst = std::max(worst, v);
     q += 1e-3 * qd;

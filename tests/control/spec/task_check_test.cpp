@@ -564,6 +564,9 @@ TEST(TaskCheck, CodeBuiltTaskIsChecked) {
                      "<input>: error: task.events.e.hysteresis: the hysteresis must lie in [0, preparatory] = [0, 0.7], "
                      "got 0.8",
                      "<input>: error: task.events.e.sensor.time_in_phase.weight: expected a weight > 0, got 0",
+                     "<input>: error: task.events.e.sensor.time_in_phase: a sensor term of event `e` reads the built-in "
+                     "feature `time_in_phase`, which is of kind context; give it to the event's context terms, or use a "
+                     "sensor feature here",
                      "<input>: error: task.events.bad.preparatory: the preparatory threshold must lie in [0, 1], got 1.5",
                      "<input>: error: task.phases.A.exits.e.exhausted: an exit with `retries` needs `exhausted`: where "
                      "it leads once they are spent"}));

@@ -28,13 +28,13 @@ std::string scene(const std::string& model, const std::string& table_model = "",
   return "hand:\n"
          "  urdf: hands/two_finger.urdf\n"
          "  base: {position: [0, 0, 0.14]}\n"
-         "table: {height: 0" +
+         "table: {height: -0.05" +
          (table_model.empty() ? std::string() : ", model: " + table_model) +
          "}\n"
          "obstacles:\n"
          "  - name: block\n"
          "    shape: {type: box, size: [0.01, 0.02, 0.02]}\n"
-         "    pose: {position: [0.05, 0, 0.08]}\n" +
+         "    pose: {position: [0.06, 0, 0.06]}\n" +
          (model.empty() ? std::string() : "    model: " + model + "\n") +
          "task:\n"
          "  features:\n" +
@@ -106,7 +106,7 @@ TEST(WorldModel, KnownByDefaultUnknownIsAbsentDisplacedReadsTheDisplacedDistance
   moved.spec.obstacles[0].pose.position.x() -= 0.004;
   EXPECT_NEAR(right_clearance(offset), right_clearance(moved), 1e-12);
   EXPECT_LT(right_clearance(offset), d_known - 0.003);
-  EXPECT_EQ(offset.spec.obstacles[0].pose.position.x(), 0.05);  // the truth is untouched
+  EXPECT_EQ(offset.spec.obstacles[0].pose.position.x(), 0.06);  // the truth is untouched
 
   // --set reaches it
   EXPECT_EQ(right_clearance(load(scene(""), {"obstacles.block.model=unknown"})), d_unknown);
@@ -117,23 +117,23 @@ TEST(WorldModel, TheTableMayBeUnknownOrDisplaced) {
   EXPECT_EQ(Geometry(*s.hand, s.spec).obstacle_names(), Strings{"block"});
   const WorldModel m = world_model(load(scene("", "{offset: [0.01, 0, 0.002]}")).spec);
   ASSERT_TRUE(m.table.present);
-  EXPECT_DOUBLE_EQ(m.table.height, 0.002);
+  EXPECT_DOUBLE_EQ(m.table.height, -0.048);
   EXPECT_DOUBLE_EQ(m.table.center.x(), 0.01);
 }
 
 TEST(WorldModel, BadValuesAreRefusedWhereTheyAreWritten) {
-  // the model line is line 10 of the scene, its value at column 12
+  // the model line is line 9 of the scene, its value at column 12
   EXPECT_EQ(errors(load(scene("maybe"))),
-            Strings{"test.yaml:10:12: error: obstacles.block.model: expected `known`, `unknown` or {offset: [dx, dy, "
+            Strings{"test.yaml:9:12: error: obstacles.block.model: expected `known`, `unknown` or {offset: [dx, dy, "
                     "dz]} (m, the model's pose minus the true one), got `maybe`"});
   const Strings nan = errors(load(scene("{offset: [0, .nan, 0]}")));
   ASSERT_EQ(nan.size(), 1u);
-  EXPECT_EQ(nan[0].substr(0, 47), "test.yaml:10:22: error: obstacles.block.model.o");
+  EXPECT_EQ(nan[0].substr(0, 51), "test.yaml:9:25: error: obstacles.block.model.offset");
   const Strings typo = errors(load(scene("{ofset: [0, 0, 0]}")));
   ASSERT_EQ(typo.size(), 2u) << typo[0];
   EXPECT_NE(typo[0].find("missing required key `offset`"), std::string::npos) << typo[0];
   EXPECT_NE(typo[1].find("obstacles.block.model.ofset: unknown key `ofset`"), std::string::npos) << typo[1];
-  EXPECT_FALSE(errors(load(scene("{offset: [0, 0, 200]}"))).empty());
+  EXPECT_FALSE(errors(load(scene("{offset: [0, 0, 2000]}"))).empty());
   EXPECT_FALSE(errors(load(scene("[known]"))).empty());
 }
 
@@ -143,7 +143,7 @@ TEST(WorldModel, AFeatureNamingAnObstacleTheModelDoesNotHoldIsAnError) {
   const Strings e = errors(load(scene("unknown", "", f)));
   ASSERT_EQ(e.size(), 1u);
   EXPECT_EQ(e[0],
-            "test.yaml:14:73: error: task.features.clear.obstacle: obstacle `block` is `model: unknown`: the "
+            "test.yaml:12:68: error: task.features.clear.obstacle: obstacle `block` is `model: unknown`: the "
             "controller's world model does not hold it, so nothing the controller computes can measure a distance "
             "to it; the model holds table");
 }
@@ -157,16 +157,16 @@ TEST(Roles, ASensorTermReadingAContextFeatureIsAnErrorNamingBoth) {
       "      sensor:\n"
       "        - {feature: clear, cdf: {type: step, at: 0.001, falling: true}}\n";
   EXPECT_EQ(errors(load(scene("", "", f, clear_as_sensor))),
-            Strings{"test.yaml:19:11: error: task.events.near.sensor.clear: a sensor term of event `near` reads "
-                    "feature `clear` (type `link_clearance`, declared at line 14), which is of kind context; give it "
+            Strings{"test.yaml:16:11: error: task.events.near.sensor.clear: a sensor term of event `near` reads "
+                    "feature `clear` (type `link_clearance`, declared at line 11), which is of kind context; give it "
                     "to the event's context terms, or use a sensor feature here"});
   const std::string force_as_context =
       "    - name: near\n"
       "      context:\n"
       "        - {feature: force, cdf: {type: step, at: 0.1}}\n";
   EXPECT_EQ(errors(load(scene("", "", f, force_as_context))),
-            Strings{"test.yaml:19:11: error: task.events.near.context.force: a context term of event `near` reads "
-                    "feature `force` (type `force_magnitude`, declared at line 15), which is of kind sensor; give it "
+            Strings{"test.yaml:16:11: error: task.events.near.context.force: a context term of event `near` reads "
+                    "feature `force` (type `force_magnitude`, declared at line 12), which is of kind sensor; give it "
                     "to the event's sensor terms, or use a context feature here"});
   const std::string time_as_sensor =
       "    - name: near\n"
