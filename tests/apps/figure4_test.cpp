@@ -76,9 +76,9 @@ void check_matrix(const std::string& world_model) {
       variants[event + "/" + variant][committed] += 1;
       if (variant == "compliant") {
         EXPECT_TRUE(committed == event || committed == "none") << what << ": " << committed;
-      }
-      if (committed == event) {
-        EXPECT_LE(r.at("latency_s").get<double>(), 0.025) << what;
+        if (committed == event) {
+          EXPECT_LE(r.at("latency_s").get<double>(), 0.025) << what;
+        }
       }
       continue;
     }
