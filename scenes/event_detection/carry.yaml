@@ -10,7 +10,13 @@
 #   mechanical_disturbance  disturbances.strike.t         (an upward impulse on the cube)
 #   object_slip             disturbances.pull.t           (a downward pull beyond friction)
 # and the speed (task.phases.Carry.trajectory.velocity), the object (a soft object adds
-# objects.object.contact) and the noise seed (physics.seed).
+# objects.object.contact) and the noise seed (physics.seed); three variants make a smooth
+# slip (objects.object.friction, disturbances.creep.t), a half strike
+# (disturbances.strike.impulse) and a compliant post (obstacles.post.contact).
+# The wall and the post are unknown to the controller's world model (`model: unknown`):
+# every event is told by the sensors (force, skin and stress-rate energies, the
+# momentum observer's joint-torque residual); the clearances, context, only gate the
+# object events when the model does hold an obstacle (`--world-model known`).
 name: carry
 duration_s: 1.2
 hand:
