@@ -63,7 +63,7 @@ std::optional<std::string> world_model_yaml(const std::string& arg);
 // The variants of the events beside the default ones (docs/event-detection.md):
 //   object_slip/smooth           a low-friction cube under a slowly growing pull (no jolt)
 //   mechanical_disturbance/weak  a strike of half the impulse (0.006 N s)
-//   link_collision/compliant     the post behind a contact spring: half the contact force rate
+//   link_collision/compliant     the post behind a contact spring: a softer collision
 struct Case {
   std::string event;
   std::string variant;  // empty: the default one

@@ -89,15 +89,19 @@ task:
     - {name: pos_err_right, type: position_error, finger: right}
     - {name: force_err_left, type: force_error, finger: left}
     - {name: force_err_right, type: force_error, finger: right}
+    # sensors: the load the fingertips carry along gravity (N; the cube's weight, 0.74 N,
+    # at rest): a pull grows it before the cube slides
+    - {name: load, type: grasp_load}
   # Every event: the carry must be under way (commanded speed, no commanded acceleration,
-  # 50 ms into the phase); the object events also need every link clear of the known
-  # obstacles (a link touching one explains any transient). Then two or three sensor
+  # 65 ms into the phase); the object events also need every link clear of the obstacles
+  # the world model holds (a link touching one explains any transient). Then sensor
   # terms, each a band of one feature: the weighted sum reaches the commitment only when
-  # all of them agree.
+  # all of them agree (docs/event-detection.md, "Events").
   events:
     # the cube's lower part meets something: the skin vibrates (from a fraction of
-    # (m/s^2)^2, soft and slow, to a few hundred), the normal force hardly changes, and no
-    # link takes a torque the fingertips do not explain
+    # (m/s^2)^2, soft and slow, to a few hundred) and the stress rate jumps, the normal
+    # force hardly changes, no link takes a torque the fingertips do not explain, and the
+    # fingers carry no more than the cube's weight (no pull)
     - name: object_world_contact
       preparatory: 0.8
       commitment: 0.9
@@ -107,6 +111,7 @@ task:
         - {feature: force_n_energy, weight: 1, cdf: {type: ramp, from: 0.05, to: 0.04}}
         - {feature: residual, weight: 1, cdf: {type: ramp, from: 0.0032, to: 0.0022}}
         - {feature: stress_energy, weight: 1, cdf: {type: ramp, from: 4500, to: 8000}}
+        - {feature: load, weight: 1, cdf: {type: ramp, from: 0.86, to: 0.83}}
       context: &carrying_clear
         - {feature: time_in_phase, cdf: {type: step, at: 0.065}}
         - {feature: speed_cmd, cdf: {type: ramp, from: 0.002, to: 0.005}}
@@ -114,14 +119,14 @@ task:
         - {feature: clear_left, cdf: {type: ramp, from: 0.0004, to: 0.0012}}
         - {feature: clear_right, cdf: {type: ramp, from: 0.0004, to: 0.0012}}
     # a link meets something: a joint torque the fingertips do not explain (the momentum
-    # observer), the skin shaken, the normal force not jolted
+    # observer), the skin not ringing as under a strike, the normal force not jolted
     - name: link_collision
-      preparatory: 0.5
+      preparatory: 0.75
       commitment: 0.9
       persistence_s: 0.003
       sensor:
         - {feature: residual, weight: 1, cdf: {type: ramp, from: 0.003, to: 0.0035}}
-        - {feature: skin_energy, weight: 1, cdf: {type: trapezoid, points: [0.03, 0.06, 750, 950]}}
+        - {feature: skin_energy, weight: 1, cdf: {type: ramp, from: 950, to: 750}}
         - {feature: force_n_energy, weight: 1, cdf: {type: ramp, from: 0.05, to: 0.04}}
       context: &carrying
         - {feature: time_in_phase, cdf: {type: step, at: 0.065}}
@@ -135,13 +140,15 @@ task:
         - {feature: skin_energy, weight: 1, cdf: {type: ramp, from: 950, to: 1150}}
         - {feature: force_n_energy, weight: 1, cdf: {type: ramp, from: 0.012, to: 0.02}}
       context: *carrying_clear
-    # the cube slides: skin energy of a few hundred, a moderate normal-force jolt
+    # the cube slides: the skin vibrates (a fraction of (m/s^2)^2 for a slow slide, a few
+    # hundred under a jolt, never the strike's ringing) while the fingers carry more than
+    # the cube's weight (a pull beyond the grasp's friction)
     - name: object_slip
       preparatory: 0.5
       commitment: 0.9
       sensor:
-        - {feature: skin_energy, weight: 1, cdf: {type: trapezoid, points: [300, 380, 950, 1150]}}
-        - {feature: force_n_energy, weight: 1, cdf: {type: trapezoid, points: [0.04, 0.05, 0.11, 0.13]}}
+        - {feature: skin_energy, weight: 1, cdf: {type: trapezoid, points: [0.05, 0.1, 950, 1150]}}
+        - {feature: load, weight: 2, cdf: {type: ramp, from: 0.83, to: 0.87}}
       context: *carrying_clear
   phases:
     - name: Top

@@ -1,9 +1,9 @@
 // The paper's Figure 4 experiment as a user runs it: `dexphase experiment figure4` over
 // the default matrix (four events, three variants and none, 1-10 cm/s, hard and soft, two
 // seeds) with one task file and one set of thresholds, with the wall and the post unknown
-// to the controller's world model (the default) and known. Every default run and every
-// half-strength strike commits the right event, no-event runs commit nothing and raise no
-// alert, and each event's latency from the true (simulated) event time has a median of at
+// to the controller's world model (the default) and known. Every default run, every
+// half-strength strike and every smooth slip commits the right event, no-event runs commit
+// nothing and raise no alert, and each event's latency from the true (simulated) event time has a median of at
 // most 10 ms and a maximum of at most 25 ms. Also: the output files and bad arguments.
 #include <gtest/gtest.h>
 
@@ -41,10 +41,10 @@ std::string slurp(const fs::path& p) {
 }
 
 // One matrix (the default one, with the world model given) and what it must show: every
-// default run and every half-strength strike commits its event within the latency goals,
-// no "none" run commits or even alerts; the two variants the detector does not yet meet
-// (docs/event-detection.md, "Limits") are printed, and the compliant post may be missed
-// but never taken for another event.
+// default run, every half-strength strike and every smooth slip commits its event within
+// the latency goals, no "none" run commits or even alerts; the compliant post, which the
+// detector does not yet hold to the goals (docs/event-detection.md, "Limits"), is
+// printed, may be missed (at most 4 of its 16 runs) but is never taken for another event.
 void check_matrix(const std::string& world_model) {
   const fs::path out = fs::path(DEXPHASE_TEST_OUT) / ("figure4_" + world_model);
   fs::remove_all(out);
@@ -72,26 +72,26 @@ void check_matrix(const std::string& world_model) {
       EXPECT_TRUE(r.at("alerts").empty()) << what << " alerted " << r.at("alerts");
       continue;
     }
-    if (variant == "smooth" || variant == "compliant") {
+    if (variant == "compliant") {
       variants[event + "/" + variant][committed] += 1;
-      if (variant == "compliant") {
-        EXPECT_TRUE(committed == event || committed == "none") << what << ": " << committed;
-        if (committed == event) {
-          EXPECT_LE(r.at("latency_s").get<double>(), 0.025) << what;
-        }
+      EXPECT_TRUE(committed == event || committed == "none") << what << ": " << committed;
+      if (committed == event) {
+        EXPECT_LE(r.at("latency_s").get<double>(), 0.025) << what;
       }
       continue;
     }
     ASSERT_EQ(committed, event) << what;
     const double latency = r.at("latency_s");
-    EXPECT_GE(latency, 0.0) << what;
+    // the smooth slip's load may cross its band within the tick before the slip reaches
+    // the onset speed (2 mm/s): up to one tick early
+    EXPECT_GE(latency, variant == "smooth" ? -0.001 : 0.0) << what;
     EXPECT_LE(latency, 0.025) << what;
     latencies[event + (variant.empty() ? "" : "/" + variant)].push_back(latency);
     // the window: the event 50 ms after its start
     EXPECT_NEAR(r.at("commit_t").get<double>(), 0.05 + latency, 1e-9) << what;
   }
   for (const char* e : {"object_world_contact", "link_collision", "mechanical_disturbance", "object_slip",
-                        "mechanical_disturbance/weak"}) {
+                        "mechanical_disturbance/weak", "object_slip/smooth"}) {
     std::vector<double>& l = latencies[e];
     ASSERT_EQ(l.size(), 16u) << e;
     std::sort(l.begin(), l.end());
@@ -99,6 +99,8 @@ void check_matrix(const std::string& world_model) {
     EXPECT_LE(l.back(), 0.025) << e << " max";
   }
   EXPECT_EQ(doc.at("confusion").at("none").at("committed").at("none").get<int>(), 16);
+  // the compliant post: 1 cm/s is missed (docs/event-detection.md, Limits), the rest commits
+  EXPECT_GE(variants["link_collision/compliant"]["link_collision"], 12);
   for (const auto& [c, counts] : variants) {
     std::printf("%s (%s):", c.c_str(), world_model.c_str());
     for (const auto& [k, n] : counts) std::printf(" %s %d", k.c_str(), n);

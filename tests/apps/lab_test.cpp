@@ -140,7 +140,7 @@ TEST(LabMatrix, ThresholdsOfTheCarryScene) {
   const std::optional<Thresholds> t = load_thresholds(carry_args(), 0.02, "hard", error);
   ASSERT_TRUE(t) << error;
   for (const std::string& e : kEvents) EXPECT_EQ(t->count(e), 1u) << e;
-  EXPECT_DOUBLE_EQ(t->at("link_collision").first, 0.5);
+  EXPECT_DOUBLE_EQ(t->at("link_collision").first, 0.75);
   EXPECT_DOUBLE_EQ(t->at("link_collision").second, 0.9);
   EXPECT_DOUBLE_EQ(t->at("object_world_contact").first, 0.8);
   EXPECT_DOUBLE_EQ(t->at("object_slip").first, 0.5);
