@@ -21,7 +21,7 @@ namespace {
 RunResult result(const std::string& event, const std::string& committed, double true_t, double commit_t,
                  bool ok = true) {
   RunResult r;
-  r.spec = RunSpec{event, 0.02, "hard", 1};
+  r.spec = RunSpec{event, 0.02, "hard", 1, ""};
   r.ok = ok;
   r.committed = committed;
   r.true_t = true_t;
@@ -104,14 +104,25 @@ TEST(LabTruth, FirstSubstepThatShowsTheEvent) {
 TEST(LabDesign, OverridesOfARun) {
   Figure4Args args;
   args.sets = {"duration_s=3"};
-  const std::vector<control::Override> o = base_overrides(args, RunSpec{"object_slip", 0.05, "soft", 3});
-  ASSERT_EQ(o.size(), 4u);
-  EXPECT_EQ(o[0].path, "duration_s");
-  EXPECT_EQ(o[1].path, "task.phases.Carry.trajectory.velocity");
-  EXPECT_EQ(o[1].value, "[0.05, 0, 0]");
-  EXPECT_EQ(o[2].path, "objects.object.contact");
-  EXPECT_EQ(o[3].value, "3");
-  EXPECT_EQ((RunSpec{"object_slip", 0.05, "soft", 3}.id()), "object_slip_soft_0.05_s3");
+  const std::vector<control::Override> o = base_overrides(args, RunSpec{"object_slip", 0.05, "soft", 3, ""});
+  ASSERT_EQ(o.size(), 6u);
+  // the world model (unknown by default) of the wall and the post, before the user's --set
+  EXPECT_EQ(o[0].path, "obstacles.wall.model");
+  EXPECT_EQ(o[0].value, "unknown");
+  EXPECT_EQ(o[1].path, "obstacles.post.model");
+  EXPECT_EQ(o[2].path, "duration_s");
+  EXPECT_EQ(o[3].path, "task.phases.Carry.trajectory.velocity");
+  EXPECT_EQ(o[3].value, "[0.05, 0, 0]");
+  EXPECT_EQ(o[4].path, "objects.object.contact");
+  EXPECT_EQ(o[5].value, "3");
+  EXPECT_EQ((RunSpec{"object_slip", 0.05, "soft", 3, ""}.id()), "object_slip_soft_0.05_s3");
+  EXPECT_EQ((RunSpec{"object_slip", 0.05, "soft", 3, "smooth"}.id()), "object_slip-smooth_soft_0.05_s3");
+  args.world_model = "offset:0.002,0,-0.001";
+  EXPECT_EQ(base_overrides(args, RunSpec{"none", 0.05, "hard", 1, ""})[0].value, "{offset: [0.002, 0, -0.001]}");
+  EXPECT_FALSE(world_model_yaml("offset:0.002,0"));
+  EXPECT_FALSE(world_model_yaml("offset:0,nan,0"));
+  EXPECT_FALSE(world_model_yaml("maybe"));
+  EXPECT_EQ(*world_model_yaml("known"), "known");
 }
 
 // --- the matrix ---
@@ -129,8 +140,9 @@ TEST(LabMatrix, ThresholdsOfTheCarryScene) {
   const std::optional<Thresholds> t = load_thresholds(carry_args(), 0.02, "hard", error);
   ASSERT_TRUE(t) << error;
   for (const std::string& e : kEvents) EXPECT_EQ(t->count(e), 1u) << e;
-  EXPECT_DOUBLE_EQ(t->at("link_collision").first, 0.4);
-  EXPECT_DOUBLE_EQ(t->at("link_collision").second, 0.6);
+  EXPECT_DOUBLE_EQ(t->at("link_collision").first, 0.75);
+  EXPECT_DOUBLE_EQ(t->at("link_collision").second, 0.9);
+  EXPECT_DOUBLE_EQ(t->at("object_world_contact").first, 0.8);
   EXPECT_DOUBLE_EQ(t->at("object_slip").first, 0.5);
   EXPECT_DOUBLE_EQ(t->at("object_slip").second, 0.9);
 }
@@ -202,6 +214,7 @@ TEST(LabMatrix, EveryCaseOnceInOrderAndNothingOnceStopped) {
   Matrix m;
   m.cases = kEvents;
   m.cases.push_back(kNone);
+  for (const std::string& e : m.cases) m.runs.push_back({e, ""});
   m.speeds = {0.02};
   m.objects = {"hard"};
   const std::map<std::string, CarryStart> starts = {{"hard", *start}};
