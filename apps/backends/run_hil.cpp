@@ -78,6 +78,13 @@ void add_hil_options(CLI::App& sub, HilArgs& args) {
   sub.add_option("--handshake-timeout", args.handshake_timeout_s, "HIL: wait this long for the hand to answer (s)")
       ->default_val(10.0)
       ->check(number_in(0.0, 3600.0, true, "s"));
+  sub.add_flag("--lockstep", args.lockstep,
+               "HIL: against a plant in lockstep (`dexphase plant --lockstep`): tick on the frame answering each "
+               "command, not the wall clock; the outputs then equal a simulation run's (docs/hil.md)");
+  sub.add_option("--lockstep-timeout", args.lockstep_timeout_s,
+                 "HIL lockstep: wait this long for the frame answering a command, then the safe phase (s)")
+      ->default_val(5.0)
+      ->check(number_in(0.0, 3600.0, true, "s"));
 }
 
 int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& out_arg, const HilArgs& args,
@@ -154,6 +161,8 @@ int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& o
   co.state_timeout = std::chrono::nanoseconds(std::llround(args.state_timeout_s * 1e9));
   co.handshake_timeout = std::chrono::nanoseconds(std::llround(args.handshake_timeout_s * 1e9));
   co.safe_hold_s = args.safe_hold_s;
+  co.lockstep = args.lockstep;
+  co.lockstep_timeout = std::chrono::nanoseconds(std::llround(args.lockstep_timeout_s * 1e9));
   hil::Hello hello = hil::make_hello(hil::Role::kController,
                                      "controller " + spec.name + " (pid " + std::to_string(getpid()) + ")", model,
                                      layout, rate);
@@ -195,6 +204,9 @@ int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& o
   for (const auto& m : result.timing.metrics()) info.metrics.push_back(m);
   info.metrics.push_back({"hil.stale_cycles", static_cast<double>(result.stale_cycles)});
   info.metrics.push_back({"hil.safe_phase_latency_s", result.safe_phase_latency_s});
+  info.metrics.push_back({"hil.lockstep", result.lockstep ? 1.0 : 0.0});
+  if (result.lockstep)
+    info.metrics.push_back({"hil.lockstep_unanswered", static_cast<double>(result.lockstep_unanswered)});
   // commands: those the executive saturated into the hand's limits, and those the hand side
   // refused (its own count, where the transport carries it)
   info.metrics.push_back({"commands.saturated_ticks", static_cast<double>(exec->saturated_ticks())});

@@ -35,10 +35,14 @@ struct HilArgs {
   double state_timeout_s = 0.05;
   double safe_hold_s = 0.25;
   double handshake_timeout_s = 10.0;
+  // against a plant in lockstep (`dexphase plant --lockstep`): tick on the frame answering
+  // each command instead of the wall clock (hil::ControllerOptions::lockstep)
+  bool lockstep = false;
+  double lockstep_timeout_s = 5.0;
 };
 
 // The HIL options of `dexphase run` (--domain, --prefix, --dds-config, --iface, --fd, --rate,
-// --realtime, --state-timeout, --safe-hold, --handshake-timeout).
+// --realtime, --state-timeout, --safe-hold, --handshake-timeout, --lockstep, --lockstep-timeout).
 void add_hil_options(CLI::App& sub, HilArgs& args);
 
 // What a transport gets to open its link: the scene (its task's rate already set to --rate),

@@ -127,23 +127,67 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
   double win_wake = 0, win_compute = 0, win_rtt = 0;
   nanoseconds t{0};
 
-  for (;;) {
-    const nanoseconds deadline = clock.wait();
-    const nanoseconds woke = clock.woke();
-    t = deadline - clock.start_time();
-    if (clock.skipped() != skipped_seen) {
-      timing_.add_skipped(clock.skipped() - skipped_seen);
-      skipped_seen = clock.skipped();
-    }
+  const bool lockstep = options_.lockstep;
+  res.lockstep = lockstep;
+  control::SensorFrame incoming;  // lockstep: a frame read while waiting for the answer
+  incoming.resize(link_.layout());
+  std::uint64_t last_written = 0;  // the sequence of the last command the link took (0: none)
+  bool lockstep_timed_out = false;  // this tick's answer did not come within lockstep_timeout
+  bool lockstep_lost = false;       // since a timeout: the safe phase held on the wall clock
 
-    // the newest frame
+  for (;;) {
+    nanoseconds deadline{0}, woke{0};
     nanoseconds rtt{-1};
-    bool fresh = link_.read(frame);
-    const nanoseconds wait_until = deadline + nanoseconds(std::llround(options_.frame_wait_periods * static_cast<double>(period.count())));
-    while (!fresh && monotonic_now() < wait_until) {
+    bool fresh = false;
+    if (lockstep) {
+      // tick k at k periods, on the frame answering the command of tick k-1
+      t = nanoseconds(period.count() * static_cast<std::int64_t>(res.ticks));
       const timespec pause{0, 20000};  // 20 us
-      nanosleep(&pause, nullptr);
+      if (lockstep_lost) {
+        const timespec one_period{static_cast<time_t>(period.count() / 1000000000),
+                                  static_cast<long>(period.count() % 1000000000)};
+        nanosleep(&one_period, nullptr);
+        fresh = link_.read(frame);
+      } else {
+        const nanoseconds give_up = monotonic_now() + options_.lockstep_timeout;
+        for (;;) {
+          if (link_.read(incoming)) {
+            if (link_.echoed_command_sequence() == last_written) {
+              frame = incoming;  // same sizes: copies without allocating
+              fresh = true;
+              break;
+            }
+            ++res.lockstep_unanswered;
+          }
+          // what the watchdogs below name: no waiting past them
+          if ((stop && stop->load(std::memory_order_relaxed)) || link_.state() != control::HandState::kActive ||
+              !link_.peer_alive())
+            break;
+          if (monotonic_now() >= give_up) {
+            lockstep_timed_out = true;
+            break;
+          }
+          nanosleep(&pause, nullptr);
+        }
+      }
+      woke = deadline = monotonic_now();
+    } else {
+      deadline = clock.wait();
+      woke = clock.woke();
+      t = deadline - clock.start_time();
+      if (clock.skipped() != skipped_seen) {
+        timing_.add_skipped(clock.skipped() - skipped_seen);
+        skipped_seen = clock.skipped();
+      }
+
+      // the newest frame
       fresh = link_.read(frame);
+      const nanoseconds wait_until = deadline + nanoseconds(std::llround(options_.frame_wait_periods * static_cast<double>(period.count())));
+      while (!fresh && monotonic_now() < wait_until) {
+        const timespec pause{0, 20000};  // 20 us
+        nanosleep(&pause, nullptr);
+        fresh = link_.read(frame);
+      }
     }
     if (fresh && !non_finite) {
       const char* field = "";
@@ -200,7 +244,16 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
       } else if (link_fault()) {
         reason = fault_reason_.data();
         end = SessionEnd::kHandFault;
-      } else if (state_wd.expired(woke)) {
+      } else if (lockstep_timed_out) {
+        // the fault path: the reason is formatted once
+        std::snprintf(lockstep_reason_.data(), lockstep_reason_.size(),
+                      "lockstep: no sensor frame answering command %llu within the lockstep timeout (%.3f s): a "
+                      "lost sample or a stalled hand",
+                      static_cast<unsigned long long>(last_written), seconds(options_.lockstep_timeout));
+        reason = lockstep_reason_.data();
+        end = SessionEnd::kStateStale;
+        lockstep_lost = true;
+      } else if (!lockstep && state_wd.expired(woke)) {
         reason = kStaleReason;
         end = SessionEnd::kStateStale;
       } else if (!link_.peer_alive()) {
@@ -234,6 +287,7 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
       if (log_) log_->session(t, "stopping", exec_.safe_reason());
     }
     if (link_.write(cmd)) {
+      last_written = cmd.sequence;
       Sent& s = sent[cmd.sequence % sent.size()];
       s.seq = cmd.sequence;
       s.at = monotonic_now();

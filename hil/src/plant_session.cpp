@@ -227,6 +227,9 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
           state = control::HandState::kActive;
           if (options_.pause_until_first_command) world_running = false;
           fallback = false;
+          // the session's frames echo its own commands: none yet (a controller in lockstep
+          // takes the first frame echoing 0 as the session's initial frame)
+          last_cmd_seq = 0;
           // from now: a simulated plant's world rebuild (on_activate) may have taken longer
           // than the command timeout
           const nanoseconds activated_at = monotonic_now();

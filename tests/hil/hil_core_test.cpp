@@ -306,6 +306,131 @@ TEST(ControllerSession, ALinkFaultWithAReasonIsTheSafePhasesReason) {
   EXPECT_FALSE(watchdog_line) << "a fault is not a watchdog";
 }
 
+// A hand in lockstep: each command written is answered by one new frame echoing it (the
+// session's first frame echoes none). `drop_answer_of` > 0: that command is never answered
+// (a lost sample); `free_running`: before each answer one more frame echoing the previous
+// command arrives, as from a plant stepping on its own clock.
+class LockstepLink : public ControllerLink {
+ public:
+  LockstepLink(Hello peer, std::uint64_t drop_answer_of, bool free_running)
+      : peer_(std::move(peer)), drop_(drop_answer_of), free_running_(free_running) {}
+  control::SensorLayout layout() const override { return peer_.layout; }
+  bool activate(std::string*) override { return active_ = true; }
+  void deactivate() override { active_ = false; }
+  control::HandState state() const override {
+    return active_ ? control::HandState::kActive : control::HandState::kInactive;
+  }
+  bool read(control::SensorFrame& out) override {
+    if (pending_ == 0) return false;
+    if (free_running_ && pending_ == 2) {
+      echo_ = written_ > 0 ? written_ - 1 : 0;  // the extra frame: the previous command's
+    } else {
+      echo_ = written_;
+    }
+    --pending_;
+    out.sequence = ++frames_;
+    return true;
+  }
+  bool write(const control::HandCommand& cmd) override {
+    if (!active_) return false;
+    written_ = cmd.sequence;
+    if (cmd.sequence != drop_) pending_ = free_running_ ? 2 : 1;
+    return true;
+  }
+  void offer_hello(const Hello&) override {}
+  std::optional<Hello> wait_peer_hello(std::chrono::nanoseconds) override {
+    if (hello_given_) return std::nullopt;
+    hello_given_ = true;
+    return peer_;
+  }
+  void refuse(const std::string&) override {}
+  bool peer_alive() const override { return true; }
+  std::uint64_t echoed_command_sequence() const override { return echo_; }
+
+ private:
+  Hello peer_;
+  std::uint64_t drop_;
+  bool free_running_;
+  bool active_ = false;
+  bool hello_given_ = false;
+  int pending_ = 1;  // the session's first frame
+  std::uint64_t written_ = 0, echo_ = 0, frames_ = 0;
+};
+
+struct LockstepRun {
+  ControllerResult result;
+  std::vector<std::chrono::nanoseconds> t;  // the executive's t of every tick
+  double rate = 0.0;
+  double hold_s = 0.05;
+};
+
+LockstepRun run_lockstep(std::uint64_t drop_answer_of, bool free_running) {
+  const control::LoadedScene scene = control::load_scene_file(DEXPHASE_SCENES_DIR "/grasp_cube.yaml");
+  EXPECT_TRUE(scene.ok());
+  control::SensorLayout layout;
+  layout.dof = scene.hand->dof();
+  layout.fingers = static_cast<int>(scene.hand->fingers().size());
+  layout.skin_samples_per_tick = 4;
+  control::Executive exec(scene.spec.task, *scene.hand, layout, control::Registry::builtin(), control::ExecutiveOptions{});
+  LockstepRun run;
+  run.rate = scene.spec.task.control_rate_hz;
+  const Hello mine = make_hello(Role::kController, "controller (test)", *scene.hand, layout, run.rate);
+  LockstepLink link(make_hello(Role::kPlant, "hand (test)", *scene.hand, layout, run.rate), drop_answer_of,
+                    free_running);
+  ControllerOptions o;
+  o.duration_s = 0.3;
+  o.state_timeout = 1ms;  // not lockstep's watchdog: a loaded machine must not end the session
+  o.safe_hold_s = run.hold_s;
+  o.lockstep = true;
+  o.lockstep_timeout = 200ms;
+  ControllerSession session(link, exec, mine, o, nullptr);
+  run.t.reserve(1000);
+  session.on_tick([&](std::chrono::nanoseconds t, const TimingStats&) {
+    if (run.t.size() < run.t.capacity()) run.t.push_back(t);
+  });
+  run.result = session.run(nullptr);
+  return run;
+}
+
+// Lockstep: tick k at exactly k periods, each on the frame answering the previous command,
+// whatever the wall clock did; the duration in ticks; no stale cycle.
+TEST(ControllerSession, LockstepTicksOnTheAnswerOfEachCommand) {
+  const LockstepRun r = run_lockstep(0, false);
+  EXPECT_EQ(r.result.end, SessionEnd::kDuration) << r.result.reason;
+  EXPECT_TRUE(r.result.lockstep);
+  ASSERT_EQ(r.result.ticks, 300u);
+  ASSERT_EQ(r.t.size(), 300u);
+  const auto period = std::chrono::nanoseconds(std::llround(1e9 / r.rate));
+  for (std::size_t k = 0; k < r.t.size(); ++k) ASSERT_EQ(r.t[k], period * static_cast<std::int64_t>(k)) << k;
+  EXPECT_EQ(r.result.stale_cycles, 0u);
+  EXPECT_EQ(r.result.lockstep_unanswered, 0u);
+  EXPECT_EQ(r.result.timing.skipped, 0u);
+}
+
+// A frame that does not answer the command waited for (a plant on its own clock) is counted
+// and waited past: the executive still ticks on the answers only.
+TEST(ControllerSession, LockstepWaitsPastFramesThatAnswerAnOlderCommand) {
+  const LockstepRun r = run_lockstep(0, true);
+  EXPECT_EQ(r.result.end, SessionEnd::kDuration) << r.result.reason;
+  ASSERT_EQ(r.result.ticks, 300u);
+  EXPECT_EQ(r.result.stale_cycles, 0u);
+  // one extra frame before the answer of every command (ticks 1..299)
+  EXPECT_EQ(r.result.lockstep_unanswered, 299u);
+}
+
+// A lost answer does not hang the session: after the lockstep timeout the state watchdog's
+// ending, with a reason naming the command, then the safe phase held on the wall clock.
+TEST(ControllerSession, LockstepLostAnswerEndsAfterTheLockstepTimeout) {
+  const LockstepRun r = run_lockstep(100, false);
+  EXPECT_EQ(r.result.end, SessionEnd::kStateStale);
+  EXPECT_EQ(r.result.reason,
+            "lockstep: no sensor frame answering command 100 within the lockstep timeout (0.200 s): a lost sample or "
+            "a stalled hand");
+  // ticks 0..99 answered, tick 100 timed out, then the safe hold
+  EXPECT_EQ(r.result.ticks, 101u + static_cast<std::uint64_t>(std::llround(r.hold_s * r.rate)));
+  EXPECT_GE(r.result.safe_phase_latency_s, 0.2);
+}
+
 TEST(Realtime, NotPermittedIsAWarningNotAFailure) {
   RtOptions o;
   EXPECT_EQ(apply_realtime(o), "") << "nothing asked";

@@ -24,6 +24,19 @@
 // The executive's `t` is the session time at the cycle's deadline: a task's time-based
 // events fire on the same tick as in simulation. The frame's own stamp is the hand's clock.
 // Nothing in the loop allocates or blocks (the tick hook must keep that rule too).
+//
+// Lockstep (ControllerOptions::lockstep, against a plant that steps once per command:
+// `dexphase plant --lockstep`): no wall clock. Tick k runs at t = k periods on the frame
+// that answers the command of tick k-1 (the first fresh frame whose echoed command
+// sequence is that command's; tick 0: the session's first frame, echoing none), so the
+// executive sees, tick for tick, the frames a simulation run's executive sees. No deadline
+// is missed or skipped (a cycle's timing runs from the answer's arrival). The wait is
+// bounded by `lockstep_timeout`: a frame that never comes (a lost sample, a stalled hand)
+// is the state watchdog's ending (kStateStale) with a reason naming the command; the
+// safe phase is then held on the wall clock. A fresh frame that answers an older command
+// (a plant not in lockstep) is counted (ControllerResult::lockstep_unanswered) and waited
+// past. The wait polls the link (a short sleep between reads): it is the lockstep's
+// pacing, not a lock.
 #pragma once
 
 #include <array>
@@ -54,6 +67,8 @@ struct ControllerOptions {
   // with an arbitrary phase, and a frame that arrives just after the deadline would
   // otherwise be seen twice and skipped
   double frame_wait_periods = 0.5;
+  bool lockstep = false;  // see above
+  std::chrono::nanoseconds lockstep_timeout = std::chrono::seconds(5);  // lockstep: longest wait for the answer
   RtOptions rt;
 };
 
@@ -83,6 +98,10 @@ struct ControllerResult {
   TimingSummary timing;
   std::uint64_t stale_cycles = 0;  // cycles without a fresh frame
   std::int64_t hand_commands_refused = -1;  // as the hand side reported it at the end (-1: not carried)
+  bool lockstep = false;
+  // lockstep: fresh frames that did not answer the command waited for (a plant stepping on
+  // its own clock); 0 when plant and controller ran in lockstep
+  std::uint64_t lockstep_unanswered = 0;
 };
 
 class ControllerSession {
@@ -109,6 +128,7 @@ class ControllerSession {
   TickHook hook_;
   TimingStats timing_;
   std::array<char, 256> fault_reason_{};  // a link fault's reason, copied once: the executive points to it
+  std::array<char, 256> lockstep_reason_{};  // a lockstep timeout's reason (names the command)
 };
 
 }  // namespace dexphase::hil
