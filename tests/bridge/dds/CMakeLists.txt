@@ -21,6 +21,21 @@ foreach(case IN LISTS DEXPHASE_HIL_CASES)
                        ENVIRONMENT "DEXPHASE_SHARED_DIR=${DEXPHASE_SHARED_DIR}")
   math(EXPR _domain "${_domain} + 1")
 endforeach()
+# lockstep (docs/hil.md, "Lockstep"): every shipped scene a DDS plant serves gives the
+# simulation's signals.csv and events.jsonl byte for byte (the masked columns aside); the
+# real_hands scenes skip without DEXPHASE_SHARED_DIR/hands. Domains from 120.
+set(_domain 120)
+foreach(case IN ITEMS lockstep.grasp_cube lockstep.acquire_lift_replace lockstep.obstacles
+                      lockstep.event_detection_carry lockstep.examples_full_scene lockstep.examples_two_finger_grasp
+                      lockstep.allegro_acquire_lift_replace lockstep.franka_grasp_hold_release lockstep.leap_grasp
+                      lockstep.robotiq_2f85_grasp_hold_release lockstep_lost_answer)
+  add_test(NAME hil_dds_test.${case}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hil_dds_test.py $<TARGET_FILE:dexphase>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hil_dds_test ${case} ${_domain})
+  set_tests_properties(hil_dds_test.${case} PROPERTIES TIMEOUT 300 LABELS hil SKIP_RETURN_CODE 77
+                       ENVIRONMENT "DEXPHASE_SHARED_DIR=${DEXPHASE_SHARED_DIR}")
+  math(EXPR _domain "${_domain} + 1")
+endforeach()
 # one owner per session (docs/hil.md, "Safety and security"), domains from 80
 set(_domain 80)
 foreach(case IN ITEMS second_controller two_plants late_plant)

@@ -286,6 +286,107 @@ def identical_chains(scene_name, hand_urdf=None):
     return case
 
 
+# Lockstep (docs/hil.md, "Lockstep"): the plant steps once per command, the controller ticks
+# on the frame answering its last command; the outputs then equal the simulation run's
+# byte for byte, but for the fields that name the backend or the wall clock:
+#   signals.csv   the simulation's ground-truth columns `gt_*` (only the simulated world has
+#                 them) and the session's wall-clock timing columns `hil.*`
+#   events.jsonl  none: the whole file
+# Every other column, in the same order, and every row must be the same bytes.
+SIM_ONLY_COLUMNS = "gt_"
+HIL_ONLY_COLUMNS = "hil."
+
+
+def masked_signals(file, drop_prefix):
+    """signals.csv's header and rows without the columns whose names start with drop_prefix."""
+    with open(file, newline="") as f:
+        rows = list(csv.reader(f))
+    expect(len(rows) >= 2, f"{file} has a header and rows")
+    keep = [i for i, c in enumerate(rows[0]) if not c.startswith(drop_prefix)]
+    return [[r[i] for i in keep] for r in rows]
+
+
+def expect_same_outputs(sim_dir, bus_dir, *procs):
+    """signals.csv (masked) and events.jsonl of the two runs, byte for byte."""
+    a = masked_signals(os.path.join(sim_dir, "signals.csv"), SIM_ONLY_COLUMNS)
+    b = masked_signals(os.path.join(bus_dir, "signals.csv"), HIL_ONLY_COLUMNS)
+    expect(a[0] == b[0], "signals.csv: the same columns (but gt_* and hil.*), in the same order",
+           f"only in simulation: {sorted(set(a[0]) - set(b[0]))}; only over the bus: {sorted(set(b[0]) - set(a[0]))}",
+           *procs)
+    expect(len(a) == len(b), f"signals.csv: the same number of rows (simulation {len(a) - 1}, bus {len(b) - 1})",
+           *procs)
+    for k, (x, y) in enumerate(zip(a, b)):
+        if x != y:
+            cols = [(a[0][i], x[i], y[i]) for i in range(len(x)) if x[i] != y[i]]
+            raise Failure(f"signals.csv row {k} (t = {x[0]}) differs: (column, simulation, bus) {cols[:6]}")
+    ea = open(os.path.join(sim_dir, "events.jsonl"), "rb").read()
+    eb = open(os.path.join(bus_dir, "events.jsonl"), "rb").read()
+    expect(len(ea) > 0, "the simulation logged events")
+    expect(ea == eb, "events.jsonl: the same bytes",
+           "\n".join(f"{x}  |  {y}" for x, y in zip(ea.decode().splitlines(), eb.decode().splitlines()) if x != y),
+           *procs)
+    print(f"signals.csv: {len(a) - 1} rows x {len(a[0])} columns the same bytes; events.jsonl: {len(ea)} bytes the same")
+
+
+def lockstep_chains(scene_name, hand_urdf=None):
+    """`dexphase plant --lockstep` and `dexphase run --lockstep` over DDS against
+    `dexphase run SCENE`: the same outputs, byte for byte (but the masked fields), the same
+    exit code and summary transitions (times included)."""
+    def case():
+        scene_file = scene(scene_name)
+        extra = ["--set", f"hand.urdf={shared_hand(hand_urdf)}"] if hand_urdf else []
+        sim = subprocess.run([DEXPHASE, "run", scene_file, *extra, "--out", path("sim")], capture_output=True,
+                             text=True, timeout=300)
+        print(f"$ dexphase run {scene_file} {' '.join(extra)} --out sim  -> exit {sim.returncode}")
+        expect(sim.returncode in (0, 1), "the simulation run ends", sim.stdout + sim.stderr)
+        # the watchdogs as for the real-time cases; lockstep's own timeout at its default
+        p = plant(scene_file, "--lockstep", *extra)
+        c = controller(scene_file, path("dds"), "--lockstep", *extra)
+        rc = finish(c, timeout=150)
+        rp = finish(p)
+        expect(rc["rc"] == sim.returncode, f"the simulation's exit code ({sim.returncode}, got {rc['rc']})", rc, rp)
+        s = json.load(open(path("dds", "summary.json")))
+        m = s["metrics"]
+        expect(m["hil.lockstep"] == 1 and m["hil.lockstep_unanswered"] == 0,
+               "in lockstep, every frame the controller read answered its command", rc)
+        expect(m["timing.missed_deadlines"] == 0 and m["timing.skipped_deadlines"] == 0,
+               "no deadline missed or skipped in lockstep", rc)
+        want = transitions(json.load(open(path("sim", "summary.json"))))
+        expect(transitions(s) == want, "summary.json: the simulation's transitions, times included",
+               f"simulation {want}\nbus {transitions(s)}", rc)
+        expect_same_outputs(path("sim"), path("dds"), rc, rp)
+        expect(rp["rc"] == 0 and "the controller ended the session" in rp["out"], "the plant ends cleanly", rp)
+    return case
+
+
+def lockstep_lost_answer():
+    # the plant stopped (SIGSTOP) in the middle of a lockstep session: the controller does
+    # not wait forever; after --lockstep-timeout its safe phase names the unanswered command
+    scene_file = scene("grasp_cube.yaml")
+    p = plant(scene_file, "--lockstep", "--command-timeout", "30")
+    # a lockstep timeout shorter than the DDS liveliness lease (0.25 s): it, not the lease, ends it
+    c = controller(scene_file, path("dds"), "--lockstep", "--lockstep-timeout", "0.1", "--state-timeout", "30",
+                   "--safe-hold", "0.05")
+    wait_for_ticks(path("dds", "signals.csv"), 300, c)
+    p.send_signal(signal.SIGSTOP)
+    try:
+        rc = finish(c, timeout=60)
+    finally:
+        p.send_signal(signal.SIGCONT)
+    p.send_signal(signal.SIGINT)
+    finish(p)
+    expect(rc["rc"] == 1, f"the session is aborted (exit 1, got {rc['rc']})", rc)
+    s = json.load(open(path("dds", "summary.json")))
+    reason = s["session_reason"]
+    lockstep = re.fullmatch(r"lockstep: no sensor frame answering command (\d+) within the lockstep timeout "
+                            r"\(0\.100 s\): a lost sample or a stalled hand", reason)
+    expect(lockstep is not None, f"the safe phase names the lockstep timeout (got {reason!r})", rc)
+    expect(int(lockstep.group(1)) >= 300, f"and the command that went unanswered ({lockstep.group(1)})", rc)
+    expect(s["session_end"] == "state_stale", f"the state watchdog's ending (got {s['session_end']})", rc)
+    ev = read_jsonl(path("dds", "events.jsonl"))
+    expect([e["reason"] for e in ev if e["kind"] == "safe_phase"] == [reason], "through the safe phase", rc)
+
+
 def handshake_mismatch():
     # a plant built for a different hand: same joint names, one joint limit changed
     urdf = open(scene("hands/two_finger.urdf")).read()
@@ -614,6 +715,21 @@ CASES = {
     # the paper's task on SimLab's Allegro hand: 16 joints, four fingers on the wire
     "identical_chains.allegro_acquire_lift_replace": identical_chains(
         "real_hands/allegro_acquire_lift_replace.yaml", "allegro_simlab/allegro_hand_description_right.urdf"),
+    # lockstep: every shipped scene a DDS plant serves, byte for byte against simulation
+    "lockstep.grasp_cube": lockstep_chains("grasp_cube.yaml"),
+    "lockstep.acquire_lift_replace": lockstep_chains("acquire_lift_replace.yaml"),
+    "lockstep.obstacles": lockstep_chains("obstacles.yaml"),
+    "lockstep.event_detection_carry": lockstep_chains("event_detection/carry.yaml"),
+    "lockstep.examples_full_scene": lockstep_chains("examples/full_scene.yaml"),
+    "lockstep.examples_two_finger_grasp": lockstep_chains("examples/two_finger_grasp.yaml"),
+    "lockstep.allegro_acquire_lift_replace": lockstep_chains(
+        "real_hands/allegro_acquire_lift_replace.yaml", "allegro_simlab/allegro_hand_description_right.urdf"),
+    "lockstep.franka_grasp_hold_release": lockstep_chains(
+        "real_hands/franka_grasp_hold_release.yaml", "franka_hand/hand.urdf"),
+    "lockstep.leap_grasp": lockstep_chains("real_hands/leap_grasp.yaml", "leap_hand/robot.urdf"),
+    "lockstep.robotiq_2f85_grasp_hold_release": lockstep_chains(
+        "real_hands/robotiq_2f85_grasp_hold_release.yaml", "robotiq_2f_85/robotiq_arg85_description.URDF"),
+    "lockstep_lost_answer": lockstep_lost_answer,
     "handshake_mismatch": handshake_mismatch,
     "plant_killed": plant_killed,
     "controller_killed": controller_killed,
