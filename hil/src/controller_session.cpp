@@ -129,6 +129,7 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
 
   const bool lockstep = options_.lockstep;
   res.lockstep = lockstep;
+  if (lockstep) timing_.without_deadlines();
   control::SensorFrame incoming;  // lockstep: a frame read while waiting for the answer
   incoming.resize(link_.layout());
   std::uint64_t last_written = 0;  // the sequence of the last command the link took (0: none)

@@ -44,7 +44,7 @@ void TimingStats::record(const CycleTiming& c) {
   last_compute_us_ = compute;
   max_wake_ = std::max(max_wake_, wake);
   max_compute_ = std::max(max_compute_, compute);
-  if (c.done > c.deadline + period_) ++missed_;
+  if (deadlines_ && c.done > c.deadline + period_) ++missed_;
   if (wake_.size() < wake_.capacity()) {
     wake_.push_back(static_cast<float>(wake));
     compute_.push_back(static_cast<float>(compute));

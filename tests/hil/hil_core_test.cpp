@@ -137,6 +137,21 @@ TEST(TimingStats, PercentilesMissesAndNoAllocation) {
   EXPECT_NE(t.table().find("on time"), std::string::npos);
 }
 
+// A loop without deadlines (lockstep): a cycle whose work took longer than a period is no
+// missed deadline; its compute time is still measured.
+TEST(TimingStats, WithoutDeadlinesNoCycleIsMissed) {
+  TimingStats s(1ms, 100);
+  s.without_deadlines();
+  CycleTiming c;
+  c.deadline = c.woke = std::chrono::milliseconds(3);
+  c.done = c.woke + std::chrono::microseconds(2500);
+  s.record(c);
+  const TimingSummary t = s.summary();
+  EXPECT_EQ(t.cycles, 1u);
+  EXPECT_EQ(t.missed, 0u);
+  EXPECT_NEAR(t.compute.max, 2500.0, 1e-3);
+}
+
 TEST(Mailbox, NewestValueWinsAcrossThreads) {
   Mailbox<std::uint64_t> m;
   m.init(0);

@@ -24,14 +24,15 @@ set(DEXPHASE_CAN_UML_DIR ${CMAKE_CURRENT_BINARY_DIR}/can_uml)
 add_test(NAME can_uml_boot
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/uml/run_can_uml.py
                  --job-dir ${DEXPHASE_CAN_UML_DIR} --init ${CMAKE_CURRENT_SOURCE_DIR}/uml/can_uml_init.sh
-                 --timeout 200 $<TARGET_FILE:can_session_test>)
-set_tests_properties(can_uml_boot PROPERTIES FIXTURES_SETUP can_uml TIMEOUT 210 RUN_SERIAL TRUE)
+                 --timeout 300 $<TARGET_FILE:can_session_test>)
+set_tests_properties(can_uml_boot PROPERTIES FIXTURES_SETUP can_uml TIMEOUT 310 RUN_SERIAL TRUE)
 foreach(case IN ITEMS IdenticalChainsOverCanFdAndCandumpDecodes ClassicAtTheBudgetRateCompletesTheTask
                       GripperFingersOnOneDofGiveIdenticalChains
                       SilentNodeTripsTheWatchdog InterfaceDownGoesToTheSafePhase
                       InjectedErrorFramesAreCountedAndBusOffIsAFault CanCli.IdenticalChainsThroughTheCommandLineOverCanFd
                       CanCli.InterfaceDownIsTheSafePhaseReason CanCli.BusOffIsTheSafePhaseReason
                       CanCli.EverySessionStartsFromTheInitialState CanAuthSession.ForgedStopChangesNothing
+                      CanCli.LockstepAcquireLiftReplaceIsByteIdenticalOverCanFd CanCli.LockstepCarryIsByteIdenticalOverCanFd
                       CanAuthSession.ReplayedCommandIsRefused CanAuthSession.RandomCommandFloodChangesNothing
                       WaitPeerHelloReturnsEachNewOfferOnce PollPeerHelloDeliversEachNewControllerHello
                       CanAuthSession.AuthenticatedLoopsAllocateNothing TwoHandSidesOnOneBusAreBothRefused)

@@ -1243,7 +1243,7 @@ struct CliSession {
 // A plant process and a controller process over `iface`; `during` runs while they do.
 CliSession cli_session(const std::string& scene, const std::string& dir, const std::string& iface, bool fd,
                        double rate, std::function<void(const std::string& dir)> during = {},
-                       const std::vector<std::string>& both = {}) {
+                       const std::vector<std::string>& both = {}, const std::vector<std::string>& run_only = {}) {
   CliSession r;
   r.dir = dir;
   std::vector<std::string> bus = {"--iface", iface, "--rate", fixed_rate(rate)};
@@ -1257,6 +1257,7 @@ CliSession cli_session(const std::string& scene, const std::string& dir, const s
   std::vector<std::string> run = {"run", scene, "--backend", "can", "--state-timeout", kCliStateTimeout,
                                   "--out", dir + "/can"};
   run.insert(run.end(), bus.begin(), bus.end());
+  run.insert(run.end(), run_only.begin(), run_only.end());
   const pid_t c = start_cli(run, dir + "/run.log");
   std::thread side;
   if (during) side = std::thread(during, dir);
@@ -1374,6 +1375,117 @@ TEST(CanCli, IdenticalChainsThroughTheCommandLineOverCanFd) {
   EXPECT_NE(r.run_log.find(load_text), std::string::npos) << "the CAN stats on the terminal: " << load_text;
   EXPECT_NE(r.run_log.find("wake latency"), std::string::npos) << "the timing table";
   EXPECT_NE(r.plant_log.find("the controller ended the session"), std::string::npos);
+}
+
+// signals.csv as rows of fields, without the columns whose names start with `drop` (the
+// simulation's ground truth gt_*, a session's wall-clock timing hil.*)
+std::vector<std::vector<std::string>> masked_csv(const std::string& file, const std::string& drop) {
+  std::vector<std::vector<std::string>> rows;
+  std::ifstream in(file);
+  std::vector<bool> keep;
+  for (std::string line; std::getline(in, line);) {
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    for (std::string f; std::getline(ss, f, ',');) fields.push_back(f);
+    if (keep.empty())
+      for (const std::string& f : fields) keep.push_back(f.rfind(drop, 0) != 0);
+    std::vector<std::string> kept;
+    for (std::size_t i = 0; i < fields.size() && i < keep.size(); ++i)
+      if (keep[i]) kept.push_back(fields[i]);
+    rows.push_back(std::move(kept));
+  }
+  return rows;
+}
+
+// The first row where two masked signal logs differ, with its differing columns; empty when
+// they are the same bytes
+std::string first_difference(const std::vector<std::vector<std::string>>& a,
+                             const std::vector<std::vector<std::string>>& b) {
+  if (a.empty() || b.empty()) return "an empty signals.csv";
+  if (a[0] != b[0]) return "different columns";
+  for (std::size_t k = 1; k < std::min(a.size(), b.size()); ++k) {
+    if (a[k] == b[k]) continue;
+    std::string d = "row " + std::to_string(k) + " (t = " + a[k][0] + "):";
+    int n = 0;
+    for (std::size_t i = 0; i < a[k].size() && i < b[k].size() && n < 6; ++i)
+      if (a[k][i] != b[k][i]) d += " " + a[0][i] + " " + a[k][i] + " | " + b[k][i], ++n;
+    return d;
+  }
+  if (a.size() != b.size()) return "rows " + std::to_string(a.size() - 1) + " against " + std::to_string(b.size() - 1);
+  return "";
+}
+
+// `scene` (under scenes/) at its own 1 kHz over CAN FD, both sides in lockstep (`dexphase
+// plant --lockstep`, `dexphase run --lockstep`): the guest's single CPU and its stalls no
+// longer matter. Two sessions give the same signals.csv (but the wall-clock hil.* columns)
+// and the same events.jsonl, byte for byte; against the simulation run, the same exit code
+// and the same transitions at the same times (summary.json). The signals themselves are the
+// simulation's only to the CAN codec's resolution (fixed point on the wire, both ways:
+// docs/can-protocol.md), so they are not compared with the simulation's bytes (the first
+// difference is printed).
+void expect_lockstep_sessions_byte_identical(const std::string& scene_name) {
+  const std::string scene = std::string(DEXPHASE_SCENES_DIR) + "/" + scene_name;
+  std::string name = "lockstep_" + scene_name.substr(scene_name.rfind('/') + 1);
+  name = name.substr(0, name.rfind('.'));
+  const std::string dir = make_dir(name);
+  ASSERT_FALSE(dir.empty());
+  const control::LoadedScene loaded = load(scene, 0.0);
+  const double rate = loaded.spec.task.control_rate_hz;
+  const int sim_exit = cli_simulation(scene, dir, rate);
+  ASSERT_TRUE(sim_exit == 0 || sim_exit == 1) << slurp(dir + "/sim.log");
+  const nlohmann::json sim_summary = read_json(dir + "/sim/summary.json");
+  const std::vector<Commit> want = commits_of(sim_summary);
+  ASSERT_FALSE(want.empty());
+  std::vector<CliSession> runs;
+  for (const char* session : {"", "_b"}) {
+    const std::string d = *session ? make_dir(name + session) : dir;
+    runs.push_back(cli_session(scene, d, fd_iface(), true, rate, {}, {}, {"--lockstep"}));
+  }
+  for (const CliSession& r : runs) {
+    ASSERT_TRUE(r.summary.is_object()) << "no summary.json in " << r.dir;
+    EXPECT_EQ(r.run_exit, sim_exit);
+    EXPECT_EQ(r.plant_exit, 0);
+    const nlohmann::json& m = r.summary["metrics"];
+    EXPECT_EQ(m.value("hil.lockstep", 0.0), 1.0);
+    // no deadlines in lockstep: a slow cycle of the guest is no missed deadline
+    EXPECT_EQ(m.value("timing.missed_deadlines", -1.0), 0.0);
+    EXPECT_EQ(m.value("timing.skipped_deadlines", -1.0), 0.0);
+    const std::vector<Commit> got = commits_of(r.summary);
+    EXPECT_EQ(got.size(), want.size()) << "simulation:\n" << show(want) << "over CAN FD:\n" << show(got);
+    for (std::size_t i = 0; i < std::min(got.size(), want.size()); ++i) {
+      EXPECT_EQ(got[i].from + " -(" + got[i].event + ")-> " + got[i].to,
+                want[i].from + " -(" + want[i].event + ")-> " + want[i].to)
+          << i;
+      EXPECT_EQ(got[i].t, want[i].t) << i << " " << want[i].event;
+    }
+    const std::string vs_sim =
+        first_difference(masked_csv(dir + "/sim/signals.csv", "gt_"), masked_csv(r.dir + "/can/signals.csv", "hil."));
+    std::printf("%s against the simulation's signals.csv (the codec's resolution): %s\n", r.dir.c_str(),
+                vs_sim.empty() ? "the same bytes" : vs_sim.c_str());
+  }
+  ASSERT_EQ(runs.size(), 2u);
+  const auto a = masked_csv(runs[0].dir + "/can/signals.csv", "hil.");
+  const auto b = masked_csv(runs[1].dir + "/can/signals.csv", "hil.");
+  EXPECT_GT(a.size(), 100u);
+  EXPECT_EQ(first_difference(a, b), "") << "two lockstep sessions, signals.csv";
+  const std::string events = slurp(runs[0].dir + "/can/events.jsonl");
+  EXPECT_FALSE(events.empty());
+  EXPECT_EQ(events, slurp(runs[1].dir + "/can/events.jsonl")) << "two lockstep sessions, events.jsonl";
+  std::printf("%s in lockstep over CAN FD: two sessions the same bytes (%zu rows), %zu transitions at the "
+              "simulation's times\n",
+              scene_name.c_str(), a.size() - 1, want.size());
+}
+
+// the paper's task (sensor-based events: contacts, the lift, the replace)
+TEST(CanCli, LockstepAcquireLiftReplaceIsByteIdenticalOverCanFd) {
+  REQUIRE_UML();
+  expect_lockstep_sessions_byte_identical("acquire_lift_replace.yaml");
+}
+
+// event detection on a carried object (slip and contact events within a second)
+TEST(CanCli, LockstepCarryIsByteIdenticalOverCanFd) {
+  REQUIRE_UML();
+  expect_lockstep_sessions_byte_identical("event_detection/carry.yaml");
 }
 
 // A CAN fault through the command line: the reason of the safe-phase entry in events.jsonl,

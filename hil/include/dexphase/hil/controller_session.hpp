@@ -30,12 +30,14 @@
 // that answers the command of tick k-1 (the first fresh frame whose echoed command
 // sequence is that command's; tick 0: the session's first frame, echoing none), so the
 // executive sees, tick for tick, the frames a simulation run's executive sees. No deadline
-// is missed or skipped (a cycle's timing runs from the answer's arrival). The wait is
+// is missed or skipped (there are none: a cycle's timing runs from the answer's arrival,
+// whatever its work took). The wait is
 // bounded by `lockstep_timeout`: a frame that never comes (a lost sample, a stalled hand)
 // is the state watchdog's ending (kStateStale) with a reason naming the command; the
 // safe phase is then held on the wall clock. A fresh frame that answers an older command
-// (a plant not in lockstep) is counted (ControllerResult::lockstep_unanswered) and waited
-// past. The wait polls the link (a short sleep between reads): it is the lockstep's
+// is counted (ControllerResult::lockstep_unanswered) and waited past: over DDS, which
+// delivers a frame once, a plant not in lockstep; over CAN, which sends the frame every
+// plant cycle, also the cycles the plant ran while the command was on its way. The wait polls the link (a short sleep between reads): it is the lockstep's
 // pacing, not a lock.
 #pragma once
 
@@ -99,8 +101,7 @@ struct ControllerResult {
   std::uint64_t stale_cycles = 0;  // cycles without a fresh frame
   std::int64_t hand_commands_refused = -1;  // as the hand side reported it at the end (-1: not carried)
   bool lockstep = false;
-  // lockstep: fresh frames that did not answer the command waited for (a plant stepping on
-  // its own clock); 0 when plant and controller ran in lockstep
+  // lockstep: fresh frames that did not answer the command waited for (see above)
   std::uint64_t lockstep_unanswered = 0;
 };
 

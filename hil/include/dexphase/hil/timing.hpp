@@ -51,6 +51,9 @@ class TimingStats {
   // realtime
   void record(const CycleTiming& c);
   void add_skipped(std::uint64_t n) { skipped_ += n; }
+  // a loop without deadlines (a lockstep session: each cycle waits for the hand's answer):
+  // no cycle is counted as missed
+  void without_deadlines() { deadlines_ = false; }
   std::uint64_t cycles() const { return cycles_; }
   std::uint64_t missed() const { return missed_; }
   // the last cycle's figures (for a per-tick log row), microseconds
@@ -68,6 +71,7 @@ class TimingStats {
   double max_wake_ = 0, max_period_ = 0, max_compute_ = 0, max_rtt_ = 0;
   double last_wake_us_ = 0, last_compute_us_ = 0, last_rtt_us_ = -1;
   std::chrono::nanoseconds prev_woke_{-1};
+  bool deadlines_ = true;
 };
 
 }  // namespace dexphase::hil
