@@ -118,7 +118,7 @@ def session(scene_name, plant_extra, controller_extra, during=None, controller_e
     print("over DDS:  ", [(x[0], x[1], x[2], round(x[3], 3)) for x in b])
     m = dds_summary["metrics"]
     period = m["timing.period_us"] * 1e-6
-    late, plant_late = hil.Lateness(path("dds"), period), hil.plant_late_periods(rp["out"])
+    late, plant_late = hil.Lateness(path("dds"), period), hil.run_late_periods(m, rp["out"])
     tolerance = lambda t: hil.commit_tolerance(t, period, late, plant_late)  # noqa: E731
     hil.compare_chains(a, b, "summary.json transitions", tolerance, rc, rp)
     hil.compare_chains(hil.commits_jsonl(path("sim", "events.jsonl")), hil.commits_jsonl(path("dds", "events.jsonl")),

@@ -192,10 +192,18 @@ class Lateness:
         return self.late[i - 1] if i > 0 else 0
 
 
+def run_late_periods(metrics, plant_out):
+    """The periods counted over the whole run rather than per tick: the plant's late cycles
+    (its timing table) and the controller's stale cycles (`hil.stale_cycles`: a tick without
+    a fresh frame runs on the previous one, a period old: a frame that came late)."""
+    return plant_late_periods(plant_out) + int(metrics["hil.stale_cycles"])
+
+
 def commit_tolerance(t, period_s, controller, plant_late):
     """The tolerance of a commit at session time t (the later of its two times):
-    COMMIT_BASE_PERIODS plus every period the controller was late up to t plus every
-    period the plant was late in its run (the plant's count is not per tick: all of it)."""
+    COMMIT_BASE_PERIODS plus every period the controller was late up to t plus the
+    whole-run count `plant_late` (run_late_periods: the plant's late cycles and the
+    controller's stale frames, all of them: they are not logged per tick)."""
     return period_s * (COMMIT_BASE_PERIODS + controller.at(t) + plant_late)
 
 
@@ -262,9 +270,10 @@ def identical_chains(scene_name, hand_urdf=None):
         print("over DDS:  ", [(x[0], x[1], x[2], round(x[3], 3)) for x in b])
         m = dds_summary["metrics"]
         period = m["timing.period_us"] * 1e-6
-        late, plant_late = Lateness(path("dds"), period), plant_late_periods(rp["out"])
+        late, plant_late = Lateness(path("dds"), period), run_late_periods(m, rp["out"])
         print(f"late periods: controller {late.at(float('inf'))} (missed {m['timing.missed_deadlines']:.0f}, "
-              f"skipped {m['timing.skipped_deadlines']:.0f} of {m['ticks']:.0f} ticks), plant {plant_late}")
+              f"skipped {m['timing.skipped_deadlines']:.0f} of {m['ticks']:.0f} ticks), plant and stale frames "
+              f"{plant_late} (stale {m['hil.stale_cycles']:.0f})")
         tolerance = lambda t: commit_tolerance(t, period, late, plant_late)  # noqa: E731
         compare_chains(a, b, "summary.json transitions", tolerance, rc, rp)
         # the committed events of events.jsonl, likewise
