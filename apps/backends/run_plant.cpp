@@ -48,11 +48,13 @@ class ScenePlant : public control::HandBackend {
   // tick instead (the controller's clock paces the world, as in a simulation run): none
   // until a new command came, one per command sequence number since the last step when this
   // cycle came late and the link kept only the newest command (at most kMaxCatchUp); while
-  // the hand is not active, one per cycle (its fallback runs on the plant's clock).
+  // the hand is not active, one per cycle (its fallback runs on the plant's clock). A new
+  // command is one the hand took, not the one it applies: with the scene's
+  // physics.command_delay_periods those differ, and the world steps per command received.
   void advance() {
     int steps = 1;
     if (lockstep_ && hand_->state() == control::HandState::kActive) {
-      const std::uint64_t seq = hand_->command().sequence;
+      const std::uint64_t seq = received_;
       if (seq == stepped_) return;
       if (stepped_ != 0 && seq > stepped_) steps = static_cast<int>(std::min<std::uint64_t>(seq - stepped_, kMaxCatchUp));
       stepped_ = seq;
@@ -67,13 +69,18 @@ class ScenePlant : public control::HandBackend {
   std::string fault_reason() const override { return hand_->fault_reason(); }
   control::HandState state() const override { return hand_->state(); }
   bool read(control::SensorFrame& out) override { return hand_->read(out); }
-  bool write(const control::HandCommand& cmd) override { return hand_->write(cmd); }
+  bool write(const control::HandCommand& cmd) override {
+    if (!hand_->write(cmd)) return false;
+    received_ = cmd.sequence;
+    return true;
+  }
 
  private:
   void build() {
     world_ = std::make_unique<sim::World>(spec_, model_);
     hand_ = std::make_unique<sim::SimHand>(*world_);
     stepped_ = 0;
+    received_ = 0;
   }
 
   static constexpr std::uint64_t kMaxCatchUp = 8;
@@ -83,6 +90,7 @@ class ScenePlant : public control::HandBackend {
   std::unique_ptr<sim::World> world_;
   std::unique_ptr<sim::SimHand> hand_;
   std::uint64_t stepped_ = 0;
+  std::uint64_t received_ = 0;  // the sequence of the last command the hand took
   int restarts_ = 0;
 };
 

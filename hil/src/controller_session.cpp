@@ -134,7 +134,7 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
   incoming.resize(link_.layout());
   std::uint64_t last_written = 0;  // the sequence of the last command the link took (0: none)
   bool lockstep_timed_out = false;  // this tick's answer did not come within lockstep_timeout
-  bool lockstep_lost = false;       // since a timeout: the safe phase held on the wall clock
+  bool lockstep_lost = false;       // since a tick without its answer: the safe phase held on the wall clock
 
   for (;;) {
     nanoseconds deadline{0}, woke{0};
@@ -171,6 +171,9 @@ ControllerResult ControllerSession::run(const std::atomic<bool>* stop) {
           nanosleep(&pause, nullptr);
         }
       }
+      // no answer (the hand stopped answering, an operator stop): from now on the safe
+      // phase is held on the wall clock, not in a loop that would spin
+      if (!fresh) lockstep_lost = true;
       woke = deadline = monotonic_now();
     } else {
       deadline = clock.wait();

@@ -25,7 +25,8 @@ endforeach()
 # simulation's signals.csv and events.jsonl byte for byte (the masked columns aside); the
 # real_hands scenes skip without DEXPHASE_SHARED_DIR/hands. Domains from 120.
 set(_domain 120)
-foreach(case IN ITEMS lockstep.grasp_cube lockstep.acquire_lift_replace lockstep.obstacles
+foreach(case IN ITEMS lockstep.grasp_cube lockstep.acquire_lift_replace lockstep.acquire_lift_replace_command_delay
+                      lockstep.obstacles
                       lockstep.event_detection_carry lockstep.examples_full_scene lockstep.examples_two_finger_grasp
                       lockstep.allegro_acquire_lift_replace lockstep.franka_grasp_hold_release lockstep.leap_grasp
                       lockstep.robotiq_2f85_grasp_hold_release lockstep_lost_answer)

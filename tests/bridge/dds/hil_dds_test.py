@@ -337,13 +337,16 @@ def expect_same_outputs(sim_dir, bus_dir, *procs):
     print(f"signals.csv: {len(a) - 1} rows x {len(a[0])} columns the same bytes; events.jsonl: {len(ea)} bytes the same")
 
 
-def lockstep_chains(scene_name, hand_urdf=None):
+def lockstep_chains(scene_name, hand_urdf=None, sets=()):
     """`dexphase plant --lockstep` and `dexphase run --lockstep` over DDS against
     `dexphase run SCENE`: the same outputs, byte for byte (but the masked fields), the same
-    exit code and summary transitions (times included)."""
+    exit code and summary transitions (times included). `sets`: PATH=VALUE overrides of
+    all three runs."""
     def case():
         scene_file = scene(scene_name)
         extra = ["--set", f"hand.urdf={shared_hand(hand_urdf)}"] if hand_urdf else []
+        for kv in sets:
+            extra += ["--set", kv]
         sim = subprocess.run([DEXPHASE, "run", scene_file, *extra, "--out", path("sim")], capture_output=True,
                              text=True, timeout=300)
         print(f"$ dexphase run {scene_file} {' '.join(extra)} --out sim  -> exit {sim.returncode}")
@@ -727,6 +730,9 @@ CASES = {
     # lockstep: every shipped scene a DDS plant serves, byte for byte against simulation
     "lockstep.grasp_cube": lockstep_chains("grasp_cube.yaml"),
     "lockstep.acquire_lift_replace": lockstep_chains("acquire_lift_replace.yaml"),
+    # the scene's command delay is the plant's SimHand's, as in simulation (the bus adds none in lockstep)
+    "lockstep.acquire_lift_replace_command_delay": lockstep_chains(
+        "acquire_lift_replace.yaml", sets=["physics.command_delay_periods=3"]),
     "lockstep.obstacles": lockstep_chains("obstacles.yaml"),
     "lockstep.event_detection_carry": lockstep_chains("event_detection/carry.yaml"),
     "lockstep.examples_full_scene": lockstep_chains("examples/full_scene.yaml"),
