@@ -114,9 +114,11 @@ task:
     # the table under the object: Figure 4's detector (the skin's impact transient, the
     # normal force quiet: not a knock on the fingers), with the same bands as carry.yaml.
     # Quiet it stands at 0.4 (the force term); proximity adds 0.2 where the table is
-    # expected: the grasp (encoders) 4.7 to 3.2 mm above the height it had when it took
+    # expected: the grasp (encoders) 6.2 to 4.7 mm above the height it had when it took
     # the cube from the table (z = -0.1237 in B; the table top is 0.14 m below the palm),
-    # the alert (0.5) at 4 mm; the impact adds the skin's 0.4. Context: 0.15 s into the
+    # the alert (0.5) at 5.5 mm: 2 mm of it the blend, the rest room for a cube that sits
+    # lower or tilted in the grasp (a corner of the 40 mm cube turned by 4 degrees hangs
+    # 1.4 mm lower); the impact adds the skin's 0.4. Context: 0.15 s into the
     # phase (past the skin transient of its start), the object commanded to move,
     # steadily (the alert's 0.1 s blend decelerates at 0.38 m/s^2).
     - name: object_world_contact
@@ -125,7 +127,7 @@ task:
       sensor:
         - {feature: skin_energy, weight: 2, cdf: {type: trapezoid, points: [0.05, 0.1, 300, 380]}}
         - {feature: force_n_energy, weight: 2, cdf: {type: ramp, from: 0.05, to: 0.04}}
-        - {feature: grasp_height, weight: 1, cdf: {type: ramp, from: -0.1190, to: -0.1205}}
+        - {feature: grasp_height, weight: 1, cdf: {type: ramp, from: -0.1175, to: -0.1190}}
       context:
         - {feature: time_in_phase, cdf: {type: step, at: 0.15}}
         - {feature: speed_cmd, cdf: {type: ramp, from: 0.001, to: 0.002}}
@@ -210,10 +212,19 @@ task:
       outcome: success
 
     # --- Lift: cooperative, free motion --------------------------------------------------
+    # Lift and Lower control the object's orientation too (with two fingers, the
+    # tip-to-tip line): without it a cube grasped off the fingers' centre turned in the
+    # hand's plane as it was carried, landed on an edge, often before the alert had
+    # slowed it, and bounced (49 of the 100 seeded variants of the test lost contact).
+    # Lower's is soft (0.05 N m/rad): at Lift's 0.3 N m/rad the law resisted the table
+    # turning the landed cube flat and the landing rang (ripple 0.48 N in the default run).
+    # Rotation about the tip-to-tip line stays free: only the tips' torsional friction
+    # holds it, and a cube placed off the finger plane still creeps by up to ~1.5 degrees
+    # about it, lands on an edge slowly and then turns flat under the press.
     - name: Lift
       description: squeeze to 3 N, then raise the object 25 mm
       fingers: [left, right]
-      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: false, mass: 0.075, squeeze_n: 0.8}
+      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: true, mass: 0.075, squeeze_n: 0.8}
       startup: {type: force_ramp, to_n: 3.0, duration_s: 0.3}
       trajectory: {type: object_min_jerk, duration_s: 1.0, offset: [0, 0, 0.025]}
       timeout_s: 3
@@ -234,23 +245,26 @@ task:
     - name: Lower
       description: carry the object down at 4 cm/s; near the table slow the grasp to 2 mm/s (the object, rolling on the fingertips, ~3.6 mm/s)
       fingers: [left, right]
-      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: false, mass: 0.075, squeeze_n: 3.0}
+      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: true, rot_stiffness: 0.05, rot_damping: 0.002, mass: 0.075, squeeze_n: 3.0}
       trajectory: {type: object_constant_velocity, velocity: [0, 0, -0.04], duration_s: 3}
       alerts: {object_world_contact: {type: approach_velocity, speed_m_per_s: 0.002, blend_s: 0.1}}
       timeout_s: 4
       exits:
         object_world_contact: Place
         timeout: {outcome: failure}
-    # The table takes the object's weight at once (the law no longer carries it: mass 0),
-    # which keeps the object down through the impact's rebound; the setpoint then goes
-    # 1.26 N / 300 N/m below the contact, so that the table carries 0.74 N (the cube's
-    # weight) + 1.26 N = 2 N. A gentle squeeze loop (gain 0.2, 3 Hz) keeps the grasp from
-    # ringing with the impact.
+    # The table takes most of the object's weight at once (the law carries only 40 g of it:
+    # mass 0.04), which keeps the object down through the impact's rebound; the setpoint
+    # then goes 1.65 N / 300 N/m below the contact, so that the table carries 0.74 N (the
+    # cube's weight) - 0.39 N + 1.65 N = 2 N. Dropping the whole weight at once (mass 0)
+    # rang more (ripple 0.30 N against 0.22 N in the default run); carrying all of it let
+    # the landings rebound (89 of the 100 seeded variants lost contact). The orientation is
+    # left to the table (a flat face on it). A gentle squeeze loop (gain 0.2, 3 Hz) keeps
+    # the grasp from ringing with the impact.
     - name: Place
       description: let the table take the weight, halt the object setpoint inside it; the object/world force ramps to 2 N
       fingers: [left, right]
-      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: false, mass: 0, squeeze_n: 3.0, squeeze_gain: 0.2, squeeze_filter_hz: 3}
-      startup: {type: halt_inside, force_n: 1.26, duration_s: 0.25, direction: [0, 0, -1]}
+      law: {type: object_impedance, stiffness: 300, damping: 6, orientation: false, mass: 0.04, squeeze_n: 3.0, squeeze_gain: 0.2, squeeze_filter_hz: 3}
+      startup: {type: halt_inside, force_n: 1.65, duration_s: 0.25, direction: [0, 0, -1]}
       trajectory: {type: hold, duration_s: 0.5}
       exits:
         trajectory_done: {outcome: success}

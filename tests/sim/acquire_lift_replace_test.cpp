@@ -366,16 +366,19 @@ TEST(AcquireLiftReplace, EveryAlertOfTheDefaultRunIsFollowedByItsCommit) {
 }
 
 // Seeded variants: object position +-10 mm, mass 50-150 g, friction 0.5-1.0, sensor noise
-// x0.5-2; at least 98 of 100 succeed. Figure 5 over the variants is not yet the default
-// scene's: a cube placed off the fingers' centre hangs tilted in the grasp (up to ~9 deg),
-// lands on an edge, sometimes before the proximity alert has slowed it, and snaps flat
-// under the press. So the variants are held to what they measure, as a guard against
-// regressions: at most kMaxBouncingVariants of 100 lose contact after the first contact
-// (49 do; 97 did with the weight carried through a 1.5 cm/s impact), and the median ripple
-// stays under kMaxMedianVariantRippleN (3.1 N measured; 3.2 N before: the edge landings
-// ring as much as the bounce did).
-constexpr int kMaxBouncingVariants = 55;
-constexpr double kMaxMedianVariantRippleN = 3.5;
+// x0.5-2; at least 98 of 100 succeed. Figure 5 over the variants: with the orientation of
+// the tip-to-tip line held in Lift and Lower, a cube grasped off the fingers' centre no
+// longer turns in the hand's plane and lands on an edge before the alert has slowed it;
+// at most kMaxBouncingVariants of 100 lose contact after the first contact (5 do, four of
+// them cubes of 138-148 g that met the table before the alert had slowed them; 49 did with
+// the orientation free, 97 with the weight carried through a 1.5 cm/s impact). The
+// ringing is not yet the default run's: the rotation about the tip-to-tip line, which two
+// fingers cannot control, still creeps by up to ~1.5 degrees while the cube is carried;
+// it lands on an edge at the approach speed and turns flat under the press. The median
+// ripple stays under kMaxMedianVariantRippleN (2.73 N measured; 3.1 N with the
+// orientation free).
+constexpr int kMaxBouncingVariants = 7;
+constexpr double kMaxMedianVariantRippleN = 3.0;
 
 TEST(AcquireLiftReplace, HundredSeededVariantsSucceed) {
   constexpr int kVariants = 100;
@@ -420,9 +423,12 @@ TEST(AcquireLiftReplace, HundredSeededVariantsSucceed) {
         ripples.push_back(m.force_ripple_n);
         if (m.contact_losses != 0.0) ++bouncing;
         if (!(m.contact_losses == 0.0 && m.force_ripple_n < kMaxRippleN)) {
-          char buf[160];
-          std::snprintf(buf, sizeof buf, ": %g contact losses (longest %.4f s), ripple %.3f N", m.contact_losses,
-                        m.longest_contact_loss_s, m.force_ripple_n);
+          char buf[224];
+          std::snprintf(buf, sizeof buf,
+                        ": %g contact losses (longest %.4f s), ripple %.3f N; contact at %.4f m/s, %.3f s after the "
+                        "alert",
+                        m.contact_losses, m.longest_contact_loss_s, m.force_ripple_n, m.contact_speed_m_per_s,
+                        m.contact_t - r.transition.alert_t);
           bounces.push_back("variant " + std::to_string(i) + " (" + variants[static_cast<std::size_t>(i)].text + ")" +
                             buf);
         }
