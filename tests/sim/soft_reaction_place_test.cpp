@@ -32,8 +32,13 @@ struct PlaceRun {
 };
 
 PlaceRun run_place(const std::string& constraint) {
+  // the Place this test measures: the law carries the whole weight (mass 0.075), so that
+  // its impedance force is the whole object/world force, and the startup ramps it to 2 N
+  // (the scene's Place carries only part of the weight and presses the rest)
   control::LoadedScene scene = testing::load_scene(
-      "acquire_lift_replace.yaml", {Override{"task.phases.Place.constraints", "[" + constraint + "]"}});
+      "acquire_lift_replace.yaml", {Override{"task.phases.Place.constraints", "[" + constraint + "]"},
+                                    Override{"task.phases.Place.law.mass", "0.075"},
+                                    Override{"task.phases.Place.startup.force_n", "2.0"}});
   PlaceRun r;
   if (!scene.ok()) return r;
   Simulation sim(scene);
