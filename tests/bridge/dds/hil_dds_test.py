@@ -612,8 +612,8 @@ def plant_restarts_world():
     expect(log[-1]["kind"] == "end" and log[-1]["restarts"] == 1, "the plant's log counts the restart", rp)
 
 
-def sim_phases(scene_file):
-    sim = subprocess.run([DEXPHASE, "run", scene_file, "--out", path("sim")], capture_output=True, text=True,
+def sim_phases(scene_file, *extra):
+    sim = subprocess.run([DEXPHASE, "run", scene_file, "--out", path("sim"), *extra], capture_output=True, text=True,
                          timeout=300)
     expect(sim.returncode == 0, "the simulation run succeeds", sim.stdout + sim.stderr)
     return [x[:3] for x in transitions(json.load(open(path("sim", "summary.json"))))]
@@ -679,10 +679,14 @@ def late_plant():
     # Hello and activation: it ignores them (they answer the first plant's nonce) and never
     # activates; the controller reads only its own plant's frames and completes the task as
     # in simulation
+    # (Hold lasts 6 s instead of 1 s: on a loaded machine the late plant's start, scene load
+    # and discovery took longer than the whole 2 s session, and the controller that stored the
+    # Hello was gone before the late plant could read it)
     scene_file = scene("grasp_cube.yaml")
-    want = sim_phases(scene_file)
+    longer = ("--set", "task.phases.Hold.timeout_s=6", "--set", "duration_s=10")
+    want = sim_phases(scene_file, *longer)
     p1 = plant(scene_file, name="plant1")
-    c = controller(scene_file, path("dds"))
+    c = controller(scene_file, path("dds"), *longer)
     wait_for_ticks(path("dds", "signals.csv"), 300, c)
     p2 = plant(scene_file, "--max-duration", "6", name="plant2")
     rc = finish(c, timeout=120)

@@ -24,8 +24,10 @@ TaskSpec cycling_task() {
   b.feature("touch", "{type: in_contact, finger: left, threshold_n: 0.2}");
   // the left force ramps 0 -> 2 N every 40 ms: `hi` alerts at 0.6 N and commits at 1.6 N,
   // `lo` commits when the ramp starts again
-  b.event("hi", 0.3, 0.8, 0.05, {term("fl", Cdf::ramp(0.0, 2.0), 0.99), term("ferr", Cdf::ramp(0.0, 100.0), 0.01)},
-          {term("time_in_phase", Cdf::step(0.002)), term("touch", Cdf::ramp(0.0, 1.0))});
+  b.event("hi", 0.3, 0.8, 0.05,
+          {term("fl", Cdf::ramp(0.0, 2.0), 0.98), term("ferr", Cdf::ramp(0.0, 100.0), 0.01),
+           term("touch", Cdf::ramp(0.0, 1.0), 0.01)},
+          {term("time_in_phase", Cdf::step(0.002))});
   b.event("lo", 0.3, 0.8, 0.05, {term("fl", Cdf::ramp(0.3, 0.0), 0.99), term("perr", Cdf::ramp(100.0, 0.0), 0.01)},
           {term("time_in_phase", Cdf::step(0.002)), term("speed", Cdf::ramp(-1.0, -0.5))});
   b.manager("Top", {chain("main", "Approach", {"Approach", "Squeeze", "Lift", "Place"})});

@@ -436,6 +436,7 @@ TEST(Executive, SoftConstraintHoldsWithoutShiftHardConstraintShifts) {
   c.soft = 2.0;
   c.hard = 5.0;
   c.event = "squeeze";
+  c.reaction = "hold";  // this test is about hold; back_off (the default) has its own tests
   c.path = "task.phases.A.constraints.squeeze";
   A.constraints = {c};
   A.exits = {exit_to("squeeze", to_phase("Done"))};

@@ -119,7 +119,7 @@ TEST(Manifest, ABadReactionFailsTheCheckOfATaskBuiltInCode) {
   const ParamDecl* reaction = Registry::constraint_common().param("reaction");
   ASSERT_NE(reaction, nullptr);
   EXPECT_EQ(reaction->choices, (Strings{"none", "hold", "back_off"}));
-  EXPECT_EQ(reaction->def, "hold");
+  EXPECT_EQ(reaction->def, "back_off");
 
   LoadOptions o;
   o.load_hand = false;
@@ -209,7 +209,7 @@ TEST(Manifest, ListTypesPrintsAKnownTypesParams) {
                       "    axis: one of x, y, z; default z; the axis of the tip frame\n"),
             std::string::npos)
       << text;
-  EXPECT_NE(text.find("    reaction: one of none, hold, back_off; default hold;"), std::string::npos) << text;
+  EXPECT_NE(text.find("    reaction: one of none, hold, back_off; default back_off;"), std::string::npos) << text;
   EXPECT_NE(text.find("  link_clearance (per finger, reads the geometry): "), std::string::npos) << text;
   EXPECT_NE(text.find("    duration_s: a number in (0, 86400], s; required;"), std::string::npos) << text;
 }
