@@ -119,7 +119,7 @@ DdsHand::DdsHand(const DdsOptions& options, const control::SensorLayout& layout)
   s.command_writer = p.writer(p.topics().command, p.stream_qos(true));
   s.hello_writer = p.writer(p.topics().hello, p.hello_qos());
   s.session_writer = p.writer(p.topics().session, p.session_qos());
-  s.event_writer = p.writer(p.topics().events, p.events_qos());
+  s.event_writer = p.writer(p.topics().events, p.events_qos(true));
   s.heartbeat_writer = p.writer(p.topics().heartbeat, p.heartbeat_qos(true));
 
   s.sender.start(
@@ -241,6 +241,11 @@ void DdsHand::deactivate() {
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   if (!s.local_active.exchange(false)) return;
+  // the stop travels on another topic than the records, and DDS orders only each writer's
+  // own samples: wait until every matched reader (a monitor) acknowledged the records
+  // before the stop can overtake them (at most 1 s: a stalled reader does not hold the
+  // end of a session)
+  dds_wait_for_acks(s.event_writer, DDS_SECS(1));
   s.send({hil::SessionMessage::Kind::kStop, hil::Role::kController, s.session_id, "the controller ended the session"});
 }
 

@@ -88,7 +88,7 @@ DdsPlantLink::DdsPlantLink(const DdsOptions& options, const control::SensorLayou
 
   s.state_writer = p.writer(p.topics().state, p.stream_qos(true));
   s.hello_writer = p.writer(p.topics().hello, p.hello_qos());
-  s.session_writer = p.writer(p.topics().session, p.session_qos());
+  s.session_writer = p.writer(p.topics().session, p.session_qos(1));
   s.heartbeat_writer = p.writer(p.topics().heartbeat, p.heartbeat_qos(true));
 
   s.sender.start(

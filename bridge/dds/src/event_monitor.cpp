@@ -58,7 +58,7 @@ DdsEventMonitor::DdsEventMonitor(const DdsOptions& options) : impl_(std::make_un
   const detail::Participant& p = s.part;
   dds_listener_t* l = dds_create_listener(&s);
   dds_lset_data_available(l, on_event);
-  p.reader(p.topics().events, p.events_qos(), l);
+  p.reader(p.topics().events, p.events_qos(false), l);
   dds_delete_listener(l);
   l = dds_create_listener(&s);
   dds_lset_data_available(l, on_session);

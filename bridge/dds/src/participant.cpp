@@ -13,6 +13,7 @@
 #include "dexphase/bridge/dds/codec.hpp"
 #include "dexphase/bridge/dds/stream_type.hpp"
 #include "dexphase_hand.h"
+#include "dexphase_msgs.h"
 #include "security.hpp"
 
 namespace dexphase::bridge::dds::detail {
@@ -73,14 +74,28 @@ Participant::Participant(const DdsOptions& options) : options_(options) {
   // with security from either place (the QoS or the configuration's <Security>) Cyclone's
   // threads must end before OpenSSL's exit handler runs
   delete_dds_at_exit();
-  const std::string p = options.prefix + "/";
+  // the topics under the naming's names (DdsOptions::naming): the same C structs either
+  // way (naming.cpp checks that the ROS 2 types lay out as the bridge's own)
+  const bool ros = options.naming == Naming::kRos2;
+  if (ros) {
+    const std::string problem = ros_namespace_problem(options.ros_namespace);
+    if (!problem.empty()) throw std::runtime_error("ROS 2 namespace \"" + options.ros_namespace + "\": " + problem);
+  }
+  auto name = [&](const char* n) { return topic_name(options, n); };
+  auto topic = [&](const dds_topic_descriptor_t& mine, const dds_topic_descriptor_t& ros2, const char* n) {
+    const std::string full = name(n);
+    return check(dds_create_topic(participant_, ros ? &ros2 : &mine, full.c_str(), nullptr, nullptr),
+                 ("topic " + full).c_str());
+  };
   // the streams: pooled serdata, written from the tick thread without allocating
-  topics_.state = create_stream_topic(participant_, StreamKind::kState, (p + "hand_state").c_str());
-  topics_.command = create_stream_topic(participant_, StreamKind::kCommand, (p + "hand_command").c_str());
-  topics_.hello = check(dds_create_topic(participant_, &dexphase_msg_Hello_desc, (p + "hello").c_str(), nullptr, nullptr), "topic hello");
-  topics_.session = check(dds_create_topic(participant_, &dexphase_msg_Session_desc, (p + "session").c_str(), nullptr, nullptr), "topic session");
-  topics_.events = check(dds_create_topic(participant_, &dexphase_msg_Event_desc, (p + "events").c_str(), nullptr, nullptr), "topic events");
-  topics_.heartbeat = check(dds_create_topic(participant_, &dexphase_msg_Heartbeat_desc, (p + "heartbeat").c_str(), nullptr, nullptr), "topic heartbeat");
+  topics_.state = create_stream_topic(participant_, StreamKind::kState, name("hand_state").c_str(),
+                                      ros ? dexphase_msgs_msg_dds__HandState__desc.m_typename : nullptr);
+  topics_.command = create_stream_topic(participant_, StreamKind::kCommand, name("hand_command").c_str(),
+                                        ros ? dexphase_msgs_msg_dds__HandCommand__desc.m_typename : nullptr);
+  topics_.hello = topic(dexphase_msg_Hello_desc, dexphase_msgs_msg_dds__Hello__desc, "hello");
+  topics_.session = topic(dexphase_msg_Session_desc, dexphase_msgs_msg_dds__Session__desc, "session");
+  topics_.events = topic(dexphase_msg_Event_desc, dexphase_msgs_msg_dds__Event__desc, "events");
+  topics_.heartbeat = topic(dexphase_msg_Heartbeat_desc, dexphase_msgs_msg_dds__Heartbeat__desc, "heartbeat");
 }
 
 void Participant::close() {
@@ -92,7 +107,9 @@ void Participant::close() {
 dds_qos_t* Participant::stream_qos(bool writer) const {
   dds_qos_t* q = dds_create_qos();
   dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  // ROS 2 naming: rmw's sensor-data profile (best effort, volatile, keep-last 5); the
+  // depth is no request-offered QoS (any depth matches), the listeners take every sample
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, options_.naming == Naming::kRos2 ? 5 : 1);
   dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
   // no deadline and no finite liveliness lease here: with either, Cyclone 0.10 does timed-
   // event work for every sample (futex wake-ups and lock contention with its timed-event
@@ -123,19 +140,42 @@ dds_qos_t* Participant::hello_qos(bool writer) const {
   return q;
 }
 
-dds_qos_t* Participant::session_qos() const {
+namespace {
+
+// transient-local keeping the last `depth` samples for late joiners: in Cyclone what a
+// writer keeps for them is its durability-service history (default keep-last 1), not its
+// history
+void transient_local(dds_qos_t* q, std::int32_t depth) {
+  dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_qset_durability_service(q, 0, DDS_HISTORY_KEEP_LAST, depth, DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED,
+                              DDS_LENGTH_UNLIMITED);
+}
+
+}  // namespace
+
+dds_qos_t* Participant::session_qos(std::int32_t late_joiner_depth) const {
   dds_qos_t* q = dds_create_qos();
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 16);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, kSessionDepth);
   // a reader that matches late still gets what was said (stale sessions are filtered by id)
-  dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+  transient_local(q, late_joiner_depth);
   return q;
 }
 
-dds_qos_t* Participant::events_qos() const {
+dds_qos_t* Participant::events_qos(bool writer) const {
   dds_qos_t* q = dds_create_qos();
   dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_SECS(1));
-  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 256);
+  if (writer) {
+    // a reader that joins during the session gets the records written before it (up to
+    // the last kEventDepth); one matched before gets every record (reliable)
+    dds_qset_history(q, DDS_HISTORY_KEEP_LAST, kEventDepth);
+    transient_local(q, kEventDepth);
+  } else {
+    // the listener takes each record as it comes; keep-all so that none is pushed out
+    // while a late joiner's history arrives at once
+    dds_qset_history(q, DDS_HISTORY_KEEP_ALL, 0);
+    dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+  }
   return q;
 }
 

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
+#include <cstdint>
 #include <deque>
 #include <functional>
 #include <mutex>
@@ -78,8 +79,16 @@ class Participant {
   // reliable, transient-local; writers keep-last 1 per role, readers keep-last 16 (two
   // sides of one role writing at once are both seen: one owner per session)
   dds_qos_t* hello_qos(bool writer = true) const;
-  dds_qos_t* session_qos() const;   // reliable, transient-local, keep-last 16
-  dds_qos_t* events_qos() const;    // reliable, keep-last 256
+  // session and events: what a late joiner gets (docs/hil.md): the last kSessionDepth
+  // session messages of each writer, the last kEventDepth event records
+  static constexpr std::int32_t kSessionDepth = 16;
+  static constexpr std::int32_t kEventDepth = 4096;
+  // reliable, transient-local, keep-last 16; a writer keeps its last `late_joiner_depth`
+  // for late joiners (the controller 16: a session's messages; a plant, which outlives
+  // sessions, 1: its latest answer, not the accepts of sessions long gone)
+  dds_qos_t* session_qos(std::int32_t late_joiner_depth = kSessionDepth) const;
+  // reliable, transient-local; the writer keeps the last 4096 for late joiners, readers keep all
+  dds_qos_t* events_qos(bool writer) const;
   // best-effort, keep-last 1, deadline liveliness_lease (no finite lease); readers ignore
   // their own participant
   dds_qos_t* heartbeat_qos(bool writer) const;

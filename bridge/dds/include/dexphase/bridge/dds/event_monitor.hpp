@@ -5,10 +5,13 @@
 // (activate, accept, refuse, stop, from either side). It writes nothing on the bus, so
 // any number of monitors may watch one session. Not realtime.
 //
-// The events topic is volatile: a monitor sees the records published after it matched the
-// controller's writer (discovery on loopback takes tens of milliseconds); start it before
-// the controller to see a whole session. Session messages are transient-local (the last 16
-// of a writer that is still there).
+// Both topics are transient-local: a monitor that joins during a session still gets what
+// the writers still hold: the last 4096 event records of the controller's writer (every
+// record of a session that wrote no more), the last 16 session messages of the controller
+// and the latest one of the plant; nothing of a writer that is gone (a controller that
+// exited). Records and session messages come on two topics, each in its writer's order
+// but not ordered against each other; the controller waits for the records'
+// acknowledgement before it sends its stop (dexphase monitor --once also drains after it).
 #pragma once
 
 #include <chrono>
