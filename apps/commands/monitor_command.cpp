@@ -1,4 +1,5 @@
-// `dexphase monitor [--domain N] [--prefix P] [--out FILE] [--once] [--idle-timeout S]`:
+// `dexphase monitor [--domain N] [--prefix P | --naming ros2 --namespace NS] [--out FILE] [--once]
+// [--idle-timeout S]`:
 // watch the sessions of a controller on the bus (`dexphase run --backend dds`, or any
 // program using the DDS bridge): the phase/event sequence as it happens, printed as
 // `dexphase run` prints it afterwards, and optionally written as JSON lines with the keys
@@ -7,10 +8,12 @@
 // Exit codes: 0 the monitor ended normally (--once: the session it watched ended; an
 // operator stop); 1 DDS could not start, --out cannot be written, or --idle-timeout passed
 // without anything heard; 2 bad arguments.
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -109,6 +112,11 @@ int run_monitor(const MonitorArgs& args) {
     std::cerr << problem << "\n";
     return kExitBadInput;
   }
+  const std::string naming = dds_naming_problem(args.dds, "dexphase monitor");
+  if (!naming.empty()) {
+    std::cerr << naming << "\n";
+    return kExitBadInput;
+  }
   std::ofstream out;
   if (!args.out.empty()) {
     out.open(args.out, std::ios::out | std::ios::trunc);
@@ -126,14 +134,29 @@ int run_monitor(const MonitorArgs& args) {
     return kExitFailure;
   }
   const std::atomic<bool>& stop = hil::install_operator_stop();
-  std::cout << "monitor: watching " << args.dds.prefix << " on DDS domain " << args.dds.domain << std::endl;
+  std::cout << "monitor: watching " << dds_where(dds) << " on DDS domain " << args.dds.domain << std::endl;
 
   std::uint64_t watched = 0;  // the session being watched (its start was seen), 0: none yet
+  std::vector<std::uint64_t> task_ended;  // sessions whose task end was heard
   bool heard = false;
+  // --once, after the watched session's stop: until its task end is heard, or nothing
+  // came for kQuiet (a session that ended in the safe phase has no task end), at most
+  // kDrain: the records travel on another topic than the stop, which may overtake them
+  std::optional<std::chrono::steady_clock::time_point> draining;
+  constexpr auto kQuiet = std::chrono::milliseconds(250);
+  constexpr auto kDrain = std::chrono::seconds(2);
   auto last = std::chrono::steady_clock::now();
   const auto idle = std::chrono::duration<double>(args.idle_timeout_s);
   while (!stop.load()) {
-    const std::optional<Item> item = monitor->next(std::chrono::milliseconds(100));
+    if (draining) {
+      const auto now = std::chrono::steady_clock::now();
+      if (std::find(task_ended.begin(), task_ended.end(), watched) != task_ended.end() || now - last > kQuiet ||
+          now - *draining > kDrain) {
+        std::cout << "monitor: session " << hil::hex_id(watched) << " ended" << std::endl;
+        break;
+      }
+    }
+    const std::optional<Item> item = monitor->next(std::chrono::milliseconds(draining ? 20 : 100));
     if (!item) {
       if (args.idle_timeout_s > 0 && std::chrono::steady_clock::now() - last > idle) {
         std::cerr << "dexphase monitor: " << (heard ? "nothing more" : "nothing") << " heard for "
@@ -148,6 +171,7 @@ int run_monitor(const MonitorArgs& args) {
     if (item->kind == Item::Kind::kEvent) {
       std::cout << event_line(item->event) << "\n";
       j = event_json(item->event);
+      if (item->event.kind == control::RecordKind::kTaskEnd) task_ended.push_back(item->event.session_id);
     } else {
       const hil::SessionMessage& m = item->session;
       const char* from = m.from == hil::Role::kController ? "controller" : "plant";
@@ -158,10 +182,11 @@ int run_monitor(const MonitorArgs& args) {
       j["from"] = from;
       j["session_id"] = hil::hex_id(m.session_id);
       j["reason"] = name(m.reason);
-      // the session starts with the controller's activate, or the plant's answer to it, which
-      // may arrive first (DDS orders each writer's samples, not samples of different writers)
+      // the session starts with the controller's activate (the plant's answer to it may be
+      // printed first: DDS orders each writer's samples, not samples of different writers).
+      // Not the plant's accept: a monitor that joins late gets the plant's latest answer
+      // (transient-local), which may be the accept of a session that ended long ago.
       const bool starts = (m.kind == hil::SessionMessage::Kind::kActivate && m.from == hil::Role::kController) ||
-                          (m.kind == hil::SessionMessage::Kind::kAccept && m.from == hil::Role::kPlant) ||
                           m.kind == hil::SessionMessage::Kind::kRefuse;  // a refused handshake starts and ends one
       if (watched == 0 && starts) watched = m.session_id;
     }
@@ -170,11 +195,13 @@ int run_monitor(const MonitorArgs& args) {
       out << j.dump() << "\n";
       out.flush();
     }
-    if (args.once && item->kind == Item::Kind::kSession && watched != 0 && item->session.session_id == watched &&
-        (item->session.kind == hil::SessionMessage::Kind::kStop ||
-         item->session.kind == hil::SessionMessage::Kind::kRefuse)) {
-      std::cout << "monitor: session " << hil::hex_id(watched) << " ended" << std::endl;
-      break;
+    if (args.once && item->kind == Item::Kind::kSession && watched != 0 && item->session.session_id == watched) {
+      if (item->session.kind == hil::SessionMessage::Kind::kRefuse) {  // refused: no records follow
+        std::cout << "monitor: session " << hil::hex_id(watched) << " ended" << std::endl;
+        break;
+      }
+      if (item->session.kind == hil::SessionMessage::Kind::kStop && !draining)
+        draining = std::chrono::steady_clock::now();
     }
   }
   if (monitor->bad_samples() > 0)
