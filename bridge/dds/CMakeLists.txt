@@ -6,12 +6,15 @@
 find_package(CycloneDDS REQUIRED)
 
 idlc_generate(TARGET dexphase_dds_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/idl/dexphase_hand.idl)
+# the same types under ROS 2's names (DdsOptions::naming kRos2, docs/hil.md "ROS 2")
+idlc_generate(TARGET dexphase_dds_ros2_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/idl/dexphase_msgs.idl)
 # the generated C types in a library of their own: Cyclone's generated code, not held to
 # the project's C++ warning flags
-add_library(dexphase_dds_types STATIC ${CMAKE_CURRENT_BINARY_DIR}/dexphase_hand.c)
+add_library(dexphase_dds_types STATIC ${CMAKE_CURRENT_BINARY_DIR}/dexphase_hand.c
+                                      ${CMAKE_CURRENT_BINARY_DIR}/dexphase_msgs.c)
 target_include_directories(dexphase_dds_types PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}>)
 target_link_libraries(dexphase_dds_types PUBLIC CycloneDDS::ddsc)
-add_dependencies(dexphase_dds_types dexphase_dds_idl_generate)
+add_dependencies(dexphase_dds_types dexphase_dds_idl_generate dexphase_dds_ros2_idl_generate)
 
 # the shipped loopback configuration, compiled in as the default
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/cyclonedds-loopback.xml DEXPHASE_DDS_LOOPBACK_XML)

@@ -357,12 +357,12 @@ const ddsi_sertype_ops kSertypeOps = {
 
 }  // namespace
 
-dds_entity_t create_stream_topic(dds_entity_t participant, StreamKind kind, const char* name) {
+dds_entity_t create_stream_topic(dds_entity_t participant, StreamKind kind, const char* name, const char* type_name) {
   const TypeInfo& info = info_of(kind);
   auto* st = new Sertype;
   std::memset(&st->c, 0, sizeof st->c);
   st->info = &info;
-  ddsi_sertype_init_flags(&st->c, info.type_name, &kSertypeOps, &kSerdataOps,
+  ddsi_sertype_init_flags(&st->c, type_name ? type_name : info.type_name, &kSertypeOps, &kSerdataOps,
                           DDSI_SERTYPE_FLAG_TOPICKIND_NO_KEY | DDSI_SERTYPE_FLAG_FIXED_SIZE);
   st->c.allowed_data_representation = DDS_DATA_REPRESENTATION_FLAG_XCDR1 | DDS_DATA_REPRESENTATION_FLAG_XCDR2;
   ddsi_sertype* t = &st->c;

@@ -1,6 +1,7 @@
-// Where and how the DDS bridge talks: domain, topic prefix, Cyclone configuration, QoS
-// timing. Topics (docs/hil.md): <prefix>/hand_state, <prefix>/hand_command,
-// <prefix>/hello, <prefix>/session, <prefix>/events, <prefix>/heartbeat.
+// Where and how the DDS bridge talks: domain, naming, topic prefix, Cyclone configuration,
+// QoS timing. Topics (docs/hil.md): <prefix>/hand_state, <prefix>/hand_command,
+// <prefix>/hello, <prefix>/session, <prefix>/events, <prefix>/heartbeat; with ROS 2 naming
+// rt/<namespace>/hand_state and so on, of the types dexphase_msgs::msg::dds_::HandState_ ...
 #pragma once
 
 #include <chrono>
@@ -9,9 +10,19 @@
 
 namespace dexphase::bridge::dds {
 
+// How topics and types are named on the wire (docs/hil.md, "ROS 2"):
+// kDexphase: topics <prefix>/NAME, types dexphase::msg::NAME (Hello keyed by role);
+// kRos2: ROS 2's mapping of the topic /<namespace>/NAME and the message type
+// dexphase_msgs/msg/NAME: DDS topics rt/<namespace>/NAME, types
+// dexphase_msgs::msg::dds_::NAME_, every type keyless, the streams with ROS 2's sensor-data
+// QoS (best effort, volatile, keep-last 5). The samples' bytes are the same.
+enum class Naming { kDexphase, kRos2 };
+
 struct DdsOptions {
   int domain = 0;
-  std::string prefix = "dexphase/hand";
+  Naming naming = Naming::kDexphase;
+  std::string prefix = "dexphase/hand";     // kDexphase
+  std::string ros_namespace = "dexphase";   // kRos2: the ROS 2 namespace, without the leading '/'
   // Cyclone configuration: XML text or a file:// URI. Empty: the CYCLONEDDS_URI
   // environment variable when set, otherwise the shipped loopback configuration
   // (loopback_config(): no traffic leaves the machine).
@@ -53,6 +64,14 @@ std::string security_problem(const DdsOptions& options, const std::string& sourc
 
 // The priority `options.thread_priority` resolves to on the calling thread (0: none).
 int effective_thread_priority(const DdsOptions& options);
+
+// Empty when `ns` is a valid ROS 2 namespace for kRos2 (tokens of letters, digits and '_'
+// separated by '/', each starting with a letter or '_', no "__", no leading or trailing '/'
+// once a leading '/' is dropped); otherwise what is wrong.
+std::string ros_namespace_problem(const std::string& ns);
+
+// The DDS topic name of topic `name` ("hand_state", ...) under `options`' naming.
+std::string topic_name(const DdsOptions& options, const std::string& name);
 
 // bridge/dds/cyclonedds-loopback.xml, compiled in.
 const char* loopback_config();

@@ -22,8 +22,11 @@ namespace dexphase::bridge::dds {
 enum class StreamKind { kState, kCommand };
 
 // A topic `name` of the stream's type on `participant` with the pooled sertype (not
-// realtime). Throws std::runtime_error with Cyclone's message.
-dds_entity_t create_stream_topic(dds_entity_t participant, StreamKind kind, const char* name);
+// realtime), named `type_name` on the wire (null: dexphase::msg::HandState or
+// dexphase::msg::HandCommand; ROS 2 naming gives dexphase_msgs::msg::dds_::HandState_ ...,
+// the same layout). Throws std::runtime_error with Cyclone's message.
+dds_entity_t create_stream_topic(dds_entity_t participant, StreamKind kind, const char* name,
+                                 const char* type_name = nullptr);
 
 // The QoS data representation our stream writers offer (XCDR1) and readers accept (XCDR1,
 // XCDR2), set on `qos`.
