@@ -27,7 +27,12 @@ class DdsPlantBus : public PlantBus {
   }
 
   int serve(const PlantArgs& args, const PlantServe& s, hil::PlantResult& result) override {
-    const bridge::dds::DdsOptions dds = dds_options(args.dds);
+    const std::string naming = dds_naming_problem(args.dds, "dexphase plant", &s.spec.dds);
+    if (!naming.empty()) {
+      std::cerr << naming << "\n";
+      return kExitBadInput;
+    }
+    const bridge::dds::DdsOptions dds = dds_options(args.dds, &s.spec.dds);
     std::unique_ptr<bridge::dds::DdsPlantServer> server;
     try {
       server = std::make_unique<bridge::dds::DdsPlantServer>(s.plant, s.hello, s.options, dds, s.log, s.advance);
@@ -36,7 +41,7 @@ class DdsPlantBus : public PlantBus {
       return kExitFailure;
     }
     std::cout << "plant " << s.spec.name << ": serving hand " << s.model.name() << " (" << s.model.hash()
-              << ") on DDS domain " << args.dds.domain << ", " << s.options.rate_hz << " Hz" << std::endl;
+              << ") on DDS domain " << args.dds.domain << ", " << dds_where(dds) << ", " << s.options.rate_hz << " Hz" << std::endl;
     result = server->run(&s.stop);
     return kExitOk;
   }

@@ -22,8 +22,15 @@ class DdsTransport : public HilTransport {
       exit_code = kExitBadInput;
       return nullptr;
     }
-    const bridge::dds::DdsOptions dds = dds_options(s.args.dds);
+    const std::string naming = dds_naming_problem(s.args.dds, "dexphase run", &s.spec.dds);
+    if (!naming.empty()) {
+      std::cerr << naming << "\n";
+      exit_code = kExitBadInput;
+      return nullptr;
+    }
+    const bridge::dds::DdsOptions dds = dds_options(s.args.dds, &s.spec.dds);
     domain_ = s.args.dds.domain;
+    where_ = dds_where(dds);
     try {
       hand_ = std::make_unique<bridge::dds::DdsHand>(dds, s.layout);
     } catch (const std::runtime_error& e) {
@@ -35,7 +42,7 @@ class DdsTransport : public HilTransport {
     return hand_.get();
   }
 
-  std::string where() const override { return "DDS domain " + std::to_string(domain_); }
+  std::string where() const override { return "DDS domain " + std::to_string(domain_) + ", " + where_; }
 
   void add_metrics(std::vector<std::pair<std::string, double>>& m) const override {
     m.push_back({"dds.deadline_misses", static_cast<double>(hand_->deadline_misses())});
@@ -45,6 +52,7 @@ class DdsTransport : public HilTransport {
 
  private:
   int domain_ = 0;
+  std::string where_;
   std::unique_ptr<bridge::dds::DdsHand> hand_;
 };
 

@@ -85,6 +85,10 @@ class SceneReader {
     fields.on_section("disturbances", [&](YamlReader& x) { read_disturbances(x, s); });
     fields.on_section("physics", [&](YamlReader& x) { read_physics(x.child("physics"), s.physics); });
     fields.on_section("metrics.transition", [&](YamlReader& x) { read_transition(x, s); });
+    fields.on_section("dds", [&](YamlReader& x) {
+      if (x.has("dds")) read_dds(x.child("dds"), s.dds);
+      else x.accept("dds");
+    });
     fields.on_section("task", [&](YamlReader& x) {
       if (!require(x, "task", "phases, events and features")) return;
       const YAML::Node task = x.child("task");
@@ -439,6 +443,20 @@ class SceneReader {
     FieldReader fields(r);
     p.visit(fields);
     r.finish();
+  }
+
+  // `dds`, when given: the naming is one of two; the namespace is checked where the bridge
+  // is (apps/), at the location kept here
+  void read_dds(const YAML::Node& node, DdsSpec& d) {
+    YamlReader r(node, "dds", file_, d_);
+    if (!r.valid()) return;
+    if (r.has("naming")) d.naming_loc = r.loc("naming");
+    if (r.has("namespace")) d.namespace_loc = r.loc("namespace");
+    FieldReader fields(r);
+    d.visit(fields);
+    r.finish();
+    if (d.naming != "dexphase" && d.naming != "ros2")
+      d_.error(d.naming_loc, "dds.naming", "expected dexphase or ros2, got \"" + d.naming + "\"");
   }
 
   // `metrics.transition`, when given

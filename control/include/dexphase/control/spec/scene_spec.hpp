@@ -304,6 +304,22 @@ struct PhysicsSpec {
   }
 };
 
+// How the scene's HIL sessions name their DDS topics and types (docs/scene-format.md, `dds`;
+// docs/hil.md, "ROS 2"): read by `dexphase run --backend dds` and `dexphase plant
+// --transport dds`, whose --naming and --namespace take precedence. Plain names: control/
+// knows nothing of DDS.
+struct DdsSpec {
+  std::string naming = "dexphase";        // dexphase or ros2
+  std::string ros_namespace = "dexphase"; // the ROS 2 namespace (ros2 naming)
+  SourceLoc naming_loc, namespace_loc;    // where the keys were given (empty: not given)
+
+  template <class A>
+  void visit(A& a) {
+    a("naming", naming, "dexphase or ros2");
+    a("namespace", ros_namespace, "a ROS 2 namespace");
+  }
+};
+
 // What a run measures beyond its default metrics (docs/scene-format.md, `metrics`).
 struct MetricsSpec {
   // The free-motion -> contact transition of the paper's Figure 5: the object/world force
@@ -343,6 +359,7 @@ struct SceneSpec {
   PhysicsSpec physics;
   double duration_s = 10.0;  // longest run before `aborted`
   MetricsSpec metrics;
+  DdsSpec dds;
   TaskSpec task;
 
   // the keys of a scene file, in the order the loader reads them
@@ -358,6 +375,7 @@ struct SceneSpec {
     a.list("disturbances", disturbances);
     a.nested("physics", physics);
     a.nested("metrics", metrics);
+    a.nested("dds", dds);
     a.nested("task", task);
   }
 };
