@@ -77,3 +77,39 @@ endforeach()
 # a rogue writer on the command topic: nothing it sends is applied (domains 57, 58)
 dexphase_add_test(hil_command_attack_test SOURCES hil_command_attack_test.cpp
                   LIBS dexphase::bridge_dds dexphase::sim TIMEOUT 180 LABEL bridge)
+
+# ROS 2 naming (docs/hil.md, "ROS 2"). ros2_msgs_test: the shipped .msg files, the ROS 2
+# IDL and the bridge's own IDL have the same fields. ros2_listener: a reader built only from
+# ROS 2's names, its types from the .msg files through ROS 2's mapping (ros2_idl.py), in a
+# process of its own. Late joiners and `monitor --once` (docs/hil.md, "Watching a
+# session"). Domains 170-179.
+add_test(NAME ros2_msgs_test
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/ros2_msgs_test.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(ros2_msgs_test PROPERTIES LABELS bridge)
+find_package(CycloneDDS REQUIRED)  # idlc_generate and CycloneDDS::ddsc in this directory
+file(GLOB DEXPHASE_ROS2_MSGS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/ros2/dexphase_msgs/msg/*.msg)
+set(_ros2_idl ${CMAKE_CURRENT_BINARY_DIR}/ros2_msgs/ros2_msgs.idl)
+add_custom_command(OUTPUT ${_ros2_idl}
+                   COMMAND ${CMAKE_COMMAND} -E make_directory ${CMAKE_CURRENT_BINARY_DIR}/ros2_msgs
+                   COMMAND Python3::Interpreter ${DEXPHASE_TESTS_DIR}/support/ros2_idl.py dexphase_msgs ${_ros2_idl}
+                           ${DEXPHASE_ROS2_MSGS}
+                   DEPENDS ${DEXPHASE_ROS2_MSGS} ${DEXPHASE_TESTS_DIR}/support/ros2_idl.py
+                   COMMENT "ROS 2's DDS types of ros2/dexphase_msgs/msg")
+idlc_generate(TARGET ros2_listener_idl FILES ${_ros2_idl})
+# idlc's generated C, not held to the project's warning flags
+add_library(ros2_listener_types STATIC ${CMAKE_CURRENT_BINARY_DIR}/ros2_msgs.c)
+target_include_directories(ros2_listener_types PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(ros2_listener_types PUBLIC CycloneDDS::ddsc)
+add_dependencies(ros2_listener_types ros2_listener_idl_generate)
+add_executable(ros2_listener ${DEXPHASE_TESTS_DIR}/support/ros2_listener.cpp)
+target_link_libraries(ros2_listener PRIVATE ros2_listener_types)
+dexphase_target_options(ros2_listener)
+set(_domain 170)
+foreach(case IN ITEMS late_monitor monitor_once_sessions ros2_naming naming_errors)
+  add_test(NAME hil_dds_test.${case}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hil_dds_test.py $<TARGET_FILE:dexphase>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hil_dds_test ${case} ${_domain})
+  set_tests_properties(hil_dds_test.${case} PROPERTIES TIMEOUT 400 LABELS hil
+                       ENVIRONMENT "DEXPHASE_ROS2_LISTENER=$<TARGET_FILE:ros2_listener>")
+  math(EXPR _domain "${_domain} + 1")
+endforeach()

@@ -573,6 +573,213 @@ def monitor():
            "printed as it happened", rm)
 
 
+RECORD_KEYS = ("kind", "t", "event", "phase", "to", "reason", "outcome", "constraint")
+
+
+def records_of(file):
+    """The records of an events.jsonl or a monitor's --out file as comparable tuples
+    (the monitor's session lines left out)."""
+    return [tuple(e.get(k) for k in RECORD_KEYS) for e in read_jsonl(file) if e["kind"] != "session"]
+
+
+def record_diff(a, b):
+    return "\n".join(f"{x}  |  {y}" for x, y in zip(a + [None] * len(b), b + [None] * len(a)) if x != y)
+
+
+def wait_for_records(session_jsonl, kind, count, controller):
+    """Wait until the controller's session log holds `count` records of `kind` (flushed at
+    least every 0.25 s); a controller that ended before fails the case."""
+    while True:
+        if os.path.exists(session_jsonl):
+            with open(session_jsonl) as f:
+                n = sum(1 for line in f if line.startswith('{"kind":"' + kind + '"'))
+            if n >= count:
+                return
+        if controller.poll() is not None:
+            raise Failure(f"the controller ended before {count} {kind} records" + _output(finish(controller)))
+        time.sleep(0.02)
+
+
+def printed_end(out, records):
+    """Whether a monitor's terminal output, before its `ended` line, holds the session's last
+    commit and its task end as `dexphase run` prints them (records: records_of's tuples)."""
+    lines = out.splitlines()
+    ended = [i for i, line in enumerate(lines) if line.startswith("monitor: session") and line.endswith("ended")]
+    commits = [x for x in records if x[0] == "commit"]
+    ends = [x for x in records if x[0] == "task_end"]
+    if not ended or not commits or not ends:
+        return False
+    before = lines[:ended[0]]
+    c, e = commits[-1], ends[-1]  # (kind, t, event, phase, to, ...)
+    commit_line = any(f"  {c[3]} -({c[2]} " in line and line.endswith(f")-> {c[4]}") for line in before)
+    end_line = any(line.endswith(f"  end  {e[3]}: {e[6]}") for line in before)
+    return commit_line and end_line
+
+
+def late_monitor():
+    # `dexphase monitor --once` started after the session's first commits: the records
+    # written before it joined come from the events writer's history (transient-local), so
+    # it hears every record of events.jsonl, in order, the session's activation (stored) and
+    # its stop, and prints the final commit and the task's end before it exits
+    p = plant(scene("acquire_lift_replace.yaml"))
+    c = controller(scene("acquire_lift_replace.yaml"), path("dds"))
+    wait_for_records(path("dds", "session.jsonl"), "commit", 3, c)
+    m = start("monitor", "--domain", str(DOMAIN), "--out", path("monitor.jsonl"), "--once", "--idle-timeout", "60",
+              name="monitor")
+    rc = finish(c, timeout=120)
+    finish(p)
+    rm = finish(m)
+    expect(rc["rc"] == 0, "the session succeeds", rc)
+    expect(rm["rc"] == 0 and "ended" in rm["out"], "the monitor ends with the session (--once)", rm)
+    a, b = records_of(path("dds", "events.jsonl")), records_of(path("monitor.jsonl"))
+    early = [e for e in read_jsonl(path("dds", "session.jsonl")) if e["kind"] == "commit"]
+    print(f"events.jsonl: {len(a)} records; the monitor, started after {len(early)} commits were logged, heard {len(b)}")
+    expect(len(a) >= 10, "the session produced records to compare", rc)
+    expect(a == b, "the late monitor heard every record of events.jsonl, in order", record_diff(a, b), rm)
+    sessions = [(e["message"], e["from"]) for e in read_jsonl(path("monitor.jsonl")) if e["kind"] == "session"]
+    expect([x for x in sessions if x[1] == "controller"] == [("activate", "controller"), ("stop", "controller")],
+           f"the controller's stored activation and its stop (heard {sessions})", rm)
+    expect(printed_end(rm["out"], a), "the final commit and the task's end printed before the monitor ended", rm)
+
+
+def monitor_once_sessions():
+    # N sessions after each other against one plant; for each a `dexphase monitor --once`,
+    # started before the controller or up to 0.4 s after it: every monitor prints the last
+    # commit and the task's end and hears every record of its session's events.jsonl (the
+    # stop waits for the records' acknowledgement; the monitor drains after the stop)
+    n = 10
+    scene_file = scene("grasp_cube.yaml")
+    p = start("plant", scene_file, "--transport", "dds", "--domain", str(DOMAIN), "--command-timeout", WATCHDOG_S,
+              "--max-duration", "400", "--log", path("plant.jsonl"), name="plant")
+    wait_for_output(p, "serving hand")
+    failures = []
+    for k in range(n):
+        delay = 0.1 * (k % 5)  # 0: the monitor is there first
+        m = None
+        if k % 5 == 0:
+            m = start("monitor", "--domain", str(DOMAIN), "--out", path(f"monitor{k}.jsonl"), "--once",
+                      "--idle-timeout", "60", name=f"monitor{k}")
+            wait_for_output(m, "watching")
+        c = start("run", scene_file, "--backend", "dds", "--domain", str(DOMAIN), "--state-timeout", WATCHDOG_S,
+                  "--out", path(f"dds{k}"), name=f"run{k}")
+        if m is None:
+            time.sleep(delay)
+            m = start("monitor", "--domain", str(DOMAIN), "--out", path(f"monitor{k}.jsonl"), "--once",
+                      "--idle-timeout", "60", name=f"monitor{k}")
+        rc = finish(c, timeout=120)
+        rm = finish(m)
+        expect(rc["rc"] == 0, f"session {k} succeeds", rc)
+        a, b = records_of(path(f"dds{k}", "events.jsonl")), records_of(path(f"monitor{k}.jsonl"))
+        printed = rm["rc"] == 0 and printed_end(rm["out"], a)
+        print(f"session {k} (monitor {'first' if k % 5 == 0 else f'{delay:.1f} s late'}): events.jsonl "
+              f"{len(a)} records, the monitor {len(b)}; last commit and task end printed: {printed}")
+        if a != b or not printed or not a or a[-1][0] != "task_end":
+            failures.append((k, record_diff(a, b), rm["out"][-600:]))
+    p.send_signal(signal.SIGINT)
+    finish(p, timeout=30)
+    print(f"{n - len(failures)} of {n} monitors heard every record, the last commit and the task's end")
+    expect(not failures, f"every monitor heard its session whole ({len(failures)} of {n} did not)",
+           "\n\n".join(f"session {k}:\n{d}\n--- monitor\n{o}" for k, d, o in failures))
+
+
+EVENT_KINDS = ["commit", "alert", "startup_end", "violation", "budget_spent", "safe_phase", "task_end", "alert_cancel"]
+
+
+def ros2_naming():
+    # a session under ROS 2 naming (`plant --naming ros2 --namespace NS`, the controller by
+    # the scene's keys `dds.naming`, `dds.namespace`), read by a plain Cyclone program that
+    # knows only ROS 2's names: topics rt/NS/..., the types of ros2/dexphase_msgs/msg/*.msg
+    # as ROS 2 maps them (dexphase_msgs::msg::dds_::NAME_, keyless), ROS 2's QoS profiles.
+    # It hears the Hellos, the session messages, the hand's states and every event record;
+    # `dexphase monitor --naming ros2` hears the session too, one with dexphase's own naming
+    # nothing of it.
+    listener_exe = os.environ.get("DEXPHASE_ROS2_LISTENER", "")
+    expect(os.path.exists(listener_exe), f"the ROS 2 listener program is built ({listener_exe!r})")
+    ns = "lab/hand1"
+    config = os.path.join(SOURCE, "bridge", "dds", "cyclonedds-loopback.xml")
+    lout = open(path("listener.out"), "w")
+    listener = subprocess.Popen([listener_exe, config, str(DOMAIN), ns, "90"], stdout=lout,
+                                stderr=open(path("listener.err"), "w"))
+    STARTED.append(listener)
+    while "listening" not in open(path("listener.out")).read():
+        expect(listener.poll() is None, "the listener started", open(path("listener.err")).read())
+        time.sleep(0.05)
+    rosmon = start("monitor", "--domain", str(DOMAIN), "--naming", "ros2", "--namespace", ns, "--once", "--out",
+                   path("monitor.jsonl"), "--idle-timeout", "60", name="monitor")
+    wait_for_output(rosmon, "watching")
+    other = start("monitor", "--domain", str(DOMAIN), "--idle-timeout", "8", name="dexphase_monitor")
+    scene_file = scene("grasp_cube.yaml")
+    p = plant(scene_file, "--naming", "ros2", "--namespace", ns)
+    c = controller(scene_file, path("dds"), "--set", "dds.naming=ros2", "--set", f"dds.namespace={ns}")
+    rc = finish(c, timeout=120)
+    rp = finish(p)
+    rm = finish(rosmon)
+    ro = finish(other)
+    try:
+        lrc = listener.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        raise Failure("the listener did not end after the session's stop")
+    lout.close()
+    heard = [json.loads(line) for line in open(path("listener.out"))]
+    print(f"the listener: exit {lrc}, " + ", ".join(
+        f"{n} {t}" for t in ("hello", "session", "events", "hand_state")
+        for n in [sum(1 for h in heard if h["topic"] == t)]))
+    expect(rc["rc"] == 0, "the session under ROS 2 naming succeeds", rc)
+    expect("rt/lab/hand1/* (ROS 2 naming)" in rp["out"], "the plant says where its topics are", rp)
+    expect(lrc == 0, "the listener heard the controller's stop", open(path("listener.err")).read())
+
+    logged = read_jsonl(path("dds", "events.jsonl"))
+    want = [(e["kind"], e["t"], e.get("event"), e.get("phase"), e.get("to", e.get("outcome"))) for e in logged]
+    got = [(EVENT_KINDS[h["kind"]], h["t_ns"] * 1e-9, h["event"] or None, h["phase"] or None, h["to"] or None)
+           for h in heard if h["topic"] == "events"]
+    same = len(want) == len(got) and all(w[0] == g[0] and abs(w[1] - g[1]) < 1e-6 and w[2:] == g[2:]
+                                         for w, g in zip(want, got))
+    print(f"events.jsonl: {len(want)} records; the ROS 2 listener heard {len(got)}")
+    expect(len(want) >= 5 and same, "the listener heard every record of events.jsonl, in order",
+           "\n".join(f"{w}  |  {g}" for w, g in zip(want + [None] * len(got), got + [None] * len(want)) if w != g))
+    sid = {h["session_id"] for h in heard if h["topic"] == "events"}
+    expect(len(sid) == 1, f"one session id on the records ({sid})")
+    sid = sid.pop()
+    sessions = sorted((h["kind"], h["from_role"]) for h in heard if h["topic"] == "session" and h["session_id"] == sid)
+    expect(sessions == [(0, 0), (1, 1), (3, 0)], f"activate, accept and stop of the session (heard {sessions})")
+
+    hellos = {h["role"]: h for h in heard if h["topic"] == "hello"}
+    expect(set(hellos) == {0, 1}, f"both sides' Hellos ({sorted(hellos)})")
+    names = hellos[1]["joint_names"]
+    expect(len(names) >= 2 and hellos[0]["joint_names"] == names and hellos[0]["hash"] == hellos[1]["hash"],
+           f"the Hellos name the same joints and hand ({hellos[0]['joint_names']} / {names})")
+    states = [h for h in heard if h["topic"] == "hand_state"]
+    active = [h for h in states if h["session_id"] == sid and h["state"] == 1]
+    expect(len(active) > 100, f"the hand's states of the session ({len(active)} active of {len(states)})")
+    expect(all(h["dof"] == len(names) and len(h["q"]) == len(names) for h in states), "every state has the joints")
+    q0 = [float(x) for x in first_q(path("dds"))]
+    expect(all(abs(a - b) < 1e-6 for a, b in zip(states[0]["q"], q0)) and len(q0) == len(states[0]["q"]),
+           f"the first state heard is the scene's initial state ({states[0]['q']} against {q0})")
+
+    expect(rm["rc"] == 0 and "ended" in rm["out"], "the ROS 2-named monitor ends with the session", rm)
+    a, b = records_of(path("dds", "events.jsonl")), records_of(path("monitor.jsonl"))
+    expect(a == b, "the ROS 2-named monitor heard every record", record_diff(a, b), rm)
+    expect(ro["rc"] == 1 and "nothing heard" in ro["err"], "a monitor of dexphase's own naming heard nothing", ro)
+
+
+def naming_errors():
+    # a wrong naming or namespace is refused before any DDS entity, naming where it came from
+    cases = [
+        (["monitor", "--naming", "ros2", "--namespace", "1lab"], '--namespace "1lab": token "1lab" starts with a digit'),
+        (["monitor", "--naming", "ros2", "--namespace", "lab//hand"], 'holds an empty token'),
+        (["monitor", "--naming", "ros2", "--namespace", "lab-1"], "holds '-'"),
+        (["monitor", "--naming", "ros3"], "--naming"),
+        (["plant", scene("grasp_cube.yaml"), "--transport", "dds", "--domain", str(DOMAIN), "--set", "dds.naming=ros3"],
+         'dds.naming: expected dexphase or ros2, got "ros3"'),
+        (["run", scene("grasp_cube.yaml"), "--backend", "dds", "--domain", str(DOMAIN), "--set", "dds.naming=ros2",
+          "--set", "dds.namespace=a__b"], 'dds.namespace: "a__b": holds "__"'),
+    ]
+    for args, text in cases:
+        r = subprocess.run([DEXPHASE, *args], capture_output=True, text=True, timeout=60)
+        print(f"$ dexphase {' '.join(args)}\n  -> exit {r.returncode}: {r.stderr.strip()[:200]}")
+        expect(r.returncode == 2 and text in r.stderr, f"exit 2 naming {text!r}", r.stdout + r.stderr)
+
+
 def first_q(run_dir):
     """The joint positions of the first row of a run's signals.csv (the initial state)."""
     rows = read_csv(os.path.join(run_dir, "signals.csv"))
@@ -755,6 +962,10 @@ CASES = {
     "second_controller": second_controller,
     "two_plants": two_plants,
     "late_plant": late_plant,
+    "late_monitor": late_monitor,
+    "monitor_once_sessions": monitor_once_sessions,
+    "ros2_naming": ros2_naming,
+    "naming_errors": naming_errors,
 }
 
 
