@@ -154,13 +154,13 @@ TEST(SpecFields, DeclarationCoversTheSceneLevelStructs) {
                            "hand.fingertip.spinning_friction", "sensors.encoder.resolution", "sensors.skin_accel.rate_hz",
                            "sensors.stress_rate.contact_area", "physics.rate_hz", "physics.gravity", "physics.seed",
                            "physics.command_delay_periods", "task.root", "task.safe_phase", "task.control_rate_hz",
-                           "hand.mesh.max_hull_vertices"})
+                           "hand.mesh.max_hull_vertices", "dds.naming", "dds.namespace"})
     EXPECT_NE(std::find(p.fields.begin(), p.fields.end(), path), p.fields.end()) << path;
   for (const char* path :
        {"name", "hand.urdf", "hand.fingers", "hand.initial_q", "hand.package_path", "hand.collision", "hand.mesh.decomposition",
         "task.phases"})
     EXPECT_NE(std::find(p.sections.begin(), p.sections.end(), path), p.sections.end()) << path;
-  EXPECT_EQ(p.fields.size(), 63u);
+  EXPECT_EQ(p.fields.size(), 65u);
 }
 
 // the structs of objects, obstacles, disturbances, the table, the metrics and the contact
@@ -204,7 +204,8 @@ TEST(SpecFields, EverySetPathRoundTrips) {
   for (const std::string& path : declared().fields) {
     if (in_lists_or_optional_maps(path)) continue;  // FullSceneSetPathsRoundTrip
     SceneSpec want;
-    AtPath set(path, true, path == "task.root" ? "Main" : "A");
+    // (dds.naming is one of two values)
+    AtPath set(path, true, path == "task.root" ? "Main" : path == "dds.naming" ? "ros2" : "A");
     want.visit(set);
     ASSERT_TRUE(set.found) << path;
     const LoadedScene s = load(kTwoRoots, {path + "=" + set.value});
