@@ -134,6 +134,121 @@ TEST(TorqueResidual, FreeMotionAtConstantVelocityNeedsTheVelocityTerm) {
   EXPECT_LT(worst, 2e-5);
 }
 
+// The pose, tip Jacobian (at p_L in the tip link) and tip rotation of `finger` at q.
+struct TipKinematics {
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J;
+  Eigen::Matrix3d R_BL;
+  Eigen::Vector3d p_tip_L;
+};
+TipKinematics tip_kinematics(const Eigen::VectorXd& q, int finger, double pad_offset, const Eigen::Vector3d& n_B) {
+  const HandModel& hand = two_finger_hand();
+  std::vector<Eigen::Isometry3d> X(hand.links().size());
+  hand.forward_kinematics(q, X);
+  const Finger& fg = hand.fingers()[static_cast<std::size_t>(finger)];
+  TipKinematics k;
+  k.R_BL = X[static_cast<std::size_t>(fg.tip_link)].linear();
+  k.p_tip_L = fg.p_tip_L + pad_offset * (k.R_BL.transpose() * n_B);
+  k.J.resize(3, hand.dof());
+  hand.point_jacobian(X, fg.tip_link, k.p_tip_L, k.J);
+  return k;
+}
+
+TEST(TorqueResidual, TipForceBandwidthLagsTheResidualAsTheForceSensorLags) {
+  // a grip force step on the right tip that the fingertip sensor reports through its
+  // first-order 200 Hz lag: the motors hold the finger still against it (tau = g - J^T f).
+  // Lagged the same, the residual and the tips' share cancel; unlagged, the lag's
+  // difference is left for a few ticks.
+  const int right = two_finger_hand().finger_index("right");
+  const TipKinematics k = tip_kinematics(bent(), right, 0.0, Eigen::Vector3d::Zero());
+  Rig matched("{type: torque_residual, finger: right, tip_force_bandwidth_hz: 200}");
+  Rig plain("{type: torque_residual, finger: right}");
+  const double alpha = 1.0 - std::exp(-2.0 * 3.14159265358979323846 * 200.0 * 1e-3);
+  const Eigen::Vector3d F(-0.6, 0.0, 0.3);  // N, on the tip, in B
+  Eigen::Vector3d measured = Eigen::Vector3d::Zero();
+  double worst_matched = 0.0, worst_plain = 0.0;
+  for (int tick = 0; tick < 60; ++tick) {
+    const Eigen::Vector3d f = tick >= 5 ? F : Eigen::Vector3d::Zero();
+    measured += alpha * (f - measured);
+    for (Rig* r : {&matched, &plain}) {
+      r->frame.q = bent();
+      r->frame.qd.setZero();
+      r->frame.tau = holding(bent()) - k.J.transpose() * f;
+      r->frame.tip_force.setZero();
+      r->frame.tip_force.col(right) = k.R_BL.transpose() * measured;
+    }
+    worst_matched = std::max(worst_matched, matched.tick());
+    worst_plain = std::max(worst_plain, plain.tick());
+  }
+  EXPECT_LT(worst_matched, 1e-9);
+  // the unlagged share runs ahead of the residual by the sensor's 0.8 ms
+  EXPECT_GT(worst_plain, 1e-3);
+}
+
+TEST(TorqueResidual, TipContactPadTakesTheTipsShareWhereTheForceActs) {
+  // the right tip pushes along -x (its law's direction) on a face and carries a load: the
+  // force acts on the tip sphere's surface, the radius out along the push. At the pad the
+  // tips' share explains it; at the sphere's centre the load's moment about the centre
+  // (radius x tangential force, 8 mm x 0.4 N) is left.
+  const HandModel& hand = two_finger_hand();
+  const int right = hand.finger_index("right");
+  const Eigen::Vector3d n_B(-1.0, 0.0, 0.0);
+  double radius = 0.0;
+  const Finger& fg = hand.fingers()[static_cast<std::size_t>(right)];
+  for (const Shape& sh : hand.links()[static_cast<std::size_t>(fg.tip_link)].collisions)
+    if (sh.type == Shape::Type::kSphere) radius = sh.size.x();
+  ASSERT_GT(radius, 0.0);
+  const TipKinematics pad = tip_kinematics(bent(), right, radius, n_B);
+  Rig at_pad("{type: torque_residual, finger: right, tip_contact: pad}");
+  Rig at_centre("{type: torque_residual, finger: right}");
+  const Eigen::Vector3d F(-1.0, 0.0, 0.4);
+  double v_pad = 0.0, v_centre = 0.0;
+  for (int tick = 0; tick < 80; ++tick) {
+    for (Rig* r : {&at_pad, &at_centre}) {
+      r->frame.q = bent();
+      r->frame.qd.setZero();
+      r->frame.tau = holding(bent()) - pad.J.transpose() * F;
+      r->frame.tip_force.setZero();
+      r->frame.tip_force.col(right) = pad.R_BL.transpose() * F;
+      // the law's push direction, written each tick
+      r->dm.command_context().force_normal_B.col(right) = n_B;
+      r->dm.command_context().tip_tick[static_cast<std::size_t>(right)] = r->dm.tick_count() + 1;
+    }
+    v_pad = std::max(v_pad, at_pad.tick());
+    v_centre = at_centre.tick();
+  }
+  EXPECT_LT(v_pad, 1e-9);
+  // converged: the moment of the 0.4 N load about the centre, on each joint of the finger
+  EXPECT_NEAR(v_centre, radius * 0.4, 2e-4);
+}
+
+TEST(TorqueResidual, ProximalJointsShowALinkContactButNotATorqueOnTheLastJoint) {
+  Rig proximal("{type: torque_residual, finger: right, joints: proximal}");
+  Rig all("{type: torque_residual, finger: right}");
+  const Eigen::VectorXd g = holding(bent());
+  // a torque on right_j2 (the last joint) only: what the tips would put there
+  for (Rig* r : {&proximal, &all}) {
+    r->frame.q = bent();
+    r->frame.qd.setZero();
+    r->frame.tau = g;
+    r->frame.tau[3] += 0.01;
+  }
+  double p = 0.0, a = 0.0;
+  for (int k = 0; k < 60; ++k) {
+    p = proximal.tick();
+    a = all.tick();
+  }
+  EXPECT_LT(p, 1e-12);
+  EXPECT_NEAR(a, 0.01, 1e-5);
+  // a torque on right_j1 only (a contact at the knuckle): shown
+  Rig knuckle("{type: torque_residual, finger: right, joints: proximal}");
+  knuckle.frame.q = bent();
+  knuckle.frame.qd.setZero();
+  knuckle.frame.tau = g;
+  knuckle.frame.tau[2] += 0.01;
+  for (int k = 0; k < 60; ++k) p = knuckle.tick();
+  EXPECT_NEAR(p, 0.01, 1e-5);
+}
+
 TEST(TorqueResidual, BadParamsAreRefused) {
   BuildContext ctx(two_finger_hand());
   ctx.control_period_s = 1e-3;
@@ -147,20 +262,31 @@ TEST(TorqueResidual, BadParamsAreRefused) {
             "Euler), got 1.000000");
   EXPECT_EQ(diag("{type: torque_residual, finger: thumb}").substr(0, 26), "task.features.r.finger: un");
   EXPECT_EQ(diag("{type: torque_residual, finger: left, fingers: [left]}").substr(0, 24), "task.features.r.fingers:");
+  EXPECT_EQ(diag("{type: torque_residual, joints: distal}").substr(0, 23), "task.features.r.joints:");
+  EXPECT_EQ(diag("{type: torque_residual, tip_contact: rim}").substr(0, 28), "task.features.r.tip_contact:");
+  EXPECT_EQ(diag("{type: torque_residual, tip_force_bandwidth_hz: 0.5}"),
+            "task.features.r.tip_force_bandwidth_hz: a force sensor's bandwidth of at least 1 Hz, or 0 (none), got "
+            "0.500000");
 }
 
 TEST(TorqueResidual, TheTickPathAllocatesNothing) {
   if (!testing::AllocCounter::available())
     GTEST_SKIP() << "allocation counting interposes malloc, which AddressSanitizer owns";
-  Rig r("{type: torque_residual}");
-  r.frame.q = bent();
-  r.frame.qd << 0.1, -0.2, 0.3, 0.1;
-  r.frame.tau = holding(bent());
-  r.tick();
-  r.tick();
-  testing::CountAllocations count;
-  for (int k = 0; k < 100; ++k) r.tick();
-  EXPECT_EQ(count.count(), 0u);
+  for (const char* yaml : {"{type: torque_residual}",
+                           "{type: torque_residual, tip_force_bandwidth_hz: 200, tip_contact: pad, joints: proximal}"}) {
+    Rig r(yaml);
+    r.frame.q = bent();
+    r.frame.qd << 0.1, -0.2, 0.3, 0.1;
+    r.frame.tau = holding(bent());
+    r.frame.tip_force.setConstant(0.5);
+    r.dm.command_context().force_normal_B.setConstant(0.7);
+    r.dm.command_context().tip_tick.assign(2, 1000000);
+    r.tick();
+    r.tick();
+    testing::CountAllocations count;
+    for (int k = 0; k < 100; ++k) r.tick();
+    EXPECT_EQ(count.count(), 0u) << yaml;
+  }
 }
 
 TEST(StressRateEnergy, AStepInTheRateShowsAndFadesAConstantReadsZero) {
