@@ -42,6 +42,12 @@ inline constexpr double kSlipOnset = 0.002;
 inline constexpr const char* kCarryPhase = "Carry";
 // the smooth slip's pull (`creep`) starts this long before the event is due (s)
 inline constexpr double kCreepLead = 0.03;
+// object_world_contact: the wall waits kWallAside (m, along +y) beside its place, out of
+// the fingertips' way while the cube is grasped and lifted, and slides in over kWallSlide
+// (s) to stand still kWallInPlace (s) before the carry starts
+inline constexpr double kWallAside = 0.08;
+inline constexpr double kWallSlide = 0.02;
+inline constexpr double kWallInPlace = 0.02;
 
 struct Figure4Args {
   std::string scene = "scenes/event_detection/carry.yaml";
@@ -106,6 +112,12 @@ struct CarryStart {
   double object_half_x = 0.0;            // half the object's size along the carry (x)
   Eigen::Vector3d knuckle_W = Eigen::Vector3d::Zero();  // the right finger's last joint
   double link_radius = 0.0;              // largest radius of its links' round shapes
+  // where the post (at the knuckle's height, link_collision) first meets the right
+  // finger: the finger's outermost x there (m, W, from the links' collision shapes), and
+  // how fast that point moves along x per unit object speed in the carry (the grasp's
+  // kinematics: the fingertips move with the object)
+  double post_contact_x = 0.0;
+  double post_speed_ratio = 0.5;
 };
 
 // --- design ---

@@ -113,13 +113,21 @@ std::vector<control::Override> event_overrides(const RunSpec& r, const CarryStar
     const Eigen::Vector3d p(c.object_W.x() + c.object_half_x + gap + 0.5 * w, c.object_W.y(), 0.5 * h);
     o.push_back({"obstacles.wall.pose.position", vec(p)});
     o.push_back({"obstacles.wall.shape.size", "[" + num(w) + ", 0.06, " + num(h) + "]"});
+    // Where it stands, the wall reaches the leading fingertip as long as the cube is not
+    // yet lifted (it is cut to the lifted cube's lower part): it waits beside the hand
+    // and slides in along y once the lift has raised the fingertips above it, to stand
+    // still from kWallInPlace before the carry on
+    const Eigen::Vector3d away = p + Eigen::Vector3d(0, kWallAside, 0);
+    o.push_back({"obstacles.wall.waypoints", "[{t: 0, position: " + vec(away) + "}, {t: " +
+                                                 num(c.t - kWallInPlace - kWallSlide) + ", position: " + vec(away) +
+                                                 "}, {t: " + num(c.t - kWallInPlace) + ", position: " + vec(p) + "}]"});
   } else if (r.event == "link_collision") {
-    // ahead of the right finger's middle joint (its outermost point, the links' radius out)
+    // ahead of the right finger's middle joint, at its height
     const control::ObstacleSpec* post = obstacle("post");
     const double w = post ? post->shape.size_m.x() : 0.01;
     const double h = post ? post->shape.size_m.z() : 0.03;
-    // the joint moves at about half the object's speed along x
-    const Eigen::Vector3d p(c.knuckle_W.x() + c.link_radius + 0.5 * gap + 0.5 * w, c.knuckle_W.y(),
+    // where the finger first meets it, moved on by the travel of that point until due
+    const Eigen::Vector3d p(c.post_contact_x + c.post_speed_ratio * gap + 0.5 * w, c.knuckle_W.y(),
                             c.knuckle_W.z() - 0.005 + 0.5 * h);
     o.push_back({"obstacles.post.pose.position", vec(p)});
     if (r.variant == "compliant") o.push_back({"obstacles.post.contact", kCompliantPost});

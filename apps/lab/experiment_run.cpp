@@ -4,17 +4,78 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <memory>
 
 #include "dexphase/record/event_confidences.hpp"
 #include "dexphase/record/signal_log.hpp"
 #include "dexphase/record/task_signals.hpp"
 #include "dexphase/hil/operator_stop.hpp"
+#include "dexphase/control/model/geometry.hpp"
 #include "dexphase/sim/simulation.hpp"
 
 namespace dexphase::apps::experiment {
 
 namespace fs = std::filesystem;
+
+namespace {
+
+// Where a post like the scene's, standing as event_overrides puts it, meets the right
+// finger, and how fast that point moves with the object: the finger at the carry's start
+// (its true joint positions) against a post 10 mm beyond the knuckle's links in the
+// controller's geometry (FCL, the links' collision shapes), and the grasp's kinematics
+// (the joint rates that move the fingertip with the object, J_tip^+ v).
+bool measure_post_contact(const sim::Simulation& s, const control::Finger& fg, CarryStart& c, std::string& error) {
+  const control::HandModel& hand = s.world().hand();
+  const control::SceneSpec& scene = s.world().scene();
+  control::ObstacleSpec post;
+  for (const control::ObstacleSpec& o : scene.obstacles)
+    if (o.name == "post") post = o;
+  if (post.name.empty()) {
+    error = "the scene has no obstacle `post`";
+    return false;
+  }
+  post.waypoints.clear();
+  const Eigen::Vector3d& size = post.shape.size_m;
+  const double ref = c.knuckle_W.x() + c.link_radius + 0.01;  // the post's near face, clear of the finger
+  post.pose.position = Eigen::Vector3d(ref + 0.5 * size.x(), c.knuckle_W.y(), c.knuckle_W.z() - 0.005 + 0.5 * size.z());
+  control::TableSpec no_table;
+  no_table.present = false;
+  control::Geometry geometry(hand, {post}, no_table);
+  std::vector<Eigen::Isometry3d> X_BL(hand.links().size());
+  const Eigen::VectorXd q = s.ground_truth().q;
+  hand.forward_kinematics(q, X_BL);
+  const Eigen::Isometry3d X_WB = s.world().X_WB();
+  geometry.update(X_WB, X_BL, 0.0);
+  int nearest = -1;
+  double d = std::numeric_limits<double>::infinity();
+  for (int link : fg.links)
+    if (geometry.distance(link, 0) < d) {
+      d = geometry.distance(link, 0);
+      nearest = link;
+    }
+  if (nearest < 0 || !std::isfinite(d)) {
+    error = "the post's place could not be measured (no finger link near it)";
+    return false;
+  }
+  c.post_contact_x = ref - d;
+  // the contact point's velocity when the fingertip moves with the object along x
+  const Eigen::Vector3d p_W = geometry.nearest_on_link_W(nearest, 0);
+  const Eigen::Vector3d p_L = (X_WB * X_BL[static_cast<std::size_t>(nearest)]).inverse() * p_W;
+  Eigen::Matrix<double, 3, Eigen::Dynamic> J_c(3, hand.dof()), J_t(3, hand.dof());
+  hand.point_jacobian(X_BL, nearest, p_L, J_c);
+  hand.point_jacobian(X_BL, fg.tip_link, fg.p_tip_L, J_t);
+  const Eigen::Vector3d v_B = X_WB.linear().transpose() * Eigen::Vector3d::UnitX();
+  const Eigen::VectorXd qd = J_t.completeOrthogonalDecomposition().solve(v_B);
+  c.post_speed_ratio = (X_WB.linear() * (J_c * qd)).x();
+  if (!(c.post_speed_ratio > 0.05)) {
+    error = "the right finger does not move towards the post with the object";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
 
 std::optional<CarryStart> probe(const Figure4Args& args, const std::string& object, std::string& error) {
   RunSpec r{kNone, 0.01, object, 1, ""};
@@ -51,6 +112,7 @@ std::optional<CarryStart> probe(const Figure4Args& args, const std::string& obje
         if (sh.type != control::Shape::Type::kBox && sh.type != control::Shape::Type::kMesh)
           c.link_radius = std::max(c.link_radius, sh.size.x());
     }
+    if (!measure_post_contact(s, fg, c, error)) return std::nullopt;
     return c;
   }
   error = "the carry phase never started (outcome " + s.task_outcome() + ")";
