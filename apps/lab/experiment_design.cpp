@@ -45,8 +45,8 @@ std::string vec(const Eigen::Vector3d& v) { return "[" + num(v.x()) + ", " + num
 // Soft object: a contact spring in series with the fingertip skin, the table and the step.
 const char* kSoftContact = "{stiffness: 1500, damping: 1}";
 // Compliant post (link_collision/compliant): a contact spring in series with the rigid
-// link, a softer collision at the same speed (its torque residual within 10 ms is a fifth
-// to a third of the rigid post's: docs/event-detection.md)
+// link, a softer collision at the same speed (its torque residual within 10 ms is a sixth
+// to a quarter of the rigid post's: docs/event-detection.md)
 const char* kCompliantPost = "{stiffness: 600, damping: 0.5}";
 // Smooth slip (object_slip/smooth): the cube's friction lowered and a pull that grows
 // as a half sine from 0 over `creep`'s duration, no jolt

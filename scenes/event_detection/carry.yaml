@@ -5,7 +5,8 @@
 # (the "none" case): the wall and the post sit out of reach and the strike and the pull
 # come after the run. `dexphase experiment figure4` (docs/event-detection.md) makes
 # each event happen by overriding a few values of the world, never of the task:
-#   object_world_contact    obstacles.wall.pose.position  (a low wall ahead of the cube)
+#   object_world_contact    obstacles.wall.pose.position  (a low wall ahead of the cube,
+#                           sliding in along its waypoints before the carry)
 #   link_collision          obstacles.post.pose.position  (a post ahead of the right finger)
 #   mechanical_disturbance  disturbances.strike.t         (an upward impulse on the cube)
 #   object_slip             disturbances.pull.t           (a downward pull beyond friction)
@@ -15,8 +16,9 @@
 # (disturbances.strike.impulse) and a compliant post (obstacles.post.contact).
 # The wall and the post are unknown to the controller's world model (`model: unknown`):
 # every event is told by the sensors (force, skin and stress-rate energies, the
-# momentum observer's joint-torque residual); the clearances, context, only gate the
-# object events when the model does hold an obstacle (`--world-model known`).
+# momentum observer's joint-torque residual, also isolated to the links); the clearances,
+# context, only gate the object events when the model does hold an obstacle
+# (`--world-model known`).
 name: carry
 duration_s: 1.2
 hand:
@@ -82,8 +84,15 @@ task:
     - {name: force_n_energy, type: force_energy, axes: x, window_s: 0.005, cutoff_hz: 20}
     - {name: skin_energy, type: skin_accel_energy, window_s: 0.005, cutoff_hz: 30}
     - {name: stress_energy, type: stress_rate_energy, window_s: 0.005, cutoff_hz: 5}
-    # sensors: the joint-torque residual of the momentum observer, per finger (N m)
+    # sensors: the joint-torque residual of the momentum observer, the largest over every
+    # joint (N m)
     - {name: residual, type: torque_residual, gain_per_s: 200, cutoff_hz: 2}
+    # sensors: the same observer isolated to the links: the fingertips' share taken where
+    # it acts (the pad, along the law's push) and lagged as their 200 Hz force sensors lag,
+    # shown on each finger's joints before its last one only (a contact on the proximal
+    # link, at the knuckle, loads those and not the last joint) (N m)
+    - {name: link_residual, type: torque_residual, gain_per_s: 200, cutoff_hz: 2, tip_force_bandwidth_hz: 200,
+       tip_contact: pad, joints: proximal}
     # sensors: the object law's setpoint against the measured tips (m) and forces (N)
     - {name: pos_err_left, type: position_error, finger: left}
     - {name: pos_err_right, type: position_error, finger: right}
@@ -107,7 +116,7 @@ task:
       commitment: 0.9
       persistence_s: 0.002
       sensor:
-        - {feature: skin_energy, weight: 1, cdf: {type: trapezoid, points: [0.05, 0.1, 300, 380]}}
+        - {feature: skin_energy, weight: 1, cdf: {type: trapezoid, points: [0.02, 0.04, 1300, 1500]}}
         - {feature: force_n_energy, weight: 1, cdf: {type: ramp, from: 0.05, to: 0.04}}
         - {feature: residual, weight: 1, cdf: {type: ramp, from: 0.0032, to: 0.0022}}
         - {feature: stress_energy, weight: 1, cdf: {type: ramp, from: 4500, to: 8000}}
@@ -118,14 +127,15 @@ task:
         - {feature: accel_cmd, cdf: {type: ramp, from: 1.0, to: 0.5}}
         - {feature: clear_left, cdf: {type: ramp, from: 0.0004, to: 0.0012}}
         - {feature: clear_right, cdf: {type: ramp, from: 0.0004, to: 0.0012}}
-    # a link meets something: a joint torque the fingertips do not explain (the momentum
-    # observer), the skin not ringing as under a strike, the normal force not jolted
+    # a link meets something: a torque on a finger's proximal joints that the fingertips
+    # do not explain (the momentum observer, isolated to the links), the skin not ringing
+    # as under a strike, the normal force not jolted
     - name: link_collision
-      preparatory: 0.75
+      preparatory: 0.8
       commitment: 0.9
-      persistence_s: 0.003
+      persistence_s: 0.002
       sensor:
-        - {feature: residual, weight: 1, cdf: {type: ramp, from: 0.003, to: 0.0035}}
+        - {feature: link_residual, weight: 1, cdf: {type: ramp, from: 0.0013, to: 0.0017}}
         - {feature: skin_energy, weight: 1, cdf: {type: ramp, from: 950, to: 750}}
         - {feature: force_n_energy, weight: 1, cdf: {type: ramp, from: 0.05, to: 0.04}}
       context: &carrying
@@ -139,6 +149,7 @@ task:
       sensor:
         - {feature: skin_energy, weight: 1, cdf: {type: ramp, from: 950, to: 1150}}
         - {feature: force_n_energy, weight: 1, cdf: {type: ramp, from: 0.012, to: 0.02}}
+        - {feature: stress_energy, weight: 1, cdf: {type: ramp, from: 4.0e+6, to: 3.0e+6}}
       context: *carrying_clear
     # the cube slides: the skin vibrates (a fraction of (m/s^2)^2 for a slow slide, a few
     # hundred under a jolt, never the strike's ringing) while the fingers carry more than

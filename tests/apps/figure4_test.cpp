@@ -1,10 +1,11 @@
 // The paper's Figure 4 experiment as a user runs it: `dexphase experiment figure4` over
 // the default matrix (four events, three variants and none, 1-10 cm/s, hard and soft, two
 // seeds) with one task file and one set of thresholds, with the wall and the post unknown
-// to the controller's world model (the default) and known. Every default run, every
-// half-strength strike and every smooth slip commits the right event, no-event runs commit
-// nothing and raise no alert, and each event's latency from the true (simulated) event time has a median of at
-// most 10 ms and a maximum of at most 25 ms. Also: the output files and bad arguments.
+// to the controller's world model (the default), known, and known 3 mm off. Every run of
+// every case (the default ones, the half-strength strike, the smooth slip, the compliant
+// post) commits the right event, no-event runs commit nothing and raise no alert, and each
+// case's latency from the true (simulated) event time has a median of at most 10 ms and a
+// maximum of at most 25 ms. Also: the output files and bad arguments.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -41,12 +42,10 @@ std::string slurp(const fs::path& p) {
 }
 
 // One matrix (the default one, with the world model given) and what it must show: every
-// default run, every half-strength strike and every smooth slip commits its event within
-// the latency goals, no "none" run commits or even alerts; the compliant post, which the
-// detector does not yet hold to the goals (docs/event-detection.md, "Limits"), is
-// printed, may be missed (at most 4 of its 16 runs) but is never taken for another event.
-void check_matrix(const std::string& world_model) {
-  const fs::path out = fs::path(DEXPHASE_TEST_OUT) / ("figure4_" + world_model);
+// run of every case commits its event within the latency goals, no "none" run commits or
+// even alerts.
+void check_matrix(const std::string& world_model, const std::string& tag) {
+  const fs::path out = fs::path(DEXPHASE_TEST_OUT) / ("figure4_" + tag);
   fs::remove_all(out);
   ASSERT_EQ(run("--world-model " + world_model + " --out '" + out.string() + "'", out.string() + ".log"), 0)
       << slurp(out.string() + ".log");
@@ -57,7 +56,6 @@ void check_matrix(const std::string& world_model) {
   // (5 cases + 3 variants) x 4 speeds x 2 objects x 2 seeds
   ASSERT_EQ(runs.size(), 128u);
   std::map<std::string, std::vector<double>> latencies;
-  std::map<std::string, std::map<std::string, int>> variants;
   for (const json& r : runs) {
     const std::string event = r.at("event");
     const std::string variant = r.at("variant").is_null() ? "" : r.at("variant").get<std::string>();
@@ -72,14 +70,6 @@ void check_matrix(const std::string& world_model) {
       EXPECT_TRUE(r.at("alerts").empty()) << what << " alerted " << r.at("alerts");
       continue;
     }
-    if (variant == "compliant") {
-      variants[event + "/" + variant][committed] += 1;
-      EXPECT_TRUE(committed == event || committed == "none") << what << ": " << committed;
-      if (committed == event) {
-        EXPECT_LE(r.at("latency_s").get<double>(), 0.025) << what;
-      }
-      continue;
-    }
     ASSERT_EQ(committed, event) << what;
     const double latency = r.at("latency_s");
     // the smooth slip's load may cross its band within the tick before the slip reaches
@@ -91,21 +81,16 @@ void check_matrix(const std::string& world_model) {
     EXPECT_NEAR(r.at("commit_t").get<double>(), 0.05 + latency, 1e-9) << what;
   }
   for (const char* e : {"object_world_contact", "link_collision", "mechanical_disturbance", "object_slip",
-                        "mechanical_disturbance/weak", "object_slip/smooth"}) {
+                        "mechanical_disturbance/weak", "object_slip/smooth", "link_collision/compliant"}) {
     std::vector<double>& l = latencies[e];
     ASSERT_EQ(l.size(), 16u) << e;
     std::sort(l.begin(), l.end());
     EXPECT_LE(0.5 * (l[7] + l[8]), 0.010) << e << " median";
     EXPECT_LE(l.back(), 0.025) << e << " max";
+    std::printf("%s (%s): median %.2f ms, max %.2f ms\n", e, world_model.c_str(), 500.0 * (l[7] + l[8]),
+                1e3 * l.back());
   }
   EXPECT_EQ(doc.at("confusion").at("none").at("committed").at("none").get<int>(), 16);
-  // the compliant post: 1 cm/s is missed (docs/event-detection.md, Limits), the rest commits
-  EXPECT_GE(variants["link_collision/compliant"]["link_collision"], 12);
-  for (const auto& [c, counts] : variants) {
-    std::printf("%s (%s):", c.c_str(), world_model.c_str());
-    for (const auto& [k, n] : counts) std::printf(" %s %d", k.c_str(), n);
-    std::printf("  [not yet within the goals: docs/event-detection.md, Limits]\n");
-  }
   // one Figure 4 per (object, speed), and the representative one
   EXPECT_TRUE(fs::exists(out / "figure4.png"));
   EXPECT_TRUE(fs::exists(out / "figure4_soft_0.01.png"));
@@ -113,11 +98,16 @@ void check_matrix(const std::string& world_model) {
 }
 
 // The default: the wall and the post unknown to the controller, only the sensors tell.
-TEST(Figure4, UnknownObstaclesTheSensorsCommitTheRightEventQuickly) { check_matrix("unknown"); }
+TEST(Figure4, UnknownObstaclesTheSensorsCommitTheRightEventQuickly) { check_matrix("unknown", "unknown"); }
 
 // The same thresholds with the wall and the post in the world model (the clearances
 // then gate the object events as context).
-TEST(Figure4, KnownObstaclesTheSameThresholdsMeetTheSameGoals) { check_matrix("known"); }
+TEST(Figure4, KnownObstaclesTheSameThresholdsMeetTheSameGoals) { check_matrix("known", "known"); }
+
+// The same with the model's wall and post 3 mm off where they are.
+TEST(Figure4, ObstaclesKnown3mmOffTheSameThresholdsMeetTheSameGoals) {
+  check_matrix("offset:0.003,0,0", "offset");
+}
 
 TEST(Figure4, BadArgumentsExit2) {
   const fs::path log = fs::path(DEXPHASE_TEST_OUT) / "figure4_bad.log";

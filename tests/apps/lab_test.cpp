@@ -140,7 +140,7 @@ TEST(LabMatrix, ThresholdsOfTheCarryScene) {
   const std::optional<Thresholds> t = load_thresholds(carry_args(), 0.02, "hard", error);
   ASSERT_TRUE(t) << error;
   for (const std::string& e : kEvents) EXPECT_EQ(t->count(e), 1u) << e;
-  EXPECT_DOUBLE_EQ(t->at("link_collision").first, 0.75);
+  EXPECT_DOUBLE_EQ(t->at("link_collision").first, 0.8);
   EXPECT_DOUBLE_EQ(t->at("link_collision").second, 0.9);
   EXPECT_DOUBLE_EQ(t->at("object_world_contact").first, 0.8);
   EXPECT_DOUBLE_EQ(t->at("object_slip").first, 0.5);
@@ -242,6 +242,56 @@ TEST(LabMatrix, EveryCaseOnceInOrderAndNothingOnceStopped) {
       EXPECT_GE(r.commit_sim_t, r.true_t) << r.spec.id();
     }
   }
+}
+
+// The probe of the carry scene: where the post meets the right finger (the finger's
+// outermost point, inside the knuckle's links' radius) and how fast that point moves with
+// the object (the grasp's kinematics: slower than the fingertip, which moves with it).
+// The event's overrides put the post that point's travel ahead, and let the wall wait
+// aside of the fingertips, sliding in to stand still before the carry.
+TEST(LabDesign, ThePostWhereTheFingerMeetsItTheWallOutOfTheTipsWay) {
+  std::string error;
+  const std::optional<CarryStart> c = probe(carry_args(), "hard", error);
+  ASSERT_TRUE(c) << error;
+  EXPECT_GT(c->post_contact_x, c->knuckle_W.x() + 0.5 * c->link_radius);
+  EXPECT_LT(c->post_contact_x, c->knuckle_W.x() + c->link_radius);
+  EXPECT_GT(c->post_speed_ratio, 0.4);
+  EXPECT_LT(c->post_speed_ratio, 0.9);
+  auto load_spec = [&](const std::vector<control::Override>& extra) {
+    std::vector<control::Override> o = base_overrides(carry_args(), RunSpec{kNone, 0.02, "hard", 1, ""});
+    o.insert(o.end(), extra.begin(), extra.end());
+    std::string e;
+    std::optional<control::LoadedScene> scene = load(kCarry, o, e);
+    EXPECT_TRUE(scene) << e;
+    return scene ? scene->spec : control::SceneSpec{};
+  };
+  const control::SceneSpec base = load_spec({});
+  const std::vector<control::Override> post = event_overrides(RunSpec{"link_collision", 0.02, "hard", 1, ""}, *c, base);
+  ASSERT_EQ(post.size(), 1u);
+  const control::SceneSpec with_post = load_spec(post);
+  for (const control::ObstacleSpec& o : with_post.obstacles)
+    if (o.name == "post") {
+      // near face = the contact point's x plus its travel in the 120 ms to the due time
+      EXPECT_NEAR(o.pose.position.x() - 0.5 * o.shape.size_m.x(),
+                  c->post_contact_x + c->post_speed_ratio * 0.02 * kEventAfterCarry, 1e-9);
+    }
+  const std::vector<control::Override> wall =
+      event_overrides(RunSpec{"object_world_contact", 0.02, "hard", 1, ""}, *c, base);
+  const control::SceneSpec with_wall = load_spec(wall);
+  bool seen = false;
+  for (const control::ObstacleSpec& o : with_wall.obstacles)
+    if (o.name == "wall") {
+      seen = true;
+      ASSERT_EQ(o.waypoints.size(), 3u);
+      EXPECT_EQ(o.waypoints[0].t, 0.0);
+      EXPECT_NEAR(o.waypoints[0].position.y() - o.pose.position.y(), kWallAside, 1e-9);  // %.9g in the YAML
+      EXPECT_NEAR(o.waypoints[1].t, c->t - kWallInPlace - kWallSlide, 1e-9);
+      EXPECT_NEAR(o.waypoints[2].t, c->t - kWallInPlace, 1e-9);
+      EXPECT_NEAR((o.waypoints[2].position - o.pose.position).norm(), 0.0, 1e-9);
+      // aside by more than the cube's and the wall's half widths together: clear of the hand
+      EXPECT_GT(kWallAside, 0.5 * o.shape.size_m.y() + c->object_half_x);
+    }
+  EXPECT_TRUE(seen);
 }
 
 // --- what `dexphase plot` draws ---
