@@ -53,6 +53,7 @@ struct PlantArgs {
   double max_duration_s = 0.0;
   std::uint64_t max_refused = 50;
   std::string log;
+  std::string truth;  // the world's ground truth (CSV), empty: none
 };
 
 // What a plant bus serves: the scene (its task's rate already set to --rate) and its hand.

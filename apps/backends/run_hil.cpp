@@ -218,6 +218,7 @@ int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& o
                 {"session_end", hil::to_string(result.end)},
                 {"session_reason", result.reason},
                 {"hand", result.peer.name}};
+  info.triggers = world_triggers(spec, *exec, result.session_s, std::cerr);
   // an operator stop (SIGINT, SIGTERM) went through the safe phase and is an interruption
   info.interrupted = result.end == hil::SessionEnd::kOperatorStop;
   const std::string outcome = record::run_outcome(*exec, info);

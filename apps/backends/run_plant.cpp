@@ -17,6 +17,7 @@
 #include <memory>
 
 #include "backends/backends.hpp"
+#include "backends/ground_truth_columns.hpp"
 #include "dexphase/hil/operator_stop.hpp"
 #include "dexphase/hil/rt_loop.hpp"
 #include "dexphase/hil/session_log.hpp"
@@ -34,6 +35,20 @@ class ScenePlant : public control::HandBackend {
   ScenePlant(const control::SceneSpec& spec, const control::HandModel& model, bool lockstep)
       : spec_(spec), model_(model), lockstep_(lockstep) {
     build();
+  }
+
+  // Write the world's ground truth to `csv` (not realtime): a row per world step taken
+  // while the hand is active, `t` the step's start (the controller's tick time in
+  // lockstep) and the `gt_*` columns of `dexphase run` (end of the step). Throws
+  // std::runtime_error when the file cannot be made.
+  void open_truth(const std::string& csv) {
+    truth_log_ = std::make_unique<record::SignalLog>();
+    truth_t_ = truth_log_->add_column("t");
+    truth_ = std::make_unique<GroundTruthColumns>(*world_, *truth_log_);
+    truth_log_->open(csv);
+  }
+  void close_truth() {
+    if (truth_log_) truth_log_->close();
   }
 
   // not realtime: a world that has not moved is already in its initial state
@@ -59,7 +74,16 @@ class ScenePlant : public control::HandBackend {
       if (stepped_ != 0 && seq > stepped_) steps = static_cast<int>(std::min<std::uint64_t>(seq - stepped_, kMaxCatchUp));
       stepped_ = seq;
     }
-    for (int i = 0; i < steps; ++i) world_->step(hand_->command());
+    const bool active = hand_->state() == control::HandState::kActive;
+    for (int i = 0; i < steps; ++i) {
+      const double t0 = world_->time_s();
+      world_->step(hand_->command());
+      if (truth_log_ && active) {
+        truth_log_->set(truth_t_, t0);
+        truth_->sample(world_->ground_truth());
+        truth_log_->commit();
+      }
+    }
   }
   int restarts() const { return restarts_; }
 
@@ -92,6 +116,9 @@ class ScenePlant : public control::HandBackend {
   std::uint64_t stepped_ = 0;
   std::uint64_t received_ = 0;  // the sequence of the last command the hand took
   int restarts_ = 0;
+  std::unique_ptr<record::SignalLog> truth_log_;
+  std::unique_ptr<GroundTruthColumns> truth_;
+  int truth_t_ = -1;
 };
 
 }  // namespace
@@ -118,6 +145,14 @@ int run_plant(const PlantArgs& args) {
   } catch (const std::invalid_argument& e) {
     std::cerr << "dexphase plant: error: " << args.scene.file << ": " << e.what() << "\n";
     return kExitBadInput;
+  }
+  if (!args.truth.empty()) {
+    try {
+      plant->open_truth(args.truth);
+    } catch (const std::exception& e) {
+      std::cerr << "dexphase plant: error: --truth: " << e.what() << "\n";
+      return kExitFailure;
+    }
   }
   const double rate = scene->spec.task.control_rate_hz;
   const control::SensorLayout layout = plant->layout();
@@ -159,6 +194,11 @@ int run_plant(const PlantArgs& args) {
                                   result);
       code != kExitOk)
     return code;
+  try {
+    plant->close_truth();
+  } catch (const std::exception& e) {
+    std::cerr << "dexphase plant: error: --truth: " << e.what() << "\n";
+  }
   log.close(result.reason, "\"end\":\"" + std::string(hil::to_string(result.end)) + "\",\"sessions\":" +
                                std::to_string(result.sessions) + ",\"refused\":" + std::to_string(result.refused) +
                                ",\"restarts\":" + std::to_string(plant->restarts()) +

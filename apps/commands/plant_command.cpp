@@ -52,6 +52,10 @@ void add_plant_options(CLI::App& sub, PlantArgs& args) {
                  "values) that put the hand into its fallback and end the session; 0: never")
       ->default_val(50);
   sub.add_option("--log", args.log, "Session log (JSON lines)");
+  sub.add_option("--truth", args.truth,
+                 "Write the world's ground truth (the gt_* columns of dexphase run, a row per step while "
+                 "active) to this CSV file")
+      ->type_name("FILE.csv");
 }
 
 }  // namespace

@@ -1,5 +1,5 @@
 // `dexphase suite FILE [--jobs N] [--shard I/N] [--filter GLOB] [--junit OUT.xml]
-// [--out DIR] [--list]`: run a suite's cases (docs/suites.md) as parallel `dexphase run`
+// [--out DIR] [--list] [--backend sim|dds] [--domain N]`: run a suite's cases (docs/suites.md) as parallel `dexphase run`
 // child processes, each into its own folder, and judge each from its outputs.
 //
 // Exit codes: 0 every case passed; 1 a case failed (or an output could not be written);
@@ -30,6 +30,9 @@ constexpr const char* kHelp =
 
 namespace fs = std::filesystem;
 
+// Cyclone's largest domain id (232 on the standard port mapping)
+constexpr int kMaxDdsDomain = 232;
+
 struct SuiteArgs {
   std::string file;
   int jobs = 0;
@@ -38,6 +41,8 @@ struct SuiteArgs {
   std::string junit;
   std::string out;
   bool list = false;
+  std::string backend = "sim";
+  int domain = 0;
 };
 
 std::string stamp() {
@@ -96,6 +101,13 @@ int run_suite(const SuiteArgs& args) {
   options.shard = shard;
   options.junit = args.junit;
   options.progress = isatty(STDERR_FILENO) != 0;
+  options.backend = args.backend;
+  options.domain = args.domain;
+  if (args.backend != "sim" && args.domain + jobs - 1 > kMaxDdsDomain) {
+    std::cerr << "dexphase suite: error: --domain " << args.domain << " with --jobs " << jobs << " needs domains up to "
+              << args.domain + jobs - 1 << ", more than " << kMaxDdsDomain << "\n";
+    return kExitBadInput;
+  }
   return run_suite_cases(suite, cases, options, std::cout, std::cerr).exit_code;
 }
 
@@ -110,6 +122,15 @@ void add_suite_options(CLI::App& sub, SuiteArgs& args) {
   sub.add_option("--junit", args.junit, "Also write the results as JUnit XML to this file")->type_name("OUT.xml");
   sub.add_option("--out", args.out, "Output folder: a run folder per case and results.json "
                                     "(default: suite-runs/<suite>-<YYYYmmdd-HHMMSS>)");
+  sub.add_option("--backend", args.backend,
+                 "sim: each case against the scene's own world; dds: each case against its own `dexphase plant` "
+                 "process over DDS, in lockstep (docs/suites.md)")
+      ->default_val("sim")
+      ->check(CLI::IsMember({"sim", "dds"}));
+  sub.add_option("--domain", args.domain,
+                 "--backend dds: the first DDS domain; job slot j (0..jobs-1) uses domain + j")
+      ->default_val(0)
+      ->check(whole_number_in(0, kMaxDdsDomain));
   sub.add_flag("--list", args.list, "Print the cases (after --filter and --shard) and exit without running them");
 }
 

@@ -1,5 +1,6 @@
 #include "lab/run_report.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstdlib>
@@ -12,6 +13,7 @@
 #include <stdexcept>
 
 #include "dexphase/control/core/action_phase.hpp"
+#include "dexphase/control/model/world_triggers.hpp"
 #include "dexphase/record/run_outputs.hpp"
 
 namespace dexphase::apps {
@@ -90,6 +92,35 @@ bool clear_out_dir(const std::string& command, const std::string& dir, const std
     std::cerr << "dexphase " << command << ": error: " << e.what() << "\n";
     return false;
   }
+}
+
+std::vector<record::RunInfo::Trigger> world_triggers(const control::SceneSpec& scene, const control::Executive& exec,
+                                                     double run_s, std::ostream& err) {
+  std::vector<record::RunInfo::Trigger> out;
+  const std::vector<control::WorldAnchor> anchors = control::world_anchors(scene);
+  auto add = [&](const std::string& element, const control::TriggerSpec& at) {
+    if (!at.present()) return;
+    const control::WorldAnchor a{at.anchor, at.name};
+    const auto i = static_cast<std::size_t>(std::find(anchors.begin(), anchors.end(), a) - anchors.begin());
+    record::RunInfo::Trigger t;
+    t.element = element;
+    t.anchor = control::to_string(a);
+    t.after_s = at.after_s;
+    const bool happened = i < exec.world_anchor_count() && (exec.marks() >> i & 1u);
+    t.anchor_t_s = happened ? std::chrono::duration<double>(exec.mark_t(i)).count()
+                            : std::numeric_limits<double>::quiet_NaN();
+    t.started = happened && t.anchor_t_s + t.after_s < run_s;
+    if (!happened)
+      err << "dexphase run: warning: " << element << " never started: its anchor, " << t.anchor << ", never "
+          << (at.anchor == control::TriggerSpec::Anchor::kPhase ? "became active" : "committed") << "\n";
+    else if (!t.started)
+      err << "dexphase run: warning: " << element << " never started: " << t.anchor << " at " << fixed(t.anchor_t_s, 3)
+          << " s plus " << fixed(t.after_s, 3) << " s is past the run's end (" << fixed(run_s, 3) << " s)\n";
+    out.push_back(t);
+  };
+  for (const control::DisturbanceSpec& d : scene.disturbances) add("disturbances." + d.name, d.at);
+  for (const control::ObstacleSpec& o : scene.obstacles) add("obstacles." + o.name, o.at);
+  return out;
 }
 
 // the phase/event sequence, one line per record

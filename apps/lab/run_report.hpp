@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "dexphase/control/core/executive.hpp"
+#include "dexphase/control/spec/scene_spec.hpp"
+#include "dexphase/record/run_outputs.hpp"
 
 namespace dexphase::apps {
 
@@ -21,6 +23,12 @@ std::string fixed(double v, int digits);
 // the phase/event sequence, one line per record (commits, alerts, violations, spent
 // budgets, the safe phase, the end)
 void print_sequence(const control::Executive& exec, std::ostream& out);
+
+// The scene's phase-relative parts (`at:`) and how the run met their anchors, from the
+// executive's marks, for summary.json's `triggers`; a warning on `err` for each part that
+// never started (its anchor never happened, or the run ended before its start).
+std::vector<record::RunInfo::Trigger> world_triggers(const control::SceneSpec& scene, const control::Executive& exec,
+                                                     double run_s, std::ostream& err);
 
 // The exit code of a run stopped by SIGINT or SIGTERM (its outputs written, outcome
 // `interrupted`).

@@ -183,6 +183,35 @@ std::vector<Check> evaluate_case(const SuiteCase& c, const std::string& run_dir)
   const bool need_phases = !e.entered.empty() || !e.never_entered.empty();
   Signals sig;
   if (!wanted.empty() || need_phases) sig = read_signals((fs::path(run_dir) / "signals.csv").string(), wanted, need_phases);
+  // a case run against a plant (--backend dds|can): the controller has no ground truth, the
+  // plant's world wrote it (plant_truth.csv, a row per step, lockstep: row k is tick k)
+  const fs::path truth_file = fs::path(run_dir) / kPlantTruthFile;
+  if (sig.error.empty() && fs::exists(truth_file)) {
+    std::set<std::string> missing;
+    for (const std::string& w : wanted)
+      if (!sig.columns.count(w)) missing.insert(w);
+    Signals truth = read_signals(truth_file.string(), missing, false);
+    if (!truth.error.empty()) {
+      sig.error = truth.error;
+    } else {
+      const std::vector<double>& t = sig.columns["t"];
+      const std::vector<double>& tp = truth.columns["t"];
+      for (std::size_t i = 0; i < std::min(t.size(), tp.size()); ++i)
+        if (std::fabs(t[i] - tp[i]) > 1e-6) {
+          sig.error = std::string(kPlantTruthFile) + " row " + std::to_string(i + 1) + " is the plant's step at t = " +
+                      num(tp[i]) + " s, signals.csv's row the tick at t = " + num(t[i]) +
+                      " s: not a lockstep session";
+          break;
+        }
+      for (const std::string& h : truth.header)
+        if (h != "t") sig.header.push_back(h);
+      for (auto& [name, col] : truth.columns) {
+        if (name == "t") continue;
+        if (col.size() > t.size()) col.resize(t.size());
+        sig.columns[name] = std::move(col);
+      }
+    }
+  }
 
   if (!e.outcome.empty()) {
     const std::string got = string_of(summary["outcome"]);

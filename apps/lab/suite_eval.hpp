@@ -9,6 +9,10 @@
 
 namespace dexphase::apps {
 
+// A case run against a plant: the plant's world's ground truth (`dexphase plant --truth`),
+// whose gt_* columns the checks read where signals.csv (the controller's) has none.
+inline constexpr const char* kPlantTruthFile = "plant_truth.csv";
+
 // One expectation and what the run showed.
 struct Check {
   std::string expectation;  // e.g. `signals.gt_penetration.max.max <= 0.001`

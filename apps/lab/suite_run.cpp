@@ -100,70 +100,143 @@ std::string tail(const std::string& file, int n) {
   return out;
 }
 
+// How a case runs: the scene's own world (sim), or a `dexphase plant` process on a bus.
+struct Backend {
+  std::string name = "sim";
+  int domain = 0;  // dds: the domain of the case, one per job slot
+};
+
+// Spawn `dexphase ARGS...` with stdout and stderr to `log`, stdin from /dev/null, in
+// process group `group` (0: a group of its own) with SIGINT and SIGTERM at their defaults.
+pid_t spawn(const std::string& dexphase, std::vector<std::string> args, const std::string& log, pid_t group,
+            std::string& error) {
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  posix_spawnattr_setpgroup(&attr, group);
+  sigset_t stop, none;
+  sigemptyset(&stop);
+  sigaddset(&stop, SIGINT);
+  sigaddset(&stop, SIGTERM);
+  sigemptyset(&none);
+  posix_spawnattr_setsigdefault(&attr, &stop);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, dexphase.c_str(), &fa, &attr, argv.data(), environ);
+  posix_spawnattr_destroy(&attr);
+  posix_spawn_file_actions_destroy(&fa);
+  if (rc != 0) {
+    error = std::string("posix_spawn failed: ") + std::strerror(rc);
+    return -1;
+  }
+  return pid;
+}
+
 // A `dexphase run` child writing into its own folder; stdout and stderr go to run.log.
 // Each child leads a process group of its own: a terminal's Ctrl-C reaches only the
 // suite, which forwards it to every running group (and a kill reaches what a run spawned).
+// Against a plant (--backend dds) the case is two processes in one group: `dexphase plant
+// --lockstep --once` (the group's leader; plant.log, the world's ground truth in
+// plant_truth.csv) and `dexphase run --backend dds --lockstep` on the case's own domain.
 class Child {
  public:
-  bool start(const std::string& dexphase, const SuiteCase& c, const std::string& dir, std::string& error) {
+  bool start(const std::string& dexphase, const SuiteCase& c, const std::string& dir, const Backend& backend,
+             std::string& error) {
+    std::vector<std::string> sets;
+    for (const std::string& s : c.sets) sets.insert(sets.end(), {"--set", s});
     std::vector<std::string> args = {"dexphase", "run", c.scene};
-    for (const std::string& s : c.sets) {
-      args.push_back("--set");
-      args.push_back(s);
+    args.insert(args.end(), sets.begin(), sets.end());
+    if (backend.name == "sim") {
+      if (c.seed) args.insert(args.end(), {"--seed", std::to_string(*c.seed)});
+    } else {
+      // the plant's world is the one the seed seeds: both sides load the same scene
+      if (c.seed) sets.insert(sets.end(), {"--set", "physics.seed=" + std::to_string(*c.seed)});
+      if (c.seed) args.insert(args.end(), {"--set", "physics.seed=" + std::to_string(*c.seed)});
+      const std::string domain = std::to_string(backend.domain);
+      std::vector<std::string> plant = {"dexphase", "plant", c.scene};
+      plant.insert(plant.end(), sets.begin(), sets.end());
+      plant.insert(plant.end(), {"--transport", "dds", "--domain", domain, "--once", "--lockstep",
+                                 "--command-timeout", "2", "--truth", (fs::path(dir) / kPlantTruthFile).string(),
+                                 "--log", (fs::path(dir) / "plant.jsonl").string()});
+      plant_pid_ = spawn(dexphase, plant, (fs::path(dir) / "plant.log").string(), 0, error);
+      if (plant_pid_ <= 0) return false;
+      group_ = plant_pid_;
+      args.insert(args.end(), {"--backend", "dds", "--domain", domain, "--lockstep"});
     }
-    if (c.seed) args.insert(args.end(), {"--seed", std::to_string(*c.seed)});
     if (c.duration_s) args.insert(args.end(), {"--duration", fixed(*c.duration_s, 6)});
     args.insert(args.end(), {"--out", dir});
-    std::vector<char*> argv;
-    for (std::string& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-
-    const std::string log = (fs::path(dir) / "run.log").string();
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&fa, STDOUT_FILENO, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
-    posix_spawnattr_t attr;
-    posix_spawnattr_init(&attr);
-    posix_spawnattr_setpgroup(&attr, 0);
-    sigset_t stop, none;
-    sigemptyset(&stop);
-    sigaddset(&stop, SIGINT);
-    sigaddset(&stop, SIGTERM);
-    sigemptyset(&none);
-    posix_spawnattr_setsigdefault(&attr, &stop);
-    posix_spawnattr_setsigmask(&attr, &none);
-    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGDEF | POSIX_SPAWN_SETSIGMASK);
-    const int rc = posix_spawn(&pid_, dexphase.c_str(), &fa, &attr, argv.data(), environ);
-    posix_spawnattr_destroy(&attr);
-    posix_spawn_file_actions_destroy(&fa);
-    if (rc != 0) {
-      error = std::string("posix_spawn failed: ") + std::strerror(rc);
+    pid_ = spawn(dexphase, args, (fs::path(dir) / "run.log").string(), group_, error);
+    if (pid_ <= 0) {
       pid_ = -1;
+      if (plant_pid_ > 0) {
+        ::kill(-group_, SIGKILL);
+        waitpid(plant_pid_, nullptr, 0);
+        plant_pid_ = -1;
+      }
       return false;
     }
+    if (group_ == 0) group_ = pid_;
     start_ = Clock::now();
     return true;
   }
-  // true once the child has ended (reaped)
+  // true once the child has ended (reaped): the run, and then its plant (given
+  // kPlantGraceS to end its session, then killed)
   bool poll(int& status) {
-    if (pid_ <= 0) return true;
-    const pid_t r = waitpid(pid_, &status, WNOHANG);
-    if (r != pid_) return false;
-    pid_ = -1;  // reaped: its pid (and group id) may be reused
+    if (pid_ > 0) {
+      const pid_t r = waitpid(pid_, &run_status_, WNOHANG);
+      if (r != pid_) return false;
+      pid_ = -1;
+      run_ended_ = Clock::now();
+    }
+    if (plant_pid_ > 0) {
+      const pid_t r = waitpid(plant_pid_, &plant_status_, WNOHANG);
+      if (r != plant_pid_) {
+        if (std::chrono::duration<double>(Clock::now() - run_ended_).count() < kPlantGraceS) return false;
+        ::kill(-group_, SIGKILL);
+        waitpid(plant_pid_, &plant_status_, 0);
+        plant_killed_ = true;
+      }
+      plant_pid_ = -1;
+    }
+    status = run_status_;
+    group_ = 0;  // reaped: its pids (and group id) may be reused
     return true;
   }
   // `signo` to the child's process group
   void signal(int signo) {
-    if (pid_ > 0) ::kill(-pid_, signo);
+    if (group_ > 0) ::kill(-group_, signo);
   }
   void kill_now() { signal(SIGKILL); }
   double elapsed_s() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+  // a plant case: how the plant ended (after poll returned true)
+  bool had_plant() const { return had_plant_; }
+  bool plant_ok() const { return !plant_killed_ && WIFEXITED(plant_status_) && WEXITSTATUS(plant_status_) == 0; }
+  std::string plant_end() const {
+    if (plant_killed_) return "killed " + fixed(kPlantGraceS, 0) + " s after the run ended";
+    if (WIFSIGNALED(plant_status_)) return "died of signal " + std::to_string(WTERMSIG(plant_status_));
+    return "exit " + std::to_string(WIFEXITED(plant_status_) ? WEXITSTATUS(plant_status_) : -1);
+  }
+  void note_plant() { had_plant_ = plant_pid_ > 0; }
 
  private:
+  static constexpr double kPlantGraceS = 10.0;
   pid_t pid_ = -1;
+  pid_t plant_pid_ = -1;
+  pid_t group_ = 0;
+  int run_status_ = 0;
+  int plant_status_ = 0;
+  bool plant_killed_ = false;
+  bool had_plant_ = false;
   Clock::time_point start_;
+  Clock::time_point run_ended_;
 };
 
 // Judge a finished child.
@@ -236,11 +309,13 @@ bool write_junit(const std::string& file, const Suite& suite, const std::vector<
 }
 
 bool write_results(const std::string& file, const Suite& suite, const std::vector<CaseResult>& results, double wall,
-                   int jobs, const std::string& shard, int stop_signal, std::size_t not_run) {
+                   int jobs, const std::string& backend, const std::string& shard, int stop_signal,
+                   std::size_t not_run) {
   nlohmann::ordered_json j;
   j["suite"] = suite.name;
   j["file"] = suite.file;
   j["jobs"] = jobs;
+  j["backend"] = backend;
   j["shard"] = shard.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(shard);
   int passed = 0, interrupted = 0;
   for (const CaseResult& r : results) {
@@ -317,6 +392,8 @@ SuiteRun run_suite_cases(const Suite& suite, const std::vector<SuiteCase>& cases
   std::vector<CaseResult> results(cases.size());
   std::vector<Child> children(cases.size());
   std::vector<std::size_t> running;
+  std::vector<int> slot(cases.size(), -1);           // a plant case's job slot
+  std::vector<bool> slot_busy(static_cast<std::size_t>(jobs), false);
   std::size_t next = 0, done = 0, failed = 0;
   const Clock::time_point t0 = Clock::now();
   out << "suite " << suite.name << ": " << cases.size() << " case(s), " << jobs << " job(s), outputs in " << dir
@@ -368,13 +445,24 @@ SuiteRun run_suite_cases(const Suite& suite, const std::vector<SuiteCase>& cases
       r.c = &cases[k];
       r.run_dir = (fs::path(dir) / cases[k].name).string();
       std::string error = make_case_dir(out_canon, cases[k].name);
-      if (!error.empty() || !children[k].start(options.dexphase, cases[k], r.run_dir, error)) {
+      Backend backend;
+      backend.name = options.backend;
+      if (backend.name != "sim") {
+        // the lowest free job slot: one DDS domain per slot, so two cases never share one
+        const auto free = std::find(slot_busy.begin(), slot_busy.end(), false);
+        slot[k] = static_cast<int>(free - slot_busy.begin());
+        slot_busy[static_cast<std::size_t>(slot[k])] = true;
+        backend.domain = options.domain + slot[k];
+      }
+      if (!error.empty() || !children[k].start(options.dexphase, cases[k], r.run_dir, backend, error)) {
+        if (slot[k] >= 0) slot_busy[static_cast<std::size_t>(slot[k])] = false;
         r.checks.push_back({"the run starts", false, error, cases[k].where});
         ++done;
         ++failed;
         finished_line(r);
         continue;
       }
+      children[k].note_plant();
       running.push_back(k);
     }
     bool any = false;
@@ -393,6 +481,7 @@ SuiteRun run_suite_cases(const Suite& suite, const std::vector<SuiteCase>& cases
         continue;
       }
       any = true;
+      if (slot[k] >= 0) slot_busy[static_cast<std::size_t>(slot[k])] = false;
       CaseResult& r = results[k];
       r.wall_s = children[k].elapsed_s();
       // a run stopped by the forwarded signal (exit 130, or killed by it) did not finish
@@ -411,6 +500,13 @@ SuiteRun run_suite_cases(const Suite& suite, const std::vector<SuiteCase>& cases
                             r.c->where});
       } else {
         judge(r, status, timed_out);
+        if (children[k].had_plant() && !children[k].plant_ok()) {
+          r.checks.push_back({"the plant ends", false,
+                              "`dexphase plant` " + children[k].plant_end() + "; log: " +
+                                  tail((fs::path(r.run_dir) / "plant.log").string(), 3),
+                              r.c->where});
+          r.passed = false;
+        }
         failed += r.passed ? 0 : 1;
       }
       ++done;
@@ -462,7 +558,7 @@ SuiteRun run_suite_cases(const Suite& suite, const std::vector<SuiteCase>& cases
       << fixed(static_cast<double>(ran.size()) / wall, 2) << " cases/s, " << jobs << " job(s)); results in "
       << (fs::path(dir) / "results.json").string() << "\n";
 
-  bool io_ok = write_results((fs::path(dir) / "results.json").string(), suite, ran, wall, jobs, options.shard,
+  bool io_ok = write_results((fs::path(dir) / "results.json").string(), suite, ran, wall, jobs, options.backend, options.shard,
                              stop_signal, not_run);
   if (!io_ok) err << "dexphase suite: error: cannot write " << (fs::path(dir) / "results.json").string() << "\n";
   if (!options.junit.empty()) {

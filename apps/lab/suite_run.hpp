@@ -29,6 +29,10 @@ struct SuiteRunOptions {
   std::string shard;   // "I/N" as given, for results.json; empty: the whole suite
   std::string junit;   // also write JUnit XML to this file; empty: none
   bool progress = false;  // a progress line on `err`, rewritten in place (a terminal)
+  // sim: each case against the scene's own world; dds: against its own `dexphase plant`
+  // process in lockstep, on DDS domain `domain` + its job slot (0..jobs-1)
+  std::string backend = "sim";
+  int domain = 0;
 };
 
 // One case that was started, and how it went.

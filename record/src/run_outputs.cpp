@@ -167,6 +167,20 @@ std::string summary_json(const Executive& exec, const RunInfo& info) {
   s["transitions"] = transitions;
   s["alerts"] = alerts;
   s["violations"] = violations;
+  if (!info.triggers.empty()) {
+    Json triggers = Json::array();
+    for (const RunInfo::Trigger& t : info.triggers) {
+      Json j;
+      j["element"] = t.element;
+      j["anchor"] = t.anchor;
+      j["after_s"] = number(t.after_s);
+      j["anchor_t"] = number(t.anchor_t_s);
+      j["start_t"] = number(t.anchor_t_s + t.after_s);
+      j["started"] = t.started;
+      triggers.push_back(j);
+    }
+    s["triggers"] = triggers;
+  }
 
   Json metrics = Json::object();
   for (const auto& [k, v] : info.metrics) metrics[k] = number(v);

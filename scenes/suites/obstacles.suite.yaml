@@ -82,26 +82,27 @@ cases:
         gt_object.object.world_force: {reaches: 0.3, from_s: 1.2}
         gt_object.object.z: {max: 0.047}
 
-  # a post that moves into the left elbow's path during Lift, at three times
+  # a post that moves into the left elbow's path during Lift, 0.2, 0.4 and 0.5 s into it
+  # (timed from the phase, docs/scene-format.md "Phase-relative timing": the same moment of
+  # the lift over a bus or after a slower Close; the waypoints' t count from `at`)
   - name: intruder_during_lift
     sweep:
       grid:
+        obstacles.intruder.at: [{phase: Lift, after_s: 0.2}, {phase: Lift, after_s: 0.4}, {phase: Lift, after_s: 0.5}]
         obstacles.intruder.waypoints:
-          - [{t: 0, position: [-0.12, 0, 0.07]}, {t: 1.0, position: [-0.12, 0, 0.07]}, {t: 1.4, position: [-0.062, 0, 0.07]}]
-          - [{t: 0, position: [-0.12, 0, 0.07]}, {t: 1.2, position: [-0.12, 0, 0.07]}, {t: 1.6, position: [-0.062, 0, 0.07]}]
-          - [{t: 0, position: [-0.12, 0, 0.07]}, {t: 1.3, position: [-0.12, 0, 0.07]}, {t: 1.5, position: [-0.062, 0, 0.07]}]
+          - [{t: 0, position: [-0.12, 0, 0.07]}, {t: 0.4, position: [-0.062, 0, 0.07]}]
     expect: *collide_lift
   # ... and one that comes close and stops short (6 mm from the elbow)
   - name: intruder_stops_short
     set:
-      obstacles.intruder.waypoints:
-        [{t: 0, position: [-0.12, 0, 0.07]}, {t: 1.0, position: [-0.12, 0, 0.07]}, {t: 1.4, position: [-0.078, 0, 0.07]}]
+      obstacles.intruder.at: {phase: Lift, after_s: 0.2}
+      obstacles.intruder.waypoints: [{t: 0, position: [-0.12, 0, 0.07]}, {t: 0.4, position: [-0.078, 0, 0.07]}]
     expect: *clean
   # a post that comes down toward the cube during Lift and stops above its lifted top
   - name: dropper_stops_above
     set:
-      obstacles.intruder.waypoints:
-        [{t: 0, position: [0, 0, 0.2]}, {t: 1.0, position: [0, 0, 0.2]}, {t: 1.5, position: [0, 0, 0.11]}]
+      obstacles.intruder.at: {phase: Lift, after_s: 0.2}
+      obstacles.intruder.waypoints: [{t: 0, position: [0, 0, 0.2]}, {t: 0.5, position: [0, 0, 0.11]}]
     expect: *clean
 
   # posts beside the elbows at random distances in the clear range (seeded)

@@ -4,7 +4,7 @@
 
 namespace dexphase::sim {
 
-SimHand::SimHand(const World& world) : world_(world), limits_(control::CommandLimits::of(world.hand())) {
+SimHand::SimHand(World& world) : world_(world), limits_(control::CommandLimits::of(world.hand())) {
   const int dof = world.hand().dof();
   cmd_.resize(dof);
   pending_.resize(static_cast<std::size_t>(std::max(0, world.scene().physics.command_delay_periods)));
@@ -45,6 +45,9 @@ bool SimHand::write(const control::HandCommand& cmd) {
     last_refusal_ = v;
     return false;
   }
+  // the task's world marks reach the world now, ahead of any command delay: a bus delays
+  // actuation, not the instant the task's phases changed (world_triggers.hpp)
+  world_.note_marks(cmd.marks);
   // every command has the hand's size (checked above, resized at construction): the
   // assignments copy without allocating
   if (pending_.empty()) {

@@ -206,7 +206,8 @@ void World::Impl::move_kinematic(double t) {
     // the pose the controller's geometry uses too; Bullet derives the body's velocity
     // from the previous pose when it steps
     obstacles[static_cast<std::size_t>(i)]->setWorldTransform(
-        to_bt(control::obstacle_pose_W(scene.obstacles[static_cast<std::size_t>(i)], t)));
+        to_bt(control::obstacle_pose_W(scene.obstacles[static_cast<std::size_t>(i)],
+                                       triggers.obstacle_local_s(static_cast<std::size_t>(i), t))));
   }
 }
 
@@ -216,24 +217,25 @@ void World::Impl::apply_disturbances(double t0) {
     const control::DisturbanceSpec& d = scene.disturbances[i];
     btRigidBody& b = *objects[static_cast<std::size_t>(disturbance_object[i])];
     const btVector3 r_W = b.getWorldTransform().getBasis() * to_bt(d.point);
+    const double start = triggers.disturbance_start_s(i);  // t, or its anchor's time + after_s (inf before)
     switch (d.type) {
       case control::DisturbanceSpec::Type::kImpulse:
         // in the first substep that ends after t
-        if (!impulse_done[i] && d.t < t0 + dt) {
+        if (!impulse_done[i] && start < t0 + dt) {
           b.applyImpulse(to_bt(d.impulse), r_W);
           impulse_done[i] = 1;
         }
         break;
       case control::DisturbanceSpec::Type::kForceProfile:
         // half sine over [t, t + duration], peak force_n at the middle (midpoint rule)
-        if (d.duration > 0.0 && tm >= d.t && tm < d.t + d.duration) {
-          const double s = std::sin(std::numbers::pi * (tm - d.t) / d.duration);
+        if (d.duration > 0.0 && tm >= start && tm < start + d.duration) {
+          const double s = std::sin(std::numbers::pi * (tm - start) / d.duration);
           b.applyForce(to_bt(Eigen::Vector3d(s * d.force)), r_W);
         }
         break;
       case control::DisturbanceSpec::Type::kPull:
         // constant over [t, t + duration]; for ever from t when duration <= 0
-        if (tm >= d.t && (d.duration <= 0.0 || tm < d.t + d.duration)) b.applyForce(to_bt(d.force), r_W);
+        if (tm >= start && (d.duration <= 0.0 || tm < start + d.duration)) b.applyForce(to_bt(d.force), r_W);
         break;
     }
   }
@@ -255,6 +257,7 @@ World::World(const control::SceneSpec& scene, const control::HandModel& hand) : 
   m.scene = scene;
   m.hand = hand;
   m.X_WB = scene.hand.base.isometry();
+  m.triggers = control::WorldTriggers(scene);
   m.substeps = whole_ratio(scene.physics.rate_hz, scene.task.control_rate_hz, "physics.rate_hz",
                            "task.control_rate_hz");
   m.skin_per_tick = whole_ratio(scene.sensors.skin_accel_rate_hz, scene.task.control_rate_hz,
@@ -328,6 +331,7 @@ void World::step(const control::HandCommand& cmd) {
       cmd.kd.size() != dof)
     throw std::invalid_argument("sim::World::step: the command is not sized for the hand's dof");
   for (int d = 0; d < dof; ++d) m.q_now[d] = m.mb->getJointPos(m.dof_bl[static_cast<std::size_t>(d)]);
+  m.triggers.note(cmd.marks, m.time_now());
   m.servo->begin_period(m.q_now, cmd);
   for (int s = 0; s < m.substeps; ++s) {
     const double t0 = static_cast<double>(m.n_sub) * m.dt;
@@ -355,6 +359,9 @@ void World::bare_substep(const Eigen::VectorXd& tau) {
 }
 
 void World::bare_substep() { bare_substep(impl_->tau_total); }
+
+void World::note_marks(std::uint64_t marks) { impl_->triggers.note(marks, impl_->time_now()); }
+const control::WorldTriggers& World::triggers() const { return impl_->triggers; }
 
 double World::time_s() const { return static_cast<double>(impl_->n_sub) * impl_->dt; }
 std::chrono::nanoseconds World::stamp() const { return std::chrono::nanoseconds(std::llround(time_s() * 1e9)); }

@@ -152,6 +152,8 @@ struct World::Impl {
   const control::TextureSpec& texture_of(const BodyRef& r) const;
   void move_kinematic(double t);
   void apply_disturbances(double t0);
+  control::WorldTriggers triggers;  // phase-relative starts, from the commands' marks
+  double time_now() const { return static_cast<double>(n_sub) * dt; }
   void apply_joint_law(const control::HandCommand& cmd);
   void after_substep(int s);
   void process_contacts();

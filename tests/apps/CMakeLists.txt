@@ -82,6 +82,17 @@ foreach(suite IN ITEMS obstacles constraints)
   set_tests_properties(suite.${suite} PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE FIXTURES_REQUIRED suite_out_${suite} LABELS suite)
 endforeach()
 
+# the same two suites against plants over DDS (--backend dds, lockstep, one domain per job:
+# 140-141 and 142-143): the simulation's verdicts, check by check
+set(_domain 140)
+foreach(suite IN ITEMS obstacles constraints)
+  add_test(NAME suite_backend_test.${suite}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/suite_backend_test.py $<TARGET_FILE:dexphase>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/suite_backend_test ${suite} ${_domain})
+  set_tests_properties(suite_backend_test.${suite} PROPERTIES TIMEOUT 1500 RUN_SERIAL TRUE LABELS "suite;hil")
+  math(EXPR _domain "${_domain} + 2")
+endforeach()
+
 # the paper's Figure 4 experiment through `dexphase experiment figure4`, the default matrix
 dexphase_add_test(figure4_test SOURCES figure4_test.cpp LIBS nlohmann_json::nlohmann_json TIMEOUT 600)
 target_compile_definitions(figure4_test PRIVATE DEXPHASE_BIN="$<TARGET_FILE:dexphase>"

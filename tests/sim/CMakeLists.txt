@@ -21,3 +21,4 @@ dexphase_add_test(real_hands_test SOURCES real_hands_test.cpp LIBS dexphase::sim
 dexphase_add_test(regrasp_test SOURCES regrasp_test.cpp LIBS dexphase::sim TIMEOUT 600)
 # HandModel::mass_matrix against Bullet's articulated-body accelerations
 dexphase_add_test(sim_mass_matrix_test SOURCES sim_mass_matrix_test.cpp LIBS dexphase::sim)
+dexphase_add_test(world_triggers_test SOURCES world_triggers_test.cpp LIBS dexphase::sim)

@@ -115,6 +115,7 @@ bool encode_command(const control::HandCommand& c, std::uint64_t session_id, dex
     return false;
   out.stamp_ns = c.stamp.count();
   out.sequence_number = c.sequence;
+  out.marks = c.marks;
   out.session_id = session_id;
   out.dof = static_cast<std::uint16_t>(dof);
   for (int i = 0; i < dof; ++i) {
@@ -134,6 +135,7 @@ bool decode_command(const dexphase_msg_HandCommand& m, control::HandCommand& out
     return false;
   out.stamp = std::chrono::nanoseconds(m.stamp_ns);
   out.sequence = m.sequence_number;
+  out.marks = m.marks;
   for (int i = 0; i < dof; ++i) {
     out.tau_ff[i] = m.tau_ff[i];
     out.q_des[i] = m.q_des[i];

@@ -47,7 +47,7 @@ constexpr Member kCommandMembers[] = {
     DEXPHASE_SCALAR(Command, session_id), DEXPHASE_SCALAR(Command, dof),
     DEXPHASE_MEMBER(Command, tau_ff),   DEXPHASE_MEMBER(Command, q_des),
     DEXPHASE_MEMBER(Command, qd_des),   DEXPHASE_MEMBER(Command, kp),
-    DEXPHASE_MEMBER(Command, kd),
+    DEXPHASE_MEMBER(Command, kd),       DEXPHASE_SCALAR(Command, marks),
 };
 #undef DEXPHASE_MEMBER
 #undef DEXPHASE_SCALAR

@@ -67,6 +67,10 @@ void DataManager::reset() {
   context_.resize(static_cast<int>(hand_.fingers().size()));
 }
 
+void DataManager::note_world_marks(std::uint64_t marks, std::chrono::nanoseconds t) {
+  if (geometry_) geometry_->note_marks(marks, std::chrono::duration<double>(t).count());
+}
+
 void DataManager::set_geometry(Geometry* geometry, const Eigen::Isometry3d& X_WB) {
   geometry_ = geometry;
   X_WB_ = X_WB;

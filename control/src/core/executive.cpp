@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <stdexcept>
 
 namespace dexphase::control {
 
@@ -97,6 +98,7 @@ void Executive::fault_non_finite(std::chrono::nanoseconds t, const char* column,
 
 const HandCommand& Executive::tick(std::chrono::nanoseconds t, const SensorFrame& frame) {
   TickContext ctx{t, dm_, cmd_, &recorder_};
+  const std::size_t first_record = recorder_.records().size();  // this tick's records follow
   // a non-finite reading never reaches the data manager: the safe phase runs on the last
   // finite state
   double value = 0.0;
@@ -145,9 +147,51 @@ const HandCommand& Executive::tick(std::chrono::nanoseconds t, const SensorFrame
   }
   // within the hand's limits: what a plant would refuse (command_guard) is never sent
   if (saturate_command(cmd_, limits_)) ++saturated_ticks_;
+  if (!anchors_.empty()) note_marks(t, first_record);
   cmd_.stamp = t;
   cmd_.sequence = ++sequence_;
   return cmd_;
+}
+
+void Executive::set_world_anchors(const std::vector<std::pair<bool, std::string>>& anchors) {
+  if (anchors.size() > 64)
+    throw std::invalid_argument("Executive::set_world_anchors: " + std::to_string(anchors.size()) +
+                                " anchors, at most 64");
+  std::vector<Anchor> out;
+  for (const auto& [is_event, name] : anchors) {
+    Anchor a;
+    if (is_event) {
+      a.event = task_->event_index(name);
+      if (!a.event.is_valid()) throw std::invalid_argument("Executive::set_world_anchors: no event `" + name + "`");
+    } else {
+      a.phase = task_->find_phase(name);
+      if (!a.phase) throw std::invalid_argument("Executive::set_world_anchors: no phase `" + name + "`");
+    }
+    out.push_back(a);
+  }
+  anchors_ = std::move(out);
+  mark_t_.assign(anchors_.size(), std::chrono::nanoseconds(-1));
+  cmd_.marks = 0;
+}
+
+void Executive::note_marks(std::chrono::nanoseconds t, std::size_t first_record) {
+  const std::vector<Record>& records = recorder_.records();
+  for (std::size_t i = 0; i < anchors_.size(); ++i) {
+    const std::uint64_t bit = std::uint64_t{1} << i;
+    if (cmd_.marks & bit) continue;
+    const Anchor& a = anchors_[i];
+    bool now = false;
+    if (a.phase) {
+      now = a.phase->active();
+    } else {
+      for (std::size_t r = first_record; r < records.size() && !now; ++r)
+        now = records[r].kind == RecordKind::kCommit && records[r].event == a.event;
+    }
+    if (!now) continue;
+    cmd_.marks |= bit;
+    mark_t_[i] = t;
+  }
+  dm_.note_world_marks(cmd_.marks, t);
 }
 
 void Executive::evaluate(TickContext& ctx, Phase& p) {

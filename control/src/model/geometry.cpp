@@ -8,6 +8,7 @@
 #include <fcl/geometry/shape/sphere.h>
 #include <fcl/narrowphase/distance.h>
 
+#include <algorithm>
 #include <limits>
 #include <stdexcept>
 
@@ -122,7 +123,40 @@ WorldModel world_model(const SceneSpec& scene) {
 }
 
 Geometry::Geometry(const HandModel& hand, const SceneSpec& scene, const GeometryOptions& options)
-    : Geometry(hand, world_model(scene).obstacles, world_model(scene).table, options) {}
+    : Geometry(hand, world_model(scene).obstacles, world_model(scene).table, options) {
+  set_anchors(world_anchors(scene));
+}
+
+void Geometry::set_anchors(const std::vector<WorldAnchor>& anchors) {
+  anchor_t_s_.assign(anchors.size(), WorldTriggers::kNever);
+  marks_ = 0;
+  for (std::size_t i = 0; i < obstacles_.size(); ++i) {
+    const TriggerSpec& at = obstacles_[i].at;
+    obstacle_anchor_[i] = -1;
+    if (!at.present()) continue;
+    const auto it = std::find(anchors.begin(), anchors.end(), WorldAnchor{at.anchor, at.name});
+    if (it == anchors.end())
+      throw std::invalid_argument("Geometry::set_anchors: obstacle `" + obstacles_[i].name + "` is anchored on " +
+                                  to_string(WorldAnchor{at.anchor, at.name}) + ", which is not among the anchors");
+    obstacle_anchor_[i] = static_cast<int>(it - anchors.begin());
+  }
+}
+
+void Geometry::note_marks(std::uint64_t marks, double t_s) {
+  const std::uint64_t fresh = marks & ~marks_;
+  if (fresh == 0) return;
+  marks_ |= fresh;
+  for (std::size_t i = 0; i < anchor_t_s_.size() && i < 64; ++i)
+    if (fresh & (std::uint64_t{1} << i)) anchor_t_s_[i] = t_s;
+}
+
+double Geometry::waypoint_time(std::size_t i, double t_s) const {
+  const int a = obstacle_anchor_[i];
+  if (a < 0) return t_s;
+  const double at = anchor_t_s_[static_cast<std::size_t>(a)];
+  if (at == WorldTriggers::kNever) return -WorldTriggers::kNever;
+  return t_s - (at + obstacles_[i].at.after_s);
+}
 
 Geometry::Geometry(const HandModel& hand, const std::vector<ObstacleSpec>& obstacles, const TableSpec& table,
                    const GeometryOptions& options)
@@ -207,6 +241,7 @@ Geometry::Geometry(const HandModel& hand, const std::vector<ObstacleSpec>& obsta
   touched_.reserve(np);
   link_min_.assign(hand.links().size(), kInf);
   link_argmin_.assign(hand.links().size(), -1);
+  obstacle_anchor_.assign(obstacles_.size(), -1);
 }
 
 Geometry::~Geometry() = default;
@@ -236,7 +271,7 @@ void Geometry::update(const Eigen::Isometry3d& X_WB, const std::vector<Eigen::Is
   if (!f.kinematic.empty()) {
     for (std::size_t i = 0; i < f.obstacles.size(); ++i) {
       if (obstacles_[i].waypoints.empty()) continue;
-      X_WO_[i] = obstacle_pose_W(obstacles_[i], t_s);
+      X_WO_[i] = obstacle_pose_W(obstacles_[i], waypoint_time(i, t_s));
       f.obstacles[i]->setTransform(X_WO_[i]);
       f.obstacle_shapes[i].X_WS = X_WO_[i];
       f.place_proxy(i);

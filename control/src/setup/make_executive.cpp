@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "dexphase/control/model/geometry_check.hpp"
+#include "dexphase/control/model/world_triggers.hpp"
 
 namespace dexphase::control {
 
@@ -29,6 +30,10 @@ SceneExecutive make_executive(const SceneSpec& scene, const HandModel& hand, con
   options.gravity_B = gravity_in_base(scene);
   SceneExecutive out;
   out.executive = std::make_unique<Executive>(scene.task, hand, layout, registry, options);
+  // the world's phase-relative parts learn their anchors' ticks from the commands' marks
+  std::vector<std::pair<bool, std::string>> anchors;
+  for (const WorldAnchor& a : world_anchors(scene)) anchors.emplace_back(a.kind == TriggerSpec::Anchor::kEvent, a.name);
+  if (!anchors.empty()) out.executive->set_world_anchors(anchors);
   if (task_uses_geometry(scene.task)) {
     out.geometry = std::make_unique<Geometry>(hand, scene);
     out.executive->data().set_geometry(out.geometry.get(), scene.hand.base.isometry());

@@ -4,6 +4,7 @@
 // problem becomes a diagnostic; nothing here throws for bad input.
 #include "dexphase/control/spec/scene_loader.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,6 +12,7 @@
 
 #include "dexphase/control/model/geometry.hpp"
 #include "dexphase/control/model/geometry_check.hpp"
+#include "dexphase/control/model/world_triggers.hpp"
 #include "dexphase/control/core/registry.hpp"
 #include "dexphase/control/spec/task_check.hpp"
 #include "dexphase/control/spec/text_file.hpp"
@@ -100,6 +102,7 @@ class SceneReader {
     r.finish();
     check_rates(s);
     check_metrics(s);
+    check_triggers(s);
   }
 
  private:
@@ -371,8 +374,46 @@ class SceneReader {
       on_shape(fields, o.shape);
       on_model(fields, o.model);
       fields.on_section("waypoints", [this, out = &o.waypoints](YamlReader& x) { read_waypoints(x, *out); });
+      on_trigger(fields, o.at);
     };
-    read_named_items(r, "obstacles", "obstacle name", out, prepare, [](YamlReader&, ObstacleSpec&) { return true; });
+    auto after = [&](YamlReader& x, ObstacleSpec& o) {
+      if (o.at.present() && o.waypoints.empty())
+        d_.error(o.at.loc, x.child_path("at"),
+                 "`at` sets when the obstacle's waypoints begin, but obstacle `" + o.name + "` has no waypoints");
+      return true;
+    };
+    read_named_items(r, "obstacles", "obstacle name", out, prepare, after);
+  }
+
+  // `at: {phase: P, after_s: S}` or `at: {event: E, after_s: S}`: phase-relative timing
+  // (the names are checked against the task in check_triggers)
+  void on_trigger(FieldReader& fields, TriggerSpec& trigger) {
+    fields.on_section("at", [this, out = &trigger](YamlReader& x) {
+      if (!x.has("at")) return x.accept("at");
+      const SourceLoc at = x.loc("at");
+      const YAML::Node node = x.child("at");
+      const std::string path = x.child_path("at");
+      const char* expected =
+          "expected {phase: NAME, after_s: S} or {event: NAME, after_s: S} (after_s in s, >= 0, default 0)";
+      out->loc = at;
+      if (!node.IsMap()) {
+        d_.error(at, path, expected);
+        return;
+      }
+      YamlReader m(node, path, file_, d_);
+      const bool phase = m.has("phase"), event = m.has("event");
+      if (phase && event) {
+        m.error("event", std::string("give `phase` or `event`, not both: ") + expected);
+      } else if (!phase && !event) {
+        m.error("", std::string("missing `phase` or `event`: ") + expected);
+      } else {
+        out->name = m.required_string(phase ? "phase" : "event");
+        if (!out->name.empty()) out->anchor = phase ? TriggerSpec::Anchor::kPhase : TriggerSpec::Anchor::kEvent;
+      }
+      if (phase && event) m.accept("phase");
+      out->after_s = m.number("after_s", 0.0, time_range());
+      m.finish();
+    });
   }
 
   // a kinematic obstacle's waypoints, at strictly increasing times
@@ -410,6 +451,7 @@ class SceneReader {
   void read_disturbances(YamlReader& r, SceneSpec& s) {
     std::string type;  // of the item being read
     auto prepare = [&](FieldReader& fields, DisturbanceSpec& ds) {
+      on_trigger(fields, ds.at);
       fields.on_section("type", [&type, f = &fields, d = &ds](YamlReader& x) {
         require(x, "type", "impulse, pull or force_profile");
         type = x.choice("type", {"impulse", "pull", "force_profile"}, "");
@@ -428,6 +470,14 @@ class SceneReader {
     };
     auto after = [&](YamlReader& x, DisturbanceSpec& ds) {
       check_object(x, "object", s, ds.object);
+      // a start time: absolute (`t`) or phase-relative (`at`), exactly one
+      const bool has_t = x.has("t"), has_at = x.has("at");
+      if (has_t && has_at)
+        x.error("at", "give either `t` (s since the run started) or `at` (phase-relative: {phase: NAME, after_s: S} "
+                      "or {event: NAME, after_s: S}), not both");
+      else if (!has_t && !has_at)
+        x.error("", "missing required key `t` (the start time, s) or `at` ({phase: NAME, after_s: S} or "
+                    "{event: NAME, after_s: S})");
       return !type.empty();  // without a type, which keys belong is unknown
     };
     read_named_items(r, "disturbances", "disturbance name", s.disturbances, prepare, after);
@@ -456,6 +506,40 @@ class SceneReader {
   }
 
   // --- checks across sections ---
+
+  // the phases and events `at` names are the task's (an event: one some phase exits on),
+  // and the scene has at most kMaxWorldAnchors distinct ones
+  void check_triggers(const SceneSpec& s) {
+    if (!notes_.has_task) return;
+    std::vector<std::string> phases, events;
+    for (const PhaseSpec& p : s.task.phases) {
+      phases.push_back(p.name);
+      for (const ExitSpec& e : p.exits)
+        if (std::find(events.begin(), events.end(), e.event) == events.end()) events.push_back(e.event);
+    }
+    auto check = [&](const TriggerSpec& at, const std::string& path) {
+      if (!at.present()) return;
+      if (at.anchor == TriggerSpec::Anchor::kPhase && s.task.find_phase(at.name) == nullptr)
+        d_.error(at.loc, path + ".phase", "unknown phase `" + at.name + "`" + did_you_mean(at.name, phases));
+      if (at.anchor == TriggerSpec::Anchor::kEvent &&
+          std::find(events.begin(), events.end(), at.name) == events.end())
+        d_.error(at.loc, path + ".event",
+                 "unknown event `" + at.name + "`: no phase of the task exits on it" + did_you_mean(at.name, events));
+    };
+    for (const DisturbanceSpec& d : s.disturbances) check(d.at, d.path + ".at");
+    for (const ObstacleSpec& o : s.obstacles) check(o.at, o.path + ".at");
+    const std::vector<WorldAnchor> anchors = world_anchors(s);
+    if (anchors.size() > kMaxWorldAnchors) {
+      const TriggerSpec* last = nullptr;
+      for (const DisturbanceSpec& d : s.disturbances)
+        if (d.at.present()) last = &d.at;
+      for (const ObstacleSpec& o : s.obstacles)
+        if (o.at.present()) last = &o.at;
+      d_.error(last->loc, "at",
+               std::to_string(anchors.size()) + " distinct phases and events in `at`, more than the " +
+                   std::to_string(kMaxWorldAnchors) + " a scene may use");
+    }
+  }
 
   // a transition's phase is an action phase of the task
   void check_metrics(const SceneSpec& s) {

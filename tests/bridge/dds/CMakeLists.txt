@@ -37,6 +37,12 @@ foreach(case IN ITEMS lockstep.grasp_cube lockstep.acquire_lift_replace lockstep
                        ENVIRONMENT "DEXPHASE_SHARED_DIR=${DEXPHASE_SHARED_DIR}")
   math(EXPR _domain "${_domain} + 1")
 endforeach()
+# lockstep with phase-relative disturbances and obstacle motion (docs/scene-format.md,
+# "Phase-relative timing"): domain 144
+add_test(NAME hil_dds_test.lockstep.phase_relative
+         COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hil_dds_test.py $<TARGET_FILE:dexphase>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hil_dds_test lockstep.phase_relative 144)
+set_tests_properties(hil_dds_test.lockstep.phase_relative PROPERTIES TIMEOUT 300 LABELS hil)
 # one owner per session (docs/hil.md, "Safety and security"), domains from 80
 set(_domain 80)
 foreach(case IN ITEMS second_controller two_plants late_plant)

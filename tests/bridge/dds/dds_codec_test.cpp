@@ -113,6 +113,7 @@ TEST(DdsCodec, CommandRoundTripIsExact) {
   in.resize(5);
   in.stamp = std::chrono::nanoseconds(5000000);
   in.sequence = 1234;
+  in.marks = 0x9ull;
   for (int i = 0; i < 5; ++i) {
     in.tau_ff[i] = 0.01 * i;
     in.q_des[i] = -0.5 + i;
@@ -129,6 +130,7 @@ TEST(DdsCodec, CommandRoundTripIsExact) {
   EXPECT_EQ(session, 77u);
   EXPECT_EQ(out.stamp, in.stamp);
   EXPECT_EQ(out.sequence, in.sequence);
+  EXPECT_EQ(out.marks, in.marks);
   EXPECT_EQ(out.tau_ff, in.tau_ff);
   EXPECT_EQ(out.q_des, in.q_des);
   EXPECT_EQ(out.qd_des, in.qd_des);
@@ -338,6 +340,7 @@ dexphase_msg_HandCommand some_command() {
   std::memset(&c, 0xAB, sizeof c);  // padding with garbage: the codec must zero it
   c.stamp_ns = -123456789012345;
   c.sequence_number = 0x0102030405060708ull;
+  c.marks = 0x8000000000000005ull;
   c.session_id = 77;
   c.dof = 4;
   for (int i = 0; i < dexphase_msg_MAX_DOF; ++i) {
@@ -376,7 +379,8 @@ bool same_command(const dexphase_msg_HandCommand& a, const dexphase_msg_HandComm
   return a.stamp_ns == b.stamp_ns && a.sequence_number == b.sequence_number && a.session_id == b.session_id &&
          a.dof == b.dof && std::memcmp(a.tau_ff, b.tau_ff, sizeof a.tau_ff) == 0 &&
          std::memcmp(a.q_des, b.q_des, sizeof a.q_des) == 0 && std::memcmp(a.qd_des, b.qd_des, sizeof a.qd_des) == 0 &&
-         std::memcmp(a.kp, b.kp, sizeof a.kp) == 0 && std::memcmp(a.kd, b.kd, sizeof a.kd) == 0;
+         std::memcmp(a.kp, b.kp, sizeof a.kp) == 0 && std::memcmp(a.kd, b.kd, sizeof a.kd) == 0 &&
+         a.marks == b.marks;
 }
 
 bool same_state(const dexphase_msg_HandState& a, const dexphase_msg_HandState& b) {
@@ -423,6 +427,7 @@ std::vector<unsigned char> reference_command(const dexphase_msg_HandCommand& c, 
   w.put(c.qd_des);
   w.put(c.kp);
   w.put(c.kd);
+  w.put(c.marks);
   return w.out;
 }
 

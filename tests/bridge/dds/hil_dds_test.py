@@ -337,11 +337,37 @@ def expect_same_outputs(sim_dir, bus_dir, *procs):
     print(f"signals.csv: {len(a) - 1} rows x {len(a[0])} columns the same bytes; events.jsonl: {len(ea)} bytes the same")
 
 
-def lockstep_chains(scene_name, hand_urdf=None, sets=()):
+def expect_same_truth(sim_dir, truth_csv, *procs):
+    """The plant's ground truth (`dexphase plant --truth`): its `t` the simulation's tick
+    times and its gt_* columns the simulation's, byte for byte, row for row."""
+    with open(os.path.join(sim_dir, "signals.csv"), newline="") as f:
+        sim = list(csv.reader(f))
+    with open(truth_csv, newline="") as f:
+        truth = list(csv.reader(f))
+    expect(len(truth) >= 2, f"{truth_csv} has a header and rows", *procs)
+    idx = [sim[0].index(c) if c in sim[0] else -1 for c in truth[0]]
+    expect(truth[0][0] == "t" and all(i >= 0 for i in idx),
+           "plant_truth.csv: t and the simulation's gt_* columns",
+           f"not in the simulation: {[c for c, i in zip(truth[0], idx) if i < 0]}", *procs)
+    expect(sorted(truth[0][1:]) == sorted(c for c in sim[0] if c.startswith(SIM_ONLY_COLUMNS)),
+           "plant_truth.csv: every gt_* column of the simulation", *procs)
+    expect(len(truth) == len(sim), f"plant_truth.csv: a row per tick (simulation {len(sim) - 1}, plant "
+           f"{len(truth) - 1})", *procs)
+    for k in range(1, len(truth)):
+        want = [sim[k][i] for i in idx]
+        if truth[k] != want:
+            cols = [(truth[0][j], want[j], truth[k][j]) for j in range(len(want)) if want[j] != truth[k][j]]
+            raise Failure(f"plant_truth.csv row {k} (t = {truth[k][0]}) differs: (column, simulation, plant) "
+                          f"{cols[:6]}")
+    print(f"plant_truth.csv: {len(truth) - 1} rows x {len(truth[0])} columns the simulation's bytes")
+
+
+def lockstep_chains(scene_name, hand_urdf=None, sets=(), anchored=0):
     """`dexphase plant --lockstep` and `dexphase run --lockstep` over DDS against
     `dexphase run SCENE`: the same outputs, byte for byte (but the masked fields), the same
-    exit code and summary transitions (times included). `sets`: PATH=VALUE overrides of
-    all three runs."""
+    exit code and summary transitions (times included), and the plant's ground truth the
+    simulation's gt_* columns. `sets`: PATH=VALUE overrides of all three runs; `anchored`:
+    how many phase-relative parts (`at`) the scene has, each of which must start."""
     def case():
         scene_file = scene(scene_name)
         extra = ["--set", f"hand.urdf={shared_hand(hand_urdf)}"] if hand_urdf else []
@@ -352,7 +378,7 @@ def lockstep_chains(scene_name, hand_urdf=None, sets=()):
         print(f"$ dexphase run {scene_file} {' '.join(extra)} --out sim  -> exit {sim.returncode}")
         expect(sim.returncode in (0, 1), "the simulation run ends", sim.stdout + sim.stderr)
         # the watchdogs as for the real-time cases; lockstep's own timeout at its default
-        p = plant(scene_file, "--lockstep", *extra)
+        p = plant(scene_file, "--lockstep", "--truth", path("plant_truth.csv"), *extra)
         c = controller(scene_file, path("dds"), "--lockstep", *extra)
         rc = finish(c, timeout=150)
         rp = finish(p)
@@ -368,6 +394,13 @@ def lockstep_chains(scene_name, hand_urdf=None, sets=()):
                f"simulation {want}\nbus {transitions(s)}", rc)
         expect_same_outputs(path("sim"), path("dds"), rc, rp)
         expect(rp["rc"] == 0 and "the controller ended the session" in rp["out"], "the plant ends cleanly", rp)
+        expect_same_truth(path("sim"), path("plant_truth.csv"), rc, rp)
+        if anchored:
+            # the phase-relative parts started, at the simulation's anchor ticks
+            ts = json.load(open(path("sim", "summary.json"))).get("triggers", [])
+            expect(len(ts) == anchored and all(t["started"] for t in ts),
+                   f"the simulation started its {anchored} phase-relative part(s)", json.dumps(ts))
+            expect(s.get("triggers") == ts, "summary.json: the simulation's triggers", json.dumps(s.get("triggers")))
     return case
 
 
@@ -734,6 +767,15 @@ CASES = {
     "lockstep.acquire_lift_replace_command_delay": lockstep_chains(
         "acquire_lift_replace.yaml", sets=["physics.command_delay_periods=3"]),
     "lockstep.obstacles": lockstep_chains("obstacles.yaml"),
+    # phase-relative timing (docs/scene-format.md): a knock on the held cube 0.1 s into
+    # Hold and a post that starts 0.2 s into Lift toward the left elbow and stops short; the
+    # plant's world learns the anchors from the commands' marks
+    "lockstep.phase_relative": lockstep_chains("suites/lift.yaml", sets=(
+        "disturbances=[{name: knock, type: impulse, impulse: [0, 0.004, 0], at: {phase: Hold, after_s: 0.1}}, "
+        "{name: tug, type: pull, force: [0, 0, -0.3], duration: 0.05, at: {event: trajectory_done, after_s: 0.05}}]",
+        "obstacles.intruder.at={phase: Lift, after_s: 0.2}",
+        "obstacles.intruder.waypoints=[{t: 0, position: [-0.12, 0, 0.07]}, {t: 0.4, position: [-0.078, 0, 0.07]}]"),
+        anchored=3),
     "lockstep.event_detection_carry": lockstep_chains("event_detection/carry.yaml"),
     "lockstep.examples_full_scene": lockstep_chains("examples/full_scene.yaml"),
     "lockstep.examples_two_finger_grasp": lockstep_chains("examples/two_finger_grasp.yaml"),

@@ -2,6 +2,7 @@
 // gives its exact message at its exact line and column; --set overrides; all errors of
 // a file are reported at once.
 #include "dexphase/control/spec/scene_loader.hpp"
+#include "dexphase/control/model/world_triggers.hpp"
 
 #include <gtest/gtest.h>
 
@@ -1031,3 +1032,95 @@ task:
 }
 }  // namespace
 }  // namespace dexphase::control
+
+// --- phase-relative timing (`at`) ---
+
+// A task with two phases (A exits on timeout into B), an object, and room for the
+// disturbances and obstacles of each case (from line 17 on).
+const std::string kTimed = R"(hand: {urdf: ../hands/two_finger.urdf}
+task:
+  phases:
+    - name: Top
+      type: manager
+      chains:
+        - {name: main, entry: A, phases: [A, Hold]}
+    - name: A
+      fingers: [left]
+      law: {type: relax}
+      timeout_s: 1
+      exits: {timeout: Hold}
+    - name: Hold
+      fingers: [left]
+      law: {type: relax}
+      outcome: success
+objects: [{name: object, shape: {type: sphere, radius: 0.01}}]
+)";
+
+TEST(SceneLoader, PhaseRelativeTimingLoads) {
+  const auto s = load(kTimed +
+                      "disturbances:\n"
+                      "  - {name: knock, type: impulse, impulse: [0, 0, 1], at: {phase: Hold, after_s: 0.3}}\n"
+                      "  - {name: tug, type: pull, force: [0, 0, 1], duration: 0.2, at: {event: timeout}}\n"
+                      "  - {name: early, type: impulse, impulse: [0, 0, 1], t: 0.5}\n"
+                      "obstacles:\n"
+                      "  - name: post\n"
+                      "    shape: {type: sphere, radius: 0.01}\n"
+                      "    at: {phase: Hold}\n"
+                      "    waypoints: [{t: 0, position: [0, 0, 0]}, {t: 1, position: [1, 0, 0]}]\n");
+  ASSERT_TRUE(s.ok()) << (errors(s).empty() ? "" : errors(s)[0]);
+  const auto& d = s.spec.disturbances;
+  ASSERT_EQ(d.size(), 3u);
+  EXPECT_EQ(d[0].at.anchor, TriggerSpec::Anchor::kPhase);
+  EXPECT_EQ(d[0].at.name, "Hold");
+  EXPECT_DOUBLE_EQ(d[0].at.after_s, 0.3);
+  EXPECT_EQ(d[1].at.anchor, TriggerSpec::Anchor::kEvent);
+  EXPECT_EQ(d[1].at.name, "timeout");
+  EXPECT_DOUBLE_EQ(d[1].at.after_s, 0.0);
+  EXPECT_FALSE(d[2].at.present());
+  EXPECT_DOUBLE_EQ(d[2].t, 0.5);
+  EXPECT_EQ(s.spec.obstacles[0].at.name, "Hold");
+  // the anchors in bit order: distinct, the disturbances' first, then the obstacles'
+  const std::vector<WorldAnchor> anchors = world_anchors(s.spec);
+  ASSERT_EQ(anchors.size(), 2u);
+  EXPECT_EQ(to_string(anchors[0]), "phase Hold");
+  EXPECT_EQ(to_string(anchors[1]), "event timeout");
+}
+
+TEST(SceneLoader, PhaseRelativeTimingErrorsNameTheElement) {
+  auto one = [](const std::string& item) {
+    return errors(load(kTimed + "disturbances:\n  - {name: d, type: impulse, impulse: [0, 0, 1], " + item + "}\n"));
+  };
+  EXPECT_EQ(one("at: {phase: Hodl}"),
+            (Strings{"test.yaml:19:49: error: disturbances.d.at.phase: unknown phase `Hodl`; did you mean `Hold`?"}));
+  EXPECT_EQ(one("at: {event: timeut}"),
+            (Strings{"test.yaml:19:49: error: disturbances.d.at.event: unknown event `timeut`: no phase of the task "
+                     "exits on it; did you mean `timeout`?"}));
+  EXPECT_EQ(one("at: {phase: Hold, after_s: -0.1}"),
+            (Strings{"test.yaml:19:75: error: disturbances.d.at.after_s: expected a number in [0, 86400], got -0.1"}));
+  EXPECT_EQ(one("at: {phase: Hold, after_s: .inf}"),
+            (Strings{"test.yaml:19:75: error: disturbances.d.at.after_s: expected a number in [0, 86400], got .inf "
+                     "(every number must be finite)"}));
+  EXPECT_EQ(one("at: {phase: Hold, after_s: .nan}"),
+            (Strings{"test.yaml:19:75: error: disturbances.d.at.after_s: expected a number in [0, 86400], got .nan "
+                     "(every number must be finite)"}));
+  EXPECT_EQ(one("t: 1, at: {phase: Hold}"),
+            (Strings{"test.yaml:19:55: error: disturbances.d.at: give either `t` (s since the run started) or `at` "
+                     "(phase-relative: {phase: NAME, after_s: S} or {event: NAME, after_s: S}), not both"}));
+  EXPECT_EQ(one("point: [0, 0, 0]"),
+            (Strings{"test.yaml:19:5: error: disturbances.d: missing required key `t` (the start time, s) or `at` "
+                     "({phase: NAME, after_s: S} or {event: NAME, after_s: S})"}));
+  EXPECT_EQ(one("at: {phase: Hold, event: timeout}"),
+            (Strings{"test.yaml:19:74: error: disturbances.d.at.event: give `phase` or `event`, not both: expected "
+                     "{phase: NAME, after_s: S} or {event: NAME, after_s: S} (after_s in s, >= 0, default 0)"}));
+  EXPECT_EQ(one("at: Hold"),
+            (Strings{"test.yaml:19:49: error: disturbances.d.at: expected {phase: NAME, after_s: S} or {event: NAME, "
+                     "after_s: S} (after_s in s, >= 0, default 0)"}));
+  EXPECT_EQ(one("at: {phase: Hold, afterr_s: 1}"),
+            (Strings{"test.yaml:19:67: error: disturbances.d.at.afterr_s: unknown key; did you mean `after_s`?"}));
+  // an obstacle: `at` without waypoints sets nothing
+  const auto o = load(kTimed +
+                      "obstacles:\n"
+                      "  - {name: post, shape: {type: sphere, radius: 0.01}, at: {phase: Hold}}\n");
+  EXPECT_EQ(errors(o), (Strings{"test.yaml:19:60: error: obstacles.post.at: `at` sets when the obstacle's waypoints "
+                                "begin, but obstacle `post` has no waypoints"}));
+}

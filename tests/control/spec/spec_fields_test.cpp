@@ -185,7 +185,8 @@ TEST(SpecFields, DeclarationCoversTheListsAndTheirItems) {
         "hand.fingertip.contact.damping"})
     EXPECT_NE(std::find(p.fields.begin(), p.fields.end(), path), p.fields.end()) << path;
   for (const char* path : {"objects.*.name", "objects.*.shape", "table.size", "table.center", "obstacles.*.name",
-                           "obstacles.*.shape", "disturbances.*.name", "disturbances.*.type"})
+                           "obstacles.*.shape", "obstacles.*.at", "disturbances.*.name", "disturbances.*.type",
+                           "disturbances.*.at"})
     EXPECT_NE(std::find(p.sections.begin(), p.sections.end(), path), p.sections.end()) << path;
   // a list is named by its items, not as a section
   for (const char* path : {"objects", "obstacles", "disturbances", "table", "metrics", "hand.fingertip.contact"})

@@ -28,6 +28,17 @@ struct RunInfo {
   // had already ended
   bool interrupted = false;
   std::vector<std::pair<std::string, double>> metrics;  // in order; non-finite values become null
+  // the scene's phase-relative parts (`at:`, world_triggers.hpp), as summary.json's
+  // `triggers`: the element, its anchor, when the anchor happened (NaN: never) and
+  // whether the part started before the run ended
+  struct Trigger {
+    std::string element;  // e.g. disturbances.kick, obstacles.intruder
+    std::string anchor;   // "phase Hold" or "event link_collision"
+    double after_s = 0.0;
+    double anchor_t_s = 0.0;  // NaN: the anchor never happened
+    bool started = false;
+  };
+  std::vector<Trigger> triggers;
   // extra top-level string entries (e.g. {"backend", "sim"})
   std::vector<std::pair<std::string, std::string>> notes;
 };

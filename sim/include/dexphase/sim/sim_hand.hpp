@@ -33,7 +33,7 @@ namespace dexphase::sim {
 class SimHand : public control::HandBackend {
  public:
   // `world` must outlive the hand.
-  explicit SimHand(const World& world);
+  explicit SimHand(World& world);
 
   // layout: the hand's dof and fingers, skin_samples_per_tick = skin rate / control rate
   control::SensorLayout layout() const override;
@@ -59,7 +59,7 @@ class SimHand : public control::HandBackend {
   const control::HandCommand& command() const { return cmd_; }
 
  private:
-  const World& world_;
+  World& world_;
   control::HandState state_ = control::HandState::kInactive;
   control::HandCommand cmd_;
   std::uint64_t last_read_ = 0;

@@ -21,6 +21,7 @@
 
 #include "dexphase/control/core/hand_backend.hpp"
 #include "dexphase/control/model/hand_model.hpp"
+#include "dexphase/control/model/world_triggers.hpp"
 #include "dexphase/control/spec/scene_spec.hpp"
 #include "dexphase/sim/ground_truth.hpp"
 #include "dexphase/sim/sensors.hpp"
@@ -64,6 +65,13 @@ class World {
   void bare_substep(const Eigen::VectorXd& tau);
   // The same, holding the total joint torques of the last substep.
   void bare_substep();
+
+  // The task's world marks (control::HandCommand::marks): a bit not seen before starts the
+  // disturbances and obstacle motions anchored on it (world_triggers.hpp) from now,
+  // time_s(). step() notes its command's marks too; SimHand notes each command's as it is
+  // written, ahead of any command delay (realtime).
+  void note_marks(std::uint64_t marks);
+  const control::WorldTriggers& triggers() const;
 
   double time_s() const;                // simulated time at the end of the last substep
   std::chrono::nanoseconds stamp() const;  // the same, rounded to ns

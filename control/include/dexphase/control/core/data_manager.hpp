@@ -81,6 +81,9 @@ class DataManager {
 
   // --- realtime ---
   void update(std::chrono::nanoseconds t, const SensorFrame& frame);
+  // The task's world marks of the tick at t (HandCommand::marks): the attached geometry
+  // starts the motions anchored on new bits (Geometry::note_marks); nothing without one.
+  void note_world_marks(std::uint64_t marks, std::chrono::nanoseconds t);
 
   const HandModel& hand() const { return hand_; }
   const SensorLayout& layout() const { return layout_; }

@@ -71,6 +71,16 @@ class Executive {
   // Ignored once a non-finite value was recorded.
   void fault_non_finite(std::chrono::nanoseconds t, const char* column, double value);
 
+  // The world anchors whose ticks the commands carry in `marks` (world_triggers.hpp), in
+  // bit order: a phase's first activation, an event's first commit. Not realtime; before
+  // the first tick. Throws std::invalid_argument on a name the task does not have or more
+  // than kMaxWorldAnchors (64) anchors.
+  void set_world_anchors(const std::vector<std::pair<bool, std::string>>& anchors);  // (is_event, name)
+  // Bit i set: anchor i happened, on the tick at mark_t(i).
+  std::uint64_t marks() const { return cmd_.marks; }
+  std::chrono::nanoseconds mark_t(std::size_t i) const { return mark_t_[i]; }
+  std::size_t world_anchor_count() const { return anchors_.size(); }
+
   const Task& task() const { return *task_; }
   Task& task() { return *task_; }
   const DataManager& data() const { return dm_; }
@@ -101,6 +111,14 @@ class Executive {
   HandCommand cmd_;
   CommandLimits limits_;  // the hand's limits: every command is saturated into them
   std::uint64_t saturated_ticks_ = 0;
+  // world anchors: a phase (first active) or an event (first committed)
+  struct Anchor {
+    const Phase* phase = nullptr;
+    EventIndex event;
+  };
+  std::vector<Anchor> anchors_;
+  std::vector<std::chrono::nanoseconds> mark_t_;
+  void note_marks(std::chrono::nanoseconds t, std::size_t first_record);
   Status status_ = Status::kRunning;
   bool started_ = false;
   OutcomeIndex outcome_;

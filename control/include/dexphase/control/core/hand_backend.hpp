@@ -43,6 +43,11 @@ struct SensorFrame {
 struct HandCommand {
   std::chrono::nanoseconds stamp{0};
   std::uint64_t sequence = 0;
+  // The task's world marks: bit i set from the tick on which the scene's i-th world
+  // anchor (world_triggers.hpp: a phase first active, an event first committed) happened.
+  // A hand ignores them; a simulated world (sim::World, `dexphase plant`) starts its
+  // phase-relative disturbances and obstacle motions from them. Bits are only ever set.
+  std::uint64_t marks = 0;
   Eigen::VectorXd tau_ff;  // N m or N
   Eigen::VectorXd q_des;   // rad or m
   Eigen::VectorXd qd_des;  // rad/s or m/s

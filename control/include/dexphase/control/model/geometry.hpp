@@ -42,6 +42,7 @@
 
 #include "dexphase/control/model/hand_model.hpp"
 #include "dexphase/control/spec/scene_spec.hpp"
+#include "dexphase/control/model/world_triggers.hpp"
 
 namespace dexphase::control {
 
@@ -90,7 +91,15 @@ class Geometry {
   // whether the link has at least one collision shape (links without read +infinity)
   bool link_has_shapes(int link) const;
 
+  // Phase-relative obstacle motion (world_triggers.hpp): the scene's anchors in bit order
+  // (world_anchors). The scene constructor sets them; an obstacle with `at` holds its first
+  // waypoint until its anchor's bit was noted.
+  void set_anchors(const std::vector<WorldAnchor>& anchors);
+
   // --- realtime ---
+  // The task's world marks (HandCommand::marks) of the tick at t_s: a new bit starts the
+  // waypoints of the obstacles anchored on it (from t_s plus their `after_s`).
+  void note_marks(std::uint64_t marks, double t_s);
   // Move the hand (X_WB: base in W; X_BL: every link in B, as from HandModel's forward
   // kinematics) and the kinematic obstacles (to time t_s), then measure every near pair.
   // Throws std::invalid_argument when X_BL does not hold link_count() poses.
@@ -143,6 +152,12 @@ class Geometry {
   int min_link_ = -1, min_obstacle_ = -1;
   int exact_queries_ = 0;
   double t_s_ = 0.0;
+  // per obstacle: the index of its `at` anchor (-1: its waypoints count from t = 0), and
+  // per anchor the tick it was first noted on (+inf before)
+  std::vector<int> obstacle_anchor_;
+  std::vector<double> anchor_t_s_;
+  std::uint64_t marks_ = 0;
+  double waypoint_time(std::size_t obstacle, double t_s) const;
 };
 
 }  // namespace dexphase::control

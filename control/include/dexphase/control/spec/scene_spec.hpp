@@ -99,6 +99,19 @@ struct ObjectSpec {
   }
 };
 
+// When a disturbance starts or an obstacle's waypoints begin, relative to the task instead
+// of the run's clock (`at:`, docs/scene-format.md "Phase-relative timing"): `after_s` after
+// the tick on which phase `phase` first became active, or on which event `event` first
+// committed. Absent (`anchor` kNone): the element keeps its absolute time.
+struct TriggerSpec {
+  enum class Anchor { kNone, kPhase, kEvent };
+  Anchor anchor = Anchor::kNone;
+  std::string name;    // the phase or the event
+  double after_s = 0.0;  // s, in [0, 86400]
+  SourceLoc loc;       // of the `at` value
+  bool present() const { return anchor != Anchor::kNone; }
+};
+
 struct WaypointSpec {
   double t = 0.0;                                      // s
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // m, in W
@@ -127,6 +140,7 @@ struct ObstacleSpec {
   double friction = 0.5;
   std::optional<ContactSpec> contact;
   std::vector<WaypointSpec> waypoints;  // kinematic obstacle when non-empty (piecewise linear in time)
+  TriggerSpec at;  // with waypoints: their times count from this instant (absent: from t = 0)
   WorldModelSpec model;                 // known (where it is), unknown, or {offset: [dx, dy, dz]}
   SourceLoc loc;
   std::string path;
@@ -139,6 +153,7 @@ struct ObstacleSpec {
     a("friction", friction, "", Range::at_least(0.0));
     a.optional("contact", contact);
     a.list("waypoints", waypoints);
+    a.section("at");     // {phase: P | event: E, after_s: S}: the waypoints' time origin
     a.section("model");  // known | unknown | {offset: [dx, dy, dz]}
   }
 };
@@ -263,7 +278,8 @@ struct DisturbanceSpec {
   std::string name;
   Type type = Type::kImpulse;
   std::string object = "object";
-  double t = 0.0;                                     // start time (s)
+  double t = 0.0;                                     // start time (s), unless `at` is given
+  TriggerSpec at;                                     // phase-relative start instead of `t`
   double duration = 0.0;                              // force profile / pull (s)
   Eigen::Vector3d impulse = Eigen::Vector3d::Zero();  // impulse (N s)
   Eigen::Vector3d force = Eigen::Vector3d::Zero();    // force profile / pull, the peak (N)
@@ -277,7 +293,8 @@ struct DisturbanceSpec {
     a.section("name");  // required; unique among the disturbances
     a.section("type");  // required: impulse, pull or force_profile
     a("object", object, "object name");
-    a.required("t", t, "s", time_range());
+    a("t", t, "s", time_range());  // this or `at` (the loader requires exactly one)
+    a.section("at");                // {phase: P | event: E, after_s: S}
     a("point", point, "m", Range::between(-kMaxPositionM, kMaxPositionM));
     a.required("impulse", impulse, "N s");                    // impulse
     a.required("duration", duration, "s", duration_range());  // pull and force profile
