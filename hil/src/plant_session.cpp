@@ -242,6 +242,17 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
         }
       } else if (m->kind == SessionMessage::Kind::kStop && m->session_id != 0 &&
                  (m->session_id == active || (fallback && m->session_id == fallback_session))) {
+        // the controller's last command travels just ahead of its stop: when it is here,
+        // the hand applies it before it stops (a lockstep world takes its last step, as the
+        // simulation's does)
+        if (state == control::HandState::kActive && !fallback && link_.take_command(cmd)) {
+          const PlantLink::CommandOrigin origin = link_.command_origin();
+          if (guard.admit(cmd, origin.session_id, origin.dof).ok()) {
+            hand_.write(cmd);
+            last_cmd_seq = cmd.sequence;
+            if (advance_) advance_();
+          }
+        }
         hand_.deactivate();
         state = control::HandState::kInactive;
         active = 0;

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "dexphase/control/core/recorder.hpp"
+#include "dexphase/control/model/geometry.hpp"
 #include "dexphase/sim/simulation.hpp"
 #include "support/sim_scene.hpp"
 
@@ -36,7 +37,7 @@ Trace run(const std::vector<control::Override>& sets) {
   const control::Task& task = sim.executive().task();
   for (const control::Record& r : sim.executive().recorder().records())
     if (r.kind == control::RecordKind::kCommit && r.phase_to.is_valid() &&
-        task.phases()[static_cast<std::size_t>(r.phase_to.value())]->name() == "Hold" && out.hold_t < 0)
+        task.phases()[static_cast<std::size_t>(static_cast<int>(r.phase_to))]->name() == "Hold" && out.hold_t < 0)
       out.hold_t = std::chrono::duration<double>(r.t).count();
   return out;
 }

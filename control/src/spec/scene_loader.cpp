@@ -410,7 +410,10 @@ class SceneReader {
         out->name = m.required_string(phase ? "phase" : "event");
         if (!out->name.empty()) out->anchor = phase ? TriggerSpec::Anchor::kPhase : TriggerSpec::Anchor::kEvent;
       }
-      if (phase && event) m.accept("phase");
+      if (phase && event) {
+        m.accept("phase");
+        m.accept("event");
+      }
       out->after_s = m.number("after_s", 0.0, time_range());
       m.finish();
     });

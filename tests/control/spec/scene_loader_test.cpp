@@ -1033,6 +1033,9 @@ task:
 }  // namespace
 }  // namespace dexphase::control
 
+namespace dexphase::control {
+namespace {
+
 // --- phase-relative timing (`at`) ---
 
 // A task with two phases (A exits on timeout into B), an object, and room for the
@@ -1091,36 +1094,39 @@ TEST(SceneLoader, PhaseRelativeTimingErrorsNameTheElement) {
     return errors(load(kTimed + "disturbances:\n  - {name: d, type: impulse, impulse: [0, 0, 1], " + item + "}\n"));
   };
   EXPECT_EQ(one("at: {phase: Hodl}"),
-            (Strings{"test.yaml:19:49: error: disturbances.d.at.phase: unknown phase `Hodl`; did you mean `Hold`?"}));
+            (Strings{"test.yaml:19:54: error: disturbances.d.at.phase: unknown phase `Hodl`; did you mean `Hold`?"}));
   EXPECT_EQ(one("at: {event: timeut}"),
-            (Strings{"test.yaml:19:49: error: disturbances.d.at.event: unknown event `timeut`: no phase of the task "
+            (Strings{"test.yaml:19:54: error: disturbances.d.at.event: unknown event `timeut`: no phase of the task "
                      "exits on it; did you mean `timeout`?"}));
   EXPECT_EQ(one("at: {phase: Hold, after_s: -0.1}"),
-            (Strings{"test.yaml:19:75: error: disturbances.d.at.after_s: expected a number in [0, 86400], got -0.1"}));
+            (Strings{"test.yaml:19:77: error: disturbances.d.at.after_s: expected a number in [0, 86400], got -0.1"}));
   EXPECT_EQ(one("at: {phase: Hold, after_s: .inf}"),
-            (Strings{"test.yaml:19:75: error: disturbances.d.at.after_s: expected a number in [0, 86400], got .inf "
+            (Strings{"test.yaml:19:77: error: disturbances.d.at.after_s: expected a number in [0, 86400], got \".inf\" "
                      "(every number must be finite)"}));
   EXPECT_EQ(one("at: {phase: Hold, after_s: .nan}"),
-            (Strings{"test.yaml:19:75: error: disturbances.d.at.after_s: expected a number in [0, 86400], got .nan "
+            (Strings{"test.yaml:19:77: error: disturbances.d.at.after_s: expected a number in [0, 86400], got \".nan\" "
                      "(every number must be finite)"}));
   EXPECT_EQ(one("t: 1, at: {phase: Hold}"),
-            (Strings{"test.yaml:19:55: error: disturbances.d.at: give either `t` (s since the run started) or `at` "
+            (Strings{"test.yaml:19:60: error: disturbances.d.at: give either `t` (s since the run started) or `at` "
                      "(phase-relative: {phase: NAME, after_s: S} or {event: NAME, after_s: S}), not both"}));
   EXPECT_EQ(one("point: [0, 0, 0]"),
             (Strings{"test.yaml:19:5: error: disturbances.d: missing required key `t` (the start time, s) or `at` "
                      "({phase: NAME, after_s: S} or {event: NAME, after_s: S})"}));
   EXPECT_EQ(one("at: {phase: Hold, event: timeout}"),
-            (Strings{"test.yaml:19:74: error: disturbances.d.at.event: give `phase` or `event`, not both: expected "
+            (Strings{"test.yaml:19:75: error: disturbances.d.at.event: give `phase` or `event`, not both: expected "
                      "{phase: NAME, after_s: S} or {event: NAME, after_s: S} (after_s in s, >= 0, default 0)"}));
   EXPECT_EQ(one("at: Hold"),
-            (Strings{"test.yaml:19:49: error: disturbances.d.at: expected {phase: NAME, after_s: S} or {event: NAME, "
+            (Strings{"test.yaml:19:54: error: disturbances.d.at: expected {phase: NAME, after_s: S} or {event: NAME, "
                      "after_s: S} (after_s in s, >= 0, default 0)"}));
   EXPECT_EQ(one("at: {phase: Hold, afterr_s: 1}"),
-            (Strings{"test.yaml:19:67: error: disturbances.d.at.afterr_s: unknown key; did you mean `after_s`?"}));
+            (Strings{"test.yaml:19:68: error: disturbances.d.at.afterr_s: unknown key `afterr_s`; did you mean `after_s`?"}));
   // an obstacle: `at` without waypoints sets nothing
   const auto o = load(kTimed +
                       "obstacles:\n"
                       "  - {name: post, shape: {type: sphere, radius: 0.01}, at: {phase: Hold}}\n");
-  EXPECT_EQ(errors(o), (Strings{"test.yaml:19:60: error: obstacles.post.at: `at` sets when the obstacle's waypoints "
+  EXPECT_EQ(errors(o), (Strings{"test.yaml:19:59: error: obstacles.post.at: `at` sets when the obstacle's waypoints "
                                 "begin, but obstacle `post` has no waypoints"}));
 }
+
+}  // namespace
+}  // namespace dexphase::control
