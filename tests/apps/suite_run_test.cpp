@@ -119,6 +119,7 @@ TEST(SuiteRun, APassingAndAFailingCaseTheirVerdictsAndResultFiles) {
   const nlohmann::json j = nlohmann::json::parse(read_file(dir + "/out/results.json"));
   EXPECT_EQ(j["suite"], "tiny");
   EXPECT_EQ(j["jobs"], 2);
+  EXPECT_EQ(j["backend"], "sim");
   EXPECT_EQ(j["shard"], "1/1");
   EXPECT_EQ(j["cases_run"], 2);
   EXPECT_EQ(j["passed"], 1);
