@@ -47,6 +47,7 @@ DEXPHASE_SAME_MEMBER(HandCommand, q_des, q_des);
 DEXPHASE_SAME_MEMBER(HandCommand, qd_des, qd_des);
 DEXPHASE_SAME_MEMBER(HandCommand, kp, kp);
 DEXPHASE_SAME_MEMBER(HandCommand, kd, kd);
+DEXPHASE_SAME_MEMBER(HandCommand, marks, marks);
 
 DEXPHASE_SAME_SIZE(Hello);
 DEXPHASE_SAME_MEMBER(Hello, role, role);

@@ -11,3 +11,4 @@ float64[32] q_des             # rad or m
 float64[32] qd_des            # rad/s or m/s
 float64[32] kp                # N m/rad
 float64[32] kd                # N m s/rad
+uint64 marks                  # the task's world marks: bit i set from the tick world anchor i happened (docs/hil.md)
