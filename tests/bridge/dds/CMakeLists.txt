@@ -29,7 +29,8 @@ foreach(case IN ITEMS lockstep.grasp_cube lockstep.acquire_lift_replace lockstep
                       lockstep.obstacles
                       lockstep.event_detection_carry lockstep.examples_full_scene lockstep.examples_two_finger_grasp
                       lockstep.allegro_acquire_lift_replace lockstep.franka_grasp_hold_release lockstep.leap_grasp
-                      lockstep.robotiq_2f85_grasp_hold_release lockstep_lost_answer)
+                      lockstep.robotiq_2f85_grasp_hold_release lockstep_lost_answer
+                      lockstep.regrasp_three_hold_one_regrasps lockstep.allegro_three_hold_one_regrasps)
   add_test(NAME hil_dds_test.${case}
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hil_dds_test.py $<TARGET_FILE:dexphase>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hil_dds_test ${case} ${_domain})

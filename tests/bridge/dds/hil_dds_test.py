@@ -1003,6 +1003,10 @@ CASES = {
     "lockstep.leap_grasp": lockstep_chains("real_hands/leap_grasp.yaml", "leap_hand/robot.urdf"),
     "lockstep.robotiq_2f85_grasp_hold_release": lockstep_chains(
         "real_hands/robotiq_2f85_grasp_hold_release.yaml", "robotiq_2f_85/robotiq_arg85_description.URDF"),
+    # three fingers hold, the fourth regrasps (parallel chains, four fingers on the wire)
+    "lockstep.regrasp_three_hold_one_regrasps": lockstep_chains("regrasp/three_hold_one_regrasps.yaml"),
+    "lockstep.allegro_three_hold_one_regrasps": lockstep_chains(
+        "real_hands/allegro_three_hold_one_regrasps.yaml", "allegro_simlab/allegro_hand_description_right.urdf"),
     "lockstep_lost_answer": lockstep_lost_answer,
     "handshake_mismatch": handshake_mismatch,
     "plant_killed": plant_killed,
