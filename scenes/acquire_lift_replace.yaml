@@ -112,7 +112,9 @@ task:
       context:
         - {feature: time_in_phase, cdf: {type: step, at: 0.05}}
     # the table under the object: Figure 4's detector (the skin's impact transient, the
-    # normal force quiet: not a knock on the fingers), with the same bands as carry.yaml.
+    # normal force quiet: not a knock on the fingers), carry.yaml's force band; its skin
+    # band starts higher (0.05 against carry's 0.02 (m/s^2)^2): lowering shakes the skin
+    # more than carrying, and carry's edge alerts early in the lowering of seeded variants.
     # Quiet it stands at 0.4 (the force term); proximity adds 0.2 where the table is
     # expected: the grasp (encoders) 6.2 to 4.7 mm above the height it had when it took
     # the cube from the table (z = -0.1237 in B; the table top is 0.14 m below the palm),
