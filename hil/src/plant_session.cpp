@@ -245,7 +245,11 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
         // the controller's last command travels just ahead of its stop: when it is here,
         // the hand applies it before it stops (a lockstep world takes its last step, as the
         // simulation's does)
-        if (state == control::HandState::kActive && !fallback && link_.take_command(cmd)) {
+        // Only a command the transport still ties to this session: CAN forgets the session
+        // with its stop frame, and a command it no longer ties to one is left unapplied and
+        // uncounted, as every command after a stop is (not a refusal of this session's).
+        if (state == control::HandState::kActive && !fallback && link_.take_command(cmd) &&
+            link_.command_origin().session_id == active) {
           const PlantLink::CommandOrigin origin = link_.command_origin();
           if (guard.admit(cmd, origin.session_id, origin.dof).ok()) {
             hand_.write(cmd);
