@@ -73,6 +73,50 @@ template <typename T>
   return static_cast<double>(load<T>(data + offset)) * scale;
 }
 
+// A `Bits`-wide field (two's complement when signed): raw = round(v / scale), saturated
+// (counted) outside its range, NaN sent as 0 (counted).
+template <int Bits, bool Signed>
+[[gnu::always_inline]] inline std::uint32_t quantize_bits(double v, double scale, CodecCounters& c) {
+  constexpr double lo = Signed ? -static_cast<double>(1 << (Bits - 1)) : 0.0;
+  constexpr double hi = Signed ? static_cast<double>((1 << (Bits - 1)) - 1) : static_cast<double>((1 << Bits) - 1);
+  const double x = v * (1.0 / scale);
+  double r;
+  if (x > lo - 0.5 && x < hi + 0.5) [[likely]] {
+    r = static_cast<double>(static_cast<std::int64_t>(x + std::copysign(0.5, x)));
+  } else {
+    ++c.saturated;
+    r = std::isnan(x) ? 0.0 : (x < 0 ? lo : hi);
+  }
+  return static_cast<std::uint32_t>(static_cast<std::int64_t>(r)) & ((1u << Bits) - 1u);
+}
+
+template <int Bits, bool Signed>
+[[gnu::always_inline]] inline double dequantize_bits(std::uint32_t raw, double scale) {
+  raw &= (1u << Bits) - 1u;
+  if constexpr (Signed) {
+    const std::int64_t v = (raw & (1u << (Bits - 1))) ? static_cast<std::int64_t>(raw) - (std::int64_t{1} << Bits)
+                                                       : static_cast<std::int64_t>(raw);
+    return static_cast<double>(v) * scale;
+  }
+  return static_cast<double>(raw) * scale;
+}
+
+// classic TACTILE bytes 1-3: the skin's AC rms (u12, bits 0-11) and tick mean (i12, bits 12-23)
+void put_skin_ac_mean(std::uint8_t* p, double ac_rms, double mean, CodecCounters& c) {
+  const std::uint32_t w = quantize_bits<12, false>(ac_rms, scale::kSkinClassic, c) |
+                          (quantize_bits<12, true>(mean, scale::kSkinClassic, c) << 12);
+  p[0] = static_cast<std::uint8_t>(w);
+  p[1] = static_cast<std::uint8_t>(w >> 8);
+  p[2] = static_cast<std::uint8_t>(w >> 16);
+}
+
+void get_skin_ac_mean(const std::uint8_t* p, double& ac_rms, double& mean) {
+  const std::uint32_t w = static_cast<std::uint32_t>(p[0]) | (static_cast<std::uint32_t>(p[1]) << 8) |
+                          (static_cast<std::uint32_t>(p[2]) << 16);
+  ac_rms = dequantize_bits<12, false>(w, scale::kSkinClassic);
+  mean = dequantize_bits<12, true>(w >> 12, scale::kSkinClassic);
+}
+
 // Calls f with a joint's kind as a compile-time constant (std::integral_constant): each
 // field's scale (scales_of) stays a constant at its call site, as quantize wants.
 template <typename F>
@@ -101,19 +145,25 @@ unsigned reject(CodecCounters& c) {
   return 0;
 }
 
-// largest-magnitude sample and the root mean square of a finger's skin samples
-void skin_rms_peak(const control::SensorFrame& frame, int finger, double& rms, double& peak) {
-  rms = 0.0;
-  peak = 0.0;
+// the mean, the rms about the mean (AC rms) and the largest-magnitude sample of a
+// finger's skin samples of one tick
+void skin_stats(const control::SensorFrame& frame, int finger, SkinStats& out) {
+  out = SkinStats{};
   const Eigen::Index n = frame.skin_accel.cols();
   if (n == 0 || finger >= frame.skin_accel.rows()) return;
   double sum = 0.0;
   for (Eigen::Index k = 0; k < n; ++k) {
     const double a = frame.skin_accel(finger, k);
-    sum += a * a;
-    if (std::abs(a) > std::abs(peak)) peak = a;
+    sum += a;
+    if (std::abs(a) > std::abs(out.peak)) out.peak = a;
   }
-  rms = std::sqrt(sum / static_cast<double>(n));
+  out.mean = sum / static_cast<double>(n);
+  double dev = 0.0;
+  for (Eigen::Index k = 0; k < n; ++k) {
+    const double d = frame.skin_accel(finger, k) - out.mean;
+    dev += d * d;
+  }
+  out.ac_rms = std::sqrt(dev / static_cast<double>(n));
 }
 
 }  // namespace
@@ -395,17 +445,47 @@ unsigned state_parts(const BusLayout& layout, int node) {
   return ((1u << joints) - 1u) | (1u << id::kTipFrame) | (1u << id::kTactileFrame);
 }
 
-void skin_from_rms_peak(double rms, double peak, int samples, double* out) {
+void skin_from_stats(const SkinStats& st, int samples, double* out) {
   if (samples <= 0) return;
-  if (samples == 1) {
-    out[0] = peak;
+  const double cap = std::abs(st.peak);
+  out[0] = st.peak;
+  if (samples == 1) return;
+  // One sample holds the peak. The other r take two values, u (k of them) and v, chosen to
+  // keep the tick's sum and sum of squares: their mean mu and spread sd follow, and
+  //   u = mu + sd sqrt((r - k) / k),  v = mu - sd sqrt(k / (r - k)).
+  // k from r/2 outward, the first whose values stay within the peak's magnitude (a real
+  // tick has one; the fields' rounding may leave none, and then the closest, clamped).
+  // The u are spread evenly among the v: what varies within a tick is vibration.
+  const int r = samples - 1;
+  const double n = static_cast<double>(samples);
+  const double mu = (n * st.mean - st.peak) / static_cast<double>(r);
+  const double sq = n * (st.ac_rms * st.ac_rms + st.mean * st.mean) - st.peak * st.peak;
+  const double var = sq / static_cast<double>(r) - mu * mu;
+  const double sd = var > 0.0 ? std::sqrt(var) : 0.0;
+  if (r == 1 || sd == 0.0) {
+    for (int j = 1; j < samples; ++j) out[j] = std::clamp(mu, -cap, cap);
     return;
   }
-  // one sample holds the peak, the others share the rest of the energy, alternating in sign
-  const double rest = (static_cast<double>(samples) * rms * rms - peak * peak) / static_cast<double>(samples - 1);
-  const double v = rest > 0.0 ? std::sqrt(rest) : 0.0;
-  out[0] = peak;
-  for (int k = 1; k < samples; ++k) out[k] = (k & 1) ? -v : v;
+  int best_k = r / 2;
+  double best_u = 0.0, best_v = 0.0, best_worst = std::numeric_limits<double>::infinity();
+  for (int step = 0; step < r; ++step) {
+    const int k = r / 2 + ((step & 1) ? (step + 1) / 2 : -(step / 2));
+    if (k < 1 || k > r - 1) continue;
+    const double u = mu + sd * std::sqrt(static_cast<double>(r - k) / k);
+    const double v = mu - sd * std::sqrt(static_cast<double>(k) / (r - k));
+    const double worst = std::max(std::abs(u), std::abs(v));
+    if (worst < best_worst) {
+      best_k = k;
+      best_u = u;
+      best_v = v;
+      best_worst = worst;
+    }
+    if (worst <= cap) break;
+  }
+  for (int j = 0; j < r; ++j) {
+    const bool is_u = ((j + 1) * best_k) / r > (j * best_k) / r;
+    out[1 + j] = std::clamp(is_u ? best_u : best_v, -cap, cap);
+  }
 }
 
 int encode_state(const BusLayout& layout, int node, const control::SensorFrame& frame, std::uint8_t seq,
@@ -413,8 +493,8 @@ int encode_state(const BusLayout& layout, int node, const control::SensorFrame& 
   const NodeLayout& n = layout.nodes[static_cast<std::size_t>(node)];
   const int joints = static_cast<int>(n.dofs.size());
   const int finger = n.finger;
-  double rms = 0.0, peak = 0.0;
-  skin_rms_peak(frame, finger, rms, peak);
+  SkinStats skin;
+  skin_stats(frame, finger, skin);
   const double stress = finger < frame.stress_rate.size() ? frame.stress_rate[finger] : 0.0;
   const bool tip = finger < frame.tip_force.cols();
   if (layout.kind == BusKind::kFd) {
@@ -428,8 +508,8 @@ int encode_state(const BusLayout& layout, int node, const control::SensorFrame& 
     store<std::uint32_t>(f.data + 4, static_cast<std::uint32_t>(us));
     for (int a = 0; a < 3; ++a) put<std::int16_t>(f.data, 8 + 2 * a, tip ? frame.tip_force(a, finger) : 0.0, scale::kForce, c);
     put<std::int16_t>(f.data, 14, stress, scale::kStressRate, c);
-    put<std::uint16_t>(f.data, 16, rms, scale::kSkin, c);
-    put<std::int16_t>(f.data, 18, peak, scale::kSkin, c);
+    put<std::uint16_t>(f.data, 16, skin.ac_rms, scale::kSkin, c);
+    put<std::int16_t>(f.data, 18, skin.peak, scale::kSkin, c);
     for (int i = 0; i < joints; ++i) {
       const Eigen::Index d = n.dofs[static_cast<std::size_t>(i)];
       const int o = FdOffsets::kStateJoint0 + FdOffsets::kStateJointSize * i;
@@ -443,6 +523,7 @@ int encode_state(const BusLayout& layout, int node, const control::SensorFrame& 
     const int s0 = FdOffsets::state_samples_at(joints);
     for (int k = 0; k < n.skin_on_bus; ++k)
       put<std::int16_t>(f.data, s0 + 2 * k, frame.skin_accel(finger, k), scale::kSkin, c);
+    if (n.skin_on_bus == 0) put<std::int16_t>(f.data, s0, skin.mean, scale::kSkin, c);
     return 1;
   }
   for (int i = 0; i < joints; ++i) {
@@ -462,13 +543,13 @@ int encode_state(const BusLayout& layout, int node, const control::SensorFrame& 
   clear(t, id::state(node, id::kTipFrame), 8, false);
   t.data[0] = seq;
   for (int a = 0; a < 3; ++a) put<std::int16_t>(t.data, 1 + 2 * a, tip ? frame.tip_force(a, finger) : 0.0, scale::kForce, c);
+  t.data[7] = echo;
   canfd_frame& s = out[joints + 1];
   clear(s, id::state(node, id::kTactileFrame), 8, false);
   s.data[0] = seq;
-  put<std::uint16_t>(s.data, 1, rms, scale::kSkin, c);
-  put<std::int16_t>(s.data, 3, peak, scale::kSkin, c);
-  put<std::int16_t>(s.data, 5, stress, scale::kStressRate, c);
-  s.data[7] = echo;
+  put_skin_ac_mean(s.data + 1, skin.ac_rms, skin.mean, c);
+  put<std::int16_t>(s.data, 4, skin.peak, scale::kSkin, c);
+  put<std::int16_t>(s.data, 6, stress, scale::kStressRate, c);
   return joints + 2;
 }
 
@@ -511,7 +592,9 @@ unsigned decode_state(const BusLayout& layout, const canfd_frame& f, control::Se
     } else {
       double buf[64];
       const int m = std::min(samples, 64);
-      skin_from_rms_peak(get<std::uint16_t>(f.data, 16, scale::kSkin), get<std::int16_t>(f.data, 18, scale::kSkin), m, buf);
+      const SkinStats st{get<std::int16_t>(f.data, FdOffsets::state_samples_at(joints), scale::kSkin),
+                         get<std::uint16_t>(f.data, 16, scale::kSkin), get<std::int16_t>(f.data, 18, scale::kSkin)};
+      skin_from_stats(st, m, buf);
       for (int k = 0; k < samples; ++k) frame.skin_accel(finger, k) = k < m ? buf[k] : 0.0;
     }
     return 1u;
@@ -533,18 +616,21 @@ unsigned decode_state(const BusLayout& layout, const canfd_frame& f, control::Se
   }
   if (fid.k == id::kTipFrame) {
     meta.seq = f.data[0];
+    meta.echo = f.data[7];
+    meta.has_echo = true;
     for (int a = 0; a < 3; ++a) frame.tip_force(a, finger) = get<std::int16_t>(f.data, 1 + 2 * a, scale::kForce);
     return 1u << fid.k;
   }
   if (fid.k == id::kTactileFrame) {
     meta.seq = f.data[0];
-    meta.echo = f.data[7];
-    meta.has_echo = true;
     double buf[64];
     const int m = std::min(samples, 64);
-    skin_from_rms_peak(get<std::uint16_t>(f.data, 1, scale::kSkin), get<std::int16_t>(f.data, 3, scale::kSkin), m, buf);
+    SkinStats st;
+    get_skin_ac_mean(f.data + 1, st.ac_rms, st.mean);
+    st.peak = get<std::int16_t>(f.data, 4, scale::kSkin);
+    skin_from_stats(st, m, buf);
     for (int k = 0; k < samples; ++k) frame.skin_accel(finger, k) = k < m ? buf[k] : 0.0;
-    frame.stress_rate[finger] = get<std::int16_t>(f.data, 5, scale::kStressRate);
+    frame.stress_rate[finger] = get<std::int16_t>(f.data, 6, scale::kStressRate);
     return 1u << fid.k;
   }
   return reject(c);

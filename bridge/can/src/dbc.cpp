@@ -154,7 +154,7 @@ std::string dbc_text(const BusLayout& layout) {
       w.signal("fy", 10, 16, true, scale::kForce, "N", "CONTROLLER");
       w.signal("fz", 12, 16, true, scale::kForce, "N", "CONTROLLER");
       w.signal("stress_rate", 14, 16, true, scale::kStressRate, "kPa/s", "CONTROLLER");
-      w.signal("skin_rms", 16, 16, false, scale::kSkin, "m/s^2", "CONTROLLER");
+      w.signal("skin_ac_rms", 16, 16, false, scale::kSkin, "m/s^2", "CONTROLLER");
       w.signal("skin_peak", 18, 16, true, scale::kSkin, "m/s^2", "CONTROLLER");
       for (int j = 0; j < joints; ++j) {
         const int o = FdOffsets::kStateJoint0 + FdOffsets::kStateJointSize * j;
@@ -167,6 +167,7 @@ std::string dbc_text(const BusLayout& layout) {
       const int s0 = FdOffsets::state_samples_at(joints);
       for (int k = 0; k < node.skin_on_bus; ++k)
         w.signal("skin" + std::to_string(k), s0 + 2 * k, 16, true, scale::kSkin, "m/s^2", "CONTROLLER");
+      if (node.skin_on_bus == 0) w.signal("skin_mean", s0, 16, true, scale::kSkin, "m/s^2", "CONTROLLER");
     } else {
       for (int j = 0; j < joints; ++j) {
         const JointScales& k = scales_of(node.kinds[static_cast<std::size_t>(j)]);
@@ -182,12 +183,13 @@ std::string dbc_text(const BusLayout& layout) {
       w.signal("fx", 1, 16, true, scale::kForce, "N", "CONTROLLER");
       w.signal("fy", 3, 16, true, scale::kForce, "N", "CONTROLLER");
       w.signal("fz", 5, 16, true, scale::kForce, "N", "CONTROLLER");
+      w.signal("echo", 7, 8, false, 1, "", "CONTROLLER");
       w.message(id::state(n, id::kTactileFrame), "TACTILE_" + node.name, 8, hand, false);
       w.signal("seq", 0, 8, false, 1, "", "CONTROLLER");
-      w.signal("skin_rms", 1, 16, false, scale::kSkin, "m/s^2", "CONTROLLER");
-      w.signal("skin_peak", 3, 16, true, scale::kSkin, "m/s^2", "CONTROLLER");
-      w.signal("stress_rate", 5, 16, true, scale::kStressRate, "kPa/s", "CONTROLLER");
-      w.signal("echo", 7, 8, false, 1, "", "CONTROLLER");
+      w.signal("skin_ac_rms", 1, 12, false, scale::kSkinClassic, "m/s^2", "CONTROLLER");
+      w.signal("skin_mean", 2, 12, true, scale::kSkinClassic, "m/s^2", "CONTROLLER", "", 4);
+      w.signal("skin_peak", 4, 16, true, scale::kSkin, "m/s^2", "CONTROLLER");
+      w.signal("stress_rate", 6, 16, true, scale::kStressRate, "kPa/s", "CONTROLLER");
     }
     // heartbeat
     w.message(id::heartbeat(n), "HEARTBEAT_" + node.name, 8, hand, false);

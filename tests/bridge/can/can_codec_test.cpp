@@ -51,7 +51,9 @@ control::SensorFrame sample_frame(const control::SensorLayout& l, std::uint32_t 
   }
   for (int k = 0; k < l.fingers; ++k) {
     for (int a = 0; a < 3; ++a) f.tip_force(a, k) = 5.0 * u(rng);
-    for (int s = 0; s < l.skin_samples_per_tick; ++s) f.skin_accel(k, s) = 20.0 * u(rng);
+    // the skin: the tick's slow motion and a vibration about it
+    const double slow = 8.0 * u(rng), amp = 3.0 + 2.0 * u(rng), phase = 3.0 * u(rng);
+    for (int s = 0; s < l.skin_samples_per_tick; ++s) f.skin_accel(k, s) = slow + amp * std::sin(2.1 * s + phase);
     f.stress_rate[k] = 300.0 * u(rng);
   }
   f.stamp = std::chrono::microseconds(123456789);
@@ -150,7 +152,8 @@ TEST(CanCodec, ClassicStateBytes) {
   s.qd[d] = -0.002;  // -2 = 0xfffe
   s.tau[d] = 0.01;   // 100 = 0x0064
   s.tip_force(2, 1) = -1.5;  // -1500 = 0xfa24
-  for (int k = 0; k < 4; ++k) s.skin_accel(1, k) = k == 2 ? -3.0 : 1.0;  // rms sqrt(3) = 1.732 -> 173, peak -300
+  // mean 0.75 -> 38 (0.02), AC rms sqrt(4.6875) = 2.165 -> 108 = 0x6c; 0x6c | 38 << 12 = 0x02606c; peak -300
+  for (int k = 0; k < 4; ++k) s.skin_accel(1, k) = k == 2 ? -3.0 : 2.0;
   s.stress_rate[1] = 12.3;   // 123
   canfd_frame f[4];
   CodecCounters c;
@@ -161,10 +164,10 @@ TEST(CanCodec, ClassicStateBytes) {
   const std::uint8_t joint[] = {7, 0xc4, 0x09, 0xfe, 0xff, 0x64, 0x00, 1};
   EXPECT_EQ(std::memcmp(f[1].data, joint, 8), 0);
   EXPECT_EQ(f[2].can_id, 0x218u);
-  const std::uint8_t tip[] = {7, 0, 0, 0, 0, 0x24, 0xfa, 0};
+  const std::uint8_t tip[] = {7, 0, 0, 0, 0, 0x24, 0xfa, 6};  // 7: the echo
   EXPECT_EQ(std::memcmp(f[2].data, tip, 8), 0);
   EXPECT_EQ(f[3].can_id, 0x219u);
-  const std::uint8_t tactile[] = {7, 173, 0, 0xd4, 0xfe, 123, 0, 6};
+  const std::uint8_t tactile[] = {7, 0x6c, 0x60, 0x02, 0xd4, 0xfe, 123, 0};
   EXPECT_EQ(std::memcmp(f[3].data, tactile, 8), 0);
 }
 
@@ -180,9 +183,13 @@ void expect_state_near(const control::SensorFrame& a, const control::SensorFrame
     if (samples) {
       EXPECT_LE((a.skin_accel.row(k) - b.skin_accel.row(k)).cwiseAbs().maxCoeff(), 0.005 + 1e-9);
     } else {
-      // the same energy and the same peak
-      EXPECT_NEAR(a.skin_accel.row(k).squaredNorm(), b.skin_accel.row(k).squaredNorm(),
-                  0.02 * a.skin_accel.row(k).squaredNorm() + 0.01);
+      // the same mean, AC energy and peak (to the fields' resolutions)
+      const double n = static_cast<double>(a.skin_accel.cols());
+      const double ma = a.skin_accel.row(k).mean(), mb = b.skin_accel.row(k).mean();
+      EXPECT_NEAR(ma, mb, 0.011);
+      const double aca = std::sqrt((a.skin_accel.row(k).array() - ma).square().sum() / n);
+      const double acb = std::sqrt((b.skin_accel.row(k).array() - mb).square().sum() / n);
+      EXPECT_NEAR(aca, acb, 0.03 * aca + 0.011);
       EXPECT_NEAR(a.skin_accel.row(k).cwiseAbs().maxCoeff(), b.skin_accel.row(k).cwiseAbs().maxCoeff(), 0.006);
     }
   }
@@ -281,18 +288,75 @@ TEST(CanCodec, SaturationIsCountedNotWrapped) {
   EXPECT_EQ(out.q_des[d], 0.0);
 }
 
-TEST(CanCodec, ClassicSkinKeepsEnergyAndPeak) {
-  double s[4];
-  skin_from_rms_peak(2.0, -3.0, 4, s);
-  double e = 0, peak = 0;
-  for (double v : s) {
-    e += v * v;
-    if (std::abs(v) > std::abs(peak)) peak = v;
+// The skin channel rebuilt from mean, AC rms and peak keeps all three (the AC rms from 3
+// samples on; with 2 the mean and the peak fix both), for even and odd counts, and no
+// rebuilt sample is larger than the peak; a slow signal (its tick all mean) gives no
+// spread, so that the skin-energy features' high-pass sees no vibration the hand did not
+// measure.
+TEST(CanCodec, ClassicSkinKeepsMeanAcEnergyAndPeak) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> vib(0.0, 0.3);
+  for (int n : {2, 3, 4, 9, 10}) {
+    for (int trial = 0; trial < 50; ++trial) {
+      SCOPED_TRACE(std::to_string(n) + " samples, trial " + std::to_string(trial));
+      std::vector<double> x(static_cast<std::size_t>(n)), s(x.size());
+      const double slow = 4.0 * (trial % 5 - 2);  // the tick's slow motion, m/s^2
+      SkinStats st;
+      for (double& v : x) {
+        v = slow + vib(rng);
+        st.mean += v / n;
+        if (std::abs(v) > std::abs(st.peak)) st.peak = v;
+      }
+      for (double v : x) st.ac_rms += (v - st.mean) * (v - st.mean) / n;
+      st.ac_rms = std::sqrt(st.ac_rms);
+      skin_from_stats(st, n, s.data());
+      double mean = 0, largest = 0;
+      for (double v : s) {
+        mean += v / n;
+        largest = std::max(largest, std::abs(v));
+      }
+      double ac = 0;
+      for (double v : s) ac += (v - mean) * (v - mean) / n;
+      EXPECT_EQ(s[0], st.peak);
+      EXPECT_EQ(largest, std::abs(st.peak));
+      EXPECT_NEAR(mean, st.mean, 0.05 * st.ac_rms + 1e-12);  // a sample held at the peak's size moves it a little
+      if (n >= 3) {
+        EXPECT_NEAR(std::sqrt(ac), st.ac_rms, 0.15 * st.ac_rms + 1e-12);
+      }
+    }
   }
-  EXPECT_NEAR(e / 4, 4.0, 1e-12);
-  EXPECT_EQ(peak, -3.0);
-  skin_from_rms_peak(0.0, 0.0, 4, s);
-  for (double v : s) EXPECT_EQ(v, 0.0);
+  double c[10];
+  skin_from_stats(SkinStats{2.5, 0.0, 2.5}, 10, c);
+  for (double v : c) EXPECT_NEAR(v, 2.5, 1e-12);
+  skin_from_stats(SkinStats{}, 10, c);
+  for (double v : c) EXPECT_EQ(v, 0.0);
+  // statistics no tick can have (an AC rms the peak alone exceeds): finite, within the peak
+  skin_from_stats(SkinStats{0.0, 0.1, 5.0}, 10, c);
+  for (double v : c) EXPECT_TRUE(std::isfinite(v) && std::abs(v) <= 5.0);
+  skin_from_stats(SkinStats{0.0, 50.0, 1.0}, 10, c);
+  for (double v : c) EXPECT_TRUE(std::isfinite(v) && std::abs(v) <= 1.0);
+}
+
+// Classic CAN through its frames: a tick of slow motion (a 1.5 m/s^2 mean with a small
+// ripple) decodes with that mean and ripple, and the skin-energy feature's high-pass of
+// the decoded samples stays at the ripple's energy, not the mean's.
+TEST(CanCodec, ClassicSkinChannelKeepsSlowMotionOutOfTheVibration) {
+  const control::HandModel h = hand("two_finger");
+  const control::SensorLayout sl = sensors(h, 10);
+  const BusLayout b = BusLayout::of(h, sl, BusKind::kClassic, false);
+  control::SensorFrame in = sample_frame(sl, 5), out = sample_frame(sl, 6);
+  for (int k = 0; k < 10; ++k) in.skin_accel(0, k) = 1.5 + ((k & 1) ? -0.05 : 0.05);
+  canfd_frame f[16];
+  CodecCounters c;
+  const int count = encode_state(b, 0, in, 3, 4, NodeState::kActive, f, c);
+  StateMeta meta;
+  for (int i = 0; i < count; ++i) ASSERT_NE(decode_state(b, f[i], out, meta, c), 0u);
+  EXPECT_NEAR(out.skin_accel.row(0).mean(), 1.5, 0.05 + 1e-9);
+  double ac = 0;
+  for (int k = 0; k < 10; ++k) ac += std::pow(out.skin_accel(0, k) - out.skin_accel.row(0).mean(), 2);
+  EXPECT_NEAR(std::sqrt(ac / 10), 0.05, 0.01);
+  EXPECT_TRUE(meta.has_echo);
+  EXPECT_EQ(meta.echo, 4);
 }
 
 TEST(CanCodec, HelloSessionHeartbeat) {
@@ -1093,9 +1157,14 @@ TEST(CanDbc, DecodesWhatTheCodecsWrite) {
           EXPECT_DOUBLE_EQ(d.signal("skin0"), out.skin_accel(node.finger, 0));
         } else if (i < static_cast<int>(node.dofs.size())) {
           EXPECT_DOUBLE_EQ(d.signal("q"), out.q[node.dofs[static_cast<std::size_t>(i)]]);
+        } else if (d.message.rfind("TIP_", 0) == 0) {
+          EXPECT_DOUBLE_EQ(d.signal("fz"), out.tip_force(2, node.finger));
+          EXPECT_EQ(d.signal("echo"), 16);
         } else if (d.message.rfind("TACTILE_", 0) == 0) {
           EXPECT_DOUBLE_EQ(d.signal("stress_rate"), out.stress_rate[node.finger]);
-          EXPECT_EQ(d.signal("echo"), 16);
+          // the decoded samples keep the tick's mean (to the int8's 0.1 m/s^2) and its peak
+          EXPECT_NEAR(d.signal("skin_mean"), out.skin_accel.row(node.finger).mean(), 0.05 + 1e-9);
+          EXPECT_DOUBLE_EQ(d.signal("skin_peak"), out.skin_accel(node.finger, 0));
         }
       }
     }

@@ -139,10 +139,19 @@ unsigned decode_state(const BusLayout& layout, const canfd_frame& f, control::Se
                       CodecCounters& c);
 unsigned state_parts(const BusLayout& layout, int node);
 
-// classic CAN skin channel: from the rms and the peak, `samples` values with the same
-// mean square and the same peak (the controller's skin-energy features see what the
-// hand measured); see docs/can-protocol.md
-void skin_from_rms_peak(double rms, double peak, int samples, double* out);
+// The skin channel of one tick as classic CAN (and CAN FD when the samples do not fit)
+// carries it: the mean, the rms about the mean and the largest-magnitude sample (signed).
+struct SkinStats {
+  double mean = 0.0;    // m/s^2
+  double ac_rms = 0.0;  // m/s^2, sqrt(mean of (a - mean)^2)
+  double peak = 0.0;    // m/s^2
+};
+// From the statistics, `samples` values with the same mean, the same AC rms and the same
+// peak (with 3 or more samples, as far as the peak leaves room: an AC rms the peak alone
+// exceeds gives the others no spread). The controller's skin-energy features, which
+// high-pass the signal, then see what the hand measured: a reconstruction from the rms
+// alone turned the tick's slow motion into vibration (docs/can-protocol.md).
+void skin_from_stats(const SkinStats& stats, int samples, double* out);
 
 can_frame to_classic(const canfd_frame& f);
 canfd_frame from_classic(const can_frame& f);

@@ -74,7 +74,7 @@ inline constexpr double kQd = 1e-3;           // rad/s, int16
 inline constexpr double kTau = 1e-4;          // N m, int16
 inline constexpr double kForce = 1e-3;        // N, int16
 inline constexpr double kStressRate = 0.1;    // kPa/s, int16
-inline constexpr double kSkin = 0.01;         // m/s^2, int16 (samples, peak), uint16 (rms)
+inline constexpr double kSkin = 0.01;         // m/s^2, int16 (samples, peak, CAN FD mean), uint16 (AC rms)
 inline constexpr double kStamp = 1e-6;        // s, uint32 (wraps after 71.6 min)
 // classic
 inline constexpr double kClassicQ = 1e-4;     // rad, int16
@@ -82,6 +82,7 @@ inline constexpr double kClassicQdes = 1e-4;  // rad, int16
 inline constexpr double kClassicQddes = 0.05; // rad/s, int8
 inline constexpr double kClassicKp = 0.05;    // N m/rad, uint8
 inline constexpr double kClassicKd = 0.001;   // N m s/rad, uint8
+inline constexpr double kSkinClassic = 0.02;  // m/s^2, 12-bit AC rms (0..81.9) and tick mean (+-40.96)
 
 // A prismatic joint's fields (a gripper's fingers: m, N, N/m), at the same offsets and
 // widths: sized for a gripper's servo (kp 1e2..1e4 N/m, kd 1..100 N s/m, forces to about
@@ -157,13 +158,15 @@ struct FdOffsets {
   //   with a key then, at command_bytes(j): freshness u32 (low 32 bits), MAC 8 bytes (auth.hpp)
   static constexpr int kCmdJoint0 = 4, kCmdJointSize = 12;
   // STATE: 0 seq, 1 node state, 2 joints | samples << 4, 3 flags, 4 stamp u32 us,
-  //   8 fx, 10 fy, 12 fz i16, 14 stress rate i16, 16 skin rms u16, 18 skin peak i16,
-  //   then per joint at 20 + 8 i: +0 q i32, +4 qd i16, +6 tau i16; then the skin samples i16
+  //   8 fx, 10 fy, 12 fz i16, 14 stress rate i16, 16 skin AC rms u16, 18 skin peak i16,
+  //   then per joint at 20 + 8 i: +0 q i32, +4 qd i16, +6 tau i16; then the skin samples
+  //   i16, or (no samples on the bus) the skin's tick mean i16
   static constexpr int kStateJoint0 = 20, kStateJointSize = 8;
   static int command_bytes(int joints) { return kCmdJoint0 + kCmdJointSize * joints; }
   static constexpr int kAuthBytes = 12;  // freshness 4 + MAC 8 (auth.hpp: kFdAuthBytes)
   static int state_samples_at(int joints) { return kStateJoint0 + kStateJointSize * joints; }
-  static int state_bytes(int joints, int samples) { return state_samples_at(joints) + 2 * samples; }
+  // samples 0: the skin mean in their place
+  static int state_bytes(int joints, int samples) { return state_samples_at(joints) + 2 * (samples > 0 ? samples : 1); }
 };
 
 // Everything both ends must agree on for one bus: the nodes, the frame format, the skin
