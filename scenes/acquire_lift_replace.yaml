@@ -72,11 +72,13 @@ task:
     # context: what the object law commands
     - {name: speed_cmd, type: commanded_object_speed}
     - {name: accel_cmd, type: commanded_object_acceleration}
-  # Each contact event has a proximity term beside its contact terms: the contact terms
-  # alone reach the commitment, the proximity term alone reaches only the preparatory
-  # threshold. So the alert comes where the task expects the contact, early enough for the
-  # slow-down to act before it; the commit still needs the contact; and a contact where it
-  # was not expected (the object nearer) is alerted and committed by the contact terms.
+  # Each contact event has a proximity term beside its contact terms; the proximity term
+  # alone reaches only the preparatory threshold. So the alert comes where the task expects
+  # the contact, early enough for the slow-down to act before it, and the commit still
+  # needs the contact. The fingertips' contact terms alone reach the commitment: an object
+  # nearer than planned is alerted and committed by them. The table's do not: the skin's
+  # band also takes in the jolts of a stalled remote loop, so the table contact commits
+  # only where the table is expected (object_world_contact below).
   events:
     # a fingertip touches the object. Proximity: the tip's position comes from the
     # encoders, the cube's from the task's plan: at x = 0 in B (its faces at -+20 mm, the
@@ -115,21 +117,27 @@ task:
     # normal force quiet: not a knock on the fingers), carry.yaml's force band; its skin
     # band starts higher (0.05 against carry's 0.02 (m/s^2)^2): lowering shakes the skin
     # more than carrying, and carry's edge alerts early in the lowering of seeded variants.
-    # Quiet it stands at 0.4 (the force term); proximity adds 0.2 where the table is
-    # expected: the grasp (encoders) 6.2 to 4.7 mm above the height it had when it took
-    # the cube from the table (z = -0.1237 in B; the table top is 0.14 m below the palm),
-    # the alert (0.5) at 5.5 mm: 2 mm of it the blend, the rest room for a cube that sits
-    # lower or tilted in the grasp (a corner of the 40 mm cube turned by 4 degrees hangs
-    # 1.4 mm lower); the impact adds the skin's 0.4. Context: 0.15 s into the
-    # phase (past the skin transient of its start), the object commanded to move,
-    # steadily (the alert's 0.1 s blend decelerates at 0.38 m/s^2).
+    # Weights skin 1, force 2, proximity 1.5: quiet it stands at 0.44 (the force term).
+    # Proximity, where the table is expected: the grasp (encoders) 6.8 to 5.3 mm above the
+    # height it had when it took the cube from the table (z = -0.1237 in B; the table top
+    # is 0.14 m below the palm); the alert (0.72) at 5.5 mm (the term at 0.83): 2 mm of it
+    # the blend, the rest room for a cube that sits lower or tilted in the grasp (a corner
+    # of the 40 mm cube turned by 4 degrees hangs 1.4 mm lower). The impact adds the skin
+    # and commits (0.9). The commit needs the proximity (the contact terms alone, 0.67,
+    # reach neither threshold): over a remote loop a stalled tick jolts the grasp in mid
+    # air, and the skin feels it as strongly as a landing (measured over CAN FD in the
+    # test guest: skin energy 8 (m/s^2)^2 for 20 ms, 0.2-4 for 0.1 s after, 20 mm above
+    # the table), which committed the table contact there. A table met more than 5.6 mm
+    # early (the term under 0.7) is not committed: Lower times out into failure.
+    # Context: 0.15 s into the phase (past the skin transient of its start), the object
+    # commanded to move, steadily (the alert's 0.1 s blend decelerates at 0.38 m/s^2).
     - name: object_world_contact
-      preparatory: 0.5
-      commitment: 0.8
+      preparatory: 0.72
+      commitment: 0.9
       sensor:
-        - {feature: skin_energy, weight: 2, cdf: {type: trapezoid, points: [0.05, 0.1, 300, 380]}}
+        - {feature: skin_energy, weight: 1, cdf: {type: trapezoid, points: [0.05, 0.1, 300, 380]}}
         - {feature: force_n_energy, weight: 2, cdf: {type: ramp, from: 0.05, to: 0.04}}
-        - {feature: grasp_height, weight: 1, cdf: {type: ramp, from: -0.1175, to: -0.1190}}
+        - {feature: grasp_height, weight: 1.5, cdf: {type: ramp, from: -0.1170, to: -0.1185}}
       context:
         - {feature: time_in_phase, cdf: {type: step, at: 0.15}}
         - {feature: speed_cmd, cdf: {type: ramp, from: 0.001, to: 0.002}}

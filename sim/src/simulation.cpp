@@ -1,5 +1,6 @@
 #include "dexphase/sim/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -39,6 +40,7 @@ Simulation::Simulation(const control::SceneSpec& spec, const control::HandModel&
   executive_ = std::move(built.executive);
   frame_.resize(hand_->layout());
   duration_s_ = options.duration_s > 0.0 ? options.duration_s : spec.duration_s;
+  stalls_ = options.plant_stalls;
   std::string why;
   hand_->activate(&why);
   // the signal log's names of the object state checked after each step (gt_object.*)
@@ -53,11 +55,18 @@ std::string Simulation::task_outcome() const { return executive_->outcome_name()
 
 bool Simulation::step() {
   if (finished()) return false;
-  hand_->read(frame_);
-  const std::chrono::nanoseconds t = world_->stamp();
+  if (stall_left_ == 0 && next_stall_ < stalls_.size() && world_->time_s() >= stalls_[next_stall_].t_s)
+    stall_left_ = std::max(stalls_[next_stall_++].ticks, 0);
+  if (stall_left_ == 0) hand_->read(frame_);  // stalled: the last frame again
+  const std::chrono::nanoseconds t = world_->stamp() + stall_offset_;
   const control::HandCommand& cmd = executive_->tick(t, frame_);
   hand_->write(cmd);
-  world_->step(hand_->command());
+  if (stall_left_ > 0) {
+    --stall_left_;
+    stall_offset_ += std::chrono::nanoseconds(std::llround(world_->control_period_s() * 1e9));
+  } else {
+    world_->step(hand_->command());
+  }
   ++ticks_;
   check_objects(t);
   check_end();

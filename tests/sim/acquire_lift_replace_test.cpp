@@ -52,6 +52,8 @@ struct RunResult {
   std::vector<std::string> alerts_without_commit;
   int alerts = 0;
   std::map<std::string, double> alert_t;  // event -> its first alert (s)
+  // the skin_energy feature, tick by tick, on the task's clock ((m/s^2)^2)
+  std::vector<double> skin_energy_t, skin_energy;
   std::string describe() const {
     std::string s = task_outcome + " at " + std::to_string(end_t) + " s:";
     for (const std::string& c : commits) s += "\n  " + c;
@@ -59,12 +61,14 @@ struct RunResult {
   }
 };
 
-RunResult run_task(const std::vector<Override>& overrides = {}, std::uint64_t seed = 0) {
+RunResult run_task(const std::vector<Override>& overrides = {}, std::uint64_t seed = 0,
+                   const SimulationOptions& options = {}) {
   control::LoadedScene scene = load_scene(kScene, overrides);
   RunResult r;
   if (!scene.ok()) return r;
   if (seed != 0) scene.spec.physics.seed = seed;
-  Simulation sim(scene);
+  Simulation sim(scene, options);
+  const int skin_feature = sim.executive().data().feature_index("skin_energy");
   const double z0 = scene.spec.objects[0].pose.position.z();
   std::vector<double> t, force, speed;
   const std::size_t ticks = static_cast<std::size_t>(sim.duration_s() * scene.spec.task.control_rate_hz) + 2;
@@ -79,6 +83,10 @@ RunResult run_task(const std::vector<Override>& overrides = {}, std::uint64_t se
   std::vector<Eigen::Isometry3d> X_BL(hand.links().size());
   Eigen::Matrix<double, 3, Eigen::Dynamic> J(3, hand.dof());
   sim.on_tick([&](const Simulation& s) {
+    if (skin_feature >= 0) {
+      r.skin_energy_t.push_back(s.executive().data().t_s());
+      r.skin_energy.push_back(s.executive().data().feature(skin_feature));
+    }
     const GroundTruth& gt = s.ground_truth();
     const ObjectState& o = gt.objects[0];
     r.max_lift_m = std::max(r.max_lift_m, o.X_WO.translation().z() - z0);
@@ -306,18 +314,59 @@ TEST(AcquireLiftReplace, Figure5TransitionWithAndWithoutTheAlert) {
   EXPECT_LT(with.measures.force_ripple_n, 0.5 * without.measures.force_ripple_n);
 }
 
-// The table contact is Figure 4's detector (skin-acceleration energy, normal-force energy):
-// with the proximity term moved where the grasp never goes, the event still commits within
-// a few ticks of the true contact; only the alert is lost (it then comes with the contact).
-TEST(AcquireLiftReplace, TheTableContactCommitsWithoutItsProximityTerm) {
+// The table contact is Figure 4's detector (skin-acceleration energy, normal-force energy)
+// where the table is expected: the contact terms alone reach neither threshold. With the
+// proximity term moved where the grasp never goes, the cube lands, nothing commits, and
+// Lower times out into the task's failure (the hand relaxes): a table met far from where
+// the cube was taken is not taken for the table.
+TEST(AcquireLiftReplace, TheTableContactNeedsItsProximityTerm) {
   const RunResult r =
       run_task({{"task.events.object_world_contact.sensor.grasp_height.cdf", "{type: ramp, from: -0.2, to: -0.21}"}});
   show("no proximity", r);
+  EXPECT_EQ(r.task_outcome, "failure") << r.describe();
+  EXPECT_EQ(r.commits_of_event.count("object_world_contact"), 0u) << r.describe();
+  EXPECT_EQ(r.alert_t.count("object_world_contact"), 0u) << r.describe();
+  EXPECT_EQ(r.commits_of_event.at("timeout"), 1) << r.describe();
+  EXPECT_NE(std::find(r.commits.begin(), r.commits.end(), "Lower -(timeout)-> [failure]"), r.commits.end())
+      << r.describe();
+  EXPECT_NEAR(r.final_object_z, 0.02, 0.002) << "the cube is on the table";
+}
+
+// A remote loop's stalled plant (docs/hil.md): the world stops for 15 ms in mid air while
+// the controller runs on with the last frame, then the hand catches up with the setpoint
+// in one jolt. The skin feels it as a landing (its energy passes the detector's band) and
+// the normal force stays quiet; without the table's proximity the event neither alerts nor
+// commits, and the cube is placed as in the default run. Scored against the weights that
+// let the contact terms commit alone (skin 2, force 2, proximity 1; 0.5 / 0.8), the same
+// stall commits the table contact in mid air: the test tells the two apart.
+TEST(AcquireLiftReplace, APlantStallInMidAirIsNotTheTable) {
+  SimulationOptions stall;
+  constexpr int kStallTicks = 15;  // 15 ms at the scene's 1 kHz
+  stall.plant_stalls.push_back({3.05, kStallTicks});  // 0.22 s into Lower, 20 mm above the table
+  const double stall_s = kStallTicks / 1000.0;
+  const RunResult r = run_task({}, 0, stall);
+  show("stall", r);
+  ASSERT_FALSE(r.skin_energy.empty());
+  double jolt = 0.0;
+  for (std::size_t i = 0; i < r.skin_energy.size(); ++i)
+    if (r.skin_energy_t[i] > 3.05 && r.skin_energy_t[i] < 3.25) jolt = std::max(jolt, r.skin_energy[i]);
+  std::printf("skin energy after the stall: %.3f (m/s^2)^2\n", jolt);
+  EXPECT_GT(jolt, 0.1) << "the stall's jolt lies in the detector's skin band";
   ASSERT_EQ(r.outcome, Outcome::kSuccess) << r.describe();
   EXPECT_EQ(r.commits_of_event.at("object_world_contact"), 1) << r.describe();
-  EXPECT_GE(r.transition.commit_t, r.measures.contact_t);
-  EXPECT_LE(r.measures.commit_latency_s, 0.005);
-  EXPECT_GE(r.transition.alert_t, r.measures.contact_t);  // no proximity, no early alert
+  // task time runs ahead of the world's by the stall
+  EXPECT_GE(r.transition.commit_t - stall_s, r.measures.contact_t - 1e-9);
+  EXPECT_LE(r.transition.commit_t - stall_s - r.measures.contact_t, 0.005);
+  EXPECT_GT(r.alert_t.at("object_world_contact"), 3.25) << "no alert at the jolt";
+
+  const RunResult old = run_task({{"task.events.object_world_contact.preparatory", "0.5"},
+                                  {"task.events.object_world_contact.commitment", "0.8"},
+                                  {"task.events.object_world_contact.sensor.skin_energy.weight", "2"},
+                                  {"task.events.object_world_contact.sensor.grasp_height.weight", "1"}},
+                                 0, stall);
+  show("stall, contact terms alone commit", old);
+  ASSERT_EQ(old.commits_of_event.count("object_world_contact"), 1u) << old.describe();
+  EXPECT_LT(old.transition.commit_t, 3.3) << old.describe();
 }
 
 // The alerts come early enough to act: each contact event's proximity term raises its

@@ -87,5 +87,28 @@ TEST(SimSimulation, SceneWithErrorsIsRefused) {
   EXPECT_THROW(Simulation{bad}, std::invalid_argument);
 }
 
+// A stalled plant (SimulationOptions::plant_stalls): the world waits its periods while the
+// controller ticks on with the same frame; the task's clock then runs ahead of the world's
+// by the stall.
+TEST(SimSimulation, PlantStallHoldsTheWorldAndRepeatsTheFrame) {
+  auto scene = load_scene("grasp_cube.yaml");
+  ASSERT_TRUE(scene.ok());
+  SimulationOptions o;
+  o.plant_stalls.push_back({0.05, 7});
+  Simulation sim(scene, o);
+  const double dt = 1.0 / scene.spec.task.control_rate_hz;
+  int repeated = 0;
+  double last_world = -1.0;
+  sim.on_tick([&](const Simulation& s) {
+    if (s.time_s() == last_world) ++repeated;
+    last_world = s.time_s();
+  });
+  for (int i = 0; i < 200; ++i) ASSERT_TRUE(sim.step());
+  EXPECT_EQ(repeated, 7);
+  EXPECT_EQ(sim.ticks(), 200u);
+  EXPECT_NEAR(sim.time_s(), (200 - 7) * dt, 1e-9);
+  EXPECT_NEAR(sim.executive().data().t_s(), 199 * dt, 1e-9) << "the task's clock: every tick";
+}
+
 }  // namespace
 }  // namespace dexphase::sim

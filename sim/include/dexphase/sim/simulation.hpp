@@ -15,6 +15,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "dexphase/control/core/executive.hpp"
 #include "dexphase/control/spec/scene_loader.hpp"
@@ -31,9 +32,20 @@ enum class Outcome {
 };
 const char* to_string(Outcome o);
 
+// A stalled plant, as a remote loop has one (the hand side's process not scheduled for a
+// while, docs/hil.md): from the first tick at or after `t_s` (world time) the world does not
+// run for `ticks` control periods, while the controller ticks on with the last sensor frame
+// (stale, as a session's controller gets it) and its clock advances; then the world resumes
+// under the newest command. The world's time lags the task's by the stalls from then on.
+struct PlantStall {
+  double t_s = 0.0;
+  int ticks = 0;
+};
+
 struct SimulationOptions {
   double duration_s = 0.0;  // > 0 overrides the scene's duration_s
   const control::Registry* registry = nullptr;  // null: control::Registry::builtin()
+  std::vector<PlantStall> plant_stalls;  // in time order (fault injection; none by default)
 };
 
 class Simulation {
@@ -91,6 +103,10 @@ class Simulation {
   TickCallback callback_;
   double duration_s_ = 0.0;
   std::uint64_t ticks_ = 0;
+  std::vector<PlantStall> stalls_;
+  std::size_t next_stall_ = 0;
+  int stall_left_ = 0;                        // control periods the world still waits
+  std::chrono::nanoseconds stall_offset_{0};  // the task's clock ahead of the world's
   std::vector<std::string> object_columns_;  // 7 per object: .x .y .z .qw .vx .vy .vz
   Outcome outcome_ = Outcome::kRunning;
 };
