@@ -1,14 +1,20 @@
 // `dexphase check SCENE [--set PATH=VALUE]...`: load a scene, check its task, report.
+// `dexphase check SUITE`: a suite file (docs/suites.md): the suite, then every case's scene
+// with its overrides (and the command line's --set before them).
 // `dexphase check SCENE --hand`: and print the hand as loaded (joints, fingers' pads, collision).
 // `dexphase check --list-types [--format text|markdown]`: every plugin type and its params.
 #include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <map>
+#include <sstream>
 #include <string>
+
+#include <yaml-cpp/yaml.h>
 
 #include "command.hpp"
 #include "dexphase/control/core/registry.hpp"
+#include "lab/suite_spec.hpp"
 
 namespace dexphase::apps {
 namespace {
@@ -121,12 +127,58 @@ void print_hand(const control::LoadedScene& scene, std::ostream& os) {
   os << "\n";
 }
 
+// A suite file is a map with `cases` and without a scene's `task` (docs/suites.md). A file
+// that does not parse is left to the scene loader, which reports where.
+bool is_suite_file(const std::string& file) {
+  try {
+    const YAML::Node root = YAML::LoadFile(file);
+    return root.IsMap() && root["cases"] && !root["task"];
+  } catch (const YAML::Exception&) {
+    return false;
+  }
+}
+
+// The suite (its own errors, FILE:LINE:COL), then each case's scene as `dexphase suite`
+// would load it. Exit 2 when anything has an error.
+int check_suite(const SceneArgs& args) {
+  control::Diagnostics diags;
+  const Suite suite = load_suite(args.file, diags);
+  for (const control::Diagnostic& d : diags.items()) std::cerr << d.str() << "\n";
+  if (diags.has_errors()) {
+    std::cerr << args.file << ": " << diags.error_count() << " error(s), " << diags.warning_count() << " warning(s)\n";
+    return kExitBadInput;
+  }
+  std::size_t bad = 0, warnings = diags.warning_count();
+  std::map<std::string, int> scenes;
+  for (const SuiteCase& c : suite.cases) {
+    ++scenes[c.scene];
+    SceneArgs a;
+    a.file = c.scene;
+    a.sets = args.sets;
+    a.sets.insert(a.sets.end(), c.sets.begin(), c.sets.end());
+    std::ostringstream err;
+    const std::optional<control::LoadedScene> scene = load_checked_scene(a, err);
+    if (scene) warnings += scene->diagnostics.warning_count();
+    if (!scene) ++bad;
+    if (!err.str().empty())
+      std::cerr << c.where << ": case " << c.name << (scene ? ":\n" : ": its scene does not load:\n") << err.str();
+  }
+  if (bad > 0) {
+    std::cerr << args.file << ": " << count(bad, "case") << " of " << suite.cases.size() << " with errors\n";
+    return kExitBadInput;
+  }
+  std::cout << args.file << ": ok: suite " << suite.name << ", " << count(suite.cases.size(), "case") << " on "
+            << count(scenes.size(), "scene") << ", " << count(warnings, "warning") << "\n";
+  return kExitOk;
+}
+
 }  // namespace
 
 Command add_check_command(CLI::App& app) {
   auto args = std::make_shared<SceneArgs>();
-  CLI::App* sub = app.add_subcommand("check", "Load a scene and check its task: print every error and warning "
-                                              "(FILE:LINE:COL: ...); exit 2 when there are errors");
+  CLI::App* sub = app.add_subcommand("check", "Load a scene and check its task, or a suite file and every case's "
+                                              "scene: print every error and warning (FILE:LINE:COL: ...); exit 2 "
+                                              "when there are errors");
   add_scene_args(*sub, *args);
   auto list_types = std::make_shared<bool>(false);
   auto format = std::make_shared<std::string>("text");
@@ -151,6 +203,7 @@ Command add_check_command(CLI::App& app) {
       std::cerr << "dexphase: error: check: SCENE is required (or --list-types)\n" << sub->help(sub->get_parent()->get_name());
       return kExitBadInput;
     }
+    if (is_suite_file(args->file)) return check_suite(*args);
     std::optional<control::LoadedScene> scene = load_checked_scene(*args, std::cerr);
     if (!scene) return kExitBadInput;
 

@@ -57,7 +57,7 @@ endforeach()
 # `dexphase suite` itself (suite_cli_test.py: a tiny suite with a failing case, shards,
 # filters, JUnit), and the two suites of scenes/suites/ run as ctest tests
 foreach(case IN ITEMS failing_case_report shard_partition filter_glob junit_well_formed bad_suite_file
-                      sweep_expansion help_suite unsafe_names foreign_folder_kept grid_cap jobs_range
+                      check_suite_file sweep_expansion help_suite unsafe_names foreign_folder_kept grid_cap jobs_range
                       interrupt_sigint interrupt_sigterm)
   add_test(NAME suite_cli_test.${case}
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/suite_cli_test.py $<TARGET_FILE:dexphase>

@@ -240,6 +240,36 @@ cases:
                      p.stdout), "the report quotes the loader's error", p)
 
 
+def case_check_suite_file():
+    """`dexphase check` on a suite file checks the suite and every case's scene with its
+    overrides, instead of reading the suite as a scene."""
+    p = run("check", tiny_suite())
+    expect(p.returncode == 0, f"a good suite checks with exit 0, got {p.returncode}", p)
+    expect(re.search(r"tiny\.suite\.yaml: ok: suite tiny, 2 cases on 1 scene", p.stdout), "the one-line summary", p)
+    expect("unknown key" not in p.stderr and "task" not in p.stderr, "no scene keys asked of the suite", p)
+    p = run("check", sweep_suite())
+    expect(p.returncode == 0 and re.search(r"ok: suite sweeps, 11 cases", p.stdout),
+           "sweeps are expanded (1 + 6 + 4 cases)", p)
+    scene = os.path.join(SOURCE, "scenes", "grasp_cube.yaml")
+    path = write("check_typo.suite.yaml", f"""
+cases:
+  - name: fine
+    scene: {scene}
+  - name: typo
+    scene: {scene}
+    set: {{objects.objet.mass: 1}}
+""")
+    p = run("check", path)
+    expect(p.returncode == 2, f"a case whose scene is refused exits 2, got {p.returncode}", p)
+    expect(re.search(r"check_typo\.suite\.yaml:5:\d+: case typo: its scene does not load", p.stderr),
+           "the case is named where the suite declares it", p)
+    expect("objects.objet" in p.stderr, "the loader's error is quoted", p)
+    expect(re.search(r"1 case of 2 with errors", p.stderr), "the count of bad cases", p)
+    p = run("check", write("check_bad.suite.yaml", "cases:\n  - name: a\n    scene: missing.yaml\n"))
+    expect(p.returncode == 2 and re.search(r"error: cases\.a\.scene: no such scene file", p.stderr),
+           "the suite's own errors, FILE:LINE:COL", p)
+
+
 def case_sweep_expansion():
     path = sweep_suite()
     p = run("suite", path, "--list")
