@@ -31,6 +31,15 @@ bool copy_cstring(char (&dst)[N], const char* src) {
   return !src || src[i] == '\0';
 }
 
+// `prefix` then `src`, cut to fit (no allocation)
+template <std::size_t N>
+void copy_prefixed(char (&dst)[N], const char* prefix, const char* src) {
+  std::size_t i = 0;
+  for (; prefix[i] && i < N - 1; ++i) dst[i] = prefix[i];
+  for (std::size_t k = 0; src && src[k] && i < N - 1; ++k, ++i) dst[i] = src[k];
+  dst[i] = '\0';
+}
+
 template <std::size_t N>
 std::string to_string(const char (&src)[N]) {
   return std::string(src, strnlen(src, N));
@@ -166,8 +175,14 @@ void encode_event(const control::Record& r, const control::Task* task, std::uint
     copy_cstring(out.phase_name, phases[static_cast<std::size_t>(r.phase)]->name().c_str());
   if (r.phase_to >= 0 && r.phase_to < static_cast<int>(phases.size()))
     copy_cstring(out.to_name, phases[static_cast<std::size_t>(r.phase_to)]->name().c_str());
-  else if (r.outcome >= 0 && r.outcome < static_cast<int>(task->outcome_names().size()))
-    copy_cstring(out.to_name, task->outcome_name(r.outcome).c_str());
+  else if (r.outcome >= 0 && r.outcome < static_cast<int>(task->outcome_names().size())) {
+    // a commit into an outcome as events.jsonl writes it ("outcome:NAME": a phase may be
+    // called as an outcome is); the task's end carries the outcome's name
+    if (r.kind == control::RecordKind::kCommit)
+      copy_prefixed(out.to_name, "outcome:", task->outcome_name(r.outcome).c_str());
+    else
+      copy_cstring(out.to_name, task->outcome_name(r.outcome).c_str());
+  }
   if (r.kind == control::RecordKind::kViolation && r.phase >= 0 && r.phase < static_cast<int>(phases.size())) {
     const auto* a = dynamic_cast<const control::ActionPhase*>(phases[static_cast<std::size_t>(r.phase)].get());
     if (a && r.constraint >= 0 && r.constraint < static_cast<int>(a->constraints().size()))

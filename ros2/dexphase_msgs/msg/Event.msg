@@ -16,7 +16,7 @@ int64 t_ns                    # session time
 uint8 kind                    # KIND_*
 string<=63 event_name
 string<=63 phase_name
-string<=63 to_name            # commits: the phase entered or the outcome; task end: the outcome
+string<=63 to_name            # commits: the phase entered or "outcome:NAME"; task end: the outcome
 float64 confidence
 float64 value                 # violations: the measured quantity
 float64 limit                 # violations: the limit passed

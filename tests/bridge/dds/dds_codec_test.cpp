@@ -278,6 +278,19 @@ TEST(DdsCodec, EventRoundTripCarriesNamesConstraintAndReason) {
   EXPECT_EQ(e.event, task.event_name(control::EventIndex(0)));
   EXPECT_DOUBLE_EQ(e.confidence, 0.9);
   EXPECT_EQ(e.constraint, "");
+  // into an outcome: as events.jsonl writes it; the task's end carries the outcome's name
+  const control::OutcomeIndex success = task.success_outcome();
+  ASSERT_EQ(task.outcome_name(success), "success");
+  c.phase_to = control::PhaseIndex();
+  c.outcome = success;
+  encode_event(c, &task, 77, m);
+  EXPECT_EQ(decode_event(m).to, "outcome:success");
+  control::Record end;
+  end.kind = control::RecordKind::kTaskEnd;
+  end.phase = move;
+  end.outcome = success;
+  encode_event(end, &task, 77, m);
+  EXPECT_EQ(decode_event(m).to, "success");
 
   control::Record safe;
   safe.kind = control::RecordKind::kSafePhase;

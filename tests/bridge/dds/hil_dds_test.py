@@ -612,12 +612,8 @@ RECORD_KEYS = ("kind", "t", "event", "phase", "to", "reason", "outcome", "constr
 def records_of(file):
     """The records of an events.jsonl or a monitor's --out file as comparable tuples
     (the monitor's session lines left out)."""
-    # a commit into an outcome is "to": "outcome:NAME" in events.jsonl; the Event sample
-    # carries the outcome's name only (docs/hil.md, "Watching a session")
-    def value(e, k):
-        v = e.get(k)
-        return v[len("outcome:"):] if k == "to" and isinstance(v, str) and v.startswith("outcome:") else v
-    return [tuple(value(e, k) for k in RECORD_KEYS) for e in read_jsonl(file) if e["kind"] != "session"]
+    # a commit into an outcome is "to": "outcome:NAME" in both (docs/hil.md, "Watching a session")
+    return [tuple(e.get(k) for k in RECORD_KEYS) for e in read_jsonl(file) if e["kind"] != "session"]
 
 
 def record_diff(a, b):
@@ -768,7 +764,6 @@ def ros2_naming():
 
     logged = read_jsonl(path("dds", "events.jsonl"))
     want = [(e["kind"], e["t"], e.get("event"), e.get("phase"), e.get("to", e.get("outcome"))) for e in logged]
-    want = [w[:4] + (w[4][len("outcome:"):] if w[4] and w[4].startswith("outcome:") else w[4],) for w in want]
     got = [(EVENT_KINDS[h["kind"]], h["t_ns"] * 1e-9, h["event"] or None, h["phase"] or None, h["to"] or None)
            for h in heard if h["topic"] == "events"]
     same = len(want) == len(got) and all(w[0] == g[0] and abs(w[1] - g[1]) < 1e-6 and w[2:] == g[2:]
