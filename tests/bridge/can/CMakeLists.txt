@@ -4,6 +4,8 @@ find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
 dexphase_add_test(can_codec_test SOURCES can_codec_test.cpp can_auth_test.cpp
                   LIBS dexphase::bridge_can OpenSSL::Crypto LABEL bridge)
 target_include_directories(can_codec_test PRIVATE ${PROJECT_SOURCE_DIR}/bridge/can/src)  # link_common.hpp
+# the classic skin channel on acquire_lift_replace's sensor frames (not labelled: no threads)
+dexphase_add_test(can_skin_channel_test SOURCES can_skin_channel_test.cpp LIBS dexphase::bridge_can dexphase::sim)
 
 # Inside user-mode Linux (tests/bridge/can/uml/): the can_uml_boot test boots ONE kernel, loads the
 # CAN modules, creates vcan0 (CAN FD) and vcan1 (classic), runs the integration binaries
