@@ -35,6 +35,7 @@ struct RunResult {
   Outcome outcome = Outcome::kRunning;
   std::string task_outcome;
   double end_t = 0.0;       // simulated time at the end (s)
+  double task_lead_s = 0.0;  // the task's clock ahead of the world's (a stalled plant)
   double duration_s = 0.0;  // the scene's simulated duration (s)
   std::vector<std::string> entered;              // every phase entered by a commit, in order
   std::vector<std::string> commits;              // "From -(event)-> To" in order
@@ -90,14 +91,15 @@ RunResult run_task(const std::vector<Override>& overrides = {}, std::uint64_t se
     const GroundTruth& gt = s.ground_truth();
     const ObjectState& o = gt.objects[0];
     r.max_lift_m = std::max(r.max_lift_m, o.X_WO.translation().z() - z0);
-    t.push_back(gt.t_s);
+    // on the task's clock, as the records are (a stalled plant's world lags it)
+    t.push_back(gt.t_s + s.task_lead_s());
     force.push_back(o.world_contact_force_W.norm());
     speed.push_back(o.v_W.norm());
     hand.forward_kinematics(gt.q, X_BL);
     for (std::size_t f = 0; f < n_fingers; ++f) {
       const TipContact& tc = gt.tips[f];
       if (std::isnan(r.tip_contact_t[f]) && tc.touching && tc.other.kind == BodyRef::Kind::kObject) {
-        r.tip_contact_t[f] = gt.t_s;
+        r.tip_contact_t[f] = gt.t_s + s.task_lead_s();
         r.tip_contact_speed_m_per_s[f] = tip_speed[f];
       }
       const control::Finger& finger = hand.fingers()[f];
@@ -108,6 +110,7 @@ RunResult run_task(const std::vector<Override>& overrides = {}, std::uint64_t se
   r.outcome = sim.run();
   r.task_outcome = sim.task_outcome();
   r.end_t = sim.time_s();
+  r.task_lead_s = sim.task_lead_s();
   r.duration_s = sim.duration_s();
   const control::Task& task = sim.executive().task();
   auto name = [&](int i) { return i >= 0 ? task.phases()[static_cast<std::size_t>(i)]->name() : std::string("-"); };
@@ -343,7 +346,6 @@ TEST(AcquireLiftReplace, APlantStallInMidAirIsNotTheTable) {
   SimulationOptions stall;
   constexpr int kStallTicks = 15;  // 15 ms at the scene's 1 kHz
   stall.plant_stalls.push_back({3.05, kStallTicks});  // 0.22 s into Lower, 20 mm above the table
-  const double stall_s = kStallTicks / 1000.0;
   const RunResult r = run_task({}, 0, stall);
   show("stall", r);
   ASSERT_FALSE(r.skin_energy.empty());
@@ -354,10 +356,15 @@ TEST(AcquireLiftReplace, APlantStallInMidAirIsNotTheTable) {
   EXPECT_GT(jolt, 0.1) << "the stall's jolt lies in the detector's skin band";
   ASSERT_EQ(r.outcome, Outcome::kSuccess) << r.describe();
   EXPECT_EQ(r.commits_of_event.at("object_world_contact"), 1) << r.describe();
-  // task time runs ahead of the world's by the stall
-  EXPECT_GE(r.transition.commit_t - stall_s, r.measures.contact_t - 1e-9);
-  EXPECT_LE(r.transition.commit_t - stall_s - r.measures.contact_t, 0.005);
+  // on the task's clock, which runs ahead of the world's by the stall
+  EXPECT_NEAR(r.task_lead_s, kStallTicks / 1000.0, 1e-9);
+  EXPECT_GE(r.transition.commit_t, r.measures.contact_t - 1e-9);
+  EXPECT_LE(r.transition.commit_t - r.measures.contact_t, 0.005);
   EXPECT_GT(r.alert_t.at("object_world_contact"), 3.25) << "no alert at the jolt";
+  // placed as in the default run
+  EXPECT_EQ(r.measures.contact_losses, 0);
+  EXPECT_LT(r.measures.force_ripple_n, kMaxRippleN);
+  EXPECT_NEAR(r.measures.final_force_n, 2.0, 0.05);
 
   const RunResult old = run_task({{"task.events.object_world_contact.preparatory", "0.5"},
                                   {"task.events.object_world_contact.commitment", "0.8"},

@@ -107,6 +107,7 @@ TEST(SimSimulation, PlantStallHoldsTheWorldAndRepeatsTheFrame) {
   EXPECT_EQ(repeated, 7);
   EXPECT_EQ(sim.ticks(), 200u);
   EXPECT_NEAR(sim.time_s(), (200 - 7) * dt, 1e-9);
+  EXPECT_NEAR(sim.task_lead_s(), 7 * dt, 1e-9);
   EXPECT_NEAR(sim.executive().data().t_s(), 199 * dt, 1e-9) << "the task's clock: every tick";
 }
 

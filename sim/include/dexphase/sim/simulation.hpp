@@ -76,6 +76,9 @@ class Simulation {
   bool finished() const { return outcome_ != Outcome::kRunning; }
   double duration_s() const { return duration_s_; }
   double time_s() const { return world_->time_s(); }
+  // how far the task's clock runs ahead of the world's: the plant stalls so far (s; 0
+  // without SimulationOptions::plant_stalls)
+  double task_lead_s() const { return std::chrono::duration<double>(stall_offset_).count(); }
   std::uint64_t ticks() const { return ticks_; }
 
   World& world() { return *world_; }
