@@ -115,8 +115,10 @@ task:
         - {feature: time_in_phase, cdf: {type: step, at: 0.05}}
     # the table under the object: Figure 4's detector (the skin's impact transient, the
     # normal force quiet: not a knock on the fingers), carry.yaml's force band; its skin
-    # band starts higher (0.05 against carry's 0.02 (m/s^2)^2): lowering shakes the skin
-    # more than carrying, and carry's edge alerts early in the lowering of seeded variants.
+    # band starts higher (0.3 against carry's 0.02 (m/s^2)^2): lowering shakes the skin
+    # more than carrying (0.06 in the alert's slow-down in simulation, 0.1-0.29 over CAN FD
+    # in the test guest, where a band from 0.05 committed the table 5.5 mm above it); the
+    # landing reads 9.
     # Weights skin 1, force 2, proximity 1.5: quiet it stands at 0.44 (the force term).
     # Proximity, where the table is expected: the grasp (encoders) 6.8 to 5.3 mm above the
     # height it had when it took the cube from the table (z = -0.1237 in B; the table top
@@ -135,7 +137,7 @@ task:
       preparatory: 0.72
       commitment: 0.9
       sensor:
-        - {feature: skin_energy, weight: 1, cdf: {type: trapezoid, points: [0.05, 0.1, 300, 380]}}
+        - {feature: skin_energy, weight: 1, cdf: {type: trapezoid, points: [0.3, 0.6, 300, 380]}}
         - {feature: force_n_energy, weight: 2, cdf: {type: ramp, from: 0.05, to: 0.04}}
         - {feature: grasp_height, weight: 1.5, cdf: {type: ramp, from: -0.1170, to: -0.1185}}
       context:

@@ -340,7 +340,8 @@ TEST(AcquireLiftReplace, TheTableContactNeedsItsProximityTerm) {
 // in one jolt. The skin feels it as a landing (its energy passes the detector's band) and
 // the normal force stays quiet; without the table's proximity the event neither alerts nor
 // commits, and the cube is placed as in the default run. Scored against the weights that
-// let the contact terms commit alone (skin 2, force 2, proximity 1; 0.5 / 0.8), the same
+// let the contact terms commit alone (skin 2, force 2, proximity 1; 0.5 / 0.8; the skin band
+// from 0.05), the same
 // stall commits the table contact in mid air: the test tells the two apart.
 TEST(AcquireLiftReplace, APlantStallInMidAirIsNotTheTable) {
   SimulationOptions stall;
@@ -353,7 +354,7 @@ TEST(AcquireLiftReplace, APlantStallInMidAirIsNotTheTable) {
   for (std::size_t i = 0; i < r.skin_energy.size(); ++i)
     if (r.skin_energy_t[i] > 3.05 && r.skin_energy_t[i] < 3.25) jolt = std::max(jolt, r.skin_energy[i]);
   std::printf("skin energy after the stall: %.3f (m/s^2)^2\n", jolt);
-  EXPECT_GT(jolt, 0.1) << "the stall's jolt lies in the detector's skin band";
+  EXPECT_GT(jolt, 0.3) << "the stall's jolt lies in the detector's skin band";
   ASSERT_EQ(r.outcome, Outcome::kSuccess) << r.describe();
   EXPECT_EQ(r.commits_of_event.at("object_world_contact"), 1) << r.describe();
   // on the task's clock, which runs ahead of the world's by the stall
@@ -369,7 +370,9 @@ TEST(AcquireLiftReplace, APlantStallInMidAirIsNotTheTable) {
   const RunResult old = run_task({{"task.events.object_world_contact.preparatory", "0.5"},
                                   {"task.events.object_world_contact.commitment", "0.8"},
                                   {"task.events.object_world_contact.sensor.skin_energy.weight", "2"},
-                                  {"task.events.object_world_contact.sensor.grasp_height.weight", "1"}},
+                                  {"task.events.object_world_contact.sensor.grasp_height.weight", "1"},
+                                  {"task.events.object_world_contact.sensor.skin_energy.cdf",
+                                   "{type: trapezoid, points: [0.05, 0.1, 300, 380]}"}},
                                  0, stall);
   show("stall, contact terms alone commit", old);
   ASSERT_EQ(old.commits_of_event.count("object_world_contact"), 1u) << old.describe();
