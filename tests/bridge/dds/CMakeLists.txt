@@ -1,5 +1,10 @@
 # The DDS bridge and the HIL sessions over it, between real processes (docs/hil.md).
-# Real Cyclone DDS on loopback (the shipped configuration); every test its own domain id.
+# Real Cyclone DDS on loopback (the shipped configuration); every test its own domain id,
+# as ctest runs them in parallel and a test counts what arrives on its topics:
+#   57-59 hil_command_attack_test      60-69 hil_dds_test cases       70-74 security
+#   75 dds_codec_test (StreamWire)     76 hil_dds_alloc_test          80-82 one owner
+#   120-133 lockstep   144 phase_relative   170-173 ROS 2 naming
+#   140-143 tests/apps/suite_backend_test
 # Labels: bridge (the codecs and the wire), hil (sessions); the tsan test preset runs both.
 dexphase_add_test(dds_codec_test SOURCES dds_codec_test.cpp LIBS dexphase::bridge_dds LABEL bridge)
 dexphase_add_test(hil_dds_alloc_test SOURCES hil_dds_alloc_test.cpp LIBS dexphase::bridge_dds dexphase::sim TIMEOUT 120
@@ -81,7 +86,8 @@ foreach(case IN LISTS DEXPHASE_HIL_SECURITY_CASES)
   set_tests_properties(hil_dds_security_test.${case} PROPERTIES TIMEOUT 240 LABELS hil)
   math(EXPR _domain "${_domain} + 1")
 endforeach()
-# a rogue writer on the command topic: nothing it sends is applied (domains 57, 58)
+# a rogue writer on the command topic: nothing it sends is applied (domains 57, 58, 59: one per
+# test, as ctest runs them in parallel)
 dexphase_add_test(hil_command_attack_test SOURCES hil_command_attack_test.cpp
                   LIBS dexphase::bridge_dds dexphase::sim TIMEOUT 180 LABEL bridge)
 

@@ -519,6 +519,8 @@ TEST(StreamCodec, SerialisingDoesNotAllocate) {
 
 // --- against Cyclone's own (idlc) type, through real Cyclone in this process
 
+// this test's own DDS domain (tests/bridge/dds/CMakeLists.txt lists them all)
+constexpr dds_domainid_t kWireDomain = 75;
 const char* kWireConfig =
     "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"
     "<AllowMulticast>false</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
@@ -549,9 +551,9 @@ dds_qos_t* stream_like_qos(dds_data_representation_id_t rep) {
 // idlc's types only. It reads a command from wire/hand_command and writes it back on
 // wire/echo_command, and writes some_state() on wire/hand_state, until killed.
 int plain_peer(int xcdr) {
-  const dds_entity_t domain = dds_create_domain(70, kWireConfig);
+  const dds_entity_t domain = dds_create_domain(kWireDomain, kWireConfig);
   if (domain < 0) return 3;
-  const dds_entity_t pp = dds_create_participant(70, nullptr, nullptr);
+  const dds_entity_t pp = dds_create_participant(kWireDomain, nullptr, nullptr);
   const dds_entity_t cmd = dds_create_topic(pp, &dexphase_msg_HandCommand_desc, "wire/hand_command", nullptr, nullptr);
   const dds_entity_t echo = dds_create_topic(pp, &dexphase_msg_HandCommand_desc, "wire/echo_command", nullptr, nullptr);
   const dds_entity_t state = dds_create_topic(pp, &dexphase_msg_HandState_desc, "wire/hand_state", nullptr, nullptr);
@@ -577,9 +579,9 @@ int plain_peer(int xcdr) {
 }();
 
 TEST(StreamWire, PlainCycloneProgramsReadAndWriteTheStreams) {
-  const dds_entity_t domain = dds_create_domain(70, kWireConfig);
+  const dds_entity_t domain = dds_create_domain(kWireDomain, kWireConfig);
   ASSERT_TRUE(domain > 0 || domain == DDS_RETCODE_PRECONDITION_NOT_MET) << dds_strretcode(domain);
-  const dds_entity_t pp = dds_create_participant(70, nullptr, nullptr);
+  const dds_entity_t pp = dds_create_participant(kWireDomain, nullptr, nullptr);
   ASSERT_GT(pp, 0);
   const dds_entity_t cmd = create_stream_topic(pp, StreamKind::kCommand, "wire/hand_command");
   const dds_entity_t echo = create_stream_topic(pp, StreamKind::kCommand, "wire/echo_command");

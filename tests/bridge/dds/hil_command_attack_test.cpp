@@ -1,5 +1,6 @@
 // Commands the hand must never apply: a plant (DdsPlantServer serving the grasp_cube
-// Bullet world's SimHand) and a controller (DdsHand) in session on their own DDS domain.
+// Bullet world's SimHand) and a controller (DdsHand) in session, each test on a DDS domain
+// of its own (ctest runs them in parallel: 57, 58, 59).
 // A third participant with no part in the session writes the command topic with the IDL's
 // own type, as any Cyclone program could (NaN and infinite values, huge torques, an old
 // sequence number, a takeover with the session's id, another session's commands, the
@@ -280,7 +281,7 @@ TEST(DdsCommandAttack, AnotherParticipantsCommandsNeverReachTheHand) {
 }
 
 TEST(DdsCommandAttack, TheControllersOwnBadCommandsAreRefusedByReasonAndNeverApplied) {
-  Rig rig(57, 0);
+  Rig rig(59, 0);
   ASSERT_TRUE(rig.activated);
   ASSERT_TRUE(rig.controller_writes(5));
   // a faulty controller (its own participant and session): each bad command is checked

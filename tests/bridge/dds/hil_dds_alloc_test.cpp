@@ -58,7 +58,7 @@ TEST(HilDdsAlloc, ControllerLoopAllocatesNothing) {
   control::LoadedScene scene = control::load_scene_file(DEXPHASE_SCENES_DIR "/grasp_cube.yaml");
   ASSERT_TRUE(scene.ok());
   bridge::dds::DdsOptions dds;
-  dds.domain = 69;
+  dds.domain = 76;  // its own (tests/bridge/dds/CMakeLists.txt lists them all)
   dds.prefix = "dexphase_alloc_test";
   const double rate = scene.spec.task.control_rate_hz;
 
