@@ -14,6 +14,29 @@ constexpr int kMaxDof = dexphase_msg_MAX_DOF;
 constexpr int kMaxFingers = dexphase_msg_MAX_FINGERS;
 constexpr int kMaxSkin = dexphase_msg_MAX_SKIN;
 
+// the IDL writes its array bounds out (idl/dexphase_hand.idl): they must be its constants
+template <class T, std::size_t N>
+constexpr std::size_t count_of(const T (&)[N]) {
+  return N;
+}
+#define DEXPHASE_BOUND(T, m, bound)                                                              \
+  static_assert(count_of(dexphase_msg_##T{}.m) == static_cast<std::size_t>(dexphase_msg_##bound), \
+                #T "." #m ": its array bound is not " #bound " (idl/dexphase_hand.idl)")
+DEXPHASE_BOUND(HandState, q, MAX_DOF);
+DEXPHASE_BOUND(HandState, qd, MAX_DOF);
+DEXPHASE_BOUND(HandState, tau, MAX_DOF);
+DEXPHASE_BOUND(HandState, tip_force, MAX_TIP_FORCE);
+DEXPHASE_BOUND(HandState, skin_accel, MAX_SKIN);
+DEXPHASE_BOUND(HandState, stress_rate, MAX_FINGERS);
+DEXPHASE_BOUND(HandCommand, tau_ff, MAX_DOF);
+DEXPHASE_BOUND(HandCommand, q_des, MAX_DOF);
+DEXPHASE_BOUND(HandCommand, qd_des, MAX_DOF);
+DEXPHASE_BOUND(HandCommand, kp, MAX_DOF);
+DEXPHASE_BOUND(HandCommand, kd, MAX_DOF);
+DEXPHASE_BOUND(Hello, joint_names, MAX_DOF);
+#undef DEXPHASE_BOUND
+static_assert(dexphase_msg_MAX_TIP_FORCE == 3 * dexphase_msg_MAX_FINGERS, "a force of 3 components per finger");
+
 // copy into a bounded string; false when it did not fit (truncated)
 template <std::size_t N>
 bool copy_string(char (&dst)[N], const std::string& src) {

@@ -3,7 +3,7 @@
 # as ctest runs them in parallel and a test counts what arrives on its topics:
 #   57-59 hil_command_attack_test      60-69 hil_dds_test cases       70-74 security
 #   75 dds_codec_test (StreamWire)     76 hil_dds_alloc_test          80-82 one owner
-#   120-133 lockstep   144 phase_relative   170-173 ROS 2 naming
+#   90-96 Fast DDS interop   120-133 lockstep   144 phase_relative   170-173 ROS 2 naming
 #   140-143 tests/apps/suite_backend_test
 # Labels: bridge (the codecs and the wire), hil (sessions); the tsan test preset runs both.
 dexphase_add_test(dds_codec_test SOURCES dds_codec_test.cpp LIBS dexphase::bridge_dds LABEL bridge)
@@ -124,5 +124,50 @@ foreach(case IN ITEMS late_monitor monitor_once_sessions ros2_naming naming_erro
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hil_dds_test ${case} ${_domain})
   set_tests_properties(hil_dds_test.${case} PROPERTIES TIMEOUT 400 LABELS hil
                        ENVIRONMENT "DEXPHASE_ROS2_LISTENER=$<TARGET_FILE:ros2_listener>")
+  math(EXPR _domain "${_domain} + 1")
+endforeach()
+
+# A second DDS implementation (docs/hil.md, "Fast DDS and other implementations"): eProsima
+# Fast DDS 2.9 (libfastrtps-dev) and its generator fastddsgen, from the same IDL files
+# (through bridge/dds/idl/fastdds_idl.py: fastddsgen 2.3 drops arrays of bounded strings
+# when reading). fastdds_listener subscribes to a session, fastdds_plant serves the scene's
+# Bullet world as the hand side; neither links the bridge (Cyclone). Domains 90-99.
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_program(DEXPHASE_FASTDDSGEN fastddsgen REQUIRED)
+set(_fastdds_dir ${CMAKE_CURRENT_BINARY_DIR}/fastdds)
+set(_fastdds_sources)
+foreach(idl IN ITEMS dexphase_hand dexphase_msgs)
+  set(_out ${_fastdds_dir}/${idl}.cxx ${_fastdds_dir}/${idl}PubSubTypes.cxx ${_fastdds_dir}/${idl}.h
+           ${_fastdds_dir}/${idl}PubSubTypes.h)
+  add_custom_command(OUTPUT ${_out}
+                     COMMAND ${CMAKE_COMMAND} -E make_directory ${_fastdds_dir}/idl
+                     COMMAND Python3::Interpreter ${PROJECT_SOURCE_DIR}/bridge/dds/idl/fastdds_idl.py
+                             ${PROJECT_SOURCE_DIR}/bridge/dds/idl/${idl}.idl ${_fastdds_dir}/idl/${idl}.idl
+                     COMMAND ${DEXPHASE_FASTDDSGEN} -d ${_fastdds_dir} -replace ${_fastdds_dir}/idl/${idl}.idl
+                             > ${_fastdds_dir}/${idl}.log
+                     DEPENDS ${PROJECT_SOURCE_DIR}/bridge/dds/idl/${idl}.idl
+                             ${PROJECT_SOURCE_DIR}/bridge/dds/idl/fastdds_idl.py
+                     COMMENT "Fast DDS types of ${idl}.idl (fastddsgen)")
+  list(APPEND _fastdds_sources ${_fastdds_dir}/${idl}.cxx ${_fastdds_dir}/${idl}PubSubTypes.cxx)
+endforeach()
+# fastddsgen's generated C++, not held to the project's warning flags
+add_library(fastdds_types STATIC ${_fastdds_sources})
+target_include_directories(fastdds_types PUBLIC ${_fastdds_dir})
+target_link_libraries(fastdds_types PUBLIC fastrtps fastcdr)
+add_executable(fastdds_listener ${DEXPHASE_TESTS_DIR}/support/fastdds_listener.cpp)
+target_link_libraries(fastdds_listener PRIVATE fastdds_types)
+dexphase_target_options(fastdds_listener)
+add_executable(fastdds_plant ${DEXPHASE_TESTS_DIR}/support/fastdds_plant.cpp)
+target_link_libraries(fastdds_plant PRIVATE fastdds_types dexphase::hil dexphase::sim dexphase::control)
+dexphase_target_options(fastdds_plant)
+set(_domain 90)
+foreach(case IN ITEMS fastdds.subscriber fastdds.subscriber_late fastdds.subscriber_ros2 fastdds.subscriber_ros2_late
+                      fastdds.plant_lockstep fastdds.plant_lockstep_ros2 fastdds.plant_realtime)
+  add_test(NAME hil_dds_test.${case}
+           COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/hil_dds_test.py $<TARGET_FILE:dexphase>
+                   ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/hil_dds_test ${case} ${_domain})
+  set_tests_properties(hil_dds_test.${case} PROPERTIES TIMEOUT 300 LABELS hil
+                       ENVIRONMENT "DEXPHASE_FASTDDS_LISTENER=$<TARGET_FILE:fastdds_listener>;DEXPHASE_FASTDDS_PLANT=$<TARGET_FILE:fastdds_plant>")
   math(EXPR _domain "${_domain} + 1")
 endforeach()

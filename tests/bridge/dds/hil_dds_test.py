@@ -44,11 +44,15 @@ def path(*parts):
 
 
 def start(*args, name):
+    return start_program(DEXPHASE, *args, name=name)
+
+
+def start_program(exe, *args, name):
     out = open(path(name + ".out"), "w")
     err = open(path(name + ".err"), "w")
-    p = subprocess.Popen([DEXPHASE, *args], stdout=out, stderr=err)
+    p = subprocess.Popen([exe, *args], stdout=out, stderr=err)
     STARTED.append(p)
-    print(f"$ dexphase {' '.join(args)}  (pid {p.pid})")
+    print(f"$ {os.path.basename(exe)} {' '.join(args)}  (pid {p.pid})")
     p.log_name = name
     return p
 
@@ -660,14 +664,15 @@ def late_monitor():
     wait_for_records(path("dds", "session.jsonl"), "commit", 3, c)
     m = start("monitor", "--domain", str(DOMAIN), "--out", path("monitor.jsonl"), "--once", "--idle-timeout", "60",
               name="monitor")
+    with open(path("dds", "session.jsonl")) as f:  # the commits logged by the time it started
+        early = sum(1 for line in f if line.startswith('{"kind":"commit"'))
     rc = finish(c, timeout=120)
     finish(p)
     rm = finish(m)
     expect(rc["rc"] == 0, "the session succeeds", rc)
     expect(rm["rc"] == 0 and "ended" in rm["out"], "the monitor ends with the session (--once)", rm)
     a, b = records_of(path("dds", "events.jsonl")), records_of(path("monitor.jsonl"))
-    early = [e for e in read_jsonl(path("dds", "session.jsonl")) if e["kind"] == "commit"]
-    print(f"events.jsonl: {len(a)} records; the monitor, started after {len(early)} commits were logged, heard {len(b)}")
+    print(f"events.jsonl: {len(a)} records; the monitor, started after {early} commits were logged, heard {len(b)}")
     expect(len(a) >= 10, "the session produced records to compare", rc)
     expect(a == b, "the late monitor heard every record of events.jsonl, in order", record_diff(a, b), rm)
     sessions = [(e["message"], e["from"]) for e in read_jsonl(path("monitor.jsonl")) if e["kind"] == "session"]
@@ -719,6 +724,42 @@ def monitor_once_sessions():
 EVENT_KINDS = ["commit", "alert", "startup_end", "violation", "budget_spent", "safe_phase", "task_end", "alert_cancel"]
 
 
+def expect_listener_heard(heard, run_dir, who, from_start=True):
+    """A listener program's lines (ros2_listener, fastdds_listener: one JSON object per
+    sample) against the session of `run_dir`: every record of its events.jsonl in order, the
+    session's activate, accept and stop, both sides' Hellos naming the same joints and hand,
+    the hand's states of the session, the first the scene's initial state when the listener
+    was there `from_start`."""
+    logged = read_jsonl(os.path.join(run_dir, "events.jsonl"))
+    want = [(e["kind"], e["t"], e.get("event"), e.get("phase"), e.get("to", e.get("outcome"))) for e in logged]
+    got = [(EVENT_KINDS[h["kind"]], h["t_ns"] * 1e-9, h["event"] or None, h["phase"] or None, h["to"] or None)
+           for h in heard if h["topic"] == "events"]
+    same = len(want) == len(got) and all(w[0] == g[0] and abs(w[1] - g[1]) < 1e-6 and w[2:] == g[2:]
+                                         for w, g in zip(want, got))
+    print(f"events.jsonl: {len(want)} records; {who} heard {len(got)}")
+    expect(len(want) >= 3 and same, f"{who} heard every record of events.jsonl, in order",
+           "\n".join(f"{w}  |  {g}" for w, g in zip(want + [None] * len(got), got + [None] * len(want)) if w != g))
+    sid = {h["session_id"] for h in heard if h["topic"] == "events"}
+    expect(len(sid) == 1, f"one session id on the records ({sid})")
+    sid = sid.pop()
+    sessions = sorted((h["kind"], h["from_role"]) for h in heard if h["topic"] == "session" and h["session_id"] == sid)
+    expect(sessions == [(0, 0), (1, 1), (3, 0)], f"activate, accept and stop of the session (heard {sessions})")
+    hellos = {h["role"]: h for h in heard if h["topic"] == "hello"}
+    expect(set(hellos) == {0, 1}, f"both sides' Hellos ({sorted(hellos)})")
+    names = hellos[1]["joint_names"]
+    expect(len(names) >= 2 and hellos[0]["joint_names"] == names and hellos[0]["hash"] == hellos[1]["hash"],
+           f"the Hellos name the same joints and hand ({hellos[0]['joint_names']} / {names})")
+    states = [h for h in heard if h["topic"] == "hand_state"]
+    active = [h for h in states if h["session_id"] == sid and h["state"] == 1]
+    expect(len(active) > 100, f"the hand's states of the session ({len(active)} active of {len(states)})")
+    expect(all(h["dof"] == len(names) and len(h["q"]) == len(names) for h in states), "every state has the joints")
+    if from_start:
+        q0 = [float(x) for x in first_q(run_dir)]
+        expect(all(abs(a - b) < 1e-6 for a, b in zip(states[0]["q"], q0)) and len(q0) == len(states[0]["q"]),
+               f"the first state heard is the scene's initial state ({states[0]['q']} against {q0})")
+    return states
+
+
 def ros2_naming():
     # a session under ROS 2 naming (`plant --naming ros2 --namespace NS`, the controller by
     # the scene's keys `dds.naming`, `dds.namespace`), read by a plain Cyclone program that
@@ -762,33 +803,7 @@ def ros2_naming():
     expect("rt/lab/hand1/* (ROS 2 naming)" in rp["out"], "the plant says where its topics are", rp)
     expect(lrc == 0, "the listener heard the controller's stop", open(path("listener.err")).read())
 
-    logged = read_jsonl(path("dds", "events.jsonl"))
-    want = [(e["kind"], e["t"], e.get("event"), e.get("phase"), e.get("to", e.get("outcome"))) for e in logged]
-    got = [(EVENT_KINDS[h["kind"]], h["t_ns"] * 1e-9, h["event"] or None, h["phase"] or None, h["to"] or None)
-           for h in heard if h["topic"] == "events"]
-    same = len(want) == len(got) and all(w[0] == g[0] and abs(w[1] - g[1]) < 1e-6 and w[2:] == g[2:]
-                                         for w, g in zip(want, got))
-    print(f"events.jsonl: {len(want)} records; the ROS 2 listener heard {len(got)}")
-    expect(len(want) >= 3 and same, "the listener heard every record of events.jsonl, in order",
-           "\n".join(f"{w}  |  {g}" for w, g in zip(want + [None] * len(got), got + [None] * len(want)) if w != g))
-    sid = {h["session_id"] for h in heard if h["topic"] == "events"}
-    expect(len(sid) == 1, f"one session id on the records ({sid})")
-    sid = sid.pop()
-    sessions = sorted((h["kind"], h["from_role"]) for h in heard if h["topic"] == "session" and h["session_id"] == sid)
-    expect(sessions == [(0, 0), (1, 1), (3, 0)], f"activate, accept and stop of the session (heard {sessions})")
-
-    hellos = {h["role"]: h for h in heard if h["topic"] == "hello"}
-    expect(set(hellos) == {0, 1}, f"both sides' Hellos ({sorted(hellos)})")
-    names = hellos[1]["joint_names"]
-    expect(len(names) >= 2 and hellos[0]["joint_names"] == names and hellos[0]["hash"] == hellos[1]["hash"],
-           f"the Hellos name the same joints and hand ({hellos[0]['joint_names']} / {names})")
-    states = [h for h in heard if h["topic"] == "hand_state"]
-    active = [h for h in states if h["session_id"] == sid and h["state"] == 1]
-    expect(len(active) > 100, f"the hand's states of the session ({len(active)} active of {len(states)})")
-    expect(all(h["dof"] == len(names) and len(h["q"]) == len(names) for h in states), "every state has the joints")
-    q0 = [float(x) for x in first_q(path("dds"))]
-    expect(all(abs(a - b) < 1e-6 for a, b in zip(states[0]["q"], q0)) and len(q0) == len(states[0]["q"]),
-           f"the first state heard is the scene's initial state ({states[0]['q']} against {q0})")
+    expect_listener_heard(heard, path("dds"), "the ROS 2 listener")
 
     expect(rm["rc"] == 0 and "ended" in rm["out"], "the ROS 2-named monitor ends with the session", rm)
     a, b = records_of(path("dds", "events.jsonl")), records_of(path("monitor.jsonl"))
@@ -966,6 +981,105 @@ def plant_can_no_interface():
            "the budget refuses with the numbers, exit 2", p.stderr)
 
 
+# --- Fast DDS on the same bus (docs/hil.md, "Fast DDS and other implementations"): programs
+# written with eProsima Fast DDS from the same IDL (tests/support/fastdds_*.cpp), one as a
+# session's subscriber, one as its hand side, under either naming.
+ROS2_NAMESPACE = "lab/hand1"
+
+
+def fastdds_program(var):
+    exe = os.environ.get(var, "")
+    expect(os.path.exists(exe), f"the Fast DDS program is built ({var}={exe!r})")
+    return exe
+
+
+def naming_options(naming):
+    """The options of `dexphase plant` and of the Fast DDS programs for `naming`."""
+    return ["--naming", "ros2", "--namespace", ROS2_NAMESPACE] if naming == "ros2" else []
+
+
+def naming_sets(naming):
+    """The scene keys of `dexphase run` for `naming`."""
+    return ["--set", "dds.naming=ros2", "--set", f"dds.namespace={ROS2_NAMESPACE}"] if naming == "ros2" else []
+
+
+def fastdds_subscriber(naming, late):
+    """A Fast DDS subscriber of a session between `dexphase plant` and `dexphase run`
+    (Cyclone): there before the session, or `late` (after the controller logged 3 commits),
+    it hears every record of events.jsonl in order, the session's activation, acceptance and
+    stop, both Hellos with the joint names, and the hand's states."""
+    def case():
+        exe = fastdds_program("DEXPHASE_FASTDDS_LISTENER")
+        scene_file = scene("acquire_lift_replace.yaml")
+        args = ["90", "--domain", str(DOMAIN), *naming_options(naming)]
+        listener = None
+        if not late:
+            listener = start_program(exe, *args, name="listener")
+            wait_for_output(listener, "listening")
+        p = plant(scene_file, *naming_options(naming))
+        c = controller(scene_file, path("dds"), *naming_sets(naming))
+        joined_after = 0
+        if late:
+            wait_for_records(path("dds", "session.jsonl"), "commit", 3, c)
+            listener = start_program(exe, *args, name="listener")
+            with open(path("dds", "session.jsonl")) as f:  # the commits logged by the time it joined
+                joined_after = sum(1 for line in f if line.startswith('{"kind":"commit"'))
+        rc = finish(c, timeout=120)
+        finish(p)
+        rl = finish(listener, timeout=30)
+        expect(rc["rc"] == 0, "the session succeeds", rc)
+        expect(rl["rc"] == 0, "the subscriber heard the controller's stop", rl)
+        heard = [json.loads(line) for line in rl["out"].splitlines()]
+        if late:
+            print(f"the subscriber joined after {joined_after} commits were logged")
+        states = expect_listener_heard(heard, path("dds"), f"the Fast DDS subscriber ({naming} naming"
+                                       f"{', late' if late else ''})", from_start=not late)
+        print(f"the subscriber heard {len(states)} hand states")
+    return case
+
+
+def fastdds_plant(scene_name, naming, lockstep):
+    """`dexphase run --backend dds` (Cyclone) against a hand side written with Fast DDS
+    (fastdds_plant serving the scene's world): handshake, activation, the task and the
+    stop. In lockstep the outputs are the simulation's byte for byte (as for `dexphase
+    plant --lockstep`); in real time the phases and events are the simulation's."""
+    def case():
+        exe = fastdds_program("DEXPHASE_FASTDDS_PLANT")
+        scene_file = scene(scene_name)
+        sim = subprocess.run([DEXPHASE, "run", scene_file, "--out", path("sim")], capture_output=True, text=True,
+                             timeout=300)
+        expect(sim.returncode in (0, 1), "the simulation run ends", sim.stdout + sim.stderr)
+        p = start_program(exe, scene_file, "--domain", str(DOMAIN), "--lockstep", "1" if lockstep else "0",
+                          "--command-timeout", WATCHDOG_S, *naming_options(naming), name="fastdds_plant")
+        wait_for_output(p, "serving hand")
+        c = controller(scene_file, path("dds"), *(["--lockstep"] if lockstep else []), *naming_sets(naming))
+        rc = finish(c, timeout=150)
+        rp = finish(p)
+        expect(rc["rc"] == sim.returncode, f"the simulation's exit code ({sim.returncode}, got {rc['rc']})", rc, rp)
+        expect(rp["rc"] == 0 and "plant ended: stopped (the controller ended the session), 1 session(s)" in rp["out"],
+               "the Fast DDS plant saw the controller end its session", rp)
+        applied = re.search(r"commands: (\d+) applied, none refused", rp["out"])
+        expect(applied is not None, "the Fast DDS plant refused no command", rp)
+        s = json.load(open(path("dds", "summary.json")))
+        ticks = len(read_csv(path("dds", "signals.csv"))) - 1
+        print(f"the Fast DDS plant applied {applied.group(1)} commands; the controller ticked {ticks} times")
+        # in lockstep every command (but the last, after the task's end); in real time a
+        # command the next one overtook before the plant's cycle is never applied (the link
+        # keeps the newest, docs/hil.md), a few per cent on a loaded machine
+        least = ticks - 2 if lockstep else 0.8 * ticks
+        expect(int(applied.group(1)) >= least, f"it applied the controller's commands (at least {least:.0f})", rp)
+        want = transitions(json.load(open(path("sim", "summary.json"))))
+        if lockstep:
+            expect(transitions(s) == want, "summary.json: the simulation's transitions, times included",
+                   f"simulation {want}\nbus {transitions(s)}", rc)
+            expect_same_outputs(path("sim"), path("dds"), rc, rp)
+        else:
+            got = [t[:3] for t in transitions(s)]
+            expect(got == [t[:3] for t in want], "the simulation's phases and events, in order",
+                   f"simulation {want}\nbus {transitions(s)}", rc)
+    return case
+
+
 CASES = {
     "identical_chains.grasp_cube": identical_chains("grasp_cube.yaml"),
     "identical_chains.acquire_lift_replace": identical_chains("acquire_lift_replace.yaml"),
@@ -1017,6 +1131,13 @@ CASES = {
     "monitor_once_sessions": monitor_once_sessions,
     "ros2_naming": ros2_naming,
     "naming_errors": naming_errors,
+    "fastdds.subscriber": fastdds_subscriber("dexphase", late=False),
+    "fastdds.subscriber_late": fastdds_subscriber("dexphase", late=True),
+    "fastdds.subscriber_ros2": fastdds_subscriber("ros2", late=False),
+    "fastdds.subscriber_ros2_late": fastdds_subscriber("ros2", late=True),
+    "fastdds.plant_lockstep": fastdds_plant("acquire_lift_replace.yaml", "dexphase", lockstep=True),
+    "fastdds.plant_lockstep_ros2": fastdds_plant("grasp_cube.yaml", "ros2", lockstep=True),
+    "fastdds.plant_realtime": fastdds_plant("grasp_cube.yaml", "dexphase", lockstep=False),
 }
 
 
