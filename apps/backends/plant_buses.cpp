@@ -58,7 +58,8 @@ class CanPlantBus : public PlantBus {
     if (!load_can_key(args.can_key, "dexphase plant", args.iface, can_.key, std::cerr)) return kExitBadInput;
     const bridge::can::BusLayout bus = bridge::can::BusLayout::of(
         model, layout, args.fd ? bridge::can::BusKind::kFd : bridge::can::BusKind::kClassic, !can_.key.empty());
-    const std::string refusal = can_budget_refusal(spec, bus, can_, rate_hz);
+    std::string refusal = bridge::can::world_marks_problem(spec, bus.kind);
+    if (refusal.empty()) refusal = can_budget_refusal(spec, bus, can_, rate_hz);
     if (!refusal.empty()) {
       std::cerr << "dexphase plant: error: " << refusal << "\n";
       return kExitBadInput;

@@ -39,7 +39,8 @@ class CanTransport : public HilTransport {
     }
     const BusLayout bus =
         BusLayout::of(s.model, s.layout, o.socket.fd ? BusKind::kFd : BusKind::kClassic, !o.key.empty());
-    const std::string refusal = can_budget_refusal(s.spec, bus, o, rate);
+    std::string refusal = bridge::can::world_marks_problem(s.spec, bus.kind);
+    if (refusal.empty()) refusal = can_budget_refusal(s.spec, bus, o, rate);
     if (!refusal.empty()) {
       std::cerr << "dexphase run: error: " << refusal << "\n";
       exit_code = kExitBadInput;

@@ -152,6 +152,7 @@ void CanPlantLink::on_command(const canfd_frame& f, nanoseconds now) {
   ready_.qd_des = staging_.qd_des;
   ready_.kp = staging_.kp;
   ready_.kd = staging_.kd;
+  ready_.marks = staging_.marks;  // the world marks (CAN FD; classic: 0)
   ready_.sequence = seq64;
   fresh_ = true;
   ++stats_.cycles;
@@ -304,6 +305,7 @@ bool CanPlantLink::take_command(control::HandCommand& out) {
   out.qd_des = ready_.qd_des;
   out.kp = ready_.kp;
   out.kd = ready_.kd;
+  out.marks = ready_.marks;
   out.sequence = ready_.sequence;
   out.stamp = now_;
   return true;

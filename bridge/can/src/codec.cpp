@@ -365,6 +365,7 @@ int encode_command(const BusLayout& layout, int node, const control::HandCommand
     clear(f, id::command(node), layout.command_len(node), true);
     f.data[0] = seq;
     f.data[2] = static_cast<std::uint8_t>(joints);
+    f.data[FdOffsets::kCmdMarks] = static_cast<std::uint8_t>(cmd.marks & 0xffu);
     for (int i = 0; i < joints; ++i) {
       const Eigen::Index d = n.dofs[static_cast<std::size_t>(i)];
       const int o = FdOffsets::kCmdJoint0 + FdOffsets::kCmdJointSize * i;
@@ -409,6 +410,7 @@ unsigned decode_command(const BusLayout& layout, const canfd_frame& f, control::
   if (layout.kind == BusKind::kFd) {
     if (fid.k != 0 || !is_fd(f) || f.len != layout.command_len(fid.node) || f.data[2] != joints) return reject(c);
     seq = f.data[0];
+    cmd.marks = f.data[FdOffsets::kCmdMarks];  // every node's frame carries them
     for (int i = 0; i < joints; ++i) {
       const Eigen::Index d = n.dofs[static_cast<std::size_t>(i)];
       const int o = FdOffsets::kCmdJoint0 + FdOffsets::kCmdJointSize * i;
@@ -426,6 +428,7 @@ unsigned decode_command(const BusLayout& layout, const canfd_frame& f, control::
   if (fid.k >= joints || is_fd(f) || f.len != 8) return reject(c);
   const Eigen::Index d = n.dofs[static_cast<std::size_t>(fid.k)];
   seq = f.data[0];
+  cmd.marks = 0;  // classic CAN carries none (world_marks_problem refuses a scene that needs them)
   with_scales(n.kinds[static_cast<std::size_t>(fid.k)], [&](auto jk) {
     constexpr const JointScales& s = scales_of(decltype(jk)::value);
     cmd.tau_ff[d] = get<std::int16_t>(f.data, 1, s.tau);

@@ -113,6 +113,7 @@ std::string dbc_text(const BusLayout& layout) {
       w.message(id::command(n), "COMMAND_" + node.name, layout.command_len(n), "CONTROLLER", true);
       w.signal("seq", 0, 8, false, 1, "", hand);
       w.signal("joints", 2, 8, false, 1, "", hand);
+      w.signal("world_marks", FdOffsets::kCmdMarks, 8, false, 1, "", hand);
       for (int j = 0; j < joints; ++j) {
         const int o = FdOffsets::kCmdJoint0 + FdOffsets::kCmdJointSize * j;
         const std::string s = std::to_string(j);

@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "dexphase/control/model/world_triggers.hpp"
+
 namespace dexphase::bridge::can {
 
 const char* to_string(BusKind k) { return k == BusKind::kFd ? "CAN FD" : "classic CAN"; }
@@ -132,6 +134,22 @@ int BusLayout::state_len(int node) const {
   const NodeLayout& n = nodes[static_cast<std::size_t>(node)];
   const int joints = static_cast<int>(n.dofs.size());
   return kind == BusKind::kFd ? fd_len_for(FdOffsets::state_bytes(joints, n.skin_on_bus)) : 8;
+}
+
+std::string world_marks_problem(const control::SceneSpec& scene, BusKind kind) {
+  const std::vector<control::WorldAnchor> anchors = control::world_anchors(scene);
+  const int capacity = world_marks_capacity(kind);
+  if (static_cast<int>(anchors.size()) <= capacity) return {};
+  std::string names;
+  for (const control::WorldAnchor& a : anchors) names += (names.empty() ? "" : ", ") + control::to_string(a);
+  const std::string bus = kind == BusKind::kFd ? "CAN FD" : "classic CAN";
+  return "the scene's phase-relative parts (`at`) need " + std::to_string(anchors.size()) + " world anchor(s) (" +
+         names + "), and " + bus + " carries " +
+         (capacity == 0 ? std::string("none (its command frames have no spare byte)")
+                        : std::to_string(capacity) + " with each command") +
+         ": the plant's world could not start them. Use " +
+         (kind == BusKind::kFd ? std::string("fewer anchors, or DDS") : std::string("CAN FD (--fd, 8 anchors) or DDS")) +
+         " (docs/can-protocol.md, World marks)";
 }
 
 }  // namespace dexphase::bridge::can

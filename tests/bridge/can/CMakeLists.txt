@@ -37,6 +37,7 @@ foreach(case IN ITEMS IdenticalChainsOverCanFdAndCandumpDecodes ClassicAtTheBudg
                       CanCli.InterfaceDownIsTheSafePhaseReason CanCli.BusOffIsTheSafePhaseReason
                       CanCli.EverySessionStartsFromTheInitialState CanAuthSession.ForgedStopChangesNothing
                       CanCli.LockstepAcquireLiftReplaceIsByteIdenticalOverCanFd CanCli.LockstepCarryIsByteIdenticalOverCanFd
+                      CanCli.LockstepPhaseRelativePartsStartOnTheSimulationsTicksOverCanFd
                       CanAuthSession.ReplayedCommandIsRefused CanAuthSession.RandomCommandFloodChangesNothing
                       WaitPeerHelloReturnsEachNewOfferOnce PollPeerHelloDeliversEachNewControllerHello
                       CanAuthSession.AuthenticatedLoopsAllocateNothing TwoHandSidesOnOneBusAreBothRefused)

@@ -89,13 +89,14 @@ TEST(CanCodec, FdCommandBytes) {
   cmd.qd_des[d0] = 1.0;      // 1000 = 0x03e8
   cmd.kp[d0] = 2.0;          // 2000 = 0x07d0
   cmd.kd[d0] = 0.05;         // 5000 = 0x1388
+  cmd.marks = 0x1a5;         // anchors 0, 2, 5, 7 and 8: the bus carries bits 0-7 (0xa5)
   canfd_frame f[1];
   CodecCounters c;
   ASSERT_EQ(encode_command(b, 0, cmd, 0x2a, f, c), 1);
   EXPECT_EQ(f[0].can_id, 0x100u);
   EXPECT_EQ(f[0].len, 32);  // 4 + 2 x 12 = 28 -> DLC 32
   EXPECT_EQ(f[0].flags, CANFD_BRS | CANFD_FDF);
-  const std::uint8_t want[] = {0x2a, 0, 2, 0, 0xd2, 0x04, 0xe0, 0x5e, 0xf8, 0xff, 0xe8, 0x03, 0xd0, 0x07, 0x88, 0x13};
+  const std::uint8_t want[] = {0x2a, 0, 2, 0xa5, 0xd2, 0x04, 0xe0, 0x5e, 0xf8, 0xff, 0xe8, 0x03, 0xd0, 0x07, 0x88, 0x13};
   EXPECT_EQ(std::memcmp(f[0].data, want, sizeof want), 0);
   EXPECT_EQ(c.saturated, 0u);
   // node 1's identifier
@@ -233,9 +234,11 @@ void round_trip(const char* hand_name, BusKind kind, int skin) {
     EXPECT_EQ(out.stamp, in.stamp);
   }
 
-  const control::HandCommand cin = sample_command(h.dof(), 5);
+  control::HandCommand cin = sample_command(h.dof(), 5);
+  cin.marks = 0x5c;  // world anchors 2, 3, 4 and 6 happened
   control::HandCommand cout;
   cout.resize(h.dof());
+  cout.marks = 0xff;
   for (int n = 0; n < b.node_count(); ++n) {
     canfd_frame f[16];
     const int count = encode_command(b, n, cin, 9, f, c);
@@ -250,6 +253,8 @@ void round_trip(const char* hand_name, BusKind kind, int skin) {
   }
   EXPECT_EQ(c.rejects, 0u);
   const bool fd = kind == BusKind::kFd;
+  // CAN FD carries the world marks in every node's command; classic CAN none
+  EXPECT_EQ(cout.marks, fd ? cin.marks : 0u);
   for (int i = 0; i < h.dof(); ++i) {
     EXPECT_NEAR(cin.tau_ff[i], cout.tau_ff[i], 0.5e-4);
     EXPECT_NEAR(cin.q_des[i], cout.q_des[i], fd ? 0.5e-6 : 0.5e-4);
@@ -524,6 +529,34 @@ TEST(CanBusLoad, ClassicCannotCarryTheDefaultHandAt1kHz) {
   // CAN FD carries it at 1 kHz
   const BusLayout fd = BusLayout::of(h, sensors(h, 4), BusKind::kFd);
   EXPECT_TRUE(bus_load(fd, t, 1000.0).fits()) << bus_load(fd, t, 1000.0).describe(fd, t);
+}
+
+// A scene's phase-relative parts need their anchors' marks on every command: CAN FD carries
+// 8, classic CAN none; a scene that needs more is refused naming the anchors and the way out.
+TEST(CanWorldMarks, AScenesAnchorsMustFitTheBus) {
+  control::SceneSpec scene;
+  EXPECT_EQ(world_marks_problem(scene, BusKind::kClassic), "");  // no anchor: any bus
+  auto anchored = [](const std::string& phase) {
+    control::DisturbanceSpec d;
+    d.name = "knock_" + phase;
+    d.at.anchor = control::TriggerSpec::Anchor::kPhase;
+    d.at.name = phase;
+    return d;
+  };
+  scene.disturbances.push_back(anchored("Hold"));
+  EXPECT_EQ(world_marks_problem(scene, BusKind::kFd), "");
+  const std::string classic = world_marks_problem(scene, BusKind::kClassic);
+  EXPECT_NE(classic.find("need 1 world anchor(s) (phase Hold), and classic CAN carries none"), std::string::npos)
+      << classic;
+  EXPECT_NE(classic.find("Use CAN FD (--fd, 8 anchors) or DDS"), std::string::npos) << classic;
+  for (int i = 1; i < 8; ++i) scene.disturbances.push_back(anchored("P" + std::to_string(i)));
+  EXPECT_EQ(world_marks_problem(scene, BusKind::kFd), "") << "8 anchors fit CAN FD";
+  scene.disturbances.push_back(anchored("Hold"));  // the same anchor again: still 8
+  EXPECT_EQ(world_marks_problem(scene, BusKind::kFd), "");
+  scene.disturbances.push_back(anchored("P8"));
+  const std::string fd = world_marks_problem(scene, BusKind::kFd);
+  EXPECT_NE(fd.find("need 9 world anchor(s) (phase Hold, phase P1,"), std::string::npos) << fd;
+  EXPECT_NE(fd.find("CAN FD carries 8 with each command"), std::string::npos) << fd;
 }
 
 TEST(CanLayout, RefusesHandsThatDoNotFit) {

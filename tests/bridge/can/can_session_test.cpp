@@ -1253,7 +1253,8 @@ struct CliSession {
 // A plant process and a controller process over `iface`; `during` runs while they do.
 CliSession cli_session(const std::string& scene, const std::string& dir, const std::string& iface, bool fd,
                        double rate, std::function<void(const std::string& dir)> during = {},
-                       const std::vector<std::string>& both = {}, const std::vector<std::string>& run_only = {}) {
+                       const std::vector<std::string>& both = {}, const std::vector<std::string>& run_only = {},
+                       const std::vector<std::string>& plant_only = {}) {
   CliSession r;
   r.dir = dir;
   std::vector<std::string> bus = {"--iface", iface, "--rate", fixed_rate(rate)};
@@ -1263,6 +1264,7 @@ CliSession cli_session(const std::string& scene, const std::string& dir, const s
                                     "--command-timeout", kCliStateTimeout, "--fallback-hold", "0.2", "--max-duration", "600",
                                     "--log", dir + "/plant.jsonl"};
   plant.insert(plant.end(), bus.begin(), bus.end());
+  plant.insert(plant.end(), plant_only.begin(), plant_only.end());
   const pid_t p = start_cli(plant, dir + "/plant.log");
   std::vector<std::string> run = {"run", scene, "--backend", "can", "--state-timeout", kCliStateTimeout,
                                   "--out", dir + "/can"};
@@ -1286,10 +1288,58 @@ CliSession cli_session(const std::string& scene, const std::string& dir, const s
 }
 
 // `dexphase run SCENE` in simulation at `rate` into DIR/sim; its exit code
-int cli_simulation(const std::string& scene, const std::string& dir, double rate) {
-  return wait_child(start_cli({"run", scene, "--set", "task.control_rate_hz=" + fixed_rate(rate), "--out", dir + "/sim"},
-                            dir + "/sim.log"),
-                  120);
+int cli_simulation(const std::string& scene, const std::string& dir, double rate,
+                   const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> args = {"run", scene, "--set", "task.control_rate_hz=" + fixed_rate(rate), "--out",
+                                   dir + "/sim"};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return wait_child(start_cli(args, dir + "/sim.log"), 120);
+}
+
+// The session time of the first commit of `got` whose time is off the simulation's by more
+// than commit_tolerance (matched as expect_same_commits matches, without its failures); -1
+// when every one is within it or the commits do not match.
+double first_commit_off(const std::vector<Commit>& want, const std::vector<Commit>& got, double late_s) {
+  if (got.size() != want.size()) return -1;
+  std::vector<bool> used(got.size(), false);
+  double first = -1;
+  for (const Commit& w : want) {
+    for (std::size_t j = 0; j < got.size(); ++j) {
+      if (used[j] || got[j].from != w.from || got[j].to != w.to || got[j].event != w.event) continue;
+      used[j] = true;
+      if (std::abs(got[j].t - w.t) > commit_tolerance(w.t, late_s)) {
+        const double t = std::min(got[j].t, w.t);
+        if (first < 0 || t < first) first = t;
+      }
+      break;
+    }
+  }
+  return first;
+}
+
+std::vector<std::vector<std::string>> masked_csv(const std::string& file, const std::string& drop);
+
+// A stall of the plant as the controller saw it: ticks on which no new frame came, so that
+// its measured joint positions (every q.* column of signals.csv) repeat the previous tick's
+// exactly (the encoders' noise makes two fresh frames differ). The longest such run of
+// ticks that ended within `window_s` before session time `t`.
+int stale_run_before(const std::string& signals_csv, double t, double window_s) {
+  const auto rows = masked_csv(signals_csv, "hil.");
+  if (rows.size() < 2) return 0;
+  std::vector<std::size_t> q;
+  for (std::size_t i = 0; i < rows[0].size(); ++i)
+    if (rows[0][i].rfind("q.", 0) == 0) q.push_back(i);
+  if (q.empty()) return 0;
+  int run = 0, longest = 0;
+  for (std::size_t k = 2; k < rows.size(); ++k) {
+    const double tk = std::atof(rows[k][0].c_str());
+    if (tk > t) break;
+    bool same = true;
+    for (std::size_t i : q) same = same && i < rows[k].size() && rows[k][i] == rows[k - 1][i];
+    run = same ? run + 1 : 0;
+    if (run > 0 && tk >= t - window_s) longest = std::max(longest, run);
+  }
+  return longest;
 }
 
 // acquire_lift_replace.yaml through the command line over CAN FD, against `dexphase run` in
@@ -1308,8 +1358,12 @@ TEST(CanCli, IdenticalChainsThroughTheCommandLineOverCanFd) {
   // The guest's timing (one virtual CPU for both sessions, stalls of tens of milliseconds
   // when the host is loaded) can change a session's chain; before the object law's squeeze
   // low-pass the grasp slipped as the lift started in about one session in five
-  // (docs/can-protocol.md, known limits). A session whose chain differs is reported and a
-  // second one runs; the second must match.
+  // (docs/can-protocol.md, known limits). And a plant that stalls while the controller
+  // ticks on with its last frame jolts the grasp when it runs again; the skin feels that
+  // as it feels a landing, so a stall shortly before the table can commit the table early
+  // (docs/hil.md, known limits). A session whose chain differs, or one whose commit comes
+  // off the simulation's time within 0.2 s after a stall the controller saw (3 ticks or
+  // more without a new frame), is reported and a second one runs; the second must match.
   const std::vector<Commit> want = commits_of(sim_summary);
   CliSession r;
   for (int attempt = 1; attempt <= 2; ++attempt) {
@@ -1318,9 +1372,22 @@ TEST(CanCli, IdenticalChainsThroughTheCommandLineOverCanFd) {
                     {"--can-key", test_key_file()});
     RecordProperty("attempts", attempt);
     const std::vector<Commit> got = commits_of(r.summary);
-    if (got.size() == want.size() || attempt == 2) break;
-    std::printf("attempt %d: %zu commits, not the simulation's %zu; a second session runs:\n%s", attempt, got.size(),
-                want.size(), show(got).c_str());
+    if (attempt == 2) break;
+    if (got.size() != want.size()) {
+      std::printf("attempt %d: %zu commits, not the simulation's %zu; a second session runs:\n%s", attempt,
+                  got.size(), want.size(), show(got).c_str());
+      continue;
+    }
+    const double late_s = r.summary.is_object()
+                              ? r.summary["metrics"].value("timing.missed_deadlines", 0.0) / kCliRateHz
+                              : 0.0;
+    const double off = first_commit_off(want, got, late_s);
+    const int stale = off < 0 ? 0 : stale_run_before(r.dir + "/can/signals.csv", off, 0.2);
+    if (off < 0 || stale < 3) break;
+    std::printf("attempt %d: a commit at %.4f s is off the simulation's time, and within 0.2 s before it the "
+                "controller got no new frame for %d ticks (%.1f ms: the plant stalled); a second session runs:\n%s",
+                attempt, off, stale, 1e3 * stale / kCliRateHz, show(got).c_str());
+    RecordProperty("stall_ticks", stale);
   }
   ASSERT_TRUE(r.summary.is_object()) << "no summary.json";
   EXPECT_EQ(r.run_exit, sim_exit);
@@ -1507,6 +1574,77 @@ TEST(CanCli, LockstepAcquireLiftReplaceIsByteIdenticalOverCanFd) {
 TEST(CanCli, LockstepCarryIsByteIdenticalOverCanFd) {
   REQUIRE_UML();
   expect_lockstep_sessions_byte_identical("event_detection/carry.yaml");
+}
+
+// Phase-relative parts over CAN FD (docs/scene-format.md, "Phase-relative timing"): the
+// lift with a knock 0.1 s into Hold, a pull 0.05 s after the first trajectory_done and an
+// intruder that starts 0.2 s into Lift. The plant's world learns the anchors from the world
+// marks of the commands (CAN FD byte 3), so in lockstep each part starts on the
+// simulation's tick: the controller's triggers are the simulation's, the intruder's path
+// in the plant's ground truth is the simulation's to the bit, and the knock moves the cube
+// as in simulation (to the codec's resolution).
+TEST(CanCli, LockstepPhaseRelativePartsStartOnTheSimulationsTicksOverCanFd) {
+  REQUIRE_UML();
+  const std::string scene = std::string(DEXPHASE_SCENES_DIR) + "/suites/lift.yaml";
+  const std::vector<std::string> sets = {
+      "--set",
+      "disturbances=[{name: knock, type: impulse, impulse: [0, 0.004, 0], at: {phase: Hold, after_s: 0.1}}, "
+      "{name: tug, type: pull, force: [0, 0, -0.3], duration: 0.05, at: {event: trajectory_done, after_s: 0.05}}]",
+      "--set", "obstacles.intruder.at={phase: Lift, after_s: 0.2}",
+      "--set", "obstacles.intruder.waypoints=[{t: 0, position: [-0.12, 0, 0.07]}, {t: 0.4, position: [-0.078, 0, 0.07]}]"};
+  const std::string dir = make_dir("lockstep_phase_relative");
+  ASSERT_FALSE(dir.empty());
+  const double rate = load(scene, 0.0).spec.task.control_rate_hz;
+  const int sim_exit = cli_simulation(scene, dir, rate, sets);
+  ASSERT_EQ(sim_exit, 0) << slurp(dir + "/sim.log");
+  const nlohmann::json sim_summary = read_json(dir + "/sim/summary.json");
+  ASSERT_EQ(sim_summary["triggers"].size(), 3u) << sim_summary.dump(1);
+  const CliSession r = cli_session(scene, dir, fd_iface(), true, rate, {}, sets, {"--lockstep"},
+                                   {"--truth", dir + "/plant_truth.csv"});
+  keep(dir);
+  ASSERT_TRUE(r.summary.is_object()) << "no summary.json\n" << r.run_log << r.plant_log;
+  EXPECT_EQ(r.run_exit, 0);
+  EXPECT_EQ(r.plant_exit, 0);
+  EXPECT_EQ(r.summary["metrics"].value("hil.lockstep", 0.0), 1.0);
+  for (const nlohmann::json& t : sim_summary["triggers"]) EXPECT_TRUE(t.value("started", false)) << t.dump();
+  EXPECT_EQ(r.summary["triggers"], sim_summary["triggers"]) << "the controller's triggers are the simulation's";
+
+  // the plant's ground truth against the simulation's gt_* columns, row by row
+  const auto sim = masked_csv(dir + "/sim/signals.csv", "\x01");
+  const auto truth = masked_csv(dir + "/plant_truth.csv", "\x01");
+  ASSERT_GT(truth.size(), 100u);
+  auto column = [](const std::vector<std::vector<std::string>>& rows, const std::string& name) {
+    const auto it = std::find(rows[0].begin(), rows[0].end(), name);
+    return it == rows[0].end() ? -1 : static_cast<int>(it - rows[0].begin());
+  };
+  const int sx = column(sim, "gt_obstacle.intruder.x"), tx = column(truth, "gt_obstacle.intruder.x");
+  const int sy = column(sim, "gt_object.object.y"), ty = column(truth, "gt_object.object.y");
+  ASSERT_TRUE(sx >= 0 && tx >= 0 && sy >= 0 && ty >= 0) << "gt_obstacle.intruder.x and gt_object.object.y";
+  // the ground truth's t is the simulation's tick time (the plant steps no tick after the
+  // task's last command): the rows of the same t compared
+  std::map<std::string, std::size_t> sim_row;
+  for (std::size_t k = 1; k < sim.size(); ++k) sim_row[sim[k][0]] = k;
+  EXPECT_GE(truth.size() + 1, sim.size()) << "a ground-truth row per tick";
+  int moving = 0;
+  std::size_t compared = 0, last = 0;
+  for (std::size_t k = 1; k < truth.size(); ++k) {
+    const auto it = sim_row.find(truth[k][0]);
+    EXPECT_NE(it, sim_row.end()) << "t = " << truth[k][0] << " is a tick of the simulation";
+    if (it == sim_row.end()) continue;
+    EXPECT_EQ(truth[k][static_cast<std::size_t>(tx)], sim[it->second][static_cast<std::size_t>(sx)]) << "t " << truth[k][0];
+    ++compared;
+    last = it->second;
+    if (k > 1 && truth[k][static_cast<std::size_t>(tx)] != truth[k - 1][static_cast<std::size_t>(tx)]) ++moving;
+  }
+  EXPECT_GT(compared, sim.size() - 3);
+  EXPECT_GT(moving, 100) << "the intruder moved in the plant's world";
+  const double sim_y = std::atof(sim[last][static_cast<std::size_t>(sy)].c_str());
+  const double can_y = std::atof(truth.back()[static_cast<std::size_t>(ty)].c_str());
+  EXPECT_GT(sim_y, 2e-5) << "the knock moves the cube sideways in simulation";
+  EXPECT_NEAR(can_y, sim_y, 0.2 * sim_y) << "and in the plant's world";
+  std::printf("phase-relative parts over CAN FD in lockstep: the simulation's 3 triggers; the intruder's path "
+              "the simulation's in %zu rows (%d moving); the knock's sideways shift %.2f um (simulation %.2f um)\n",
+              compared, moving, 1e6 * can_y, 1e6 * sim_y);
 }
 
 // A CAN fault through the command line: the reason of the safe-phase entry in events.jsonl,

@@ -979,6 +979,24 @@ def plant_can_no_interface():
                        capture_output=True, text=True, timeout=60)
     expect(p.returncode == 2 and "above the 70% ceiling" in p.stderr and "use --rate 400" in p.stderr,
            "the budget refuses with the numbers, exit 2", p.stderr)
+    # phase-relative parts need their world marks on every command: classic CAN carries none
+    # (refused on both sides before any socket, exit 2, naming the anchor); CAN FD carries 8
+    knock = "disturbances=[{name: knock, type: impulse, impulse: [0, 0.004, 0], at: {phase: Hold, after_s: 0.1}}]"
+    for cmd in (["plant", scene("grasp_cube.yaml"), "--transport", "can"],
+                ["run", scene("grasp_cube.yaml"), "--backend", "can"]):
+        p = subprocess.run([DEXPHASE, *cmd, "--iface", "dexphase_nope0", "--rate", "100", "--set", knock,
+                            "--out" if cmd[0] == "run" else "--log", path(cmd[0] + "_marks")],
+                           capture_output=True, text=True, timeout=60)
+        print(f"$ dexphase {cmd[0]} ... classic CAN with a knock anchored on Hold -> exit {p.returncode}: "
+              f"{p.stderr.strip()[:160]}")
+        expect(p.returncode == 2 and "need 1 world anchor(s) (phase Hold), and classic CAN carries none" in p.stderr
+               and "Use CAN FD (--fd, 8 anchors) or DDS" in p.stderr,
+               f"dexphase {cmd[0]}: classic CAN refuses a scene whose parts need world marks, exit 2", p.stderr)
+        expect(not os.path.exists(path(cmd[0] + "_marks")), "and writes nothing", p.stderr)
+        p = subprocess.run([DEXPHASE, *cmd, "--iface", "dexphase_nope0", "--fd", "--set", knock],
+                           capture_output=True, text=True, timeout=60)
+        expect(p.returncode == 1 and "CAN dexphase_nope0: " in p.stderr,
+               f"dexphase {cmd[0]}: CAN FD carries the marks (it gets as far as the interface)", p.stderr)
 
 
 # --- Fast DDS on the same bus (docs/hil.md, "Fast DDS and other implementations"): programs

@@ -17,7 +17,7 @@
 namespace dexphase::hil {
 
 // Bumped whenever the meaning of any exchanged field changes.
-inline constexpr std::uint32_t kProtocolVersion = 3;  // 2: the nonces of one owner per session, refused counts in heartbeats; 3: the CAN skin channel as mean, AC rms and peak
+inline constexpr std::uint32_t kProtocolVersion = 4;  // 2: the nonces of one owner per session, refused counts in heartbeats; 3: the CAN skin channel as mean, AC rms and peak; 4: CAN FD commands carry the world marks
 
 enum class Role { kController, kPlant };
 const char* to_string(Role r);  // "controller", "plant"

@@ -22,6 +22,7 @@
 
 #include "dexphase/control/core/hand_backend.hpp"
 #include "dexphase/control/model/hand_model.hpp"
+#include "dexphase/control/spec/scene_spec.hpp"
 
 namespace dexphase::bridge::can {
 
@@ -153,10 +154,12 @@ struct NodeLayout {
 
 // Byte offsets of the CAN FD frames of one node (they depend on the node's joints).
 struct FdOffsets {
-  // COMMAND: 0 seq, 1 flags, 2 joints, 3 reserved, then per joint at 4 + 12 i:
+  // COMMAND: 0 seq, 1 flags, 2 joints, 3 world marks (bits 0-7 of HandCommand::marks:
+  //   the phase-relative parts' anchors, control/model/world_triggers.hpp), then per joint at 4 + 12 i:
   //   +0 tau_ff i16, +2 q_des i32, +6 qd_des i16, +8 kp u16, +10 kd u16;
   //   with a key then, at command_bytes(j): freshness u32 (low 32 bits), MAC 8 bytes (auth.hpp)
   static constexpr int kCmdJoint0 = 4, kCmdJointSize = 12;
+  static constexpr int kCmdMarks = 3;
   // STATE: 0 seq, 1 node state, 2 joints | samples << 4, 3 flags, 4 stamp u32 us,
   //   8 fx, 10 fy, 12 fz i16, 14 stress rate i16, 16 skin AC rms u16, 18 skin peak i16,
   //   then per joint at 20 + 8 i: +0 q i32, +4 qd i16, +6 tau i16; then the skin samples
@@ -168,6 +171,16 @@ struct FdOffsets {
   // samples 0: the skin mean in their place
   static int state_bytes(int joints, int samples) { return state_samples_at(joints) + 2 * (samples > 0 ? samples : 1); }
 };
+
+// The world marks a bus carries with every command (HandCommand::marks, one bit per anchor
+// of the scene's phase-relative parts): CAN FD's byte 3, 8 anchors; classic CAN none (its
+// command frames have no spare byte). A scene with more anchors than its bus carries is
+// refused before a session starts (world_marks_problem).
+inline constexpr int kWorldMarksFd = 8;
+inline constexpr int kWorldMarksClassic = 0;
+constexpr int world_marks_capacity(BusKind kind) { return kind == BusKind::kFd ? kWorldMarksFd : kWorldMarksClassic; }
+// Empty when the scene's anchors fit the bus; otherwise what is wrong and what to do.
+std::string world_marks_problem(const control::SceneSpec& scene, BusKind kind);
 
 // Everything both ends must agree on for one bus: the nodes, the frame format, the skin
 // samples per control tick, and the hand model's hash (checked at session start).
