@@ -1,5 +1,5 @@
 // `dexphase suite FILE [--jobs N] [--shard I/N] [--filter GLOB] [--junit OUT.xml]
-// [--out DIR] [--list] [--backend sim|dds] [--domain N]`: run a suite's cases (docs/suites.md) as parallel `dexphase run`
+// [--out DIR] [--list] [--backend sim|dds|can] [--domain N] [--iface A,B] [--fd]`: run a suite's cases (docs/suites.md) as parallel `dexphase run`
 // child processes, each into its own folder, and judge each from its outputs.
 //
 // Exit codes: 0 every case passed; 1 a case failed (or an output could not be written);
@@ -43,7 +43,25 @@ struct SuiteArgs {
   bool list = false;
   std::string backend = "sim";
   int domain = 0;
+  std::string ifaces;  // --backend can: the interfaces, one per job slot
+  bool fd = false;
 };
+
+// "vcan0,vcan2" -> {"vcan0", "vcan2"}; empty names are an error (returned empty)
+std::vector<std::string> split_ifaces(const std::string& list) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char ch : list + ",") {
+    if (ch != ',') {
+      cur += ch;
+      continue;
+    }
+    if (cur.empty()) return {};
+    out.push_back(cur);
+    cur.clear();
+  }
+  return out;
+}
 
 std::string stamp() {
   const std::time_t now = std::time(nullptr);
@@ -103,7 +121,25 @@ int run_suite(const SuiteArgs& args) {
   options.progress = isatty(STDERR_FILENO) != 0;
   options.backend = args.backend;
   options.domain = args.domain;
-  if (args.backend != "sim" && args.domain + jobs - 1 > kMaxDdsDomain) {
+  if (args.backend == "can") {
+    options.ifaces = split_ifaces(args.ifaces);
+    options.fd = args.fd;
+    if (options.ifaces.empty()) {
+      std::cerr << "dexphase suite: error: --backend can needs --iface NAME[,NAME...] (one CAN interface per job; "
+                << (args.ifaces.empty() ? std::string("none given") : "got `" + args.ifaces + "`") << ")\n";
+      return kExitBadInput;
+    }
+    if (static_cast<int>(options.ifaces.size()) < jobs) {
+      std::cerr << "dexphase suite: error: --jobs " << jobs << " needs " << jobs << " CAN interfaces (a bus per "
+                << "case), --iface gives " << options.ifaces.size() << " (" << args.ifaces << "); use --jobs "
+                << options.ifaces.size() << " or name more\n";
+      return kExitBadInput;
+    }
+  } else if (!args.ifaces.empty() || args.fd) {
+    std::cerr << "dexphase suite: error: --iface and --fd are options of --backend can\n";
+    return kExitBadInput;
+  }
+  if (args.backend == "dds" && args.domain + jobs - 1 > kMaxDdsDomain) {
     std::cerr << "dexphase suite: error: --domain " << args.domain << " with --jobs " << jobs << " needs domains up to "
               << args.domain + jobs - 1 << ", more than " << kMaxDdsDomain << "\n";
     return kExitBadInput;
@@ -123,14 +159,18 @@ void add_suite_options(CLI::App& sub, SuiteArgs& args) {
   sub.add_option("--out", args.out, "Output folder: a run folder per case and results.json "
                                     "(default: suite-runs/<suite>-<YYYYmmdd-HHMMSS>)");
   sub.add_option("--backend", args.backend,
-                 "sim: each case against the scene's own world; dds: each case against its own `dexphase plant` "
-                 "process over DDS, in lockstep (docs/suites.md)")
+                 "sim: each case against the scene's own world; dds, can: each case against its own `dexphase "
+                 "plant` process over DDS or CAN, in lockstep (docs/suites.md)")
       ->default_val("sim")
-      ->check(CLI::IsMember({"sim", "dds"}));
+      ->check(CLI::IsMember({"sim", "dds", "can"}));
   sub.add_option("--domain", args.domain,
                  "--backend dds: the first DDS domain; job slot j (0..jobs-1) uses domain + j")
       ->default_val(0)
       ->check(whole_number_in(0, kMaxDdsDomain));
+  sub.add_option("--iface", args.ifaces,
+                 "--backend can: the CAN interfaces, comma-separated, one per job slot (a bus per case)")
+      ->type_name("NAME[,NAME...]");
+  sub.add_flag("--fd", args.fd, "--backend can: CAN FD (a scene's phase-relative parts need it: docs/can-protocol.md)");
   sub.add_flag("--list", args.list, "Print the cases (after --filter and --shard) and exit without running them");
 }
 

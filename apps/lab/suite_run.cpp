@@ -103,7 +103,9 @@ std::string tail(const std::string& file, int n) {
 // How a case runs: the scene's own world (sim), or a `dexphase plant` process on a bus.
 struct Backend {
   std::string name = "sim";
-  int domain = 0;  // dds: the domain of the case, one per job slot
+  int domain = 0;     // dds: the domain of the case, one per job slot
+  std::string iface;  // can: the interface of the case, one per job slot
+  bool fd = false;    // can: CAN FD
 };
 
 // Spawn `dexphase ARGS...` with stdout and stderr to `log`, stdin from /dev/null, in
@@ -143,9 +145,10 @@ pid_t spawn(const std::string& dexphase, std::vector<std::string> args, const st
 // A `dexphase run` child writing into its own folder; stdout and stderr go to run.log.
 // Each child leads a process group of its own: a terminal's Ctrl-C reaches only the
 // suite, which forwards it to every running group (and a kill reaches what a run spawned).
-// Against a plant (--backend dds) the case is two processes in one group: `dexphase plant
-// --lockstep --once` (the group's leader; plant.log, the world's ground truth in
-// plant_truth.csv) and `dexphase run --backend dds --lockstep` on the case's own domain.
+// Against a plant (--backend dds|can) the case is two processes in one group: `dexphase
+// plant --lockstep --once` (the group's leader; plant.log, the world's ground truth in
+// plant_truth.csv) and `dexphase run --backend dds|can --lockstep` on the case's own DDS
+// domain or CAN interface.
 class Child {
  public:
   bool start(const std::string& dexphase, const SuiteCase& c, const std::string& dir, const Backend& backend,
@@ -160,16 +163,25 @@ class Child {
       // the plant's world is the one the seed seeds: both sides load the same scene
       if (c.seed) sets.insert(sets.end(), {"--set", "physics.seed=" + std::to_string(*c.seed)});
       if (c.seed) args.insert(args.end(), {"--set", "physics.seed=" + std::to_string(*c.seed)});
-      const std::string domain = std::to_string(backend.domain);
+      // the case's own domain or bus
+      std::vector<std::string> bus = {"--domain", std::to_string(backend.domain)};
+      if (backend.name == "can") {
+        bus = {"--iface", backend.iface};
+        if (backend.fd) bus.push_back("--fd");
+      }
       std::vector<std::string> plant = {"dexphase", "plant", c.scene};
       plant.insert(plant.end(), sets.begin(), sets.end());
-      plant.insert(plant.end(), {"--transport", "dds", "--domain", domain, "--once", "--lockstep",
-                                 "--command-timeout", "2", "--truth", (fs::path(dir) / kPlantTruthFile).string(),
-                                 "--log", (fs::path(dir) / "plant.jsonl").string()});
+      plant.insert(plant.end(), {"--transport", backend.name});
+      plant.insert(plant.end(), bus.begin(), bus.end());
+      plant.insert(plant.end(), {"--once", "--lockstep", "--command-timeout", "2", "--truth",
+                                 (fs::path(dir) / kPlantTruthFile).string(), "--log",
+                                 (fs::path(dir) / "plant.jsonl").string()});
       plant_pid_ = spawn(dexphase, plant, (fs::path(dir) / "plant.log").string(), 0, error);
       if (plant_pid_ <= 0) return false;
       group_ = plant_pid_;
-      args.insert(args.end(), {"--backend", "dds", "--domain", domain, "--lockstep"});
+      args.insert(args.end(), {"--backend", backend.name});
+      args.insert(args.end(), bus.begin(), bus.end());
+      args.push_back("--lockstep");
     }
     if (c.duration_s) args.insert(args.end(), {"--duration", fixed(*c.duration_s, 6)});
     args.insert(args.end(), {"--out", dir});
@@ -453,6 +465,10 @@ SuiteRun run_suite_cases(const Suite& suite, const std::vector<SuiteCase>& cases
         slot[k] = static_cast<int>(free - slot_busy.begin());
         slot_busy[static_cast<std::size_t>(slot[k])] = true;
         backend.domain = options.domain + slot[k];
+        if (backend.name == "can") {
+          backend.iface = options.ifaces[static_cast<std::size_t>(slot[k])];
+          backend.fd = options.fd;
+        }
       }
       if (!error.empty() || !children[k].start(options.dexphase, cases[k], r.run_dir, backend, error)) {
         if (slot[k] >= 0) slot_busy[static_cast<std::size_t>(slot[k])] = false;

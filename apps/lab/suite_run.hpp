@@ -33,6 +33,10 @@ struct SuiteRunOptions {
   // process in lockstep, on DDS domain `domain` + its job slot (0..jobs-1)
   std::string backend = "sim";
   int domain = 0;
+  // can: against its own `dexphase plant` process in lockstep on interface ifaces[slot]
+  // (a bus per job slot), CAN FD when `fd`
+  std::vector<std::string> ifaces;
+  bool fd = false;
 };
 
 // One case that was started, and how it went.

@@ -58,7 +58,7 @@ endforeach()
 # filters, JUnit), and the two suites of scenes/suites/ run as ctest tests
 foreach(case IN ITEMS failing_case_report shard_partition filter_glob junit_well_formed bad_suite_file
                       check_suite_file sweep_expansion help_suite unsafe_names foreign_folder_kept grid_cap jobs_range
-                      interrupt_sigint interrupt_sigterm)
+                      can_backend_args interrupt_sigint interrupt_sigterm)
   add_test(NAME suite_cli_test.${case}
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/suite_cli_test.py $<TARGET_FILE:dexphase>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/suite_cli_test ${case})

@@ -435,6 +435,24 @@ def case_jobs_range():
     expect(p.returncode == 0, "--jobs 256 is accepted", p)
 
 
+def case_can_backend_args():
+    # --backend can needs a bus per job slot, named by --iface; the CAN options belong to it.
+    # Each refusal comes before any case runs (exit 2, no output folder)
+    path = quick_suite("quick.suite.yaml", ["only"])
+    out = os.path.join(WORK, "can_args_out")
+    for args, message in (
+            (["--backend", "can"], "--backend can needs --iface NAME[,NAME...] (one CAN interface per job; none given)"),
+            (["--backend", "can", "--iface", "vcan0,,vcan2"], "needs --iface NAME[,NAME...] (one CAN interface per job; "
+                                                              "got `vcan0,,vcan2`)"),
+            (["--backend", "can", "--iface", "vcan0", "--jobs", "2"],
+             "--jobs 2 needs 2 CAN interfaces (a bus per case), --iface gives 1 (vcan0); use --jobs 1 or name more"),
+            (["--backend", "dds", "--iface", "vcan0"], "--iface and --fd are options of --backend can"),
+            (["--fd"], "--iface and --fd are options of --backend can")):
+        p = run("suite", path, "--out", out, *args)
+        expect(p.returncode == 2 and message in p.stderr, f"{' '.join(args)}: exit 2 naming {message!r}", p)
+        expect(not os.path.exists(out), f"{' '.join(args)}: no output folder", p)
+
+
 def pids_of(out):
     """pids of the processes whose command line holds `out` (the unique --out of a suite)."""
     p = subprocess.run(["pgrep", "-f", out], capture_output=True, text=True)

@@ -23,13 +23,14 @@ target_compile_definitions(can_session_test PRIVATE
   DEXPHASE_BIN="$<TARGET_FILE:dexphase>")
 dexphase_target_options(can_session_test)
 set(DEXPHASE_CAN_UML_DIR ${CMAKE_CURRENT_BINARY_DIR}/can_uml)
-# The whole guest job takes about 200 s on a quiet machine, three times that on a loaded one
-# (lockstep sessions run at the guest's pace): the timeout bounds a hung guest, not a slow one.
+# The whole guest job takes about 700 s on a quiet machine (the two suites over CAN FD about
+# 480 s of it), more on a loaded one (lockstep sessions run at the guest's pace): the timeout
+# bounds a hung guest, not a slow one.
 add_test(NAME can_uml_boot
          COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/uml/run_can_uml.py
                  --job-dir ${DEXPHASE_CAN_UML_DIR} --init ${CMAKE_CURRENT_SOURCE_DIR}/uml/can_uml_init.sh
-                 --timeout 1200 $<TARGET_FILE:can_session_test>)
-set_tests_properties(can_uml_boot PROPERTIES FIXTURES_SETUP can_uml TIMEOUT 1210 RUN_SERIAL TRUE)
+                 --timeout 2400 $<TARGET_FILE:can_session_test>)
+set_tests_properties(can_uml_boot PROPERTIES FIXTURES_SETUP can_uml TIMEOUT 2410 RUN_SERIAL TRUE)
 foreach(case IN ITEMS IdenticalChainsOverCanFdAndCandumpDecodes ClassicAtTheBudgetRateCompletesTheTask
                       GripperFingersOnOneDofGiveIdenticalChains
                       SilentNodeTripsTheWatchdog InterfaceDownGoesToTheSafePhase
@@ -38,6 +39,7 @@ foreach(case IN ITEMS IdenticalChainsOverCanFdAndCandumpDecodes ClassicAtTheBudg
                       CanCli.EverySessionStartsFromTheInitialState CanAuthSession.ForgedStopChangesNothing
                       CanCli.LockstepAcquireLiftReplaceIsByteIdenticalOverCanFd CanCli.LockstepCarryIsByteIdenticalOverCanFd
                       CanCli.LockstepPhaseRelativePartsStartOnTheSimulationsTicksOverCanFd
+                      CanCli.ObstacleSuiteGivesTheSimulationsVerdictsOverCanFd CanCli.ConstraintSuiteGivesTheSimulationsVerdictsOverCanFd
                       CanAuthSession.ReplayedCommandIsRefused CanAuthSession.RandomCommandFloodChangesNothing
                       WaitPeerHelloReturnsEachNewOfferOnce PollPeerHelloDeliversEachNewControllerHello
                       CanAuthSession.AuthenticatedLoopsAllocateNothing TwoHandSidesOnOneBusAreBothRefused)

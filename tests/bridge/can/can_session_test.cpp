@@ -1647,6 +1647,69 @@ TEST(CanCli, LockstepPhaseRelativePartsStartOnTheSimulationsTicksOverCanFd) {
               compared, moving, 1e6 * can_y, 1e6 * sim_y);
 }
 
+// The shipped suites against plants over CAN FD (docs/suites.md, "Against a plant"):
+// `dexphase suite SUITE --backend can --iface vcan0,vcan2 --fd --jobs 2` runs each case
+// against its own `dexphase plant` in lockstep, a bus per job slot, and gives the
+// simulation's verdicts: every case the same status, every check the same expectation and
+// verdict. (Not the same detail: the commands cross the bus in fixed point, so the values a
+// check finds differ in their last digits; the differing details are counted and printed.)
+std::string fd_iface2() { return env("DEXPHASE_CAN_FD_IFACE2") ? env("DEXPHASE_CAN_FD_IFACE2") : "vcan2"; }
+
+void expect_suite_verdicts_over_can_fd(const std::string& name) {
+  const std::string file = std::string(DEXPHASE_SCENES_DIR) + "/suites/" + name + ".suite.yaml";
+  const std::string dir = make_dir("suite_" + name);
+  ASSERT_FALSE(dir.empty());
+  const int sim_exit = wait_child(start_cli({"suite", file, "--jobs", "1", "--out", dir + "/sim"}, dir + "/sim.log"), 900);
+  const auto t0 = std::chrono::steady_clock::now();
+  const int can_exit = wait_child(start_cli({"suite", file, "--backend", "can", "--iface", fd_iface() + "," + fd_iface2(),
+                                             "--fd", "--jobs", "2", "--out", dir + "/can"},
+                                            dir + "/can.log"),
+                                  1500);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const nlohmann::json sim = read_json(dir + "/sim/results.json"), can = read_json(dir + "/can/results.json");
+  ASSERT_TRUE(sim.is_object()) << slurp(dir + "/sim.log");
+  ASSERT_TRUE(can.is_object()) << slurp(dir + "/can.log");
+  EXPECT_EQ(can_exit, sim_exit) << slurp(dir + "/can.log");
+  EXPECT_EQ(can.value("backend", ""), "can");
+  std::map<std::string, nlohmann::json> by_name;
+  for (const nlohmann::json& c : can["cases"]) by_name[c.value("name", "")] = c;
+  ASSERT_EQ(by_name.size(), sim["cases"].size());
+  int passed = 0, checks = 0, details = 0;
+  for (const nlohmann::json& c : sim["cases"]) {
+    const std::string n = c.value("name", "");
+    ASSERT_TRUE(by_name.count(n)) << n << " did not run over CAN";
+    const nlohmann::json& d = by_name[n];
+    EXPECT_EQ(d.value("status", ""), c.value("status", "?")) << n << "\nsimulation: " << c.dump(1) << "\nCAN: " << d.dump(1);
+    ASSERT_EQ(d["checks"].size(), c["checks"].size()) << n;
+    for (std::size_t i = 0; i < c["checks"].size(); ++i) {
+      const nlohmann::json &a = c["checks"][i], &b = d["checks"][i];
+      EXPECT_EQ(b.value("expectation", ""), a.value("expectation", "?")) << n;
+      EXPECT_EQ(b.value("ok", !a.value("ok", false)), a.value("ok", false))
+          << n << ": " << a.value("expectation", "") << "\nsimulation: " << a.dump() << "\nCAN: " << b.dump();
+      ++checks;
+      if (b.value("detail", "") != a.value("detail", "")) ++details;
+    }
+    const nlohmann::json summary = read_json(d.value("run_dir", "") + "/summary.json");
+    EXPECT_EQ(summary.value("backend", ""), "can") << n;
+    EXPECT_EQ(summary["metrics"].value("hil.lockstep", 0.0), 1.0) << n;
+    if (c.value("status", "") == "pass") ++passed;
+  }
+  keep(dir);
+  std::printf("%s suite over CAN FD: %zu cases, %d pass in both, %d checks with the simulation's verdicts (%d "
+              "details differ in their values); %.1f s for the CAN run (2 jobs)\n",
+              name.c_str(), sim["cases"].size(), passed, checks, details, wall);
+}
+
+TEST(CanCli, ObstacleSuiteGivesTheSimulationsVerdictsOverCanFd) {
+  REQUIRE_UML();
+  expect_suite_verdicts_over_can_fd("obstacles");
+}
+
+TEST(CanCli, ConstraintSuiteGivesTheSimulationsVerdictsOverCanFd) {
+  REQUIRE_UML();
+  expect_suite_verdicts_over_can_fd("constraints");
+}
+
 // A CAN fault through the command line: the reason of the safe-phase entry in events.jsonl,
 // summary.json's session_reason and the session log is the CAN bridge's own.
 void expect_fault_reason(const CliSession& r, const std::string& reason) {

@@ -2,7 +2,7 @@
 # init (PID 1) of the user-mode Linux kernel that runs dexphase's CAN integration tests.
 # The host's / is the read-only root (hostfs); the job folder given on the kernel command
 # line (dexphase_job=DIR) is mounted read-write. Loads the CAN modules, creates vcan0
-# (CAN FD, mtu 72) and vcan1 (classic, mtu 16), runs DIR/job.sh, writes its exit status
+# (CAN FD, mtu 72), vcan1 (classic, mtu 16) and vcan2 (CAN FD), runs DIR/job.sh, writes its exit status
 # to DIR/status and powers off. The kernel's own exit status means nothing: the host reads
 # DIR/status.
 export PATH=/usr/sbin:/usr/bin:/sbin:/bin
@@ -30,10 +30,13 @@ ip link add dev vcan0 type vcan >> "$log" 2>&1 && ip link set vcan0 mtu 72 >> "$
   ip link set vcan0 up >> "$log" 2>&1 || { echo "vcan0 (CAN FD) set-up failed" >> "$log"; setup_ok=0; }
 ip link add dev vcan1 type vcan >> "$log" 2>&1 && ip link set vcan1 mtu 16 >> "$log" 2>&1 &&
   ip link set vcan1 up >> "$log" 2>&1 || { echo "vcan1 (classic) set-up failed" >> "$log"; setup_ok=0; }
+# a second CAN FD bus: the suites' second job slot (a bus per case)
+ip link add dev vcan2 type vcan >> "$log" 2>&1 && ip link set vcan2 mtu 72 >> "$log" 2>&1 &&
+  ip link set vcan2 up >> "$log" 2>&1 || { echo "vcan2 (CAN FD) set-up failed" >> "$log"; setup_ok=0; }
 ip -d link show >> "$log" 2>&1
 if [ "$setup_ok" = 1 ]; then
   cd "$JOB"
-  DEXPHASE_CAN_FD_IFACE=vcan0 DEXPHASE_CAN_CLASSIC_IFACE=vcan1 DEXPHASE_IN_UML=1 HOME=/tmp \
+  DEXPHASE_CAN_FD_IFACE=vcan0 DEXPHASE_CAN_FD_IFACE2=vcan2 DEXPHASE_CAN_CLASSIC_IFACE=vcan1 DEXPHASE_IN_UML=1 HOME=/tmp \
     sh "$JOB/job.sh" > "$JOB/job.log" 2>&1
   echo "$?" > "$JOB/status.tmp"
 else
