@@ -179,9 +179,14 @@ class Child {
       plant_pid_ = spawn(dexphase, plant, (fs::path(dir) / "plant.log").string(), 0, error);
       if (plant_pid_ <= 0) return false;
       group_ = plant_pid_;
+      // the plant's command timeout and the controller's state timeout alike generous: in
+      // lockstep the controller's ticks pace the world, and a loaded machine (or a CAN
+      // guest's one virtual CPU) must not trip a watchdog (measured inside user-mode Linux
+      // with the default 50 ms: "the hand's liveliness was lost" at the start of 2 of 23
+      // cases, two sessions starting at once)
       args.insert(args.end(), {"--backend", backend.name});
       args.insert(args.end(), bus.begin(), bus.end());
-      args.push_back("--lockstep");
+      args.insert(args.end(), {"--lockstep", "--state-timeout", "2"});
     }
     if (c.duration_s) args.insert(args.end(), {"--duration", fixed(*c.duration_s, 6)});
     args.insert(args.end(), {"--out", dir});
