@@ -209,6 +209,9 @@ PlantResult PlantSession::run(const std::atomic<bool>* stop) {
       if (m->kind == SessionMessage::Kind::kActivate && (was_turned_away(m->session_id) ||
                                                           (active != 0 && m->session_id == active))) {
         // a controller told the hand is in use, or a repeated activation: nothing changes
+      } else if (m->kind == SessionMessage::Kind::kActivate && pending && m->session_id == pending->session_id) {
+        // the activation again while it waits for its Hello (a transport that repeats it
+        // until answered, CAN): it keeps waiting, it is not refused
       } else if (m->kind == SessionMessage::Kind::kActivate) {
         std::string why;
         if (m->session_id != 0 && m->session_id != matched && !pending && pending_id != m->session_id) {

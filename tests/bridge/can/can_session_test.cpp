@@ -1666,6 +1666,7 @@ void expect_suite_verdicts_over_can_fd(const std::string& name) {
                                             dir + "/can.log"),
                                   1500);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  keep(dir);  // the cases' logs (plant.jsonl, plant.log, run.log) into the job folder, whatever follows
   const nlohmann::json sim = read_json(dir + "/sim/results.json"), can = read_json(dir + "/can/results.json");
   ASSERT_TRUE(sim.is_object()) << slurp(dir + "/sim.log");
   ASSERT_TRUE(can.is_object()) << slurp(dir + "/can.log");
@@ -1694,7 +1695,6 @@ void expect_suite_verdicts_over_can_fd(const std::string& name) {
     EXPECT_EQ(summary["metrics"].value("hil.lockstep", 0.0), 1.0) << n;
     if (c.value("status", "") == "pass") ++passed;
   }
-  keep(dir);
   std::printf("%s suite over CAN FD: %zu cases, %d pass in both, %d checks with the simulation's verdicts (%d "
               "details differ in their values); %.1f s for the CAN run (2 jobs)\n",
               name.c_str(), sim["cases"].size(), passed, checks, details, wall);

@@ -332,6 +332,62 @@ class RecordingHand : public control::HandBackend {
   std::uint64_t frames_ = 0;
 };
 
+// A transport that repeats the activation until it is answered (CAN: the SESSION frame is
+// sent again every few milliseconds) can deliver it again and again before the plant has
+// the controller's Hello (HELLO is several frames). The repeats wait with the first for the
+// Hello; the session is accepted once it came, never refused.
+class RepeatedActivationLink : public hil::PlantLink {
+ public:
+  explicit RepeatedActivationLink(hil::Hello controller) : controller_(std::move(controller)) {}
+  void offer_hello(const hil::Hello& mine) override { controller_.peer_nonce = mine.nonce; }
+  void send(const hil::SessionMessage& m) override { sent.push_back(m); }
+  std::optional<hil::Hello> poll_peer_hello() override {
+    if (++hello_polls_ != 6) return std::nullopt;  // the Hello completes on the 6th cycle
+    return controller_;
+  }
+  std::optional<hil::SessionMessage> poll_message() override {
+    if (++message_polls_ > 4) return std::nullopt;  // the activation on the first 4 cycles
+    return hil::SessionMessage{hil::SessionMessage::Kind::kActivate, hil::Role::kController, controller_.session_id, ""};
+  }
+  bool take_command(HandCommand&) override { return false; }
+  CommandOrigin command_origin() const override { return {}; }
+  void publish_state(const control::SensorFrame&, std::uint64_t, control::HandState) override {}
+  bool peer_alive() const override { return true; }
+  std::vector<hil::SessionMessage> sent;
+
+ private:
+  hil::Hello controller_;
+  int hello_polls_ = 0, message_polls_ = 0;
+};
+
+TEST(PlantSession, RepeatedActivationsWaitForTheirHelloAndAreAcceptedOnce) {
+  const control::LoadedScene s = grasp_cube();
+  const control::HandModel& hand = *s.hand;
+  control::SensorLayout layout;
+  layout.dof = hand.dof();
+  layout.fingers = static_cast<int>(hand.fingers().size());
+  const hil::Hello plant = hil::make_hello(hil::Role::kPlant, "plant (test)", hand, layout, 1000.0);
+  hil::Hello controller = hil::make_hello(hil::Role::kController, "controller (test)", hand, layout, 1000.0);
+  controller.session_id = 0x5e56;
+  RepeatedActivationLink link(controller);
+  RecordingHand rec(layout);
+  hil::PlantOptions o;
+  o.rate_hz = 1000.0;
+  o.command_timeout = 10s;
+  o.max_duration_s = 0.1;
+  hil::PlantSession plant_session(link, rec, plant, o, nullptr);
+  const hil::PlantResult r = plant_session.run(nullptr);
+  int accepts = 0, refusals = 0;
+  std::string refused;
+  for (const hil::SessionMessage& m : link.sent) {
+    if (m.kind == hil::SessionMessage::Kind::kAccept && m.session_id == 0x5e56) ++accepts;
+    if (m.kind == hil::SessionMessage::Kind::kRefuse) ++refusals, refused = m.reason;
+  }
+  EXPECT_EQ(refusals, 0) << refused;
+  EXPECT_EQ(accepts, 1);
+  EXPECT_EQ(r.sessions, 1u);
+}
+
 TEST(PlantSession, ConsecutiveRefusalsHoldTheHandAndEndTheSessionNamingTheRefusal) {
   const control::LoadedScene s = grasp_cube();
   const control::HandModel& hand = *s.hand;
