@@ -332,6 +332,22 @@ class RecordingHand : public control::HandBackend {
   std::uint64_t frames_ = 0;
 };
 
+// The grasp_cube hand and both sides' Hellos at 1 kHz, for a plant session against a
+// scripted link; the controller's session id as a transport would set it (DdsHand, CanHand).
+struct SessionRig {
+  explicit SessionRig(std::uint64_t session_id) : s(grasp_cube()), hand(*s.hand) {
+    layout.dof = hand.dof();
+    layout.fingers = static_cast<int>(hand.fingers().size());
+    plant = hil::make_hello(hil::Role::kPlant, "plant (test)", hand, layout, 1000.0);
+    controller = hil::make_hello(hil::Role::kController, "controller (test)", hand, layout, 1000.0);
+    controller.session_id = session_id;
+  }
+  const control::LoadedScene s;
+  const control::HandModel& hand;
+  control::SensorLayout layout;
+  hil::Hello plant, controller;
+};
+
 // A transport that repeats the activation until it is answered (CAN: the SESSION frame is
 // sent again every few milliseconds) can deliver it again and again before the plant has
 // the controller's Hello (HELLO is several frames). The repeats wait with the first for the
@@ -361,21 +377,14 @@ class RepeatedActivationLink : public hil::PlantLink {
 };
 
 TEST(PlantSession, RepeatedActivationsWaitForTheirHelloAndAreAcceptedOnce) {
-  const control::LoadedScene s = grasp_cube();
-  const control::HandModel& hand = *s.hand;
-  control::SensorLayout layout;
-  layout.dof = hand.dof();
-  layout.fingers = static_cast<int>(hand.fingers().size());
-  const hil::Hello plant = hil::make_hello(hil::Role::kPlant, "plant (test)", hand, layout, 1000.0);
-  hil::Hello controller = hil::make_hello(hil::Role::kController, "controller (test)", hand, layout, 1000.0);
-  controller.session_id = 0x5e56;
-  RepeatedActivationLink link(controller);
-  RecordingHand rec(layout);
+  SessionRig rig(0x5e56);
+  RepeatedActivationLink link(rig.controller);
+  RecordingHand rec(rig.layout);
   hil::PlantOptions o;
   o.rate_hz = 1000.0;
   o.command_timeout = 10s;
   o.max_duration_s = 0.1;
-  hil::PlantSession plant_session(link, rec, plant, o, nullptr);
+  hil::PlantSession plant_session(link, rec, rig.plant, o, nullptr);
   const hil::PlantResult r = plant_session.run(nullptr);
   int accepts = 0, refusals = 0;
   std::string refused;
@@ -389,14 +398,11 @@ TEST(PlantSession, RepeatedActivationsWaitForTheirHelloAndAreAcceptedOnce) {
 }
 
 TEST(PlantSession, ConsecutiveRefusalsHoldTheHandAndEndTheSessionNamingTheRefusal) {
-  const control::LoadedScene s = grasp_cube();
-  const control::HandModel& hand = *s.hand;
-  control::SensorLayout layout;
-  layout.dof = hand.dof();
-  layout.fingers = static_cast<int>(hand.fingers().size());
-  const hil::Hello plant = hil::make_hello(hil::Role::kPlant, "plant (test)", hand, layout, 1000.0);
-  hil::Hello controller = hil::make_hello(hil::Role::kController, "controller (test)", hand, layout, 1000.0);
-  controller.session_id = 0x5e55;  // a transport sets it (DdsHand, CanHand)
+  const SessionRig rig(0x5e55);
+  const control::HandModel& hand = rig.hand;
+  const control::SensorLayout& layout = rig.layout;
+  const hil::Hello& plant = rig.plant;
+  const hil::Hello& controller = rig.controller;
   const std::uint64_t session = controller.session_id;
   std::vector<HandCommand> cmds;
   std::vector<std::uint64_t> sessions;
