@@ -19,3 +19,24 @@ dexphase_add_bench(dds_bench SOURCES dds_bench.cpp LIBS dexphase::bridge_dds dex
 # the public hand models beside the project (DEXPHASE_SHARED_DIR, as for the tests)
 dexphase_add_bench(real_hands_bench SOURCES real_hands_bench.cpp LIBS dexphase::sim)
 target_compile_definitions(real_hands_bench PRIVATE DEXPHASE_SHARED_DIR="${DEXPHASE_SHARED_DIR}")
+# the peer: the same worlds in MuJoCo (Debian's libmujoco-dev), timed against Bullet in one
+# run. Found by hand: the mujoco::mujoco target of Debian's CMake package names
+# /usr/include/libqhull_r/, a folder of libqhull-dev, which libmujoco-dev does not depend on.
+find_path(DEXPHASE_MUJOCO_INCLUDE_DIR mujoco/mujoco.h)
+find_library(DEXPHASE_MUJOCO_LIBRARY mujoco)
+if(DEXPHASE_MUJOCO_INCLUDE_DIR AND DEXPHASE_MUJOCO_LIBRARY)
+  dexphase_add_bench(mujoco_bench SOURCES mujoco_bench.cpp LIBS dexphase::sim ${DEXPHASE_MUJOCO_LIBRARY})
+  target_include_directories(mujoco_bench SYSTEM PRIVATE ${DEXPHASE_MUJOCO_INCLUDE_DIR})
+  target_compile_definitions(mujoco_bench PRIVATE DEXPHASE_SHARED_DIR="${DEXPHASE_SHARED_DIR}")
+else()
+  set(dexphase_mujoco_missing "")
+  if(NOT DEXPHASE_MUJOCO_INCLUDE_DIR)
+    list(APPEND dexphase_mujoco_missing "header mujoco/mujoco.h")
+  endif()
+  if(NOT DEXPHASE_MUJOCO_LIBRARY)
+    list(APPEND dexphase_mujoco_missing "library libmujoco")
+  endif()
+  list(JOIN dexphase_mujoco_missing " and no " dexphase_mujoco_missing)
+  message(STATUS "mujoco_bench skipped: MuJoCo not found (no ${dexphase_mujoco_missing}; "
+                 "Debian: apt-get install libmujoco-dev)")
+endif()
