@@ -3,6 +3,11 @@
 # helpers are in tests/support/ (included as "support/..."), data files in tests/data/.
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# Debian's interpreter: the Python packages the tests use (h5py, numpy) are Debian's
+# (scripts/debian-packages.txt), installed for it and not for another Python on the PATH
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the tests run with")
+endif()
 find_package(Python3 3.9 REQUIRED COMPONENTS Interpreter)
 set(DEXPHASE_TESTS_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 

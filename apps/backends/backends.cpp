@@ -6,8 +6,8 @@
 namespace dexphase::apps {
 namespace {
 
-int run_dds_request(const RunRequest& r) { return run_dds(r.scene, r.duration_s, r.out, r.hil); }
-int run_can_request(const RunRequest& r) { return run_can(r.scene, r.duration_s, r.out, r.hil); }
+int run_dds_request(const RunRequest& r) { return run_dds(r.scene, r.duration_s, r.out, r.signals, r.hil); }
+int run_can_request(const RunRequest& r) { return run_can(r.scene, r.duration_s, r.out, r.signals, r.hil); }
 
 std::vector<std::string> names_of(bool plant) {
   std::vector<std::string> out;

@@ -18,6 +18,7 @@
 
 #include "command.hpp"
 #include "backends/run_hil.hpp"
+#include "signal_args.hpp"
 #include "dexphase/control/core/hand_backend.hpp"
 #include "dexphase/hil/handshake.hpp"
 #include "dexphase/hil/plant_session.hpp"
@@ -32,6 +33,7 @@ struct RunRequest {
   double duration_s = 0.0;
   std::string out;
   std::string backend = "sim";
+  SignalArgs signals;
   HilArgs hil;  // dds, can
 };
 

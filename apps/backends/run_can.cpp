@@ -185,9 +185,10 @@ std::string can_interface_problem(const std::string& iface, bool fd) {
   }
 }
 
-int run_can(const SceneArgs& scene_args, double duration_s, const std::string& out_arg, const HilArgs& args) {
+int run_can(const SceneArgs& scene_args, double duration_s, const std::string& out_arg, const SignalArgs& signals,
+            const HilArgs& args) {
   CanTransport can;
-  return run_hil(scene_args, duration_s, out_arg, args, can);
+  return run_hil(scene_args, duration_s, out_arg, signals, args, can);
 }
 
 }  // namespace dexphase::apps

@@ -12,12 +12,14 @@
 #include <vector>
 
 #include "backends/run_hil.hpp"
+#include "signal_args.hpp"
 #include "dexphase/bridge/can/can_hand.hpp"
 
 namespace dexphase::apps {
 
 // Exit codes as run_hil.
-int run_can(const SceneArgs& scene_args, double duration_s, const std::string& out_arg, const HilArgs& args);
+int run_can(const SceneArgs& scene_args, double duration_s, const std::string& out_arg, const SignalArgs& signals,
+            const HilArgs& args);
 
 // The control rates a scene's plant can run, highest first: the divisors of its physics
 // rate (up to the task's rate) of which the skin accelerometer rate is a whole multiple.

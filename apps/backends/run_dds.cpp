@@ -58,9 +58,10 @@ class DdsTransport : public HilTransport {
 
 }  // namespace
 
-int run_dds(const SceneArgs& scene_args, double duration_s, const std::string& out_arg, const HilArgs& args) {
+int run_dds(const SceneArgs& scene_args, double duration_s, const std::string& out_arg, const SignalArgs& signals,
+            const HilArgs& args) {
   DdsTransport dds;
-  return run_hil(scene_args, duration_s, out_arg, args, dds);
+  return run_hil(scene_args, duration_s, out_arg, signals, args, dds);
 }
 
 }  // namespace dexphase::apps

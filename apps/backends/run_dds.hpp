@@ -7,10 +7,12 @@
 #include <string>
 
 #include "backends/run_hil.hpp"
+#include "signal_args.hpp"
 
 namespace dexphase::apps {
 
 // Exit codes as run_hil.
-int run_dds(const SceneArgs& scene_args, double duration_s, const std::string& out_arg, const HilArgs& args);
+int run_dds(const SceneArgs& scene_args, double duration_s, const std::string& out_arg, const SignalArgs& signals,
+            const HilArgs& args);
 
 }  // namespace dexphase::apps

@@ -87,8 +87,8 @@ void add_hil_options(CLI::App& sub, HilArgs& args) {
       ->check(number_in(0.0, 3600.0, true, "s"));
 }
 
-int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& out_arg, const HilArgs& args,
-            HilTransport& transport) {
+int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& out_arg, const SignalArgs& signal_args,
+            const HilArgs& args, HilTransport& transport) {
   std::optional<control::LoadedScene> scene = load_checked_scene(scene_args, std::cerr);
   if (!scene) return kExitBadInput;
   if (!scene->hand) {
@@ -140,16 +140,24 @@ int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& o
     std::cerr << "dexphase run: error: cannot create " << out << ": " << ec.message() << "\n";
     return kExitFailure;
   }
-  if (!clear_out_dir("run", out, {"summary.json", "events.jsonl", "signals.csv", "session.jsonl"})) return kExitFailure;
+  std::vector<std::string> keep = {"summary.json", "events.jsonl", "session.jsonl"};
+  if (signal_args.enabled()) keep.push_back(signal_args.file_name());
+  if (!clear_out_dir("run", out, keep)) return kExitFailure;
 
-  // logs: signals.csv and session.jsonl run while the session does
-  record::SignalLog log;
-  record::TaskSignals signals(*exec, log);
+  // logs: the signal log and session.jsonl run while the session does; a lockstep session
+  // is paced by the plant, not the wall clock, and waits for the signal writer rather
+  // than lose a row
+  record::SignalLogOptions log_options;
+  log_options.format = signal_args.signal_format();
+  log_options.wait_when_full = args.lockstep;
+  record::SignalLog log(log_options);
+  record::TaskSignals signals(*exec, log, signal_args.signal_columns());
   TimingColumns timing_cols(log);
+  const bool recording = signal_args.enabled();
   hil::SessionLog session_log;
   session_log.set_task(&exec->task());
   try {
-    log.open((fs::path(out) / "signals.csv").string());
+    if (recording) log.open((fs::path(out) / signal_args.file_name()).string());
     session_log.open((fs::path(out) / "session.jsonl").string());
   } catch (const std::runtime_error& e) {
     std::cerr << "dexphase run: error: " << e.what() << "\n";
@@ -168,6 +176,7 @@ int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& o
                                      layout, rate);
   hil::ControllerSession session(*bus, *exec, hello, co, &session_log);
   session.on_tick([&](std::chrono::nanoseconds t, const hil::TimingStats& timing) {
+    if (!recording) return;
     signals.sample(t);
     log.set(timing_cols.wake, timing.last_wake_latency_us());
     log.set(timing_cols.compute, timing.last_compute_us());

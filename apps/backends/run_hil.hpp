@@ -19,6 +19,7 @@
 #include "dexphase/control/spec/scene_spec.hpp"
 #include "dexphase/control/core/task.hpp"
 #include "dexphase/hil/link.hpp"
+#include "signal_args.hpp"
 
 namespace dexphase::apps {
 
@@ -76,7 +77,8 @@ class HilTransport {
 // Exit codes as `dexphase run`: 0 success; 1 failure, aborted (duration, safe phase), no
 // hand answered, the bus could not be used, outputs not written; 2 bad input or a handshake
 // the hand refused.
-int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& out_arg, const HilArgs& args,
+int run_hil(const SceneArgs& scene_args, double duration_s, const std::string& out_arg, const SignalArgs& signals,
+            const HilArgs& args,
             HilTransport& transport);
 
 }  // namespace dexphase::apps

@@ -40,6 +40,10 @@ namespace {
 namespace fs = std::filesystem;
 using record::SignalLog;
 
+// a simulation's signal ring: enough for the writer to lag 4 s of a 1 kHz task behind;
+// when it is full, the simulation waits
+constexpr std::size_t kSimRingRows = 4096;
+
 // A one-line progress report on a terminal, once the run has taken a couple of seconds.
 class Progress {
  public:
@@ -107,12 +111,23 @@ int run_sim(const RunRequest& args) {
     std::cerr << "dexphase run: error: cannot create " << out << ": " << ec.message() << "\n";
     return kExitFailure;
   }
-  if (!clear_out_dir("run", out, {"summary.json", "events.jsonl", "signals.csv"})) return kExitFailure;
-  SignalLog log;
-  record::TaskSignals signals(s.executive(), log);
-  GroundTruthColumns truth(s.world(), log);
+  const SignalArgs& signal_args = args.signals;
+  std::vector<std::string> keep = {"summary.json", "events.jsonl"};
+  if (signal_args.enabled()) keep.push_back(signal_args.file_name());
+  if (!clear_out_dir("run", out, keep)) return kExitFailure;
+  // a simulation loses no row: its tick waits for the writer when the ring is full, and
+  // the ring holds the run's rows at most
+  record::SignalLogOptions log_options;
+  log_options.format = signal_args.signal_format();
+  log_options.wait_when_full = true;
+  log_options.capacity_rows = record::signal_ring_rows(s.duration_s(), scene->spec.task.control_rate_hz, kSimRingRows);
+  SignalLog log(log_options);
+  record::TaskSignals signals(s.executive(), log, signal_args.signal_columns());
+  std::optional<GroundTruthColumns> truth;
+  if (signal_args.signal_columns() == record::SignalColumns::kAll) truth.emplace(s.world(), log);
+  const bool recording = signal_args.enabled();
   try {
-    log.open((fs::path(out) / "signals.csv").string());
+    if (recording) log.open((fs::path(out) / signal_args.file_name()).string());
   } catch (const std::runtime_error& e) {
     std::cerr << "dexphase run: error: " << e.what() << "\n";
     return kExitFailure;
@@ -123,10 +138,12 @@ int run_sim(const RunRequest& args) {
   double min_clearance = std::numeric_limits<double>::infinity();
   s.on_tick([&](const sim::Simulation& sim) {
     const control::DataManager& dm = sim.executive().data();
-    signals.sample(std::chrono::nanoseconds(std::llround(dm.t_s() * 1e9)));
-    truth.sample(sim.ground_truth());
     transition.sample(sim.ground_truth());
-    log.commit();
+    if (recording) {
+      signals.sample(std::chrono::nanoseconds(std::llround(dm.t_s() * 1e9)));
+      if (truth) truth->sample(sim.ground_truth());
+      log.commit();
+    }
     if (geometry) min_clearance = std::min(min_clearance, geometry->min_clearance());
     progress.tick(sim);
   });

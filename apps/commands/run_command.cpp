@@ -49,6 +49,7 @@ void add_run_options(CLI::App& sub, RunRequest& args) {
                  "--iface, --fd, --rate; docs/can-protocol.md)")
       ->default_val("sim")
       ->check(CLI::IsMember(run_backend_names()));
+  add_signal_options(sub, args.signals);
   add_hil_options(sub, args.hil);
   add_can_key_option(sub, args.hil.can_key, "backend can: ");
 }

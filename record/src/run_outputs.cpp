@@ -244,7 +244,7 @@ void write_text_file(const std::string& path, const std::string& text) {
 }
 
 const std::vector<std::string>& run_folder_files() {
-  static const std::vector<std::string> files = {"summary.json", "events.jsonl",   "signals.csv",
+  static const std::vector<std::string> files = {"summary.json",  "events.jsonl",   "signals.csv",   "signals.h5",
                                                  "session.jsonl", "confidence.png", "transition.png"};
   return files;
 }

@@ -8,6 +8,8 @@
 #include <sstream>
 #include <string_view>
 
+#include "signal_sink.hpp"
+
 namespace dexphase::record {
 namespace {
 
@@ -284,16 +286,35 @@ std::optional<Transition> Run::find_transition(const std::string& phase) const {
   return tr;
 }
 
+Signals Signals::read_h5(const std::string& file) {
+  Signals s;
+  s.file_ = file;
+  try {
+    detail::read_h5_table(file, s.names_, s.data_);
+  } catch (const std::runtime_error& e) {
+    throw RunReadError(e.what());
+  }
+  for (std::size_t i = 0; i < s.names_.size(); ++i)
+    if (!s.index_.emplace(s.names_[i], static_cast<int>(i)).second)
+      throw RunReadError(file + ": column `" + s.names_[i] + "` twice");
+  s.rows_ = s.data_.empty() ? 0 : s.data_.front().size();
+  return s;
+}
+
 Run read_run(const std::string& dir) {
   const fs::path d(dir);
   std::error_code ec;
   if (!fs::is_directory(d, ec)) throw RunReadError(dir + ": no such run directory");
-  const fs::path csv = d / "signals.csv";
-  if (!fs::exists(csv, ec)) throw RunReadError(csv.string() + ": not found (is " + dir + " a `dexphase run` folder?)");
+  const fs::path csv = d / "signals.csv", h5 = d / "signals.h5";
+  const bool is_h5 = !fs::exists(csv, ec) && fs::exists(h5, ec);
+  if (!is_h5 && !fs::exists(csv, ec))
+    throw RunReadError(csv.string() + ": not found, nor signals.h5 (is " + dir +
+                       " a `dexphase run` folder? A run with `--signals none` has no signals to read)");
   Run run;
   run.dir = dir;
-  run.signals = Signals::parse(read_text(csv), csv.string());
-  if (!run.signals.has("t")) throw RunReadError(csv.string() + ":1: no column `t`");
+  run.signals = is_h5 ? Signals::read_h5(h5.string()) : Signals::parse(read_text(csv), csv.string());
+  const std::string file = is_h5 ? h5.string() : csv.string() + ":1";
+  if (!run.signals.has("t")) throw RunReadError(file + ": no column `t`");
   const fs::path summary = d / "summary.json";
   if (fs::exists(summary, ec)) {
     run.summary = parse_summary(read_text(summary), summary.string());

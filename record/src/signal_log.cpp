@@ -1,16 +1,186 @@
 #include "dexphase/record/signal_log.hpp"
 
+#include <dlfcn.h>
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <mutex>
 #include <stdexcept>
+#include <thread>
+
+#include "signal_sink.hpp"
 
 namespace dexphase::record {
+
+const char* signal_format_name(SignalFormat f) { return f == SignalFormat::kHdf5 ? "h5" : "csv"; }
+
+std::size_t signal_ring_rows(double duration_s, double rate_hz, std::size_t most) {
+  if (!(duration_s > 0.0) || !(rate_hz > 0.0) || !std::isfinite(duration_s * rate_hz)) return most;
+  const double rows = std::ceil(duration_s * rate_hz) + 2.0;  // the first and last tick
+  return rows < static_cast<double>(most) ? std::max<std::size_t>(static_cast<std::size_t>(rows), 1) : most;
+}
+
+namespace detail {
+namespace {
+
+// CSV: a header line, then one line per row; see signal_log.hpp.
+class CsvSink final : public SignalSink {
+ public:
+  CsvSink(const std::string& path, const SinkColumns& columns, int digits)
+      : index_(*columns.index), digits_(digits) {
+    fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error(path + ": cannot create: " + std::strerror(errno));
+    const std::vector<std::string>& names = *columns.names;
+    for (std::size_t i = 0; i < names.size(); ++i) buf_ += (i ? "," : "") + names[i];
+    buf_ += "\n";
+    std::string error;
+    if (!flush(error)) {
+      ::close(fd_);
+      fd_ = -1;
+      throw std::runtime_error(path + ": " + error);
+    }
+    buf_.reserve(1 << 20);
+  }
+  ~CsvSink() override {
+    if (fd_ >= 0) ::close(fd_);
+  }
+
+  void add_row(const double* r) override {
+    char num[64];
+    const std::size_t n = index_.size();
+    for (std::size_t c = 0; c < n; ++c) {
+      if (c) buf_ += ',';
+      const double v = r[c];
+      if (index_[c] && std::isfinite(v)) {
+        const auto res = std::to_chars(num, num + sizeof num, static_cast<long long>(v));
+        buf_.append(num, res.ptr);
+      } else if (std::isnan(v)) {
+        buf_ += "nan";
+      } else if (std::isinf(v)) {
+        buf_ += v > 0 ? "inf" : "-inf";
+      } else {
+        const auto res = std::to_chars(num, num + sizeof num, v, std::chars_format::general, digits_);
+        buf_.append(num, res.ptr);
+      }
+    }
+    buf_ += '\n';
+  }
+
+  std::size_t pending_bytes() const override { return buf_.size(); }
+
+  bool flush(std::string& error) override {
+    std::size_t off = 0;
+    bool ok = true;
+    while (off < buf_.size()) {
+      const ssize_t w = ::write(fd_, buf_.data() + off, buf_.size() - off);
+      if (w < 0) {
+        if (errno == EINTR) continue;
+        error = std::string("write failed: ") + std::strerror(errno);
+        ok = false;
+        break;
+      }
+      off += static_cast<std::size_t>(w);
+    }
+    buf_.clear();
+    return ok;
+  }
+
+  bool close(std::string& error) override {
+    const int fd = fd_;
+    fd_ = -1;
+    if (::close(fd) != 0) {
+      error = std::string("close failed: ") + std::strerror(errno);
+      return false;
+    }
+    return true;
+  }
+
+ private:
+  const std::vector<bool>& index_;
+  int digits_;
+  int fd_ = -1;
+  std::string buf_;
+};
+
+}  // namespace
+
+std::unique_ptr<SignalSink> make_csv_sink(const std::string& path, const SinkColumns& columns, int significant_digits) {
+  return std::make_unique<CsvSink>(path, columns, significant_digits);
+}
+
+namespace {
+
+// The HDF5 module, loaded once per process (never unloaded): the entry point, or why not.
+// Looked for at $DEXPHASE_RECORD_H5_MODULE when set, else beside the executable
+// (../lib/dexphase/) and in the installed library folder.
+struct H5Module {
+  MakeSinkFn make = nullptr;
+  ReadTableFn read = nullptr;
+  std::string error;
+};
+
+const H5Module& h5_module() {
+  static const H5Module module = [] {
+    H5Module m;
+    std::vector<std::string> tried;
+    std::vector<std::string> candidates;
+    std::error_code ec;
+    if (const char* env = std::getenv("DEXPHASE_RECORD_H5_MODULE"); env && *env) {
+      candidates.emplace_back(env);  // the user's choice, and nothing else
+    } else {
+      const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+      if (!ec) candidates.push_back((exe.parent_path().parent_path() / "lib/dexphase/libdexphase_record_h5.so").string());
+      candidates.emplace_back(DEXPHASE_RECORD_H5_MODULE_INSTALLED);
+    }
+    for (const std::string& c : candidates) {
+      if (!std::filesystem::exists(c, ec)) {
+        tried.push_back(c + " (absent)");
+        continue;
+      }
+      void* handle = ::dlopen(c.c_str(), RTLD_LAZY | RTLD_LOCAL);
+      if (!handle) {
+        const char* e = ::dlerror();
+        tried.push_back(c + " (" + (e ? e : "dlopen failed") + ")");
+        continue;
+      }
+      m.make = reinterpret_cast<MakeSinkFn>(::dlsym(handle, DEXPHASE_RECORD_H5_ENTRY));
+      m.read = reinterpret_cast<ReadTableFn>(::dlsym(handle, DEXPHASE_RECORD_H5_READ_ENTRY));
+      if (m.make && m.read) return m;
+      m.make = nullptr;
+      m.read = nullptr;
+      tried.push_back(c + " (no entry points " DEXPHASE_RECORD_H5_ENTRY ", " DEXPHASE_RECORD_H5_READ_ENTRY
+                          ": another version of dexphase)");
+    }
+    m.error = "HDF5 signal files need the module libdexphase_record_h5.so; tried";
+    for (std::size_t i = 0; i < tried.size(); ++i) m.error += (i ? ", " : " ") + tried[i];
+    return m;
+  }();
+  return module;
+}
+
+}  // namespace
+
+std::unique_ptr<SignalSink> make_h5_sink(const std::string& path, const SinkColumns& columns) {
+  const H5Module& m = h5_module();
+  if (!m.make) throw std::runtime_error(path + ": " + m.error);
+  return std::unique_ptr<SignalSink>(m.make(path, columns));
+}
+
+void read_h5_table(const std::string& path, std::vector<std::string>& names, std::vector<std::vector<double>>& columns) {
+  const H5Module& m = h5_module();
+  if (!m.read) throw std::runtime_error(path + ": " + m.error);
+  m.read(path, names, columns);
+}
+
+}  // namespace detail
 
 SignalLog::SignalLog(const SignalLogOptions& options) : options_(options) {
   if (options.capacity_rows == 0) throw std::invalid_argument("SignalLog: capacity_rows must be > 0");
@@ -55,31 +225,37 @@ int SignalLog::column(const std::string& name) const {
   return -1;
 }
 
-void SignalLog::open(const std::string& csv_path) {
+void SignalLog::open(const std::string& path) {
   if (is_open()) throw std::runtime_error("SignalLog: already open (" + path_ + ")");
-  const int fd = ::open(csv_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw std::runtime_error(csv_path + ": cannot create: " + std::strerror(errno));
-  fd_ = fd;
-  path_ = csv_path;
-  ring_.assign(options_.capacity_rows * names_.size(), 0.0);
-  std::string header;
-  for (std::size_t i = 0; i < names_.size(); ++i) header += (i ? "," : "") + names_[i];
-  header += "\n";
-  if (!write_all(header)) {
-    ::close(fd_);
-    fd_ = -1;
-    throw std::runtime_error(csv_path + ": " + error_);
-  }
+  const detail::SinkColumns columns{&names_, &index_, &tables_};
+  sink_ = options_.format == SignalFormat::kHdf5 ? detail::make_h5_sink(path, columns)
+                                                 : detail::make_csv_sink(path, columns, options_.significant_digits);
+  path_ = path;
+  // uninitialised on purpose: a run touches the pages its rows reach, no more
+  ring_.reset(new double[std::max<std::size_t>(options_.capacity_rows * names_.size(), 1)]);
   stop_.store(false);
   writer_ = std::thread([this] { writer_loop(); });
 }
 
 bool SignalLog::commit() {
   const std::uint64_t head = head_.load(std::memory_order_relaxed);
-  const std::uint64_t tail = tail_.load(std::memory_order_acquire);
-  if (fd_ < 0 || head - tail >= options_.capacity_rows) {
+  std::uint64_t tail = tail_.load(std::memory_order_acquire);
+  if (!sink_) {
     dropped_.fetch_add(1, std::memory_order_relaxed);
     return false;
+  }
+  if (head - tail >= options_.capacity_rows) {
+    if (!options_.wait_when_full) {
+      dropped_.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+    // not realtime: ask the writer to drain now, and wait for a slot
+    while (head - tail >= options_.capacity_rows) {
+      hurry_.store(true, std::memory_order_release);
+      wake_.notify_one();
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+      tail = tail_.load(std::memory_order_acquire);
+    }
   }
   const std::size_t n = names_.size();
   std::memcpy(&ring_[(head % options_.capacity_rows) * n], row_.data(), n * sizeof(double));
@@ -87,89 +263,57 @@ bool SignalLog::commit() {
   return true;
 }
 
-std::size_t SignalLog::drain(std::string& buf) {
+std::size_t SignalLog::drain() {
   const std::uint64_t head = head_.load(std::memory_order_acquire);
   std::uint64_t tail = tail_.load(std::memory_order_relaxed);
   const std::size_t n = names_.size();
-  const std::size_t start = tail;
-  char num[64];
+  const std::uint64_t start = tail;
   for (; tail < head; ++tail) {
-    const double* r = &ring_[(tail % options_.capacity_rows) * n];
-    for (std::size_t c = 0; c < n; ++c) {
-      if (c) buf += ',';
-      const double v = r[c];
-      if (index_[c] && std::isfinite(v)) {
-        const auto res = std::to_chars(num, num + sizeof num, static_cast<long long>(v));
-        buf.append(num, res.ptr);
-      } else if (std::isnan(v)) {
-        buf += "nan";
-      } else if (std::isinf(v)) {
-        buf += v > 0 ? "inf" : "-inf";
-      } else {
-        const auto res = std::to_chars(num, num + sizeof num, v, std::chars_format::general, options_.significant_digits);
-        buf.append(num, res.ptr);
-      }
-    }
-    buf += '\n';
+    sink_->add_row(&ring_[(tail % options_.capacity_rows) * n]);
     // hand the slot back at once, so a long drain does not fill the ring
     tail_.store(tail + 1, std::memory_order_release);
   }
   return static_cast<std::size_t>(tail - start);
 }
 
-bool SignalLog::write_all(const std::string& buf) {
-  std::size_t off = 0;
-  while (off < buf.size()) {
-    const ssize_t w = ::write(fd_, buf.data() + off, buf.size() - off);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      error_ = std::string("write failed: ") + std::strerror(errno);
-      return false;
-    }
-    off += static_cast<std::size_t>(w);
-  }
-  return true;
-}
-
 void SignalLog::writer_loop() {
   using clock = std::chrono::steady_clock;
   const auto poll = std::chrono::duration<double>(options_.poll_period_s);
   const auto flush = std::chrono::duration<double>(options_.flush_period_s);
-  std::string buf;
-  buf.reserve(1 << 20);
   std::size_t pending = 0;
   auto last_write = clock::now();
   for (;;) {
     const bool stopping = stop_.load(std::memory_order_acquire);
-    pending += drain(buf);
+    hurry_.store(false, std::memory_order_relaxed);
+    pending += drain();
     // whole rows only, at least every flush period, and whenever 1 MB is waiting
     const auto now = clock::now();
-    if (!buf.empty() && (stopping || now - last_write >= flush || buf.size() >= (1u << 20))) {
-      if (error_.empty() && !write_all(buf)) {
-        // keep draining (the producer must not stall), but stop writing
-      }
-      written_.fetch_add(pending, std::memory_order_release);
+    if (pending > 0 && (stopping || now - last_write >= flush || sink_->pending_bytes() >= (1u << 20))) {
+      std::string error;
+      if (!sink_->flush(error) && error_.empty()) error_ = error;  // keep draining: the producer must not stall
+      written_.fetch_add(error_.empty() ? pending : 0, std::memory_order_release);
       pending = 0;
-      buf.clear();
       last_write = now;
     }
     if (stopping) break;
     std::unique_lock<std::mutex> lock(wake_mutex_);
-    wake_.wait_for(lock, poll, [this] { return stop_.load(std::memory_order_acquire); });
+    wake_.wait_for(lock, poll, [this] {
+      return stop_.load(std::memory_order_acquire) || hurry_.load(std::memory_order_acquire);
+    });
   }
 }
 
 void SignalLog::close() {
-  if (fd_ < 0) return;
+  if (!sink_) return;
   {
     std::lock_guard<std::mutex> lock(wake_mutex_);
     stop_.store(true, std::memory_order_release);
   }
   wake_.notify_all();
   if (writer_.joinable()) writer_.join();
-  const bool failed = !error_.empty();
-  if (::close(fd_) != 0 && !failed) error_ = std::string("close failed: ") + std::strerror(errno);
-  fd_ = -1;
+  std::string error;
+  if (!sink_->close(error) && error_.empty()) error_ = error;
+  sink_.reset();
   if (!error_.empty()) throw std::runtime_error(path_ + ": " + error_);
 }
 

@@ -8,7 +8,8 @@ namespace dexphase::record {
 
 using namespace control;  // the framework's types, whose runs this records
 
-TaskSignals::TaskSignals(const Executive& exec, SignalLog& log) : exec_(exec), log_(log), conf_(exec.task()) {
+TaskSignals::TaskSignals(const Executive& exec, SignalLog& log, SignalColumns columns)
+    : exec_(exec), log_(log), hand_columns_(columns == SignalColumns::kAll), conf_(exec.task()) {
   const Task& task = exec.task();
   const DataManager& dm = exec.data();
   const HandModel& hand = dm.hand();
@@ -28,7 +29,8 @@ TaskSignals::TaskSignals(const Executive& exec, SignalLog& log) : exec_(exec), l
   conf0_ = static_cast<int>(log.columns());
   for (const std::string& e : task.event_names()) log.add_column("conf." + e);
 
-  const std::vector<std::string> joints = hand.dof_names();
+  const std::vector<std::string> joints = hand_columns_ ? hand.dof_names() : std::vector<std::string>{};
+  const std::vector<Finger> fingers = hand_columns_ ? hand.fingers() : std::vector<Finger>{};
   q0_ = static_cast<int>(log.columns());
   for (const char* s : {"q.", "qd.", "tau."})
     for (const std::string& j : joints) log.add_column(s + j);
@@ -37,12 +39,12 @@ TaskSignals::TaskSignals(const Executive& exec, SignalLog& log) : exec_(exec), l
     for (const std::string& j : joints) log.add_column(s + j);
 
   force0_ = static_cast<int>(log.columns());
-  for (const Finger& f : hand.fingers())
+  for (const Finger& f : fingers)
     for (const char* a : {".x", ".y", ".z"}) log.add_column("tip_force." + f.name + a);
   skin0_ = static_cast<int>(log.columns());
-  for (const Finger& f : hand.fingers()) log.add_column("skin_peak." + f.name);
+  for (const Finger& f : fingers) log.add_column("skin_peak." + f.name);
   stress0_ = static_cast<int>(log.columns());
-  for (const Finger& f : hand.fingers()) log.add_column("stress_rate." + f.name);
+  for (const Finger& f : fingers) log.add_column("stress_rate." + f.name);
 
   feature0_ = static_cast<int>(log.columns());
   for (const std::string& f : dm.feature_names()) log.add_column("feature." + f);
@@ -88,7 +90,7 @@ void TaskSignals::sample(std::chrono::nanoseconds t) {
   const std::vector<double>& conf = conf_.values();
   for (std::size_t i = 0; i < conf.size(); ++i) log_.set(conf0_ + static_cast<int>(i), conf[i]);
 
-  const int n = static_cast<int>(s.q.size());
+  const int n = hand_columns_ ? static_cast<int>(s.q.size()) : 0;
   for (int j = 0; j < n; ++j) {
     log_.set(q0_ + j, s.q[j]);
     log_.set(q0_ + n + j, s.qd[j]);
@@ -99,7 +101,7 @@ void TaskSignals::sample(std::chrono::nanoseconds t) {
     log_.set(cmd0_ + 3 * n + j, cmd.kp[j]);
     log_.set(cmd0_ + 4 * n + j, cmd.kd[j]);
   }
-  const int nf = static_cast<int>(s.tip_force.cols());
+  const int nf = hand_columns_ ? static_cast<int>(s.tip_force.cols()) : 0;
   for (int f = 0; f < nf; ++f) {
     for (int a = 0; a < 3; ++a) log_.set(force0_ + 3 * f + a, s.tip_force(a, f));
     log_.set(skin0_ + f, s.skin_accel.cols() > 0 ? s.skin_accel.row(f).cwiseAbs().maxCoeff() : 0.0);

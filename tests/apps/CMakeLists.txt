@@ -7,7 +7,8 @@ foreach(case IN ITEMS grasp_cube_success duration_aborts_with_exit_1 failure_exi
                       clearance_signals_with_geometry backend_can_no_interface backend_can_over_budget bad_scene
                       unknown_obstacle help_run run_time_nan_is_a_fault sigint_stops_cleanly sigterm_stops_cleanly
                       experiment_stops_cleanly reused_out_is_cleared failed_write_names_the_file
-                      full_disk_keeps_the_previous_summary bad_seed_and_duration)
+                      full_disk_keeps_the_previous_summary bad_seed_and_duration
+                      signals_h5_holds_what_csv_holds signals_task_and_none killed_h5_run_stays_readable)
   add_test(NAME run_cli_test.${case}
            COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/run_cli_test.py $<TARGET_FILE:dexphase>
                    ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/run_cli_test ${case})

@@ -312,6 +312,114 @@ def reused_out_is_cleared():
     expect(summary["duration_s"] == 0.05 and len(rows) == 51, "the new run's files")
 
 
+def read_h5(path, swmr=False):
+    """(column names, rows x columns array, index name tables) of a signals.h5, read with
+    h5py as a user's own tools would."""
+    import h5py  # Debian's python3-h5py (scripts/debian-packages.txt)
+    with h5py.File(path, "r", swmr=swmr) as f:
+        expect(f.attrs["dexphase_format"] == "signals" and f.attrs["dexphase_format_version"] == 1,
+               f"{path}: the format attributes {dict(f.attrs)}")
+        d = f["signals"]
+        names = [str(n) for n in d.attrs["columns"]]
+        tables = {str(c): [str(n) for n in d.attrs["index." + str(c)]] for c in d.attrs["index_columns"]}
+        expect(d.chunks == (4096, 1), f"stored by column: chunks {d.chunks}")
+        return names, d[:], tables
+
+
+def signals_h5_holds_what_csv_holds():
+    # the same run recorded as CSV and as HDF5: the same columns in the same order, the
+    # same rows, every value equal to the CSV's 9 significant digits (HDF5 keeps all 17)
+    csv_dir, h5_dir = out("signals_csv"), out("signals_h5")
+    p = run("run", scene("grasp_cube.yaml"), "--out", csv_dir)
+    expect_exit(p, 0)
+    p = run("run", scene("grasp_cube.yaml"), "--out", h5_dir, "--signal-format", "h5")
+    expect_exit(p, 0)
+    expect(folder_names(h5_dir) == ["events.jsonl", "signals.h5", "summary.json"], f"{folder_names(h5_dir)}")
+    names, data, tables = read_h5(os.path.join(h5_dir, "signals.h5"))
+    _, _, rows = read_outputs(csv_dir)
+    expect(names == rows[0], "the CSV's columns, in its order")
+    expect(data.shape == (len(rows) - 1, len(names)) and data.shape[0] == 2002, f"shape {data.shape}")
+    worst = 0.0
+    for r, row in enumerate(rows[1:]):
+        for c, text in enumerate(row):
+            a, b = float(text), float(data[r, c])
+            if math.isnan(a) or math.isinf(a):
+                expect(repr(a) == repr(b), f"row {r} {names[c]}: {text} against {b}")
+                continue
+            worst = max(worst, abs(a - b) / max(abs(b), 1e-300))
+    expect(worst < 1e-8, f"largest relative difference {worst}")
+    with open(os.path.join(h5_dir, "summary.json")) as f:
+        summary = json.load(f)
+    expect(tables["phase"] == summary["phases"], f"the phase column's name table {tables}")
+    expect(summary["metrics"]["signal_rows"] == 2002 and summary["metrics"]["signal_rows_dropped"] == 0,
+           f"{summary['metrics']}")
+    # `dexphase plot` reads either file and draws the same figures
+    drawn = []
+    for folder in (csv_dir, h5_dir):
+        p = run("plot", folder)
+        expect_exit(p, 0)
+        drawn.append(p.stdout.replace(folder, "RUN"))
+    expect(drawn[0] == drawn[1] and "confidence.png" in drawn[0], f"the same figures: {drawn}")
+
+
+def signals_task_and_none():
+    # --signals task: the task's view alone, the same values as in the whole log; none: no
+    # signal file, and a reused folder loses the earlier run's
+    all_dir, task_dir, none_dir = out("sig_all"), out("sig_task"), out("sig_none")
+    expect_exit(run("run", scene("grasp_cube.yaml"), "--out", all_dir), 0)
+    expect_exit(run("run", scene("grasp_cube.yaml"), "--out", task_dir, "--signals", "task"), 0)
+    _, _, whole = read_outputs(all_dir)
+    _, _, task = read_outputs(task_dir)
+    header = task[0]
+    expect(header == [c for c in whole[0] if c == "t" or c.startswith(("phase", "conf.", "feature.", "clearance."))],
+           f"the task's columns: {header}")
+    expect(not any(c.startswith(("q.", "cmd.", "tip_force.", "gt_")) for c in header), "no hand or world columns")
+    col = {c: i for i, c in enumerate(whole[0])}
+    expect(len(task) == len(whole) and all(r == [w[col[c]] for c in header] for r, w in zip(task[1:], whole[1:])),
+           "every row the whole log's values")
+    os.makedirs(none_dir)
+    for name in ("signals.csv", "signals.h5"):
+        with open(os.path.join(none_dir, name), "w") as f:
+            f.write("earlier\n")
+    p = run("run", scene("grasp_cube.yaml"), "--out", none_dir, "--signals", "none")
+    expect_exit(p, 0)
+    expect(folder_names(none_dir) == ["events.jsonl", "summary.json"], f"{folder_names(none_dir)}", p)
+    with open(os.path.join(none_dir, "summary.json")) as f:
+        m = json.load(f)["metrics"]
+    expect(m["signal_rows"] == 0 and m["signal_rows_dropped"] == 0, f"no rows, none dropped: {m}")
+    p = run("run", scene("grasp_cube.yaml"), "--out", none_dir, "--signals", "some")
+    expect_exit(p, 2)
+    expect("--signals" in p.stderr and "all" in p.stderr, "a bad --signals names the choices", p)
+    p = run("run", scene("grasp_cube.yaml"), "--out", none_dir, "--signal-format", "parquet")
+    expect_exit(p, 2)
+
+
+def killed_h5_run_stays_readable():
+    # SIGKILL in the middle of a run: signals.h5 (written in SWMR mode) opens and holds
+    # whole rows, in time order, up to the last flush before the kill
+    folder = out("killed_h5")
+    os.makedirs(folder)
+    args = [DEXPHASE, "run", scene("grasp_cube.yaml"), "--out", folder, "--duration", "3600",
+            "--set", "task.phases.Hold.timeout_s=3600", "--signal-format", "h5"]
+    p = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    path = os.path.join(folder, "signals.h5")
+    end, rows = time.time() + 120, 0
+    while time.time() < end and rows < 3000:
+        expect(p.poll() is None, "the run is still going")
+        time.sleep(0.2)
+        try:
+            rows = read_h5(path, swmr=True)[1].shape[0]
+        except OSError:
+            rows = 0  # not created yet
+    expect(rows >= 3000, f"{rows} rows while running")
+    p.kill()
+    p.communicate()
+    names, data, _ = read_h5(path, swmr=True)
+    t = data[:, names.index("t")]
+    expect(data.shape[0] >= rows, f"{data.shape[0]} rows after the kill, {rows} seen before")
+    expect(bool((abs(t - [i * 1e-3 for i in range(len(t))]) < 1e-9).all()), "t is every tick's, in order")
+
+
 def failed_write_names_the_file():
     # summary.json cannot be replaced (a folder holds its name): exit 1 naming it, the
     # outcome printed all the same, the folder and its content as they were
@@ -508,7 +616,8 @@ CASES = {f.__name__: f for f in (
     grasp_cube_success, duration_aborts_with_exit_1, failure_exits_1, default_out_folder,
     clearance_signals_with_geometry, backend_can_no_interface, backend_can_over_budget, bad_scene, unknown_obstacle, help_run,
     run_time_nan_is_a_fault, sigint_stops_cleanly, sigterm_stops_cleanly, experiment_stops_cleanly, reused_out_is_cleared,
-    failed_write_names_the_file, full_disk_keeps_the_previous_summary, bad_seed_and_duration)}
+    failed_write_names_the_file, full_disk_keeps_the_previous_summary, bad_seed_and_duration,
+    signals_h5_holds_what_csv_holds, signals_task_and_none, killed_h5_run_stays_readable)}
 
 
 def setup(dexphase, source, work, extra):

@@ -183,7 +183,8 @@ std::string error_of(const std::string& dir) {
 TEST(RunReader, ErrorsNameTheFileAndLine) {
   const std::string dir = work_dir("errors");
   EXPECT_EQ(error_of(dir + "/absent"), dir + "/absent: no such run directory");
-  EXPECT_EQ(error_of(dir), dir + "/signals.csv: not found (is " + dir + " a `dexphase run` folder?)");
+  EXPECT_EQ(error_of(dir), dir + "/signals.csv: not found, nor signals.h5 (is " + dir +
+                               " a `dexphase run` folder? A run with `--signals none` has no signals to read)");
   write(dir + "/signals.csv", "t,x\n0,1\n0.1,oops\n");
   EXPECT_EQ(error_of(dir), dir + "/signals.csv:3: column `x`: expected a number, got `oops`");
   write(dir + "/signals.csv", "t,x\n0,1\n0.1\n");

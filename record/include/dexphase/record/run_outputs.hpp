@@ -60,7 +60,8 @@ std::string summary_json(const Executive& exec, const RunInfo& info);
 void write_text_file(const std::string& path, const std::string& text);
 
 // The files a run folder holds that dexphase writes: summary.json, events.jsonl,
-// signals.csv, session.jsonl (HIL), confidence.png and transition.png (`dexphase plot`).
+// signals.csv or signals.h5, session.jsonl (HIL), confidence.png and transition.png
+// (`dexphase plot`).
 const std::vector<std::string>& run_folder_files();
 
 // Before a run writes into a reused folder: remove from `dir` the run_folder_files() that

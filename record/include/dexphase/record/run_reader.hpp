@@ -22,12 +22,15 @@ class RunReadError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-// signals.csv: one vector per column, every value a double (`inf`, `-inf`, `nan` too).
+// signals.csv (or signals.h5): one vector per column, every value a double (`inf`, `-inf`,
+// `nan` too).
 class Signals {
  public:
   // Parse CSV text; `file` names it in errors (`FILE:LINE: message`). A last line without
   // its newline (a run killed mid-write) is dropped; any other short or bad row throws.
   static Signals parse(const std::string& text, const std::string& file);
+  // Read a signals.h5 (docs/outputs.md) whole; throws RunReadError naming the file.
+  static Signals read_h5(const std::string& file);
 
   const std::vector<std::string>& names() const { return names_; }
   std::size_t rows() const { return rows_; }

@@ -35,12 +35,17 @@ using control::Executive;
 using control::Phase;
 
 
+// Which of the columns above a log holds: all of them, or the task's view alone (t, the
+// phase columns, conf.*, feature.*, clearance.*: what the task's logic decided on, without
+// the hand's joint, command and sensor columns).
+enum class SignalColumns { kAll, kTask };
+
 class TaskSignals {
  public:
   // Register the columns in `log` (before log.open()); `exec` must outlive this object.
   // The clearance columns exist when a geometry is attached to exec's data manager at
   // this point. Throws std::invalid_argument when a column name is taken.
-  TaskSignals(const Executive& exec, SignalLog& log);
+  TaskSignals(const Executive& exec, SignalLog& log, SignalColumns columns = SignalColumns::kAll);
 
   // Write this tick's values into the log's current row (realtime; after exec.tick and
   // before log.commit()). `t` is the tick time.
@@ -57,6 +62,7 @@ class TaskSignals {
   SignalLog& log_;
   int t_ = -1, phase_ = -1;
   std::vector<ChainColumn> chains_;
+  bool hand_columns_ = true;
   int conf0_ = -1, q0_ = -1, cmd0_ = -1, force0_ = -1, skin0_ = -1, stress0_ = -1, feature0_ = -1;
   std::vector<int> clearance_links_;
   int clearance0_ = -1, clearance_min_ = -1;
