@@ -1,5 +1,5 @@
 # apps/: the `dexphase` command line (docs/architecture.md):
-#   main.cpp    the app: every subcommand registers with it
+#   main.cpp    the program; cli.cpp the app, where every subcommand registers
 #   commands/   one thin file per subcommand (check, graph, run, plant, plot, monitor,
 #               suite, experiment): its options, and the calls into backends/ and lab/
 #   backends/   where the hand is: the backend table (sim, dds, can) and the HIL runners
@@ -27,6 +27,7 @@ dexphase_target_options(dexphase_lab)
 
 add_executable(dexphase
   main.cpp
+  cli.cpp
   scene_args.cpp
   commands/check_command.cpp
   commands/graph_command.cpp)

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "cli_checks.hpp"
+#include "cli.hpp"
 #include "command.hpp"
 #include "lab/suite_run.hpp"
 #include "lab/suite_spec.hpp"
@@ -119,6 +120,13 @@ int run_suite(const SuiteArgs& args) {
   options.shard = shard;
   options.junit = args.junit;
   options.progress = isatty(STDERR_FILENO) != 0;
+  // a case is this program's `run`, in a child forked from this process
+  options.in_process = [](std::vector<std::string>& argv) {
+    std::vector<char*> p;
+    for (std::string& a : argv) p.push_back(a.data());
+    p.push_back(nullptr);
+    return run_cli(static_cast<int>(argv.size()), p.data());
+  };
   options.backend = args.backend;
   options.domain = args.domain;
   if (args.backend == "can") {

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -13,11 +14,15 @@
 #include <deque>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <iostream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <thread>
 
 #include "command.hpp"
+#include "dexphase/control/spec/scene_loader.hpp"
 #include "lab/run_report.hpp"
 
 extern char** environ;
@@ -142,6 +147,50 @@ pid_t spawn(const std::string& dexphase, std::vector<std::string> args, const st
   return pid;
 }
 
+// Fork a child that runs `in_process(args)` with stdout and stderr to `log`, stdin from
+// /dev/null, in a process group of its own, SIGINT and SIGTERM at their defaults and
+// nothing blocked, and exits with its return value (without running this process's exit
+// handlers: the child is a copy of it). The caller has flushed its streams.
+pid_t fork_run(const std::function<int(std::vector<std::string>&)>& in_process, std::vector<std::string> args,
+               const std::string& log, std::string& error) {
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) {
+    error = std::string("fork failed: ") + std::strerror(errno);
+    return -1;
+  }
+  if (pid > 0) {
+    ::setpgid(pid, pid);  // both sides, so that the group exists before either relies on it
+    return pid;
+  }
+  ::setpgid(0, 0);
+  struct sigaction dfl {};
+  dfl.sa_handler = SIG_DFL;
+  sigemptyset(&dfl.sa_mask);
+  ::sigaction(SIGINT, &dfl, nullptr);
+  ::sigaction(SIGTERM, &dfl, nullptr);
+  sigset_t none;
+  sigemptyset(&none);
+  ::sigprocmask(SIG_SETMASK, &none, nullptr);
+  const int in = ::open("/dev/null", O_RDONLY | O_CLOEXEC);
+  const int out = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (in < 0 || out < 0 || ::dup2(in, STDIN_FILENO) < 0 || ::dup2(out, STDOUT_FILENO) < 0 ||
+      ::dup2(out, STDERR_FILENO) < 0)
+    ::_exit(kExitFailure);
+  int code = kExitFailure;
+  try {
+    code = in_process(args);
+  } catch (...) {
+    code = kExitFailure;
+  }
+  std::cout.flush();
+  std::cerr.flush();
+  std::fflush(nullptr);
+  ::_exit(code);
+}
+
 // A `dexphase run` child writing into its own folder; stdout and stderr go to run.log.
 // Each child leads a process group of its own: a terminal's Ctrl-C reaches only the
 // suite, which forwards it to every running group (and a kill reaches what a run spawned).
@@ -151,8 +200,8 @@ pid_t spawn(const std::string& dexphase, std::vector<std::string> args, const st
 // domain or CAN interface.
 class Child {
  public:
-  bool start(const std::string& dexphase, const SuiteCase& c, const std::string& dir, const Backend& backend,
-             std::string& error) {
+  bool start(const std::string& dexphase, const std::function<int(std::vector<std::string>&)>& in_process,
+             const SuiteCase& c, const std::string& dir, const Backend& backend, std::string& error) {
     std::vector<std::string> sets;
     for (const std::string& s : c.sets) sets.insert(sets.end(), {"--set", s});
     std::vector<std::string> args = {"dexphase", "run", c.scene};
@@ -190,7 +239,9 @@ class Child {
     }
     if (c.duration_s) args.insert(args.end(), {"--duration", fixed(*c.duration_s, 6)});
     args.insert(args.end(), {"--out", dir});
-    pid_ = spawn(dexphase, args, (fs::path(dir) / "run.log").string(), group_, error);
+    const std::string log = (fs::path(dir) / "run.log").string();
+    pid_ = backend.name == "sim" && in_process ? fork_run(in_process, args, log, error)
+                                               : spawn(dexphase, args, log, group_, error);
     if (pid_ <= 0) {
       pid_ = -1;
       if (plant_pid_ > 0) {
@@ -439,6 +490,23 @@ SuiteRun run_suite_cases(const Suite& suite, const std::vector<SuiteCase>& cases
   // SIGINT/SIGTERM: no case starts any more, the running ones get the signal and are
   // waited for (killed after kStopGraceS or on a second signal)
   install_stop_handlers();
+  // SIGCHLD blocked, so that the loop below can wait for it (children unblock it)
+  sigset_t sigchld, old_mask;
+  sigemptyset(&sigchld);
+  sigaddset(&sigchld, SIGCHLD);
+  ::sigprocmask(SIG_BLOCK, &sigchld, &old_mask);
+  struct Ended {
+    std::size_t k;
+    int status;
+    bool timed_out;
+  };
+  std::vector<Ended> ended;
+  // forked children find their scenes parsed
+  if (options.backend == "sim" && options.in_process) {
+    std::set<std::string> scenes;
+    for (const SuiteCase& c : cases) scenes.insert(c.scene);
+    for (const std::string& s : scenes) control::preparse_scene_file(s);
+  }
   int stop_signal = 0;
   bool killed = false;
   Clock::time_point stopped_at;
@@ -455,6 +523,27 @@ SuiteRun run_suite_cases(const Suite& suite, const std::vector<SuiteCase>& cases
         (g_signal_count > 1 || std::chrono::duration<double>(Clock::now() - stopped_at).count() > kStopGraceS)) {
       for (std::size_t k : running) children[k].kill_now();
       killed = true;
+    }
+    bool any = false;
+    for (std::size_t i = 0; i < running.size();) {
+      const std::size_t k = running[i];
+      int status = 0;
+      bool finished = children[k].poll(status);
+      bool timed_out = false;
+      if (!finished && !stop_signal && children[k].elapsed_s() > cases[k].timeout_s) {
+        children[k].kill_now();
+        while (!children[k].poll(status)) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        finished = timed_out = true;
+      }
+      if (!finished) {
+        ++i;
+        continue;
+      }
+      any = true;
+      if (slot[k] >= 0) slot_busy[static_cast<std::size_t>(slot[k])] = false;
+      results[k].wall_s = children[k].elapsed_s();
+      ended.push_back({k, status, timed_out});
+      running.erase(running.begin() + static_cast<std::ptrdiff_t>(i));
     }
     while (!stop_signal && running.size() < static_cast<std::size_t>(jobs) && next < cases.size()) {
       const std::size_t k = next++;
@@ -475,7 +564,8 @@ SuiteRun run_suite_cases(const Suite& suite, const std::vector<SuiteCase>& cases
           backend.fd = options.fd;
         }
       }
-      if (!error.empty() || !children[k].start(options.dexphase, cases[k], r.run_dir, backend, error)) {
+      if (!error.empty() ||
+          !children[k].start(options.dexphase, options.in_process, cases[k], r.run_dir, backend, error)) {
         if (slot[k] >= 0) slot_busy[static_cast<std::size_t>(slot[k])] = false;
         r.checks.push_back({"the run starts", false, error, cases[k].where});
         ++done;
@@ -486,25 +576,13 @@ SuiteRun run_suite_cases(const Suite& suite, const std::vector<SuiteCase>& cases
       children[k].note_plant();
       running.push_back(k);
     }
-    bool any = false;
-    for (std::size_t i = 0; i < running.size();) {
-      const std::size_t k = running[i];
-      int status = 0;
-      bool ended = children[k].poll(status);
-      bool timed_out = false;
-      if (!ended && !stop_signal && children[k].elapsed_s() > cases[k].timeout_s) {
-        children[k].kill_now();
-        while (!children[k].poll(status)) std::this_thread::sleep_for(std::chrono::milliseconds(5));
-        ended = timed_out = true;
-      }
-      if (!ended) {
-        ++i;
-        continue;
-      }
-      any = true;
-      if (slot[k] >= 0) slot_busy[static_cast<std::size_t>(slot[k])] = false;
+    // judged after the free slots have their next cases: reading a run's outputs is work
+    // that runs alongside them
+    for (const Ended& e : ended) {
+      const std::size_t k = e.k;
+      const int status = e.status;
+      const bool timed_out = e.timed_out;
       CaseResult& r = results[k];
-      r.wall_s = children[k].elapsed_s();
       // a run stopped by the forwarded signal (exit 130, or killed by it) did not finish
       const bool stopped = stop_signal && ((WIFEXITED(status) && WEXITSTATUS(status) == kExitInterrupted) ||
                                            WIFSIGNALED(status));
@@ -532,12 +610,18 @@ SuiteRun run_suite_cases(const Suite& suite, const std::vector<SuiteCase>& cases
       }
       ++done;
       finished_line(r);
-      running.erase(running.begin() + static_cast<std::ptrdiff_t>(i));
     }
+    ended.clear();
     progress();
-    if (!any) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    // nothing ended: wait for a child to (SIGCHLD, blocked and taken here), a stop signal
+    // (its handler interrupts the wait) or 20 ms
+    if (!any && !running.empty()) {
+      const timespec wait{0, 20'000'000};
+      ::sigtimedwait(&sigchld, nullptr, &wait);
+    }
   }
   if (tty) err << "\r\033[K" << std::flush;
+  ::sigprocmask(SIG_SETMASK, &old_mask, nullptr);
   const double wall = std::chrono::duration<double>(Clock::now() - t0).count();
 
   // the cases that were started, in file order (all of them unless stopped)

@@ -7,6 +7,7 @@
 
 #include <cstddef>
 #include <ostream>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -37,6 +38,12 @@ struct SuiteRunOptions {
   // (a bus per job slot), CAN FD when `fd`
   std::vector<std::string> ifaces;
   bool fd = false;
+  // sim: when set, a case runs in a child forked from this process that calls
+  // in_process(argv of `dexphase run ...`) and exits with what it returns, instead of
+  // exec'ing `dexphase`: no exec, no dynamic linking, and each scene's YAML parsed once,
+  // here, before the children fork (control::preparse_scene_file). The child's stdout and
+  // stderr go to run.log as a spawned run's do.
+  std::function<int(std::vector<std::string>& argv)> in_process;
 };
 
 // One case that was started, and how it went.

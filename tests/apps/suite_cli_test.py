@@ -459,18 +459,20 @@ def pids_of(out):
     return sorted(int(x) for x in p.stdout.split())
 
 
-def runs_of(out):
-    """pids of the `dexphase run` processes (exec'd) writing into a folder under `out`."""
+def runs_of(out, suite_pid):
+    """pids of the suite's `dexphase run` children (forked from the suite, or exec'd):
+    the processes whose parent is the suite and whose stdout is a run.log under `out`."""
     pids = []
     for entry in os.listdir("/proc"):
         if not entry.isdigit():
             continue
         try:
-            with open(f"/proc/{entry}/cmdline", "rb") as f:
-                argv = f.read().decode(errors="replace").split("\0")
-        except OSError:
+            with open(f"/proc/{entry}/stat") as f:
+                ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+            log = os.readlink(f"/proc/{entry}/fd/1")
+        except (OSError, ValueError, IndexError):
             continue
-        if len(argv) > 1 and argv[1] == "run" and any(a.startswith(out + os.sep) for a in argv):
+        if ppid == suite_pid and log.startswith(out + os.sep) and log.endswith(os.sep + "run.log"):
             pids.append(int(entry))
     return sorted(pids)
 
@@ -518,7 +520,7 @@ cases:
         # the two long runs that took the quick one's place and the first slot are running
         runs = []
         for _ in range(2400):
-            runs = runs_of(out)
+            runs = runs_of(out, proc.pid)
             if len(runs) >= 2 or proc.poll() is not None:
                 break
             threading.Event().wait(0.05)

@@ -8,6 +8,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
+#include <mutex>
+#include <optional>
 #include <sstream>
 
 #include "dexphase/control/model/geometry.hpp"
@@ -675,6 +678,22 @@ std::string stem_of(const std::string& name) {
   return stem.empty() ? std::string("scene") : stem;
 }
 
+// preparse_scene_file's documents, by text
+std::mutex g_preparsed_mutex;
+std::map<std::string, YAML::Node>& preparsed() {
+  static std::map<std::string, YAML::Node> documents;
+  return documents;
+}
+
+std::optional<YAML::Node> take_preparsed(const std::string& text) {
+  std::lock_guard<std::mutex> lock(g_preparsed_mutex);
+  auto it = preparsed().find(text);
+  if (it == preparsed().end()) return std::nullopt;
+  YAML::Node doc = it->second;
+  preparsed().erase(it);
+  return doc;
+}
+
 LoadedScene load_from_text(const std::string& text, const std::string& file, const std::string& base_dir,
                            const LoadOptions& options, const std::string& absolute_file) {
   LoadedScene out;
@@ -682,8 +701,9 @@ LoadedScene load_from_text(const std::string& text, const std::string& file, con
   out.spec.file = absolute_file;
   out.spec.name = stem_of(file);
 
-  // syntax, within the size, depth and element limits
-  const std::optional<YAML::Node> doc = parse_yaml_document(text, file, d);
+  // syntax, within the size, depth and element limits (a kept document passed them)
+  std::optional<YAML::Node> doc = take_preparsed(text);
+  if (!doc) doc = parse_yaml_document(text, file, d);
   if (!doc) return out;
   if (!doc->IsDefined() || doc->IsNull()) {
     d.error(SourceLoc{file, 0, 0}, "", "the scene is empty; expected a map with `hand` and `task`");
@@ -765,6 +785,27 @@ LoadedScene load_scene_string(const std::string& yaml, const std::string& source
     out.diagnostics.error(SourceLoc{source_name, 0, 0}, "", std::string("internal error: ") + e.what());
     return out;
   }
+}
+
+bool preparse_scene_file(const std::string& file) {
+  std::string text;
+  if (!read_text_file(file, text).empty()) return false;
+  Diagnostics d;
+  std::optional<YAML::Node> doc;
+  try {
+    doc = parse_yaml_document(text, file, d);
+  } catch (const std::exception&) {
+    return false;
+  }
+  if (!doc || d.has_errors()) return false;
+  std::lock_guard<std::mutex> lock(g_preparsed_mutex);
+  preparsed()[text] = *doc;
+  return true;
+}
+
+std::size_t preparsed_scene_count() {
+  std::lock_guard<std::mutex> lock(g_preparsed_mutex);
+  return preparsed().size();
 }
 
 LoadedScene load_scene_file(const std::string& file, const LoadOptions& options) {

@@ -413,6 +413,44 @@ TEST(SceneLoader, FileSizeIsLimited) {
                      "bytes)"}));
 }
 
+// A preparsed document serves one load of the same text, with every message at the place
+// a parse of the text gives, and the overrides applied to it as to a fresh parse.
+TEST(SceneLoader, APreparsedDocumentServesOneLoadAsAParseWould) {
+  const std::string file = ::testing::TempDir() + "dexphase_scene_loader_preparse.yaml";
+  {
+    std::ofstream out(file);
+    out << "hand: {urdf: " << kScenes << "/hands/two_finger.urdf}\n"
+        << "task:\n  control_rate_hz: 1000\n  phases:\n    Top: {type: manager, chain: [Hold]}\n"
+        << "    Hold: {type: action, law: joint_impedance, timeout_s: 1.0, params: {bogus: 1}}\n"
+        << "duration_s: 2\n";
+  }
+  LoadOptions with_set;
+  with_set.overrides = {parse_override("duration_s=3")};
+  const LoadedScene fresh = load_scene_file(file, with_set);
+  ASSERT_FALSE(errors(fresh).empty()) << "the scene holds an error whose place the messages give";
+  const std::size_t before = preparsed_scene_count();
+  ASSERT_TRUE(preparse_scene_file(file));
+  EXPECT_EQ(preparsed_scene_count(), before + 1);
+  const LoadedScene kept = load_scene_file(file, with_set);
+  EXPECT_EQ(preparsed_scene_count(), before) << "the load took the kept document";
+  EXPECT_EQ(errors(kept), errors(fresh)) << "the same messages at the same lines and columns";
+  EXPECT_EQ(kept.spec.duration_s, 3.0) << "the override applied to the kept document";
+  // the document served that load; the next one parses the text again, whole
+  const LoadedScene again = load_scene_file(file);
+  EXPECT_EQ(again.spec.duration_s, 2.0) << "the kept document was taken (an override never leaks into it)";
+  EXPECT_EQ(errors(again), errors(load_scene_file(file)));
+  // a text that changed since it was parsed is parsed anew
+  ASSERT_TRUE(preparse_scene_file(file));
+  {
+    std::ofstream out(file, std::ios::app);
+    out << "# changed\n";
+  }
+  EXPECT_EQ(load_scene_file(file).spec.duration_s, 2.0);
+  EXPECT_EQ(preparsed_scene_count(), before + 1) << "the old text's document stays unused";
+  EXPECT_FALSE(preparse_scene_file(::testing::TempDir() + "dexphase_absent.yaml"));
+  std::remove(file.c_str());
+}
+
 TEST(SceneLoader, RequiredSections) {
   EXPECT_EQ(errors(load("duration_s: 1\n")),
             (Strings{"test.yaml:1:1: error: missing required key `hand` (the hand: {urdf: FILE, ...})",

@@ -3,6 +3,7 @@
 // each is `FILE:LINE:COL: error: ELEMENT-PATH: message`.
 #pragma once
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -48,5 +49,16 @@ LoadedScene load_scene_file(const std::string& file, const LoadOptions& options 
 // resolve against `base_dir`.
 LoadedScene load_scene_string(const std::string& yaml, const std::string& source_name,
                               const std::string& base_dir, const LoadOptions& options = {});
+
+// Parse `file` now and keep its YAML document for the next load of the same text in this
+// process, which takes the document instead of parsing the text again, and removes it: a
+// kept document serves one load. For a process that forks children which load the scene
+// (`dexphase suite`): the parent keeps the documents, each child's copy serves that child,
+// and no child pays for the parse (yaml-cpp's, about 40% of a small run's start). Returns
+// false, keeping nothing, when the file cannot be read or does not parse (the load then
+// reports why). Thread-safe.
+bool preparse_scene_file(const std::string& file);
+// The documents kept now.
+std::size_t preparsed_scene_count();
 
 }  // namespace dexphase::control
