@@ -97,7 +97,10 @@ void Simulation::check_objects(std::chrono::nanoseconds t) {
 void Simulation::check_end() {
   if (executive_->finished()) {
     if (executive_->status() == control::Executive::Status::kSafe) outcome_ = Outcome::kAborted;
-    else outcome_ = executive_->outcome_name() == control::kSuccessOutcome ? Outcome::kSuccess : Outcome::kFailure;
+    // the name by reference: the tick that ends the task allocates nothing either
+    else outcome_ = executive_->task().outcome_name(executive_->outcome()) == control::kSuccessOutcome
+                        ? Outcome::kSuccess
+                        : Outcome::kFailure;
     return;
   }
   // half a physics step of slack against rounding of the duration

@@ -306,14 +306,21 @@ const Event* Task::find_event(const std::string& name) const {
   return nullptr;
 }
 
+namespace {
+// the name of no event and of no outcome; at namespace scope, constructed before main: a
+// function-local static would be constructed, and its destructor registered (a calloc in
+// __cxa_atexit), in the first tick that asks, which may be the tick that ends the task
+const std::string kNoName = "-";
+}  // namespace
+
 const std::string& Task::event_name(EventIndex i) const {
-  static const std::string none = "-";
+  const std::string& none = kNoName;
   return (i.is_valid() && i < static_cast<int>(event_names_.size())) ? event_names_[static_cast<std::size_t>(i)]
                                                                       : none;
 }
 
 const std::string& Task::outcome_name(OutcomeIndex i) const {
-  static const std::string none = "-";
+  const std::string& none = kNoName;
   return (i.is_valid() && i < static_cast<int>(outcome_names_.size())) ? outcome_names_[static_cast<std::size_t>(i)]
                                                                         : none;
 }
