@@ -101,7 +101,7 @@ void World::Impl::build_bullet() {
   btContactSolverInfo& info = world->getSolverInfo();
   info.m_numIterations = scene.physics.solver_iterations;
   info.m_solverMode |= SOLVER_USE_2_FRICTION_DIRECTIONS;
-  info.m_leastSquaresResidualThreshold = 1e-10;
+  info.m_leastSquaresResidualThreshold = scene.physics.solver_residual;
 }
 
 void World::Impl::build_environment() {
@@ -265,6 +265,8 @@ World::World(const control::SceneSpec& scene, const control::HandModel& hand) : 
   m.dt = 1.0 / scene.physics.rate_hz;
   if (scene.physics.solver_iterations < 1)
     throw std::invalid_argument("sim::World: physics.solver_iterations must be at least 1");
+  if (!(scene.physics.solver_residual >= 0.0 && scene.physics.solver_residual <= 1.0))
+    throw std::invalid_argument("sim::World: physics.solver_residual must be in [0, 1]");
 
   m.build_bullet();
   m.build_hand();

@@ -65,6 +65,28 @@ TEST(SimWorld, SkinRateMustBeAWholeMultipleOfTheControlRate) {
   EXPECT_EQ(w.frame().skin_accel.cols(), 6);
 }
 
+// physics.solver_residual is the solver's early stop (Bullet's least-squares residual
+// threshold); the loader keeps it in [0, 1] and the World checks a SceneSpec built in code
+TEST(SimWorld, SolverResidualOutsideZeroToOneIsRefused) {
+  auto s = load_test_scene(scene_with("", "physics: {rate_hz: 1000, solver_residual: 1.0e-7}"));
+  ASSERT_EQ(s.spec.physics.solver_residual, 1e-7);
+  control::SceneSpec spec = s.spec;
+  for (double bad : {-1e-12, 2.0, std::nan("")}) {
+    spec.physics.solver_residual = bad;
+    try {
+      World w(spec, *s.hand);
+      FAIL() << "expected std::invalid_argument for " << bad;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()), "sim::World: physics.solver_residual must be in [0, 1]");
+    }
+  }
+  // 0: every iteration runs; the world steps as with any other value
+  spec.physics.solver_residual = 0.0;
+  World w(spec, *s.hand);
+  w.step(relaxed(w));
+  EXPECT_DOUBLE_EQ(w.time_s(), 1e-3);
+}
+
 TEST(SimWorld, BulletGlobalsAreSetOnceAndGuarded) {
   auto s = load_test_scene(scene_with(""));
   World w(s.spec, *s.hand);

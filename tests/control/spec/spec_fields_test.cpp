@@ -153,14 +153,14 @@ TEST(SpecFields, DeclarationCoversTheSceneLevelStructs) {
   for (const char* path : {"duration_s", "hand.base.position", "hand.base.rpy", "hand.fingertip.friction", "hand.palm_link", "hand.default_density",
                            "hand.fingertip.spinning_friction", "sensors.encoder.resolution", "sensors.skin_accel.rate_hz",
                            "sensors.stress_rate.contact_area", "physics.rate_hz", "physics.gravity", "physics.seed",
-                           "physics.command_delay_periods", "task.root", "task.safe_phase", "task.control_rate_hz",
-                           "hand.mesh.max_hull_vertices", "dds.naming", "dds.namespace"})
+                           "physics.command_delay_periods", "physics.solver_residual", "task.root", "task.safe_phase",
+                           "task.control_rate_hz", "hand.mesh.max_hull_vertices", "dds.naming", "dds.namespace"})
     EXPECT_NE(std::find(p.fields.begin(), p.fields.end(), path), p.fields.end()) << path;
   for (const char* path :
        {"name", "hand.urdf", "hand.fingers", "hand.initial_q", "hand.package_path", "hand.collision", "hand.mesh.decomposition",
         "task.phases"})
     EXPECT_NE(std::find(p.sections.begin(), p.sections.end(), path), p.sections.end()) << path;
-  EXPECT_EQ(p.fields.size(), 65u);
+  EXPECT_EQ(p.fields.size(), 66u);
 }
 
 // the structs of objects, obstacles, disturbances, the table, the metrics and the contact
@@ -473,6 +473,12 @@ TEST(SpecFields, SetReachesADeclaredFieldInAMapTheFileLeavesOut) {
   // a bad value there is still reported at the override
   EXPECT_EQ(errors(load(kScene, {"physics.solver_iterations=0"})),
             (Strings{"<command line>:--set 1: error: physics.solver_iterations: expected a number >= 1, got 0"}));
+  // the solver's early stop: 1e-10 unless given, within [0, 1]
+  EXPECT_EQ(s.spec.physics.solver_residual, 1e-10);
+  const LoadedScene loose = load(kScene, {"physics.solver_residual=1e-7"});
+  ASSERT_TRUE(loose.ok()) << loose.diagnostics.str();
+  EXPECT_EQ(loose.spec.physics.solver_residual, 1e-7);
+  EXPECT_EQ(errors(load(kScene, {"physics.solver_residual=2"})).size(), 1u);
 }
 
 }  // namespace

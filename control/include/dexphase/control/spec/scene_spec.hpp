@@ -306,6 +306,9 @@ struct PhysicsSpec {
   double rate_hz = 4000.0;  // a whole multiple of the control rate
   Eigen::Vector3d gravity{0.0, 0.0, -9.81};  // m/s^2, in W
   int solver_iterations = 50;
+  // the solver stops iterating once its least-squares residual is below this (Bullet's
+  // m_leastSquaresResidualThreshold); 0: always solver_iterations iterations
+  double solver_residual = 1e-10;
   std::uint64_t seed = 1;
   // the simulated hand applies each command this many control periods after it was
   // written (0: on the next step), to try a task against a bus's delay before hardware
@@ -316,6 +319,7 @@ struct PhysicsSpec {
     a("rate_hz", rate_hz, "Hz, a whole multiple of task.control_rate_hz", rate_range());
     a("gravity", gravity, "m/s^2", Range::between(-kMaxGravityM_per_s2, kMaxGravityM_per_s2));
     a("solver_iterations", solver_iterations, "", Range::at_least(1.0));
+    a("solver_residual", solver_residual, "", Range::between(0.0, 1.0));
     a("command_delay_periods", command_delay_periods, "control periods", Range::between(0.0, 16.0));
     a("seed", seed, "");
   }
