@@ -47,7 +47,9 @@ obstacles:
       - {t: 0, position: [0.06, -0.03, 0.035]}
       - {t: 1.5, position: [0.06, -0.022, 0.035]}
       - {t: 3.0, position: [0.06, -0.03, 0.035]}
-physics: {rate_hz: 4000, solver_iterations: 50, seed: 1}
+# physics at 1 kHz: the cheapest rate that keeps this scene's results (docs/simulation.md,
+# "Rates and cost: the frontier")
+physics: {rate_hz: 1000, solver_iterations: 50, seed: 1}
 task:
   root: Top
   safe_phase: Relax

@@ -15,7 +15,7 @@ objects:
     pose: {position: [0, 0, 0.02], rpy: [0, 0, 0]}
     friction: 0.8
 table: {height: 0, size: [0.6, 0.6, 0.05]}
-physics: {rate_hz: 4000, seed: 1}
+physics: {rate_hz: 1000, seed: 1}  # 1 kHz keeps its results (docs/simulation.md, "Rates and cost")
 task:
   root: Top
   safe_phase: Relax

@@ -40,7 +40,9 @@ sensors:
   encoder: {resolution: 1e-5, noise: 1e-5}
   joint_torque: {noise: 0.001}
   tip_force: {bandwidth_hz: 200, noise: 0.005}
-physics: {rate_hz: 4000, solver_iterations: 50, seed: 1}
+# physics at 1 kHz: the cheapest rate that keeps this scene's results (docs/simulation.md,
+# "Rates and cost: the frontier")
+physics: {rate_hz: 1000, solver_iterations: 50, seed: 1}
 task:
   root: Top
   safe_phase: Relax

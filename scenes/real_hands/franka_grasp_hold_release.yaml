@@ -14,8 +14,8 @@
 # hand frame. The base 0.14 m up puts the pads at 27.6 to 45.6 mm over the table, the
 # palm 14 mm above the box and the finger ends 28 mm over the table.
 #
-# Tuning: physics 4 kHz, 50 solver iterations (as the Allegro's; 1 kHz does as well here,
-# but not for the Robotiq); a soft pad skin of 5000 N/m (rigid pads hold too, their force
+# Tuning: physics 1 kHz, 50 solver iterations (as the Allegro's; the Robotiq needs 4 kHz
+# for its pad force); a soft pad skin of 5000 N/m (rigid pads hold too, their force
 # ringing 3.80 to 4.20 N in Hold against 3.99 to 4.01 N with the skin);
 # closing at 2 cm/s under a 400 N/m tip impedance, slowed to 5 mm/s at the first touch;
 # the squeeze is normal_force toward the pads' centroid with no tangential stiffness (the
@@ -54,7 +54,9 @@ sensors:
   encoder: {resolution: 1e-6, noise: 1e-6}
   joint_torque: {noise: 0.001}
   tip_force: {bandwidth_hz: 200, noise: 0.005}
-physics: {rate_hz: 4000, solver_iterations: 50, seed: 1}
+# physics at 1 kHz: the cheapest rate that keeps this scene's results (docs/simulation.md,
+# "Rates and cost: the frontier")
+physics: {rate_hz: 1000, solver_iterations: 50, seed: 1}
 task:
   root: Top
   safe_phase: Relax

@@ -54,7 +54,9 @@ sensors:
   joint_torque: {noise: 0.001}
   tip_force: {bandwidth_hz: 200, noise: 0.005}
   skin_accel: {rate_hz: 4000, noise: 0.05, gain: 1}
-physics: {rate_hz: 4000, solver_iterations: 50, seed: 1}
+# physics at 1 kHz: the cheapest rate that keeps this scene's results (docs/simulation.md,
+# "Rates and cost: the frontier")
+physics: {rate_hz: 1000, solver_iterations: 50, seed: 1}
 task:
   root: Top
   safe_phase: Relax

@@ -21,7 +21,9 @@ obstacles:
   - name: wall
     shape: {type: box, size: [0.01, 0.06, 0.1]}
     pose: {position: [0.25, 0.25, 0.3]}
-physics: {rate_hz: 4000, solver_iterations: 50, seed: 1}
+# physics at 1 kHz: the cheapest rate that keeps this scene's results (docs/simulation.md,
+# "Rates and cost: the frontier")
+physics: {rate_hz: 1000, solver_iterations: 50, seed: 1}
 task:
   root: Top
   safe_phase: Relax

@@ -47,7 +47,9 @@ obstacles:
     waypoints:
       - {t: 0, position: [0.30, 0.25, 0.04]}
       - {t: 10, position: [0.30, 0.25, 0.04]}
-physics: {rate_hz: 4000, solver_iterations: 50, seed: 1}
+# physics at 1 kHz: the cheapest rate that keeps this scene's results (docs/simulation.md,
+# "Rates and cost: the frontier")
+physics: {rate_hz: 1000, solver_iterations: 50, seed: 1}
 task:
   root: Top
   safe_phase: Relax

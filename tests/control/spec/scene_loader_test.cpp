@@ -99,7 +99,7 @@ TEST(SceneLoader, MinimalExampleLoadsEveryField) {
   EXPECT_EQ(sc.objects[0].mass, 0.075);
   EXPECT_FALSE(sc.objects[0].contact.has_value());
   EXPECT_TRUE(sc.table.present);
-  EXPECT_EQ(sc.physics.rate_hz, 4000.0);
+  EXPECT_EQ(sc.physics.rate_hz, 1000.0);
   EXPECT_EQ(sc.physics.seed, 1u);
 
   const TaskSpec& t = sc.task;
