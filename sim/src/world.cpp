@@ -90,8 +90,19 @@ std::unique_ptr<btCollisionShape> make_primitive(Shape::Type type, const Eigen::
 
 }  // namespace detail
 
+// contact manifolds (and collision algorithms) in Bullet's pools: pairs of bodies near
+// enough to be tested at once
+constexpr int kManifoldPool = 512;
+
 void World::Impl::build_bullet() {
-  config = std::make_unique<btDefaultCollisionConfiguration>();
+  // Bullet's pools hold 4096 contact manifolds and collision algorithms, zeroed at
+  // construction (7M instructions, a fifth of a run's set-up); a hand's world pairs far
+  // fewer bodies at once. Past the pools Bullet allocates from the heap (sim_alloc_test
+  // holds the tick path of the shipped scenes free of it).
+  btDefaultCollisionConstructionInfo pools;
+  pools.m_defaultMaxPersistentManifoldPoolSize = kManifoldPool;
+  pools.m_defaultMaxCollisionAlgorithmPoolSize = kManifoldPool;
+  config = std::make_unique<btDefaultCollisionConfiguration>(pools);
   dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
   broadphase = std::make_unique<btDbvtBroadphase>();
   solver = std::make_unique<btMultiBodyConstraintSolver>();
