@@ -1,5 +1,5 @@
 // The HDF5 signal file (docs/outputs.md, "signals.h5"): the dataset `signals`, float64,
-// rows x columns, extendible in rows and chunked by column (a chunk holds 4096 rows of one
+// rows x columns, extendible in rows and chunked by column (a chunk holds 2048 rows of one
 // column, so that reading a column reads that column only), with the attributes `columns`
 // (the names, in order), `index_columns` and, per index column C, `index.C` (its name
 // table); the root's attributes `dexphase_format` ("signals") and
@@ -21,7 +21,10 @@
 namespace dexphase::record::detail {
 namespace {
 
-constexpr hsize_t kChunkRows = 4096;
+// a chunk: this many rows of one column (16 KiB); the rows wait in tiles of kTileRows
+constexpr hsize_t kChunkRows = 2048;
+constexpr hsize_t kTileRows = 64;
+static_assert(kChunkRows % kTileRows == 0);
 // the chunks are written as the memory holds them, into an IEEE float64 little-endian dataset
 static_assert(std::endian::native == std::endian::little && std::numeric_limits<double>::is_iec559);
 
@@ -139,19 +142,22 @@ class H5Sink final : public SignalSink {
         fail(h5_error("column `" + names[c] + "`: cannot write its name table"));
     if (H5Fstart_swmr_write(file_.get()) < 0) fail(h5_error("cannot start SWMR writing"));
     chunk_.assign(columns_ * kChunkRows, std::numeric_limits<double>::quiet_NaN());
+    rows_.reserve(columns_ * kTileRows);
   }
 
-  // A row goes into each column's chunk in memory; a chunk that fills goes to the file
-  // whole (direct chunk write: no selection, no conversion, one copy).
+  // A row waits as it came (row after row); a chunk's worth of rows, or a flush, moves
+  // them into the columns' chunks in tiles (a row scattered over the columns at once
+  // would touch a page per column: 4 times the module's cost) and a full chunk goes to
+  // the file whole (direct chunk write: no selection, no conversion, one copy).
   void add_row(const double* r) override {
-    for (hsize_t c = 0; c < columns_; ++c) chunk_[c * kChunkRows + fill_] = r[c];
-    ++fill_;
+    rows_.insert(rows_.end(), r, r + columns_);
     dirty_ = true;
-    if (fill_ == kChunkRows) {
+    if (rows_.size() == kTileRows * columns_) transpose();
+    if (fill_ + rows_.size() / columns_ == kChunkRows) {
+      transpose();
       write_chunks();
       ++chunk_index_;
-      fill_ = 0;
-      std::fill(chunk_.begin(), chunk_.end(), std::numeric_limits<double>::quiet_NaN());
+      fill_ = 0;  // the chunks' old values stay beyond the extent, never read
     }
   }
 
@@ -161,7 +167,10 @@ class H5Sink final : public SignalSink {
   // The partial chunks, then the dataset's extent to every row so far, then the dataset's
   // metadata to the file.
   bool flush(std::string& error) override {
-    if (dirty_) write_chunks();
+    if (dirty_) {
+      transpose();
+      write_chunks();
+    }
     if (!failed_.empty()) error = failed_;
     return failed_.empty();
   }
@@ -207,9 +216,22 @@ class H5Sink final : public SignalSink {
     if (!ok) failed_ = h5_error("cannot append rows");
   }
 
+  // The waiting rows (at most a tile) into the columns' chunks after the `fill_` rows
+  // they hold.
+  void transpose() {
+    const hsize_t n = rows_.size() / columns_;
+    for (hsize_t c = 0; c < columns_; ++c) {
+      double* out = &chunk_[c * kChunkRows + fill_];
+      for (hsize_t r = 0; r < n; ++r) out[r] = rows_[r * columns_ + c];
+    }
+    fill_ += n;
+    rows_.clear();
+  }
+
+  std::vector<double> rows_;   // rows not yet in the chunks (less than a tile), row after row
   std::vector<double> chunk_;  // columns x kChunkRows: each column's current chunk
   hsize_t chunk_index_ = 0;    // its index (rows chunk_index_ * kChunkRows on)
-  hsize_t fill_ = 0;           // rows in it
+  hsize_t fill_ = 0;           // rows in it (the waiting rows not counted)
   bool dirty_ = false;         // rows added since the last write
   std::string failed_;
 };

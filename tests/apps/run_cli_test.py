@@ -322,7 +322,7 @@ def read_h5(path, swmr=False):
         d = f["signals"]
         names = [str(n) for n in d.attrs["columns"]]
         tables = {str(c): [str(n) for n in d.attrs["index." + str(c)]] for c in d.attrs["index_columns"]}
-        expect(d.chunks == (4096, 1), f"stored by column: chunks {d.chunks}")
+        expect(d.chunks == (2048, 1), f"stored by column: chunks {d.chunks}")
         return names, d[:], tables
 
 

@@ -103,7 +103,7 @@ TEST(SignalLogH5, HoldsEveryRowAndEveryBitAcrossChunks) {
   const int x = log.add_column("q.finger/joint");  // a `/` is part of the name, not a group
   const std::string path = work_dir("rows") + "/signals.h5";
   log.open(path);
-  constexpr int kRows = 10000;  // two full chunks of 4096 and a partial one
+  constexpr int kRows = 10000;  // four full chunks of 2048 and a partial one
   for (int i = 0; i < kRows; ++i) {
     log.set(t, i * 1e-3);
     log.set(phase, i < 10 ? -1 : i % 3);
@@ -121,7 +121,7 @@ TEST(SignalLogH5, HoldsEveryRowAndEveryBitAcrossChunks) {
   EXPECT_EQ(table.index_columns, std::vector<std::string>{"phase"});
   ASSERT_EQ(table.index_tables.size(), 1u);
   EXPECT_EQ(table.index_tables[0], (std::vector<std::string>{"Top", "Reach", "Grasp"}));
-  EXPECT_EQ(table.chunk_rows, 4096u) << "stored by column";
+  EXPECT_EQ(table.chunk_rows, 2048u) << "stored by column";
   EXPECT_EQ(table.chunk_cols, 1u) << "stored by column";
   ASSERT_EQ(table.rows, static_cast<hsize_t>(kRows));
   ASSERT_EQ(table.cols, 3u);
