@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <map>
 #include <set>
+#include <string_view>
 
 namespace dexphase::control::scene {
 
@@ -147,29 +148,50 @@ std::vector<std::string> NameSet::names() const {
 
 namespace {
 
+// Where the walk is, for a message: built only when there is one to give (a path string
+// per node was most of a scene's load once the parse itself is saved).
+struct WalkPath {
+  const WalkPath* parent = nullptr;
+  const std::string* key = nullptr;      // a map's key, or
+  const YAML::Node* item = nullptr;      // a sequence's item, at
+  std::size_t index = 0;
+  std::string str() const {
+    std::string segment = key ? *key : item_key(*item, index);
+    return parent && parent->parent ? join_path(parent->str(), segment) : parent ? segment : std::string();
+  }
+};
+
+int line_of(const YAML::Node& node) {
+  const YAML::Mark m = node.Mark();
+  return m.line >= 0 ? m.line + 1 : 0;
+}
+
 // false once the walk has seen more than kMaxElements elements
-bool duplicate_keys(const YAML::Node& node, const std::string& path, const std::string& file, Diagnostics& diags,
+bool duplicate_keys(const YAML::Node& node, const WalkPath& path, const std::string& file, Diagnostics& diags,
                     int depth, std::size_t& seen_elements) {
   if (depth > 256) return true;  // yaml-cpp refuses deeper documents anyway
   if (++seen_elements > kMaxElements) return false;
   if (node.IsMap()) {
-    std::map<std::string, int> seen;  // key -> the line it was first given at (a map may hold 100000 keys)
+    // key -> the line it was first given at (a map may hold 100000 keys); the keys are the
+    // document's own strings
+    std::map<std::string_view, int> seen;
     for (auto it = node.begin(); it != node.end(); ++it) {
       if (!it->first.IsScalar()) continue;
       const std::string& key = it->first.Scalar();
-      const std::string p = join_path(path, key);
-      const auto [first, fresh] = seen.emplace(key, loc_of(it->first, file).line);
+      const WalkPath here{&path, &key, nullptr, 0};
+      const auto [first, fresh] = seen.emplace(key, line_of(it->first));
       if (!fresh) {
-        diags.error(loc_of(it->first, file), p,
+        diags.error(loc_of(it->first, file), here.str(),
                     "duplicate key `" + key + "` (first given at line " + std::to_string(first->second) + ")");
         continue;
       }
-      if (!duplicate_keys(it->second, p, file, diags, depth + 1, seen_elements)) return false;
+      if (!duplicate_keys(it->second, here, file, diags, depth + 1, seen_elements)) return false;
     }
   } else if (node.IsSequence()) {
-    for (std::size_t i = 0; i < node.size(); ++i) {
-      const YAML::Node item = node[i];
-      if (!duplicate_keys(item, join_path(path, item_key(item, i)), file, diags, depth + 1, seen_elements))
+    std::size_t i = 0;
+    for (auto it = node.begin(); it != node.end(); ++it, ++i) {
+      const YAML::Node item = *it;
+      if (!duplicate_keys(item, WalkPath{&path, nullptr, &item, i}, file, diags, depth + 1, seen_elements))
         return false;
     }
   }
@@ -180,7 +202,7 @@ bool duplicate_keys(const YAML::Node& node, const std::string& path, const std::
 
 void check_duplicate_keys(const YAML::Node& root, const std::string& file, Diagnostics& diags) {
   std::size_t seen = 0;
-  if (!duplicate_keys(root, "", file, diags, 0, seen))
+  if (!duplicate_keys(root, WalkPath{}, file, diags, 0, seen))
     diags.error(loc_of(root, file), "",
                 "the document has more than " + std::to_string(kMaxElements) +
                     " elements (aliases that expand without bound?)");

@@ -548,6 +548,12 @@ TEST(SceneLoader, DuplicateNames) {
 TEST(SceneLoader, DuplicateKey) {
   const auto s = load(kBase + "duration_s: 1\nduration_s: 2\n");
   EXPECT_EQ(errors(s), (Strings{"test.yaml:13:1: error: duration_s: duplicate key `duration_s` (first given at line 12)"}));
+  // deeper: the path names a list item by its name, else by its index
+  const auto nested = load(kBase + "objects:\n  - {name: c, shape: {type: sphere, radius: 0.02}, mass: 1, mass: 2}\n"
+                                   "duration_s: 1\nphysics: {gravity: [0, 0, -9.81], seed: 1, seed: 2}\n");
+  EXPECT_EQ(errors(nested),
+            (Strings{"test.yaml:13:61: error: objects.c.mass: duplicate key `mass` (first given at line 13)",
+                     "test.yaml:15:44: error: physics.seed: duplicate key `seed` (first given at line 15)"}));
 }
 
 TEST(SceneLoader, UnknownKeySuggestsTheNearest) {
