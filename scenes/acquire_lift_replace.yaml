@@ -47,7 +47,11 @@ sensors:
   tip_force: {bandwidth_hz: 200, noise: 0.005}
   skin_accel: {rate_hz: 4000, noise: 0.05, gain: 1}
   stress_rate: {bandwidth_hz: 200, noise: 0.5, contact_area: 5e-5}
-physics: {rate_hz: 4000, solver_iterations: 50, seed: 1}
+# physics at 1 kHz with 100 solver iterations: the cheapest setting that keeps Figure 5,
+# the three alerts and the seeded variants within their tolerances (at 50 iterations 8 of
+# the 100 variants lose contact; docs/simulation.md, "Rates and cost: the frontier"). A
+# control rate must divide it: at 400 Hz, run with --set physics.rate_hz=2000 (or 4000)
+physics: {rate_hz: 1000, solver_iterations: 100, seed: 1}
 metrics:
   transition: {phase: Place, object: object, force_n: 2.0}
 task:

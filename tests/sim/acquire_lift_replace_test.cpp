@@ -219,9 +219,10 @@ TEST(AcquireLiftReplace, StrippedDuringLiftLoopsBackToAcquireThenSucceeds) {
 // Behind a bus the hand applies each command a period after the state it was computed
 // from. At 400 Hz with that delay the task keeps the chain it has without it; the
 // squeeze loop's low-pass is what keeps it (without it the squeeze rings, the tips
-// micro-slip and the grasp is stripped as the lift starts).
+// micro-slip and the grasp is stripped as the lift starts). 400 Hz does not divide the
+// scene's 1 kHz physics: these runs step it at 2 kHz.
 TEST(AcquireLiftReplace, OnePeriodOfCommandDelayAt400HzKeepsTheChain) {
-  const std::vector<Override> at400 = {{"task.control_rate_hz", "400"}};
+  const std::vector<Override> at400 = {{"task.control_rate_hz", "400"}, {"physics.rate_hz", "2000"}};
   std::vector<Override> delayed = at400;
   delayed.push_back({"physics.command_delay_periods", "1"});
   const RunResult ref = run_task(at400);

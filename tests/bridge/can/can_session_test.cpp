@@ -81,11 +81,38 @@ std::string task_file() {
   return std::string(DEXPHASE_SCENES_DIR) + "/grasp_cube.yaml";
 }
 
+// The physics rate of a session at `rate_hz`: the scene's own where the rate divides it,
+// else 4 kHz (acquire_lift_replace.yaml runs its physics at 1 kHz, and the sessions at
+// 400 Hz, the classic bus's budget rate, were measured against 4 kHz physics).
+constexpr double kFallbackPhysicsHz = 4000.0;
+bool divides(double rate_hz, double physics_hz) {
+  const double k = physics_hz / rate_hz;
+  return k >= 1.0 && std::abs(k - std::round(k)) <= 1e-9 * k;
+}
+double physics_rate_for(double scene_physics_hz, double rate_hz) {
+  if (divides(rate_hz, scene_physics_hz)) return scene_physics_hz;
+  if (!divides(rate_hz, kFallbackPhysicsHz))
+    throw std::runtime_error("a session at " + std::to_string(rate_hz) + " Hz divides neither the scene's physics rate nor 4 kHz");
+  return kFallbackPhysicsHz;
+}
+
 control::LoadedScene load(const std::string& file, double rate_hz = kTestRateHz) {
   control::LoadedScene s = control::load_scene_file(file);
   if (!s.hand) throw std::runtime_error("no hand in " + file);
-  if (rate_hz > 0.0) s.spec.task.control_rate_hz = rate_hz;
+  if (rate_hz > 0.0) {
+    s.spec.task.control_rate_hz = rate_hz;
+    s.spec.physics.rate_hz = physics_rate_for(s.spec.physics.rate_hz, rate_hz);
+  }
   return s;
+}
+
+// `--set physics.rate_hz=...` for a command line at `rate_hz` where the scene's own
+// physics rate does not divide by it (as load() does in process)
+std::vector<std::string> physics_args(const std::string& scene, double rate_hz) {
+  const double scene_hz = control::load_scene_file(scene).spec.physics.rate_hz;
+  const double hz = physics_rate_for(scene_hz, rate_hz);
+  if (hz == scene_hz) return {};
+  return {"--set", "physics.rate_hz=" + std::to_string(static_cast<long>(hz))};
 }
 
 // The hand's key of the authenticated sessions (both sides), and its file for the CLI cases.
@@ -1259,6 +1286,8 @@ CliSession cli_session(const std::string& scene, const std::string& dir, const s
   r.dir = dir;
   std::vector<std::string> bus = {"--iface", iface, "--rate", fixed_rate(rate)};
   if (fd) bus.push_back("--fd");
+  const std::vector<std::string> physics = physics_args(scene, rate);
+  bus.insert(bus.end(), physics.begin(), physics.end());
   bus.insert(bus.end(), both.begin(), both.end());
   std::vector<std::string> plant = {"plant", scene, "--transport", "can", "--once", "--lockstep",
                                     "--command-timeout", kCliStateTimeout, "--fallback-hold", "0.2", "--max-duration", "600",
@@ -1292,6 +1321,8 @@ int cli_simulation(const std::string& scene, const std::string& dir, double rate
                    const std::vector<std::string>& extra = {}) {
   std::vector<std::string> args = {"run", scene, "--set", "task.control_rate_hz=" + fixed_rate(rate), "--out",
                                    dir + "/sim"};
+  const std::vector<std::string> physics = physics_args(scene, rate);
+  args.insert(args.end(), physics.begin(), physics.end());
   args.insert(args.end(), extra.begin(), extra.end());
   return wait_child(start_cli(args, dir + "/sim.log"), 120);
 }

@@ -46,6 +46,7 @@ TEST(CanSkinChannel, ClassicBusCarriesTheLoweringAndTheImpactAsMeasured) {
   ASSERT_TRUE(scene.ok());
   constexpr double kRate = 400.0;
   scene.spec.task.control_rate_hz = kRate;
+  scene.spec.physics.rate_hz = 4000.0;  // 400 Hz does not divide the scene's 1 kHz physics
   sim::Simulation sim(scene);
   const control::SensorLayout layout = sim.hand().layout();
   const BusLayout bus = BusLayout::of(*scene.hand, layout, BusKind::kClassic, true);
