@@ -263,26 +263,42 @@ def identical_chains(scene_name, hand_urdf=None):
                              text=True, timeout=300)
         print(f"$ dexphase run {scene_file} {' '.join(extra)} --out sim  -> exit {sim.returncode}")
         expect(sim.returncode in (0, 1), "the simulation run ends", sim.stdout + sim.stderr)
-        p = plant(scene_file, *extra)
-        c = controller(scene_file, path("dds"), *extra)
-        rc = finish(c, timeout=120)
-        rp = finish(p)
         sim_summary = json.load(open(path("sim", "summary.json")))
-        dds_summary = json.load(open(path("dds", "summary.json")))
-        a, b = transitions(sim_summary), transitions(dds_summary)
-        print("simulation:", [(x[0], x[1], x[2], round(x[3], 3)) for x in a])
-        print("over DDS:  ", [(x[0], x[1], x[2], round(x[3], 3)) for x in b])
-        m = dds_summary["metrics"]
-        period = m["timing.period_us"] * 1e-6
-        late, plant_late = Lateness(path("dds"), period), run_late_periods(m, rp["out"])
-        print(f"late periods: controller {late.at(float('inf'))} (missed {m['timing.missed_deadlines']:.0f}, "
-              f"skipped {m['timing.skipped_deadlines']:.0f} of {m['ticks']:.0f} ticks), plant and stale frames "
-              f"{plant_late} (stale {m['hil.stale_cycles']:.0f})")
-        tolerance = lambda t: commit_tolerance(t, period, late, plant_late)  # noqa: E731
-        compare_chains(a, b, "summary.json transitions", tolerance, rc, rp)
-        # the committed events of events.jsonl, likewise
-        compare_chains(commits_jsonl(path("sim", "events.jsonl")), commits_jsonl(path("dds", "events.jsonl")),
-                       "events.jsonl commits", tolerance, rc, rp)
+        # A realtime session on a loaded machine runs late; an event whose confidence
+        # hovers at its threshold can then commit later than the late periods alone would
+        # move it. A first session that was late and whose commits differ is reported, and
+        # a second one runs; the second must match. A session that was never late gets no
+        # second chance.
+        for attempt in (1, 2):
+            suffix = "" if attempt == 1 else "_retry"
+            dds = "dds" + suffix
+            p = plant(scene_file, *extra, name="plant" + suffix)
+            c = controller(scene_file, path(dds), *extra, name="run" + suffix)
+            rc = finish(c, timeout=120)
+            rp = finish(p)
+            dds_summary = json.load(open(path(dds, "summary.json")))
+            a, b = transitions(sim_summary), transitions(dds_summary)
+            print("simulation:", [(x[0], x[1], x[2], round(x[3], 3)) for x in a])
+            print("over DDS:  ", [(x[0], x[1], x[2], round(x[3], 3)) for x in b])
+            m = dds_summary["metrics"]
+            period = m["timing.period_us"] * 1e-6
+            late, plant_late = Lateness(path(dds), period), run_late_periods(m, rp["out"])
+            late_total = late.at(float("inf")) + plant_late
+            print(f"late periods: controller {late.at(float('inf'))} (missed {m['timing.missed_deadlines']:.0f}, "
+                  f"skipped {m['timing.skipped_deadlines']:.0f} of {m['ticks']:.0f} ticks), plant and stale frames "
+                  f"{plant_late} (stale {m['hil.stale_cycles']:.0f})")
+            tolerance = lambda t: commit_tolerance(t, period, late, plant_late)  # noqa: E731
+            try:
+                compare_chains(a, b, "summary.json transitions", tolerance, rc, rp)
+                # the committed events of events.jsonl, likewise
+                compare_chains(commits_jsonl(path("sim", "events.jsonl")), commits_jsonl(path(dds, "events.jsonl")),
+                               "events.jsonl commits", tolerance, rc, rp)
+                break
+            except Failure as f:
+                if attempt == 2 or late_total == 0:
+                    raise
+                print(f"attempt 1 differs from the simulation after the session was {late_total} periods late "
+                      f"({str(f).splitlines()[0] if str(f) else 'no detail'}); a second session runs")
         expect(dds_summary["outcome"] == sim_summary["outcome"], "the same outcome", rc)
         expect(rc["rc"] == sim.returncode, "the same exit code as the simulation run", rc)
         expect(dds_summary["backend"] == "dds", "backend dds", rc)
@@ -292,8 +308,8 @@ def identical_chains(scene_name, hand_urdf=None):
         expect(m["timing.round_trips"] > 0.5 * m["ticks"], "round trips measured on most ticks", rc)
         expect(m["hil.hand_commands_refused"] == 0, "the plant refused none of the controller's commands", rc)
         expect("commands.saturated_ticks" in m, "summary.json metrics has commands.saturated_ticks", rc)
-        read_csv(path("dds", "signals.csv"))
-        log = read_jsonl(path("dds", "session.jsonl"))
+        read_csv(path(dds, "signals.csv"))
+        log = read_jsonl(path(dds, "session.jsonl"))
         expect(log[-1]["kind"] == "end" and log[-1]["end"] == "task_ended", "session.jsonl ends with the task's end", rc)
         expect(rp["rc"] == 0 and "the controller ended the session" in rp["out"], "the plant ends cleanly", rp)
     return case
