@@ -413,4 +413,37 @@ std::vector<Check> evaluate_case(const SuiteCase& c, const std::string& run_dir)
   return checks;
 }
 
+bool write_case_checks(const std::string& run_dir, const std::vector<Check>& checks) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::array();
+  for (const Check& k : checks)
+    j.push_back({{"expectation", k.expectation}, {"ok", k.ok}, {"detail", k.detail}, {"where", k.where}});
+  const fs::path file = fs::path(run_dir) / kCaseChecksFile;
+  const fs::path tmp = fs::path(run_dir) / (std::string(kCaseChecksFile) + ".tmp");
+  {
+    std::ofstream f(tmp);
+    f << j.dump(1) << "\n";
+    if (!f.flush()) return false;
+  }
+  std::error_code ec;
+  fs::rename(tmp, file, ec);
+  return !ec;
+}
+
+std::optional<std::vector<Check>> read_case_checks(const std::string& run_dir) {
+  std::ifstream f(fs::path(run_dir) / kCaseChecksFile);
+  if (!f) return std::nullopt;
+  const nlohmann::json j = nlohmann::json::parse(f, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_array()) return std::nullopt;
+  std::vector<Check> checks;
+  for (const nlohmann::json& k : j) {
+    if (!k.is_object() || !k.contains("expectation") || !k["expectation"].is_string() || !k.contains("ok") ||
+        !k["ok"].is_boolean() || !k.contains("detail") || !k["detail"].is_string() || !k.contains("where") ||
+        !k["where"].is_string())
+      return std::nullopt;
+    checks.push_back({k["expectation"].get<std::string>(), k["ok"].get<bool>(), k["detail"].get<std::string>(),
+                      k["where"].get<std::string>()});
+  }
+  return checks;
+}
+
 }  // namespace dexphase::apps

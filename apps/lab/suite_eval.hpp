@@ -2,6 +2,7 @@
 // signals.csv (docs/outputs.md) against the case's expectations (docs/suites.md).
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,5 +25,14 @@ struct Check {
 // Every check of `c` against the outputs in `run_dir`. A missing or unreadable output
 // file is a failed check of its own.
 std::vector<Check> evaluate_case(const SuiteCase& c, const std::string& run_dir);
+
+// A case's checks as its folder keeps them: a forked case judges itself when its run has
+// ended and leaves them there for the suite (JSON, `[{expectation, ok, detail, where}]`,
+// the checks of results.json).
+inline constexpr const char* kCaseChecksFile = "checks.json";
+// Written whole or not at all (a temporary file renamed); false when it could not be.
+bool write_case_checks(const std::string& run_dir, const std::vector<Check>& checks);
+// nullopt when the file is missing or is not a whole list of checks.
+std::optional<std::vector<Check>> read_case_checks(const std::string& run_dir);
 
 }  // namespace dexphase::apps

@@ -17,6 +17,7 @@
 #include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -149,10 +150,10 @@ pid_t spawn(const std::string& dexphase, std::vector<std::string> args, const st
 
 // Fork a child that runs `in_process(args)` with stdout and stderr to `log`, stdin from
 // /dev/null, in a process group of its own, SIGINT and SIGTERM at their defaults and
-// nothing blocked, and exits with its return value (without running this process's exit
-// handlers: the child is a copy of it). The caller has flushed its streams.
+// nothing blocked, then `after(its return value)` (when given), and exits with that value
+// (without running this process's exit handlers: the child is a copy of it).
 pid_t fork_run(const std::function<int(std::vector<std::string>&)>& in_process, std::vector<std::string> args,
-               const std::string& log, std::string& error) {
+               const std::string& log, const std::function<void(int code)>& after, std::string& error) {
   std::cout.flush();
   std::cerr.flush();
   std::fflush(nullptr);
@@ -182,6 +183,7 @@ pid_t fork_run(const std::function<int(std::vector<std::string>&)>& in_process, 
   int code = kExitFailure;
   try {
     code = in_process(args);
+    if (after) after(code);
   } catch (...) {
     code = kExitFailure;
   }
@@ -240,7 +242,13 @@ class Child {
     if (c.duration_s) args.insert(args.end(), {"--duration", fixed(*c.duration_s, 6)});
     args.insert(args.end(), {"--out", dir});
     const std::string log = (fs::path(dir) / "run.log").string();
-    pid_ = backend.name == "sim" && in_process ? fork_run(in_process, args, log, error)
+    // a forked case judges itself once its run has ended (its checks into kCaseChecksFile,
+    // which the suite reads): reading the outputs runs on the case's own core
+    const SuiteCase* judged = &c;
+    const std::function<void(int)> judge_self = [judged, dir](int code) {
+      if (code != kExitBadInput) write_case_checks(dir, evaluate_case(*judged, dir));
+    };
+    pid_ = backend.name == "sim" && in_process ? fork_run(in_process, args, log, judge_self, error)
                                                : spawn(dexphase, args, log, group_, error);
     if (pid_ <= 0) {
       pid_ = -1;
@@ -324,7 +332,10 @@ void judge(CaseResult& r, int status, bool timed_out) {
                         r.c->where});
   } else {
     r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.checks = evaluate_case(*r.c, r.run_dir);
+    // a forked case judged itself; a spawned one (or a case whose file is missing or
+    // unreadable) is judged here
+    std::optional<std::vector<Check>> own = read_case_checks(r.run_dir);
+    r.checks = own ? std::move(*own) : evaluate_case(*r.c, r.run_dir);
   }
   r.passed = std::all_of(r.checks.begin(), r.checks.end(), [](const Check& c) { return c.ok; });
 }

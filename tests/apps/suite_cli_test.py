@@ -137,6 +137,10 @@ def case_failing_case_report():
     for c in results["cases"]:
         expect(os.path.isfile(os.path.join(c["run_dir"], "summary.json")), "each case has its own run folder")
         expect(all("expectation" in k and "ok" in k and "detail" in k for k in c["checks"]), "checks are listed")
+        # a forked case judged itself: its folder's checks.json holds what results.json reports
+        with open(os.path.join(c["run_dir"], "checks.json")) as f:
+            own = json.load(f)
+        expect(own == c["checks"], f"{c['name']}: checks.json is the case's checks in results.json")
     passing = next(c for c in results["cases"] if c["name"] == "grasp_holds")
     expect(all(k["ok"] for k in passing["checks"]) and len(passing["checks"]) == 6,
            f"the passing case ran 6 checks: {passing['checks']}")

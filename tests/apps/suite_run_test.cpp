@@ -3,12 +3,15 @@
 // the summary on the output stream, results.json and JUnit XML; a folder in the output
 // folder the suite did not make stops it before any case runs.
 #include <gtest/gtest.h>
+#include <spawn.h>
+#include <sys/wait.h>
 
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "lab/suite_eval.hpp"
 #include "lab/suite_run.hpp"
 #include "support/temp_root.hpp"
 
@@ -184,6 +187,79 @@ TEST(SuiteRun, AMissingBinaryFailsItsCasesToStart) {
   ASSERT_EQ(run.cases.size(), 2u);
   EXPECT_EQ(run.failed, 2u);
   for (const CaseResult& r : run.cases) EXPECT_FALSE(r.passed);
+}
+
+// A forked case (SuiteRunOptions::in_process, as `dexphase suite` runs the simulation's
+// cases) judges itself in the child: its folder holds checks.json, the same checks the suite
+// reports. Here the child runs the real `dexphase run` as a process of its own (the test
+// binary has no command line to call); a spawned case is judged by the suite and leaves no
+// checks.json. Both give the same verdicts and details.
+TEST(SuiteRun, AForkedCaseJudgesItselfAsTheSuiteWould) {
+  const std::string dir = work_dir("forked");
+  const Suite suite = tiny_suite(dir);
+  std::ostringstream out, err;
+  const SuiteRun spawned = run_suite_cases(suite, suite.cases, options_in(dir + "/spawned"), out, err);
+  SuiteRunOptions forked_options = options_in(dir + "/forked");
+  forked_options.in_process = [](std::vector<std::string>& argv) {
+    std::vector<char*> args;
+    for (std::string& a : argv) args.push_back(a.data());
+    args.push_back(nullptr);
+    pid_t pid = -1;
+    if (posix_spawn(&pid, DEXPHASE_BIN, nullptr, nullptr, args.data(), nullptr) != 0) return 1;
+    int status = 0;
+    if (waitpid(pid, &status, 0) != pid || !WIFEXITED(status)) return 1;
+    return WEXITSTATUS(status);
+  };
+  const SuiteRun forked = run_suite_cases(suite, suite.cases, forked_options, out, err);
+  ASSERT_EQ(forked.cases.size(), 2u) << out.str() << err.str();
+  ASSERT_EQ(spawned.cases.size(), 2u);
+  EXPECT_EQ(forked.failed, 1u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const CaseResult& f = forked.cases[k];
+    const CaseResult& s = spawned.cases[k];
+    EXPECT_FALSE(fs::exists(fs::path(s.run_dir) / kCaseChecksFile)) << s.run_dir;
+    const std::optional<std::vector<Check>> own = read_case_checks(f.run_dir);
+    ASSERT_TRUE(own.has_value()) << "no whole checks.json in " << f.run_dir;
+    ASSERT_EQ(own->size(), f.checks.size());
+    ASSERT_EQ(f.checks.size(), s.checks.size()) << f.c->name;
+    EXPECT_GE(f.checks.size(), 3u);
+    for (std::size_t i = 0; i < f.checks.size(); ++i) {
+      EXPECT_EQ((*own)[i].expectation, f.checks[i].expectation);
+      EXPECT_EQ((*own)[i].detail, f.checks[i].detail);
+      EXPECT_EQ(f.checks[i].expectation, s.checks[i].expectation);
+      EXPECT_EQ(f.checks[i].ok, s.checks[i].ok) << f.checks[i].expectation;
+      EXPECT_EQ(f.checks[i].detail, s.checks[i].detail);
+      EXPECT_EQ(f.checks[i].where, s.checks[i].where);
+    }
+    EXPECT_EQ(f.passed, s.passed) << f.c->name;
+  }
+}
+
+// checks.json read back as written; anything else (missing, cut short, not a list of whole
+// checks) is no verdict, and the suite judges the case itself.
+TEST(SuiteRun, ACaseChecksFileIsReadOnlyWhenWhole) {
+  const std::string dir = work_dir("checks_file");
+  const std::vector<Check> checks = {{"outcome == success", true, "outcome success", "s.yaml:3:5"},
+                                     {"signals.x.min >= 1", false, "min x = 0.5 at t = 2 s, not >= 1", "s.yaml:9:7"}};
+  EXPECT_FALSE(read_case_checks(dir).has_value());
+  ASSERT_TRUE(write_case_checks(dir, checks));
+  EXPECT_FALSE(fs::exists(fs::path(dir) / (std::string(kCaseChecksFile) + ".tmp")));
+  const std::optional<std::vector<Check>> back = read_case_checks(dir);
+  ASSERT_TRUE(back.has_value());
+  ASSERT_EQ(back->size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ((*back)[i].expectation, checks[i].expectation);
+    EXPECT_EQ((*back)[i].ok, checks[i].ok);
+    EXPECT_EQ((*back)[i].detail, checks[i].detail);
+    EXPECT_EQ((*back)[i].where, checks[i].where);
+  }
+  const std::string whole = read_file(dir + "/" + kCaseChecksFile);
+  for (const std::string& bad :
+       {whole.substr(0, whole.size() / 2), std::string("{}"), std::string("[{\"expectation\": 1}]"),
+        std::string("[{\"expectation\": \"e\", \"ok\": \"yes\", \"detail\": \"\", \"where\": \"\"}]")}) {
+    std::ofstream(dir + "/" + kCaseChecksFile, std::ios::trunc) << bad;
+    EXPECT_FALSE(read_case_checks(dir).has_value()) << bad;
+  }
 }
 
 }  // namespace
