@@ -24,6 +24,7 @@
 
 #include "command.hpp"
 #include "dexphase/control/spec/scene_loader.hpp"
+#include "dexphase/sim/simulation.hpp"
 #include "lab/run_report.hpp"
 
 extern char** environ;
@@ -315,6 +316,20 @@ class Child {
   Clock::time_point run_ended_;
 };
 
+// Load `scene` and step its world once, throwing the result away: the first run in a
+// process binds the libraries' symbols (lazily, at each function's first call) and builds
+// function-local tables; done once in the suite, each forked case finds them done. A
+// scene that does not load is reported by its cases' runs, not here.
+void warm_up(const std::string& scene) {
+  try {
+    const control::LoadedScene loaded = control::load_scene_file(scene);
+    if (!loaded.ok() || !loaded.hand) return;
+    sim::Simulation simulation(loaded);
+    simulation.step();
+  } catch (const std::exception&) {
+  }
+}
+
 // Judge a finished child.
 void judge(CaseResult& r, int status, bool timed_out) {
   const std::string log = (fs::path(r.run_dir) / "run.log").string();
@@ -512,10 +527,13 @@ SuiteRun run_suite_cases(const Suite& suite, const std::vector<SuiteCase>& cases
     bool timed_out;
   };
   std::vector<Ended> ended;
-  // forked children find their scenes parsed
+  // forked children find their scenes parsed, and what every run does once in a process
+  // done: the libraries' symbols bound (lazily, at their first call), the registries and
+  // other function-local tables built
   if (options.backend == "sim" && options.in_process) {
     std::set<std::string> scenes;
     for (const SuiteCase& c : cases) scenes.insert(c.scene);
+    if (!scenes.empty()) warm_up(*scenes.begin());  // first: a load takes its preparsed document
     for (const std::string& s : scenes) control::preparse_scene_file(s);
   }
   int stop_signal = 0;

@@ -5,6 +5,7 @@
 #include <BulletCollision/CollisionShapes/btCylinderShape.h>
 #include <BulletCollision/CollisionShapes/btSphereShape.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -90,18 +91,25 @@ std::unique_ptr<btCollisionShape> make_primitive(Shape::Type type, const Eigen::
 
 }  // namespace detail
 
-// contact manifolds (and collision algorithms) in Bullet's pools: pairs of bodies near
-// enough to be tested at once
-constexpr int kManifoldPool = 512;
+// Contact manifolds (and collision algorithms) in Bullet's pools: at most one per pair of
+// collision shapes (a compound's children each count), and no more than 512, past which
+// Bullet takes memory from the heap (sim_alloc_test holds the tick path of the shipped
+// scenes free of it). Bullet zeroes its pools at construction: 4096 each by default, a
+// fifth of a run's set-up and most of a forked suite case's page faults.
+constexpr int kManifoldPoolMax = 512;
+constexpr int kManifoldPoolMin = 64;
+
+int manifold_pool_size(const control::SceneSpec& scene, const control::HandModel& hand) {
+  long shapes = 1 + static_cast<long>(scene.objects.size() + scene.obstacles.size());  // and the table
+  for (const control::Link& l : hand.links()) shapes += static_cast<long>(l.collisions.size());
+  const long pairs = shapes * (shapes - 1) / 2;
+  return static_cast<int>(std::clamp<long>(pairs, kManifoldPoolMin, kManifoldPoolMax));
+}
 
 void World::Impl::build_bullet() {
-  // Bullet's pools hold 4096 contact manifolds and collision algorithms, zeroed at
-  // construction (7M instructions, a fifth of a run's set-up); a hand's world pairs far
-  // fewer bodies at once. Past the pools Bullet allocates from the heap (sim_alloc_test
-  // holds the tick path of the shipped scenes free of it).
   btDefaultCollisionConstructionInfo pools;
-  pools.m_defaultMaxPersistentManifoldPoolSize = kManifoldPool;
-  pools.m_defaultMaxCollisionAlgorithmPoolSize = kManifoldPool;
+  pools.m_defaultMaxPersistentManifoldPoolSize = manifold_pool_size(scene, hand);
+  pools.m_defaultMaxCollisionAlgorithmPoolSize = pools.m_defaultMaxPersistentManifoldPoolSize;
   config = std::make_unique<btDefaultCollisionConfiguration>(pools);
   dispatcher = std::make_unique<btCollisionDispatcher>(config.get());
   broadphase = std::make_unique<btDbvtBroadphase>();
