@@ -701,8 +701,10 @@ LoadedScene load_from_text(const std::string& text, const std::string& file, con
   out.spec.file = absolute_file;
   out.spec.name = stem_of(file);
 
-  // syntax, within the size, depth and element limits (a kept document passed them)
+  // syntax, within the size, depth and element limits (a kept document passed them, and
+  // has no duplicate key of its own)
   std::optional<YAML::Node> doc = take_preparsed(text);
+  const bool keys_checked = doc.has_value();
   if (!doc) doc = parse_yaml_document(text, file, d);
   if (!doc) return out;
   if (!doc->IsDefined() || doc->IsNull()) {
@@ -717,7 +719,10 @@ LoadedScene load_from_text(const std::string& text, const std::string& file, con
 
   // overrides, then everything else reads the overridden tree
   const std::vector<scene::AppliedOverride> applied = scene::apply_overrides(root, options.overrides, d);
-  scene::check_duplicate_keys(root, file, d);
+  if (keys_checked)
+    scene::check_override_duplicate_keys(applied, file, d);
+  else
+    scene::check_duplicate_keys(root, file, d);
 
   SceneReader reader(file, base_dir, d);
   reader.read(root, out.spec);
@@ -798,6 +803,9 @@ bool preparse_scene_file(const std::string& file) {
     return false;
   }
   if (!doc || d.has_errors()) return false;
+  // a document with a duplicate key is not kept: its loads report it as any load does
+  scene::check_duplicate_keys(*doc, file, d);
+  if (d.has_errors()) return false;
   std::lock_guard<std::mutex> lock(g_preparsed_mutex);
   preparsed()[text] = *doc;
   return true;

@@ -169,10 +169,12 @@ bool find_item(const YAML::Node& list, const std::string& segment, std::size_t& 
 bool apply_one(YAML::Node& root, const Override& o, const std::string& origin, Diagnostics& diags,
                AppliedOverride& applied) {
   const SourceLoc loc{origin, 0, 0};
-  const std::vector<std::string> all_paths = collect_paths(root);
+  // every path of the document, for the messages that name the nearest ones (taken before
+  // the value is set, and only when a message needs them)
+  const auto all_paths = [&root]() { return collect_paths(root); };
   auto unknown_path = [&](const std::string& why) {
     diags.error(loc, o.path,
-                why + "; nearest valid paths: " + list_paths(nearest(o.path, all_paths, 3)));
+                why + "; nearest valid paths: " + list_paths(nearest(o.path, all_paths(), 3)));
     return false;
   };
 
@@ -236,7 +238,7 @@ bool apply_one(YAML::Node& root, const Override& o, const std::string& origin, D
       if (!child.IsDefined()) {
         if (!last) return unknown_path("unknown path: `" + canonical + "` does not exist");
         applied.added_key = kind != Declared::kField;
-        applied.nearest_paths = nearest(o.path, all_paths, 3);
+        applied.nearest_paths = nearest(o.path, all_paths(), 3);
         parent[seg] = value;
         break;
       }
@@ -271,6 +273,7 @@ bool apply_one(YAML::Node& root, const Override& o, const std::string& origin, D
   }
   applied.origin = origin;
   applied.path = canonical;
+  applied.value = value;
   return true;
 }
 

@@ -200,6 +200,16 @@ bool duplicate_keys(const YAML::Node& node, const WalkPath& path, const std::str
 
 }  // namespace
 
+void check_override_duplicate_keys(const std::vector<AppliedOverride>& applied, const std::string& file,
+                                   Diagnostics& diags) {
+  const WalkPath top{};
+  for (const AppliedOverride& a : applied) {
+    if (!a.value.IsMap() && !a.value.IsSequence()) continue;
+    std::size_t seen = 0;
+    duplicate_keys(a.value, WalkPath{&top, &a.path, nullptr, 0}, file, diags, 0, seen);
+  }
+}
+
 void check_duplicate_keys(const YAML::Node& root, const std::string& file, Diagnostics& diags) {
   std::size_t seen = 0;
   if (!duplicate_keys(root, WalkPath{}, file, diags, 0, seen))

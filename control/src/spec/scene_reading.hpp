@@ -82,12 +82,19 @@ struct AppliedOverride {
   std::string path;            // canonical path of the element set (list items by name)
   bool added_key = false;      // the path named a key the map did not have
   std::vector<std::string> nearest_paths;  // for messages about an added key
+  YAML::Node value;            // the value set, as parsed
 };
 
 // Apply `overrides` to `root` in order. Bad paths and values are errors at the
 // override's origin; the others are returned so that diagnostics can be traced to them.
 std::vector<AppliedOverride> apply_overrides(YAML::Node& root, const std::vector<Override>& overrides,
                                              Diagnostics& diags);
+
+// The same for the values the overrides set, each under its path: what a document whose
+// own keys were checked before the overrides still needs (the same messages as
+// check_duplicate_keys on the overridden document).
+void check_override_duplicate_keys(const std::vector<AppliedOverride>& applied, const std::string& file,
+                                   Diagnostics& diags);
 
 // Point every diagnostic about an element that came from an override at that override,
 // and say so in messages about keys that an override added.

@@ -451,6 +451,43 @@ TEST(SceneLoader, APreparsedDocumentServesOneLoadAsAParseWould) {
   std::remove(file.c_str());
 }
 
+// A kept document had its own keys checked when it was parsed: a load of it checks only
+// what the overrides set, with the messages a fresh parse gives; a document with a
+// duplicate key of its own is not kept, and its load says so as any load does.
+TEST(SceneLoader, APreparsedDocumentsDuplicateKeysAreFoundAsInAFreshParse) {
+  const std::string file = ::testing::TempDir() + "dexphase_scene_loader_preparse_dup.yaml";
+  auto write = [&](const std::string& extra) {
+    std::ofstream out(file);
+    out << "hand: {urdf: " << kScenes << "/hands/two_finger.urdf}" << kBase.substr(kBase.find('\n'))
+        << "duration_s: 2\n" << extra;
+  };
+  write("");
+  for (const std::vector<std::string>& sets :
+       {std::vector<std::string>{"physics={rate_hz: 4000, seed: 1, seed: 2}"},
+        std::vector<std::string>{"duration_s=3", "task.phases.A={name: A, fingers: [left], law: {type: relax}, "
+                                                 "outcome: success, outcome: failure}"},
+        std::vector<std::string>{"objects=[{name: c, shape: {type: box, size: [0.04, 0.04, 0.04]}, mass: 0.1, "
+                                 "mass: 0.2, pose: {position: [0, 0, 0.02]}}]"}}) {
+    LoadOptions with_sets;
+    for (const std::string& set : sets) with_sets.overrides.push_back(parse_override(set));
+    const LoadedScene fresh = load_scene_file(file, with_sets);
+    ASSERT_FALSE(errors(fresh).empty()) << sets.back();
+    EXPECT_NE(errors(fresh).front().find("duplicate key"), std::string::npos) << errors(fresh).front();
+    ASSERT_TRUE(preparse_scene_file(file));
+    const std::size_t kept_before = preparsed_scene_count();
+    const LoadedScene kept = load_scene_file(file, with_sets);
+    EXPECT_EQ(preparsed_scene_count(), kept_before - 1) << "the load took the kept document";
+    EXPECT_EQ(errors(kept), errors(fresh)) << sets.back();
+  }
+  write("duration_s: 4\n");
+  const std::size_t before = preparsed_scene_count();
+  EXPECT_FALSE(preparse_scene_file(file)) << "a document with a duplicate key is not kept";
+  EXPECT_EQ(preparsed_scene_count(), before);
+  EXPECT_EQ(errors(load_scene_file(file)),
+            (Strings{file + ":13:1: error: duration_s: duplicate key `duration_s` (first given at line 12)"}));
+  std::remove(file.c_str());
+}
+
 TEST(SceneLoader, RequiredSections) {
   EXPECT_EQ(errors(load("duration_s: 1\n")),
             (Strings{"test.yaml:1:1: error: missing required key `hand` (the hand: {urdf: FILE, ...})",
