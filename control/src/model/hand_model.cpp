@@ -750,6 +750,7 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
 
   // links
   std::vector<std::size_t> massless;  // moving links without <inertial> or with mass 0
+  detail::MeshCache meshes;           // each mesh file read and hulled once
   for (std::size_t i = 0; i < urdf_links.size(); ++i) {
     const urdf::Link& ul = *urdf_links[i];
     const std::string path = "hand.link." + ul.name;
@@ -806,7 +807,7 @@ HandModel HandModel::from_urdf_string(const std::string& urdf_text, const std::s
           mo.scale = s.size;
           mo.max_hull_vertices = options.max_hull_vertices;
           mo.per_part = options.mesh_per_part;
-          const detail::MeshLoad loaded = detail::load_collision_mesh(m.filename, mo);
+          const detail::MeshLoad& loaded = meshes.load(m.filename, mo);
           if (loaded.hulls.empty()) {
             diag.error(collision_loc(loc, ul.name, nth), path + ".collision", loaded.error);
             continue;

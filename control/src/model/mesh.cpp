@@ -301,5 +301,13 @@ MeshLoad load_collision_mesh(const std::string& filename, const MeshOptions& opt
   return out;
 }
 
+const MeshLoad& MeshCache::load(const std::string& filename, const MeshOptions& options) {
+  Key key{filename,          options.urdf_dir,          options.package_path,      options.scale.x(),
+          options.scale.y(), options.scale.z(),         options.max_hull_vertices, options.per_part};
+  const auto found = loaded_.find(key);
+  if (found != loaded_.end()) return found->second;
+  return loaded_.emplace(std::move(key), load_collision_mesh(filename, options)).first->second;
+}
+
 }  // namespace detail
 }  // namespace dexphase::control

@@ -13,8 +13,10 @@
 
 #include <Eigen/Core>
 #include <cstddef>
+#include <map>
 #include <memory>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "dexphase/control/model/hand_model.hpp"
@@ -51,6 +53,21 @@ struct MeshLoad {
 
 // Find, read and hull one collision mesh.
 MeshLoad load_collision_mesh(const std::string& filename, const MeshOptions& options);
+
+// The meshes one hand model has read: a file that several links name (LEAP's three
+// fingers share their four meshes) is read and hulled once for the same scale, cap and
+// decomposition, and those links share its hull. A hull depends on nothing else (the URDF's
+// folder and the package path are the same for every link of one model), so the shared
+// hull is the one each link would have read on its own, to the bit.
+class MeshCache {
+ public:
+  const MeshLoad& load(const std::string& filename, const MeshOptions& options);
+  std::size_t files_read() const { return loaded_.size(); }
+
+ private:
+  using Key = std::tuple<std::string, std::string, std::vector<std::string>, double, double, double, int, bool>;
+  std::map<Key, MeshLoad> loaded_;
+};
 
 // The convex hull of `points`, at most `max_vertices` vertices (a farthest-point subset of
 // the full hull's vertices, hulled again, when it has more). Empty `error` on success.

@@ -397,6 +397,51 @@ TEST_F(MeshTest, HandLinkGetsTheHull) {
   EXPECT_NEAR(s.X_LS.translation().z(), 0.02, 1e-15);
 }
 
+// LEAP's three fingers name the same four files: each file is read and hulled once per
+// scale, and the links that name it share the hull (the one each would have read alone)
+TEST_F(MeshTest, LinksNamingOneFileShareOneHull) {
+  const std::string link = R"(
+  <link name="NAME">
+    <inertial><mass value="0.05"/><inertia ixx="1e-5" iyy="1e-5" izz="1e-5" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><mesh filename="meshes/tetra.stl" SCALE/></geometry></collision>
+  </link>
+  <joint name="jNAME" type="revolute">
+    <parent link="palm"/><child link="NAME"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/>
+  </joint>)";
+  auto with = [&](const std::string& name, const std::string& scale) {
+    std::string s = link;
+    for (std::size_t at; (at = s.find("NAME")) != std::string::npos;) s.replace(at, 4, name);
+    s.replace(s.find("SCALE"), 5, scale);
+    return s;
+  };
+  const std::string text = R"(<?xml version="1.0"?><robot name="shared"><link name="palm"/>)" + with("a", "") +
+                           with("b", "") + with("c", R"(scale="2 2 2")") + "</robot>";
+  const HandModel h = HandModel::from_urdf_string(text, kData + "/../hand.urdf", HandLoadOptions{});
+  const auto hull = [&](const char* name) { return h.links()[static_cast<std::size_t>(h.link_index(name))].collisions.at(0).mesh; };
+  ASSERT_TRUE(hull("a") && hull("b") && hull("c"));
+  EXPECT_EQ(hull("a").get(), hull("b").get());
+  EXPECT_NE(hull("a").get(), hull("c").get());  // another scale is another hull
+  const std::shared_ptr<const ConvexMesh> read = load_collision_mesh("meshes/tetra.stl", options(kData + "/..")).mesh();
+  ASSERT_TRUE(read);
+  const ConvexMesh& alone = *read;
+  EXPECT_EQ(hull("a")->vertices, alone.vertices);
+  EXPECT_EQ(hull("a")->triangles, alone.triangles);
+  EXPECT_NEAR(hi(*hull("c")).maxCoeff(), 2.0 * hi(alone).maxCoeff(), 1e-15);
+
+  // the cache itself: one read per file and options, errors included
+  detail::MeshCache cache;
+  const MeshOptions o = options(kData + "/..");
+  MeshOptions capped = o;
+  capped.max_hull_vertices = 4;
+  EXPECT_EQ(cache.load("meshes/cube.stl", o).error, "");
+  EXPECT_EQ(&cache.load("meshes/cube.stl", o), &cache.load("meshes/cube.stl", o));
+  EXPECT_NE(&cache.load("meshes/cube.stl", o), &cache.load("meshes/cube.stl", capped));
+  EXPECT_NE(cache.load("meshes/missing.stl", o).error, "");
+  EXPECT_EQ(&cache.load("meshes/missing.stl", o), &cache.load("meshes/missing.stl", o));
+  EXPECT_EQ(cache.files_read(), 3u);
+}
+
 TEST_F(MeshTest, MissingMeshErrorNamesLinkElementNameAndPaths) {
   HandLoadOptions o;
   o.package_path = {kData};
