@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -600,11 +601,18 @@ TEST_F(MeshTest, LeapHandNamesItsMissingPalmMesh) {
   std::string all;
   try {
     const HandModel h = HandModel::from_urdf_file(file, o);
+    std::set<const ConvexMesh*> hulls;
+    std::size_t meshes = 0;
     for (const Link& l : h.links())
       for (const Shape& s : l.collisions)
         if (s.type == Shape::Type::kMesh) {
           EXPECT_LE(s.mesh->vertices.size(), 64u) << l.name;
+          hulls.insert(s.mesh.get());
+          ++meshes;
         }
+    // the three fingers share their four files: 16 mesh links, 7 hulls, each read once
+    EXPECT_EQ(meshes, 16u);
+    EXPECT_EQ(hulls.size(), 7u);
   } catch (const LoadError& e) {
     all = e.diagnostics().str();
   }
