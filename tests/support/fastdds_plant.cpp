@@ -383,7 +383,8 @@ int serve(const Where& where, control::LoadedScene& scene, bool lockstep, double
   hil::PlantSession session(link, plant, hello, options, nullptr, [&] { plant.advance(); });
   const hil::PlantResult r = session.run(&stop);
   std::cout << "plant ended: " << hil::to_string(r.end) << " (" << r.reason << "), " << r.sessions << " session(s)\n"
-            << "commands: " << r.commands.applied() << " applied, " << r.commands.counts_text() << std::endl;
+            << "commands: " << r.commands.applied() << " applied, " << r.commands.counts_text() << "\n"
+            << r.timing.table() << std::flush;
   return r.end == hil::PlantEnd::kWatchdog || r.end == hil::PlantEnd::kRefused ? 1 : 0;
 }
 

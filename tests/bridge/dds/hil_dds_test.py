@@ -1099,8 +1099,16 @@ def fastdds_plant(scene_name, naming, lockstep):
         print(f"the Fast DDS plant applied {applied.group(1)} commands; the controller ticked {ticks} times")
         # in lockstep every command (but the last, after the task's end); in real time a
         # command the next one overtook before the plant's cycle is never applied (the link
-        # keeps the newest, docs/hil.md), a few per cent on a loaded machine
-        least = ticks - 2 if lockstep else 0.8 * ticks
+        # keeps the newest, docs/hil.md): one per period either side was late (the plant's
+        # missed and skipped cycles, the controller's missed and skipped deadlines), and a few
+        # per cent where the two clocks' phases drift past each other within a period
+        late = 0
+        if not lockstep:
+            m = s["metrics"]
+            late = plant_late_periods(rp["out"]) + int(m["timing.missed_deadlines"] + m["timing.skipped_deadlines"])
+            print(f"late periods: plant {plant_late_periods(rp['out'])}, controller "
+                  f"{m['timing.missed_deadlines']:.0f} missed, {m['timing.skipped_deadlines']:.0f} skipped")
+        least = ticks - 2 if lockstep else 0.95 * ticks - 2 - late
         expect(int(applied.group(1)) >= least, f"it applied the controller's commands (at least {least:.0f})", rp)
         want = transitions(json.load(open(path("sim", "summary.json"))))
         if lockstep:
