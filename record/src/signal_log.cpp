@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <bit>
 #include <cerrno>
 #include <charconv>
 #include <chrono>
@@ -16,6 +17,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "csv_number.hpp"
 #include "signal_sink.hpp"
 
 namespace dexphase::record {
@@ -31,56 +33,63 @@ std::size_t signal_ring_rows(double duration_s, double rate_hz, std::size_t most
 namespace detail {
 namespace {
 
-// CSV: a header line, then one line per row; see signal_log.hpp.
+// CSV: a header line, then one line per row; see signal_log.hpp. A column's text is
+// kept with the bits of its value: a value that repeats (a gain, a phase, a flag) is
+// copied, not formatted again.
 class CsvSink final : public SignalSink {
  public:
   CsvSink(const std::string& path, const SinkColumns& columns, int digits)
-      : index_(*columns.index), digits_(digits) {
+      : index_(*columns.index), digits_(digits), last_(columns.names->size()) {
+    // a row's longest text: every number at its longest and its separator, and room for
+    // the fixed-size copies of add_row
+    row_room_ = index_.size() * (kTextRoom + 1) + 64;
     fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (fd_ < 0) throw std::runtime_error(path + ": cannot create: " + std::strerror(errno));
+    std::string header;
     const std::vector<std::string>& names = *columns.names;
-    for (std::size_t i = 0; i < names.size(); ++i) buf_ += (i ? "," : "") + names[i];
-    buf_ += "\n";
+    for (std::size_t i = 0; i < names.size(); ++i) header += (i ? "," : "") + names[i];
+    header += "\n";
+    reserve(std::max<std::size_t>(header.size(), kFlushBytes + row_room_));
+    std::memcpy(buf_.get(), header.data(), header.size());
+    size_ = header.size();
     std::string error;
     if (!flush(error)) {
       ::close(fd_);
       fd_ = -1;
       throw std::runtime_error(path + ": " + error);
     }
-    buf_.reserve(1 << 20);
+    for (Text& t : last_) t.text[0] = '0';  // +0.0 (bits 0) reads "0" in either kind of column
   }
   ~CsvSink() override {
     if (fd_ >= 0) ::close(fd_);
   }
 
   void add_row(const double* r) override {
-    char num[64];
+    if (size_ + row_room_ > capacity_) reserve(std::max(2 * capacity_, size_ + row_room_));
+    char* out = buf_.get() + size_;
     const std::size_t n = index_.size();
     for (std::size_t c = 0; c < n; ++c) {
-      if (c) buf_ += ',';
-      const double v = r[c];
-      if (index_[c] && std::isfinite(v)) {
-        const auto res = std::to_chars(num, num + sizeof num, static_cast<long long>(v));
-        buf_.append(num, res.ptr);
-      } else if (std::isnan(v)) {
-        buf_ += "nan";
-      } else if (std::isinf(v)) {
-        buf_ += v > 0 ? "inf" : "-inf";
-      } else {
-        const auto res = std::to_chars(num, num + sizeof num, v, std::chars_format::general, digits_);
-        buf_.append(num, res.ptr);
+      Text& t = last_[c];
+      const std::uint64_t bits = std::bit_cast<std::uint64_t>(r[c]);
+      if (bits != t.bits) {
+        t.bits = bits;
+        t.size = static_cast<std::uint32_t>(format(r[c], index_[c], t.text) - t.text);
       }
+      std::memcpy(out, t.text, kTextRoom);  // the text and what follows it, overwritten next
+      out += t.size;
+      *out++ = ',';
     }
-    buf_ += '\n';
+    out[-1] = '\n';
+    size_ = static_cast<std::size_t>(out - buf_.get());
   }
 
-  std::size_t pending_bytes() const override { return buf_.size(); }
+  std::size_t pending_bytes() const override { return size_; }
 
   bool flush(std::string& error) override {
     std::size_t off = 0;
     bool ok = true;
-    while (off < buf_.size()) {
-      const ssize_t w = ::write(fd_, buf_.data() + off, buf_.size() - off);
+    while (off < size_) {
+      const ssize_t w = ::write(fd_, buf_.get() + off, size_ - off);
       if (w < 0) {
         if (errno == EINTR) continue;
         error = std::string("write failed: ") + std::strerror(errno);
@@ -89,7 +98,7 @@ class CsvSink final : public SignalSink {
       }
       off += static_cast<std::size_t>(w);
     }
-    buf_.clear();
+    size_ = 0;
     return ok;
   }
 
@@ -104,10 +113,42 @@ class CsvSink final : public SignalSink {
   }
 
  private:
+  // a number's text is at most 24 characters ("-1.2345678901234567e-308"); add_row copies
+  // this many, whatever the length
+  static constexpr std::size_t kTextRoom = 32;
+  struct Text {
+    std::uint64_t bits = 0;
+    std::uint32_t size = 1;
+    char text[kNumberChars];  // format_general's room
+  };
+
+  // index columns as integers; `nan`, `inf`, `-inf` as such
+  char* format(double v, bool index, char* out) const {
+    if (std::isnan(v)) return copy(out, "nan");
+    if (std::isinf(v)) return v > 0 ? copy(out, "inf") : copy(out, "-inf");
+    if (index) return std::to_chars(out, out + kNumberChars, static_cast<long long>(v)).ptr;
+    return format_general(v, digits_, out);
+  }
+  static char* copy(char* out, const char* s) {
+    const std::size_t n = std::strlen(s);
+    std::memcpy(out, s, n);
+    return out + n;
+  }
+
+  void reserve(std::size_t capacity) {
+    std::unique_ptr<char[]> grown(new char[capacity]);
+    if (size_) std::memcpy(grown.get(), buf_.get(), size_);
+    buf_ = std::move(grown);
+    capacity_ = capacity;
+  }
+
   const std::vector<bool>& index_;
   int digits_;
   int fd_ = -1;
-  std::string buf_;
+  std::vector<Text> last_;  // per column: the last value and its text
+  std::size_t row_room_ = 0;
+  std::unique_ptr<char[]> buf_;  // not zeroed: the rows fill it
+  std::size_t size_ = 0, capacity_ = 0;
 };
 
 }  // namespace
@@ -263,17 +304,18 @@ bool SignalLog::commit() {
   return true;
 }
 
-std::size_t SignalLog::drain() {
+bool SignalLog::drain(std::size_t& rows) {
   const std::uint64_t head = head_.load(std::memory_order_acquire);
   std::uint64_t tail = tail_.load(std::memory_order_relaxed);
   const std::size_t n = names_.size();
-  const std::uint64_t start = tail;
-  for (; tail < head; ++tail) {
+  while (tail < head) {
     sink_->add_row(&ring_[(tail % options_.capacity_rows) * n]);
+    ++rows;
     // hand the slot back at once, so a long drain does not fill the ring
-    tail_.store(tail + 1, std::memory_order_release);
+    tail_.store(++tail, std::memory_order_release);
+    if (sink_->pending_bytes() >= detail::kFlushBytes) return tail < head;
   }
-  return static_cast<std::size_t>(tail - start);
+  return false;
 }
 
 void SignalLog::writer_loop() {
@@ -285,16 +327,18 @@ void SignalLog::writer_loop() {
   for (;;) {
     const bool stopping = stop_.load(std::memory_order_acquire);
     hurry_.store(false, std::memory_order_relaxed);
-    pending += drain();
-    // whole rows only, at least every flush period, and whenever 1 MB is waiting
+    const bool more = drain(pending);  // the sink holds kFlushBytes and rows wait
+    // whole rows only, at least every flush period, and whenever kFlushBytes wait
     const auto now = clock::now();
-    if (pending > 0 && (stopping || now - last_write >= flush || sink_->pending_bytes() >= (1u << 20))) {
+    if (pending > 0 &&
+        (stopping || more || now - last_write >= flush || sink_->pending_bytes() >= detail::kFlushBytes)) {
       std::string error;
       if (!sink_->flush(error) && error_.empty()) error_ = error;  // keep draining: the producer must not stall
       written_.fetch_add(error_.empty() ? pending : 0, std::memory_order_release);
       pending = 0;
       last_write = now;
     }
+    if (more) continue;
     if (stopping) break;
     std::unique_lock<std::mutex> lock(wake_mutex_);
     wake_.wait_for(lock, poll, [this] {

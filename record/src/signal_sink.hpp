@@ -16,6 +16,9 @@ struct SinkColumns {
   const std::vector<std::vector<std::string>>* tables;  // an index column's name table
 };
 
+// the writer flushes whenever a sink holds this much, and a drain stops there
+constexpr std::size_t kFlushBytes = std::size_t{1} << 20;
+
 class SignalSink {
  public:
   virtual ~SignalSink() = default;

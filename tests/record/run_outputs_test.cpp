@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -113,6 +114,54 @@ TEST(SignalLog, RowsReachTheFileInOrderWithTheirValues) {
             "0.002,1,inf\n"
             "0.002,1,-inf\n"
             "12345.6789,1,nan\n");
+}
+
+// The CSV keeps each column's last text and copies it while the value's bits repeat: a
+// value that changes only in its sign (0, -0), turns nan or infinite, or comes back must
+// still be written anew. 12000 rows of 40 columns (about 2.5 MB) committed while the writer
+// sleeps are drained at once, and the drain hands them over in writes of about 1 MB.
+TEST(SignalLog, RepeatedValuesAndALongDrainKeepEveryRowsText) {
+  SignalLogOptions o;
+  o.capacity_rows = 1 << 14;
+  o.poll_period_s = 3600.0;  // one drain, at close()
+  o.flush_period_s = 3600.0;
+  SignalLog log(o);
+  const int phase = log.add_index_column("phase", {"A", "B"});
+  std::vector<int> cols;
+  for (int c = 0; c < 39; ++c) cols.push_back(log.add_column("x" + std::to_string(c)));
+  const std::string path = work_dir("repeat") + "/s.csv";
+  log.open(path);
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<double> cycle = {0.0, -0.0, 0.0, 1.0 / 3.0, 1.0 / 3.0, nan, -inf, inf, 1e-300, 2.5, -0.0};
+  const std::vector<std::string> text = {"0", "-0", "0", "0.333333333", "0.333333333", "nan", "-inf", "inf", "1e-300",
+                                         "2.5", "-0"};
+  std::string expected = "phase";
+  for (int c = 0; c < 39; ++c) expected += ",x" + std::to_string(c);
+  expected += "\n";
+  constexpr int kRows = 12000;
+  for (int r = 0; r < kRows; ++r) {
+    log.set(phase, (r / 7) % 3 - 1);  // -1, 0, 1 in runs of 7
+    expected += std::to_string((r / 7) % 3 - 1);
+    for (int c = 0; c < 39; ++c) {
+      // column c moves along the cycle every c + 1 rows, so some repeat often and some never
+      const std::size_t k = static_cast<std::size_t>(r / (c + 1) + c) % cycle.size();
+      const double v = c == 38 ? r * 1e-3 : cycle[k];
+      log.set(cols[static_cast<std::size_t>(c)], v);
+      char num[64];
+      expected += ",";
+      expected += c == 38 ? std::string(num, std::to_chars(num, num + sizeof num, v, std::chars_format::general, 9).ptr)
+                          : text[k];
+    }
+    expected += "\n";
+    ASSERT_TRUE(log.commit());
+  }
+  ASSERT_GT(expected.size(), 2u << 20) << "the rows fit one write: the test checks nothing";
+  log.close();
+  EXPECT_EQ(log.written(), static_cast<std::uint64_t>(kRows));
+  const std::string got = read_file(path);
+  ASSERT_EQ(got.size(), expected.size());
+  EXPECT_TRUE(got == expected) << "the first difference at byte "
+                               << std::mismatch(got.begin(), got.end(), expected.begin()).first - got.begin();
 }
 
 TEST(SignalLog, AFullRingDropsRowsInsteadOfWaiting) {

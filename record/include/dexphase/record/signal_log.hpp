@@ -103,7 +103,9 @@ class SignalLog {
 
  private:
   void writer_loop();
-  std::size_t drain();  // rows from the ring into the sink's buffer
+  // rows from the ring into the sink's buffer, counted in `rows`; true when it stopped
+  // with rows left because the sink holds enough for a write
+  bool drain(std::size_t& rows);
 
   SignalLogOptions options_;
   std::vector<std::string> names_;
