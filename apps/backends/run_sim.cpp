@@ -40,9 +40,10 @@ namespace {
 namespace fs = std::filesystem;
 using record::SignalLog;
 
-// a simulation's signal ring: enough for the writer to lag 4 s of a 1 kHz task behind;
-// when it is full, the simulation waits
-constexpr std::size_t kSimRingRows = 4096;
+// a simulation's signal ring: the writer is woken when it is half full, and when it is
+// full the simulation waits; 1024 rows (800 KB of 98 columns) rather than more, since
+// each page of it costs (signal_sink.hpp, PageBuffer)
+constexpr std::size_t kSimRingRows = 1024;
 
 // A one-line progress report on a terminal, once the run has taken a couple of seconds.
 class Progress {

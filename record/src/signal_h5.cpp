@@ -151,7 +151,7 @@ class H5Sink final : public SignalSink {
       if ((*columns.index)[c] && !write_string_list(dataset_.get(), ("index." + names[c]).c_str(), (*columns.tables)[c]))
         fail(h5_error("column `" + names[c] + "`: cannot write its name table"));
     if (H5Fstart_swmr_write(file_.get()) < 0) fail(h5_error("cannot start SWMR writing"));
-    chunk_.assign(columns_ * kChunkRows, std::numeric_limits<double>::quiet_NaN());
+    chunk_ = PageBuffer<double>(columns_ * kChunkRows);
     rows_.reserve(columns_ * kTileRows);
   }
 
@@ -207,7 +207,8 @@ class H5Sink final : public SignalSink {
   Handle file_;
   Handle dataset_;
   // Extend the dataset to the rows so far, write the current chunk of every column (as
-  // far as it is filled; the rest is NaN, beyond the extent) and flush the metadata.
+  // far as it is filled; the rest, beyond the extent, is zeros or an earlier chunk's rows)
+  // and flush the metadata.
   // Once something failed, nothing more is written.
   void write_chunks() {
     dirty_ = false;
@@ -228,18 +229,29 @@ class H5Sink final : public SignalSink {
 
   // The waiting rows (at most a tile) into the columns' chunks after the `fill_` rows
   // they hold.
+  // A block of 8 columns at a time: each cache line of a row is read once (a column at a
+  // time would read the tile's 64 rows, 50 KB of 98 columns, once per column, from L2).
   void transpose() {
     const hsize_t n = rows_.size() / columns_;
-    for (hsize_t c = 0; c < columns_; ++c) {
-      double* out = &chunk_[c * kChunkRows + fill_];
-      for (hsize_t r = 0; r < n; ++r) out[r] = rows_[r * columns_ + c];
+    for (hsize_t c0 = 0; c0 < columns_; c0 += kBlockColumns) {
+      const hsize_t width = std::min<hsize_t>(kBlockColumns, columns_ - c0);
+      double* out = &chunk_[c0 * kChunkRows + fill_];
+      const double* in = rows_.data() + c0;
+      if (width == kBlockColumns) {
+        for (hsize_t r = 0; r < n; ++r, in += columns_)
+          for (hsize_t k = 0; k < kBlockColumns; ++k) out[k * kChunkRows + r] = in[k];
+      } else {
+        for (hsize_t r = 0; r < n; ++r, in += columns_)
+          for (hsize_t k = 0; k < width; ++k) out[k * kChunkRows + r] = in[k];
+      }
     }
     fill_ += n;
     rows_.clear();
   }
+  static constexpr hsize_t kBlockColumns = 8;
 
   std::vector<double> rows_;   // rows not yet in the chunks (less than a tile), row after row
-  std::vector<double> chunk_;  // columns x kChunkRows: each column's current chunk
+  PageBuffer<double> chunk_;   // columns x kChunkRows: each column's current chunk (zeros at first)
   hsize_t chunk_index_ = 0;    // its index (rows chunk_index_ * kChunkRows on)
   hsize_t fill_ = 0;           // rows in it (the waiting rows not counted)
   bool dirty_ = false;         // rows added since the last write

@@ -136,7 +136,7 @@ class CsvSink final : public SignalSink {
   }
 
   void reserve(std::size_t capacity) {
-    std::unique_ptr<char[]> grown(new char[capacity]);
+    PageBuffer<char> grown(capacity);
     if (size_) std::memcpy(grown.get(), buf_.get(), size_);
     buf_ = std::move(grown);
     capacity_ = capacity;
@@ -147,7 +147,7 @@ class CsvSink final : public SignalSink {
   int fd_ = -1;
   std::vector<Text> last_;  // per column: the last value and its text
   std::size_t row_room_ = 0;
-  std::unique_ptr<char[]> buf_;  // not zeroed: the rows fill it
+  PageBuffer<char> buf_;
   std::size_t size_ = 0, capacity_ = 0;
 };
 
@@ -272,8 +272,8 @@ void SignalLog::open(const std::string& path) {
   sink_ = options_.format == SignalFormat::kHdf5 ? detail::make_h5_sink(path, columns)
                                                  : detail::make_csv_sink(path, columns, options_.significant_digits);
   path_ = path;
-  // uninitialised on purpose: a run touches the pages its rows reach, no more
-  ring_.reset(new double[std::max<std::size_t>(options_.capacity_rows * names_.size(), 1)]);
+  // every page present before the first row (signal_sink.hpp)
+  ring_ = std::make_unique<detail::PageBuffer<double>>(options_.capacity_rows * names_.size());
   stop_.store(false);
   writer_ = std::thread([this] { writer_loop(); });
 }
@@ -299,8 +299,14 @@ bool SignalLog::commit() {
     }
   }
   const std::size_t n = names_.size();
-  std::memcpy(&ring_[(head % options_.capacity_rows) * n], row_.data(), n * sizeof(double));
+  std::memcpy(&(*ring_)[(head % options_.capacity_rows) * n], row_.data(), n * sizeof(double));
   head_.store(head + 1, std::memory_order_release);
+  // a producer that may wait may also wake the writer: at half a ring, so that the ring
+  // need not hold what comes in a whole poll period (and its pages cost less)
+  if (options_.wait_when_full && head + 1 - tail == (options_.capacity_rows + 1) / 2) {
+    hurry_.store(true, std::memory_order_release);
+    wake_.notify_one();
+  }
   return true;
 }
 
@@ -309,7 +315,7 @@ bool SignalLog::drain(std::size_t& rows) {
   std::uint64_t tail = tail_.load(std::memory_order_relaxed);
   const std::size_t n = names_.size();
   while (tail < head) {
-    sink_->add_row(&ring_[(tail % options_.capacity_rows) * n]);
+    sink_->add_row(&(*ring_)[(tail % options_.capacity_rows) * n]);
     ++rows;
     // hand the slot back at once, so a long drain does not fill the ring
     tail_.store(++tail, std::memory_order_release);

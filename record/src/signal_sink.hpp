@@ -3,8 +3,12 @@
 // time (the opener, then the writer thread, then close()); none is realtime.
 #pragma once
 
+#include <sys/mman.h>
+
+#include <algorithm>
 #include <cstddef>
 #include <memory>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -16,8 +20,45 @@ struct SinkColumns {
   const std::vector<std::vector<std::string>>* tables;  // an index column's name table
 };
 
+// Memory for the log's buffers, its pages all present from the start: one mmap with
+// MAP_POPULATE costs about half of the page faults a first pass through them would take
+// one by one (page faults are dear in a virtual machine: 8 us each on the one the figures
+// of docs/outputs.md come from), and a realtime producer meets none. Not zeroed by the
+// caller: the kernel's pages are.
+template <class T>
+class PageBuffer {
+ public:
+  PageBuffer() = default;
+  explicit PageBuffer(std::size_t count) : bytes_(std::max<std::size_t>(count, 1) * sizeof(T)) {
+    void* p = ::mmap(nullptr, bytes_, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS | MAP_POPULATE, -1, 0);
+    if (p == MAP_FAILED) throw std::bad_alloc();
+    data_ = static_cast<T*>(p);
+  }
+  PageBuffer(PageBuffer&& o) noexcept : data_(o.data_), bytes_(o.bytes_) { o.data_ = nullptr; }
+  PageBuffer& operator=(PageBuffer&& o) noexcept {
+    if (this != &o) {
+      release();
+      data_ = o.data_;
+      bytes_ = o.bytes_;
+      o.data_ = nullptr;
+    }
+    return *this;
+  }
+  ~PageBuffer() { release(); }
+  T* get() const { return data_; }
+  T& operator[](std::size_t i) const { return data_[i]; }
+
+ private:
+  void release() {
+    if (data_) ::munmap(data_, bytes_);
+    data_ = nullptr;
+  }
+  T* data_ = nullptr;
+  std::size_t bytes_ = 0;
+};
+
 // the writer flushes whenever a sink holds this much, and a drain stops there
-constexpr std::size_t kFlushBytes = std::size_t{1} << 20;
+constexpr std::size_t kFlushBytes = std::size_t{256} << 10;
 
 class SignalSink {
  public:

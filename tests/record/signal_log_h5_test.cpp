@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <limits>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <unistd.h>
@@ -267,6 +269,32 @@ TEST(SignalLog, WaitWhenFullLosesNoRowAndWakesTheWriter) {
   for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, f)) > 0;) text.append(buf, n);
   std::fclose(f);
   EXPECT_EQ(text, expected);
+}
+
+// A producer that may wait wakes the writer when the ring is half full, before it is
+// full: the rows reach the file although the writer's poll is an hour and no commit waits.
+TEST(SignalLog, WaitWhenFullWakesTheWriterAtHalfARing) {
+  SignalLogOptions o;
+  o.capacity_rows = 64;
+  o.poll_period_s = 3600.0;
+  o.flush_period_s = 1e-6;  // a drain writes at once
+  o.wait_when_full = true;
+  SignalLog log(o);
+  const int c = log.add_column("i");
+  log.open(work_dir("half") + "/s.csv");
+  // the writer's first drain, when it starts, then its hour-long sleep
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  std::uint64_t rows = 0;
+  while (rows - log.written() < 32) {  // to half a ring beyond what the writer took
+    log.set(c, static_cast<double>(rows++));
+    ASSERT_TRUE(log.commit());
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (log.written() < rows && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  EXPECT_EQ(log.written(), rows) << "the writer slept through half a ring";
+  log.close();
+  EXPECT_EQ(log.written(), rows);
 }
 
 TEST(SignalLog, RingRowsAreTheRunsAtMost) {

@@ -54,6 +54,8 @@ std::size_t signal_ring_rows(double duration_s, double rate_hz, std::size_t most
 
 namespace detail {
 class SignalSink;
+template <class T>
+class PageBuffer;
 }
 
 class SignalLog {
@@ -112,7 +114,7 @@ class SignalLog {
   std::vector<std::vector<std::string>> tables_;
   std::vector<bool> index_;
   std::vector<double> row_;
-  std::unique_ptr<double[]> ring_;  // capacity_rows x columns; not zeroed: pages are touched as rows arrive
+  std::unique_ptr<detail::PageBuffer<double>> ring_;  // capacity_rows x columns, its pages present
   std::atomic<std::uint64_t> head_{0};  // rows committed (producer)
   std::atomic<std::uint64_t> tail_{0};  // rows consumed (writer)
   std::atomic<std::uint64_t> written_{0};
