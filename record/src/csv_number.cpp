@@ -213,8 +213,15 @@ char* format_general(double v, int digits, char* out) {
   // the digits (r < 10^15) as 16, left-aligned: d[0] is the first significant one; then
   // zeros, so that the copies below may take 16 characters whatever the count
   char buf[40];
-  put8(static_cast<std::uint32_t>(r / 100000000), buf);
-  put8(static_cast<std::uint32_t>(r % 100000000), buf + 8);
+  if (digits <= 8) {
+    put8(static_cast<std::uint32_t>(r), buf + 8);
+  } else if (digits == 9) {
+    buf[7] = static_cast<char>('0' + r / 100000000);
+    put8(static_cast<std::uint32_t>(r % 100000000), buf + 8);
+  } else {
+    put8(static_cast<std::uint32_t>(r / 100000000), buf);
+    put8(static_cast<std::uint32_t>(r % 100000000), buf + 8);
+  }
   std::memset(buf + 16, '0', 24);
   const char* d = buf + 16 - digits;
   int n = digits;  // significant digits once the trailing zeros are gone

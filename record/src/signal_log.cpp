@@ -39,7 +39,7 @@ namespace {
 class CsvSink final : public SignalSink {
  public:
   CsvSink(const std::string& path, const SinkColumns& columns, int digits)
-      : index_(*columns.index), digits_(digits), last_(columns.names->size()) {
+      : index_(columns.index->begin(), columns.index->end()), digits_(digits), last_(columns.names->size()) {
     // a row's longest text: every number at its longest and its separator, and room for
     // the fixed-size copies of add_row
     row_room_ = index_.size() * (kTextRoom + 1) + 64;
@@ -73,7 +73,7 @@ class CsvSink final : public SignalSink {
       const std::uint64_t bits = std::bit_cast<std::uint64_t>(r[c]);
       if (bits != t.bits) {
         t.bits = bits;
-        t.size = static_cast<std::uint32_t>(format(r[c], index_[c], t.text) - t.text);
+        t.size = static_cast<std::uint32_t>(format(r[c], index_[c] != 0, t.text) - t.text);
       }
       std::memcpy(out, t.text, kTextRoom);  // the text and what follows it, overwritten next
       out += t.size;
@@ -142,7 +142,7 @@ class CsvSink final : public SignalSink {
     capacity_ = capacity;
   }
 
-  const std::vector<bool>& index_;
+  std::vector<char> index_;  // per column: an index column (bytes, not std::vector<bool>'s bits)
   int digits_;
   int fd_ = -1;
   std::vector<Text> last_;  // per column: the last value and its text
