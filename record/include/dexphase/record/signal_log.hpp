@@ -7,7 +7,8 @@
 // `commit`s it into a preallocated single-producer/single-consumer ring: no allocation,
 // no lock, no I/O. A full ring drops the row (counted in `dropped()`): the tick never
 // waits for the disk. A producer that is not realtime (a simulation, which must lose no
-// row) sets `wait_when_full`: commit() then waits for the writer instead.
+// row) sets `wait_when_full`: commit() then wakes the writer when the ring is half full
+// and waits for it when the ring is full.
 //
 // The writer drains the ring every `poll_period_s` and writes whole rows with write(2),
 // at least every `flush_period_s` while rows arrive, so a killed process loses at most the
