@@ -7,7 +7,8 @@
 // `commit`s it into a preallocated single-producer/single-consumer ring: no allocation,
 // no lock, no I/O. A full ring drops the row (counted in `dropped()`): the tick never
 // waits for the disk. A producer that is not realtime (a simulation, which must lose no
-// row) sets `wait_when_full`: commit() then waits for the writer instead.
+// row) sets `wait_when_full`: commit() then wakes the writer when the ring is half full
+// and waits for it when the ring is full.
 //
 // The writer drains the ring every `poll_period_s` and writes whole rows with write(2),
 // at least every `flush_period_s` while rows arrive, so a killed process loses at most the
@@ -54,6 +55,8 @@ std::size_t signal_ring_rows(double duration_s, double rate_hz, std::size_t most
 
 namespace detail {
 class SignalSink;
+template <class T>
+class PageBuffer;
 }
 
 class SignalLog {
@@ -103,14 +106,16 @@ class SignalLog {
 
  private:
   void writer_loop();
-  std::size_t drain();  // rows from the ring into the sink's buffer
+  // rows from the ring into the sink's buffer, counted in `rows`; true when it stopped
+  // with rows left because the sink holds enough for a write
+  bool drain(std::size_t& rows);
 
   SignalLogOptions options_;
   std::vector<std::string> names_;
   std::vector<std::vector<std::string>> tables_;
   std::vector<bool> index_;
   std::vector<double> row_;
-  std::unique_ptr<double[]> ring_;  // capacity_rows x columns; not zeroed: pages are touched as rows arrive
+  std::unique_ptr<detail::PageBuffer<double>> ring_;  // capacity_rows x columns, its pages present
   std::atomic<std::uint64_t> head_{0};  // rows committed (producer)
   std::atomic<std::uint64_t> tail_{0};  // rows consumed (writer)
   std::atomic<std::uint64_t> written_{0};
