@@ -35,48 +35,7 @@ set_target_properties(dexphase_record_h5 PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib/dexphase
   CXX_VISIBILITY_PRESET hidden)
 target_include_directories(dexphase_record_h5 SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
-# HDF5 inside the module, from the static archive beside the shared library when there is
-# one: the module then needs libz and libsz only, not libhdf5's 37 libraries (curl, krb5,
-# gnutls, ... for drivers dexphase never uses), and loads in a third of the time (a
-# `--signals task --signal-format h5` run of acquire_lift_replace: +25 ms -> +13 ms).
-# Debian's archive is not position-independent: its symbols are made the module's own
-# (--exclude-libs: hidden, so that its PC-relative references resolve within the module)
-# and its references to libc's `stderr` and `stdout` (data, which non-PIC code cannot
-# reach in a shared library) are renamed to the module's copies (signal_h5.cpp).
-set(_hdf5_shared "")
-foreach(_lib IN LISTS HDF5_C_LIBRARIES)
-  if(_lib MATCHES "/libhdf5(_serial)?\\.so$")
-    set(_hdf5_shared ${_lib})
-  endif()
-endforeach()
-string(REGEX REPLACE "\\.so$" ".a" _hdf5_archive "${_hdf5_shared}")
-option(DEXPHASE_RECORD_H5_STATIC "Link HDF5's static archive into libdexphase_record_h5.so" ON)
-if(DEXPHASE_RECORD_H5_STATIC AND _hdf5_shared AND EXISTS "${_hdf5_archive}" AND CMAKE_OBJCOPY
-   AND CMAKE_SYSTEM_NAME STREQUAL "Linux")
-  set(_h5_dir ${CMAKE_CURRENT_BINARY_DIR}/hdf5_static)
-  set(_h5_lib ${_h5_dir}/libhdf5_module.a)
-  add_custom_command(
-    OUTPUT ${_h5_lib}
-    COMMAND ${CMAKE_COMMAND} -E rm -rf ${_h5_dir}/objects
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${_h5_dir}/objects
-    COMMAND ${CMAKE_COMMAND} -E chdir ${_h5_dir}/objects ${CMAKE_AR} x ${_hdf5_archive}
-    COMMAND ${CMAKE_COMMAND} -DOBJCOPY=${CMAKE_OBJCOPY} -DAR=${CMAKE_AR} -DDIR=${_h5_dir}/objects -DOUT=${_h5_lib}
-            -P ${CMAKE_CURRENT_SOURCE_DIR}/hdf5_module_archive.cmake
-    DEPENDS ${_hdf5_archive} ${CMAKE_CURRENT_SOURCE_DIR}/hdf5_module_archive.cmake
-    COMMENT "HDF5's static archive, its stderr and stdout renamed for libdexphase_record_h5.so"
-    VERBATIM)
-  add_custom_target(dexphase_record_h5_archive DEPENDS ${_h5_lib})
-  add_dependencies(dexphase_record_h5 dexphase_record_h5_archive)
-  set(_hdf5_others ${HDF5_C_LIBRARIES})
-  list(REMOVE_ITEM _hdf5_others ${_hdf5_shared})
-  target_compile_definitions(dexphase_record_h5 PRIVATE DEXPHASE_RECORD_H5_STATIC)
-  # the libraries HDF5's archive might call (zlib, szip; curl and crypto only for the S3
-  # driver, which nothing pulls in): --as-needed keeps those it does
-  target_link_libraries(dexphase_record_h5 PRIVATE -Wl,--exclude-libs,ALL ${_h5_lib} -Wl,--as-needed ${_hdf5_others})
-  target_link_options(dexphase_record_h5 PRIVATE -Wl,--no-undefined)
-else()
-  target_link_libraries(dexphase_record_h5 PRIVATE ${HDF5_C_LIBRARIES})
-endif()
+target_link_libraries(dexphase_record_h5 PRIVATE ${HDF5_C_LIBRARIES})
 target_compile_features(dexphase_record_h5 PRIVATE cxx_std_20)
 dexphase_target_options(dexphase_record_h5)
 # every program that records (the command line, the tests) can write signals.h5

@@ -18,16 +18,6 @@
 
 #include "signal_sink.hpp"
 
-#ifdef DEXPHASE_RECORD_H5_STATIC
-// HDF5's own objects are linked in (record/CMakeLists.txt) with their references to libc's
-// stderr and stdout renamed to these, the module's own copies
-#include <cstdio>
-extern "C" {
-__attribute__((visibility("hidden"))) FILE* dexphase_h5_stderr = stderr;
-__attribute__((visibility("hidden"))) FILE* dexphase_h5_stdout = stdout;
-}
-#endif
-
 namespace dexphase::record::detail {
 namespace {
 
